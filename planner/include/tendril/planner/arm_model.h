@@ -1,8 +1,7 @@
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Geometry>
+#include <vector>
 
 namespace tendril::planner {
 
@@ -11,12 +10,12 @@ namespace tendril::planner {
 /// Sections are indexed from 0 (base) to n-1 (tip) in C++; files and reports
 /// number them 1..n as the paper does.
 struct SectionLimits {
-  double radius = 0.0;           ///< w_i, metres.
-  double length_min = 0.0;       ///< s_min_i, metres.
-  double length_max = 0.0;       ///< s_max_i, metres.
-  double curvature_max = 0.0;    ///< κ_max_i, 1/metres; κ ∈ [0, κ_max].
-  double phi_min = -M_PI;        ///< φ lower limit, radians.
-  double phi_max = M_PI;         ///< φ upper limit, radians.
+  double radius = 0.0;         ///< w_i, metres.
+  double length_min = 0.0;     ///< s_min_i, metres.
+  double length_max = 0.0;     ///< s_max_i, metres.
+  double curvature_max = 0.0;  ///< κ_max_i, 1/metres; κ ∈ [0, κ_max].
+  double phi_min = -M_PI;      ///< φ lower limit, radians.
+  double phi_max = M_PI;       ///< φ upper limit, radians.
 };
 
 /// The controllable variables (s_i, κ_i, φ_i) of one section.
