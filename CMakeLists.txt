@@ -8,6 +8,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fcl 0.7 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(Qhull REQUIRED)
 
 option(TENDRIL_BUILD_TESTS "Build unit tests" ON)
 option(TENDRIL_BUILD_BENCHMARKS "Build benchmarks" ON)

@@ -1,0 +1,57 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace tendril::planner {
+
+/// One point contact on the target: where, and the target's outward normal.
+struct GraspContact {
+  Eigen::Vector3d p_W;  ///< Contact point on the target surface.
+  Eigen::Vector3d n_W;  ///< Outward unit surface normal of the target.
+};
+
+/// Options of the force-closure test; every field has a default.
+struct ForceClosureRequest {
+  double friction = 0.5;  ///< Coulomb μ ≥ 0.
+  int cone_edges = 8;     ///< Edges of the linearised friction cone (≥ 3).
+  /// Torques are taken about this point (the target's centroid)…
+  Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();
+  /// …and divided by this length (the target's radius about it), so forces
+  /// and torques have the same unit.
+  double radius = 1.0;
+  /// ε at or below this counts as no force closure (numerical floor).
+  double epsilon_tolerance = 1e-9;
+};
+
+/// What the force-closure test found.
+struct ForceClosureResult {
+  bool force_closure = false;
+  /// Radius of the largest origin-centred ball inside the convex hull of the
+  /// primitive wrenches; 0 without force closure.
+  double epsilon = 0.0;
+  int num_wrenches = 0;
+  int wrench_rank = 0;  ///< Rank of the wrench set (6 needed).
+  std::string message;  ///< Why not, when not force closure.
+};
+
+/// Tests whether point contacts with Coulomb friction form a force closure.
+///
+/// Each contact contributes `cone_edges` primitive wrenches: forces pushing
+/// into the target along the edges of its linearised friction cone, with
+/// torques about `centroid_W` divided by `radius`. The grasp is force closure
+/// when the origin lies strictly inside their convex hull (computed with
+/// Qhull in 6-D); ε is the smallest distance from the origin to a hull facet.
+/// Never throws: degenerate inputs (no contacts, rank < 6, Qhull precision
+/// failures) give force_closure = false with a message.
+ForceClosureResult EvaluateForceClosure(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request = {});
+
+/// The primitive wrenches (columns: force; torque / radius) of the contacts.
+Eigen::Matrix<double, 6, Eigen::Dynamic> PrimitiveWrenches(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request);
+
+}  // namespace tendril::planner

@@ -1,0 +1,139 @@
+#include "tendril/planner/force_closure.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
+namespace tendril::planner {
+namespace {
+
+// Two unit tangents completing n into an orthonormal basis.
+void Tangents(const Eigen::Vector3d& n, Eigen::Vector3d* u,
+              Eigen::Vector3d* v) {
+  const Eigen::Vector3d helper = std::abs(n.x()) < 0.9
+                                     ? Eigen::Vector3d::UnitX()
+                                     : Eigen::Vector3d::UnitY();
+  *u = n.cross(helper).normalized();
+  *v = n.cross(*u);
+}
+
+struct FileCloser {
+  void operator()(FILE* f) const {
+    if (f != nullptr) std::fclose(f);
+  }
+};
+
+// Runs Qhull on the columns of W; returns the smallest facet distance from
+// the origin (negative when the origin is outside), or nullopt on failure.
+bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
+                const char* options, double* margin, std::string* error) {
+  std::vector<coordT> points(W.data(), W.data() + W.size());
+  std::unique_ptr<FILE, FileCloser> sink(std::fopen("/dev/null", "w"));
+  qhT qh_storage;
+  qhT* qh = &qh_storage;
+  qh_zero(qh, sink.get());
+  const int exit_code =
+      qh_new_qhull(qh, 6, static_cast<int>(W.cols()), points.data(), False,
+                   const_cast<char*>(options), nullptr, sink.get());
+  bool ok = exit_code == 0;
+  if (ok) {
+    double worst = INFINITY;
+    facetT* facet;
+    FORALLfacets {
+      // Interior points satisfy normal·x + offset ≤ 0; the origin's distance
+      // to this facet's hyperplane is −offset (unit normals).
+      worst = std::min(worst, -facet->offset);
+    }
+    *margin = worst;
+  } else {
+    *error = "Qhull failed (code " + std::to_string(exit_code) + ")";
+  }
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  return ok;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> PrimitiveWrenches(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request) {
+  const int edges = std::max(request.cone_edges, 3);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> W(6, contacts.size() * edges);
+  int col = 0;
+  for (const GraspContact& c : contacts) {
+    const Eigen::Vector3d n = c.n_W.normalized();
+    Eigen::Vector3d u, v;
+    Tangents(n, &u, &v);
+    const Eigen::Vector3d r = c.p_W - request.centroid_W;
+    for (int j = 0; j < edges; ++j) {
+      const double a = 2.0 * M_PI * j / edges;
+      // The arm pushes into the target: −n plus friction in the tangent plane.
+      const Eigen::Vector3d f =
+          -n + request.friction * (std::cos(a) * u + std::sin(a) * v);
+      W.col(col).head<3>() = f;
+      W.col(col).tail<3>() = r.cross(f) / request.radius;
+      ++col;
+    }
+  }
+  return W;
+}
+
+ForceClosureResult EvaluateForceClosure(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request) {
+  ForceClosureResult result;
+  if (contacts.empty()) {
+    result.message = "no contacts";
+    return result;
+  }
+  if (!(request.radius > 0.0) || !std::isfinite(request.radius) ||
+      !(request.friction >= 0.0) || !std::isfinite(request.friction)) {
+    result.message = "radius must be positive and friction non-negative";
+    return result;
+  }
+  for (const GraspContact& c : contacts) {
+    if (!c.p_W.allFinite() || !c.n_W.allFinite() || c.n_W.norm() < 1e-12) {
+      result.message = "a contact has a non-finite point or a zero normal";
+      return result;
+    }
+  }
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> W =
+      PrimitiveWrenches(contacts, request);
+  result.num_wrenches = static_cast<int>(W.cols());
+
+  // The origin can be strictly inside only a full-dimensional hull.
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(W);
+  const auto& sv = svd.singularValues();
+  const double floor = 1e-9 * std::max(1.0, sv(0));
+  result.wrench_rank = static_cast<int>((sv.array() > floor).count());
+  if (result.wrench_rank < 6) {
+    result.message = "the contact wrenches span only " +
+                     std::to_string(result.wrench_rank) + " of 6 dimensions";
+    return result;
+  }
+
+  double margin = 0.0;
+  std::string error;
+  if (!HullMargin(W, "qhull Qt Q0", &margin, &error) &&
+      !HullMargin(W, "qhull QJ", &margin, &error)) {
+    result.message = error;
+    return result;
+  }
+  if (margin > request.epsilon_tolerance) {
+    result.force_closure = true;
+    result.epsilon = margin;
+  } else {
+    result.message = "the origin is not strictly inside the wrench hull";
+  }
+  return result;
+}
+
+}  // namespace tendril::planner

@@ -1,0 +1,134 @@
+#include "tendril/planner/force_closure.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace tendril::planner {
+namespace {
+
+// A contact on a sphere of radius R about the origin, outward normal radial.
+GraspContact OnSphere(const Eigen::Vector3d& direction, double R = 0.1) {
+  const Eigen::Vector3d n = direction.normalized();
+  return {R * n, n};
+}
+
+ForceClosureRequest Request(double mu, double radius = 0.1) {
+  ForceClosureRequest request;
+  request.friction = mu;
+  request.radius = radius;
+  return request;
+}
+
+// h(d) = max_j d·w_j; the largest origin-centred inscribed ball has radius
+// min over unit d of h(d), so every sampled direction bounds ε from above.
+double MinSupportOverRandomDirections(const std::vector<GraspContact>& contacts,
+                                      const ForceClosureRequest& request,
+                                      int samples) {
+  const auto W = PrimitiveWrenches(contacts, request);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g;
+  double best = INFINITY;
+  for (int s = 0; s < samples; ++s) {
+    Eigen::Matrix<double, 6, 1> d;
+    for (int k = 0; k < 6; ++k) d(k) = g(rng);
+    d.normalize();
+    best = std::min(best, (d.transpose() * W).maxCoeff());
+  }
+  return best;
+}
+
+TEST(ForceClosureTest, NoContacts) {
+  const auto r = EvaluateForceClosure({}, Request(0.5));
+  EXPECT_FALSE(r.force_closure);
+  EXPECT_EQ(r.epsilon, 0.0);
+  EXPECT_EQ(r.message, "no contacts");
+}
+
+TEST(ForceClosureTest, AllContactsOnOneSide) {
+  std::vector<GraspContact> contacts;
+  for (int k = 0; k < 6; ++k) {
+    const double a = 2 * M_PI * k / 6;
+    contacts.push_back(OnSphere({0.3 * std::cos(a), 0.3 * std::sin(a), 1.0}));
+  }
+  const auto r = EvaluateForceClosure(contacts, Request(0.5));
+  EXPECT_FALSE(r.force_closure);
+  EXPECT_EQ(r.epsilon, 0.0);
+  EXPECT_EQ(r.wrench_rank, 6);  // Full rank, yet the origin is outside.
+}
+
+TEST(ForceClosureTest, AntipodalPairCannotResistTorqueAboutItsAxis) {
+  const std::vector<GraspContact> pair = {OnSphere({0, 0, 1}),
+                                          OnSphere({0, 0, -1})};
+  auto r = EvaluateForceClosure(pair, Request(0.5));
+  EXPECT_FALSE(r.force_closure);
+  EXPECT_EQ(r.wrench_rank, 5);
+  r = EvaluateForceClosure(pair, Request(0.0));
+  EXPECT_FALSE(r.force_closure);
+  EXPECT_EQ(r.wrench_rank, 1);
+}
+
+TEST(ForceClosureTest, ThreeCoplanarContactsWithFriction) {
+  std::vector<GraspContact> contacts;
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2 * M_PI * k / 3;
+    contacts.push_back(OnSphere({std::cos(a), std::sin(a), 0}));
+  }
+  const auto with = EvaluateForceClosure(contacts, Request(0.5));
+  EXPECT_TRUE(with.force_closure) << with.message;
+  EXPECT_GT(with.epsilon, 0.0);
+  EXPECT_LE(
+      with.epsilon,
+      MinSupportOverRandomDirections(contacts, Request(0.5), 20000) + 1e-12);
+  const auto without = EvaluateForceClosure(contacts, Request(0.0));
+  EXPECT_FALSE(without.force_closure);
+  // Radial forces through the centre: planar, and without any torque.
+  EXPECT_EQ(without.wrench_rank, 2);
+}
+
+TEST(ForceClosureTest, RingAroundACylinder) {
+  // Radial normals in the plane z = 0.02 of a cylinder of radius 0.05.
+  std::vector<GraspContact> ring;
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2 * M_PI * k / 8;
+    const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
+    ring.push_back({0.05 * n + Eigen::Vector3d(0, 0, 0.02), n});
+  }
+  const auto with = EvaluateForceClosure(ring, Request(0.5, 0.06));
+  EXPECT_TRUE(with.force_closure) << with.message;
+  const double bound =
+      MinSupportOverRandomDirections(ring, Request(0.5, 0.06), 20000);
+  EXPECT_LE(with.epsilon, bound + 1e-12);
+  EXPECT_GT(with.epsilon, 0.3 * bound);  // Sampling finds near-minimal h(d).
+  // Frictionless, nothing resists a push along the axis.
+  EXPECT_FALSE(EvaluateForceClosure(ring, Request(0.0, 0.06)).force_closure);
+}
+
+TEST(ForceClosureTest, MoreFrictionNeverLowersQuality) {
+  std::vector<GraspContact> contacts;
+  for (int k = 0; k < 4; ++k) {
+    const double a = 2 * M_PI * k / 4 + 0.3;
+    contacts.push_back(OnSphere({std::cos(a), std::sin(a), 0.4 * (k % 2)}));
+  }
+  double last = 0.0;
+  for (double mu : {0.3, 0.5, 0.8, 1.2}) {
+    const auto r = EvaluateForceClosure(contacts, Request(mu));
+    ASSERT_TRUE(r.force_closure) << "mu " << mu << ": " << r.message;
+    EXPECT_GE(r.epsilon, last - 1e-12);
+    last = r.epsilon;
+  }
+}
+
+TEST(ForceClosureTest, BadInputIsRejectedNotCrashed) {
+  std::vector<GraspContact> contacts = {OnSphere({1, 0, 0})};
+  contacts[0].n_W = Eigen::Vector3d::Zero();
+  EXPECT_FALSE(EvaluateForceClosure(contacts, Request(0.5)).force_closure);
+  contacts[0] = {Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d::UnitX()};
+  EXPECT_FALSE(EvaluateForceClosure(contacts, Request(0.5)).force_closure);
+  EXPECT_FALSE(EvaluateForceClosure({OnSphere({1, 0, 0})}, Request(0.5, -1.0))
+                   .force_closure);
+}
+
+}  // namespace
+}  // namespace tendril::planner
