@@ -9,6 +9,7 @@ find_package(fcl 0.7 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Qhull REQUIRED)
+find_package(embree 3 REQUIRED)
 
 option(TENDRIL_BUILD_TESTS "Build unit tests" ON)
 option(TENDRIL_BUILD_BENCHMARKS "Build benchmarks" ON)
@@ -22,3 +23,4 @@ if(TENDRIL_BUILD_BENCHMARKS)
 endif()
 
 add_subdirectory(planner)
+add_subdirectory(perception)
