@@ -15,7 +15,7 @@ BUILD_TYPE=${TENDRIL_BUILD_TYPE:-Release}
 PACKAGES=(
   build-essential cmake pkg-config ccache
   libeigen3-dev libfcl-dev libccd-dev
-  libassimp-dev assimp-testmodels libyaml-cpp-dev libqhull-dev
+  libassimp-dev assimp-testmodels libyaml-cpp-dev libqhull-dev libembree-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
