@@ -10,6 +10,7 @@ find_package(assimp REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 option(TENDRIL_BUILD_TESTS "Build unit tests" ON)
 option(TENDRIL_BUILD_BENCHMARKS "Build benchmarks" ON)
@@ -24,3 +25,4 @@ endif()
 
 add_subdirectory(planner)
 add_subdirectory(perception)
+add_subdirectory(tools)

@@ -6,7 +6,8 @@ target_include_directories(tendril_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_planner
   PUBLIC Eigen3::Eigen fcl
-  PRIVATE tendril_options assimp::assimp yaml-cpp Qhull::qhull_r)
+  PRIVATE tendril_options assimp::assimp yaml-cpp Qhull::qhull_r
+          nlohmann_json::nlohmann_json)
 target_compile_definitions(tendril_planner PRIVATE
   TENDRIL_DEFAULT_DATA_PATH="/usr/share/assimp/models")
 

@@ -1,0 +1,37 @@
+#include "tendril/perception/tip_camera_observer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+namespace tendril::perception {
+
+TipCameraObserver::TipCameraObserver(const planner::Scene& scene,
+                                     std::vector<std::uint8_t> initial_visible)
+    : camera_(scene), visible_(std::move(initial_visible)) {
+  if (visible_.size() != scene.target.mesh_W.vertices.size()) {
+    throw std::invalid_argument(
+        "TipCameraObserver: initial visibility does not match the target");
+  }
+}
+
+void TipCameraObserver::OnKnot(const planner::PlannedKnot& knot,
+                               planner::TargetUpdate* update) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const VisibilityObservation seen = camera_.Observe(knot.C, &visible_);
+  camera_time_s_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  ++num_observations_;
+  if (seen.newly_visible > 0 || knot.index == 0) {
+    update->has_visibility = true;
+    update->visible = visible_;
+  }
+}
+
+int TipCameraObserver::num_visible() const {
+  return static_cast<int>(std::count_if(visible_.begin(), visible_.end(),
+                                        [](std::uint8_t v) { return v != 0; }));
+}
+
+}  // namespace tendril::perception

@@ -1,0 +1,88 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tendril/planner/arm_model.h"
+#include "tendril/planner/configuration_repair.h"
+#include "tendril/planner/cross_section.h"
+#include "tendril/planner/feasibility_checker.h"
+#include "tendril/planner/vertex_strategy.h"
+
+namespace tendril::planner {
+
+/// Options of GenerateKnot (Algorithm 2); every field has a default.
+struct KnotRequest {
+  VertexStrategy strategy = VertexStrategy::kNearest;
+  double step_length = 0.005;    ///< Largest |Δs| of one move.
+  double step_curvature = 0.25;  ///< Largest |Δκ| of one move.
+  double step_phi = 0.05;        ///< Largest |Δφ| of one move.
+  int repair_tries = 8;
+  /// The tip aims at the vertex pushed out of the contour, in the section's
+  /// plane, by w_i + aim_gap: the backbone cannot lie on the surface, so this
+  /// is the paper's "tip at v" for a solid arm. Keep 0 < aim_gap < d_contact
+  /// so the tip touches the target there.
+  double aim_gap = 0.002;
+  /// A vertex whose aim point is closer than this to the tip is reached.
+  double reached_tolerance = 5e-4;
+  /// The motion from C_current to C_new is checked at samples no backbone
+  /// point moves more than this between (see CheckMotion).
+  double motion_resolution = 1e-3;
+};
+
+/// Why GenerateKnot moved or paused.
+enum class KnotOutcome {
+  kMoved,              ///< C_new is a new feasible knot.
+  kNoCrossSection,     ///< P_i misses the target: "wrapping paused".
+  kNoVisibleVertex,    ///< V = ∅: "wrapping paused".
+  kNoReachableVertex,  ///< No vertex of V is reachable: "wrapping paused".
+  kRepairFailed,       ///< Algorithm 3 failed: "wrapping paused".
+  kMotionInfeasible,   ///< The straight line to C_new is not feasible.
+};
+
+/// "moved", "no_cross_section", … for logs.
+const char* KnotOutcomeName(KnotOutcome outcome);
+
+/// One call of Algorithm 2 for one section.
+struct KnotAttempt {
+  KnotOutcome outcome = KnotOutcome::kNoCrossSection;
+  Configuration C_new;            ///< The new knot when kMoved.
+  std::vector<Contact> contacts;  ///< Contacts of C_new when kMoved.
+  int num_candidates = 0;         ///< m = |V|.
+  int chosen = -1;                ///< Index into V of the target vertex.
+  Eigen::Vector3d aim_W = Eigen::Vector3d::Zero();  ///< Where the tip aims.
+  std::vector<RepairAction> repairs;  ///< Algorithm 3's actions, if any.
+  std::string detail;                 ///< Human-readable reason.
+
+  bool moved() const { return outcome == KnotOutcome::kMoved; }
+};
+
+/// Algorithm 2: one small feasible step of section `section` along poly_i.
+///
+/// Cuts the target by the section's plane P_i (the polyline nearest its tip
+/// point is the one it wraps), lists V — the vertices ahead of the tip in
+/// the wrapping direction, up to the first one not yet visible (the contour
+/// beyond an unseen stretch is not known to continue there) and not already
+/// reached — and tries them in the strategy's order. A vertex is reachable
+/// when the single-section IK puts the tip on its aim point within limits and
+/// sections 1 … i are then feasible (the sections beyond i ride along
+/// rigidly and are put right by Algorithm 3 after the step, so they do not
+/// veto the target). C_new is one step along the straight line from
+/// C_current toward that C_r, repaired when infeasible; the knot is accepted
+/// when the straight-line motion to it is feasible too.
+///
+/// Every whole-configuration check counts in checker.num_checks().
+KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
+                         const CrossSectionMesh& target,
+                         const Configuration& C_current, int section,
+                         const KnotRequest& request, std::mt19937_64* rng);
+
+/// The aim point for the tip at polyline vertex `index`: the vertex pushed out
+/// of the contour by `offset` along the in-plane outward normal (the mean of
+/// its adjacent segments' normals, segment direction × plane normal).
+Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
+                         const Eigen::Vector3d& normal_W, double offset);
+
+}  // namespace tendril::planner

@@ -1,0 +1,110 @@
+#include "tendril/planner/configuration_repair.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "tendril/planner/configuration.h"
+
+namespace tendril::planner {
+namespace {
+
+int FirstInfeasible(const FeasibilityResult& check, int num_sections) {
+  for (int k = 0; k < num_sections; ++k) {
+    if (!check.sections[k].feasible()) return k;
+  }
+  return -1;
+}
+
+}  // namespace
+
+const char* RepairActionName(RepairAction::Kind kind) {
+  switch (kind) {
+    case RepairAction::Kind::kCurlTip:
+      return "curl_tip";
+    case RepairAction::Kind::kCurlBody:
+      return "curl_body";
+    case RepairAction::Kind::kFlattenTip:
+      return "flatten_tip";
+    case RepairAction::Kind::kFlattenBody:
+      return "flatten_body";
+    case RepairAction::Kind::kTwist:
+      return "twist";
+  }
+  return "unknown";
+}
+
+RepairResult RepairConfiguration(const FeasibilityChecker& checker,
+                                 const Configuration& C,
+                                 const FeasibilityResult& initial,
+                                 const RepairRequest& request) {
+  const ArmModel& arm = checker.arm();
+  const int n = arm.num_sections();
+  const int considered =
+      request.num_sections < 0 ? n : std::min(request.num_sections, n);
+  RepairResult result;
+  result.C = C;
+  result.check = initial;
+  const int budget = n * (request.max_tries + 1) * 2;
+  FeasibilityRequest detail;  // Full details of every section.
+
+  int i = FirstInfeasible(result.check, considered);
+  int tries_on_i = 0;
+  int last_i = -1;
+  while (i >= 0) {
+    if (i != last_i) {
+      tries_on_i = 0;
+      last_i = i;
+    }
+    if (tries_on_i >= request.max_tries) {
+      result.message = "section " + std::to_string(i + 1) +
+                       " is still infeasible after " +
+                       std::to_string(request.max_tries) + " repairs";
+      return result;
+    }
+    if (static_cast<int>(result.actions.size()) >= budget) {
+      result.message = "repair budget exhausted";
+      return result;
+    }
+    const SectionFeasibility& s = result.check.sections[i];
+    Configuration& q = result.C;
+    const double dk = request.step_curvature;
+    if (s.obstacle.found()) {
+      if (s.obstacle.zone() == SectionZone::kTip || i == 0) {
+        q[i].curvature += dk;  // Case 1 (and case 2 without a sec_{i−1}).
+        result.actions.push_back({RepairAction::Kind::kCurlTip, i});
+      } else {
+        q[i - 1].curvature += dk;  // Case 2.
+        q[i].curvature += dk;
+        result.actions.push_back({RepairAction::Kind::kCurlBody, i});
+      }
+    } else if (s.penetration.found()) {
+      if (s.penetration.zone() == SectionZone::kTip) {
+        q[i].curvature -= dk;  // Case 3.
+        result.actions.push_back({RepairAction::Kind::kFlattenTip, i});
+      } else {
+        const int j = i > 0 ? i - 1 : i;  // Case 4.
+        q[j].curvature -= dk;
+        q[j].length += request.step_length;
+        result.actions.push_back({RepairAction::Kind::kFlattenBody, i});
+      }
+    }
+    if (!s.self_collisions.empty()) {
+      const double sign = q[i].phi < 0.0 ? -1.0 : 1.0;
+      q[i].phi = q[i].phi + sign * request.step_phi;
+      result.actions.push_back({RepairAction::Kind::kTwist, i});
+    }
+    ++tries_on_i;
+    std::string why;
+    if (!WithinLimits(arm, q, &why)) {
+      result.message = "repair left the arm's limits: " + why;
+      return result;
+    }
+    result.check = checker.Check(q, detail);
+    ++result.num_checks;
+    i = FirstInfeasible(result.check, considered);
+  }
+  result.repaired = true;
+  return result;
+}
+
+}  // namespace tendril::planner

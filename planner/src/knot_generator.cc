@@ -1,0 +1,163 @@
+#include "tendril/planner/knot_generator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "tendril/planner/configuration.h"
+#include "tendril/planner/kinematics.h"
+#include "tendril/planner/section_ik.h"
+
+namespace tendril::planner {
+
+const char* KnotOutcomeName(KnotOutcome outcome) {
+  switch (outcome) {
+    case KnotOutcome::kMoved:
+      return "moved";
+    case KnotOutcome::kNoCrossSection:
+      return "no_cross_section";
+    case KnotOutcome::kNoVisibleVertex:
+      return "no_visible_vertex";
+    case KnotOutcome::kNoReachableVertex:
+      return "no_reachable_vertex";
+    case KnotOutcome::kRepairFailed:
+      return "repair_failed";
+    case KnotOutcome::kMotionInfeasible:
+      return "motion_infeasible";
+  }
+  return "unknown";
+}
+
+Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
+                         const Eigen::Vector3d& normal_W, double offset) {
+  const int n = polyline.num_vertices();
+  const Eigen::Vector3d& p = polyline.vertices[index].p_W;
+  const Eigen::Vector3d unit_normal = normal_W.normalized();
+  Eigen::Vector3d outward = Eigen::Vector3d::Zero();
+  auto add_segment = [&](int a, int b) {
+    const Eigen::Vector3d d =
+        polyline.vertices[b].p_W - polyline.vertices[a].p_W;
+    const double len = d.norm();
+    if (len > 0.0) outward += (d / len).cross(unit_normal);
+  };
+  if (polyline.closed || index > 0) add_segment((index - 1 + n) % n, index);
+  if (polyline.closed || index + 1 < n) add_segment(index, (index + 1) % n);
+  const double len = outward.norm();
+  if (len < 1e-12) return p;
+  return p + offset * outward / len;
+}
+
+KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
+                         const CrossSectionMesh& target,
+                         const Configuration& C_current, int section,
+                         const KnotRequest& request, std::mt19937_64* rng) {
+  const ArmModel& arm = checker.arm();
+  const SectionLimits& limits = arm.sections[section];
+  KnotAttempt attempt;
+
+  const ArmFrames frames = ComputeFrames(arm, C_current);
+  const SectionPlane plane = ComputeSectionPlane(frames, section);
+  const Eigen::Vector3d p_tip = frames.tip(section);
+  const CrossSection cut = target.Compute(plane);
+  const PolylineSelection selection = SelectWrappedPolyline(cut, p_tip);
+  if (selection.index < 0) {
+    attempt.outcome = KnotOutcome::kNoCrossSection;
+    attempt.detail = "the section's plane does not cut the target";
+    return attempt;
+  }
+  const CrossSectionPolyline& poly = cut.polylines[selection.index];
+
+  // V: unreached vertices ahead, up to the first invisible one.
+  const double offset = limits.radius + request.aim_gap;
+  std::vector<int> V;
+  std::vector<Eigen::Vector3d> aims;
+  for (int v : VerticesAhead(poly, selection.closest)) {
+    if (!poly.vertices[v].visible) break;
+    const Eigen::Vector3d aim = AimPoint(poly, v, plane.normal_W, offset);
+    if ((aim - p_tip).norm() < request.reached_tolerance) continue;
+    V.push_back(v);
+    aims.push_back(aim);
+  }
+  attempt.num_candidates = static_cast<int>(V.size());
+  if (V.empty()) {
+    attempt.outcome = KnotOutcome::kNoVisibleVertex;
+    attempt.detail = "no visible, unreached vertex ahead";
+    return attempt;
+  }
+
+  // The first reachable candidate in the strategy's order.
+  FeasibilityRequest prefix;
+  prefix.verdict_only = true;
+  prefix.stop_at_first_infeasible_section = true;
+  SectionIkRequest ik;
+  ik.current_phi = C_current[section].phi;
+  ik.in_plane_tolerance = 1e-9;
+  Configuration C_r;
+  bool found = false;
+  for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
+    const SectionIkResult sol =
+        SolveSectionIk(frames.X_WF[section], aims[k], limits, ik);
+    if (!sol.reachable) continue;
+    Configuration candidate = C_current;
+    candidate[section] = sol.config;
+    const FeasibilityResult verdict = checker.Check(candidate, prefix);
+    if (verdict.feasible || verdict.first_infeasible_section > section) {
+      C_r = std::move(candidate);
+      attempt.chosen = k;
+      attempt.aim_W = aims[k];
+      found = true;
+      break;
+    }
+  }
+  if (!found) {
+    attempt.outcome = KnotOutcome::kNoReachableVertex;
+    attempt.detail = "none of " + std::to_string(attempt.num_candidates) +
+                     " candidate vertices is reachable";
+    return attempt;
+  }
+
+  // One small straight-line step toward C_r.
+  const SectionConfig& from = C_current[section];
+  const SectionConfig& to = C_r[section];
+  double u = 1.0;
+  auto limit_step = [&u](double delta, double step) {
+    if (std::abs(delta) > step) u = std::min(u, step / std::abs(delta));
+  };
+  limit_step(to.length - from.length, request.step_length);
+  limit_step(to.curvature - from.curvature, request.step_curvature);
+  limit_step(WrapAngle(to.phi - from.phi), request.step_phi);
+  Configuration C_new = Interpolate(C_current, C_r, u);
+
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  FeasibilityResult check = checker.Check(C_new, full);
+  if (!check.feasible) {
+    RepairRequest repair;
+    repair.max_tries = request.repair_tries;
+    repair.step_curvature = request.step_curvature;
+    repair.step_length = request.step_length;
+    repair.step_phi = request.step_phi;
+    RepairResult repaired = RepairConfiguration(checker, C_new, check, repair);
+    attempt.repairs = repaired.actions;
+    if (!repaired.repaired) {
+      attempt.outcome = KnotOutcome::kRepairFailed;
+      attempt.detail = "repair fails: " + repaired.message;
+      return attempt;
+    }
+    C_new = std::move(repaired.C);
+    check = checker.Check(C_new, full);
+  }
+
+  MotionRequest motion;
+  motion.max_displacement = request.motion_resolution;
+  if (!checker.CheckMotion(C_current, C_new, motion).feasible) {
+    attempt.outcome = KnotOutcome::kMotionInfeasible;
+    attempt.detail = "the straight-line motion to the new knot collides";
+    return attempt;
+  }
+  attempt.outcome = KnotOutcome::kMoved;
+  attempt.C_new = std::move(C_new);
+  attempt.contacts = std::move(check.contacts);
+  return attempt;
+}
+
+}  // namespace tendril::planner

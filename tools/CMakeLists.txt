@@ -1,0 +1,16 @@
+# Command-line tools over the pure libraries (no middleware).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+
+add_library(tendril_plan_tool STATIC
+  tendril_plan/plan_image.cc
+  tendril_plan/plan_runner.cc)
+target_include_directories(tendril_plan_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tendril_plan_tool
+  PUBLIC tendril_planner tendril_perception
+  PRIVATE tendril_options ${OpenCV_LIBS})
+
+add_executable(tendril-plan tendril_plan/tendril_plan_main.cc)
+target_link_libraries(tendril-plan PRIVATE tendril_plan_tool tendril_options)
+
+add_executable(tendril-table tendril_plan/tendril_table_main.cc)
+target_link_libraries(tendril-table PRIVATE tendril_plan_tool tendril_options)
