@@ -69,7 +69,7 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
     Configuration& q = result.C;
     const double dk = request.step_curvature;
     if (s.obstacle.found()) {
-      if (s.obstacle.zone() == SectionZone::kTip || i == 0) {
+      if (s.obstacle.at_tip || i == 0) {
         q[i].curvature += dk;  // Case 1 (and case 2 without a sec_{i−1}).
         result.actions.push_back({RepairAction::Kind::kCurlTip, i});
       } else {
@@ -78,7 +78,7 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
         result.actions.push_back({RepairAction::Kind::kCurlBody, i});
       }
     } else if (s.penetration.found()) {
-      if (s.penetration.zone() == SectionZone::kTip) {
+      if (s.penetration.at_tip) {
         q[i].curvature -= dk;  // Case 3.
         result.actions.push_back({RepairAction::Kind::kFlattenTip, i});
       } else {
@@ -89,9 +89,14 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
       }
     }
     if (!s.self_collisions.empty()) {
-      const double sign = q[i].phi < 0.0 ? -1.0 : 1.0;
-      q[i].phi = q[i].phi + sign * request.step_phi;
-      result.actions.push_back({RepairAction::Kind::kTwist, i});
+      // The loop is broken where it closes: twist the most distal section
+      // of the colliding pair (the paper's Fig. 10f twists sec_4 off sec_1);
+      // turning the proximal one would carry the loop round rigidly.
+      const int j = std::max(i, *std::max_element(s.self_collisions.begin(),
+                                                  s.self_collisions.end()));
+      const double sign = q[j].phi < 0.0 ? -1.0 : 1.0;
+      q[j].phi = q[j].phi + sign * request.step_phi;
+      result.actions.push_back({RepairAction::Kind::kTwist, j});
     }
     ++tries_on_i;
     std::string why;

@@ -106,9 +106,11 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
   const Clock::time_point start = Clock::now();
   std::unique_ptr<FeasibilityChecker> checker;
   std::unique_ptr<CrossSectionMesh> xmesh;
+  std::unique_ptr<SurfaceNormals> normals;
   try {
     checker = std::make_unique<FeasibilityChecker>(scene, options.feasibility);
     xmesh = std::make_unique<CrossSectionMesh>(scene.target.mesh_W);
+    normals = std::make_unique<SurfaceNormals>(scene.target.mesh_W);
   } catch (const std::exception& e) {
     return fail(std::string("cannot prepare the scene: ") + e.what());
   }
@@ -162,6 +164,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
         result.total_collision_checks += checks;
         checks_at_last_knot -= checks;
         xmesh = std::make_unique<CrossSectionMesh>(scene.target.mesh_W);
+        normals = std::make_unique<SurfaceNormals>(scene.target.mesh_W);
         planning_s += Seconds(t0, Clock::now());
       }
       if (update.has_visibility) {
@@ -203,7 +206,8 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
       if (moves_left[i] <= 0) continue;
       if (static_cast<int>(result.knots.size()) > options.max_knots) break;
       const Clock::time_point t0 = Clock::now();
-      KnotAttempt attempt = GenerateKnot(*checker, *xmesh, C, i, request, &rng);
+      KnotAttempt attempt =
+          GenerateKnot(*checker, *xmesh, *normals, C, i, request, &rng);
       const double dt = Seconds(t0, Clock::now());
       planning_s += dt;
       time_since_knot += dt;

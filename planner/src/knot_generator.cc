@@ -28,7 +28,8 @@ const char* KnotOutcomeName(KnotOutcome outcome) {
 }
 
 Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
-                         const Eigen::Vector3d& normal_W, double offset) {
+                         const Eigen::Vector3d& normal_W, double offset,
+                         const SurfaceNormals* normals) {
   const int n = polyline.num_vertices();
   const Eigen::Vector3d& p = polyline.vertices[index].p_W;
   const Eigen::Vector3d unit_normal = normal_W.normalized();
@@ -43,11 +44,18 @@ Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
   if (polyline.closed || index + 1 < n) add_segment(index, (index + 1) % n);
   const double len = outward.norm();
   if (len < 1e-12) return p;
-  return p + offset * outward / len;
+  const Eigen::Vector3d u = outward / len;
+  double cosine = 1.0;
+  if (normals != nullptr) {
+    const CrossSectionVertex& v = polyline.vertices[index];
+    cosine = std::max(0.25, u.dot(normals->Normal(v.vertex_a, v.vertex_b, u)));
+  }
+  return p + (offset / cosine) * u;
 }
 
 KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const CrossSectionMesh& target,
+                         const SurfaceNormals& normals,
                          const Configuration& C_current, int section,
                          const KnotRequest& request, std::mt19937_64* rng) {
   const ArmModel& arm = checker.arm();
@@ -66,13 +74,27 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   }
   const CrossSectionPolyline& poly = cut.polylines[selection.index];
 
-  // V: unreached vertices ahead, up to the first invisible one.
+  // V: the visible, unreached vertices ahead.
   const double offset = limits.radius + request.aim_gap;
   std::vector<int> V;
   std::vector<Eigen::Vector3d> aims;
+  // On a closed loop "ahead" stops half way round: the far half lies behind
+  // the tip, and aiming there would only pull the section back.
+  double perimeter = 0.0;
+  for (int k = 0; k < poly.num_segments(); ++k) {
+    perimeter += (poly.vertices[(k + 1) % poly.num_vertices()].p_W -
+                  poly.vertices[k].p_W)
+                     .norm();
+  }
+  double along = 0.0;
+  Eigen::Vector3d previous = selection.closest.p_W;
   for (int v : VerticesAhead(poly, selection.closest)) {
-    if (!poly.vertices[v].visible) break;
-    const Eigen::Vector3d aim = AimPoint(poly, v, plane.normal_W, offset);
+    along += (poly.vertices[v].p_W - previous).norm();
+    previous = poly.vertices[v].p_W;
+    if (poly.closed && along > 0.5 * perimeter) break;
+    if (!poly.vertices[v].visible) continue;
+    const Eigen::Vector3d aim =
+        AimPoint(poly, v, plane.normal_W, offset, &normals);
     if ((aim - p_tip).norm() < request.reached_tolerance) continue;
     V.push_back(v);
     aims.push_back(aim);

@@ -30,7 +30,7 @@ struct RepairAction {
     kTwist,        ///< Self-collision → |φ_i| += δφ.
   };
   Kind kind;
-  int section;  ///< 0-based i.
+  int section;  ///< 0-based: the section repaired (i, or j for a twist).
 };
 
 /// What RepairConfiguration did.
@@ -54,9 +54,13 @@ const char* RepairActionName(RepairAction::Kind kind);
 /// changed) and goes on from the smallest index again. An obstacle collision
 /// is repaired before a penetration of the same section (obstacles are hard,
 /// the target is what the arm may touch); a self-collision adds a twist in
-/// the same step. Fails ("repair fails") when one section stays infeasible
-/// after max_tries changes, when a change leaves the arm's limits, or after
-/// n·(max_tries+1)·2 changes in all (so it always ends).
+/// the same step, to the more distal section of the colliding pair (where
+/// the loop closes). A case is "at the tip" when the tip zone of the section
+/// is offending (FeasibilityChecker's tip zone), else "between base and
+/// tip"; case 2 and case 4 of sec_1, which has no sec_0, curl resp. flatten
+/// and extend sec_1 itself. Fails ("repair fails") when one section stays
+/// infeasible after max_tries changes, when a change leaves the arm's limits,
+/// or after n·(max_tries+1)·2 changes in all (so it always ends).
 ///
 /// `initial` must be checker.Check(C) with details (not verdict_only).
 RepairResult RepairConfiguration(const FeasibilityChecker& checker,

@@ -9,6 +9,7 @@
 #include "tendril/planner/configuration_repair.h"
 #include "tendril/planner/cross_section.h"
 #include "tendril/planner/feasibility_checker.h"
+#include "tendril/planner/surface_normals.h"
 #include "tendril/planner/vertex_strategy.h"
 
 namespace tendril::planner {
@@ -62,27 +63,36 @@ struct KnotAttempt {
 /// Algorithm 2: one small feasible step of section `section` along poly_i.
 ///
 /// Cuts the target by the section's plane P_i (the polyline nearest its tip
-/// point is the one it wraps), lists V — the vertices ahead of the tip in
-/// the wrapping direction, up to the first one not yet visible (the contour
-/// beyond an unseen stretch is not known to continue there) and not already
-/// reached — and tries them in the strategy's order. A vertex is reachable
-/// when the single-section IK puts the tip on its aim point within limits and
-/// sections 1 … i are then feasible (the sections beyond i ride along
-/// rigidly and are put right by Algorithm 3 after the step, so they do not
-/// veto the target). C_new is one step along the straight line from
+/// point is the one it wraps), lists V — the visible vertices ahead of the
+/// tip in the wrapping direction, at most half a closed loop's perimeter
+/// ahead (the rest lies behind the tip), and not already reached — and tries
+/// them in the strategy's order. An unseen vertex between two seen ones does
+/// not hide the seen one beyond: the camera looks ahead of the tip, so the
+/// contour right beside it is often the last part it sees. A vertex is
+/// reachable when the single-section IK puts the tip on its aim point within
+/// limits and sections 1 … i are then feasible (the sections beyond i ride
+/// along rigidly and are put right by Algorithm 3 after the step, so they do
+/// not veto the target). C_new is one step along the straight line from
 /// C_current toward that C_r, repaired when infeasible; the knot is accepted
 /// when the straight-line motion to it is feasible too.
 ///
 /// Every whole-configuration check counts in checker.num_checks().
 KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const CrossSectionMesh& target,
+                         const SurfaceNormals& normals,
                          const Configuration& C_current, int section,
                          const KnotRequest& request, std::mt19937_64* rng);
 
 /// The aim point for the tip at polyline vertex `index`: the vertex pushed out
-/// of the contour by `offset` along the in-plane outward normal (the mean of
-/// its adjacent segments' normals, segment direction × plane normal).
+/// along the in-plane outward direction u (the mean of its adjacent segments'
+/// normals, segment direction × plane normal) so far that its distance to the
+/// surface's local tangent plane is `offset`: offset / (u·n), with n the
+/// target's surface normal there (from `normals`; u·n is floored at 0.25).
+/// The section's tube reaches ±w out of its plane, where a surface that is
+/// not perpendicular to the plane stands farther out than the cut shows; an
+/// offset measured in the plane alone would press the tube into it.
 Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
-                         const Eigen::Vector3d& normal_W, double offset);
+                         const Eigen::Vector3d& normal_W, double offset,
+                         const SurfaceNormals* normals = nullptr);
 
 }  // namespace tendril::planner
