@@ -202,7 +202,8 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
   bool stopped = false;
   while (!stopped) {
     bool all_paused = true;
-    for (int i = 0; i < n && !stopped; ++i) {
+    for (int step = 0; step < n && !stopped; ++step) {
+      const int i = options.tip_first ? n - 1 - step : step;
       if (moves_left[i] <= 0) continue;
       if (static_cast<int>(result.knots.size()) > options.max_knots) break;
       const Clock::time_point t0 = Clock::now();

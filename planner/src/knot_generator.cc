@@ -79,7 +79,10 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   std::vector<int> V;
   std::vector<Eigen::Vector3d> aims;
   // On a closed loop "ahead" stops half way round: the far half lies behind
-  // the tip, and aiming there would only pull the section back.
+  // the tip, and aiming there would only pull the section back. Nor does it
+  // reach farther along the contour than the section is long: its tip cannot
+  // follow the contour farther than that, and a far vertex reachable only by
+  // swinging across would undo the wrap.
   double perimeter = 0.0;
   for (int k = 0; k < poly.num_segments(); ++k) {
     perimeter += (poly.vertices[(k + 1) % poly.num_vertices()].p_W -
@@ -92,6 +95,7 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     along += (poly.vertices[v].p_W - previous).norm();
     previous = poly.vertices[v].p_W;
     if (poly.closed && along > 0.5 * perimeter) break;
+    if (along > limits.length_max) break;
     if (!poly.vertices[v].visible) continue;
     const Eigen::Vector3d aim =
         AimPoint(poly, v, plane.normal_W, offset, &normals);

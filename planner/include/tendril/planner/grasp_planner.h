@@ -30,6 +30,9 @@ struct PlannerOptions {
   double aim_gap = 0.002;  ///< See KnotRequest::aim_gap.
   double motion_resolution = 1e-3;
   int cone_edges = 8;  ///< Friction cone edges of the force-closure test.
+  /// Sweep the sections from the tip to the base (the order the paper's
+  /// introduction describes) instead of base to tip (its Algorithm 1).
+  bool tip_first = false;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;

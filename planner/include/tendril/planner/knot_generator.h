@@ -65,7 +65,8 @@ struct KnotAttempt {
 /// Cuts the target by the section's plane P_i (the polyline nearest its tip
 /// point is the one it wraps), lists V — the visible vertices ahead of the
 /// tip in the wrapping direction, at most half a closed loop's perimeter
-/// ahead (the rest lies behind the tip), and not already reached — and tries
+/// ahead (the rest lies behind the tip) and at most s_max_i along the
+/// contour, and not already reached — and tries
 /// them in the strategy's order. An unseen vertex between two seen ones does
 /// not hide the seen one beyond: the camera looks ahead of the tip, so the
 /// contour right beside it is often the last part it sees. A vertex is
