@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Exit codes and files of tendril-plan, run as a user would.
+# usage: cli_test.sh TENDRIL_PLAN SOURCE_DIR
+set -u
+plan=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passed=0
+
+expect() {  # expect CODE DESCRIPTION -- command...
+  local want=$1 what=$2
+  shift 3
+  "$@" >"$work/out" 2>"$work/err"
+  local got=$?
+  if [ "$got" -ne "$want" ]; then
+    echo "FAIL: $what: exit $got, wanted $want"; cat "$work/err"
+    failures=$((failures + 1))
+  else
+    passed=$((passed + 1))
+  fi
+}
+
+expect 0 "--help" -- "$plan" --help
+grep -q "usage: tendril-plan" "$work/out" || { echo "FAIL: --help text"; failures=$((failures + 1)); }
+expect 2 "no scene" -- "$plan"
+expect 2 "unreadable scene" -- "$plan" "$work/missing.yaml"
+grep -q "missing.yaml" "$work/err" || { echo "FAIL: error does not name the file"; failures=$((failures + 1)); }
+printf 'format: tendril-scene/1\nname: x\narm: 3\n' >"$work/bad.yaml"
+expect 2 "bad scene" -- "$plan" "$work/bad.yaml"
+grep -q "bad.yaml:3: arm" "$work/err" || { echo "FAIL: bad scene message: $(cat "$work/err")"; failures=$((failures + 1)); }
+expect 2 "unknown option" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --frobnicate
+expect 2 "bad strategy" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --strategy best --quiet
+expect 2 "bad seed" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --seed -3 --quiet
+expect 2 "bad visibility" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility some --quiet
+# An infeasible C0: a post through the stick. The plan is still written.
+sed -e 's|^obstacles:|obstacles:\n  - name: post\n    box: [0.03, 0.02, 0.10]\n    pose: {position: [0.1345, -0.09, 0.05], rpy: [0, 0, 0]}|' \
+  "$src/deploy/scenes/teapot_u.yaml" >"$work/blocked.yaml"
+sed -i "s|mesh: Collada/|mesh: Collada/|" "$work/blocked.yaml"
+expect 2 "infeasible C0" -- "$plan" "$work/blocked.yaml" --quiet --out "$work/blocked.json"
+grep -q '"status": "failed"' "$work/blocked.json" || { echo "FAIL: failed plan not written"; failures=$((failures + 1)); }
+# A plan with every output; status 0 or 1 are both honest answers here.
+"$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility all --quiet \
+  --out "$work/r.json" --world "$work/w.obj" --png "$work/p.png" 2>"$work/err"
+code=$?
+if [ "$code" -gt 1 ]; then echo "FAIL: plan exit $code"; cat "$work/err"; failures=$((failures + 1)); fi
+for f in r.json w.obj p.png; do
+  [ -s "$work/$f" ] || { echo "FAIL: $f not written"; failures=$((failures + 1)); }
+done
+grep -q '^o target' "$work/w.obj" || { echo "FAIL: world OBJ has no target"; failures=$((failures + 1)); }
+head -c 8 "$work/p.png" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "FAIL: not a PNG"; failures=$((failures + 1)); }
+expect 2 "unwritable output" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility all --quiet --out /nonexistent/dir/r.json
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
