@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,11 +15,13 @@
 int main(int argc, char** argv) {
   std::string scene_path = "deploy/scenes/teapot_u.yaml";
   int seeds = 10;
+  std::optional<tendril::tools::VisibilityMode> visibility;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "-h" || arg == "--help") {
       std::puts(
-          "usage: tendril-table [SCENE] [--seeds N]\n"
+          "usage: tendril-table [SCENE] [--seeds N] "
+          "[--visibility all|tip-camera]\n"
           "Runs farthest, nearest and random (mean over N seeds, default 10)\n"
           "and prints Table I of the paper beside Tendril's figures.");
       return 0;
@@ -26,6 +29,18 @@ int main(int argc, char** argv) {
       seeds = std::atoi(argv[++i]);
       if (seeds < 1) {
         std::fprintf(stderr, "tendril-table: --seeds needs a positive count\n");
+        return 2;
+      }
+    } else if (arg == "--visibility" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v == "all") {
+        visibility = tendril::tools::VisibilityMode::kAll;
+      } else if (v == "tip-camera") {
+        visibility = tendril::tools::VisibilityMode::kTipCamera;
+      } else {
+        std::fprintf(stderr,
+                     "tendril-table: --visibility takes all or "
+                     "tip-camera\n");
         return 2;
       }
     } else if (!arg.empty() && arg[0] == '-') {
@@ -60,6 +75,7 @@ int main(int argc, char** argv) {
       tendril::tools::PlanRunRequest request;
       request.strategy = row.name;
       request.seed = static_cast<std::uint64_t>(s + 1);
+      request.visibility = visibility;
       tendril::tools::PlanRun run;
       try {
         run = tendril::tools::RunPlan(scene, request);
@@ -80,8 +96,10 @@ int main(int argc, char** argv) {
       ++row.runs;
     }
   }
-  std::printf("Table I on %s (random: mean of %d seeds)\n", scene.name.c_str(),
-              seeds);
+  std::printf("Table I on %s (random: mean of %d seeds; visibility %s)\n",
+              scene.name.c_str(), seeds,
+              visibility ? tendril::tools::VisibilityModeName(*visibility)
+                         : "scene default");
   std::printf("%-9s %7s %9s %9s %8s %8s %8s %7s %9s\n", "strategy", "knots",
               "ms/knot", "total s", "checks", "path m", "epsilon", "closure",
               "camera ms");

@@ -1,10 +1,10 @@
 #include "tendril/planner/plan_result_json.h"
 
-#include <cmath>
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "tendril/planner/configuration.h"
 #include "tendril/planner/kinematics.h"
