@@ -8,7 +8,9 @@ namespace tendril::perception {
 
 TipCameraObserver::TipCameraObserver(const planner::Scene& scene,
                                      std::vector<std::uint8_t> initial_visible)
-    : camera_(scene), visible_(std::move(initial_visible)) {
+    : camera_(scene),
+      X_WBase_(scene.arm.X_WBase),
+      visible_(std::move(initial_visible)) {
   if (visible_.size() != scene.target.mesh_W.vertices.size()) {
     throw std::invalid_argument(
         "TipCameraObserver: initial visibility does not match the target");
@@ -27,6 +29,24 @@ void TipCameraObserver::OnKnot(const planner::PlannedKnot& knot,
     update->has_visibility = true;
     update->visible = visible_;
   }
+}
+
+int TipCameraObserver::ObserveInsertion(const planner::Configuration& C0,
+                                        double distance, double step) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int seen = 0;
+  const Eigen::Vector3d back_W = -X_WBase_.linear().col(2);
+  const int steps = step > 0.0 ? static_cast<int>(distance / step) : 0;
+  for (int k = steps; k >= 0; --k) {
+    Eigen::Isometry3d X_WBase = X_WBase_;
+    X_WBase.translation() += (k * step) * back_W;
+    seen += camera_.ObserveWithBase(X_WBase, C0, &visible_).newly_visible;
+    ++num_observations_;
+  }
+  camera_time_s_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  return seen;
 }
 
 int TipCameraObserver::num_visible() const {

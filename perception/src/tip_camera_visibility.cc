@@ -117,13 +117,21 @@ Eigen::Isometry3d TipCameraVisibility::CameraPose(
 
 VisibilityObservation TipCameraVisibility::Observe(
     const Configuration& C, std::vector<std::uint8_t>* visible) const {
+  return ObserveWithBase(impl_->arm.X_WBase, C, visible);
+}
+
+VisibilityObservation TipCameraVisibility::ObserveWithBase(
+    const Eigen::Isometry3d& X_WBase, const Configuration& C,
+    std::vector<std::uint8_t>* visible) const {
   const Impl& m = *impl_;
   if (visible == nullptr || visible->size() != m.vertices_W.size()) {
     throw std::invalid_argument(
         "TipCameraVisibility::Observe: visibility flags do not match the "
         "target's vertices");
   }
-  const planner::ArmFrames frames = planner::ComputeFrames(m.arm, C);
+  planner::ArmModel arm = m.arm;
+  arm.X_WBase = X_WBase;
+  const planner::ArmFrames frames = planner::ComputeFrames(arm, C);
   const Eigen::Isometry3d X_WC = frames.X_WF.back();
   const Eigen::Isometry3d X_CW = X_WC.inverse();
 

@@ -134,6 +134,23 @@ TEST(TipCameraVisibilityTest, TheArmHidesWhatIsBehindItself) {
   EXPECT_EQ(seen.seen, 0);
 }
 
+TEST(TipCameraVisibilityTest, AMovedBaseMovesTheCamera) {
+  // The cube lies beside the camera's path: seen only from far enough back.
+  Scene scene = CameraScene();
+  scene.target.mesh_W = Cube(Eigen::Vector3d(0.08, 0, 0.12), 0.01);
+  TipCameraVisibility camera(scene);
+  std::vector<std::uint8_t> visible(8, 0);
+  EXPECT_EQ(camera.Observe(scene.initial, &visible).in_frustum, 0);
+  Eigen::Isometry3d X_WBase = scene.arm.X_WBase;
+  X_WBase.translation().z() -= 0.2;  // Camera at z = -0.1.
+  const VisibilityObservation seen =
+      camera.ObserveWithBase(X_WBase, scene.initial, &visible);
+  EXPECT_EQ(seen.in_frustum, 8);
+  // Two faces turn toward it, the near (z = 0.11) and the inner (x = 0.07)
+  // one: 4 + 4 − 2 shared corners.
+  EXPECT_EQ(seen.seen, 6);
+}
+
 TEST(TipCameraVisibilityTest, BadInputIsRejected) {
   Scene scene = CameraScene();
   scene.camera.present = false;

@@ -75,6 +75,12 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
     problem.scene.target.mesh_W.visible.assign(run.target_vertices, 0);
     camera = std::make_unique<perception::TipCameraObserver>(
         problem.scene, problem.scene.target.mesh_W.visible);
+    // The stick slid in along its axis to reach C0; its camera saw the way.
+    if (request.insertion_distance > 0.0) {
+      camera->ObserveInsertion(scene.initial, request.insertion_distance,
+                               request.insertion_step);
+      problem.scene.target.mesh_W.visible = camera->visible();
+    }
   } else {
     problem.scene.target.mesh_W.SetAllVisible();
   }

@@ -22,6 +22,11 @@ struct PlanRunRequest {
   /// Default: tip camera when the scene has a camera block, else all.
   std::optional<VisibilityMode> visibility;
   bool progress = false;  ///< Progress lines on stderr.
+  /// Tip camera only: C0 was reached by sliding the contracted arm in along
+  /// its base axis over this distance (metres), the camera looking ahead
+  /// every insertion_step on the way; 0 starts blind at C0.
+  double insertion_distance = 0.3;
+  double insertion_step = 0.01;
 };
 
 /// The plan and what the run measured around it.

@@ -25,6 +25,12 @@ class TipCameraObserver : public planner::KnotObserver {
   void OnKnot(const planner::PlannedKnot& knot,
               planner::TargetUpdate* update) override;
 
+  /// Looks along the way the contracted arm slid in to C0: the arm at C0
+  /// moved back along its base's z axis by 0, step, 2·step, … up to
+  /// `distance`. Returns the vertices newly seen.
+  int ObserveInsertion(const planner::Configuration& C0, double distance,
+                       double step);
+
   /// Current flags, one per target vertex.
   const std::vector<std::uint8_t>& visible() const { return visible_; }
   int num_visible() const;
@@ -34,6 +40,7 @@ class TipCameraObserver : public planner::KnotObserver {
 
  private:
   TipCameraVisibility camera_;
+  Eigen::Isometry3d X_WBase_;
   std::vector<std::uint8_t> visible_;
   double camera_time_s_ = 0.0;
   int num_observations_ = 0;

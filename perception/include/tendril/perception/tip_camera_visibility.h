@@ -59,6 +59,12 @@ class TipCameraVisibility {
   VisibilityObservation Observe(const planner::Configuration& C,
                                 std::vector<std::uint8_t>* visible) const;
 
+  /// As Observe, with the arm's base moved to X_WBase (e.g. while the
+  /// contracted arm slides into the scene toward C0).
+  VisibilityObservation ObserveWithBase(
+      const Eigen::Isometry3d& X_WBase, const planner::Configuration& C,
+      std::vector<std::uint8_t>* visible) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
