@@ -1,9 +1,9 @@
 #include "tendril/planner/grasp_planner.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "brute_force_geometry.h"
 #include "planner_test_scenes.h"
@@ -50,15 +50,16 @@ BruteVerdict Judge(const Scene& scene, const BruteMesh& target,
   BruteVerdict v;
   for (int k = 0; k < n; ++k) {
     const double w = scene.arm.sections[k].radius;
-    v.target_gap = std::min(v.target_gap, target.MinDistance(samples[k], 1.0) - w);
+    v.target_gap =
+        std::min(v.target_gap, target.MinDistance(samples[k], 1.0) - w);
     for (const BruteObstacle& o : obstacles) {
       v.obstacle_gap =
           std::min(v.obstacle_gap, o.MinDistance(samples[k], 1.0) - w);
     }
     for (int j = k + 2; j < n; ++j) {
       const double d = brute::MinDistance(samples[k], samples[j], 1.0);
-      v.self_margin = std::min(
-          v.self_margin, d - w - scene.arm.sections[j].radius);
+      v.self_margin =
+          std::min(v.self_margin, d - w - scene.arm.sections[j].radius);
     }
   }
   return v;
@@ -78,14 +79,12 @@ void ExpectWholePathFeasible(const Scene& scene, const PlanResult& result) {
     int steps = 1;
     if (j > 0) {
       const Configuration& A = result.knots[j - 1].C;
-      steps = std::max(
-          1, static_cast<int>(std::ceil(
-                 ConfigurationDistance(scene.arm, A, B) / 1e-3)));
+      steps = std::max(1, static_cast<int>(std::ceil(
+                              ConfigurationDistance(scene.arm, A, B) / 1e-3)));
     }
     for (int s = 1; s <= steps; ++s) {
       const Configuration C =
-          j == 0 ? B
-                 : Interpolate(result.knots[j - 1].C, B, double(s) / steps);
+          j == 0 ? B : Interpolate(result.knots[j - 1].C, B, double(s) / steps);
       const BruteVerdict v = Judge(scene, target, obstacles, C);
       ++judged;
       ASSERT_GT(v.obstacle_gap, -kSlack) << "knot " << j << " step " << s;
@@ -116,8 +115,7 @@ void ExpectMetricsConsistent(const Scene& scene, const PlanResult& r) {
     EXPECT_NEAR(r.metrics.avg_collision_checks_per_knot,
                 double(r.total_collision_checks) / r.metrics.knots, 1e-9);
     EXPECT_NEAR(r.metrics.planning_time_per_knot_ms,
-                1e3 * r.metrics.total_planning_time_s / r.metrics.knots,
-                1e-9);
+                1e3 * r.metrics.total_planning_time_s / r.metrics.knots, 1e-9);
   }
   EXPECT_EQ(r.metrics.epsilon, r.force_closure.epsilon);
   EXPECT_EQ(r.status == PlanResult::Status::kForceClosure,
@@ -166,7 +164,8 @@ TEST(GraspPlannerTest, SameSeedSamePlan) {
 TEST(GraspPlannerTest, InfeasibleC0FailsWithAMessage) {
   Scene scene = TeapotU();
   // A post through the middle of the stick.
-  Obstacle post = testing::BoxAt("post", {0.12, -0.10, 0.0}, {0.15, -0.08, 0.1});
+  Obstacle post =
+      testing::BoxAt("post", {0.12, -0.10, 0.0}, {0.15, -0.08, 0.1});
   scene.obstacles.push_back(post);
   const PlanResult r = PlanGrasp({scene}, PlannerOptions::FromScene(scene));
   EXPECT_EQ(r.status, PlanResult::Status::kFailed);
