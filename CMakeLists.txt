@@ -23,6 +23,26 @@ if(TENDRIL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+# The DDS layer (idl/, services/) is optional: the core builds and tests
+# without it.
+find_program(FASTDDSGEN fastddsgen)
+find_package(fastcdr QUIET)
+find_package(fastrtps 2.9 QUIET)
+if(FASTDDSGEN AND fastcdr_FOUND AND fastrtps_FOUND)
+  set(_dds_default ON)
+else()
+  set(_dds_default OFF)
+endif()
+option(TENDRIL_BUILD_DDS "Build the DDS message types and services"
+       ${_dds_default})
+
 add_subdirectory(planner)
 add_subdirectory(perception)
 add_subdirectory(tools)
+if(TENDRIL_BUILD_DDS)
+  add_subdirectory(idl)
+  add_subdirectory(services)
+  add_subdirectory(tests)
+else()
+  message(STATUS "Tendril: DDS layer off (fastddsgen/Fast DDS 2.9 not found)")
+endif()

@@ -17,6 +17,7 @@ PACKAGES=(
   libeigen3-dev libfcl-dev libccd-dev
   libassimp-dev assimp-testmodels libyaml-cpp-dev libqhull-dev libembree-dev
   nlohmann-json3-dev libopencv-dev
+  fastddsgen libfastrtps-dev libfastcdr-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
