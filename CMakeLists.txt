@@ -38,6 +38,7 @@ option(TENDRIL_BUILD_DDS "Build the DDS message types and services"
 
 add_subdirectory(planner)
 add_subdirectory(perception)
+add_subdirectory(executor)
 add_subdirectory(tools)
 if(TENDRIL_BUILD_DDS)
   add_subdirectory(idl)
