@@ -1,1 +1,6 @@
 add_subdirectory(codec)
+add_subdirectory(common)
+add_subdirectory(cli)
+add_subdirectory(executor)
+add_subdirectory(planner)
+add_subdirectory(sim)

@@ -1,0 +1,341 @@
+// tendril-cli: look at and poke a running Tendril system over DDS, like
+// `ros2 topic list/echo`.
+//
+//   tendril-cli topics [--seconds S]        participants' topics and types
+//   tendril-cli echo TOPIC [--count N]      samples as JSON lines
+//   tendril-cli request SCENE [--strategy S] [--seed N] [--plan-id N]
+//                             [--wait] [--timeout S]
+//   tendril-cli control hold|resume|abort
+//
+// Common options: --local (keep traffic on this machine), --domain N.
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tendril/msg/ArmPubSubTypes.h"
+#include "tendril/msg/ExecutorPubSubTypes.h"
+#include "tendril/msg/PartialMeshPubSubTypes.h"
+#include "tendril/msg/PlanPubSubTypes.h"
+#include "tendril/services/codec.h"
+#include "tendril/services/node.h"
+#include "tendril/services/topics.h"
+
+namespace {
+
+using namespace tendril;
+using nlohmann::json;
+namespace topics = services::topics;
+
+constexpr const char* kUsage = R"(usage: tendril-cli COMMAND [options]
+
+commands:
+  topics [--seconds S]       list topics and types seen through discovery
+  echo TOPIC [--count N]     print samples of a Tendril topic as JSON lines
+  request SCENE [--strategy S] [--seed N] [--plan-id N] [--wait]
+          [--timeout S]      ask the planner for a grasp; with --wait, exit 0
+                             on force closure, 1 without, 2 on failure
+  control hold|resume|abort  command the executor
+
+options: --local (traffic stays on this machine), --domain N
+)";
+
+json Header(const std_msgs::msg::Header& h) {
+  return {
+      {"stamp", {{"sec", h.stamp().sec()}, {"nanosec", h.stamp().nanosec()}}},
+      {"frame_id", h.frame_id()}};
+}
+json Config(const msg::ArmConfiguration& c) {
+  json out = json::array();
+  for (const auto& s : c.sections()) {
+    out.push_back({{"length", s.length()},
+                   {"curvature", s.curvature()},
+                   {"phi", s.phi()}});
+  }
+  return out;
+}
+json Vec(const msg::Vector3& v) { return json::array({v.x(), v.y(), v.z()}); }
+json Metrics(const msg::PlanMetrics& m) {
+  return {{"knots", m.knots()},
+          {"planning_time_per_knot_ms", m.planning_time_per_knot_ms()},
+          {"total_planning_time_s", m.total_planning_time_s()},
+          {"avg_collision_checks_per_knot", m.avg_collision_checks_per_knot()},
+          {"path_length_m", m.path_length_m()},
+          {"epsilon", m.epsilon()}};
+}
+
+json ToJson(const msg::ArmState& m) {
+  return {{"header", Header(m.header())}, {"measured", Config(m.measured())}};
+}
+json ToJson(const msg::ArmCommand& m) {
+  return {{"header", Header(m.header())},
+          {"sequence_number", m.sequence_number()},
+          {"setpoint", Config(m.setpoint())}};
+}
+json ToJson(const msg::KnotConfiguration& m) {
+  json contacts = json::array();
+  for (const auto& c : m.contacts()) {
+    contacts.push_back({{"section", c.section()},
+                        {"point", Vec(c.point())},
+                        {"normal", Vec(c.normal())},
+                        {"gap", c.gap()}});
+  }
+  return {{"header", Header(m.header())},
+          {"plan_id", m.plan_id()},
+          {"index", m.index()},
+          {"configuration", Config(m.configuration())},
+          {"moved_section", m.moved_section()},
+          {"contacts", contacts},
+          {"metrics", Metrics(m.metrics())}};
+}
+const char* PlannerStateName(msg::PlannerState s) {
+  switch (s) {
+    case msg::PLANNER_IDLE:
+      return "idle";
+    case msg::PLANNER_PROBING:
+      return "probing";
+    case msg::PLANNER_PAUSED:
+      return "paused";
+    case msg::PLANNER_FORCE_CLOSURE:
+      return "force_closure";
+    case msg::PLANNER_NO_FORCE_CLOSURE:
+      return "no_force_closure";
+    case msg::PLANNER_FAILED:
+      return "failed";
+  }
+  return "unknown";
+}
+json ToJson(const msg::PlannerStatus& m) {
+  return {{"header", Header(m.header())},
+          {"plan_id", m.plan_id()},
+          {"state", PlannerStateName(m.state())},
+          {"message", m.message()},
+          {"metrics", Metrics(m.metrics())}};
+}
+json ToJson(const msg::ExecutorStatus& m) {
+  static const char* names[] = {"idle", "moving", "holding", "stale_state",
+                                "aborted"};
+  return {{"header", Header(m.header())},
+          {"plan_id", m.plan_id()},
+          {"state", names[std::min<int>(m.state(), 4)]},
+          {"knot_index", m.knot_index()},
+          {"rejected_knots", m.rejected_knots()},
+          {"message", m.message()}};
+}
+json ToJson(const msg::GraspRequest& m) {
+  return {{"header", Header(m.header())}, {"plan_id", m.plan_id()},
+          {"scene", m.scene()},           {"target_id", m.target_id()},
+          {"strategy", m.strategy()},     {"seed", m.seed()}};
+}
+json ToJson(const msg::PartialMesh& m) {
+  return {{"header", Header(m.header())},
+          {"version", m.version()},
+          {"is_delta", m.is_delta()},
+          {"base_version", m.base_version()},
+          {"first_vertex", m.first_vertex()},
+          {"vertices", m.vertices().size()},
+          {"first_triangle", m.first_triangle()},
+          {"triangles", m.triangles().size()},
+          {"updates", m.updates().size()}};
+}
+
+template <class PubSubType>
+int Echo(services::Node& node, const std::string& topic,
+         const std::string& profile, long count) {
+  auto reader = node.MakeReader<PubSubType>(topic, profile);
+  typename PubSubType::type sample;
+  long printed = 0;
+  while (!services::StopRequested() && (count <= 0 || printed < count)) {
+    if (!reader.Take(&sample, 0.2)) continue;
+    std::printf("%s\n", ToJson(sample).dump().c_str());
+    std::fflush(stdout);
+    ++printed;
+  }
+  return 0;
+}
+
+class DiscoveryListener
+    : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(
+      eprosima::fastdds::dds::DomainParticipant*,
+      eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    seen_.insert(
+        {info.info.topicName().to_string(), info.info.typeName().to_string()});
+  }
+  void on_subscriber_discovery(
+      eprosima::fastdds::dds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    seen_.insert(
+        {info.info.topicName().to_string(), info.info.typeName().to_string()});
+  }
+  std::set<std::pair<std::string, std::string>> seen() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return seen_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::set<std::pair<std::string, std::string>> seen_;
+};
+
+int Fail(const std::string& what) {
+  std::fprintf(stderr, "tendril-cli: %s\n", what.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  if (command == "-h" || command == "--help") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  services::NodeOptions node_options;
+  std::vector<std::string> args;
+  std::map<std::string, std::string> opts;
+  bool wait = false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--local") {
+      node_options.participant_profile = "tendril_participant_local";
+    } else if (a == "--wait") {
+      wait = true;
+    } else if (a.rfind("--", 0) == 0) {
+      if (i + 1 >= argc) return Fail(a + " needs a value");
+      opts[a] = argv[++i];
+    } else {
+      args.push_back(a);
+    }
+  }
+  if (opts.count("--domain"))
+    node_options.domain_id = std::atoi(opts["--domain"].c_str());
+  services::InstallStopSignals();
+  try {
+    if (command == "topics") {
+      DiscoveryListener listener;
+      node_options.listener = &listener;
+      services::Node node("tendril-cli", node_options);
+      const double seconds =
+          opts.count("--seconds") ? std::atof(opts["--seconds"].c_str()) : 2.0;
+      const double until = services::MonotonicSeconds() + seconds;
+      while (!services::StopRequested() &&
+             services::MonotonicSeconds() < until) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      for (const auto& [topic, type] : listener.seen()) {
+        std::printf("%s  [%s]\n", topic.c_str(), type.c_str());
+      }
+      return 0;
+    }
+    if (command == "echo") {
+      if (args.size() != 1) return Fail("echo needs one TOPIC");
+      const long count =
+          opts.count("--count") ? std::atol(opts["--count"].c_str()) : 0;
+      services::Node node("tendril-cli", node_options);
+      const std::string& t = args[0];
+      if (t == topics::kArmState)
+        return Echo<msg::ArmStatePubSubType>(node, t, "sensor_reader", count);
+      if (t == topics::kArmCommand)
+        return Echo<msg::ArmCommandPubSubType>(node, t, "command_reader",
+                                               count);
+      if (t == topics::kKnots)
+        return Echo<msg::KnotConfigurationPubSubType>(node, t, "knot_reader",
+                                                      count);
+      if (t == topics::kPlannerStatus)
+        return Echo<msg::PlannerStatusPubSubType>(node, t, "latched_reader",
+                                                  count);
+      if (t == topics::kExecutorStatus)
+        return Echo<msg::ExecutorStatusPubSubType>(node, t, "latched_reader",
+                                                   count);
+      if (t == topics::kGraspRequest)
+        return Echo<msg::GraspRequestPubSubType>(node, t, "request_reader",
+                                                 count);
+      if (t == topics::kPartialMesh)
+        return Echo<msg::PartialMeshPubSubType>(node, t, "latched_reader",
+                                                count);
+      return Fail("echo does not know topic " + t);
+    }
+    if (command == "request") {
+      if (args.size() != 1) return Fail("request needs one SCENE");
+      services::Node node("tendril-cli", node_options);
+      auto writer = node.MakeWriter<msg::GraspRequestPubSubType>(
+          topics::kGraspRequest, "request_writer");
+      auto status = node.MakeReader<msg::PlannerStatusPubSubType>(
+          topics::kPlannerStatus, "latched_reader");
+      const double timeout =
+          opts.count("--timeout") ? std::atof(opts["--timeout"].c_str()) : 60.0;
+      const double deadline = services::MonotonicSeconds() + timeout;
+      while (writer.matched() == 0 && services::MonotonicSeconds() < deadline &&
+             !services::StopRequested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (writer.matched() == 0) return Fail("no planner answered in time");
+      msg::GraspRequest req;
+      req.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
+      req.plan_id(opts.count("--plan-id")
+                      ? std::strtoull(opts["--plan-id"].c_str(), nullptr, 10)
+                      : 1);
+      req.scene(args[0]);
+      if (opts.count("--strategy")) req.strategy(opts["--strategy"]);
+      if (opts.count("--seed"))
+        req.seed(std::strtoull(opts["--seed"].c_str(), nullptr, 10));
+      writer.Write(req);
+      if (!wait) return 0;
+      msg::PlannerStatus st;
+      while (!services::StopRequested() &&
+             services::MonotonicSeconds() < deadline) {
+        if (!status.Take(&st, 0.2) || st.plan_id() != req.plan_id()) continue;
+        if (st.state() == msg::PLANNER_FORCE_CLOSURE ||
+            st.state() == msg::PLANNER_NO_FORCE_CLOSURE ||
+            st.state() == msg::PLANNER_FAILED) {
+          std::printf("%s\n", ToJson(st).dump().c_str());
+          return st.state() == msg::PLANNER_FORCE_CLOSURE      ? 0
+                 : st.state() == msg::PLANNER_NO_FORCE_CLOSURE ? 1
+                                                               : 2;
+        }
+      }
+      return Fail("no final planner status in time");
+    }
+    if (command == "control") {
+      if (args.size() != 1) return Fail("control needs hold, resume or abort");
+      msg::ExecutorControl ctl;
+      if (args[0] == "hold")
+        ctl.command(msg::EXECUTOR_HOLD);
+      else if (args[0] == "resume")
+        ctl.command(msg::EXECUTOR_RESUME);
+      else if (args[0] == "abort")
+        ctl.command(msg::EXECUTOR_ABORT);
+      else
+        return Fail("control takes hold, resume or abort");
+      services::Node node("tendril-cli", node_options);
+      auto writer = node.MakeWriter<msg::ExecutorControlPubSubType>(
+          topics::kExecutorControl, "request_writer");
+      const double deadline = services::MonotonicSeconds() + 5.0;
+      while (writer.matched() == 0 && services::MonotonicSeconds() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (writer.matched() == 0) return Fail("no executor answered in time");
+      writer.Write(ctl);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+  return Fail("unknown command " + command + " (see --help)");
+}

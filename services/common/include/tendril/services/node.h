@@ -1,0 +1,159 @@
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tendril::services {
+
+/// How a service joins the DDS domain; every field has a default.
+struct NodeOptions {
+  /// The participant profile of the XML file (tendril_participant: shared
+  /// memory and UDPv4; tendril_participant_local: nothing off the machine).
+  std::string participant_profile = "tendril_participant";
+  /// −1: the TENDRIL_DOMAIN_ID environment variable, else the profile's.
+  int domain_id = -1;
+  /// Optional discovery listener (callbacks run on DDS threads: keep them
+  /// light). Not owned; must outlive the Node.
+  eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+};
+
+/// A typed data writer owned by a Node.
+template <class T>
+class Writer {
+ public:
+  Writer() = default;
+  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : writer_(w) {}
+  /// Publishes one sample; false when DDS refused it.
+  bool Write(const T& sample) const {
+    return writer_ != nullptr && writer_->write(const_cast<T*>(&sample));
+  }
+  /// Readers currently matched.
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus s;
+    if (writer_ == nullptr ||
+        writer_->get_publication_matched_status(s) !=
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      return 0;
+    }
+    return s.current_count;
+  }
+
+ private:
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+/// A typed data reader owned by a Node; read it from a worker thread.
+template <class T>
+class Reader {
+ public:
+  Reader() = default;
+  explicit Reader(eprosima::fastdds::dds::DataReader* r) : reader_(r) {}
+  /// Takes the next valid sample, waiting up to timeout_s; false when none.
+  bool Take(T* sample, double timeout_s = 0.0) const {
+    if (reader_ == nullptr) return false;
+    if (timeout_s > 0.0 && !reader_->wait_for_unread_message(
+                               eprosima::fastrtps::Duration_t(timeout_s))) {
+      return false;
+    }
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(sample, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+  /// Takes every waiting sample and keeps the newest; false when none.
+  bool TakeNewest(T* sample) const {
+    bool any = false;
+    T next;
+    while (Take(&next)) {
+      *sample = std::move(next);
+      any = true;
+    }
+    return any;
+  }
+
+ private:
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+/// One service's DDS participant with its topics, writers and readers.
+///
+/// QoS comes only from the XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE, or
+/// TENDRIL_PROFILES, default deploy/profiles/tendril_profiles.xml of the
+/// source tree). Entities are deleted in reverse order of creation.
+class Node {
+ public:
+  /// Joins the domain. Throws std::runtime_error saying what failed.
+  Node(const std::string& name, const NodeOptions& options = {});
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  /// A writer of `topic` with QoS profile `profile` (e.g. "knot_writer").
+  template <class PubSubType>
+  Writer<typename PubSubType::type> MakeWriter(const std::string& topic,
+                                               const std::string& profile) {
+    return Writer<typename PubSubType::type>(
+        CreateWriter(Topic<PubSubType>(topic), profile));
+  }
+
+  /// A reader of `topic` with QoS profile `profile`.
+  template <class PubSubType>
+  Reader<typename PubSubType::type> MakeReader(const std::string& topic,
+                                               const std::string& profile) {
+    return Reader<typename PubSubType::type>(
+        CreateReader(Topic<PubSubType>(topic), profile));
+  }
+
+  int domain_id() const { return domain_id_; }
+
+ private:
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic* Topic(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    return CreateTopic(name, type);
+  }
+  eprosima::fastdds::dds::Topic* CreateTopic(
+      const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+  eprosima::fastdds::dds::DataWriter* CreateWriter(
+      eprosima::fastdds::dds::Topic* topic, const std::string& profile);
+  eprosima::fastdds::dds::DataReader* CreateReader(
+      eprosima::fastdds::dds::Topic* topic, const std::string& profile);
+
+  std::string name_;
+  int domain_id_ = 0;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::vector<eprosima::fastdds::dds::Topic*> topic_order_;
+  std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
+  std::vector<eprosima::fastdds::dds::DataReader*> readers_;
+};
+
+/// Makes SIGINT and SIGTERM request a clean stop (see StopRequested).
+void InstallStopSignals();
+/// True once SIGINT/SIGTERM arrived or RequestStop() was called.
+bool StopRequested();
+void RequestStop();
+
+/// Nanoseconds on the system clock (for message stamps).
+std::int64_t NowNanoseconds();
+/// Seconds on a monotonic clock (for rates and timeouts).
+double MonotonicSeconds();
+
+}  // namespace tendril::services

@@ -1,0 +1,147 @@
+#include "tendril/services/node.h"
+
+#include <sys/stat.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <stdexcept>
+
+namespace tendril::services {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop.store(true); }
+
+bool Exists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+}  // namespace
+
+Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
+  dds::DomainParticipantFactory* factory =
+      dds::DomainParticipantFactory::get_instance();
+  // Fast DDS itself reads FASTRTPS_DEFAULT_PROFILES_FILE; without it, the
+  // project's file.
+  if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") == nullptr) {
+    const char* env = std::getenv("TENDRIL_PROFILES");
+    const std::string path = env != nullptr
+                                 ? env
+                                 : std::string(TENDRIL_SOURCE_DIR) +
+                                       "/deploy/profiles/tendril_profiles.xml";
+    if (!Exists(path) ||
+        factory->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(name + ": cannot load the QoS profiles " + path);
+    }
+  }
+  int domain = options.domain_id;
+  if (domain < 0) {
+    if (const char* env = std::getenv("TENDRIL_DOMAIN_ID")) {
+      domain = std::atoi(env);
+    }
+  }
+  participant_ =
+      domain >= 0 ? factory->create_participant_with_profile(
+                        domain, options.participant_profile, options.listener)
+                  : factory->create_participant_with_profile(
+                        options.participant_profile, options.listener);
+  if (participant_ == nullptr) {
+    throw std::runtime_error(name +
+                             ": cannot create a participant with "
+                             "profile " +
+                             options.participant_profile);
+  }
+  domain_id_ = participant_->get_domain_id();
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw std::runtime_error(name + ": cannot create publisher/subscriber");
+  }
+}
+
+Node::~Node() {
+  if (participant_ == nullptr) return;
+  for (auto it = readers_.rbegin(); it != readers_.rend(); ++it) {
+    subscriber_->delete_datareader(*it);
+  }
+  for (auto it = writers_.rbegin(); it != writers_.rend(); ++it) {
+    publisher_->delete_datawriter(*it);
+  }
+  if (subscriber_ != nullptr) participant_->delete_subscriber(subscriber_);
+  if (publisher_ != nullptr) participant_->delete_publisher(publisher_);
+  for (auto it = topic_order_.rbegin(); it != topic_order_.rend(); ++it) {
+    participant_->delete_topic(*it);
+  }
+  dds::DomainParticipantFactory::get_instance()->delete_participant(
+      participant_);
+}
+
+dds::Topic* Node::CreateTopic(const std::string& name, dds::TypeSupport type) {
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK &&
+      participant_->find_type(type.get_type_name()).empty()) {
+    throw std::runtime_error(name_ + ": cannot register type " +
+                             type.get_type_name());
+  }
+  dds::Topic* topic = participant_->create_topic(name, type.get_type_name(),
+                                                 dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) {
+    throw std::runtime_error(name_ + ": cannot create topic " + name);
+  }
+  topics_[name] = topic;
+  topic_order_.push_back(topic);
+  return topic;
+}
+
+dds::DataWriter* Node::CreateWriter(dds::Topic* topic,
+                                    const std::string& profile) {
+  dds::DataWriter* w =
+      publisher_->create_datawriter_with_profile(topic, profile);
+  if (w == nullptr) {
+    throw std::runtime_error(name_ + ": cannot create a writer of " +
+                             topic->get_name() + " with profile " + profile);
+  }
+  writers_.push_back(w);
+  return w;
+}
+
+dds::DataReader* Node::CreateReader(dds::Topic* topic,
+                                    const std::string& profile) {
+  dds::DataReader* r =
+      subscriber_->create_datareader_with_profile(topic, profile);
+  if (r == nullptr) {
+    throw std::runtime_error(name_ + ": cannot create a reader of " +
+                             topic->get_name() + " with profile " + profile);
+  }
+  readers_.push_back(r);
+  return r;
+}
+
+void InstallStopSignals() {
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+}
+
+bool StopRequested() { return g_stop.load(); }
+void RequestStop() { g_stop.store(true); }
+
+std::int64_t NowNanoseconds() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+double MonotonicSeconds() {
+  return std::chrono::duration<double>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace tendril::services

@@ -1,0 +1,276 @@
+// tendril-planner: on each grasp request, runs the planner library
+// progressively. Every knot is published the moment it is generated; before
+// planning the next one it waits until the executor has reached the knot
+// (minus a look-ahead), and takes the newest partial mesh, so sections that
+// paused for lack of visible vertices resume when the camera reveals more.
+// Publishes status and, at the end, the same RESULT.json / WORLD.obj as
+// tendril-plan.
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "tendril/msg/ExecutorPubSubTypes.h"
+#include "tendril/msg/PartialMeshPubSubTypes.h"
+#include "tendril/msg/PlanPubSubTypes.h"
+#include "tendril/planner/configuration.h"
+#include "tendril/planner/grasp_planner.h"
+#include "tendril/planner/plan_result_json.h"
+#include "tendril/planner/scene_loader.h"
+#include "tendril/planner/world_export.h"
+#include "tendril/services/codec.h"
+#include "tendril/services/node.h"
+#include "tendril/services/topics.h"
+
+namespace {
+
+using namespace tendril;
+
+constexpr const char* kUsage = R"(usage: tendril-planner [options]
+
+Waits for grasp requests on rt/tendril/planner/request and plans them,
+publishing rt/tendril/planner/knots and rt/tendril/planner/status.
+
+options:
+  --out RESULT.json     write each finished plan (plan-result.md)
+  --world WORLD.obj     write the scene geometry of each plan
+  --lookahead N         plan up to N knots ahead of the executor (1)
+  --visibility MODE     all: every vertex visible; mesh: as the partial mesh
+                        topic says (default all)
+  --once                exit after the first plan
+  --local               keep DDS traffic on this machine
+  --domain N            DDS domain id
+  -h, --help
+)";
+
+void Log(const std::string& text) {
+  std::fprintf(stderr, "tendril-planner: %s\n", text.c_str());
+}
+
+struct Wiring {
+  services::Writer<msg::KnotConfiguration> knots;
+  services::Writer<msg::PlannerStatus> status;
+  services::Reader<msg::ExecutorStatus> executor;
+  services::Reader<msg::PartialMesh> mesh;
+};
+
+void PublishStatus(const Wiring& w, std::uint64_t plan_id,
+                   msg::PlannerState state, const std::string& message,
+                   const planner::PlanMetrics& metrics) {
+  msg::PlannerStatus s;
+  s.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
+  s.plan_id(plan_id);
+  s.state(state);
+  s.message(message);
+  msg::PlanMetrics m;
+  m.knots(metrics.knots);
+  m.planning_time_per_knot_ms(metrics.planning_time_per_knot_ms);
+  m.total_planning_time_s(metrics.total_planning_time_s);
+  m.avg_collision_checks_per_knot(metrics.avg_collision_checks_per_knot);
+  m.path_length_m(metrics.path_length_m);
+  m.epsilon(metrics.epsilon);
+  s.metrics(m);
+  w.status.Write(s);
+}
+
+// Streams knots over DDS and paces planning by the executor's progress.
+class DdsObserver : public planner::KnotObserver {
+ public:
+  DdsObserver(const Wiring& wiring, const planner::Scene& scene,
+              std::uint64_t plan_id, int lookahead, bool mesh_visibility)
+      : w_(wiring),
+        scene_(scene),
+        plan_id_(plan_id),
+        lookahead_(lookahead),
+        mesh_visibility_(mesh_visibility) {}
+
+  void OnKnot(const planner::PlannedKnot& knot,
+              planner::TargetUpdate* update) override {
+    if (knot.index > 0) {
+      metrics_.knots = knot.index;
+      total_s_ += knot.planning_time_s;
+      checks_ += knot.collision_checks;
+      metrics_.path_length_m +=
+          planner::ConfigurationDistance(scene_.arm, previous_, knot.C);
+      metrics_.total_planning_time_s = total_s_;
+      metrics_.planning_time_per_knot_ms = 1e3 * total_s_ / knot.index;
+      metrics_.avg_collision_checks_per_knot = double(checks_) / knot.index;
+    }
+    previous_ = knot.C;
+    w_.knots.Write(services::ToMsg(knot, plan_id_, metrics_));
+    PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
+    WaitForExecutor(knot.index);
+    TakeMesh(update);
+  }
+
+  bool StopRequested() override { return services::StopRequested(); }
+
+ private:
+  void WaitForExecutor(int index) {
+    const int wanted = index - lookahead_;
+    if (wanted < 0) return;
+    bool paused = false;
+    while (!services::StopRequested()) {
+      msg::ExecutorStatus st;
+      if (w_.executor.Take(&st, 0.1)) {
+        reached_ = std::max<long>(reached_, st.knot_index());
+        last_heard_ = services::MonotonicSeconds();
+      }
+      if (reached_ >= wanted) break;
+      if (!paused && services::MonotonicSeconds() - last_heard_ > 1.0) {
+        PublishStatus(
+            w_, plan_id_, msg::PLANNER_PAUSED,
+            "waiting for the executor to reach knot " + std::to_string(wanted),
+            metrics_);
+        paused = true;
+      }
+    }
+  }
+
+  void TakeMesh(planner::TargetUpdate* update) {
+    msg::PartialMesh m;
+    bool changed = false;
+    while (w_.mesh.Take(&m)) {
+      try {
+        services::ApplyMeshMsg(m, &received_);
+        changed = true;
+      } catch (const services::CodecError& e) {
+        Log(std::string("dropped a partial mesh: ") + e.what());
+      }
+    }
+    if (!changed || !mesh_visibility_ || !received_.valid) return;
+    if (received_.mesh_W.num_vertices() ==
+        scene_.target.mesh_W.num_vertices()) {
+      update->has_visibility = true;
+      update->visible = received_.mesh_W.visible;
+    } else if (received_.mesh_W.num_triangles() > 0) {
+      update->has_mesh = true;
+      update->mesh_W = received_.mesh_W;
+    }
+  }
+
+  const Wiring& w_;
+  const planner::Scene& scene_;
+  std::uint64_t plan_id_;
+  int lookahead_;
+  bool mesh_visibility_;
+  planner::PlanMetrics metrics_;
+  planner::Configuration previous_;
+  double total_s_ = 0.0;
+  std::int64_t checks_ = 0;
+  long reached_ = -1;
+  double last_heard_ = services::MonotonicSeconds();
+  services::ReceivedMesh received_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_path, world_path;
+  int lookahead = 1;
+  bool mesh_visibility = false, once = false;
+  services::NodeOptions node_options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--out" && i + 1 < argc) {
+      out_path = argv[++i];
+    } else if (a == "--world" && i + 1 < argc) {
+      world_path = argv[++i];
+    } else if (a == "--lookahead" && i + 1 < argc) {
+      lookahead = std::atoi(argv[++i]);
+      if (lookahead < 0) return Log("--lookahead must be >= 0"), 2;
+    } else if (a == "--visibility" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v != "all" && v != "mesh") return Log("--visibility: all or mesh"), 2;
+      mesh_visibility = v == "mesh";
+    } else if (a == "--once") {
+      once = true;
+    } else if (a == "--local") {
+      node_options.participant_profile = "tendril_participant_local";
+    } else if (a == "--domain" && i + 1 < argc) {
+      node_options.domain_id = std::atoi(argv[++i]);
+    } else {
+      Log("unknown argument " + a + " (see --help)");
+      return 2;
+    }
+  }
+
+  services::InstallStopSignals();
+  try {
+    services::Node node("tendril-planner", node_options);
+    Wiring w{node.MakeWriter<msg::KnotConfigurationPubSubType>(
+                 services::topics::kKnots, "knot_writer"),
+             node.MakeWriter<msg::PlannerStatusPubSubType>(
+                 services::topics::kPlannerStatus, "latched_writer"),
+             node.MakeReader<msg::ExecutorStatusPubSubType>(
+                 services::topics::kExecutorStatus, "latched_reader"),
+             node.MakeReader<msg::PartialMeshPubSubType>(
+                 services::topics::kPartialMesh, "latched_reader")};
+    auto requests = node.MakeReader<msg::GraspRequestPubSubType>(
+        services::topics::kGraspRequest, "request_reader");
+    PublishStatus(w, 0, msg::PLANNER_IDLE, "waiting for a grasp request", {});
+    Log("waiting for grasp requests");
+    while (!services::StopRequested()) {
+      msg::GraspRequest req;
+      if (!requests.Take(&req, 0.2)) continue;
+      Log("request " + std::to_string(req.plan_id()) + ": scene " +
+          req.scene());
+      planner::Scene scene;
+      planner::PlannerOptions options;
+      try {
+        scene = planner::LoadScene(req.scene());
+        options = planner::PlannerOptions::FromScene(scene);
+        if (!req.strategy().empty()) {
+          const auto s = planner::ParseVertexStrategy(req.strategy());
+          if (!s)
+            throw std::invalid_argument("unknown strategy " + req.strategy());
+          options.strategy = *s;
+        }
+        if (req.seed() != 0) options.seed = req.seed();
+      } catch (const std::exception& e) {
+        Log(std::string("request rejected: ") + e.what());
+        PublishStatus(w, req.plan_id(), msg::PLANNER_FAILED, e.what(), {});
+        continue;
+      }
+      if (mesh_visibility) {
+        scene.target.mesh_W.visible.assign(scene.target.mesh_W.num_vertices(),
+                                           0);
+      } else {
+        scene.target.mesh_W.SetAllVisible();
+      }
+      DdsObserver observer(w, scene, req.plan_id(), lookahead, mesh_visibility);
+      const planner::PlanResult r =
+          planner::PlanGrasp({scene}, options, &observer);
+      const msg::PlannerState state =
+          r.status == planner::PlanResult::Status::kForceClosure
+              ? msg::PLANNER_FORCE_CLOSURE
+          : r.status == planner::PlanResult::Status::kNoForceClosure
+              ? msg::PLANNER_NO_FORCE_CLOSURE
+              : msg::PLANNER_FAILED;
+      PublishStatus(w, req.plan_id(), state, r.message, r.metrics);
+      Log(std::string("plan ") + std::to_string(req.plan_id()) + ": " +
+          planner::PlanStatusName(r.status) + ", " +
+          std::to_string(r.metrics.knots) + " knots");
+      try {
+        if (!out_path.empty()) {
+          planner::WritePlanResultJson(
+              scene, r,
+              {planner::VertexStrategyName(options.strategy), options.seed},
+              out_path);
+        }
+        if (!world_path.empty()) planner::WriteWorldObj(scene, world_path);
+      } catch (const std::exception& e) {
+        Log(e.what());
+      }
+      if (once) break;
+    }
+    Log("stopping");
+  } catch (const std::exception& e) {
+    Log(e.what());
+    return 1;
+  }
+  return 0;
+}

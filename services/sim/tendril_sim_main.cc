@@ -1,0 +1,138 @@
+// tendril-sim: the world for development and tests. Loads a scene, moves the
+// arm toward the commanded setpoint under per-section rate limits, and
+// publishes the measured arm state (200 Hz by default). Bad commands are
+// logged and dropped. (The tip camera renderer comes next.)
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "tendril/executor/setpoint_streamer.h"
+#include "tendril/msg/ArmPubSubTypes.h"
+#include "tendril/planner/scene_loader.h"
+#include "tendril/services/codec.h"
+#include "tendril/services/node.h"
+#include "tendril/services/topics.h"
+
+namespace {
+
+using namespace tendril;
+
+constexpr const char* kUsage = R"(usage: tendril-sim --scene SCENE [options]
+
+Simulates the arm of SCENE: follows rt/tendril/arm/command, publishes
+rt/tendril/arm/state.
+
+options:
+  --scene FILE     the scene                                  (required)
+  --rate HZ        arm state rate                             (200)
+  --speed-scale S  the arm's rate limits relative to the executor's (1.5)
+  --local          keep DDS traffic on this machine
+  --domain N       DDS domain id
+  -h, --help
+)";
+
+void Log(const char* fmt, const std::string& text) {
+  std::fprintf(stderr, "tendril-sim: ");
+  std::fprintf(stderr, fmt, text.c_str());
+  std::fprintf(stderr, "\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene_path;
+  double rate = 200.0, speed_scale = 1.5;
+  services::NodeOptions node_options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--scene" && i + 1 < argc) {
+      scene_path = argv[++i];
+    } else if ((a == "--rate" || a == "--speed-scale") && i + 1 < argc) {
+      char* end = nullptr;
+      const double v = std::strtod(argv[++i], &end);
+      if (*end != '\0' || !(v > 0.0)) {
+        Log("%s needs a positive number", a);
+        return 2;
+      }
+      (a == "--rate" ? rate : speed_scale) = v;
+    } else if (a == "--local") {
+      node_options.participant_profile = "tendril_participant_local";
+    } else if (a == "--domain" && i + 1 < argc) {
+      node_options.domain_id = std::atoi(argv[++i]);
+    } else {
+      Log("unknown argument %s (see --help)", a);
+      return 2;
+    }
+  }
+  if (scene_path.empty()) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  planner::Scene scene;
+  try {
+    scene = planner::LoadScene(scene_path);
+  } catch (const std::exception& e) {
+    Log("%s", e.what());
+    return 2;
+  }
+  executor::SectionRateLimit limit;
+  limit.length *= speed_scale;
+  limit.curvature *= speed_scale;
+  limit.phi *= speed_scale;
+  executor::SetpointStreamer arm(
+      scene.arm,
+      std::vector<executor::SectionRateLimit>(scene.arm.num_sections(), limit));
+  arm.Reset(scene.initial);
+
+  services::InstallStopSignals();
+  try {
+    services::Node node("tendril-sim", node_options);
+    auto commands = node.MakeReader<msg::ArmCommandPubSubType>(
+        services::topics::kArmCommand, "command_reader");
+    auto states = node.MakeWriter<msg::ArmStatePubSubType>(
+        services::topics::kArmState, "sensor_writer");
+    Log("scene %s: publishing arm state", scene.name);
+    const auto period = std::chrono::duration<double>(1.0 / rate);
+    auto next_tick = std::chrono::steady_clock::now();
+    std::uint64_t last_sequence = 0;
+    bool any = false;
+    while (!services::StopRequested()) {
+      msg::ArmCommand cmd;
+      while (commands.Take(&cmd)) {
+        try {
+          const planner::Configuration target =
+              services::FromMsg(cmd.setpoint(), scene.arm);
+          if (any && cmd.sequence_number() <= last_sequence) continue;
+          last_sequence = cmd.sequence_number();
+          any = true;
+          const planner::Configuration now = arm.setpoint();
+          arm.Reset(now);
+          arm.Push(target);
+        } catch (const services::CodecError& e) {
+          Log("dropped a bad command: %s", e.what());
+        }
+      }
+      arm.Step(period.count());
+      msg::ArmState state;
+      state.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
+      state.header().frame_id("arm");
+      state.measured(services::ToMsg(arm.setpoint()));
+      states.Write(state);
+      next_tick +=
+          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+              period);
+      std::this_thread::sleep_until(next_tick);
+    }
+    Log("%s", "stopping");
+  } catch (const std::exception& e) {
+    Log("%s", e.what());
+    return 1;
+  }
+  return 0;
+}
