@@ -3,7 +3,7 @@
 // the total planning time as the iteration time and, as counters, the
 // planner's own per-knot time, knots, checks per knot and force closure.
 //
-//   grasp_planner_bench --benchmark_repetitions=10 \
+//   grasp_planner_bench --benchmark_repetitions=10
 //       --benchmark_report_aggregates_only=true
 
 #include <string>

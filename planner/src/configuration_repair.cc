@@ -68,23 +68,43 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
     const SectionFeasibility& s = result.check.sections[i];
     Configuration& q = result.C;
     const double dk = request.step_curvature;
+    // Each change is a small step toward a limit that stops at the limit; a
+    // case none of whose variables can move any more fails ("out of the
+    // physical limits"). Stopping at the limit instead of stepping past it
+    // gives a section bent by less than one step a last flattening, and a
+    // section less than one step short of s_max a last extension.
+    bool changed = false;
+    auto curl = [&](int k) {
+      const double limit = arm.sections[k].curvature_max;
+      changed |= q[k].curvature < limit;
+      q[k].curvature = std::min(limit, q[k].curvature + dk);
+    };
+    auto flatten = [&](int k) {
+      changed |= q[k].curvature > 0.0;
+      q[k].curvature = std::max(0.0, q[k].curvature - dk);
+    };
+    auto extend = [&](int k) {
+      const double limit = arm.sections[k].length_max;
+      changed |= q[k].length < limit;
+      q[k].length = std::min(limit, q[k].length + request.step_length);
+    };
     if (s.obstacle.found()) {
       if (s.obstacle.at_tip || i == 0) {
-        q[i].curvature += dk;  // Case 1 (and case 2 without a sec_{i−1}).
+        curl(i);  // Case 1 (and case 2 without a sec_{i−1}).
         result.actions.push_back({RepairAction::Kind::kCurlTip, i});
       } else {
-        q[i - 1].curvature += dk;  // Case 2.
-        q[i].curvature += dk;
+        curl(i - 1);  // Case 2.
+        curl(i);
         result.actions.push_back({RepairAction::Kind::kCurlBody, i});
       }
     } else if (s.penetration.found()) {
       if (s.penetration.at_tip) {
-        q[i].curvature -= dk;  // Case 3.
+        flatten(i);  // Case 3.
         result.actions.push_back({RepairAction::Kind::kFlattenTip, i});
       } else {
         const int j = i > 0 ? i - 1 : i;  // Case 4.
-        q[j].curvature -= dk;
-        q[j].length += request.step_length;
+        flatten(j);
+        extend(j);
         result.actions.push_back({RepairAction::Kind::kFlattenBody, i});
       }
     }
@@ -96,10 +116,17 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
                                                   s.self_collisions.end()));
       const double sign = q[j].phi < 0.0 ? -1.0 : 1.0;
       q[j].phi = q[j].phi + sign * request.step_phi;
+      changed = true;
       result.actions.push_back({RepairAction::Kind::kTwist, j});
     }
     ++tries_on_i;
     std::string why;
+    if (!changed) {
+      result.message = "repair left the arm's limits: section " +
+                       std::to_string(i + 1) +
+                       "'s repair has reached its limits";
+      return result;
+    }
     if (!WithinLimits(arm, q, &why)) {
       result.message = "repair left the arm's limits: " + why;
       return result;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "tendril/planner/configuration.h"
 #include "tendril/planner/kinematics.h"
@@ -73,6 +75,7 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     return attempt;
   }
   const CrossSectionPolyline& poly = cut.polylines[selection.index];
+  const int num_vertices = poly.num_vertices();
 
   // V: the visible, unreached vertices ahead.
   const double offset = limits.radius + request.aim_gap;
@@ -85,13 +88,32 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   // swinging across would undo the wrap.
   double perimeter = 0.0;
   for (int k = 0; k < poly.num_segments(); ++k) {
-    perimeter += (poly.vertices[(k + 1) % poly.num_vertices()].p_W -
-                  poly.vertices[k].p_W)
-                     .norm();
+    perimeter +=
+        (poly.vertices[(k + 1) % num_vertices].p_W - poly.vertices[k].p_W)
+            .norm();
+  }
+  std::vector<int> ahead = VerticesAhead(poly, selection.closest);
+  Eigen::Vector3d previous = selection.closest.p_W;
+  // The tip runs w_i + aim_gap off the contour, so the contour point nearest
+  // to it can lie past a vertex whose aim point the tip has not reached (a
+  // tip that floated out while other sections moved). That vertex is still
+  // unreached when its aim point lies ahead of the tip along the contour: it
+  // is where the section settles back onto the object.
+  const int behind = selection.closest.segment;
+  if (behind >= 0 && behind < num_vertices &&
+      (poly.closed || behind + 1 < num_vertices)) {
+    const Eigen::Vector3d direction =
+        poly.vertices[(behind + 1) % num_vertices].p_W -
+        poly.vertices[behind].p_W;
+    const Eigen::Vector3d aim =
+        AimPoint(poly, behind, plane.normal_W, offset, &normals);
+    if ((aim - p_tip).dot(direction) > 0.0) {
+      ahead.insert(ahead.begin(), behind);
+      previous = poly.vertices[behind].p_W;
+    }
   }
   double along = 0.0;
-  Eigen::Vector3d previous = selection.closest.p_W;
-  for (int v : VerticesAhead(poly, selection.closest)) {
+  for (int v : ahead) {
     along += (poly.vertices[v].p_W - previous).norm();
     previous = poly.vertices[v].p_W;
     if (poly.closed && along > 0.5 * perimeter) break;
@@ -110,79 +132,100 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     return attempt;
   }
 
-  // The first reachable candidate in the strategy's order.
-  FeasibilityRequest prefix;
-  prefix.verdict_only = true;
-  prefix.stop_at_first_infeasible_section = true;
+  // The candidates in the strategy's order: the first that is reachable and
+  // whose knot can be made feasible gives C_new.
   SectionIkRequest ik;
   ik.current_phi = C_current[section].phi;
   ik.in_plane_tolerance = 1e-9;
-  Configuration C_r;
-  bool found = false;
+  FeasibilityRequest prefix;
+  prefix.verdict_only = true;
+  prefix.stop_at_first_infeasible_section = true;
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  RepairRequest repair;
+  repair.max_tries = request.repair_tries;
+  repair.step_curvature = request.step_curvature;
+  repair.step_length = request.step_length;
+  repair.step_phi = request.step_phi;
+  MotionRequest motion;
+  motion.max_displacement = request.motion_resolution;
+  int num_reachable = 0;
+  KnotOutcome failure = KnotOutcome::kNoReachableVertex;
+  std::string failure_detail;
   for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
     const SectionIkResult sol =
         SolveSectionIk(frames.X_WF[section], aims[k], limits, ik);
     if (!sol.reachable) continue;
-    Configuration candidate = C_current;
-    candidate[section] = sol.config;
-    const FeasibilityResult verdict = checker.Check(candidate, prefix);
-    if (verdict.feasible || verdict.first_infeasible_section > section) {
-      C_r = std::move(candidate);
-      attempt.chosen = k;
-      attempt.aim_W = aims[k];
-      found = true;
-      break;
+    // Algorithm 2 curls and extends the section in its plane P_i, where
+    // poly_i lies; a vertex it could reach only by bending the other way
+    // (φ turned by π) is not reachable by it.
+    if (std::abs(WrapAngle(sol.config.phi - C_current[section].phi)) > 1e-6) {
+      continue;
     }
+    Configuration C_r = C_current;
+    C_r[section] = sol.config;
+    const FeasibilityResult verdict = checker.Check(C_r, prefix);
+    if (!verdict.feasible && verdict.first_infeasible_section <= section) {
+      continue;
+    }
+    ++num_reachable;
+
+    // One small straight-line step toward C_r.
+    const SectionConfig& from = C_current[section];
+    const SectionConfig& to = C_r[section];
+    double u = 1.0;
+    auto limit_step = [&u](double delta, double step) {
+      if (std::abs(delta) > step) u = std::min(u, step / std::abs(delta));
+    };
+    limit_step(to.length - from.length, request.step_length);
+    limit_step(to.curvature - from.curvature, request.step_curvature);
+    limit_step(WrapAngle(to.phi - from.phi), request.step_phi);
+    Configuration C_new = Interpolate(C_current, C_r, u);
+
+    FeasibilityResult check = checker.Check(C_new, full);
+    std::vector<RepairAction> repairs;
+    if (!check.feasible) {
+      RepairResult repaired =
+          RepairConfiguration(checker, C_new, check, repair);
+      repairs = std::move(repaired.actions);
+      if (!repaired.repaired) {
+        failure = KnotOutcome::kRepairFailed;
+        failure_detail = "repair fails: " + repaired.message;
+        continue;
+      }
+      C_new = std::move(repaired.C);
+      check = checker.Check(C_new, full);
+    }
+    // A repair that takes the step back leaves no move: the knot would
+    // repeat C_current and the section would spend its budget standing.
+    if (ConfigurationDistance(arm, C_current, C_new) <
+        request.reached_tolerance) {
+      failure = KnotOutcome::kRepairFailed;
+      failure_detail = "the repair undoes the step";
+      continue;
+    }
+    if (!checker.CheckMotion(C_current, C_new, motion).feasible) {
+      failure = KnotOutcome::kMotionInfeasible;
+      failure_detail = "the straight-line motion to the new knot collides";
+      continue;
+    }
+    attempt.outcome = KnotOutcome::kMoved;
+    attempt.chosen = k;
+    attempt.aim_W = aims[k];
+    attempt.repairs = std::move(repairs);
+    attempt.C_new = std::move(C_new);
+    attempt.contacts = std::move(check.contacts);
+    return attempt;
   }
-  if (!found) {
+  if (num_reachable == 0) {
     attempt.outcome = KnotOutcome::kNoReachableVertex;
     attempt.detail = "none of " + std::to_string(attempt.num_candidates) +
                      " candidate vertices is reachable";
-    return attempt;
+  } else {
+    attempt.outcome = failure;
+    attempt.detail = failure_detail + " (the last of " +
+                     std::to_string(num_reachable) + " reachable candidates)";
   }
-
-  // One small straight-line step toward C_r.
-  const SectionConfig& from = C_current[section];
-  const SectionConfig& to = C_r[section];
-  double u = 1.0;
-  auto limit_step = [&u](double delta, double step) {
-    if (std::abs(delta) > step) u = std::min(u, step / std::abs(delta));
-  };
-  limit_step(to.length - from.length, request.step_length);
-  limit_step(to.curvature - from.curvature, request.step_curvature);
-  limit_step(WrapAngle(to.phi - from.phi), request.step_phi);
-  Configuration C_new = Interpolate(C_current, C_r, u);
-
-  FeasibilityRequest full;
-  full.compute_contacts = true;
-  FeasibilityResult check = checker.Check(C_new, full);
-  if (!check.feasible) {
-    RepairRequest repair;
-    repair.max_tries = request.repair_tries;
-    repair.step_curvature = request.step_curvature;
-    repair.step_length = request.step_length;
-    repair.step_phi = request.step_phi;
-    RepairResult repaired = RepairConfiguration(checker, C_new, check, repair);
-    attempt.repairs = repaired.actions;
-    if (!repaired.repaired) {
-      attempt.outcome = KnotOutcome::kRepairFailed;
-      attempt.detail = "repair fails: " + repaired.message;
-      return attempt;
-    }
-    C_new = std::move(repaired.C);
-    check = checker.Check(C_new, full);
-  }
-
-  MotionRequest motion;
-  motion.max_displacement = request.motion_resolution;
-  if (!checker.CheckMotion(C_current, C_new, motion).feasible) {
-    attempt.outcome = KnotOutcome::kMotionInfeasible;
-    attempt.detail = "the straight-line motion to the new knot collides";
-    return attempt;
-  }
-  attempt.outcome = KnotOutcome::kMoved;
-  attempt.C_new = std::move(C_new);
-  attempt.contacts = std::move(check.contacts);
   return attempt;
 }
 

@@ -69,6 +69,17 @@ TEST(ConfigurationRepairTest, Case3PenetrationAtTipFlattensTheSection) {
   EXPECT_EQ(r.C[0].length, 0.2);
 }
 
+TEST(ConfigurationRepairTest, AFlatteningStepStopsAtStraight) {
+  // Bent by κ = 0.1 (less than one 0.25 step), the tip presses 1.5 mm into
+  // the target; straight it clears it by 0.5 mm. The step stops at κ = 0.
+  Scene scene = ArmScene(1, 0.01, {0.0105, -0.05, 0.15}, {0.1, 0.05, 0.25});
+  const RepairResult r = Repair(scene, {{0.2, 0.1, 0.0}});
+  ASSERT_TRUE(r.repaired) << r.message;
+  ASSERT_EQ(r.actions.size(), 1u);
+  EXPECT_EQ(r.actions.front().kind, Kind::kFlattenTip);
+  EXPECT_EQ(r.C[0].curvature, 0.0);
+}
+
 TEST(ConfigurationRepairTest, Case4PenetrationInTheBodyFlattensAndExtends) {
   // Section 1 bent by 0.2 rad tilts section 2 into the target at z ≈ 0.16,
   // far from section 2's tip (z ≈ 0.3).

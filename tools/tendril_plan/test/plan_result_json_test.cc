@@ -111,10 +111,12 @@ TEST(PlanRunnerTest, TipCameraNeedsACameraAndStartsBlind) {
   EXPECT_GE(run.camera_observations, 1);
   EXPECT_LE(run.visible_vertices, run.target_vertices);
   scene.camera.present = false;
-  EXPECT_THROW(RunPlan(scene, {.visibility = VisibilityMode::kTipCamera}),
-               std::invalid_argument);
-  EXPECT_THROW(RunPlan(scene, {.strategy = std::string("best")}),
-               std::invalid_argument);
+  PlanRunRequest tip_camera;
+  tip_camera.visibility = VisibilityMode::kTipCamera;
+  EXPECT_THROW(RunPlan(scene, tip_camera), std::invalid_argument);
+  PlanRunRequest bad_strategy;
+  bad_strategy.strategy = "best";
+  EXPECT_THROW(RunPlan(scene, bad_strategy), std::invalid_argument);
 }
 
 }  // namespace

@@ -58,7 +58,10 @@ const char* RepairActionName(RepairAction::Kind kind);
 /// the loop closes). A case is "at the tip" when the tip zone of the section
 /// is offending (FeasibilityChecker's tip zone), else "between base and
 /// tip"; case 2 and case 4 of sec_1, which has no sec_0, curl resp. flatten
-/// and extend sec_1 itself. Fails ("repair fails") when one section stays
+/// and extend sec_1 itself. Every change is one small step that stops at the
+/// variable's limit (κ at 0 or κ_max, s at s_max) rather than stepping past
+/// it; a case none of whose variables can move any more is "out of the
+/// physical limits of the arm". Fails ("repair fails") when one section stays
 /// infeasible after max_tries changes, when a change leaves the arm's limits,
 /// or after n·(max_tries+1)·2 changes in all (so it always ends).
 ///

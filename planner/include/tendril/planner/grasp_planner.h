@@ -27,12 +27,21 @@ struct PlannerOptions {
   double step_curvature = 0.25;
   double step_phi = 0.05;
   int repair_tries = 8;
-  double aim_gap = 0.002;  ///< See KnotRequest::aim_gap.
+  double aim_gap = 0.0025;  ///< See KnotRequest::aim_gap.
   double motion_resolution = 1e-3;
   int cone_edges = 8;  ///< Friction cone edges of the force-closure test.
-  /// Sweep the sections from the tip to the base (the order the paper's
-  /// introduction describes) instead of base to tip (its Algorithm 1).
-  bool tip_first = false;
+  /// Sweep the sections from the tip to the base, the order the paper's
+  /// introduction describes ("the tip of the manipulator is made to move a
+  /// small step along the contour ... by extending and curling every arm
+  /// section, starting from the tip section"; "led by the tip"), instead of
+  /// base to tip as its Algorithm 1 lists them. Its Algorithm 1 is silent on
+  /// why; tip first lets the tip take its step along the contour before the
+  /// proximal sections, whose steps carry it rigidly, feed length behind it
+  /// (and their repairs, case 4's "flatten and extend sec_{i−1}", are what
+  /// extends the arm along a tight slot). Both orders reach force closure on
+  /// teapot_u's perturbation grid; tip first did so for every cell with the
+  /// deterministic strategies.
+  bool tip_first = true;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
@@ -104,7 +113,8 @@ const char* PlanStatusName(PlanResult::Status status);
 
 /// Algorithm 1 (GenGrasp): plans a progressive contour-following grasp.
 ///
-/// From C0, sweeps sections 1 … n, each making one small feasible move
+/// From C0, sweeps the sections (n … 1 by default, see
+/// PlannerOptions::tip_first), each making one small feasible move
 /// (Algorithm 2, repaired by Algorithm 3) per sweep, until a whole sweep has
 /// every section paused ("wrapping paused" or its step budget spent); then
 /// tests force closure on the contacts of the final knot. Section i may move
@@ -112,6 +122,23 @@ const char* PlanStatusName(PlanResult::Status status);
 /// κ_max_i/step_curvature) times: the steps one move takes in length and in
 /// curvature to sweep both ranges (the paper's "max", per section since the
 /// ranges differ). Deterministic for a given problem, options and seed.
+///
+/// Where the paper is silent the planner decides as follows (details at
+/// PlannerOptions::tip_first, GenerateKnot, KnotRequest::aim_gap and
+/// RepairConfiguration): sweeps go tip first; a section curls and extends in
+/// its own plane only (φ changes only by Algorithm 3's twist); a target is
+/// reachable when sections 1 … i are feasible with the tip on it, the distal
+/// sections riding along to be repaired after each step; the vertex taken is
+/// the first in the strategy's order toward which a feasible, moving knot
+/// exists (a section pauses only when no vertex of V admits one); "reached"
+/// compares the tip with aim points, so a tip that floated off the contour
+/// aims back onto it; Algorithm 3's steps stop at the limits instead of
+/// stepping past them. Together these let a tight slot's arm first extend
+/// along the slot (sec_1 straight up to the body's tangent point, mostly by
+/// case 4's "flatten and extend sec_{i−1}") and then wrap the distal
+/// sections round, so teapot_u reaches force closure with every strategy
+/// for base shifts of x ± 2 mm and z 0.030 … 0.035 m
+/// (knot_generator_test.cc checks the deterministic ones).
 /// Never throws on bad problems: an infeasible C0, a C0 outside the limits or
 /// a malformed scene give status kFailed with a message.
 PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,

@@ -24,8 +24,14 @@ struct KnotRequest {
   /// The tip aims at the vertex pushed out of the contour, in the section's
   /// plane, by w_i + aim_gap: the backbone cannot lie on the surface, so this
   /// is the paper's "tip at v" for a solid arm. Keep 0 < aim_gap < d_contact
-  /// so the tip touches the target there.
-  double aim_gap = 0.002;
+  /// so the tip touches the target there. The default, 2.5 mm (with
+  /// d_contact = 4 mm), leaves a tip that stops up to 1.5 mm short of its
+  /// aim still in contact, and room for what the offset's tangent-plane
+  /// estimate misses: the surface curving across the tube's height (a body
+  /// that widens above the plane, a spout's underside) and the checker's
+  /// conservative margins. On teapot_u's perturbation grid 2.5–3 mm reach
+  /// force closure clearly more often than 1–2 mm.
+  double aim_gap = 0.0025;
   /// A vertex whose aim point is closer than this to the tip is reached.
   double reached_tolerance = 5e-4;
   /// The motion from C_current to C_new is checked at samples no backbone
@@ -66,16 +72,35 @@ struct KnotAttempt {
 /// point is the one it wraps), lists V — the visible vertices ahead of the
 /// tip in the wrapping direction, at most half a closed loop's perimeter
 /// ahead (the rest lies behind the tip) and at most s_max_i along the
-/// contour, and not already reached — and tries
-/// them in the strategy's order. An unseen vertex between two seen ones does
-/// not hide the seen one beyond: the camera looks ahead of the tip, so the
-/// contour right beside it is often the last part it sees. A vertex is
-/// reachable when the single-section IK puts the tip on its aim point within
-/// limits and sections 1 … i are then feasible (the sections beyond i ride
-/// along rigidly and are put right by Algorithm 3 after the step, so they do
-/// not veto the target). C_new is one step along the straight line from
-/// C_current toward that C_r, repaired when infeasible; the knot is accepted
-/// when the straight-line motion to it is feasible too.
+/// contour, and not already reached — and tries them in the strategy's
+/// order. An unseen vertex between two seen ones does not hide the seen one
+/// beyond: the camera looks ahead of the tip, so the contour right beside it
+/// is often the last part it sees.
+///
+/// Where the paper is silent, these decisions hold:
+///  * "Reached" is judged on aim points, not on the contour: the vertex just
+///    behind the contour point nearest the tip is still unreached when its
+///    aim point lies ahead of the tip along the contour (the tip floated out
+///    past it while other sections moved; aiming there brings the section
+///    back onto the object, where it makes contact).
+///  * Reachable means: the single-section IK puts the tip on v's aim point
+///    within limits and without turning P_i (the section curls and extends
+///    in its plane; a vertex reachable only by bending the other way, φ + π,
+///    is not), and sections 1 … i are feasible at that C_r. The sections
+///    beyond i ride along rigidly and are put right by Algorithm 3 after
+///    each step, so they do not veto the target (judging C_r's distal part,
+///    rigid or repaired, rejects every long extension that the distal
+///    sections would in fact follow step by step).
+///  * C_new is one step along the straight line from C_current toward C_r,
+///    repaired by Algorithm 3 when infeasible, and accepted when the
+///    repaired knot differs from C_current (a repair that undoes the step is
+///    no move) and the straight-line motion to it is feasible. When any of
+///    that fails, the next candidate in the strategy's order is tried: the
+///    vertex chosen is the first (nearest, farthest, random) one toward
+///    which a feasible knot exists, and "wrapping paused" means no vertex of
+///    V admits one. (Pausing at the first failure lets the nearest strategy
+///    stall on a near vertex that only a strong curl reaches, e.g. sec_1
+///    aiming beside its tip and swinging the arm into the object.)
 ///
 /// Every whole-configuration check counts in checker.num_checks().
 KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
