@@ -7,3 +7,17 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
     TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(profiles_test DISCOVERY_TIMEOUT 60)
 endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_executable(check_setpoints multiprocess/check_setpoints.cc)
+  target_include_directories(check_setpoints PRIVATE
+    ${PROJECT_SOURCE_DIR}/planner/test)
+  target_link_libraries(check_setpoints PRIVATE tendril_planner
+                        nlohmann_json::nlohmann_json tendril_options)
+  add_test(NAME distributed_grasp
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/grasp_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:check_setpoints>)
+  set_tests_properties(distributed_grasp PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# The distributed grasp as separate processes on this machine (DDS traffic
+# kept on loopback and shared memory): simulator, executor and planner;
+# tendril-cli asks for a grasp of teapot_u and records every arm command.
+# Checks: the grasp reaches force closure; every recorded setpoint is
+# feasible by an independent brute-force check; every service exits 0 on
+# SIGINT.
+#
+# usage: grasp_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI CHECK_SETPOINTS
+set -u
+src=$1
+sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6
+work=$(mktemp -d)
+scene=$src/deploy/scenes/teapot_u.yaml
+export TENDRIL_DOMAIN_ID=$(( 40 + RANDOM % 150 ))  # Apart from other runs.
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+  [ -n "${KEEP_WORK:-}" ] && echo "work dir $work" || rm -rf "$work"
+}
+trap cleanup EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+"$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
+sim=$!; pids+=($sim)
+"$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
+exe=$!; pids+=($exe)
+"$plan_bin" --local --out "$work/result.json" >"$work/plan.log" 2>&1 &
+plan=$!; pids+=($plan)
+"$cli_bin" echo rt/tendril/arm/command --local >"$work/commands.jsonl" 2>"$work/echo.log" &
+echo_pid=$!; pids+=($echo_pid)
+
+"$cli_bin" request "$scene" --local --strategy nearest --wait \
+  --timeout ${GRASP_TIMEOUT:-240} >"$work/status.json" 2>"$work/request.log"
+code=$?
+[ "$code" -eq 0 ] || fail "request exit $code: $(cat "$work/status.json" "$work/request.log")"
+grep -q '"state":"force_closure"' "$work/status.json" || fail "no force closure: $(cat "$work/status.json")"
+sleep 0.5
+for p in $echo_pid $plan $exe $sim; do
+  kill -INT "$p" 2>/dev/null
+  wait "$p"
+  c=$?
+  [ "$c" -eq 0 ] || fail "process $p exited $c"
+done
+pids=()
+[ -s "$work/result.json" ] || fail "the planner wrote no RESULT.json"
+n=$(wc -l <"$work/commands.jsonl")
+[ "$n" -gt 100 ] || fail "only $n arm commands recorded"
+"$check_bin" "$scene" "$work/commands.jsonl" || fail "infeasible setpoints"
+if [ "$failures" -ne 0 ]; then
+  for f in sim exe plan; do echo "--- $f.log"; tail -5 "$work/$f.log"; done
+fi
+echo "distributed grasp: $((failures == 0 ? 1 : 0)) passed, $((failures == 0 ? 0 : 1)) failed"
+[ "$failures" -eq 0 ]
