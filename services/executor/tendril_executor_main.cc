@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
     bool started = false, holding = false, aborted = false, stale = false;
     planner::Configuration last_accepted;
     std::deque<std::uint32_t> queued_indices;
+    std::deque<msg::KnotConfiguration> pending;
     std::uint32_t reached_index = 0, rejected = 0;
     std::uint64_t plan_id = 0, sequence = 0;
     std::string message;
@@ -155,15 +156,13 @@ int main(int argc, char** argv) {
           Log("dropped a bad arm state: %s", e.what());
         }
       }
-      msg::KnotConfiguration knot_msg;
-      while (knots.Take(&knot_msg)) {
-        if (!started) {
-          message = "knot " + std::to_string(knot_msg.index()) +
-                    " before any arm state: dropped";
-          Log("%s", message);
-          ++rejected;
-          continue;
-        }
+      // Knots wait until the arm's state is known: continuity is checked
+      // against where the arm is.
+      msg::KnotConfiguration incoming;
+      while (knots.Take(&incoming)) pending.push_back(incoming);
+      while (started && !pending.empty()) {
+        const msg::KnotConfiguration knot_msg = pending.front();
+        pending.pop_front();
         try {
           const planner::PlannedKnot knot = services::FromMsg(knot_msg, arm);
           const executor::KnotVerdict v =

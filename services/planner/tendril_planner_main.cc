@@ -103,7 +103,10 @@ class DdsObserver : public planner::KnotObserver {
     TakeMesh(update);
   }
 
-  bool StopRequested() override { return services::StopRequested(); }
+  bool StopRequested() override {
+    return services::StopRequested() || !failure_.empty();
+  }
+  const std::string& failure() const { return failure_; }
 
  private:
   void WaitForExecutor(int index) {
@@ -113,6 +116,13 @@ class DdsObserver : public planner::KnotObserver {
     while (!services::StopRequested()) {
       msg::ExecutorStatus st;
       if (w_.executor.Take(&st, 0.1)) {
+        if (rejected_at_start_ < 0) rejected_at_start_ = st.rejected_knots();
+        if (st.rejected_knots() > rejected_at_start_) {
+          // The executor will never reach a knot it refused: end the plan.
+          failure_ = "the executor rejected a knot: " + st.message();
+          Log(failure_);
+          return;
+        }
         reached_ = std::max<long>(reached_, st.knot_index());
         last_heard_ = services::MonotonicSeconds();
       }
@@ -159,6 +169,8 @@ class DdsObserver : public planner::KnotObserver {
   double total_s_ = 0.0;
   std::int64_t checks_ = 0;
   long reached_ = -1;
+  long rejected_at_start_ = -1;
+  std::string failure_;
   double last_heard_ = services::MonotonicSeconds();
   services::ReceivedMesh received_;
 };
@@ -250,7 +262,9 @@ int main(int argc, char** argv) {
           : r.status == planner::PlanResult::Status::kNoForceClosure
               ? msg::PLANNER_NO_FORCE_CLOSURE
               : msg::PLANNER_FAILED;
-      PublishStatus(w, req.plan_id(), state, r.message, r.metrics);
+      const std::string message =
+          observer.failure().empty() ? r.message : observer.failure();
+      PublishStatus(w, req.plan_id(), state, message, r.metrics);
       Log(std::string("plan ") + std::to_string(req.plan_id()) + ": " +
           planner::PlanStatusName(r.status) + ", " +
           std::to_string(r.metrics.knots) + " knots");

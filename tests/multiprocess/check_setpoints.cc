@@ -10,9 +10,8 @@
 
 #include <cstdio>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "brute_force_geometry.h"
 #include "tendril/planner/configuration.h"
@@ -80,7 +79,8 @@ int main(int argc, char** argv) {
       ++passed;
     } else {
       ++failed;
-      if (failed <= 5) std::fprintf(stderr, "line %d: %s\n", lines, why.c_str());
+      if (failed <= 5)
+        std::fprintf(stderr, "line %d: %s\n", lines, why.c_str());
     }
   }
   std::printf("%d passed, %d failed\n", passed, failed);
