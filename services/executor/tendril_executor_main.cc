@@ -84,10 +84,9 @@ int main(int argc, char** argv) {
         return Log("%s", "bad --curvature-rate"), 2;
     } else if (a == "--phi-rate") {
       if (!number(&limit.phi)) return Log("%s", "bad --phi-rate"), 2;
-    } else if (a == "--local") {
-      node_options.participant_profile = "tendril_participant_local";
-    } else if (a == "--domain" && i + 1 < argc) {
-      node_options.domain_id = std::atoi(argv[++i]);
+    } else if (std::string error; services::ParseNodeOption(
+                   &i, argc, argv, &node_options, &error)) {
+      if (!error.empty()) return Log("%s", error), 2;
     } else {
       Log("unknown argument %s (see --help)", a);
       return 2;

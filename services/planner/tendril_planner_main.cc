@@ -200,10 +200,9 @@ int main(int argc, char** argv) {
       mesh_visibility = v == "mesh";
     } else if (a == "--once") {
       once = true;
-    } else if (a == "--local") {
-      node_options.participant_profile = "tendril_participant_local";
-    } else if (a == "--domain" && i + 1 < argc) {
-      node_options.domain_id = std::atoi(argv[++i]);
+    } else if (std::string error; services::ParseNodeOption(
+                   &i, argc, argv, &node_options, &error)) {
+      if (!error.empty()) return Log(error), 2;
     } else {
       Log("unknown argument " + a + " (see --help)");
       return 2;

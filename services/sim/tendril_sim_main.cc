@@ -61,10 +61,9 @@ int main(int argc, char** argv) {
         return 2;
       }
       (a == "--rate" ? rate : speed_scale) = v;
-    } else if (a == "--local") {
-      node_options.participant_profile = "tendril_participant_local";
-    } else if (a == "--domain" && i + 1 < argc) {
-      node_options.domain_id = std::atoi(argv[++i]);
+    } else if (std::string error; services::ParseNodeOption(
+                   &i, argc, argv, &node_options, &error)) {
+      if (!error.empty()) return Log("%s", error), 2;
     } else {
       Log("unknown argument %s (see --help)", a);
       return 2;

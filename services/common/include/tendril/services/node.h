@@ -145,6 +145,13 @@ class Node {
   std::vector<eprosima::fastdds::dds::DataReader*> readers_;
 };
 
+/// Parses the command-line options every service shares: `--local` (the
+/// tendril_participant_local profile: traffic stays on this machine) and
+/// `--domain N`. Returns true when argv[*i] was one of them (advancing *i
+/// past its value); sets *error when its value is bad.
+bool ParseNodeOption(int* i, int argc, char** argv, NodeOptions* options,
+                     std::string* error);
+
 /// Makes SIGINT and SIGTERM request a clean stop (see StopRequested).
 void InstallStopSignals();
 /// True once SIGINT/SIGTERM arrived or RequestStop() was called.
