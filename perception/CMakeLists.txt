@@ -11,3 +11,6 @@ target_link_libraries(tendril_perception
 if(TENDRIL_BUILD_TESTS)
   tendril_add_tests(tendril_perception ${CMAKE_CURRENT_SOURCE_DIR}/test)
 endif()
+if(TENDRIL_BUILD_BENCHMARKS)
+  tendril_add_benchmarks(tendril_perception ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+endif()

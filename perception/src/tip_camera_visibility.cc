@@ -7,35 +7,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "embree_world.h"
 #include "tendril/planner/kinematics.h"
-#include "tendril/planner/world_export.h"
 
 namespace tendril::perception {
 
 using planner::Configuration;
 
 namespace {
-
-void AddTriangles(RTCDevice device, RTCScene scene,
-                  const planner::TriangleMesh& mesh) {
-  if (mesh.triangles.empty()) return;
-  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-      geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-      mesh.vertices.size()));
-  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
-    for (int a = 0; a < 3; ++a) vb[3 * v + a] = float(mesh.vertices[v][a]);
-  }
-  auto* ib = static_cast<unsigned*>(
-      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                              3 * sizeof(unsigned), mesh.triangles.size()));
-  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
-    for (int a = 0; a < 3; ++a) ib[3 * t + a] = unsigned(mesh.triangles[t][a]);
-  }
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(scene, geom);
-  rtcReleaseGeometry(geom);
-}
 
 bool Occluded(RTCScene scene, const Eigen::Vector3d& origin,
               const Eigen::Vector3d& dir, double tnear, double tfar) {
@@ -67,13 +46,7 @@ struct TipCameraVisibility::Impl {
   TipCameraVisibilityOptions options;
   double tan_half_y = 0.0;
   double tan_half_x = 0.0;
-  RTCDevice device = nullptr;
-  RTCScene world = nullptr;  // Target and obstacles: static.
-
-  ~Impl() {
-    if (world != nullptr) rtcReleaseScene(world);
-    if (device != nullptr) rtcReleaseDevice(device);
-  }
+  std::unique_ptr<internal::EmbreeWorld> embree;
 };
 
 TipCameraVisibility::TipCameraVisibility(
@@ -96,16 +69,7 @@ TipCameraVisibility::TipCameraVisibility(
   impl_->vertices_W = scene.target.mesh_W.vertices;
   impl_->tan_half_y = std::tan(0.5 * cam.fov_y);
   impl_->tan_half_x = impl_->tan_half_y * cam.width / cam.height;
-  impl_->device = rtcNewDevice("threads=1");
-  if (impl_->device == nullptr) {
-    throw std::runtime_error("Embree: could not create a device");
-  }
-  impl_->world = rtcNewScene(impl_->device);
-  AddTriangles(impl_->device, impl_->world, scene.target.mesh_W);
-  for (const planner::Obstacle& obstacle : scene.obstacles) {
-    AddTriangles(impl_->device, impl_->world, planner::ObstacleMesh(obstacle));
-  }
-  rtcCommitScene(impl_->world);
+  impl_->embree = std::make_unique<internal::EmbreeWorld>(scene);
 }
 
 TipCameraVisibility::~TipCameraVisibility() = default;
@@ -136,41 +100,8 @@ VisibilityObservation TipCameraVisibility::ObserveWithBase(
   const Eigen::Isometry3d X_CW = X_WC.inverse();
 
   // The arm as an occluder: round linear curves along the backbone.
-  RTCScene arm_scene = rtcNewScene(m.device);
-  {
-    std::vector<Eigen::Vector4f> points;
-    std::vector<unsigned> starts;
-    for (size_t k = 0; k < C.size(); ++k) {
-      const double bend = C[k].curvature * C[k].length;
-      const int pieces =
-          1 +
-          static_cast<int>(std::ceil(bend * m.options.arm_pieces_per_radian));
-      const unsigned first = static_cast<unsigned>(points.size());
-      for (int j = 0; j <= pieces; ++j) {
-        const Eigen::Vector3d p = planner::BackbonePoint(
-            frames, C, static_cast<int>(k), C[k].length * j / pieces);
-        points.emplace_back(float(p.x()), float(p.y()), float(p.z()),
-                            float(m.arm.sections[k].radius));
-      }
-      for (int j = 0; j < pieces; ++j) starts.push_back(first + j);
-    }
-    RTCGeometry geom =
-        rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE);
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float),
-        points.size()));
-    for (size_t v = 0; v < points.size(); ++v) {
-      for (int a = 0; a < 4; ++a) vb[4 * v + a] = points[v][a];
-    }
-    auto* ib = static_cast<unsigned*>(
-        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
-                                sizeof(unsigned), starts.size()));
-    for (size_t s = 0; s < starts.size(); ++s) ib[s] = starts[s];
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(arm_scene, geom);
-    rtcReleaseGeometry(geom);
-    rtcCommitScene(arm_scene);
-  }
+  RTCScene arm_scene =
+      m.embree->NewArmScene(arm, C, m.options.arm_pieces_per_radian);
 
   // The camera looks out of the arm's round tip end: rays start beyond it.
   const double tip_radius =
@@ -192,7 +123,7 @@ VisibilityObservation TipCameraVisibility::ObserveWithBase(
     const double tnear = 1.001 * tip_radius;
     if (tfar <= tnear) continue;  // Inside the tip's own solid: not seen.
     const Eigen::Vector3d dir = ray_W / distance;
-    if (Occluded(m.world, origin_W, dir, tnear, tfar)) continue;
+    if (Occluded(m.embree->world(), origin_W, dir, tnear, tfar)) continue;
     if (Occluded(arm_scene, origin_W, dir, tnear, tfar)) continue;
     ++seen.seen;
     if ((*visible)[v] == 0) {

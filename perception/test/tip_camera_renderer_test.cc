@@ -1,0 +1,94 @@
+#include "tendril/perception/tip_camera_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace tendril::perception {
+namespace {
+
+// A square plate of the target 0.4 m ahead of a camera at (0, 0, 0.1)
+// looking along +z, and a post (an obstacle) to one side.
+planner::Scene PlateScene() {
+  planner::Scene scene;
+  scene.name = "plate";
+  scene.arm.sections = {{0.01, 0.1, 0.3, 10.0, -M_PI, M_PI}};
+  scene.initial = {{0.1, 0.0, 0.0}};
+  scene.camera.present = true;
+  scene.camera.width = 64;
+  scene.camera.height = 48;
+  scene.camera.fov_y = 1.0;
+  scene.camera.range_min = 0.02;
+  scene.camera.range_max = 1.5;
+  planner::TriangleMesh plate;
+  plate.vertices = {{-0.05, -0.05, 0.5},
+                    {0.05, -0.05, 0.5},
+                    {0.05, 0.05, 0.5},
+                    {-0.05, 0.05, 0.5}};
+  plate.triangles = {{0, 1, 2}, {0, 2, 3}};
+  plate.SetAllVisible();
+  scene.target.mesh_W = plate;
+  planner::Obstacle post;
+  post.name = "post";
+  post.box_size = Eigen::Vector3d(0.02, 0.02, 0.5);
+  post.X_WO.translation() = Eigen::Vector3d(0.15, 0.0, 0.4);
+  scene.obstacles.push_back(post);
+  return scene;
+}
+
+TEST(TipCameraRendererTest, DepthAndColourOfAKnownView) {
+  const planner::Scene scene = PlateScene();
+  TipCameraRenderer renderer(scene);
+  const CameraFrame f = renderer.Render(scene.initial);
+  ASSERT_EQ(f.width, 64);
+  ASSERT_EQ(f.depth.size(), 64u * 48u);
+  const CameraIntrinsics& k = renderer.intrinsics();
+  EXPECT_NEAR(k.fy, 24.0 / std::tan(0.5), 1e-9);
+  // The centre pixel sees the plate 0.4 m away along the axis.
+  const size_t centre = size_t(24) * 64 + 32;
+  EXPECT_NEAR(f.depth[centre], 0.4, 1e-4);
+  EXPECT_EQ(f.is_target[centre], 1);
+  EXPECT_GT(f.rgb[3 * centre], f.rgb[3 * centre + 1]);  // Red.
+  // The plate spans ±0.05 m at 0.4 m: ±k.fx·0.125 pixels round the centre.
+  int target_pixels = 0, other_hits = 0, inside_pixels = 0;
+  for (int v = 0; v < 48; ++v) {
+    for (int u = 0; u < 64; ++u) {
+      const size_t i = size_t(v) * 64 + u;
+      const double x = (u + 0.5 - k.cx) / k.fx, y = (v + 0.5 - k.cy) / k.fy;
+      const bool inside = std::abs(x) < 0.125 && std::abs(y) < 0.125;
+      inside_pixels += inside;
+      if (f.is_target[i]) {
+        ++target_pixels;
+        EXPECT_TRUE(inside || std::abs(std::abs(x) - 0.125) < 0.03 ||
+                    std::abs(std::abs(y) - 0.125) < 0.03)
+            << u << "," << v;
+        EXPECT_NEAR(f.depth[i], 0.4, 1e-4);  // A plane facing the camera.
+      } else if (!std::isnan(f.depth[i])) {
+        ++other_hits;
+      }
+    }
+  }
+  // Exactly the pixels whose centre ray meets the plate (10 x 10 here).
+  EXPECT_EQ(target_pixels, inside_pixels);
+  EXPECT_GT(target_pixels, 50);
+  EXPECT_GT(other_hits, 0);  // The post, off to the side.
+}
+
+TEST(TipCameraRendererTest, NothingInRangeIsNaN) {
+  planner::Scene scene = PlateScene();
+  scene.camera.range_max = 0.3;  // The plate lies beyond.
+  scene.obstacles.clear();
+  TipCameraRenderer renderer(scene);
+  const CameraFrame f = renderer.Render(scene.initial);
+  for (float d : f.depth) EXPECT_TRUE(std::isnan(d));
+  for (std::uint8_t c : f.rgb) EXPECT_EQ(c, 0);
+}
+
+TEST(TipCameraRendererTest, NeedsACamera) {
+  planner::Scene scene = PlateScene();
+  scene.camera.present = false;
+  EXPECT_THROW(TipCameraRenderer{scene}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tendril::perception
