@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
+#include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
@@ -146,6 +148,23 @@ json ToJson(const msg::PartialMesh& m) {
           {"updates", m.updates().size()}};
 }
 
+// Images print their layout, not their pixels.
+json ToJson(const sensor_msgs::msg::Image& m) {
+  return {{"header", Header(m.header())},
+          {"height", m.height()},
+          {"width", m.width()},
+          {"encoding", m.encoding()},
+          {"step", m.step()},
+          {"data_bytes", m.data().size()}};
+}
+json ToJson(const sensor_msgs::msg::CameraInfo& m) {
+  return {{"header", Header(m.header())},
+          {"height", m.height()},
+          {"width", m.width()},
+          {"distortion_model", m.distortion_model()},
+          {"k", m.k()}};
+}
+
 template <class PubSubType>
 int Echo(services::Node& node, const std::string& topic,
          const std::string& profile, long count) {
@@ -265,6 +284,12 @@ int main(int argc, char** argv) {
       if (t == topics::kGraspRequest)
         return Echo<msg::GraspRequestPubSubType>(node, t, "request_reader",
                                                  count);
+      if (t == topics::kTipColor || t == topics::kTipDepth)
+        return Echo<sensor_msgs::msg::ImagePubSubType>(node, t, "sensor_reader",
+                                                       count);
+      if (t == topics::kTipCameraInfo)
+        return Echo<sensor_msgs::msg::CameraInfoPubSubType>(
+            node, t, "sensor_reader", count);
       if (t == topics::kPartialMesh)
         return Echo<msg::PartialMeshPubSubType>(node, t, "latched_reader",
                                                 count);

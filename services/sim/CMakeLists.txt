@@ -1,3 +1,3 @@
 add_executable(tendril-sim tendril_sim_main.cc)
 target_link_libraries(tendril-sim PRIVATE tendril_service_common tendril_codec
-                      tendril_executor tendril_options)
+                      tendril_executor tendril_perception tendril_options)

@@ -1,16 +1,22 @@
 // tendril-sim: the world for development and tests. Loads a scene, moves the
 // arm toward the commanded setpoint under per-section rate limits, and
-// publishes the measured arm state (200 Hz by default). Bad commands are
-// logged and dropped. (The tip camera renderer comes next.)
+// publishes the measured arm state (200 Hz by default) and the tip camera's
+// colour and depth images with its camera info (15 Hz by default, ray cast
+// from the tip frame against the target, the obstacles and the arm). Bad
+// commands are logged and dropped.
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <thread>
 
+#include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
+#include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/executor/setpoint_streamer.h"
 #include "tendril/msg/ArmPubSubTypes.h"
+#include "tendril/perception/tip_camera_renderer.h"
 #include "tendril/planner/scene_loader.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/node.h"
@@ -28,6 +34,7 @@ rt/tendril/arm/state.
 options:
   --scene FILE     the scene                                  (required)
   --rate HZ        arm state rate                             (200)
+  --camera-rate HZ tip camera rate, 0 for none                (15)
   --speed-scale S  the arm's rate limits relative to the executor's (1.5)
   --local          keep DDS traffic on this machine
   --domain N       DDS domain id
@@ -40,11 +47,51 @@ void Log(const char* fmt, const std::string& text) {
   std::fprintf(stderr, "\n");
 }
 
+// The frame as sensor_msgs/Image (rgb8 and 32FC1) and CameraInfo.
+void PublishFrame(const perception::CameraFrame& f,
+                  const perception::CameraIntrinsics& k,
+                  const std_msgs::msg::Header& arm_header,
+                  const services::Writer<sensor_msgs::msg::Image>& color,
+                  const services::Writer<sensor_msgs::msg::Image>& depth,
+                  const services::Writer<sensor_msgs::msg::CameraInfo>& info) {
+  std_msgs::msg::Header header = arm_header;
+  header.frame_id("tip_camera");
+  sensor_msgs::msg::Image c;
+  c.header(header);
+  c.height(f.height);
+  c.width(f.width);
+  c.encoding("rgb8");
+  c.is_bigendian(0);
+  c.step(3 * f.width);
+  c.data(f.rgb);
+  color.Write(c);
+  sensor_msgs::msg::Image d;
+  d.header(header);
+  d.height(f.height);
+  d.width(f.width);
+  d.encoding("32FC1");
+  d.is_bigendian(0);
+  d.step(4 * f.width);
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(f.depth.data());
+  d.data(std::vector<std::uint8_t>(bytes, bytes + 4 * f.depth.size()));
+  depth.Write(d);
+  sensor_msgs::msg::CameraInfo ci;
+  ci.header(header);
+  ci.height(f.height);
+  ci.width(f.width);
+  ci.distortion_model("plumb_bob");
+  ci.d(std::vector<double>(5, 0.0));
+  ci.k({k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1});
+  ci.r({1, 0, 0, 0, 1, 0, 0, 0, 1});
+  ci.p({k.fx, 0, k.cx, 0, 0, k.fy, k.cy, 0, 0, 0, 1, 0});
+  info.Write(ci);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string scene_path;
-  double rate = 200.0, speed_scale = 1.5;
+  double rate = 200.0, speed_scale = 1.5, camera_rate = 15.0;
   services::NodeOptions node_options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -53,14 +100,18 @@ int main(int argc, char** argv) {
       return 0;
     } else if (a == "--scene" && i + 1 < argc) {
       scene_path = argv[++i];
-    } else if ((a == "--rate" || a == "--speed-scale") && i + 1 < argc) {
+    } else if ((a == "--rate" || a == "--speed-scale" ||
+                a == "--camera-rate") &&
+               i + 1 < argc) {
       char* end = nullptr;
       const double v = std::strtod(argv[++i], &end);
-      if (*end != '\0' || !(v > 0.0)) {
+      if (*end != '\0' || !(v > 0.0 || (a == "--camera-rate" && v == 0.0))) {
         Log("%s needs a positive number", a);
         return 2;
       }
-      (a == "--rate" ? rate : speed_scale) = v;
+      (a == "--rate"          ? rate
+       : a == "--camera-rate" ? camera_rate
+                              : speed_scale) = v;
     } else if (std::string error; services::ParseNodeOption(
                    &i, argc, argv, &node_options, &error)) {
       if (!error.empty()) return Log("%s", error), 2;
@@ -96,6 +147,17 @@ int main(int argc, char** argv) {
         services::topics::kArmCommand, "command_reader");
     auto states = node.MakeWriter<msg::ArmStatePubSubType>(
         services::topics::kArmState, "sensor_writer");
+    auto color = node.MakeWriter<sensor_msgs::msg::ImagePubSubType>(
+        services::topics::kTipColor, "sensor_writer");
+    auto depth = node.MakeWriter<sensor_msgs::msg::ImagePubSubType>(
+        services::topics::kTipDepth, "sensor_writer");
+    auto info = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
+        services::topics::kTipCameraInfo, "sensor_writer");
+    std::unique_ptr<perception::TipCameraRenderer> renderer;
+    if (camera_rate > 0.0 && scene.camera.present) {
+      renderer = std::make_unique<perception::TipCameraRenderer>(scene);
+    }
+    double next_frame = services::MonotonicSeconds();
     Log("scene %s: publishing arm state", scene.name);
     const auto period = std::chrono::duration<double>(1.0 / rate);
     auto next_tick = std::chrono::steady_clock::now();
@@ -123,6 +185,11 @@ int main(int argc, char** argv) {
       state.header().frame_id("arm");
       state.measured(services::ToMsg(arm.setpoint()));
       states.Write(state);
+      if (renderer && services::MonotonicSeconds() >= next_frame) {
+        next_frame += 1.0 / camera_rate;
+        PublishFrame(renderer->Render(arm.setpoint()), renderer->intrinsics(),
+                     state.header(), color, depth, info);
+      }
       next_tick +=
           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
               period);
