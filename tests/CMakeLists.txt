@@ -18,6 +18,7 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/grasp_test.sh
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
-                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:check_setpoints>)
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:check_setpoints>
+                   $<TARGET_FILE:tendril-perception>)
   set_tests_properties(distributed_grasp PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

@@ -21,6 +21,9 @@
       <transport_descriptor>
         <transport_id>tendril_shm</transport_id>
         <type>SHM</type>
+        <!-- Initial peers are tried for this many participant ids: a robot
+             runs more than the default 4 processes on one machine. -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <segment_size>8388608</segment_size>
       </transport_descriptor>
       <transport_descriptor>
@@ -32,6 +35,7 @@
       <transport_descriptor>
         <transport_id>tendril_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>

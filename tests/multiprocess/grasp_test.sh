@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # The distributed grasp as separate processes on this machine (DDS traffic
-# kept on loopback and shared memory): simulator, executor and planner;
+# kept on loopback and shared memory): simulator, perception, executor and
+# planner (which plans with every vertex known: the tip camera alone does not
+# reach force closure on teapot_u yet, see the planner issue);
 # tendril-cli asks for a grasp of teapot_u and records every arm command.
 # Checks: the grasp reaches force closure; every recorded setpoint is
 # feasible by an independent brute-force check; every service exits 0 on
 # SIGINT.
 #
 # usage: grasp_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI CHECK_SETPOINTS
+#                      PERCEPTION
 set -u
 src=$1
-sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6
+sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6 perc_bin=$7
 work=$(mktemp -d)
 scene=$src/deploy/scenes/teapot_u.yaml
 export TENDRIL_DOMAIN_ID=$(( 40 + RANDOM % 150 ))  # Apart from other runs.
@@ -24,6 +27,8 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 "$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
 sim=$!; pids+=($sim)
+"$perc_bin" --scene "$scene" --local >"$work/perc.log" 2>&1 &
+perc=$!; pids+=($perc)
 "$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
 exe=$!; pids+=($exe)
 "$plan_bin" --local --out "$work/result.json" >"$work/plan.log" 2>&1 &
@@ -36,9 +41,16 @@ echo_pid=$!; pids+=($echo_pid)
 code=$?
 [ "$code" -eq 0 ] || fail "request exit $code: $(cat "$work/status.json" "$work/request.log")"
 grep -q '"state":"force_closure"' "$work/status.json" || fail "no force closure: $(cat "$work/status.json")"
+timeout 10 "$cli_bin" echo rt/tendril/perception/mesh --local --count 1 >"$work/mesh.json"
+grep -q '"version":' "$work/mesh.json" || fail "no partial mesh message: $(cat "$work/mesh.json")"
 sleep 0.5
-for p in $echo_pid $plan $exe $sim; do
+# SIGINT each, then give it 10 s to exit with status 0.
+for p in $echo_pid $plan $exe $perc $sim; do
   kill -INT "$p" 2>/dev/null
+  for _ in $(seq 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+  if kill -0 "$p" 2>/dev/null; then
+    fail "process $p did not exit on SIGINT"; kill -9 "$p"
+  fi
   wait "$p"
   c=$?
   [ "$c" -eq 0 ] || fail "process $p exited $c"
@@ -49,7 +61,7 @@ n=$(wc -l <"$work/commands.jsonl")
 [ "$n" -gt 100 ] || fail "only $n arm commands recorded"
 "$check_bin" "$scene" "$work/commands.jsonl" || fail "infeasible setpoints"
 if [ "$failures" -ne 0 ]; then
-  for f in sim exe plan; do echo "--- $f.log"; tail -5 "$work/$f.log"; done
+  for f in sim perc exe plan request; do echo "--- $f.log"; tail -5 "$work/$f.log"; done
 fi
 echo "distributed grasp: $((failures == 0 ? 1 : 0)) passed, $((failures == 0 ? 0 : 1)) failed"
 [ "$failures" -eq 0 ]
