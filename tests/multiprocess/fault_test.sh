@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Faults, as separate processes on this machine: kill -9 the planner in the
+# middle of a grasp -> the executor holds the arm (keeps commanding its last
+# setpoint) and says so; kill -9 the simulator -> arm state goes stale, the
+# executor stops streaming and reports it; the executor still exits 0 on
+# SIGINT.
+#
+# usage: fault_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI
+set -u
+src=$1
+sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5
+work=$(mktemp -d)
+scene=$src/deploy/scenes/teapot_u.yaml
+export TENDRIL_DOMAIN_ID=$(( 40 + RANDOM % 150 ))
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+failures=0
+passed=0
+check() {  # check DESCRIPTION COMMAND...
+  local what=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+status() {  # The executor's latest status as JSON.
+  timeout 5 "$cli_bin" echo rt/tendril/executor/status --local --count 1
+}
+
+"$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
+sim=$!; pids+=($sim)
+"$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
+exe=$!; pids+=($exe)
+"$plan_bin" --local >"$work/plan.log" 2>&1 &
+plan=$!; pids+=($plan)
+"$cli_bin" request "$scene" --local --timeout 30 >"$work/request.log" 2>&1
+check "request sent" [ $? -eq 0 ]
+
+# Let a few knots through, then kill the planner outright.
+for _ in $(seq 100); do grep -q "moving" <(status) && break; sleep 0.1; done
+check "executor moving before the fault" grep -q '"state":"moving"' <(status)
+kill -9 "$plan"
+sleep 2
+check "executor holds after the planner died" grep -q '"state":"holding"' <(status)
+timeout 5 "$cli_bin" echo rt/tendril/arm/command --local --count 20 >"$work/held.jsonl"
+check "commands keep coming while holding" [ "$(wc -l <"$work/held.jsonl")" -eq 20 ]
+first=$(head -1 "$work/held.jsonl" | sed 's/.*"setpoint"://')
+last=$(tail -1 "$work/held.jsonl" | sed 's/.*"setpoint"://')
+check "the held setpoint does not move" [ "$first" = "$last" ]
+
+# Now the arm goes silent.
+kill -9 "$sim"
+sleep 1
+check "executor reports stale arm state" grep -q '"state":"stale_state"' <(status)
+timeout 2 "$cli_bin" echo rt/tendril/arm/command --local --count 1 >"$work/after.jsonl"
+check "no commands while the state is stale" [ ! -s "$work/after.jsonl" ]
+grep -q "stale" "$work/exe.log"
+check "executor logged it" [ $? -eq 0 ]
+
+kill -INT "$exe"
+for _ in $(seq 100); do kill -0 "$exe" 2>/dev/null || break; sleep 0.1; done
+wait "$exe"
+check "executor exits 0 on SIGINT" [ $? -eq 0 ]
+pids=()
+if [ "$failures" -ne 0 ]; then
+  for f in exe plan sim; do echo "--- $f.log"; tail -5 "$work/$f.log"; done
+fi
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
