@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -45,6 +46,8 @@ commands:
           [--timeout S]      ask the planner for a grasp; with --wait, exit 0
                              on force closure, 1 without, 2 on failure
   control hold|resume|abort  command the executor
+  inject-garbage             publish one malformed sample on every input
+                             topic (tests: each service must log and drop it)
 
 options: --local (traffic stays on this machine), --domain N
 )";
@@ -335,6 +338,63 @@ int main(int argc, char** argv) {
         }
       }
       return Fail("no final planner status in time");
+    }
+    if (command == "inject-garbage") {
+      services::Node node("tendril-cli", node_options);
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      auto state_w = node.MakeWriter<msg::ArmStatePubSubType>(topics::kArmState,
+                                                              "sensor_writer");
+      auto cmd_w = node.MakeWriter<msg::ArmCommandPubSubType>(
+          topics::kArmCommand, "command_writer");
+      auto knot_w = node.MakeWriter<msg::KnotConfigurationPubSubType>(
+          topics::kKnots, "knot_writer");
+      auto req_w = node.MakeWriter<msg::GraspRequestPubSubType>(
+          topics::kGraspRequest, "request_writer");
+      auto mesh_w = node.MakeWriter<msg::PartialMeshPubSubType>(
+          topics::kPartialMesh, "latched_writer");
+      auto depth_w = node.MakeWriter<sensor_msgs::msg::ImagePubSubType>(
+          topics::kTipDepth, "sensor_writer");
+      auto info_w = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
+          topics::kTipCameraInfo, "sensor_writer");
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(1500));  // Discovery.
+      msg::SectionConfig bad;
+      bad.length(nan);
+      bad.curvature(-5.0);
+      msg::ArmState st;
+      st.measured().sections().push_back(bad);  // Wrong count, NaN.
+      for (int k = 0; k < 3; ++k) state_w.Write(st);
+      msg::ArmCommand cmd;
+      cmd.sequence_number(~0ull);
+      cmd.setpoint().sections().assign(9, bad);
+      for (int k = 0; k < 3; ++k) cmd_w.Write(cmd);
+      msg::KnotConfiguration knot;
+      knot.index(3);
+      knot.moved_section(77);
+      knot.configuration().sections().assign(4, bad);
+      knot_w.Write(knot);
+      msg::GraspRequest req;
+      req.plan_id(999);
+      req.scene("/nonexistent/scene.yaml");
+      req_w.Write(req);
+      msg::PartialMesh mesh;
+      mesh.is_delta(true);
+      mesh.base_version(12345);
+      msg::MeshTriangle t;
+      t.a(1000000);
+      mesh.triangles().push_back(t);
+      mesh_w.Write(mesh);
+      sensor_msgs::msg::Image img;
+      img.width(100);
+      img.height(100);
+      img.encoding("32FC1");
+      img.step(400);
+      img.data().resize(17);  // Far too short.
+      for (int k = 0; k < 3; ++k) depth_w.Write(img);
+      sensor_msgs::msg::CameraInfo ci;  // No focal length.
+      for (int k = 0; k < 3; ++k) info_w.Write(ci);
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      return 0;
     }
     if (command == "control") {
       if (args.size() != 1) return Fail("control needs hold, resume or abort");
