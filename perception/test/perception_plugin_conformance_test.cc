@@ -128,8 +128,8 @@ TEST_P(PluginConformanceTest, MalformedFramesAreRejectedAndChangeNothing) {
 
 INSTANTIATE_TEST_SUITE_P(EveryPlugin, PluginConformanceTest,
                          ::testing::ValuesIn(PerceptionPluginRegistry::Names()),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           return info.param;
+                         [](const ::testing::TestParamInfo<std::string>& p) {
+                           return p.param;
                          });
 
 TEST(PerceptionPluginRegistryTest, NamesAreUniqueAndUnknownIsNull) {
