@@ -323,6 +323,9 @@ int main(int argc, char** argv) {
       if (opts.count("--seed"))
         req.seed(std::strtoull(opts["--seed"].c_str(), nullptr, 10));
       writer.Write(req);
+      if (!writer.WaitForAcknowledgments(5.0)) {
+        return Fail("the planner did not acknowledge the request");
+      }
       if (!wait) return 0;
       msg::PlannerStatus st;
       while (!services::StopRequested() &&
@@ -393,7 +396,10 @@ int main(int argc, char** argv) {
       for (int k = 0; k < 3; ++k) depth_w.Write(img);
       sensor_msgs::msg::CameraInfo ci;  // No focal length.
       for (int k = 0; k < 3; ++k) info_w.Write(ci);
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      knot_w.WaitForAcknowledgments(5.0);
+      req_w.WaitForAcknowledgments(5.0);
+      mesh_w.WaitForAcknowledgments(5.0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
       return 0;
     }
     if (command == "control") {
@@ -416,7 +422,9 @@ int main(int argc, char** argv) {
       }
       if (writer.matched() == 0) return Fail("no executor answered in time");
       writer.Write(ctl);
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      if (!writer.WaitForAcknowledgments(5.0)) {
+        return Fail("the executor did not acknowledge the command");
+      }
       return 0;
     }
   } catch (const std::exception& e) {

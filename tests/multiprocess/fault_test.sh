@@ -39,7 +39,11 @@ plan=$!; pids+=($plan)
 check "request sent" [ $? -eq 0 ]
 
 # Let a few knots through, then kill the planner outright.
-for _ in $(seq 100); do grep -q "moving" <(status) && break; sleep 0.1; done
+deadline=$((SECONDS + 30))
+while [ "$SECONDS" -lt "$deadline" ]; do
+  grep -q '"state":"moving"' <(status) && break
+  sleep 0.1
+done
 check "executor moving before the fault" grep -q '"state":"moving"' <(status)
 kill -9 "$plan"
 sleep 2

@@ -38,6 +38,15 @@ class Writer {
   bool Write(const T& sample) const {
     return writer_ != nullptr && writer_->write(const_cast<T*>(&sample));
   }
+  /// Waits until every matched reliable reader acknowledged what was
+  /// written (before deleting the writer, so the last sample is not lost);
+  /// false on timeout.
+  bool WaitForAcknowledgments(double timeout_s) const {
+    return writer_ != nullptr &&
+           writer_->wait_for_acknowledgments(
+               eprosima::fastrtps::Duration_t(timeout_s)) ==
+               eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   /// Readers currently matched.
   int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus s;
