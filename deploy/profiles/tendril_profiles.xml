@@ -121,6 +121,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
     </data_writer>
     <data_reader profile_name="knot_reader">

@@ -113,9 +113,10 @@ dds::DataWriter* Node::CreateWriter(dds::Topic* topic,
 }
 
 dds::DataReader* Node::CreateReader(dds::Topic* topic,
-                                    const std::string& profile) {
-  dds::DataReader* r =
-      subscriber_->create_datareader_with_profile(topic, profile);
+                                    const std::string& profile,
+                                    DataSignal* signal) {
+  dds::DataReader* r = subscriber_->create_datareader_with_profile(
+      topic, profile, signal, dds::StatusMask::data_available());
   if (r == nullptr) {
     throw std::runtime_error(name_ + ": cannot create a reader of " +
                              topic->get_name() + " with profile " + profile);

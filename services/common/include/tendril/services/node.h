@@ -1,16 +1,20 @@
 #pragma once
 
+#include <chrono>
+#include <condition_variable>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -62,25 +66,49 @@ class Writer {
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 
+/// Wakes a waiting worker thread when data arrives. The DDS callback only
+/// bumps a counter and notifies: no work happens on DDS threads.
+class DataSignal : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++generation_;
+    }
+    cv_.notify_all();
+  }
+  std::uint64_t generation() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return generation_;
+  }
+  /// Waits until the generation differs from `seen` or the timeout passes.
+  void WaitPast(std::uint64_t seen, double timeout_s) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                 [&] { return generation_ != seen; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t generation_ = 0;
+};
+
 /// A typed data reader owned by a Node; read it from a worker thread.
 template <class T>
 class Reader {
  public:
   Reader() = default;
-  explicit Reader(eprosima::fastdds::dds::DataReader* r) : reader_(r) {}
+  Reader(eprosima::fastdds::dds::DataReader* r, DataSignal* signal)
+      : reader_(r), signal_(signal) {}
   /// Takes the next valid sample, waiting up to timeout_s; false when none.
   bool Take(T* sample, double timeout_s = 0.0) const {
     if (reader_ == nullptr) return false;
-    if (timeout_s > 0.0 && !reader_->wait_for_unread_message(
-                               eprosima::fastrtps::Duration_t(timeout_s))) {
-      return false;
-    }
-    eprosima::fastdds::dds::SampleInfo info;
-    while (reader_->take_next_sample(sample, &info) ==
-           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) return true;
-    }
-    return false;
+    const std::uint64_t seen = signal_ != nullptr ? signal_->generation() : 0;
+    if (TakeNow(sample)) return true;
+    if (timeout_s <= 0.0 || signal_ == nullptr) return false;
+    signal_->WaitPast(seen, timeout_s);
+    return TakeNow(sample);
   }
   /// Takes every waiting sample and keeps the newest; false when none.
   bool TakeNewest(T* sample) const {
@@ -94,7 +122,17 @@ class Reader {
   }
 
  private:
+  bool TakeNow(T* sample) const {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(sample, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  DataSignal* signal_ = nullptr;
 };
 
 /// One service's DDS participant with its topics, writers and readers.
@@ -122,8 +160,10 @@ class Node {
   template <class PubSubType>
   Reader<typename PubSubType::type> MakeReader(const std::string& topic,
                                                const std::string& profile) {
+    signals_.push_back(std::make_unique<DataSignal>());
     return Reader<typename PubSubType::type>(
-        CreateReader(Topic<PubSubType>(topic), profile));
+        CreateReader(Topic<PubSubType>(topic), profile, signals_.back().get()),
+        signals_.back().get());
   }
 
   int domain_id() const { return domain_id_; }
@@ -141,7 +181,8 @@ class Node {
   eprosima::fastdds::dds::DataWriter* CreateWriter(
       eprosima::fastdds::dds::Topic* topic, const std::string& profile);
   eprosima::fastdds::dds::DataReader* CreateReader(
-      eprosima::fastdds::dds::Topic* topic, const std::string& profile);
+      eprosima::fastdds::dds::Topic* topic, const std::string& profile,
+      DataSignal* signal);
 
   std::string name_;
   int domain_id_ = 0;
@@ -152,6 +193,8 @@ class Node {
   std::vector<eprosima::fastdds::dds::Topic*> topic_order_;
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
   std::vector<eprosima::fastdds::dds::DataReader*> readers_;
+  // Outlive the readers they listen to (deleted after them).
+  std::vector<std::unique_ptr<DataSignal>> signals_;
 };
 
 /// Parses the command-line options every service shares: `--local` (the
