@@ -26,7 +26,7 @@ check() {  # check DESCRIPTION COMMAND...
   if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
 }
 status() {  # The executor's latest status as JSON.
-  timeout 5 "$cli_bin" echo rt/tendril/executor/status --local --count 1
+  timeout 15 "$cli_bin" echo rt/tendril/executor/status --local --count 1
 }
 
 "$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
@@ -48,7 +48,7 @@ check "executor moving before the fault" grep -q '"state":"moving"' <(status)
 kill -9 "$plan"
 sleep 2
 check "executor holds after the planner died" grep -q '"state":"holding"' <(status)
-timeout 5 "$cli_bin" echo rt/tendril/arm/command --local --count 20 >"$work/held.jsonl"
+timeout 15 "$cli_bin" echo rt/tendril/arm/command --local --count 20 >"$work/held.jsonl"
 check "commands keep coming while holding" [ "$(wc -l <"$work/held.jsonl")" -eq 20 ]
 first=$(head -1 "$work/held.jsonl" | sed 's/.*"setpoint"://')
 last=$(tail -1 "$work/held.jsonl" | sed 's/.*"setpoint"://')

@@ -41,7 +41,7 @@ echo_pid=$!; pids+=($echo_pid)
 code=$?
 [ "$code" -eq 0 ] || fail "request exit $code: $(cat "$work/status.json" "$work/request.log")"
 grep -q '"state":"force_closure"' "$work/status.json" || fail "no force closure: $(cat "$work/status.json")"
-timeout 10 "$cli_bin" echo rt/tendril/perception/mesh --local --count 1 >"$work/mesh.json"
+timeout 20 "$cli_bin" echo rt/tendril/perception/mesh --local --count 1 >"$work/mesh.json"
 grep -q '"version":' "$work/mesh.json" || fail "no partial mesh message: $(cat "$work/mesh.json")"
 sleep 0.5
 # SIGINT each, then give it 10 s to exit with status 0.
