@@ -5,6 +5,9 @@
 # comparison, and says where the RESULT.json, WORLD.obj and PNG files are.
 #
 # usage: deploy/demo.sh [SCENE]
+#        deploy/demo.sh --distributed [SCENE]   the same grasp over DDS: sim,
+#          perception, executor and planner as separate processes on this
+#          machine (traffic kept local), shut down on exit or Ctrl-C
 # Environment: TENDRIL_OUT (default <repo>/out), TENDRIL_BUILD_DIR,
 # TENDRIL_VISIBILITY (all | tip-camera; default all: every vertex known, as
 # the paper's Table I timing assumes; the tip-camera run is shown after).
@@ -13,12 +16,38 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD_DIR=${TENDRIL_BUILD_DIR:-$ROOT/build}
 OUT=${TENDRIL_OUT:-$ROOT/out}
-SCENE=${1:-$ROOT/deploy/scenes/teapot_u.yaml}
+DISTRIBUTED=0
+if [ "${1:-}" = "--distributed" ]; then
+  DISTRIBUTED=1
+  shift
+fi
+SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
 VISIBILITY=${TENDRIL_VISIBILITY:-all}
 
 "$ROOT/deploy/setup.sh"
 mkdir -p "$OUT"
 name=$(basename "$SCENE" .yaml)
+
+if [ "$DISTRIBUTED" -eq 1 ]; then
+  S=$BUILD_DIR/services
+  pids=()
+  stop_all() {
+    for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
+    for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+  }
+  trap stop_all EXIT INT TERM
+  "$S/sim/tendril-sim" --scene "$SCENE" --local 2>"$OUT/sim.log" & pids+=($!)
+  "$S/perception/tendril-perception" --scene "$SCENE" --local 2>"$OUT/perception.log" & pids+=($!)
+  "$S/executor/tendril-executor" --scene "$SCENE" --local 2>"$OUT/executor.log" & pids+=($!)
+  "$S/planner/tendril-planner" --local --out "$OUT/$name-distributed.json" \
+    --world "$OUT/$name-world.obj" 2>"$OUT/planner.log" & pids+=($!)
+  echo "== $name over DDS: four services started (logs in $OUT/*.log)"
+  status=0
+  "$S/cli/tendril-cli" request "$SCENE" --local --wait --timeout 600 || status=$?
+  echo "   planner result: exit $status (0 force closure, 1 none, 2 failed)"
+  echo "   $OUT/$name-distributed.json  $OUT/$name-world.obj"
+  exit "$status"
+fi
 
 for strategy in farthest nearest random; do
   echo
