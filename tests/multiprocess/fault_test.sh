@@ -9,22 +9,7 @@
 set -u
 src=$1
 sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5
-work=$(mktemp -d)
-scene=$src/deploy/scenes/teapot_u.yaml
-export TENDRIL_DOMAIN_ID=$(( 40 + RANDOM % 150 ))
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-failures=0
-passed=0
-check() {  # check DESCRIPTION COMMAND...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/common.sh"
 status() {  # The executor's latest status as JSON.
   timeout 15 "$cli_bin" echo rt/tendril/executor/status --local --count 1
 }
@@ -63,10 +48,7 @@ check "no commands while the state is stale" [ ! -s "$work/after.jsonl" ]
 grep -q "stale" "$work/exe.log"
 check "executor logged it" [ $? -eq 0 ]
 
-kill -INT "$exe"
-for _ in $(seq 100); do kill -0 "$exe" 2>/dev/null || break; sleep 0.1; done
-wait "$exe"
-check "executor exits 0 on SIGINT" [ $? -eq 0 ]
+stop_gracefully "$exe"
 pids=()
 if [ "$failures" -ne 0 ]; then
   for f in exe plan sim; do echo "--- $f.log"; tail -5 "$work/$f.log"; done

@@ -8,22 +8,7 @@
 set -u
 src=$1
 sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 perc_bin=$6
-work=$(mktemp -d)
-scene=$src/deploy/scenes/teapot_u.yaml
-export TENDRIL_DOMAIN_ID=$(( 40 + RANDOM % 150 ))
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-failures=0
-passed=0
-check() {
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/common.sh"
 
 "$sim_bin" --scene "$scene" --local --camera-rate 5 >"$work/sim.log" 2>&1 &
 sim=$!; pids+=($sim)
@@ -51,12 +36,7 @@ check "perception dropped the bad depth frame or camera info" \
 for p in $plan $exe $perc $sim; do
   check "process $p still running" kill -0 "$p"
 done
-for p in $plan $exe $perc $sim; do
-  kill -INT "$p" 2>/dev/null
-  for _ in $(seq 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-  wait "$p"
-  check "process $p exits 0 on SIGINT" [ $? -eq 0 ]
-done
+for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
 if [ "$failures" -ne 0 ]; then
   for f in sim perc exe plan; do echo "--- $f.log"; cat "$work/$f.log"; done

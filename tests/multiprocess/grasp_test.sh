@@ -13,17 +13,7 @@
 set -u
 src=$1
 sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6 perc_bin=$7
-work=$(mktemp -d)
-scene=$src/deploy/scenes/teapot_u.yaml
-export TENDRIL_DOMAIN_ID=$(( 40 + RANDOM % 150 ))  # Apart from other runs.
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
-  [ -n "${KEEP_WORK:-}" ] && echo "work dir $work" || rm -rf "$work"
-}
-trap cleanup EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "$0")/common.sh"
 
 "$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
 sim=$!; pids+=($sim)
@@ -44,17 +34,7 @@ grep -q '"state":"force_closure"' "$work/status.json" || fail "no force closure:
 timeout 20 "$cli_bin" echo rt/tendril/perception/mesh --local --count 1 >"$work/mesh.json"
 grep -q '"version":' "$work/mesh.json" || fail "no partial mesh message: $(cat "$work/mesh.json")"
 sleep 0.5
-# SIGINT each, then give it 10 s to exit with status 0.
-for p in $echo_pid $plan $exe $perc $sim; do
-  kill -INT "$p" 2>/dev/null
-  for _ in $(seq 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-  if kill -0 "$p" 2>/dev/null; then
-    fail "process $p did not exit on SIGINT"; kill -9 "$p"
-  fi
-  wait "$p"
-  c=$?
-  [ "$c" -eq 0 ] || fail "process $p exited $c"
-done
+for p in $echo_pid $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
 [ -s "$work/result.json" ] || fail "the planner wrote no RESULT.json"
 n=$(wc -l <"$work/commands.jsonl")
@@ -63,5 +43,5 @@ n=$(wc -l <"$work/commands.jsonl")
 if [ "$failures" -ne 0 ]; then
   for f in sim perc exe plan request; do echo "--- $f.log"; tail -5 "$work/$f.log"; done
 fi
-echo "distributed grasp: $((failures == 0 ? 1 : 0)) passed, $((failures == 0 ? 0 : 1)) failed"
+echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
