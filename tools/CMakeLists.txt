@@ -21,4 +21,7 @@ if(TENDRIL_BUILD_TESTS)
                    $<TARGET_FILE:tendril-plan> ${PROJECT_SOURCE_DIR})
   tendril_add_tests(tendril_plan_tool ${CMAKE_CURRENT_SOURCE_DIR}/tendril_plan/test)
   target_link_libraries(plan_result_json_test PRIVATE nlohmann_json::nlohmann_json)
+  # The planner's independent brute-force path check.
+  target_include_directories(tip_camera_plan_test
+                             PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
 endif()

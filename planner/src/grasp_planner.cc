@@ -133,8 +133,9 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
   double planning_s = Seconds(start, Clock::now());
   std::int64_t checks_at_last_knot = 0;
   auto emit = [&](Configuration C, int moved, std::vector<Contact> contacts,
-                  double time_s) {
+                  double time_s, bool probing) {
     PlannedKnot knot;
+    knot.probing = probing;
     knot.index = static_cast<int>(result.knots.size());
     knot.tips_W = TipPoints(arm, C);
     knot.C = std::move(C);
@@ -176,7 +177,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
     }
     return !observer->StopRequested();
   };
-  emit(scene.initial, -1, c0.contacts, 0.0);
+  emit(scene.initial, -1, c0.contacts, 0.0, false);
 
   std::vector<int> moves_left(n);
   for (int i = 0; i < n; ++i) {
@@ -207,6 +208,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
       if (moves_left[i] <= 0) continue;
       if (static_cast<int>(result.knots.size()) > options.max_knots) break;
       const Clock::time_point t0 = Clock::now();
+      request.explore_unseen = options.probe_with_tip && i == n - 1;
       KnotAttempt attempt =
           GenerateKnot(*checker, *xmesh, *normals, C, i, request, &rng);
       const double dt = Seconds(t0, Clock::now());
@@ -218,9 +220,13 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
       --moves_left[i];
       C = attempt.C_new;
       contacts = attempt.contacts;
-      stopped =
-          !emit(attempt.C_new, i, std::move(attempt.contacts), time_since_knot);
+      stopped = !emit(attempt.C_new, i, std::move(attempt.contacts),
+                      time_since_knot, attempt.explored);
       time_since_knot = 0.0;
+      // While the tip probes, the sections behind it hold: their steps
+      // carry the tip, and with it the camera, away from the contour it is
+      // turning to look at.
+      if (attempt.explored) break;
     }
     if (all_paused ||
         static_cast<int>(result.knots.size()) > options.max_knots) {

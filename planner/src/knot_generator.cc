@@ -113,12 +113,16 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     }
   }
   double along = 0.0;
+  int num_unseen = 0;
   for (int v : ahead) {
     along += (poly.vertices[v].p_W - previous).norm();
     previous = poly.vertices[v].p_W;
     if (poly.closed && along > 0.5 * perimeter) break;
     if (along > limits.length_max) break;
-    if (!poly.vertices[v].visible) continue;
+    if (!poly.vertices[v].visible) {
+      ++num_unseen;
+      continue;
+    }
     const Eigen::Vector3d aim =
         AimPoint(poly, v, plane.normal_W, offset, &normals);
     if ((aim - p_tip).norm() < request.reached_tolerance) continue;
@@ -126,20 +130,7 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     aims.push_back(aim);
   }
   attempt.num_candidates = static_cast<int>(V.size());
-  if (V.empty()) {
-    attempt.outcome = KnotOutcome::kNoVisibleVertex;
-    attempt.detail = "no visible, unreached vertex ahead";
-    return attempt;
-  }
 
-  // The candidates in the strategy's order: the first that is reachable and
-  // whose knot can be made feasible gives C_new.
-  SectionIkRequest ik;
-  ik.current_phi = C_current[section].phi;
-  ik.in_plane_tolerance = 1e-9;
-  FeasibilityRequest prefix;
-  prefix.verdict_only = true;
-  prefix.stop_at_first_infeasible_section = true;
   FeasibilityRequest full;
   full.compute_contacts = true;
   RepairRequest repair;
@@ -149,28 +140,11 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   repair.step_phi = request.step_phi;
   MotionRequest motion;
   motion.max_displacement = request.motion_resolution;
-  int num_reachable = 0;
   KnotOutcome failure = KnotOutcome::kNoReachableVertex;
   std::string failure_detail;
-  for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
-    const SectionIkResult sol =
-        SolveSectionIk(frames.X_WF[section], aims[k], limits, ik);
-    if (!sol.reachable) continue;
-    // Algorithm 2 curls and extends the section in its plane P_i, where
-    // poly_i lies; a vertex it could reach only by bending the other way
-    // (φ turned by π) is not reachable by it.
-    if (std::abs(WrapAngle(sol.config.phi - C_current[section].phi)) > 1e-6) {
-      continue;
-    }
-    Configuration C_r = C_current;
-    C_r[section] = sol.config;
-    const FeasibilityResult verdict = checker.Check(C_r, prefix);
-    if (!verdict.feasible && verdict.first_infeasible_section <= section) {
-      continue;
-    }
-    ++num_reachable;
-
-    // One small straight-line step toward C_r.
+  // One small straight-line step from C_current toward C_r, repaired by
+  // Algorithm 3 when infeasible; true and attempt filled when it moves.
+  auto step_toward = [&](const Configuration& C_r) {
     const SectionConfig& from = C_current[section];
     const SectionConfig& to = C_r[section];
     double u = 1.0;
@@ -191,7 +165,7 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
       if (!repaired.repaired) {
         failure = KnotOutcome::kRepairFailed;
         failure_detail = "repair fails: " + repaired.message;
-        continue;
+        return false;
       }
       C_new = std::move(repaired.C);
       check = checker.Check(C_new, full);
@@ -202,19 +176,88 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
         request.reached_tolerance) {
       failure = KnotOutcome::kRepairFailed;
       failure_detail = "the repair undoes the step";
-      continue;
+      return false;
     }
     if (!checker.CheckMotion(C_current, C_new, motion).feasible) {
       failure = KnotOutcome::kMotionInfeasible;
       failure_detail = "the straight-line motion to the new knot collides";
-      continue;
+      return false;
     }
     attempt.outcome = KnotOutcome::kMoved;
-    attempt.chosen = k;
-    attempt.aim_W = aims[k];
     attempt.repairs = std::move(repairs);
     attempt.C_new = std::move(C_new);
     attempt.contacts = std::move(check.contacts);
+    return true;
+  };
+
+  if (V.empty()) {
+    if (request.explore_unseen && num_unseen > 0) {
+      // Nothing seen ahead, but the contour goes on unseen: probe. Curl
+      // (and, at the curl limit, extend) one step toward the side the
+      // contour lies on, so the tip and its camera turn along it.
+      Configuration C_r = C_current;
+      SectionConfig& to = C_r[section];
+      if (to.curvature < limits.curvature_max) {
+        to.curvature = std::min(limits.curvature_max,
+                                to.curvature + request.step_curvature);
+      } else {
+        to.length =
+            std::min(limits.length_max, to.length + request.step_length);
+      }
+      const ArmFrames turned = ComputeFrames(arm, C_r);
+      const Eigen::Vector3d turn = turned.X_WF[section + 1].linear().col(2) -
+                                   frames.X_WF[section + 1].linear().col(2);
+      const bool toward_contour =
+          turn.dot(selection.closest.p_W - p_tip) > 0.0 ||
+          to.curvature == C_current[section].curvature;
+      if (toward_contour && step_toward(C_r)) {
+        attempt.explored = true;
+        attempt.aim_W = TipPoints(arm, attempt.C_new)[section];
+        attempt.detail = "probing: " + std::to_string(num_unseen) +
+                         " unseen vertices ahead, none seen";
+        return attempt;
+      }
+      attempt.outcome = KnotOutcome::kNoVisibleVertex;
+      attempt.detail =
+          "no visible vertex ahead, and probing toward the " +
+          std::to_string(num_unseen) + " unseen ones fails" +
+          (failure_detail.empty() ? std::string() : ": " + failure_detail);
+      return attempt;
+    }
+    attempt.outcome = KnotOutcome::kNoVisibleVertex;
+    attempt.detail = "no visible, unreached vertex ahead";
+    return attempt;
+  }
+
+  // The candidates in the strategy's order: the first that is reachable and
+  // whose knot can be made feasible gives C_new.
+  SectionIkRequest ik;
+  ik.current_phi = C_current[section].phi;
+  ik.in_plane_tolerance = 1e-9;
+  FeasibilityRequest prefix;
+  prefix.verdict_only = true;
+  prefix.stop_at_first_infeasible_section = true;
+  int num_reachable = 0;
+  for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
+    const SectionIkResult sol =
+        SolveSectionIk(frames.X_WF[section], aims[k], limits, ik);
+    if (!sol.reachable) continue;
+    // Algorithm 2 curls and extends the section in its plane P_i, where
+    // poly_i lies; a vertex it could reach only by bending the other way
+    // (φ turned by π) is not reachable by it.
+    if (std::abs(WrapAngle(sol.config.phi - C_current[section].phi)) > 1e-6) {
+      continue;
+    }
+    Configuration C_r = C_current;
+    C_r[section] = sol.config;
+    const FeasibilityResult verdict = checker.Check(C_r, prefix);
+    if (!verdict.feasible && verdict.first_infeasible_section <= section) {
+      continue;
+    }
+    ++num_reachable;
+    if (!step_toward(C_r)) continue;
+    attempt.chosen = k;
+    attempt.aim_W = aims[k];
     return attempt;
   }
   if (num_reachable == 0) {

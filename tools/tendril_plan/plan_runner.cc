@@ -91,8 +91,10 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
     run.camera_time_s = camera->camera_time_s();
     run.camera_observations = camera->num_observations();
     run.visible_vertices = camera->num_visible();
+    run.visible = camera->visible();
   } else {
     run.visible_vertices = run.target_vertices;
+    run.visible.assign(run.target_vertices, 1);
   }
   return run;
 }

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tendril/planner/grasp_planner.h"
 #include "tendril/planner/scene.h"
@@ -37,7 +38,8 @@ struct PlanRun {
   VisibilityMode visibility = VisibilityMode::kAll;
   double camera_time_s = 0.0;  ///< Perception time (not planning time).
   int camera_observations = 0;
-  int visible_vertices = 0;  ///< At the end.
+  int visible_vertices = 0;           ///< At the end.
+  std::vector<std::uint8_t> visible;  ///< Per target vertex, at the end.
   int target_vertices = 0;
 };
 

@@ -42,6 +42,11 @@ struct PlannerOptions {
   /// teapot_u's perturbation grid; tip first did so for every cell with the
   /// deterministic strategies.
   bool tip_first = true;
+  /// The tip section, which carries the camera, probes when it sees no
+  /// vertex ahead but the contour ahead has unseen ones (see
+  /// KnotRequest::explore_unseen). With every vertex visible it never
+  /// triggers.
+  bool probe_with_tip = true;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
@@ -61,6 +66,9 @@ struct PlannedKnot {
   std::vector<Contact> contacts;        ///< Contacts of C with the target.
   std::int64_t collision_checks = 0;    ///< Checks spent since the last knot.
   double planning_time_s = 0.0;         ///< Planner time since the last knot.
+  /// A probing step of the tip section (no vertex seen ahead), not a step
+  /// toward a vertex.
+  bool probing = false;
 };
 
 /// A change of the target that an observer hands back between knots.

@@ -37,6 +37,10 @@ struct KnotRequest {
   /// The motion from C_current to C_new is checked at samples no backbone
   /// point moves more than this between (see CheckMotion).
   double motion_resolution = 1e-3;
+  /// When V is empty but vertices ahead are unseen, probe: one step that
+  /// curls the section further (and extends it at the curl limit) toward
+  /// the contour, so a camera it carries turns along the object.
+  bool explore_unseen = false;
 };
 
 /// Why GenerateKnot moved or paused.
@@ -62,6 +66,9 @@ struct KnotAttempt {
   Eigen::Vector3d aim_W = Eigen::Vector3d::Zero();  ///< Where the tip aims.
   std::vector<RepairAction> repairs;  ///< Algorithm 3's actions, if any.
   std::string detail;                 ///< Human-readable reason.
+  /// kMoved by a probing step (KnotRequest::explore_unseen), not toward a
+  /// vertex of V.
+  bool explored = false;
 
   bool moved() const { return outcome == KnotOutcome::kMoved; }
 };
@@ -101,6 +108,16 @@ struct KnotAttempt {
 ///    V admits one. (Pausing at the first failure lets the nearest strategy
 ///    stall on a near vertex that only a strong curl reaches, e.g. sec_1
 ///    aiming beside its tip and swinging the arm into the object.)
+///
+///  * Probing (only with request.explore_unseen): V empty while the contour
+///    ahead still has unseen vertices means the section has not looked, not
+///    that it is done. The section then curls one step further toward the
+///    contour (extending instead once at its curl limit), repaired and
+///    checked as any other step; the paper's "probe an object with its tip"
+///    when the object is "not fully visible initially". The step must turn
+///    the tip toward the side the contour lies on; when it cannot be made,
+///    wrapping pauses as usual. Probing never uses the positions of unseen
+///    vertices, only that some exist.
 ///
 /// Every whole-configuration check counts in checker.num_checks().
 KnotAttempt GenerateKnot(const FeasibilityChecker& checker,

@@ -1,0 +1,109 @@
+// End to end: teapot_u planned as tendril-plan does by default, with vertex
+// visibility from the simulated tip camera, for every strategy.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "brute_force_path_check.h"
+#include "tendril/planner/kinematics.h"
+#include "tendril/planner/scene_loader.h"
+#include "tendril_plan/plan_runner.h"
+
+namespace tendril::tools {
+namespace {
+
+using planner::PlanResult;
+using planner::Scene;
+
+Scene TeapotU() {
+  return planner::LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                            "/deploy/scenes/teapot_u.yaml");
+}
+
+// True when p_W lies inside the camera's frustum (range and both half
+// angles) at pose X_WC: the camera looks along +z, x across the width.
+bool InFrustum(const planner::CameraParams& camera,
+               const Eigen::Isometry3d& X_WC, const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d p_C = X_WC.inverse() * p_W;
+  const double tan_y = std::tan(0.5 * camera.fov_y);
+  const double tan_x = tan_y * camera.width / camera.height;
+  return p_C.z() >= camera.range_min && p_C.z() <= camera.range_max &&
+         std::abs(p_C.x()) <= p_C.z() * tan_x &&
+         std::abs(p_C.y()) <= p_C.z() * tan_y;
+}
+
+struct Case {
+  std::string strategy;
+  std::uint64_t seed;
+};
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.strategy << " seed " << c.seed;
+}
+
+class TipCameraPlanTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(TipCameraPlanTest, ReachesForceClosureSeeingOnlyPartOfTheTarget) {
+  const Scene scene = TeapotU();
+  PlanRunRequest request;
+  request.strategy = GetParam().strategy;
+  request.seed = GetParam().seed;
+  const PlanRun run = RunPlan(scene, request);
+  ASSERT_EQ(run.visibility, VisibilityMode::kTipCamera);  // The default.
+  const PlanResult& r = run.result;
+  ASSERT_EQ(r.status, PlanResult::Status::kForceClosure) << r.message;
+  EXPECT_GT(r.metrics.epsilon, 0.0);
+
+  // Only part of the teapot was ever seen, and the tip had to probe for it.
+  EXPECT_GT(run.visible_vertices, 0);
+  EXPECT_LT(run.visible_vertices, run.target_vertices / 2);
+  int probing = 0;
+  for (const planner::PlannedKnot& k : r.knots) probing += k.probing;
+  EXPECT_GT(probing, 0);
+
+  // Every vertex marked visible lay in the camera's frustum at some pose it
+  // took: at a knot or on the insertion path (the base slid back along its
+  // z axis by up to request.insertion_distance).
+  std::vector<Eigen::Isometry3d> poses;
+  for (const planner::PlannedKnot& k : r.knots) {
+    poses.push_back(planner::ComputeFrames(scene.arm, k.C).X_WF.back());
+  }
+  planner::ArmModel slid = scene.arm;
+  const Eigen::Vector3d back_W = -scene.arm.X_WBase.linear().col(2);
+  for (double d = 0.0; d <= request.insertion_distance + 1e-9;
+       d += request.insertion_step) {
+    slid.X_WBase = scene.arm.X_WBase;
+    slid.X_WBase.translation() += d * back_W;
+    poses.push_back(planner::ComputeFrames(slid, scene.initial).X_WF.back());
+  }
+  ASSERT_EQ(run.visible.size(), scene.target.mesh_W.vertices.size());
+  for (size_t v = 0; v < run.visible.size(); ++v) {
+    if (!run.visible[v]) continue;
+    bool in_view = false;
+    for (const Eigen::Isometry3d& X_WC : poses) {
+      if (InFrustum(scene.camera, X_WC, scene.target.mesh_W.vertices[v])) {
+        in_view = true;
+        break;
+      }
+    }
+    EXPECT_TRUE(in_view) << "vertex " << v << " marked visible, never in view";
+  }
+
+  planner::testing::ExpectMetricsConsistent(scene, r);
+  planner::testing::ExpectWholePathFeasible(scene, r);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Strategies, TipCameraPlanTest,
+    ::testing::Values(Case{"nearest", 1}, Case{"farthest", 1},
+                      Case{"random", 1}, Case{"random", 2}, Case{"random", 3}),
+    [](const ::testing::TestParamInfo<Case>& param_info) {
+      return param_info.param.strategy + std::to_string(param_info.param.seed);
+    });
+
+}  // namespace
+}  // namespace tendril::tools
