@@ -35,11 +35,12 @@ int TipCameraObserver::ObserveInsertion(const planner::Configuration& C0,
                                         double distance, double step) {
   const auto t0 = std::chrono::steady_clock::now();
   int seen = 0;
-  const Eigen::Vector3d back_W = -X_WBase_.linear().col(2);
   const int steps = step > 0.0 ? static_cast<int>(distance / step) : 0;
+  planner::ArmModel arm;
+  arm.X_WBase = X_WBase_;
   for (int k = steps; k >= 0; --k) {
-    Eigen::Isometry3d X_WBase = X_WBase_;
-    X_WBase.translation() += (k * step) * back_W;
+    const Eigen::Isometry3d X_WBase =
+        planner::InsertedArm(arm, k * step).X_WBase;
     seen += camera_.ObserveWithBase(X_WBase, C0, &visible_).newly_visible;
     ++num_observations_;
   }

@@ -34,9 +34,11 @@ TipCameraRenderer::TipCameraRenderer(const planner::Scene& scene)
 
 TipCameraRenderer::~TipCameraRenderer() = default;
 
-CameraFrame TipCameraRenderer::Render(const planner::Configuration& C) const {
+CameraFrame TipCameraRenderer::Render(const planner::Configuration& C,
+                                      double insertion) const {
   const Impl& m = *impl_;
-  const planner::ArmFrames frames = planner::ComputeFrames(m.arm, C);
+  const planner::ArmModel arm = planner::InsertedArm(m.arm, insertion);
+  const planner::ArmFrames frames = planner::ComputeFrames(arm, C);
   CameraFrame frame;
   frame.width = m.camera.width;
   frame.height = m.camera.height;
@@ -46,7 +48,7 @@ CameraFrame TipCameraRenderer::Render(const planner::Configuration& C) const {
   frame.depth.assign(n, std::numeric_limits<float>::quiet_NaN());
   frame.is_target.assign(n, 0);
 
-  RTCScene arm_scene = m.embree->NewArmScene(m.arm, C, 5.0);
+  RTCScene arm_scene = m.embree->NewArmScene(arm, C, 5.0);
   const Eigen::Matrix3d R = frame.X_WC.linear();
   const Eigen::Vector3d o = frame.X_WC.translation();
   const float tnear = float(1.001 * m.arm.sections.back().radius);

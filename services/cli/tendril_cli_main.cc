@@ -77,7 +77,9 @@ json Metrics(const msg::PlanMetrics& m) {
 }
 
 json ToJson(const msg::ArmState& m) {
-  return {{"header", Header(m.header())}, {"measured", Config(m.measured())}};
+  return {{"header", Header(m.header())},
+          {"measured", Config(m.measured())},
+          {"insertion", m.insertion()}};
 }
 json ToJson(const msg::ArmCommand& m) {
   return {{"header", Header(m.header())},

@@ -6,6 +6,7 @@
 // so; rt/tendril/executor/control holds, resumes or aborts.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -126,6 +127,7 @@ int main(int argc, char** argv) {
         std::to_string(rate));
 
     bool started = false, holding = false, aborted = false, stale = false;
+    bool waiting_for_insertion = false;
     planner::Configuration last_accepted;
     std::deque<std::uint32_t> queued_indices;
     std::deque<msg::KnotConfiguration> pending;
@@ -144,7 +146,19 @@ int main(int argc, char** argv) {
         try {
           const planner::Configuration measured =
               services::FromMsg(state.measured(), arm);
+          if (!std::isfinite(state.insertion()) || state.insertion() < 0.0) {
+            throw services::CodecError("insertion is not a finite distance");
+          }
           watchdog.Feed(now);
+          // Knots are planned for the arm at its base pose: nothing streams
+          // while it is still sliding in.
+          if (!started && state.insertion() > 0.0) {
+            if (!waiting_for_insertion) {
+              Log("%s", "waiting for the arm to slide in");
+            }
+            waiting_for_insertion = true;
+            continue;
+          }
           if (!started) {
             streamer.Reset(measured);
             last_accepted = measured;

@@ -4,6 +4,7 @@
 // name, and publishes the partial mesh of the target: a snapshot now and
 // then (so late joiners catch up) and deltas in between.
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -109,7 +110,12 @@ int main(int argc, char** argv) {
         services::topics::kPartialMesh, "latched_writer");
     Log("plugin " + plugin_name + " on scene " + scene.name);
 
-    std::deque<std::pair<std::int64_t, planner::Configuration>> history;
+    struct PastState {
+      std::int64_t stamp_ns;
+      planner::Configuration C;
+      double insertion;
+    };
+    std::deque<PastState> history;
     sensor_msgs::msg::CameraInfo camera;
     bool have_camera = false;
     auto publish = [&mesh_writer](msg::PartialMesh m) {
@@ -117,7 +123,8 @@ int main(int argc, char** argv) {
       mesh_writer.Write(m);
     };
     std::uint64_t version = 1;
-    planner::TriangleMesh published = plugin->mesh();
+    planner::TriangleMesh published = plugin->mesh();  // Last snapshot.
+    std::uint64_t published_version = version;
     publish(
         services::ToSnapshotMsg(published, plugin->observations(), version));
     double next_snapshot = services::MonotonicSeconds() + snapshot_period;
@@ -126,8 +133,14 @@ int main(int argc, char** argv) {
       msg::ArmState st;
       while (states.Take(&st)) {
         try {
-          history.emplace_back(services::FromTimeMsg(st.header().stamp()),
-                               services::FromMsg(st.measured(), scene.arm));
+          if (!std::isfinite(st.insertion()) || st.insertion() < 0.0) {
+            throw services::CodecError("insertion " +
+                                       std::to_string(st.insertion()) +
+                                       " is not a finite distance >= 0");
+          }
+          history.push_back({services::FromTimeMsg(st.header().stamp()),
+                             services::FromMsg(st.measured(), scene.arm),
+                             st.insertion()});
           if (history.size() > 400) history.pop_front();
         } catch (const services::CodecError& e) {
           Log(std::string("dropped an arm state: ") + e.what());
@@ -154,7 +167,8 @@ int main(int argc, char** argv) {
             services::FromTimeMsg(image.header().stamp());
         auto best = history.begin();
         for (auto it = history.begin(); it != history.end(); ++it) {
-          if (std::llabs(it->first - stamp) < std::llabs(best->first - stamp)) {
+          if (std::llabs(it->stamp_ns - stamp) <
+              std::llabs(best->stamp_ns - stamp)) {
             best = it;
           }
         }
@@ -167,16 +181,19 @@ int main(int argc, char** argv) {
         f.fy = camera.k()[4];
         f.cx = camera.k()[2];
         f.cy = camera.k()[5];
-        f.arm = best->second;
-        f.X_WC = planner::ComputeFrames(scene.arm, f.arm).X_WF.back();
+        f.arm = best->C;
+        f.X_WC = planner::ComputeFrames(
+                     planner::InsertedArm(scene.arm, best->insertion), f.arm)
+                     .X_WF.back();
         f.stamp_ns = stamp;
         ++frames;
         if (plugin->OnFrame(f)) {
+          // Cumulative since the last snapshot: the topic keeps the newest
+          // sample only, so a delta must not depend on the one before.
           ++version;
           publish(services::ToDeltaMsg(published, plugin->mesh(),
-                                       plugin->observations(), version - 1,
-                                       version));
-          published = plugin->mesh();
+                                       plugin->observations(),
+                                       published_version, version));
         }
       } catch (const std::exception& e) {
         ++dropped;
@@ -188,6 +205,7 @@ int main(int argc, char** argv) {
         publish(services::ToSnapshotMsg(plugin->mesh(), plugin->observations(),
                                         version));
         published = plugin->mesh();
+        published_version = version;
       }
     }
     Log("stopping after " + std::to_string(frames) + " frames (" +

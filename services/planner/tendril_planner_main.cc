@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
@@ -35,8 +36,12 @@ options:
   --out RESULT.json     write each finished plan (plan-result.md)
   --world WORLD.obj     write the scene geometry of each plan
   --lookahead N         plan up to N knots ahead of the executor (1)
-  --visibility MODE     all: every vertex visible; mesh: as the partial mesh
-                        topic says (default all)
+  --visibility MODE     mesh: a vertex is visible once the partial mesh
+                        topic says so (the default; needs tendril-perception);
+                        all: every vertex visible from the start
+  --perception-timeout S  with mesh visibility: pause planning when no
+                        partial mesh has come for S seconds, until it is back
+                        (5)
   --once                exit after the first plan
   --local               keep DDS traffic on this machine
   --domain N            DDS domain id
@@ -77,12 +82,14 @@ void PublishStatus(const Wiring& w, std::uint64_t plan_id,
 class DdsObserver : public planner::KnotObserver {
  public:
   DdsObserver(const Wiring& wiring, const planner::Scene& scene,
-              std::uint64_t plan_id, int lookahead, bool mesh_visibility)
+              std::uint64_t plan_id, int lookahead, bool mesh_visibility,
+              double perception_timeout_s)
       : w_(wiring),
         scene_(scene),
         plan_id_(plan_id),
         lookahead_(lookahead),
-        mesh_visibility_(mesh_visibility) {}
+        mesh_visibility_(mesh_visibility),
+        perception_timeout_s_(perception_timeout_s) {}
 
   void OnKnot(const planner::PlannedKnot& knot,
               planner::TargetUpdate* update) override {
@@ -101,6 +108,7 @@ class DdsObserver : public planner::KnotObserver {
     PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
     WaitForExecutor(knot.index);
     TakeMesh(update);
+    if (mesh_visibility_) WaitForPerception(update);
   }
 
   bool StopRequested() override {
@@ -137,22 +145,65 @@ class DdsObserver : public planner::KnotObserver {
     }
   }
 
+  // Perception publishes at least a snapshot every couple of seconds; when
+  // it has been silent longer than perception_timeout_s the planner stops
+  // planning (status paused) until the partial mesh comes back, since every
+  // further knot would be planned blind.
+  void WaitForPerception(planner::TargetUpdate* update) {
+    if (services::MonotonicSeconds() - last_mesh_s_ <= perception_timeout_s_) {
+      return;
+    }
+    Log("no partial mesh for " + std::to_string(perception_timeout_s_) +
+        " s: paused until the perception service is back");
+    PublishStatus(w_, plan_id_, msg::PLANNER_PAUSED,
+                  "waiting for the perception service (no partial mesh)",
+                  metrics_);
+    while (!services::StopRequested()) {
+      msg::PartialMesh m;
+      if (!w_.mesh.Take(&m, 0.2)) continue;
+      if (Apply(m)) break;
+    }
+    if (services::StopRequested()) return;
+    TakeMesh(update);
+    SetVisibility(update);
+    Log("the partial mesh is back: planning again");
+    PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
+  }
+
+  bool Apply(const msg::PartialMesh& m) {
+    try {
+      services::ApplyMeshMsg(m, &received_);
+      last_mesh_s_ = services::MonotonicSeconds();
+      return true;
+    } catch (const services::CodecError& e) {
+      Log(std::string("dropped a partial mesh: ") + e.what());
+      return false;
+    }
+  }
+
+  // Visibility only grows within a plan: a restarted perception service
+  // starts from nothing, but what was seen stays seen.
+  void SetVisibility(planner::TargetUpdate* update) {
+    if (!received_.valid || received_.mesh_W.num_vertices() !=
+                                scene_.target.mesh_W.num_vertices()) {
+      return;
+    }
+    known_visible_.resize(received_.mesh_W.visible.size(), 0);
+    for (size_t v = 0; v < known_visible_.size(); ++v) {
+      known_visible_[v] = known_visible_[v] || received_.mesh_W.visible[v];
+    }
+    update->has_visibility = true;
+    update->visible = known_visible_;
+  }
+
   void TakeMesh(planner::TargetUpdate* update) {
     msg::PartialMesh m;
     bool changed = false;
-    while (w_.mesh.Take(&m)) {
-      try {
-        services::ApplyMeshMsg(m, &received_);
-        changed = true;
-      } catch (const services::CodecError& e) {
-        Log(std::string("dropped a partial mesh: ") + e.what());
-      }
-    }
+    while (w_.mesh.Take(&m)) changed = Apply(m) || changed;
     if (!changed || !mesh_visibility_ || !received_.valid) return;
     if (received_.mesh_W.num_vertices() ==
         scene_.target.mesh_W.num_vertices()) {
-      update->has_visibility = true;
-      update->visible = received_.mesh_W.visible;
+      SetVisibility(update);
     } else if (received_.mesh_W.num_triangles() > 0) {
       update->has_mesh = true;
       update->mesh_W = received_.mesh_W;
@@ -173,6 +224,9 @@ class DdsObserver : public planner::KnotObserver {
   std::string failure_;
   double last_heard_ = services::MonotonicSeconds();
   services::ReceivedMesh received_;
+  std::vector<std::uint8_t> known_visible_;
+  double last_mesh_s_ = services::MonotonicSeconds();
+  double perception_timeout_s_;
 };
 
 }  // namespace
@@ -180,7 +234,8 @@ class DdsObserver : public planner::KnotObserver {
 int main(int argc, char** argv) {
   std::string out_path, world_path;
   int lookahead = 1;
-  bool mesh_visibility = false, once = false;
+  bool mesh_visibility = true, once = false;
+  double perception_timeout_s = 5.0;
   services::NodeOptions node_options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -198,6 +253,11 @@ int main(int argc, char** argv) {
       const std::string v = argv[++i];
       if (v != "all" && v != "mesh") return Log("--visibility: all or mesh"), 2;
       mesh_visibility = v == "mesh";
+    } else if (a == "--perception-timeout" && i + 1 < argc) {
+      perception_timeout_s = std::atof(argv[++i]);
+      if (!(perception_timeout_s > 0.0)) {
+        return Log("--perception-timeout must be > 0"), 2;
+      }
     } else if (a == "--once") {
       once = true;
     } else if (std::string error; services::ParseNodeOption(
@@ -252,7 +312,8 @@ int main(int argc, char** argv) {
       } else {
         scene.target.mesh_W.SetAllVisible();
       }
-      DdsObserver observer(w, scene, req.plan_id(), lookahead, mesh_visibility);
+      DdsObserver observer(w, scene, req.plan_id(), lookahead, mesh_visibility,
+                           perception_timeout_s);
       const planner::PlanResult r =
           planner::PlanGrasp({scene}, options, &observer);
       const msg::PlannerState state =

@@ -6,6 +6,7 @@
 // commands are logged and dropped.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -29,13 +30,17 @@ using namespace tendril;
 constexpr const char* kUsage = R"(usage: tendril-sim --scene SCENE [options]
 
 Simulates the arm of SCENE: follows rt/tendril/arm/command, publishes
-rt/tendril/arm/state.
+rt/tendril/arm/state. The contracted arm first slides in along its base
+axis (an insertion stage) to C0, its camera looking ahead; commands are
+dropped until it is in.
 
 options:
   --scene FILE     the scene                                  (required)
   --rate HZ        arm state rate                             (200)
   --camera-rate HZ tip camera rate, 0 for none                (15)
   --speed-scale S  the arm's rate limits relative to the executor's (1.5)
+  --insertion M    slide in over M metres before C0, 0 for none (0.3)
+  --insertion-speed V  metres per second of the slide         (0.2)
   --local          keep DDS traffic on this machine
   --domain N       DDS domain id
   -h, --help
@@ -92,6 +97,7 @@ void PublishFrame(const perception::CameraFrame& f,
 int main(int argc, char** argv) {
   std::string scene_path;
   double rate = 200.0, speed_scale = 1.5, camera_rate = 15.0;
+  double insertion = 0.3, insertion_speed = 0.2;
   services::NodeOptions node_options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -100,18 +106,22 @@ int main(int argc, char** argv) {
       return 0;
     } else if (a == "--scene" && i + 1 < argc) {
       scene_path = argv[++i];
-    } else if ((a == "--rate" || a == "--speed-scale" ||
-                a == "--camera-rate") &&
+    } else if ((a == "--rate" || a == "--speed-scale" || a == "--camera-rate" ||
+                a == "--insertion" || a == "--insertion-speed") &&
                i + 1 < argc) {
       char* end = nullptr;
       const double v = std::strtod(argv[++i], &end);
-      if (*end != '\0' || !(v > 0.0 || (a == "--camera-rate" && v == 0.0))) {
+      const bool zero_ok = a == "--camera-rate" || a == "--insertion";
+      if (*end != '\0' || !(v > 0.0 || (zero_ok && v == 0.0)) ||
+          !std::isfinite(v)) {
         Log("%s needs a positive number", a);
         return 2;
       }
-      (a == "--rate"          ? rate
-       : a == "--camera-rate" ? camera_rate
-                              : speed_scale) = v;
+      (a == "--rate"              ? rate
+       : a == "--camera-rate"     ? camera_rate
+       : a == "--insertion"       ? insertion
+       : a == "--insertion-speed" ? insertion_speed
+                                  : speed_scale) = v;
     } else if (std::string error; services::ParseNodeOption(
                    &i, argc, argv, &node_options, &error)) {
       if (!error.empty()) return Log("%s", error), 2;
@@ -163,9 +173,11 @@ int main(int argc, char** argv) {
     auto next_tick = std::chrono::steady_clock::now();
     std::uint64_t last_sequence = 0;
     bool any = false;
+    if (insertion > 0.0) Log("sliding in over %s m", std::to_string(insertion));
     while (!services::StopRequested()) {
       msg::ArmCommand cmd;
       while (commands.Take(&cmd)) {
+        if (insertion > 0.0) continue;  // Not in yet: the arm holds C0.
         try {
           const planner::Configuration target =
               services::FromMsg(cmd.setpoint(), scene.arm);
@@ -180,15 +192,21 @@ int main(int argc, char** argv) {
         }
       }
       arm.Step(period.count());
+      if (insertion > 0.0) {
+        insertion = std::max(0.0, insertion - insertion_speed * period.count());
+        if (insertion == 0.0) Log("%s", "in: the arm is at C0");
+      }
       msg::ArmState state;
       state.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
       state.header().frame_id("arm");
       state.measured(services::ToMsg(arm.setpoint()));
+      state.insertion(insertion);
       states.Write(state);
       if (renderer && services::MonotonicSeconds() >= next_frame) {
         next_frame += 1.0 / camera_rate;
-        PublishFrame(renderer->Render(arm.setpoint()), renderer->intrinsics(),
-                     state.header(), color, depth, info);
+        PublishFrame(renderer->Render(arm.setpoint(), insertion),
+                     renderer->intrinsics(), state.header(), color, depth,
+                     info);
       }
       next_tick +=
           std::chrono::duration_cast<std::chrono::steady_clock::duration>(

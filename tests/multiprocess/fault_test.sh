@@ -18,7 +18,7 @@ status() {  # The executor's latest status as JSON.
 sim=$!; pids+=($sim)
 "$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
 exe=$!; pids+=($exe)
-"$plan_bin" --local >"$work/plan.log" 2>&1 &
+"$plan_bin" --local --visibility all >"$work/plan.log" 2>&1 &
 plan=$!; pids+=($plan)
 "$cli_bin" request "$scene" --local --timeout 30 >"$work/request.log" 2>&1
 check "request sent" [ $? -eq 0 ]

@@ -16,7 +16,7 @@ sim=$!; pids+=($sim)
 perc=$!; pids+=($perc)
 "$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
 exe=$!; pids+=($exe)
-"$plan_bin" --local >"$work/plan.log" 2>&1 &
+"$plan_bin" --local --visibility all >"$work/plan.log" 2>&1 &
 plan=$!; pids+=($plan)
 sleep 1
 # The executor stops streaming, so that the simulator's command reader

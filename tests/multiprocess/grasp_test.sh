@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The distributed grasp as separate processes on this machine (DDS traffic
-# kept on loopback and shared memory): simulator, perception, executor and
-# planner (which plans with every vertex known: the tip camera alone does not
-# reach force closure on teapot_u yet, see the planner issue);
-# tendril-cli asks for a grasp of teapot_u and records every arm command.
+# kept on loopback and shared memory): simulator (the arm slides in, then
+# follows commands; the tip camera renders), perception (the partial mesh:
+# vertices seen in the depth frames), executor and planner (a vertex is
+# visible once the partial mesh says so); tendril-cli asks for a grasp of
+# teapot_u and records every arm command.
 # Checks: the grasp reaches force closure; every recorded setpoint is
 # feasible by an independent brute-force check; every service exits 0 on
 # SIGINT.
@@ -21,7 +22,7 @@ sim=$!; pids+=($sim)
 perc=$!; pids+=($perc)
 "$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
 exe=$!; pids+=($exe)
-"$plan_bin" --local --out "$work/result.json" >"$work/plan.log" 2>&1 &
+"$plan_bin" --local --visibility mesh --out "$work/result.json" >"$work/plan.log" 2>&1 &
 plan=$!; pids+=($plan)
 "$cli_bin" echo rt/tendril/arm/command --local >"$work/commands.jsonl" 2>"$work/echo.log" &
 echo_pid=$!; pids+=($echo_pid)

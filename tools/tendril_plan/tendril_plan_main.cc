@@ -143,21 +143,23 @@ int main(int argc, char** argv) {
   }
 
   const auto& m = r.metrics;
-  std::fprintf(stderr,
-               "%s: %s  strategy %s seed %llu  visibility %s (%d/%d vertices "
-               "seen)\n"
-               "  knots %d  planning %.3f ms/knot  total %.4f s  checks/knot "
-               "%.1f  path %.3f m  epsilon %.4g  contacts %zu\n"
-               "  force-closure test %.2f ms (in total)  camera simulation "
-               "%.2f ms over %d views (not in total)\n",
-               scene.name.c_str(), tendril::planner::PlanStatusName(r.status),
-               run.strategy.c_str(), static_cast<unsigned long long>(run.seed),
-               tendril::tools::VisibilityModeName(run.visibility),
-               run.visible_vertices, run.target_vertices, m.knots,
-               m.planning_time_per_knot_ms, m.total_planning_time_s,
-               m.avg_collision_checks_per_knot, m.path_length_m, m.epsilon,
-               r.contacts.size(), 1e3 * r.force_closure_time_s,
-               1e3 * run.camera_time_s, run.camera_observations);
+  int probing = 0;
+  for (const auto& knot : r.knots) probing += knot.probing ? 1 : 0;
+  std::fprintf(
+      stderr,
+      "%s: %s  strategy %s seed %llu  visibility %s (%d/%d vertices "
+      "seen)\n"
+      "  knots %d  planning %.3f ms/knot  total %.4f s  checks/knot "
+      "%.1f  path %.3f m  epsilon %.4g  contacts %zu  probing knots %d\n"
+      "  force-closure test %.2f ms (in total)  camera simulation "
+      "%.2f ms over %d views (not in total)\n",
+      scene.name.c_str(), tendril::planner::PlanStatusName(r.status),
+      run.strategy.c_str(), static_cast<unsigned long long>(run.seed),
+      tendril::tools::VisibilityModeName(run.visibility), run.visible_vertices,
+      run.target_vertices, m.knots, m.planning_time_per_knot_ms,
+      m.total_planning_time_s, m.avg_collision_checks_per_knot, m.path_length_m,
+      m.epsilon, r.contacts.size(), probing, 1e3 * r.force_closure_time_s,
+      1e3 * run.camera_time_s, run.camera_observations);
   if (!r.message.empty()) std::fprintf(stderr, "  %s\n", r.message.c_str());
   if (status != 0) return status;
   switch (r.status) {

@@ -218,9 +218,20 @@ void ApplyMeshMsg(const msg::PartialMesh& m, ReceivedMesh* mesh) {
   ReceivedMesh next = m.is_delta() ? *mesh : ReceivedMesh{};
   if (m.is_delta()) {
     if (!mesh->valid) Fail("delta before any snapshot");
-    if (m.base_version() != mesh->version) {
+    if (m.base_version() == mesh->version) {
+      // Chained onto what was applied last.
+    } else if (m.base_version() == mesh->snapshot_version) {
+      next.mesh_W = mesh->snapshot_mesh_W;
+      next.observations = mesh->snapshot_observations;
+    } else {
       Fail("delta applies to version " + std::to_string(m.base_version()) +
-           ", the mesh is at " + std::to_string(mesh->version));
+           ", the mesh is at " + std::to_string(mesh->version) +
+           " and its last snapshot at " +
+           std::to_string(mesh->snapshot_version));
+    }
+    if (m.version() <= mesh->version) {
+      Fail("delta version " + std::to_string(m.version()) +
+           " is not newer than the mesh's " + std::to_string(mesh->version));
     }
   } else if (m.first_vertex() != 0 || m.first_triangle() != 0) {
     Fail("snapshot must start at vertex 0 and triangle 0");
@@ -260,6 +271,11 @@ void ApplyMeshMsg(const msg::PartialMesh& m, ReceivedMesh* mesh) {
   }
   next.version = m.version();
   next.valid = true;
+  if (!m.is_delta()) {
+    next.snapshot_mesh_W = next.mesh_W;
+    next.snapshot_observations = next.observations;
+    next.snapshot_version = next.version;
+  }
   *mesh = std::move(next);
 }
 

@@ -156,5 +156,36 @@ TEST(CodecTest, MeshSnapshotThenDeltas) {
   EXPECT_THROW(ApplyMeshMsg(delta, &empty), CodecError);  // No snapshot yet.
 }
 
+TEST(CodecTest, CumulativeDeltasSurviveALostOne) {
+  // Deltas against the last snapshot: a reader that keeps only the newest
+  // sample may miss some, and must still end with the whole mesh.
+  planner::TriangleMesh snapshot = Tetra();
+  planner::TriangleMesh one = snapshot;
+  one.visible[1] = 1;
+  planner::TriangleMesh two = one;
+  two.vertices.push_back({1, 1, 1});
+  two.visible.push_back(1);
+  two.triangles.emplace_back(1, 2, 4);
+  two.visible[2] = 1;
+  const msg::PartialMesh d6 = ToDeltaMsg(snapshot, one, {}, 5, 6);
+  const msg::PartialMesh d7 = ToDeltaMsg(snapshot, two, {}, 5, 7);
+
+  ReceivedMesh all, lossy;
+  ApplyMeshMsg(ToSnapshotMsg(snapshot, {}, 5), &all);
+  ApplyMeshMsg(ToSnapshotMsg(snapshot, {}, 5), &lossy);
+  ApplyMeshMsg(d6, &all);
+  ApplyMeshMsg(d7, &all);
+  ApplyMeshMsg(d7, &lossy);  // d6 lost.
+  for (const ReceivedMesh* r : {&all, &lossy}) {
+    EXPECT_EQ(r->version, 7u);
+    EXPECT_EQ(r->mesh_W.vertices, two.vertices);
+    EXPECT_EQ(r->mesh_W.triangles, two.triangles);
+    EXPECT_EQ(r->mesh_W.visible, two.visible);
+  }
+  // The older delta arriving late is refused and changes nothing.
+  EXPECT_THROW(ApplyMeshMsg(d6, &lossy), CodecError);
+  EXPECT_EQ(lossy.mesh_W.visible, two.visible);
+}
+
 }  // namespace
 }  // namespace tendril::services

@@ -47,9 +47,12 @@ class TipCameraRenderer {
   TipCameraRenderer(const TipCameraRenderer&) = delete;
   TipCameraRenderer& operator=(const TipCameraRenderer&) = delete;
 
-  /// Renders the view with the arm at C. Throws std::invalid_argument when C
-  /// does not fit the arm.
-  CameraFrame Render(const planner::Configuration& C) const;
+  /// Renders the view with the arm at C, its base moved back along the
+  /// base's z axis by `insertion` metres (the arm sliding in; 0 at the
+  /// scene's base pose). Throws std::invalid_argument when C does not fit
+  /// the arm.
+  CameraFrame Render(const planner::Configuration& C,
+                     double insertion = 0.0) const;
 
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
 

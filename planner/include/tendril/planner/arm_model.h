@@ -41,4 +41,13 @@ struct ArmModel {
   int num_sections() const { return static_cast<int>(sections.size()); }
 };
 
+/// The arm with its base slid back along the base's own z axis by
+/// `insertion` metres: where an arm on an insertion stage stands before it
+/// is fully in (0 gives `arm` unchanged).
+inline ArmModel InsertedArm(const ArmModel& arm, double insertion) {
+  ArmModel moved = arm;
+  moved.X_WBase.translation() -= insertion * arm.X_WBase.linear().col(2);
+  return moved;
+}
+
 }  // namespace tendril::planner

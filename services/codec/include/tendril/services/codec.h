@@ -65,11 +65,17 @@ struct ReceivedMesh {
   std::vector<std::uint32_t> observations;
   std::uint64_t version = 0;
   bool valid = false;  ///< A snapshot has been applied.
+  /// The last snapshot as received: deltas may be cumulative against it.
+  planner::TriangleMesh snapshot_mesh_W;
+  std::vector<std::uint32_t> snapshot_observations;
+  std::uint64_t snapshot_version = 0;
 };
 
-/// Applies a snapshot (replacing `mesh`) or a delta (which must apply to
-/// mesh->version) after validating every index and number; on a CodecError
-/// `mesh` is left as it was.
+/// Applies a snapshot (replacing `mesh`) or a delta after validating every
+/// index and number; on a CodecError `mesh` is left as it was. A delta
+/// applies to mesh->version (chained) or to the last snapshot's version
+/// (cumulative: what tendril-perception sends, so that a reader that keeps
+/// only the newest sample loses nothing); any other base is an error.
 void ApplyMeshMsg(const msg::PartialMesh& m, ReceivedMesh* mesh);
 
 }  // namespace tendril::services
