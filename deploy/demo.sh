@@ -1,82 +1,108 @@
 #!/usr/bin/env bash
-# The main job: sets up and builds Tendril (deploy/setup.sh), plans a grasp of
-# the teapot in its cubby (deploy/scenes/teapot_u.yaml, the paper's Table I
-# scene) with each of the three target-vertex strategies, prints the Table I
-# comparison, and says where the RESULT.json, WORLD.obj and PNG files are.
+# The main job: sets up and builds Tendril (deploy/setup.sh), then
+#  1. plans a grasp of the teapot in its cubby (deploy/scenes/teapot_u.yaml,
+#     the paper's Table I scene) offline with each of the three
+#     target-vertex strategies, seeing only what the tip camera has seen,
+#     and prints Table I (tip camera, and every vertex visible as the
+#     paper's timing assumes);
+#  2. runs the same grasp as four processes talking over DDS on this
+#     machine (simulator, perception, executor, planner; traffic kept
+#     local), shows the planner's progress, prints the result, and shuts
+#     every process down (also on Ctrl-C);
+# and says where the RESULT.json, WORLD.obj and PNG files are.
 #
-# usage: deploy/demo.sh [SCENE]
-#        deploy/demo.sh --distributed [SCENE]   the same grasp over DDS: sim,
-#          perception, executor and planner as separate processes on this
-#          machine (traffic kept local), shut down on exit or Ctrl-C
-# Environment: TENDRIL_OUT (default <repo>/out), TENDRIL_BUILD_DIR,
-# TENDRIL_VISIBILITY (all | tip-camera; default all: every vertex known, as
-# the paper's Table I timing assumes; the tip-camera run is shown after).
+# usage: deploy/demo.sh [SCENE]                 both parts
+#        deploy/demo.sh --offline [SCENE]       part 1 only
+#        deploy/demo.sh --distributed [SCENE]   part 2 only
+# Environment: TENDRIL_OUT (default <repo>/out), TENDRIL_BUILD_DIR.
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD_DIR=${TENDRIL_BUILD_DIR:-$ROOT/build}
 OUT=${TENDRIL_OUT:-$ROOT/out}
-DISTRIBUTED=0
-if [ "${1:-}" = "--distributed" ]; then
-  DISTRIBUTED=1
-  shift
-fi
+OFFLINE=1
+DISTRIBUTED=1
+case "${1:-}" in
+  --offline) DISTRIBUTED=0; shift ;;
+  --distributed) OFFLINE=0; shift ;;
+esac
 SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
-VISIBILITY=${TENDRIL_VISIBILITY:-all}
 
 "$ROOT/deploy/setup.sh"
 mkdir -p "$OUT"
 name=$(basename "$SCENE" .yaml)
 
+if [ "$OFFLINE" -eq 1 ]; then
+  for strategy in farthest nearest random; do
+    echo
+    echo "== $name offline, strategy $strategy (tip-camera visibility)"
+    status=0
+    "$BUILD_DIR/tools/tendril-plan" "$SCENE" --strategy "$strategy" --quiet \
+      --out "$OUT/$name-$strategy.json" --world "$OUT/$name-world.obj" \
+      --png "$OUT/$name-$strategy.png" || status=$?
+    case $status in
+      0) echo "   force closure" ;;
+      1) echo "   no force closure" ;;
+      *) echo "   failed (exit $status)" ;;
+    esac
+  done
+  for visibility in tip-camera all; do
+    echo
+    echo "== Table I ($name; random: mean over seeds 1-10; visibility $visibility)"
+    "$BUILD_DIR/tools/tendril-table" "$SCENE" --seeds 10 \
+      --visibility "$visibility" || true
+  done
+fi
+
+status=0
 if [ "$DISTRIBUTED" -eq 1 ]; then
+  if [ ! -x "$BUILD_DIR/services/planner/tendril-planner" ]; then
+    echo "demo.sh: the DDS services were not built (Fast DDS missing?)" >&2
+    exit 2
+  fi
+  export FASTRTPS_DEFAULT_PROFILES_FILE=${FASTRTPS_DEFAULT_PROFILES_FILE:-$ROOT/deploy/profiles/tendril_profiles.xml}
   S=$BUILD_DIR/services
   pids=()
   stop_all() {
-    for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
-    for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+    for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+    for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+    pids=()
   }
   trap stop_all EXIT INT TERM
+  echo
+  echo "== $name over DDS: sim, perception, executor, planner (logs in $OUT/*.log)"
   "$S/sim/tendril-sim" --scene "$SCENE" --local 2>"$OUT/sim.log" & pids+=($!)
   "$S/perception/tendril-perception" --scene "$SCENE" --local 2>"$OUT/perception.log" & pids+=($!)
   "$S/executor/tendril-executor" --scene "$SCENE" --local 2>"$OUT/executor.log" & pids+=($!)
   "$S/planner/tendril-planner" --local --out "$OUT/$name-distributed.json" \
-    --world "$OUT/$name-world.obj" 2>"$OUT/planner.log" & pids+=($!)
-  echo "== $name over DDS: four services started (logs in $OUT/*.log)"
-  status=0
-  "$S/cli/tendril-cli" request "$SCENE" --local --wait --timeout 600 || status=$?
-  echo "   planner result: exit $status (0 force closure, 1 none, 2 failed)"
-  echo "   $OUT/$name-distributed.json  $OUT/$name-world.obj"
-  exit "$status"
-fi
-
-for strategy in farthest nearest random; do
-  echo
-  echo "== $name, strategy $strategy"
-  status=0
-  "$BUILD_DIR/tools/tendril-plan" "$SCENE" --strategy "$strategy" --quiet \
-    --out "$OUT/$name-$strategy.json" --world "$OUT/$name-world.obj" \
-    --png "$OUT/$name-$strategy.png" --visibility "$VISIBILITY" || status=$?
+    --world "$OUT/$name-world.obj" --png "$OUT/$name-distributed.png" \
+    2>"$OUT/planner.log" & pids+=($!)
+  # Progress: the planner's status as it changes.
+  "$S/cli/tendril-cli" echo rt/tendril/planner/status --local 2>/dev/null \
+    > >(sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
+        awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
+  pids+=($!)
+  "$S/cli/tendril-cli" request "$SCENE" --local --wait --timeout 600 \
+    >"$OUT/$name-distributed-status.json" || status=$?
+  sleep 0.3
+  stop_all
+  trap - EXIT INT TERM
   case $status in
-    0) echo "   force closure" ;;
-    1) echo "   no force closure" ;;
-    *) echo "   failed (exit $status)" ;;
+    0) echo "   force closure over DDS" ;;
+    1) echo "   no force closure over DDS" ;;
+    *) echo "   the distributed grasp failed (exit $status; see $OUT/planner.log)" ;;
   esac
-done
-
-echo
-echo "== Table I ($name; random: mean over seeds 1-10; visibility $VISIBILITY)"
-"$BUILD_DIR/tools/tendril-table" "$SCENE" --seeds 10 --visibility "$VISIBILITY" || true
-
-if [ "$VISIBILITY" != tip-camera ]; then
-  echo
-  echo "== $name, nearest, seeing only what the tip camera has seen"
-  "$BUILD_DIR/tools/tendril-plan" "$SCENE" --strategy nearest --quiet \
-    --visibility tip-camera --png "$OUT/$name-tip-camera.png" || true
 fi
 
 echo
 echo "Files:"
-for strategy in farthest nearest random; do
-  echo "  $OUT/$name-$strategy.json  $OUT/$name-$strategy.png"
-done
+if [ "$OFFLINE" -eq 1 ]; then
+  for strategy in farthest nearest random; do
+    echo "  $OUT/$name-$strategy.json  $OUT/$name-$strategy.png"
+  done
+fi
+if [ "$DISTRIBUTED" -eq 1 ]; then
+  echo "  $OUT/$name-distributed.json  $OUT/$name-distributed.png"
+fi
 echo "  $OUT/$name-world.obj"
+exit "$status"

@@ -18,6 +18,7 @@ PACKAGES=(
   libassimp-dev assimp-testmodels libyaml-cpp-dev libqhull-dev libembree-dev
   nlohmann-json3-dev libopencv-dev
   fastddsgen libfastrtps-dev libfastcdr-dev
+  cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

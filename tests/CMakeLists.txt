@@ -31,6 +31,7 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    $<TARGET_FILE:tendril-cli>)
   set_tests_properties(distributed_faults PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
+add_subdirectory(interop)
 
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   add_test(NAME distributed_perception_fault

@@ -153,6 +153,19 @@
       </qos>
     </data_reader>
 
+    <!-- The partial mesh: a snapshot now and then, a delta per camera frame
+         in between. The reader keeps a short history so that a snapshot is
+         not replaced by the next delta before it is taken. -->
+    <data_reader profile_name="mesh_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+
     <data_writer profile_name="command_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>

@@ -118,8 +118,12 @@ int main(int argc, char** argv) {
     std::deque<PastState> history;
     sensor_msgs::msg::CameraInfo camera;
     bool have_camera = false;
-    auto publish = [&mesh_writer](msg::PartialMesh m) {
-      m.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
+    // Stamped with the newest camera frame folded in (publish time before
+    // any frame): a reader learns how fresh the view behind the mesh is.
+    std::int64_t newest_frame_ns = 0;
+    auto publish = [&mesh_writer, &newest_frame_ns](msg::PartialMesh m) {
+      m.header().stamp(services::ToTimeMsg(
+          newest_frame_ns > 0 ? newest_frame_ns : services::NowNanoseconds()));
       mesh_writer.Write(m);
     };
     std::uint64_t version = 1;
@@ -187,14 +191,16 @@ int main(int argc, char** argv) {
                      .X_WF.back();
         f.stamp_ns = stamp;
         ++frames;
-        if (plugin->OnFrame(f)) {
-          // Cumulative since the last snapshot: the topic keeps the newest
-          // sample only, so a delta must not depend on the one before.
-          ++version;
-          publish(services::ToDeltaMsg(published, plugin->mesh(),
-                                       plugin->observations(),
-                                       published_version, version));
-        }
+        plugin->OnFrame(f);
+        newest_frame_ns = std::max(newest_frame_ns, stamp);
+        // A delta for every frame, empty when nothing changed, so that the
+        // planner knows the camera has looked from where the arm now is.
+        // Cumulative since the last snapshot: the topic keeps the newest
+        // sample only, so a delta must not depend on the one before.
+        ++version;
+        publish(services::ToDeltaMsg(published, plugin->mesh(),
+                                     plugin->observations(), published_version,
+                                     version));
       } catch (const std::exception& e) {
         ++dropped;
         Log(std::string("dropped a depth frame: ") + e.what());

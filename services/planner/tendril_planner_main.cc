@@ -22,6 +22,7 @@
 #include "tendril/services/codec.h"
 #include "tendril/services/node.h"
 #include "tendril/services/topics.h"
+#include "tendril_plan/plan_image.h"
 
 namespace {
 
@@ -35,6 +36,7 @@ publishing rt/tendril/planner/knots and rt/tendril/planner/status.
 options:
   --out RESULT.json     write each finished plan (plan-result.md)
   --world WORLD.obj     write the scene geometry of each plan
+  --png FILE            draw each finished plan from two viewpoints
   --lookahead N         plan up to N knots ahead of the executor (1)
   --visibility MODE     mesh: a vertex is visible once the partial mesh
                         topic says so (the default; needs tendril-perception);
@@ -107,6 +109,7 @@ class DdsObserver : public planner::KnotObserver {
     w_.knots.Write(services::ToMsg(knot, plan_id_, metrics_));
     PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
     WaitForExecutor(knot.index);
+    if (mesh_visibility_) WaitForFreshView();
     TakeMesh(update);
     if (mesh_visibility_) WaitForPerception(update);
   }
@@ -170,10 +173,40 @@ class DdsObserver : public planner::KnotObserver {
     PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
   }
 
+  // What the planner does next depends on what the camera sees from where
+  // the arm is now: wait (briefly) for a partial mesh built from a camera
+  // frame taken after the executor reported reaching the knot.
+  void WaitForFreshView() {
+    const std::int64_t reached_ns = services::NowNanoseconds();
+    // Before the first snapshot nothing is known: wait longer for it.
+    const double give_up =
+        services::MonotonicSeconds() +
+        (received_.valid ? fresh_view_wait_s_ : perception_timeout_s_);
+    while (!services::StopRequested() &&
+           services::MonotonicSeconds() < give_up) {
+      msg::PartialMesh m;
+      if (!w_.mesh.Take(&m, 0.05)) continue;
+      if (!Apply(m)) continue;
+      try {
+        if (services::FromTimeMsg(m.header().stamp()) >= reached_ns) return;
+      } catch (const services::CodecError& e) {
+        Log(std::string("partial mesh with a bad stamp: ") + e.what());
+      }
+    }
+  }
+
   bool Apply(const msg::PartialMesh& m) {
+    if (m.is_delta() && !received_.valid) {
+      // A late joiner's first sample is often a delta: the next snapshot
+      // (every couple of seconds) starts the mesh.
+      if (!waiting_logged_) Log("waiting for a snapshot of the partial mesh");
+      waiting_logged_ = true;
+      return false;
+    }
     try {
       services::ApplyMeshMsg(m, &received_);
       last_mesh_s_ = services::MonotonicSeconds();
+      mesh_changed_ = true;
       return true;
     } catch (const services::CodecError& e) {
       Log(std::string("dropped a partial mesh: ") + e.what());
@@ -198,8 +231,9 @@ class DdsObserver : public planner::KnotObserver {
 
   void TakeMesh(planner::TargetUpdate* update) {
     msg::PartialMesh m;
-    bool changed = false;
-    while (w_.mesh.Take(&m)) changed = Apply(m) || changed;
+    while (w_.mesh.Take(&m)) Apply(m);
+    const bool changed = mesh_changed_;
+    mesh_changed_ = false;
     if (!changed || !mesh_visibility_ || !received_.valid) return;
     if (received_.mesh_W.num_vertices() ==
         scene_.target.mesh_W.num_vertices()) {
@@ -226,13 +260,16 @@ class DdsObserver : public planner::KnotObserver {
   services::ReceivedMesh received_;
   std::vector<std::uint8_t> known_visible_;
   double last_mesh_s_ = services::MonotonicSeconds();
+  bool mesh_changed_ = false;  // Applied since the planner last looked.
+  bool waiting_logged_ = false;
   double perception_timeout_s_;
+  double fresh_view_wait_s_ = 0.3;  // A few camera frames at 15 Hz.
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out_path, world_path;
+  std::string out_path, world_path, png_path;
   int lookahead = 1;
   bool mesh_visibility = true, once = false;
   double perception_timeout_s = 5.0;
@@ -246,6 +283,8 @@ int main(int argc, char** argv) {
       out_path = argv[++i];
     } else if (a == "--world" && i + 1 < argc) {
       world_path = argv[++i];
+    } else if (a == "--png" && i + 1 < argc) {
+      png_path = argv[++i];
     } else if (a == "--lookahead" && i + 1 < argc) {
       lookahead = std::atoi(argv[++i]);
       if (lookahead < 0) return Log("--lookahead must be >= 0"), 2;
@@ -279,7 +318,7 @@ int main(int argc, char** argv) {
              node.MakeReader<msg::ExecutorStatusPubSubType>(
                  services::topics::kExecutorStatus, "latched_reader"),
              node.MakeReader<msg::PartialMeshPubSubType>(
-                 services::topics::kPartialMesh, "latched_reader")};
+                 services::topics::kPartialMesh, "mesh_reader")};
     auto requests = node.MakeReader<msg::GraspRequestPubSubType>(
         services::topics::kGraspRequest, "request_reader");
     PublishStatus(w, 0, msg::PLANNER_IDLE, "waiting for a grasp request", {});
@@ -324,10 +363,8 @@ int main(int argc, char** argv) {
               : msg::PLANNER_FAILED;
       const std::string message =
           observer.failure().empty() ? r.message : observer.failure();
-      PublishStatus(w, req.plan_id(), state, message, r.metrics);
-      Log(std::string("plan ") + std::to_string(req.plan_id()) + ": " +
-          planner::PlanStatusName(r.status) + ", " +
-          std::to_string(r.metrics.knots) + " knots");
+      // Files before the final status: whoever waits for the status finds
+      // them written.
       try {
         if (!out_path.empty()) {
           planner::WritePlanResultJson(
@@ -336,9 +373,14 @@ int main(int argc, char** argv) {
               out_path);
         }
         if (!world_path.empty()) planner::WriteWorldObj(scene, world_path);
+        if (!png_path.empty()) tools::WritePlanImage(scene, r, png_path);
       } catch (const std::exception& e) {
         Log(e.what());
       }
+      PublishStatus(w, req.plan_id(), state, message, r.metrics);
+      Log(std::string("plan ") + std::to_string(req.plan_id()) + ": " +
+          planner::PlanStatusName(r.status) + ", " +
+          std::to_string(r.metrics.knots) + " knots");
       if (once) break;
     }
     Log("stopping");

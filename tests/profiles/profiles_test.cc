@@ -95,6 +95,13 @@ TEST_F(ProfilesTest, MeshAndStatusAreLatched) {
   EXPECT_EQ(w.topic.historyQos.kind, dds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(w.topic.historyQos.depth, 1);
   EXPECT_EQ(r.topic.historyQos.depth, 1);
+  // The mesh reader keeps more than one sample: a snapshot must survive the
+  // per-frame deltas that follow it until it is taken.
+  const auto m = Reader("mesh_reader");
+  EXPECT_EQ(m.qos.m_reliability.kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(m.qos.m_durability.kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(m.topic.historyQos.kind, dds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_GT(m.topic.historyQos.depth, 1);
 }
 
 TEST_F(ProfilesTest, CommandsHaveADeadline) {
