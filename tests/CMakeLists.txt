@@ -41,3 +41,12 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>)
   set_tests_properties(distributed_perception_fault PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME distributed_garbage
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/garbage_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>)
+  set_tests_properties(distributed_garbage PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+endif()

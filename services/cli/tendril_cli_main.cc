@@ -361,18 +361,35 @@ int main(int argc, char** argv) {
           topics::kTipDepth, "sensor_writer");
       auto info_w = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
           topics::kTipCameraInfo, "sensor_writer");
-      std::this_thread::sleep_for(
-          std::chrono::milliseconds(1500));  // Discovery.
+      // Discovery: every writer matched by some reader (up to 10 s), then a
+      // little more so that every reader of a topic has matched too.
+      const auto deadline =
+          std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (std::chrono::steady_clock::now() < deadline &&
+             (state_w.matched() == 0 || cmd_w.matched() == 0 ||
+              knot_w.matched() == 0 || req_w.matched() == 0 ||
+              depth_w.matched() == 0 || info_w.matched() == 0)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      // Best-effort topics carry each bad sample a few times, apart, so a
+      // keep-last reader that the live publisher refills still takes one.
+      auto repeat = [](auto&& write) {
+        for (int k = 0; k < 5; ++k) {
+          write();
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      };
       msg::SectionConfig bad;
       bad.length(nan);
       bad.curvature(-5.0);
       msg::ArmState st;
       st.measured().sections().push_back(bad);  // Wrong count, NaN.
-      for (int k = 0; k < 3; ++k) state_w.Write(st);
+      repeat([&] { state_w.Write(st); });
       msg::ArmCommand cmd;
       cmd.sequence_number(~0ull);
       cmd.setpoint().sections().assign(9, bad);
-      for (int k = 0; k < 3; ++k) cmd_w.Write(cmd);
+      repeat([&] { cmd_w.Write(cmd); });
       msg::KnotConfiguration knot;
       knot.index(3);
       knot.moved_section(77);
@@ -395,9 +412,9 @@ int main(int argc, char** argv) {
       img.encoding("32FC1");
       img.step(400);
       img.data().resize(17);  // Far too short.
-      for (int k = 0; k < 3; ++k) depth_w.Write(img);
+      repeat([&] { depth_w.Write(img); });
       sensor_msgs::msg::CameraInfo ci;  // No focal length.
-      for (int k = 0; k < 3; ++k) info_w.Write(ci);
+      repeat([&] { info_w.Write(ci); });
       knot_w.WaitForAcknowledgments(5.0);
       req_w.WaitForAcknowledgments(5.0);
       mesh_w.WaitForAcknowledgments(5.0);

@@ -1,6 +1,4 @@
 #!/usr/bin/env bash
-# NOT YET IN CTEST: flaky (best-effort samples are sometimes lost before the
-# injecting participant has matched every reader); see the issue notes.
 # Garbage and out-of-range samples on every input topic: every service logs
 # what it dropped and goes on; none crashes; all exit 0 on SIGINT.
 #
