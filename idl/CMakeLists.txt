@@ -11,7 +11,8 @@ set(TENDRIL_IDL_FILES
   tendril/msg/Arm.idl
   tendril/msg/Plan.idl
   tendril/msg/PartialMesh.idl
-  tendril/msg/Executor.idl)
+  tendril/msg/Executor.idl
+  tendril/msg/Sim.idl)
 
 set(TENDRIL_MSGS_ROOT ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(_all_idl)

@@ -27,6 +27,7 @@
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
+#include "tendril/msg/SimPubSubTypes.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/node.h"
 #include "tendril/services/topics.h"
@@ -80,6 +81,22 @@ json ToJson(const msg::ArmState& m) {
   return {{"header", Header(m.header())},
           {"measured", Config(m.measured())},
           {"insertion", m.insertion()}};
+}
+json ToJson(const msg::ArmContacts& m) {
+  json contacts = json::array(), collisions = json::array();
+  for (const auto& c : m.contacts()) {
+    contacts.push_back(
+        {{"section", c.section()},
+         {"point", {c.point().x(), c.point().y(), c.point().z()}},
+         {"gap", c.gap()}});
+  }
+  for (const auto& c : m.collisions()) {
+    collisions.push_back({{"section", c.section()}, {"other", c.other()}});
+  }
+  return {{"header", Header(m.header())},
+          {"arm_in", m.arm_in()},
+          {"contacts", contacts},
+          {"collisions", collisions}};
 }
 json ToJson(const msg::ArmCommand& m) {
   return {{"header", Header(m.header())},
@@ -286,6 +303,9 @@ int main(int argc, char** argv) {
       if (t == topics::kExecutorStatus)
         return Echo<msg::ExecutorStatusPubSubType>(node, t, "latched_reader",
                                                    count);
+      if (t == topics::kSimContacts)
+        return Echo<msg::ArmContactsPubSubType>(node, t, "sensor_reader",
+                                                count);
       if (t == topics::kGraspRequest)
         return Echo<msg::GraspRequestPubSubType>(node, t, "request_reader",
                                                  count);

@@ -17,7 +17,9 @@
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/executor/setpoint_streamer.h"
 #include "tendril/msg/ArmPubSubTypes.h"
+#include "tendril/msg/SimPubSubTypes.h"
 #include "tendril/perception/tip_camera_renderer.h"
+#include "tendril/planner/feasibility_checker.h"
 #include "tendril/planner/scene_loader.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/node.h"
@@ -30,7 +32,8 @@ using namespace tendril;
 constexpr const char* kUsage = R"(usage: tendril-sim --scene SCENE [options]
 
 Simulates the arm of SCENE: follows rt/tendril/arm/command, publishes
-rt/tendril/arm/state. The contracted arm first slides in along its base
+rt/tendril/arm/state, the tip camera, and rt/tendril/sim/contacts (the
+contacts and collisions it observes, 20 Hz). The contracted arm first slides in along its base
 axis (an insertion stage) to C0, its camera looking ahead; commands are
 dropped until it is in.
 
@@ -163,6 +166,13 @@ int main(int argc, char** argv) {
         services::topics::kTipDepth, "sensor_writer");
     auto info = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
         services::topics::kTipCameraInfo, "sensor_writer");
+    auto contacts_writer = node.MakeWriter<msg::ArmContactsPubSubType>(
+        services::topics::kSimContacts, "sensor_writer");
+    const planner::FeasibilityChecker checker(scene);
+    planner::FeasibilityRequest contact_request;
+    contact_request.compute_contacts = true;
+    double next_contacts = services::MonotonicSeconds();
+    bool colliding = false;
     std::unique_ptr<perception::TipCameraRenderer> renderer;
     if (camera_rate > 0.0 && scene.camera.present) {
       renderer = std::make_unique<perception::TipCameraRenderer>(scene);
@@ -202,6 +212,23 @@ int main(int argc, char** argv) {
       state.measured(services::ToMsg(arm.setpoint()));
       state.insertion(insertion);
       states.Write(state);
+      if (services::MonotonicSeconds() >= next_contacts) {
+        next_contacts += 0.05;
+        msg::ArmContacts report;
+        if (insertion == 0.0) {
+          const planner::FeasibilityResult seen =
+              checker.Check(arm.setpoint(), contact_request);
+          report = services::ToContactsMsg(scene, seen);
+          if (!seen.feasible && !colliding) {
+            Log("collision observed: section %s",
+                std::to_string(seen.first_infeasible_section + 1));
+          }
+          colliding = !seen.feasible;
+        }
+        report.header(state.header());
+        report.header().frame_id("world");
+        contacts_writer.Write(report);
+      }
       if (renderer && services::MonotonicSeconds() >= next_frame) {
         next_frame += 1.0 / camera_rate;
         PublishFrame(renderer->Render(arm.setpoint(), insertion),

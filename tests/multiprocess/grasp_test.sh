@@ -26,6 +26,8 @@ exe=$!; pids+=($exe)
 plan=$!; pids+=($plan)
 "$cli_bin" echo rt/tendril/arm/command --local >"$work/commands.jsonl" 2>"$work/echo.log" &
 echo_pid=$!; pids+=($echo_pid)
+"$cli_bin" echo rt/tendril/sim/contacts --local >"$work/contacts.jsonl" 2>/dev/null &
+contacts_pid=$!; pids+=($contacts_pid)
 
 "$cli_bin" request "$scene" --local --strategy nearest --wait \
   --timeout ${GRASP_TIMEOUT:-240} >"$work/status.json" 2>"$work/request.log"
@@ -35,12 +37,20 @@ grep -q '"state":"force_closure"' "$work/status.json" || fail "no force closure:
 timeout 20 "$cli_bin" echo rt/tendril/perception/mesh --local --count 1 >"$work/mesh.json"
 grep -q '"version":' "$work/mesh.json" || fail "no partial mesh message: $(cat "$work/mesh.json")"
 sleep 0.5
-for p in $echo_pid $plan $exe $perc $sim; do stop_gracefully "$p"; done
+for p in $contacts_pid $echo_pid $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
 [ -s "$work/result.json" ] || fail "the planner wrote no RESULT.json"
 n=$(wc -l <"$work/commands.jsonl")
 [ "$n" -gt 100 ] || fail "only $n arm commands recorded"
 "$check_bin" "$scene" "$work/commands.jsonl" || fail "infeasible setpoints"
+# What the simulator observed: never a collision once the arm was in, and
+# the arm holding the teapot at several contacts at the end.
+reports=$(grep -c '"arm_in":true' "$work/contacts.jsonl")
+check "the simulator reported contacts ($reports reports)" [ "$reports" -gt 20 ]
+check "the simulator observed no collision" \
+  bash -c "! grep '\"arm_in\":true' '$work/contacts.jsonl' | grep -v '\"collisions\":\[\]' | grep -q ."
+last=$(grep '"arm_in":true' "$work/contacts.jsonl" | tail -1 | grep -o '"section":' | wc -l)
+check "the final arm touches the teapot at >= 3 contacts ($last)" [ "$last" -ge 3 ]
 if [ "$failures" -ne 0 ]; then
   for f in sim perc exe plan request; do echo "--- $f.log"; tail -5 "$work/$f.log"; done
 fi

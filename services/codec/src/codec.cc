@@ -102,15 +102,49 @@ msg::KnotConfiguration ToMsg(const planner::PlannedKnot& knot,
   m.index(static_cast<std::uint32_t>(knot.index));
   m.configuration(ToMsg(knot.C));
   m.moved_section(static_cast<std::uint32_t>(knot.moved_section + 1));
-  for (const planner::Contact& c : knot.contacts) {
-    msg::Contact mc;
-    mc.section(static_cast<std::uint32_t>(c.section + 1));
-    mc.point(ToVec(c.point_W));
-    mc.normal(ToVec(c.normal_W));
-    mc.gap(c.gap);
-    m.contacts().push_back(mc);
-  }
+  for (const planner::Contact& c : knot.contacts)
+    m.contacts().push_back(ToMsg(c));
   m.metrics(ToMetrics(metrics_so_far));
+  return m;
+}
+
+msg::Contact ToMsg(const planner::Contact& contact) {
+  msg::Contact mc;
+  mc.section(static_cast<std::uint32_t>(contact.section + 1));
+  mc.point(ToVec(contact.point_W));
+  mc.normal(ToVec(contact.normal_W));
+  mc.gap(contact.gap);
+  return mc;
+}
+
+msg::ArmContacts ToContactsMsg(const planner::Scene& scene,
+                               const planner::FeasibilityResult& result) {
+  msg::ArmContacts m;
+  m.header().frame_id("world");
+  m.arm_in(true);
+  for (const planner::Contact& c : result.contacts) {
+    m.contacts().push_back(ToMsg(c));
+  }
+  auto add = [&m](int section, const std::string& other) {
+    msg::Collision col;
+    col.section(static_cast<std::uint32_t>(section + 1));
+    col.other(other);
+    m.collisions().push_back(col);
+  };
+  for (size_t k = 0; k < result.sections.size(); ++k) {
+    const planner::SectionFeasibility& s = result.sections[k];
+    const int section = static_cast<int>(k);
+    for (int o : s.obstacles) {
+      add(section, o >= 0 && o < static_cast<int>(scene.obstacles.size())
+                       ? scene.obstacles[o].name
+                       : "obstacle " + std::to_string(o));
+    }
+    if (s.obstacle.found() && s.obstacles.empty()) add(section, "obstacle");
+    if (s.penetration.found()) add(section, "target");
+    for (int j : s.self_collisions) {
+      add(section, "section " + std::to_string(j + 1));
+    }
+  }
   return m;
 }
 

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "tendril/msg/PlanPubSubTypes.h"
+#include "tendril/planner/scene_loader.h"
 
 namespace tendril::services {
 namespace {
@@ -185,6 +186,39 @@ TEST(CodecTest, CumulativeDeltasSurviveALostOne) {
   // The older delta arriving late is refused and changes nothing.
   EXPECT_THROW(ApplyMeshMsg(d6, &lossy), CodecError);
   EXPECT_EQ(lossy.mesh_W.visible, two.visible);
+}
+
+TEST(CodecTest, ContactsReportNamesWhatCollides) {
+  const planner::Scene scene = planner::LoadScene(
+      std::string(TENDRIL_SOURCE_DIR) + "/deploy/scenes/teapot_u.yaml");
+  const planner::FeasibilityChecker checker(scene);
+  planner::FeasibilityRequest request;
+  request.compute_contacts = true;
+
+  // C0 is free: no collision, and the contacts are the checker's.
+  const planner::FeasibilityResult free = checker.Check(scene.initial, request);
+  ASSERT_TRUE(free.feasible);
+  const msg::ArmContacts ok = ToContactsMsg(scene, free);
+  EXPECT_TRUE(ok.arm_in());
+  EXPECT_TRUE(ok.collisions().empty());
+  ASSERT_EQ(ok.contacts().size(), free.contacts.size());
+  for (size_t k = 0; k < free.contacts.size(); ++k) {
+    EXPECT_EQ(ok.contacts()[k].section(),
+              std::uint32_t(free.contacts[k].section + 1));
+    EXPECT_EQ(ok.contacts()[k].point().x(), free.contacts[k].point_W.x());
+  }
+
+  // Section 1 bent away from the teapot: it hits the right wall (6.5 mm off
+  // at C0; a 0.1 m arc of curvature 10 swings 46 mm sideways).
+  planner::Configuration C = scene.initial;
+  C[0].curvature = 10.0;
+  C[0].phi = M_PI;  // Bend toward the base's −x: world +x, the wall.
+  const msg::ArmContacts hit = ToContactsMsg(scene, checker.Check(C, request));
+  bool wall = false;
+  for (const msg::Collision& c : hit.collisions()) {
+    wall = wall || (c.section() == 1 && c.other() == "wall_right");
+  }
+  EXPECT_TRUE(wall);
 }
 
 }  // namespace

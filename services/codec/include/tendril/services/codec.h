@@ -9,8 +9,11 @@
 #include "tendril/msg/Arm.h"
 #include "tendril/msg/PartialMesh.h"
 #include "tendril/msg/Plan.h"
+#include "tendril/msg/Sim.h"
 #include "tendril/planner/arm_model.h"
+#include "tendril/planner/feasibility_checker.h"
 #include "tendril/planner/grasp_planner.h"
+#include "tendril/planner/scene.h"
 #include "tendril/planner/triangle_mesh.h"
 
 namespace tendril::services {
@@ -58,6 +61,16 @@ msg::PartialMesh ToDeltaMsg(const planner::TriangleMesh& before,
                             const planner::TriangleMesh& after,
                             const std::vector<std::uint32_t>& observations,
                             std::uint64_t base_version, std::uint64_t version);
+
+/// A contact as its message (section 1-based).
+msg::Contact ToMsg(const planner::Contact& contact);
+
+/// What the checker found for the arm in `scene` as rt/tendril/sim/contacts:
+/// its contacts with the target and, per section, every collision (an
+/// obstacle by name, "target" for penetration beyond the tolerance,
+/// "section N" for another section). arm_in is set true.
+msg::ArmContacts ToContactsMsg(const planner::Scene& scene,
+                               const planner::FeasibilityResult& result);
 
 /// The receiving side of the partial mesh topic.
 struct ReceivedMesh {

@@ -17,5 +17,6 @@ inline constexpr const char* kKnots = "rt/tendril/planner/knots";
 inline constexpr const char* kPlannerStatus = "rt/tendril/planner/status";
 inline constexpr const char* kExecutorControl = "rt/tendril/executor/control";
 inline constexpr const char* kExecutorStatus = "rt/tendril/executor/status";
+inline constexpr const char* kSimContacts = "rt/tendril/sim/contacts";
 
 }  // namespace tendril::services::topics
