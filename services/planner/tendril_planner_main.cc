@@ -6,6 +6,7 @@
 // Publishes status and, at the end, the same RESULT.json / WORLD.obj as
 // tendril-plan.
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -106,12 +107,40 @@ class DdsObserver : public planner::KnotObserver {
       metrics_.avg_collision_checks_per_knot = double(checks_) / knot.index;
     }
     previous_ = knot.C;
+    const double t0 = services::MonotonicSeconds();
     w_.knots.Write(services::ToMsg(knot, plan_id_, metrics_));
     PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
+    const double t1 = services::MonotonicSeconds();
     WaitForExecutor(knot.index);
+    const double t2 = services::MonotonicSeconds();
     if (mesh_visibility_) WaitForFreshView();
+    const double t3 = services::MonotonicSeconds();
     TakeMesh(update);
+    const double t4 = services::MonotonicSeconds();
     if (mesh_visibility_) WaitForPerception(update);
+    // What the service adds per knot to the planner library's own time:
+    // publishing and taking the mesh; not the arm's motion, not the wait
+    // for a camera frame (reported apart), not a pause for perception.
+    overhead_s_.push_back((t1 - t0) + (t4 - t3));
+    camera_wait_s_.push_back(t3 - t2);
+  }
+
+  /// Median, p99 and max of the per-knot overhead and camera wait, in ms.
+  std::string TimingSummary() const {
+    auto stats = [](std::vector<double> v) {
+      if (v.empty()) return std::string("n/a");
+      std::sort(v.begin(), v.end());
+      auto at = [&v](double q) {
+        return 1e3 * v[std::min(v.size() - 1, size_t(q * (v.size() - 1)))];
+      };
+      char text[96];
+      std::snprintf(text, sizeof text, "p50 %.3f ms, p99 %.3f ms, max %.3f ms",
+                    at(0.5), at(0.99), 1e3 * v.back());
+      return std::string(text);
+    };
+    return "service overhead per knot " + stats(overhead_s_) +
+           "; camera wait per knot " + stats(camera_wait_s_) + " (" +
+           std::to_string(overhead_s_.size()) + " knots)";
   }
 
   bool StopRequested() override {
@@ -259,6 +288,7 @@ class DdsObserver : public planner::KnotObserver {
   double last_heard_ = services::MonotonicSeconds();
   services::ReceivedMesh received_;
   std::vector<std::uint8_t> known_visible_;
+  std::vector<double> overhead_s_, camera_wait_s_;
   double last_mesh_s_ = services::MonotonicSeconds();
   bool mesh_changed_ = false;  // Applied since the planner last looked.
   bool waiting_logged_ = false;
@@ -380,7 +410,9 @@ int main(int argc, char** argv) {
       PublishStatus(w, req.plan_id(), state, message, r.metrics);
       Log(std::string("plan ") + std::to_string(req.plan_id()) + ": " +
           planner::PlanStatusName(r.status) + ", " +
-          std::to_string(r.metrics.knots) + " knots");
+          std::to_string(r.metrics.knots) + " knots, planning " +
+          std::to_string(r.metrics.planning_time_per_knot_ms) + " ms/knot");
+      Log(observer.TimingSummary());
       if (once) break;
     }
     Log("stopping");
