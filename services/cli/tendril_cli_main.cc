@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "raw_sample_type.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/msg/ArmPubSubTypes.h"
@@ -82,6 +83,60 @@ json ToJson(const msg::ArmState& m) {
           {"measured", Config(m.measured())},
           {"insertion", m.insertion()}};
 }
+// Publishes, from a participant of its own, payloads that do not decode on
+// every input topic under the topic's real type name.
+int InjectUndecodable(const services::NodeOptions& node_options) {
+  using services::RawSampleType;
+  services::Node raw("tendril-cli-raw", node_options);
+  auto state_w = raw.MakeWriter<RawSampleType<msg::ArmStatePubSubType>>(
+      topics::kArmState, "sensor_writer");
+  auto cmd_w = raw.MakeWriter<RawSampleType<msg::ArmCommandPubSubType>>(
+      topics::kArmCommand, "command_writer");
+  auto knot_w = raw.MakeWriter<RawSampleType<msg::KnotConfigurationPubSubType>>(
+      topics::kKnots, "knot_writer");
+  auto req_w = raw.MakeWriter<RawSampleType<msg::GraspRequestPubSubType>>(
+      topics::kGraspRequest, "request_writer");
+  auto mesh_w = raw.MakeWriter<RawSampleType<msg::PartialMeshPubSubType>>(
+      topics::kPartialMesh, "latched_writer");
+  auto depth_w =
+      raw.MakeWriter<RawSampleType<sensor_msgs::msg::ImagePubSubType>>(
+          topics::kTipDepth, "sensor_writer");
+  auto info_w =
+      raw.MakeWriter<RawSampleType<sensor_msgs::msg::CameraInfoPubSubType>>(
+          topics::kTipCameraInfo, "sensor_writer");
+  auto control_w =
+      raw.MakeWriter<RawSampleType<msg::ExecutorControlPubSubType>>(
+          topics::kExecutorControl, "request_writer");
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < deadline &&
+         (state_w.matched() == 0 || cmd_w.matched() == 0 ||
+          knot_w.matched() == 0 || req_w.matched() == 0 ||
+          depth_w.matched() == 0 || info_w.matched() == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  for (const auto& payload : services::UndecodablePayloads()) {
+    for (int k = 0; k < 3; ++k) {
+      state_w.Write(payload);
+      cmd_w.Write(payload);
+      knot_w.Write(payload);
+      req_w.Write(payload);
+      mesh_w.Write(payload);
+      depth_w.Write(payload);
+      info_w.Write(payload);
+      control_w.Write(payload);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  knot_w.WaitForAcknowledgments(5.0);
+  req_w.WaitForAcknowledgments(5.0);
+  mesh_w.WaitForAcknowledgments(5.0);
+  control_w.WaitForAcknowledgments(5.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  return 0;
+}
+
 json ToJson(const msg::ArmContacts& m) {
   json contacts = json::array(), collisions = json::array();
   for (const auto& c : m.contacts()) {
@@ -438,8 +493,7 @@ int main(int argc, char** argv) {
       knot_w.WaitForAcknowledgments(5.0);
       req_w.WaitForAcknowledgments(5.0);
       mesh_w.WaitForAcknowledgments(5.0);
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      return 0;
+      return InjectUndecodable(node_options);
     }
     if (command == "control") {
       if (args.size() != 1) return Fail("control needs hold, resume or abort");

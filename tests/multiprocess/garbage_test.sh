@@ -31,6 +31,11 @@ check "executor rejected the bad knot" grep -q "rejected" "$work/exe.log"
 check "planner rejected the bad request" grep -q "request rejected" "$work/plan.log"
 check "perception dropped the bad depth frame or camera info" \
   grep -q "dropped" "$work/perc.log"
+# Payloads that do not decode at all (bad encapsulation, cut short, a
+# sequence claiming 2^31 elements): dropped by every reader, never fatal.
+for f in sim exe plan perc; do
+  check "$f dropped undecodable samples" grep -q "does not decode" "$work/$f.log"
+done
 for p in $plan $exe $perc $sim; do
   check "process $p still running" kill -0 "$p"
 done

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -94,6 +95,25 @@ class DataSignal : public eprosima::fastdds::dds::DataReaderListener {
   std::uint64_t generation_ = 0;
 };
 
+/// The generated type support with a deserializer that never throws: a
+/// payload that does not decode (a bad encapsulation, a body cut short) is
+/// reported and refused, so DDS drops it instead of throwing out of take()
+/// with the sample still queued.
+template <class PubSubType>
+class SafePubSubType : public PubSubType {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload,
+                   void* data) override {
+    try {
+      return PubSubType::deserialize(payload, data);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "dropped a sample of %s that does not decode: %s\n",
+                   this->getName(), e.what());
+      return false;
+    }
+  }
+};
+
 /// A typed data reader owned by a Node; read it from a worker thread.
 template <class T>
 class Reader {
@@ -173,7 +193,7 @@ class Node {
   eprosima::fastdds::dds::Topic* Topic(const std::string& name) {
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
-    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    eprosima::fastdds::dds::TypeSupport type(new SafePubSubType<PubSubType>());
     return CreateTopic(name, type);
   }
   eprosima::fastdds::dds::Topic* CreateTopic(
