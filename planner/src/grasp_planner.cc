@@ -1,5 +1,6 @@
 #include "tendril/planner/grasp_planner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -130,12 +131,15 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
                 what);
   }
 
+  std::vector<bool> paused(n, false);
   double planning_s = Seconds(start, Clock::now());
   std::int64_t checks_at_last_knot = 0;
   auto emit = [&](Configuration C, int moved, std::vector<Contact> contacts,
                   double time_s, bool probing) {
     PlannedKnot knot;
     knot.probing = probing;
+    knot.sections_paused =
+        static_cast<int>(std::count(paused.begin(), paused.end(), true));
     knot.index = static_cast<int>(result.knots.size());
     knot.tips_W = TipPoints(arm, C);
     knot.C = std::move(C);
@@ -215,6 +219,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
       planning_s += dt;
       time_since_knot += dt;
       ++result.outcome_counts[static_cast<int>(attempt.outcome)];
+      paused[i] = !attempt.moved() || moves_left[i] <= 1;
       if (!attempt.moved()) continue;
       all_paused = false;
       --moves_left[i];

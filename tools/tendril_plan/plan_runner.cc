@@ -26,9 +26,10 @@ class ProgressObserver : public planner::KnotObserver {
     if (knot.index > 0 && now - last_ < std::chrono::milliseconds(200)) return;
     last_ = now;
     std::fprintf(stderr,
-                 "\rknots %5d  moved section %d  contacts %2zu  checks %7lld",
-                 knot.index, knot.moved_section + 1, knot.contacts.size(),
-                 static_cast<long long>(checks_));
+                 "\rknots %5d  moved section %d  sections paused %d  contacts "
+                 "%2zu  checks %7lld",
+                 knot.index, knot.moved_section + 1, knot.sections_paused,
+                 knot.contacts.size(), static_cast<long long>(checks_));
     std::fflush(stderr);
   }
 

@@ -69,6 +69,9 @@ struct PlannedKnot {
   /// A probing step of the tip section (no vertex seen ahead), not a step
   /// toward a vertex.
   bool probing = false;
+  /// Sections whose latest attempt did not move (wrapping paused) or that
+  /// have spent their step budget, when this knot was emitted.
+  int sections_paused = 0;
 };
 
 /// A change of the target that an observer hands back between knots.
