@@ -123,6 +123,14 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- Keep all + transient local: the history only grows, so every knot
+           takes a new payload. Sized to the sample (~0.6 KB), not to the
+           type's bound (9 KB, fastddsgen's 100 per unbounded sequence), a
+           new payload no longer faults in fresh pages on each write (about
+           40 us of a knot's latency on the project's VM). Data sharing
+           would need a preallocated policy, but it needs bounded types too,
+           which KnotConfiguration is not. -->
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="knot_reader">
       <topic>

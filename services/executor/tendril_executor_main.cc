@@ -5,6 +5,10 @@
 // the last setpoint; when arm state goes stale it stops streaming and says
 // so; rt/tendril/executor/control holds, resumes or aborts.
 
+#include <sys/prctl.h>
+#include <time.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,7 +16,6 @@
 #include <cstring>
 #include <deque>
 #include <string>
-#include <thread>
 
 #include "tendril/executor/knot_validator.h"
 #include "tendril/executor/setpoint_streamer.h"
@@ -51,6 +54,21 @@ void Log(const char* fmt, const std::string& text) {
   std::fprintf(stderr, "tendril-executor: ");
   std::fprintf(stderr, fmt, text.c_str());
   std::fprintf(stderr, "\n");
+}
+
+/// Sleeps until `deadline` with an absolute CLOCK_MONOTONIC timer (the
+/// clock of steady_clock): no oversleep from a preemption between reading
+/// the clock and going to sleep. Returns early on a stop signal.
+void SleepUntil(std::chrono::steady_clock::time_point deadline) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      deadline.time_since_epoch())
+                      .count();
+  const timespec ts{static_cast<time_t>(ns / 1000000000),
+                    static_cast<long>(ns % 1000000000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) ==
+             EINTR &&
+         !services::StopRequested()) {
+  }
 }
 
 }  // namespace
@@ -137,6 +155,9 @@ int main(int argc, char** argv) {
     msg::ExecutorState last_state = msg::EXECUTOR_IDLE;
     double next_status = 0.0;
     const auto period = std::chrono::duration<double>(1.0 / rate);
+    // Wake-ups of this (streaming) thread are not rounded up by the default
+    // 50 us timer slack; DDS threads, created before, keep theirs.
+    prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
     auto next_tick = std::chrono::steady_clock::now();
 
     while (!services::StopRequested()) {
@@ -256,7 +277,7 @@ int main(int argc, char** argv) {
       next_tick +=
           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
               period);
-      std::this_thread::sleep_until(next_tick);
+      SleepUntil(next_tick);
     }
     Log("%s", "stopping");
   } catch (const std::exception& e) {
