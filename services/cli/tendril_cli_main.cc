@@ -83,6 +83,19 @@ json ToJson(const msg::ArmState& m) {
           {"measured", Config(m.measured())},
           {"insertion", m.insertion()}};
 }
+// Discovery before injecting: every writer matched by some reader (up to
+// 10 s), then a little more so that every reader of a topic has matched too.
+template <class... Writers>
+void WaitForReaders(const Writers&... writers) {
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < deadline &&
+         ((writers.matched() == 0) || ...)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+}
+
 // Publishes, from a participant of its own, payloads that do not decode on
 // every input topic under the topic's real type name.
 int InjectUndecodable(const services::NodeOptions& node_options) {
@@ -107,15 +120,7 @@ int InjectUndecodable(const services::NodeOptions& node_options) {
   auto control_w =
       raw.MakeWriter<RawSampleType<msg::ExecutorControlPubSubType>>(
           topics::kExecutorControl, "request_writer");
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < deadline &&
-         (state_w.matched() == 0 || cmd_w.matched() == 0 ||
-          knot_w.matched() == 0 || req_w.matched() == 0 ||
-          depth_w.matched() == 0 || info_w.matched() == 0)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  WaitForReaders(state_w, cmd_w, knot_w, req_w, depth_w, info_w);
   for (const auto& payload : services::UndecodablePayloads()) {
     for (int k = 0; k < 3; ++k) {
       state_w.Write(payload);
@@ -436,17 +441,7 @@ int main(int argc, char** argv) {
           topics::kTipDepth, "sensor_writer");
       auto info_w = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
           topics::kTipCameraInfo, "sensor_writer");
-      // Discovery: every writer matched by some reader (up to 10 s), then a
-      // little more so that every reader of a topic has matched too.
-      const auto deadline =
-          std::chrono::steady_clock::now() + std::chrono::seconds(10);
-      while (std::chrono::steady_clock::now() < deadline &&
-             (state_w.matched() == 0 || cmd_w.matched() == 0 ||
-              knot_w.matched() == 0 || req_w.matched() == 0 ||
-              depth_w.matched() == 0 || info_w.matched() == 0)) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      WaitForReaders(state_w, cmd_w, knot_w, req_w, depth_w, info_w);
       // Best-effort topics carry each bad sample a few times, apart, so a
       // keep-last reader that the live publisher refills still takes one.
       auto repeat = [](auto&& write) {

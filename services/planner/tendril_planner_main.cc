@@ -196,8 +196,7 @@ class DdsObserver : public planner::KnotObserver {
       if (Apply(m)) break;
     }
     if (services::StopRequested()) return;
-    TakeMesh(update);
-    SetVisibility(update);
+    TakeMesh(update);  // Hands the mesh applied above to the planner.
     Log("the partial mesh is back: planning again");
     PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
   }

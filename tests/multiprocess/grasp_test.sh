@@ -47,8 +47,10 @@ n=$(wc -l <"$work/commands.jsonl")
 # the arm holding the teapot at several contacts at the end.
 reports=$(grep -c '"arm_in":true' "$work/contacts.jsonl")
 check "the simulator reported contacts ($reports reports)" [ "$reports" -gt 20 ]
-check "the simulator observed no collision" \
-  bash -c "! grep '\"arm_in\":true' '$work/contacts.jsonl' | grep -v '\"collisions\":\[\]' | grep -q ."
+no_collision_seen() {
+  ! grep '"arm_in":true' "$work/contacts.jsonl" | grep -v '"collisions":\[\]' | grep -q .
+}
+check "the simulator observed no collision" no_collision_seen
 last=$(grep '"arm_in":true' "$work/contacts.jsonl" | tail -1 | grep -o '"section":' | wc -l)
 check "the final arm touches the teapot at >= 3 contacts ($last)" [ "$last" -ge 3 ]
 if [ "$failures" -ne 0 ]; then
