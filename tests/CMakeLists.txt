@@ -20,7 +20,8 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
                    $<TARGET_FILE:tendril-cli> $<TARGET_FILE:check_setpoints>
                    $<TARGET_FILE:tendril-perception>)
-  set_tests_properties(distributed_grasp PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(distributed_grasp PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                     LABELS multiprocess)
 endif()
 
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
@@ -29,7 +30,8 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
                    $<TARGET_FILE:tendril-cli>)
-  set_tests_properties(distributed_faults PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+  set_tests_properties(distributed_faults PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE
+                     LABELS multiprocess)
 endif()
 add_subdirectory(interop)
 
@@ -39,7 +41,8 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
                    $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>)
-  set_tests_properties(distributed_perception_fault PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(distributed_perception_fault PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                     LABELS multiprocess)
 endif()
 
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
@@ -48,6 +51,7 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
                    $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>)
-  set_tests_properties(distributed_garbage PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+  set_tests_properties(distributed_garbage PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                     LABELS multiprocess)
 endif()
 add_subdirectory(monitor)

@@ -5,7 +5,7 @@
 //   tendril-cli echo TOPIC [--count N]      samples as JSON lines
 //   tendril-cli request SCENE [--strategy S] [--seed N] [--plan-id N]
 //                             [--wait] [--timeout S]
-//   tendril-cli control hold|resume|abort
+//   tendril-cli control hold|resume|abort [--timeout S]
 //
 // Common options: --local (keep traffic on this machine), --domain N.
 
@@ -47,7 +47,9 @@ commands:
   request SCENE [--strategy S] [--seed N] [--plan-id N] [--wait]
           [--timeout S]      ask the planner for a grasp; with --wait, exit 0
                              on force closure, 1 without, 2 on failure
-  control hold|resume|abort  command the executor
+  control hold|resume|abort [--timeout S]
+                             command the executor (waits S s, default
+                             30, for it to match)
   inject-garbage             publish one malformed sample on every input
                              topic (tests: each service must log and drop it)
 
@@ -504,8 +506,12 @@ int main(int argc, char** argv) {
       services::Node node("tendril-cli", node_options);
       auto writer = node.MakeWriter<msg::ExecutorControlPubSubType>(
           topics::kExecutorControl, "request_writer");
-      const double deadline = services::MonotonicSeconds() + 5.0;
-      while (writer.matched() == 0 && services::MonotonicSeconds() < deadline) {
+      // Discovery of a busy machine's executor can take seconds.
+      const double timeout =
+          opts.count("--timeout") ? std::atof(opts["--timeout"].c_str()) : 30.0;
+      const double deadline = services::MonotonicSeconds() + timeout;
+      while (writer.matched() == 0 && services::MonotonicSeconds() < deadline &&
+             !services::StopRequested()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       if (writer.matched() == 0) return Fail("no executor answered in time");

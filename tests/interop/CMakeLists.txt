@@ -65,4 +65,5 @@ add_test(NAME cyclone_interop
                  $<TARGET_FILE:tendril-planner> $<TARGET_FILE:tendril-cli>
                  $<TARGET_FILE:cyclone_listener>
                  $<TARGET_FILE:cyclone_garbage_writer>)
-set_tests_properties(cyclone_interop PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+set_tests_properties(cyclone_interop PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE
+                     LABELS multiprocess)

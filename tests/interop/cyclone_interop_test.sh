@@ -105,13 +105,26 @@ check "Cyclone and Fast DDS subscribers saw the same knots" same_knots
 # services are stopped, so only the listener sees them): Cyclone's
 # deserializer must drop each one; the listener times out (exit 1), having
 # matched the bad writers, accepted nothing and not crashed.
-"$garbage_bin" --domain "$TENDRIL_DOMAIN_ID" --seconds 8 >"$work/garbage.log" 2>&1 &
+# On a loaded machine discovery can outlast one listener's 4 s, so listen
+# again (each run must survive, time out and accept nothing) until a run
+# has matched both bad writers, or 90 s pass.
+"$garbage_bin" --domain "$TENDRIL_DOMAIN_ID" --seconds 150 >"$work/garbage.log" 2>&1 &
 garbage=$!; pids+=($garbage)
-"$listener_bin" --domain "$TENDRIL_DOMAIN_ID" --timeout 4 \
-  >"$work/garbage_listener.txt" 2>"$work/garbage_listener.log"
-gcode=$?
-check "listener survives malformed samples, times out [exit $gcode]" \
-  [ "$gcode" -eq 1 ]
+deadline=$((SECONDS + 90))
+round=0 survived=1
+: >"$work/garbage_listener.txt"
+while :; do
+  round=$((round + 1))
+  "$listener_bin" --domain "$TENDRIL_DOMAIN_ID" --timeout 4 \
+    >>"$work/garbage_listener.txt" 2>"$work/garbage_listener.log"
+  gcode=$?
+  [ "$gcode" -eq 1 ] || survived=0
+  grep -q "matched writers: knots 2, status 2" "$work/garbage_listener.log" &&
+    break
+  [ "$SECONDS" -lt "$deadline" ] || break
+done
+check "listener survives malformed samples, times out [$round runs, last exit $gcode]" \
+  [ "$survived" -eq 1 ]
 check "listener accepted no malformed sample [$(head -c 200 "$work/garbage_listener.txt")]" \
   [ ! -s "$work/garbage_listener.txt" ]
 check "the malformed samples' writers matched [$(tail -1 "$work/garbage_listener.log")]" \

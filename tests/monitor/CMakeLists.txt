@@ -59,5 +59,5 @@ add_test(NAME fastdds_monitor_attach
                  $<TARGET_FILE:tendril-executor>
                  $<TARGET_FILE:statistics_listener>
                  $<TARGET_FILE:statistics_garbage_writer>)
-set_tests_properties(fastdds_monitor_attach PROPERTIES TIMEOUT 120
-                     RUN_SERIAL TRUE)
+set_tests_properties(fastdds_monitor_attach PROPERTIES TIMEOUT 360
+                     RUN_SERIAL TRUE LABELS multiprocess)

@@ -37,12 +37,28 @@ check "a bad TENDRIL_DOMAIN_ID is refused" bad_domain_env_refused
 # Malformed samples first, alone: the listener must survive them and time out
 # cleanly (1, not a signal), having printed the well-formed but unprintable
 # one escaped.
-"$garbage_bin" --duration 60 >"$work/garbage.log" 2>&1 &
+"$garbage_bin" --duration 200 >"$work/garbage.log" 2>&1 &
 garbage=$!; pids+=("$garbage")
-listen garbage --expect-process "$garbage" --timeout 3
-check "listener survives malformed samples (exit 1 on timeout)" [ $? -eq 1 ]
-check "listener printed the unprintable strings escaped" \
-  grep -qF 'process=\x1b[\xff\x0a' "$work/garbage.out"
+# The writer repeats its samples every 0.5 s, but on a loaded machine the
+# first listener can still time out before discovery is done: listen again
+# (each run must survive and time out) until the escaped string is seen or
+# 90 s pass.
+escaped_seen() { grep -qF 'process=\x1b[\xff\x0a' "$work/garbage.out"; }
+deadline=$((SECONDS + 90))
+round=0 survived=1
+while :; do
+  round=$((round + 1))
+  listen garbage$round --expect-process "$garbage" --timeout 3
+  [ $? -eq 1 ] || survived=0
+  cat "$work/garbage$round.out" >>"$work/garbage.out"
+  cat "$work/garbage$round.err" >>"$work/garbage.err"
+  escaped_seen && break
+  [ "$SECONDS" -lt "$deadline" ] || break
+done
+echo "listened to the garbage $round time(s)"
+check "listener survives malformed samples (exit 1 on timeout, $round runs)" \
+  [ "$survived" -eq 1 ]
+check "listener printed the unprintable strings escaped" escaped_seen
 
 "$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
 sim=$!; pids+=("$sim")

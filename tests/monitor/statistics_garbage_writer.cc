@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "observer_participant.h"
+#include "typesPubSubTypes.h"
 
 namespace {
 
@@ -162,15 +163,24 @@ int Run(int argc, char** argv) {
   struct Target {
     const char* topic;
     const char* type;
+    // The largest payload a reader of the type accepts: its preallocated
+    // history refuses a longer one before any deserializer sees it (and
+    // Fast DDS logs "payload size ... larger than the history payload
+    // size"), so longer garbage would test nothing of the monitor's.
+    uint32_t max_payload;
   };
   const Target targets[] = {
       {stats::PHYSICAL_DATA_TOPIC,
-       "eprosima::fastdds::statistics::PhysicalData"},
-      {stats::DISCOVERY_TOPIC, "eprosima::fastdds::statistics::DiscoveryTime"},
+       "eprosima::fastdds::statistics::PhysicalData",
+       stats::PhysicalDataPubSubType().m_typeSize},
+      {stats::DISCOVERY_TOPIC, "eprosima::fastdds::statistics::DiscoveryTime",
+       stats::DiscoveryTimePubSubType().m_typeSize},
       {stats::PUBLICATION_THROUGHPUT_TOPIC,
-       "eprosima::fastdds::statistics::EntityData"},
+       "eprosima::fastdds::statistics::EntityData",
+       stats::EntityDataPubSubType().m_typeSize},
       {stats::HISTORY_LATENCY_TOPIC,
-       "eprosima::fastdds::statistics::WriterReaderData"},
+       "eprosima::fastdds::statistics::WriterReaderData",
+       stats::WriterReaderDataPubSubType().m_typeSize},
   };
   // The statistics writers' own QoS, so that a monitor's readers match.
   dds::DataWriterQos wqos = stats::dds::STATISTICS_DATAWRITER_QOS;
@@ -201,6 +211,7 @@ int Run(int argc, char** argv) {
   while (!g_stop && std::chrono::steady_clock::now() < end) {
     for (size_t i = 0; i < writers.size(); ++i) {
       for (Bytes& b : BadPayloads(static_cast<uint8_t>(0x10 + i))) {
+        if (b.size() > targets[i].max_payload) continue;
         // write() answers bool in Fast DDS 2.9.
         if (writers[i]->write(&b)) ++written;
       }

@@ -2,7 +2,16 @@
 # folder, a domain of its own, the processes to kill on exit, and checks.
 work=$(mktemp -d)
 scene=$src/deploy/scenes/teapot_u.yaml
-export TENDRIL_DOMAIN_ID=$(( 40 + RANDOM % 150 ))  # Apart from other runs.
+# A domain of its own, apart from every other run on this machine (a test
+# beside CI, or two stress loops): a lock file per domain id, held by this
+# shell and its children until they exit.
+unset TENDRIL_DOMAIN_ID
+for d in $(shuf -i 40-189); do
+  exec {domain_lock}>"${TMPDIR:-/tmp}/tendril-domain-$d.lock"
+  if flock -n "$domain_lock"; then export TENDRIL_DOMAIN_ID=$d; break; fi
+  exec {domain_lock}>&-
+done
+[ -n "${TENDRIL_DOMAIN_ID:-}" ] || { echo "FAIL: no free DDS domain"; exit 1; }
 pids=()
 failures=0
 passed=0
@@ -16,6 +25,17 @@ check() {  # check DESCRIPTION COMMAND...
   local what=$1
   shift
   if "$@"; then passed=$((passed + 1)); else fail "$what"; fi
+}
+# wait_for SECONDS COMMAND...: polls COMMAND every 0.1 s until it succeeds
+# (0) or SECONDS pass (1). For events seen in logs or on topics, so that no
+# check rests on a fixed sleep being long enough.
+wait_for() {
+  local deadline=$((SECONDS + $1))
+  shift
+  while ! "$@"; do
+    [ "$SECONDS" -lt "$deadline" ] || return 1
+    sleep 0.1
+  done
 }
 # SIGINT a process, give it 10 s, and check that it exits with status 0.
 stop_gracefully() {

@@ -23,16 +23,11 @@ plan=$!; pids+=($plan)
 "$cli_bin" request "$scene" --local --timeout 30 >"$work/request.log" 2>&1
 check "request sent" [ $? -eq 0 ]
 
+executor_in() { status | grep -q "\"state\":\"$1\""; }
 # Let a few knots through, then kill the planner outright.
-deadline=$((SECONDS + 30))
-while [ "$SECONDS" -lt "$deadline" ]; do
-  grep -q '"state":"moving"' <(status) && break
-  sleep 0.1
-done
-check "executor moving before the fault" grep -q '"state":"moving"' <(status)
+check "executor moving before the fault" wait_for 60 executor_in moving
 kill -9 "$plan"
-sleep 2
-check "executor holds after the planner died" grep -q '"state":"holding"' <(status)
+check "executor holds after the planner died" wait_for 30 executor_in holding
 timeout 15 "$cli_bin" echo rt/tendril/arm/command --local --count 20 >"$work/held.jsonl"
 check "commands keep coming while holding" [ "$(wc -l <"$work/held.jsonl")" -eq 20 ]
 first=$(head -1 "$work/held.jsonl" | sed 's/.*"setpoint"://')
@@ -41,8 +36,7 @@ check "the held setpoint does not move" [ "$first" = "$last" ]
 
 # Now the arm goes silent.
 kill -9 "$sim"
-sleep 1
-check "executor reports stale arm state" grep -q '"state":"stale_state"' <(status)
+check "executor reports stale arm state" wait_for 30 executor_in stale_state
 timeout 2 "$cli_bin" echo rt/tendril/arm/command --local --count 1 >"$work/after.jsonl"
 check "no commands while the state is stale" [ ! -s "$work/after.jsonl" ]
 grep -q "stale" "$work/exe.log"

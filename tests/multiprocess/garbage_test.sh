@@ -16,25 +16,47 @@ perc=$!; pids+=($perc)
 exe=$!; pids+=($exe)
 "$plan_bin" --local --visibility all >"$work/plan.log" 2>&1 &
 plan=$!; pids+=($plan)
-sleep 1
 # The executor stops streaming, so that the simulator's command reader
 # (keep last 1) holds the garbage command, not the executor's next one.
+# (tendril-cli control waits for the executor to match.)
 "$cli_bin" control abort --local
 check "executor aborted" [ $? -eq 0 ]
-"$cli_bin" inject-garbage --local
-check "garbage published" [ $? -eq 0 ]
-sleep 1
 
-check "sim dropped the bad command" grep -q "dropped a bad command" "$work/sim.log"
-check "executor dropped the bad arm state" grep -q "dropped a bad arm state" "$work/exe.log"
-check "executor rejected the bad knot" grep -q "rejected" "$work/exe.log"
-check "planner rejected the bad request" grep -q "request rejected" "$work/plan.log"
-check "perception dropped the bad depth frame or camera info" \
-  grep -q "dropped" "$work/perc.log"
+# What each service must log once it has seen the garbage. Arm state,
+# commands and camera frames are best effort: a sample can be lost, so the
+# garbage is published again until every log shows it or 90 s pass.
+expected=(
+  "sim dropped the bad command|sim|dropped a bad command"
+  "executor dropped the bad arm state|exe|dropped a bad arm state"
+  "executor rejected the bad knot|exe|rejected"
+  "planner rejected the bad request|plan|request rejected"
+  "perception dropped the bad depth frame or camera info|perc|dropped"
+)
 # Payloads that do not decode at all (bad encapsulation, cut short, a
 # sequence claiming 2^31 elements): dropped by every reader, never fatal.
 for f in sim exe plan perc; do
-  check "$f dropped undecodable samples" grep -q "does not decode" "$work/$f.log"
+  expected+=("$f dropped undecodable samples|$f|does not decode")
+done
+all_seen() {
+  local e what log pattern
+  for e in "${expected[@]}"; do
+    IFS='|' read -r what log pattern <<<"$e"
+    grep -q "$pattern" "$work/$log.log" || return 1
+  done
+}
+deadline=$((SECONDS + 90))
+rounds=0
+while :; do
+  "$cli_bin" inject-garbage --local >>"$work/inject.log" 2>&1
+  check "garbage published (round $((rounds + 1)))" [ $? -eq 0 ]
+  rounds=$((rounds + 1))
+  wait_for 5 all_seen && break
+  [ "$SECONDS" -lt "$deadline" ] || break
+done
+echo "garbage published $rounds time(s)"
+for e in "${expected[@]}"; do
+  IFS='|' read -r what log pattern <<<"$e"
+  check "$what" grep -q "$pattern" "$work/$log.log"
 done
 for p in $plan $exe $perc $sim; do
   check "process $p still running" kill -0 "$p"
