@@ -46,11 +46,13 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
 endif()
 
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_subdirectory(garbage)
   add_test(NAME distributed_garbage
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/garbage_test.sh
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
-                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>)
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>
+                   $<TARGET_FILE:tendril-inject-garbage>)
   set_tests_properties(distributed_garbage PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
                      LABELS multiprocess)
 endif()

@@ -243,10 +243,10 @@ int main(int argc, char** argv) {
   state_type.register_type(participant);
   command_type.register_type(participant);
   fdds::Topic* state_topic = participant->create_topic(
-      services::topics::kArmState, state_type.get_type_name(),
+      services::topics::kArmState.name, state_type.get_type_name(),
       fdds::TOPIC_QOS_DEFAULT);
   fdds::Topic* command_topic = participant->create_topic(
-      services::topics::kArmCommand, command_type.get_type_name(),
+      services::topics::kArmCommand.name, command_type.get_type_name(),
       fdds::TOPIC_QOS_DEFAULT);
   fdds::Publisher* publisher =
       participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);

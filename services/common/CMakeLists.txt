@@ -1,9 +1,23 @@
+# tendril_service_util: what every service program shares that needs no DDS
+# (argument parsing, logging, a rate loop, stop signals, clocks, scene
+# loading), unit-tested without middleware.
+add_library(tendril_service_util src/arg_parser.cc src/log.cc src/rate_loop.cc
+            src/stop_signal.cc src/clock.cc src/scene_file.cc)
+target_include_directories(tendril_service_util PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(tendril_service_util PUBLIC tendril_planner
+                      PRIVATE tendril_options)
+
 # tendril_service_common: the narrow DDS layer every service uses (a Node
-# with typed readers and writers, QoS from the XML profiles, stop signals).
+# with typed readers and writers, QoS from the XML profiles).
 add_library(tendril_service_common src/node.cc)
 target_include_directories(tendril_service_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_service_common PUBLIC tendril_msgs fastrtps
-                      PRIVATE tendril_options)
+                      tendril_service_util PRIVATE tendril_options)
 target_compile_definitions(tendril_service_common PRIVATE
   TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(TENDRIL_BUILD_TESTS)
+  tendril_add_tests(tendril_service_util ${CMAKE_CURRENT_SOURCE_DIR}/test)
+endif()

@@ -5,32 +5,24 @@
 // the last setpoint; when arm state goes stale it stops streaming and says
 // so; rt/tendril/executor/control holds, resumes or aborts.
 
-#include <sys/prctl.h>
-#include <time.h>
-
-#include <cerrno>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <deque>
+#include <exception>
 #include <string>
 
-#include "tendril/executor/knot_validator.h"
-#include "tendril/executor/setpoint_streamer.h"
+#include "tendril/executor/executor_core.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
+#include "tendril/services/log.h"
 #include "tendril/services/node.h"
-#include "tendril/services/topics.h"
+#include "tendril/services/rate_loop.h"
+#include "tendril/services/scene_file.h"
 
 namespace {
 
 using namespace tendril;
-using services::topics::kArmCommand;
+namespace topics = services::topics;
 
 constexpr const char* kUsage =
     R"(usage: tendril-executor --scene SCENE [options]
@@ -50,239 +42,129 @@ options:
   -h, --help
 )";
 
-void Log(const char* fmt, const std::string& text) {
-  std::fprintf(stderr, "tendril-executor: ");
-  std::fprintf(stderr, fmt, text.c_str());
-  std::fprintf(stderr, "\n");
+msg::ExecutorState ToMsg(executor::ExecutorState s) {
+  switch (s) {
+    case executor::ExecutorState::kIdle:
+      return msg::EXECUTOR_IDLE;
+    case executor::ExecutorState::kMoving:
+      return msg::EXECUTOR_MOVING;
+    case executor::ExecutorState::kHolding:
+      return msg::EXECUTOR_HOLDING;
+    case executor::ExecutorState::kStaleState:
+      return msg::EXECUTOR_STALE_STATE;
+    case executor::ExecutorState::kAborted:
+      return msg::EXECUTOR_ABORTED;
+  }
+  return msg::EXECUTOR_IDLE;
 }
 
-/// Sleeps until `deadline` with an absolute CLOCK_MONOTONIC timer (the
-/// clock of steady_clock): no oversleep from a preemption between reading
-/// the clock and going to sleep. Returns early on a stop signal.
-void SleepUntil(std::chrono::steady_clock::time_point deadline) {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                      deadline.time_since_epoch())
-                      .count();
-  const timespec ts{static_cast<time_t>(ns / 1000000000),
-                    static_cast<long>(ns % 1000000000)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) ==
-             EINTR &&
-         !services::StopRequested()) {
+executor::ControlCommand FromMsg(msg::ExecutorCommandKind c) {
+  switch (c) {
+    case msg::EXECUTOR_HOLD:
+      return executor::ControlCommand::kHold;
+    case msg::EXECUTOR_RESUME:
+      return executor::ControlCommand::kResume;
+    case msg::EXECUTOR_ABORT:
+      break;
   }
+  return executor::ControlCommand::kAbort;  // Anything else stops: safe.
+}
+
+// The DDS side of the executor: samples in, ExecutorCore, samples out.
+int Run(const planner::ArmModel& arm, const executor::ExecutorCoreOptions& o,
+        const services::NodeOptions& node_options) {
+  executor::ExecutorCore core(arm, o);
+  services::Node node("tendril-executor", node_options);
+  auto knots =
+      node.MakeReader<msg::KnotConfigurationPubSubType>(topics::kKnots);
+  auto states = node.MakeReader<msg::ArmStatePubSubType>(topics::kArmState);
+  auto control =
+      node.MakeReader<msg::ExecutorControlPubSubType>(topics::kExecutorControl);
+  auto commands =
+      node.MakeWriter<msg::ArmCommandPubSubType>(topics::kArmCommand);
+  auto status =
+      node.MakeWriter<msg::ExecutorStatusPubSubType>(topics::kExecutorStatus);
+  services::Logf("streaming at %g Hz; waiting for arm state and knots",
+                 o.rate_hz);
+  std::uint64_t sequence = 0;
+  services::RateLoop loop(o.rate_hz);
+  services::RateLoop::TightenTimerSlack();  // This thread's wake-ups only.
+  do {
+    const double now = services::MonotonicSeconds();
+    msg::ArmState state;
+    while (states.Take(&state)) {
+      try {
+        core.OnArmState(services::FromMsg(state.measured(), arm),
+                        state.insertion(), now);
+      } catch (const std::exception& e) {  // CodecError or invalid_argument.
+        services::Log(std::string("dropped a bad arm state: ") + e.what());
+      }
+    }
+    msg::KnotConfiguration knot;
+    while (knots.Take(&knot)) {
+      try {
+        core.OnKnot(
+            {knot.plan_id(), knot.index(), services::FromMsg(knot, arm).C});
+      } catch (const services::CodecError& e) {
+        core.OnMalformedKnot(e.what());
+      }
+    }
+    msg::ExecutorControl ctl;
+    while (control.Take(&ctl)) core.OnControl(FromMsg(ctl.command()));
+
+    const executor::ExecutorTick tick = core.Tick(now);
+    for (const std::string& line : core.TakeLog()) services::Log(line);
+    if (tick.send_command) {
+      msg::ArmCommand cmd;
+      cmd.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
+      cmd.header().frame_id("arm");
+      cmd.sequence_number(sequence++);
+      cmd.setpoint(services::ToMsg(tick.setpoint));
+      commands.Write(cmd);
+    }
+    if (tick.send_report) {
+      const executor::ExecutorReport& r = core.report();
+      msg::ExecutorStatus st;
+      st.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
+      st.plan_id(r.plan_id);
+      st.state(ToMsg(r.state));
+      st.knot_index(r.knot_index);
+      st.rejected_knots(r.rejected_knots);
+      st.message(r.message);
+      status.Write(st);
+    }
+  } while (loop.Sleep());
+  services::Log("stopping");
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  services::SetLogProgram("tendril-executor");
   std::string scene_path;
-  double rate = 500.0, stale_ms = 50.0;
-  executor::SectionRateLimit limit;
-  services::NodeOptions node_options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto number = [&](double* out) {
-      if (i + 1 >= argc) return false;
-      char* end = nullptr;
-      *out = std::strtod(argv[++i], &end);
-      return *end == '\0' && *out > 0.0;
-    };
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--scene" && i + 1 < argc) {
-      scene_path = argv[++i];
-    } else if (a == "--rate") {
-      if (!number(&rate)) return Log("%s", "--rate needs a positive number"), 2;
-    } else if (a == "--stale-ms") {
-      if (!number(&stale_ms))
-        return Log("%s", "--stale-ms needs a positive number"), 2;
-    } else if (a == "--length-rate") {
-      if (!number(&limit.length)) return Log("%s", "bad --length-rate"), 2;
-    } else if (a == "--curvature-rate") {
-      if (!number(&limit.curvature))
-        return Log("%s", "bad --curvature-rate"), 2;
-    } else if (a == "--phi-rate") {
-      if (!number(&limit.phi)) return Log("%s", "bad --phi-rate"), 2;
-    } else if (std::string error; services::ParseNodeOption(
-                   &i, argc, argv, &node_options, &error)) {
-      if (!error.empty()) return Log("%s", error), 2;
-    } else {
-      Log("unknown argument %s (see --help)", a);
-      return 2;
-    }
-  }
-  if (scene_path.empty()) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
-  planner::Scene scene;
-  try {
-    scene = planner::LoadScene(scene_path);
-  } catch (const std::exception& e) {
-    Log("%s", e.what());
-    return 2;
-  }
-  const planner::ArmModel& arm = scene.arm;
-  executor::KnotValidator validator(arm);
-  executor::SetpointStreamer streamer(
-      arm, std::vector<executor::SectionRateLimit>(arm.num_sections(), limit));
-  executor::StateWatchdog watchdog(stale_ms / 1e3);
-
+  executor::ExecutorCoreOptions o;
+  double stale_ms = 50.0;
+  services::NodeArgs node_args;
+  services::ArgParser args("tendril-executor", kUsage);
+  args.Text("--scene", &scene_path);
+  args.Require("--scene");
+  args.Number("--rate", &o.rate_hz, 1.0, 10000.0);
+  args.Number("--stale-ms", &stale_ms, 1.0, 60000.0);
+  args.Number("--length-rate", &o.rate_limit.length, 1e-6, 10.0);
+  args.Number("--curvature-rate", &o.rate_limit.curvature, 1e-6, 1000.0);
+  args.Number("--phi-rate", &o.rate_limit.phi, 1e-6, 100.0);
+  node_args.AddTo(&args);
+  if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
+  o.stale_after_s = stale_ms / 1e3;
+  const std::optional<planner::Scene> scene =
+      services::LoadSceneOrLog(scene_path);
+  if (!scene) return 2;
   services::InstallStopSignals();
   try {
-    services::Node node("tendril-executor", node_options);
-    auto knots = node.MakeReader<msg::KnotConfigurationPubSubType>(
-        services::topics::kKnots, "knot_reader");
-    auto states = node.MakeReader<msg::ArmStatePubSubType>(
-        services::topics::kArmState, "sensor_reader");
-    auto control = node.MakeReader<msg::ExecutorControlPubSubType>(
-        services::topics::kExecutorControl, "request_reader");
-    auto commands = node.MakeWriter<msg::ArmCommandPubSubType>(
-        kArmCommand, "command_writer");
-    auto status_writer = node.MakeWriter<msg::ExecutorStatusPubSubType>(
-        services::topics::kExecutorStatus, "latched_writer");
-    Log("streaming at %s Hz; waiting for arm state and knots",
-        std::to_string(rate));
-
-    bool started = false, holding = false, aborted = false, stale = false;
-    bool waiting_for_insertion = false;
-    planner::Configuration last_accepted;
-    std::deque<std::uint32_t> queued_indices;
-    std::deque<msg::KnotConfiguration> pending;
-    std::uint32_t reached_index = 0, rejected = 0;
-    std::uint64_t plan_id = 0, sequence = 0;
-    std::string message;
-    msg::ExecutorState last_state = msg::EXECUTOR_IDLE;
-    double next_status = 0.0;
-    const auto period = std::chrono::duration<double>(1.0 / rate);
-    // Wake-ups of this (streaming) thread are not rounded up by the default
-    // 50 us timer slack; DDS threads, created before, keep theirs.
-    prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
-    auto next_tick = std::chrono::steady_clock::now();
-
-    while (!services::StopRequested()) {
-      const double now = services::MonotonicSeconds();
-      msg::ArmState state;
-      while (states.Take(&state)) {
-        try {
-          const planner::Configuration measured =
-              services::FromMsg(state.measured(), arm);
-          if (!std::isfinite(state.insertion()) || state.insertion() < 0.0) {
-            throw services::CodecError("insertion is not a finite distance");
-          }
-          watchdog.Feed(now);
-          // Knots are planned for the arm at its base pose: nothing streams
-          // while it is still sliding in.
-          if (!started && state.insertion() > 0.0) {
-            if (!waiting_for_insertion) {
-              Log("%s", "waiting for the arm to slide in");
-            }
-            waiting_for_insertion = true;
-            continue;
-          }
-          if (!started) {
-            streamer.Reset(measured);
-            last_accepted = measured;
-            started = true;
-            Log("first arm state: %s", "streaming can start");
-          }
-        } catch (const services::CodecError& e) {
-          Log("dropped a bad arm state: %s", e.what());
-        }
-      }
-      // Knots wait until the arm's state is known: continuity is checked
-      // against where the arm is.
-      msg::KnotConfiguration incoming;
-      while (knots.Take(&incoming)) pending.push_back(incoming);
-      while (started && !pending.empty()) {
-        const msg::KnotConfiguration knot_msg = pending.front();
-        pending.pop_front();
-        try {
-          const planner::PlannedKnot knot = services::FromMsg(knot_msg, arm);
-          const executor::KnotVerdict v =
-              validator.Check(knot.C, &last_accepted);
-          if (!v.ok) {
-            ++rejected;
-            message =
-                "rejected knot " + std::to_string(knot.index) + ": " + v.reason;
-            Log("%s", message);
-            continue;
-          }
-          if (knot_msg.plan_id() != plan_id) plan_id = knot_msg.plan_id();
-          streamer.Push(knot.C);
-          queued_indices.push_back(knot_msg.index());
-          last_accepted = knot.C;
-        } catch (const services::CodecError& e) {
-          ++rejected;
-          message = std::string("rejected a malformed knot: ") + e.what();
-          Log("%s", message);
-        }
-      }
-      msg::ExecutorControl ctl;
-      while (control.Take(&ctl)) {
-        switch (ctl.command()) {
-          case msg::EXECUTOR_HOLD:
-            holding = true;
-            Log("%s", "hold");
-            break;
-          case msg::EXECUTOR_RESUME:
-            holding = false;
-            aborted = false;
-            Log("%s", "resume");
-            break;
-          case msg::EXECUTOR_ABORT:
-            aborted = true;
-            Log("%s", "abort: streaming stopped");
-            break;
-        }
-      }
-
-      msg::ExecutorState s = msg::EXECUTOR_IDLE;
-      if (started && watchdog.Stale(now)) {
-        s = msg::EXECUTOR_STALE_STATE;
-        if (!stale) Log("%s", "arm state is stale: streaming stopped");
-        stale = true;
-      } else if (aborted) {
-        s = msg::EXECUTOR_ABORTED;
-      } else if (started) {
-        if (stale) Log("%s", "arm state is back: streaming again");
-        stale = false;
-        const int before = streamer.reached();
-        if (!holding) streamer.Step(period.count());
-        for (int k = before; k < streamer.reached(); ++k) {
-          reached_index = queued_indices.front();
-          queued_indices.pop_front();
-        }
-        msg::ArmCommand cmd;
-        cmd.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
-        cmd.header().frame_id("arm");
-        cmd.sequence_number(sequence++);
-        cmd.setpoint(services::ToMsg(streamer.setpoint()));
-        commands.Write(cmd);
-        s = holding || streamer.holding() ? msg::EXECUTOR_HOLDING
-                                          : msg::EXECUTOR_MOVING;
-      }
-      if (s != last_state || now >= next_status) {
-        msg::ExecutorStatus st;
-        st.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
-        st.plan_id(plan_id);
-        st.state(s);
-        st.knot_index(reached_index);
-        st.rejected_knots(rejected);
-        st.message(message);
-        status_writer.Write(st);
-        last_state = s;
-        next_status = now + 0.05;
-      }
-      next_tick +=
-          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-              period);
-      SleepUntil(next_tick);
-    }
-    Log("%s", "stopping");
+    return Run(scene->arm, o, node_args.options());
   } catch (const std::exception& e) {
-    Log("%s", e.what());
+    services::Log(e.what());
     return 1;
   }
-  return 0;
 }

@@ -20,9 +20,11 @@
 #include "tendril/planner/plan_result_json.h"
 #include "tendril/planner/scene_loader.h"
 #include "tendril/planner/world_export.h"
+#include "tendril/planner_service/plan_session.h"
+#include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
+#include "tendril/services/log.h"
 #include "tendril/services/node.h"
-#include "tendril/services/topics.h"
 #include "tendril_plan/plan_image.h"
 
 namespace {
@@ -51,9 +53,8 @@ options:
   -h, --help
 )";
 
-void Log(const std::string& text) {
-  std::fprintf(stderr, "tendril-planner: %s\n", text.c_str());
-}
+using services::Log;
+namespace topics = services::topics;
 
 struct Wiring {
   services::Writer<msg::KnotConfiguration> knots;
@@ -62,9 +63,9 @@ struct Wiring {
   services::Reader<msg::PartialMesh> mesh;
 };
 
-void PublishStatus(const Wiring& w, std::uint64_t plan_id,
-                   msg::PlannerState state, const std::string& message,
-                   const planner::PlanMetrics& metrics) {
+void PublishPlannerStatus(const Wiring& w, std::uint64_t plan_id,
+                          msg::PlannerState state, const std::string& message,
+                          const planner::PlanMetrics& metrics) {
   msg::PlannerStatus s;
   s.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
   s.plan_id(plan_id);
@@ -81,276 +82,110 @@ void PublishStatus(const Wiring& w, std::uint64_t plan_id,
   w.status.Write(s);
 }
 
-// Streams knots over DDS and paces planning by the executor's progress.
-class DdsObserver : public planner::KnotObserver {
+msg::PlannerState ToMsg(planner_service::SessionState s) {
+  return s == planner_service::SessionState::kPaused ? msg::PLANNER_PAUSED
+                                                     : msg::PLANNER_PROBING;
+}
+
+// The plan session's outside world over DDS.
+class DdsLink : public planner_service::SessionLink {
  public:
-  DdsObserver(const Wiring& wiring, const planner::Scene& scene,
-              std::uint64_t plan_id, int lookahead, bool mesh_visibility,
-              double perception_timeout_s)
-      : w_(wiring),
-        scene_(scene),
-        plan_id_(plan_id),
-        lookahead_(lookahead),
-        mesh_visibility_(mesh_visibility),
-        perception_timeout_s_(perception_timeout_s) {}
+  DdsLink(const Wiring& wiring, std::uint64_t plan_id)
+      : w_(wiring), plan_id_(plan_id) {}
 
-  void OnKnot(const planner::PlannedKnot& knot,
-              planner::TargetUpdate* update) override {
-    if (knot.index > 0) {
-      metrics_.knots = knot.index;
-      total_s_ += knot.planning_time_s;
-      checks_ += knot.collision_checks;
-      metrics_.path_length_m +=
-          planner::ConfigurationDistance(scene_.arm, previous_, knot.C);
-      metrics_.total_planning_time_s = total_s_;
-      metrics_.planning_time_per_knot_ms = 1e3 * total_s_ / knot.index;
-      metrics_.avg_collision_checks_per_knot = double(checks_) / knot.index;
+  void PublishKnot(const planner::PlannedKnot& knot,
+                   const planner::PlanMetrics& so_far) override {
+    w_.knots.Write(services::ToMsg(knot, plan_id_, so_far));
+  }
+  void PublishStatus(planner_service::SessionState state,
+                     const std::string& message,
+                     const planner::PlanMetrics& so_far) override {
+    PublishPlannerStatus(w_, plan_id_, ToMsg(state), message, so_far);
+  }
+  std::optional<planner_service::ExecutorProgress> TakeExecutorStatus(
+      double timeout_s) override {
+    msg::ExecutorStatus st;
+    if (!w_.executor.Take(&st, timeout_s)) return std::nullopt;
+    return planner_service::ExecutorProgress{st.knot_index(),
+                                             st.rejected_knots(), st.message()};
+  }
+  std::optional<planner_service::MeshSample> TakeMesh(
+      double timeout_s) override {
+    msg::PartialMesh m;
+    if (!(timeout_s > 0.0 ? w_.mesh.Take(&m, timeout_s) : w_.mesh.Take(&m))) {
+      return std::nullopt;
     }
-    previous_ = knot.C;
-    const double t0 = services::MonotonicSeconds();
-    w_.knots.Write(services::ToMsg(knot, plan_id_, metrics_));
-    PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
-    const double t1 = services::MonotonicSeconds();
-    WaitForExecutor(knot.index);
-    const double t2 = services::MonotonicSeconds();
-    if (mesh_visibility_) WaitForFreshView();
-    const double t3 = services::MonotonicSeconds();
-    TakeMesh(update);
-    const double t4 = services::MonotonicSeconds();
-    if (mesh_visibility_) WaitForPerception(update);
-    // What the service adds per knot to the planner library's own time:
-    // publishing and taking the mesh; not the arm's motion, not the wait
-    // for a camera frame (reported apart), not a pause for perception.
-    overhead_s_.push_back((t1 - t0) + (t4 - t3));
-    camera_wait_s_.push_back(t3 - t2);
-  }
-
-  /// Median, p99 and max of the per-knot overhead and camera wait, in ms.
-  std::string TimingSummary() const {
-    auto stats = [](std::vector<double> v) {
-      if (v.empty()) return std::string("n/a");
-      std::sort(v.begin(), v.end());
-      auto at = [&v](double q) {
-        return 1e3 * v[std::min(v.size() - 1, size_t(q * (v.size() - 1)))];
-      };
-      char text[96];
-      std::snprintf(text, sizeof text, "p50 %.3f ms, p99 %.3f ms, max %.3f ms",
-                    at(0.5), at(0.99), 1e3 * v.back());
-      return std::string(text);
-    };
-    return "service overhead per knot " + stats(overhead_s_) +
-           "; camera wait per knot " + stats(camera_wait_s_) + " (" +
-           std::to_string(overhead_s_.size()) + " knots)";
-  }
-
-  bool StopRequested() override {
-    return services::StopRequested() || !failure_.empty();
-  }
-  const std::string& failure() const { return failure_; }
-
- private:
-  void WaitForExecutor(int index) {
-    const int wanted = index - lookahead_;
-    if (wanted < 0) return;
-    bool paused = false;
-    while (!services::StopRequested()) {
-      msg::ExecutorStatus st;
-      if (w_.executor.Take(&st, 0.1)) {
-        if (rejected_at_start_ < 0) rejected_at_start_ = st.rejected_knots();
-        if (st.rejected_knots() > rejected_at_start_) {
-          // The executor will never reach a knot it refused: end the plan.
-          failure_ = "the executor rejected a knot: " + st.message();
-          Log(failure_);
-          return;
-        }
-        reached_ = std::max<long>(reached_, st.knot_index());
-        last_heard_ = services::MonotonicSeconds();
-      }
-      if (reached_ >= wanted) break;
-      if (!paused && services::MonotonicSeconds() - last_heard_ > 1.0) {
-        PublishStatus(
-            w_, plan_id_, msg::PLANNER_PAUSED,
-            "waiting for the executor to reach knot " + std::to_string(wanted),
-            metrics_);
-        paused = true;
-      }
-    }
-  }
-
-  // Perception publishes at least a snapshot every couple of seconds; when
-  // it has been silent longer than perception_timeout_s the planner stops
-  // planning (status paused) until the partial mesh comes back, since every
-  // further knot would be planned blind.
-  void WaitForPerception(planner::TargetUpdate* update) {
-    if (services::MonotonicSeconds() - last_mesh_s_ <= perception_timeout_s_) {
-      return;
-    }
-    Log("no partial mesh for " + std::to_string(perception_timeout_s_) +
-        " s: paused until the perception service is back");
-    PublishStatus(w_, plan_id_, msg::PLANNER_PAUSED,
-                  "waiting for the perception service (no partial mesh)",
-                  metrics_);
-    while (!services::StopRequested()) {
-      msg::PartialMesh m;
-      if (!w_.mesh.Take(&m, 0.2)) continue;
-      if (Apply(m)) break;
-    }
-    if (services::StopRequested()) return;
-    TakeMesh(update);  // Hands the mesh applied above to the planner.
-    Log("the partial mesh is back: planning again");
-    PublishStatus(w_, plan_id_, msg::PLANNER_PROBING, "", metrics_);
-  }
-
-  // What the planner does next depends on what the camera sees from where
-  // the arm is now: wait (briefly) for a partial mesh built from a camera
-  // frame taken after the executor reported reaching the knot.
-  void WaitForFreshView() {
-    const std::int64_t reached_ns = services::NowNanoseconds();
-    // Before the first snapshot nothing is known: wait longer for it.
-    const double give_up =
-        services::MonotonicSeconds() +
-        (received_.valid ? fresh_view_wait_s_ : perception_timeout_s_);
-    while (!services::StopRequested() &&
-           services::MonotonicSeconds() < give_up) {
-      msg::PartialMesh m;
-      if (!w_.mesh.Take(&m, 0.05)) continue;
-      if (!Apply(m)) continue;
-      try {
-        if (services::FromTimeMsg(m.header().stamp()) >= reached_ns) return;
-      } catch (const services::CodecError& e) {
-        Log(std::string("partial mesh with a bad stamp: ") + e.what());
-      }
-    }
-  }
-
-  bool Apply(const msg::PartialMesh& m) {
+    planner_service::MeshSample sample;
     if (m.is_delta() && !received_.valid) {
       // A late joiner's first sample is often a delta: the next snapshot
       // (every couple of seconds) starts the mesh.
       if (!waiting_logged_) Log("waiting for a snapshot of the partial mesh");
       waiting_logged_ = true;
-      return false;
+      return sample;
     }
     try {
       services::ApplyMeshMsg(m, &received_);
-      last_mesh_s_ = services::MonotonicSeconds();
-      mesh_changed_ = true;
-      return true;
+      sample.applied = true;
     } catch (const services::CodecError& e) {
       Log(std::string("dropped a partial mesh: ") + e.what());
-      return false;
+      return sample;
     }
+    try {
+      sample.frame_stamp_ns = services::FromTimeMsg(m.header().stamp());
+    } catch (const services::CodecError& e) {
+      Log(std::string("partial mesh with a bad stamp: ") + e.what());
+    }
+    return sample;
   }
-
-  // Visibility only grows within a plan: a restarted perception service
-  // starts from nothing, but what was seen stays seen.
-  void SetVisibility(planner::TargetUpdate* update) {
-    if (!received_.valid || received_.mesh_W.num_vertices() !=
-                                scene_.target.mesh_W.num_vertices()) {
-      return;
-    }
-    known_visible_.resize(received_.mesh_W.visible.size(), 0);
-    for (size_t v = 0; v < known_visible_.size(); ++v) {
-      known_visible_[v] = known_visible_[v] || received_.mesh_W.visible[v];
-    }
-    update->has_visibility = true;
-    update->visible = known_visible_;
+  const planner::TriangleMesh* mesh() const override {
+    return received_.valid ? &received_.mesh_W : nullptr;
   }
+  double MonotonicSeconds() override { return services::MonotonicSeconds(); }
+  std::int64_t NowNanoseconds() override { return services::NowNanoseconds(); }
+  bool StopRequested() override { return services::StopRequested(); }
+  void Log(const std::string& line) override { services::Log(line); }
 
-  void TakeMesh(planner::TargetUpdate* update) {
-    msg::PartialMesh m;
-    while (w_.mesh.Take(&m)) Apply(m);
-    const bool changed = mesh_changed_;
-    mesh_changed_ = false;
-    if (!changed || !mesh_visibility_ || !received_.valid) return;
-    if (received_.mesh_W.num_vertices() ==
-        scene_.target.mesh_W.num_vertices()) {
-      SetVisibility(update);
-    } else if (received_.mesh_W.num_triangles() > 0) {
-      update->has_mesh = true;
-      update->mesh_W = received_.mesh_W;
-    }
-  }
-
+ private:
   const Wiring& w_;
-  const planner::Scene& scene_;
   std::uint64_t plan_id_;
-  int lookahead_;
-  bool mesh_visibility_;
-  planner::PlanMetrics metrics_;
-  planner::Configuration previous_;
-  double total_s_ = 0.0;
-  std::int64_t checks_ = 0;
-  long reached_ = -1;
-  long rejected_at_start_ = -1;
-  std::string failure_;
-  double last_heard_ = services::MonotonicSeconds();
   services::ReceivedMesh received_;
-  std::vector<std::uint8_t> known_visible_;
-  std::vector<double> overhead_s_, camera_wait_s_;
-  double last_mesh_s_ = services::MonotonicSeconds();
-  bool mesh_changed_ = false;  // Applied since the planner last looked.
   bool waiting_logged_ = false;
-  double perception_timeout_s_;
-  double fresh_view_wait_s_ = 0.3;  // A few camera frames at 15 Hz.
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out_path, world_path, png_path;
-  int lookahead = 1;
-  bool mesh_visibility = true, once = false;
+  services::SetLogProgram("tendril-planner");
+  std::string out_path, world_path, png_path, visibility = "mesh";
+  long lookahead = 1;
+  bool once = false;
   double perception_timeout_s = 5.0;
-  services::NodeOptions node_options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--out" && i + 1 < argc) {
-      out_path = argv[++i];
-    } else if (a == "--world" && i + 1 < argc) {
-      world_path = argv[++i];
-    } else if (a == "--png" && i + 1 < argc) {
-      png_path = argv[++i];
-    } else if (a == "--lookahead" && i + 1 < argc) {
-      lookahead = std::atoi(argv[++i]);
-      if (lookahead < 0) return Log("--lookahead must be >= 0"), 2;
-    } else if (a == "--visibility" && i + 1 < argc) {
-      const std::string v = argv[++i];
-      if (v != "all" && v != "mesh") return Log("--visibility: all or mesh"), 2;
-      mesh_visibility = v == "mesh";
-    } else if (a == "--perception-timeout" && i + 1 < argc) {
-      perception_timeout_s = std::atof(argv[++i]);
-      if (!(perception_timeout_s > 0.0)) {
-        return Log("--perception-timeout must be > 0"), 2;
-      }
-    } else if (a == "--once") {
-      once = true;
-    } else if (std::string error; services::ParseNodeOption(
-                   &i, argc, argv, &node_options, &error)) {
-      if (!error.empty()) return Log(error), 2;
-    } else {
-      Log("unknown argument " + a + " (see --help)");
-      return 2;
-    }
-  }
+  services::NodeArgs node_args;
+  services::ArgParser args("tendril-planner", kUsage);
+  args.Text("--out", &out_path);
+  args.Text("--world", &world_path);
+  args.Text("--png", &png_path);
+  args.Integer("--lookahead", &lookahead, 0, 1000000);
+  args.Choice("--visibility", &visibility, {"mesh", "all"});
+  args.Number("--perception-timeout", &perception_timeout_s, 0.01, 3600.0);
+  args.Flag("--once", &once);
+  node_args.AddTo(&args);
+  if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
+  const bool mesh_visibility = visibility == "mesh";
+  const services::NodeOptions node_options = node_args.options();
 
   services::InstallStopSignals();
   try {
     services::Node node("tendril-planner", node_options);
-    Wiring w{node.MakeWriter<msg::KnotConfigurationPubSubType>(
-                 services::topics::kKnots, "knot_writer"),
-             node.MakeWriter<msg::PlannerStatusPubSubType>(
-                 services::topics::kPlannerStatus, "latched_writer"),
-             node.MakeReader<msg::ExecutorStatusPubSubType>(
-                 services::topics::kExecutorStatus, "latched_reader"),
-             node.MakeReader<msg::PartialMeshPubSubType>(
-                 services::topics::kPartialMesh, "mesh_reader")};
-    auto requests = node.MakeReader<msg::GraspRequestPubSubType>(
-        services::topics::kGraspRequest, "request_reader");
-    PublishStatus(w, 0, msg::PLANNER_IDLE, "waiting for a grasp request", {});
+    Wiring w{
+        node.MakeWriter<msg::KnotConfigurationPubSubType>(topics::kKnots),
+        node.MakeWriter<msg::PlannerStatusPubSubType>(topics::kPlannerStatus),
+        node.MakeReader<msg::ExecutorStatusPubSubType>(topics::kExecutorStatus),
+        node.MakeReader<msg::PartialMeshPubSubType>(topics::kPartialMesh)};
+    auto requests =
+        node.MakeReader<msg::GraspRequestPubSubType>(topics::kGraspRequest);
+    PublishPlannerStatus(w, 0, msg::PLANNER_IDLE, "waiting for a grasp request",
+                         {});
     Log("waiting for grasp requests");
     while (!services::StopRequested()) {
       msg::GraspRequest req;
@@ -371,7 +206,8 @@ int main(int argc, char** argv) {
         if (req.seed() != 0) options.seed = req.seed();
       } catch (const std::exception& e) {
         Log(std::string("request rejected: ") + e.what());
-        PublishStatus(w, req.plan_id(), msg::PLANNER_FAILED, e.what(), {});
+        PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, e.what(),
+                             {});
         continue;
       }
       if (mesh_visibility) {
@@ -380,8 +216,12 @@ int main(int argc, char** argv) {
       } else {
         scene.target.mesh_W.SetAllVisible();
       }
-      DdsObserver observer(w, scene, req.plan_id(), lookahead, mesh_visibility,
-                           perception_timeout_s);
+      planner_service::SessionOptions session_options;
+      session_options.lookahead = static_cast<int>(lookahead);
+      session_options.mesh_visibility = mesh_visibility;
+      session_options.perception_timeout_s = perception_timeout_s;
+      DdsLink link(w, req.plan_id());
+      planner_service::PlanSession observer(scene, session_options, &link);
       const planner::PlanResult r =
           planner::PlanGrasp({scene}, options, &observer);
       const msg::PlannerState state =
@@ -406,7 +246,7 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         Log(e.what());
       }
-      PublishStatus(w, req.plan_id(), state, message, r.metrics);
+      PublishPlannerStatus(w, req.plan_id(), state, message, r.metrics);
       Log(std::string("plan ") + std::to_string(req.plan_id()) + ": " +
           planner::PlanStatusName(r.status) + ", " +
           std::to_string(r.metrics.knots) + " knots, planning " +

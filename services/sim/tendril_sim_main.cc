@@ -5,29 +5,28 @@
 // from the tip frame against the target, the obstacles and the arm). Bad
 // commands are logged and dropped.
 
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
+#include <exception>
 #include <memory>
+#include <optional>
 #include <string>
-#include <thread>
 
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
-#include "tendril/executor/setpoint_streamer.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/SimPubSubTypes.h"
 #include "tendril/perception/tip_camera_renderer.h"
-#include "tendril/planner/feasibility_checker.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
+#include "tendril/services/log.h"
 #include "tendril/services/node.h"
-#include "tendril/services/topics.h"
+#include "tendril/services/rate_loop.h"
+#include "tendril/services/scene_file.h"
+#include "tendril/sim/sim_core.h"
 
 namespace {
 
 using namespace tendril;
+namespace topics = services::topics;
 
 constexpr const char* kUsage = R"(usage: tendril-sim --scene SCENE [options]
 
@@ -48,12 +47,6 @@ options:
   --domain N       DDS domain id
   -h, --help
 )";
-
-void Log(const char* fmt, const std::string& text) {
-  std::fprintf(stderr, "tendril-sim: ");
-  std::fprintf(stderr, fmt, text.c_str());
-  std::fprintf(stderr, "\n");
-}
 
 // The frame as sensor_msgs/Image (rgb8 and 32FC1) and CameraInfo.
 void PublishFrame(const perception::CameraFrame& f,
@@ -95,155 +88,103 @@ void PublishFrame(const perception::CameraFrame& f,
   info.Write(ci);
 }
 
+// The DDS side of the simulator: commands in; SimCore; arm state, camera
+// frames and contacts out.
+int Run(const planner::Scene& scene, const sim::SimCoreOptions& options,
+        double camera_rate, const services::NodeOptions& node_options) {
+  sim::SimCore arm(scene, options);
+  services::Node node("tendril-sim", node_options);
+  auto commands =
+      node.MakeReader<msg::ArmCommandPubSubType>(topics::kArmCommand);
+  auto states = node.MakeWriter<msg::ArmStatePubSubType>(topics::kArmState);
+  auto color =
+      node.MakeWriter<sensor_msgs::msg::ImagePubSubType>(topics::kTipColor);
+  auto depth =
+      node.MakeWriter<sensor_msgs::msg::ImagePubSubType>(topics::kTipDepth);
+  auto info = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
+      topics::kTipCameraInfo);
+  auto contacts_writer =
+      node.MakeWriter<msg::ArmContactsPubSubType>(topics::kSimContacts);
+  std::unique_ptr<perception::TipCameraRenderer> renderer;
+  if (camera_rate > 0.0 && scene.camera.present) {
+    renderer = std::make_unique<perception::TipCameraRenderer>(scene);
+  }
+  double next_contacts = services::MonotonicSeconds();
+  double next_frame = next_contacts;
+  bool colliding = false;
+  services::Log("scene " + scene.name + ": publishing arm state");
+  services::RateLoop loop(options.rate_hz);
+  do {
+    msg::ArmCommand cmd;
+    while (commands.Take(&cmd)) {
+      try {
+        arm.OnCommand(services::FromMsg(cmd.setpoint(), scene.arm),
+                      cmd.sequence_number());
+      } catch (const services::CodecError& e) {
+        services::Log(std::string("dropped a bad command: ") + e.what());
+      }
+    }
+    arm.Step();
+    for (const std::string& line : arm.TakeLog()) services::Log(line);
+    msg::ArmState state;
+    state.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
+    state.header().frame_id("arm");
+    state.measured(services::ToMsg(arm.measured()));
+    state.insertion(arm.insertion());
+    states.Write(state);
+    const double now = services::MonotonicSeconds();
+    if (now >= next_contacts) {
+      next_contacts += 0.05;
+      msg::ArmContacts report;
+      if (arm.in()) {
+        const planner::FeasibilityResult seen = arm.Observe();
+        report = services::ToContactsMsg(scene, seen);
+        if (!seen.feasible && !colliding) {
+          services::Logf("collision observed: section %d",
+                         seen.first_infeasible_section + 1);
+        }
+        colliding = !seen.feasible;
+      }
+      report.header(state.header());
+      report.header().frame_id("world");
+      contacts_writer.Write(report);
+    }
+    if (renderer && now >= next_frame) {
+      next_frame += 1.0 / camera_rate;
+      PublishFrame(renderer->Render(arm.measured(), arm.insertion()),
+                   renderer->intrinsics(), state.header(), color, depth, info);
+    }
+  } while (loop.Sleep());
+  services::Log("stopping");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  services::SetLogProgram("tendril-sim");
   std::string scene_path;
-  double rate = 200.0, speed_scale = 1.5, camera_rate = 15.0;
-  double insertion = 0.3, insertion_speed = 0.2;
-  services::NodeOptions node_options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--scene" && i + 1 < argc) {
-      scene_path = argv[++i];
-    } else if ((a == "--rate" || a == "--speed-scale" || a == "--camera-rate" ||
-                a == "--insertion" || a == "--insertion-speed") &&
-               i + 1 < argc) {
-      char* end = nullptr;
-      const double v = std::strtod(argv[++i], &end);
-      const bool zero_ok = a == "--camera-rate" || a == "--insertion";
-      if (*end != '\0' || !(v > 0.0 || (zero_ok && v == 0.0)) ||
-          !std::isfinite(v)) {
-        Log("%s needs a positive number", a);
-        return 2;
-      }
-      (a == "--rate"              ? rate
-       : a == "--camera-rate"     ? camera_rate
-       : a == "--insertion"       ? insertion
-       : a == "--insertion-speed" ? insertion_speed
-                                  : speed_scale) = v;
-    } else if (std::string error; services::ParseNodeOption(
-                   &i, argc, argv, &node_options, &error)) {
-      if (!error.empty()) return Log("%s", error), 2;
-    } else {
-      Log("unknown argument %s (see --help)", a);
-      return 2;
-    }
-  }
-  if (scene_path.empty()) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
-  planner::Scene scene;
-  try {
-    scene = planner::LoadScene(scene_path);
-  } catch (const std::exception& e) {
-    Log("%s", e.what());
-    return 2;
-  }
-  executor::SectionRateLimit limit;
-  limit.length *= speed_scale;
-  limit.curvature *= speed_scale;
-  limit.phi *= speed_scale;
-  executor::SetpointStreamer arm(
-      scene.arm,
-      std::vector<executor::SectionRateLimit>(scene.arm.num_sections(), limit));
-  arm.Reset(scene.initial);
-
+  sim::SimCoreOptions o;
+  double camera_rate = 15.0;
+  services::NodeArgs node_args;
+  services::ArgParser args("tendril-sim", kUsage);
+  args.Text("--scene", &scene_path);
+  args.Require("--scene");
+  args.Number("--rate", &o.rate_hz, 1.0, 10000.0);
+  args.Number("--camera-rate", &camera_rate, 0.0, 1000.0);
+  args.Number("--speed-scale", &o.speed_scale, 1e-3, 1000.0);
+  args.Number("--insertion", &o.insertion_m, 0.0, 10.0);
+  args.Number("--insertion-speed", &o.insertion_speed_mps, 1e-4, 100.0);
+  node_args.AddTo(&args);
+  if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
+  const std::optional<planner::Scene> scene =
+      services::LoadSceneOrLog(scene_path);
+  if (!scene) return 2;
   services::InstallStopSignals();
   try {
-    services::Node node("tendril-sim", node_options);
-    auto commands = node.MakeReader<msg::ArmCommandPubSubType>(
-        services::topics::kArmCommand, "command_reader");
-    auto states = node.MakeWriter<msg::ArmStatePubSubType>(
-        services::topics::kArmState, "sensor_writer");
-    auto color = node.MakeWriter<sensor_msgs::msg::ImagePubSubType>(
-        services::topics::kTipColor, "sensor_writer");
-    auto depth = node.MakeWriter<sensor_msgs::msg::ImagePubSubType>(
-        services::topics::kTipDepth, "sensor_writer");
-    auto info = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
-        services::topics::kTipCameraInfo, "sensor_writer");
-    auto contacts_writer = node.MakeWriter<msg::ArmContactsPubSubType>(
-        services::topics::kSimContacts, "sensor_writer");
-    const planner::FeasibilityChecker checker(scene);
-    planner::FeasibilityRequest contact_request;
-    contact_request.compute_contacts = true;
-    double next_contacts = services::MonotonicSeconds();
-    bool colliding = false;
-    std::unique_ptr<perception::TipCameraRenderer> renderer;
-    if (camera_rate > 0.0 && scene.camera.present) {
-      renderer = std::make_unique<perception::TipCameraRenderer>(scene);
-    }
-    double next_frame = services::MonotonicSeconds();
-    Log("scene %s: publishing arm state", scene.name);
-    const auto period = std::chrono::duration<double>(1.0 / rate);
-    auto next_tick = std::chrono::steady_clock::now();
-    std::uint64_t last_sequence = 0;
-    bool any = false;
-    if (insertion > 0.0) Log("sliding in over %s m", std::to_string(insertion));
-    while (!services::StopRequested()) {
-      msg::ArmCommand cmd;
-      while (commands.Take(&cmd)) {
-        if (insertion > 0.0) continue;  // Not in yet: the arm holds C0.
-        try {
-          const planner::Configuration target =
-              services::FromMsg(cmd.setpoint(), scene.arm);
-          if (any && cmd.sequence_number() <= last_sequence) continue;
-          last_sequence = cmd.sequence_number();
-          any = true;
-          const planner::Configuration now = arm.setpoint();
-          arm.Reset(now);
-          arm.Push(target);
-        } catch (const services::CodecError& e) {
-          Log("dropped a bad command: %s", e.what());
-        }
-      }
-      arm.Step(period.count());
-      if (insertion > 0.0) {
-        insertion = std::max(0.0, insertion - insertion_speed * period.count());
-        if (insertion == 0.0) Log("%s", "in: the arm is at C0");
-      }
-      msg::ArmState state;
-      state.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
-      state.header().frame_id("arm");
-      state.measured(services::ToMsg(arm.setpoint()));
-      state.insertion(insertion);
-      states.Write(state);
-      if (services::MonotonicSeconds() >= next_contacts) {
-        next_contacts += 0.05;
-        msg::ArmContacts report;
-        if (insertion == 0.0) {
-          const planner::FeasibilityResult seen =
-              checker.Check(arm.setpoint(), contact_request);
-          report = services::ToContactsMsg(scene, seen);
-          if (!seen.feasible && !colliding) {
-            Log("collision observed: section %s",
-                std::to_string(seen.first_infeasible_section + 1));
-          }
-          colliding = !seen.feasible;
-        }
-        report.header(state.header());
-        report.header().frame_id("world");
-        contacts_writer.Write(report);
-      }
-      if (renderer && services::MonotonicSeconds() >= next_frame) {
-        next_frame += 1.0 / camera_rate;
-        PublishFrame(renderer->Render(arm.setpoint(), insertion),
-                     renderer->intrinsics(), state.header(), color, depth,
-                     info);
-      }
-      next_tick +=
-          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-              period);
-      std::this_thread::sleep_until(next_tick);
-    }
-    Log("%s", "stopping");
+    return Run(*scene, o, camera_rate, node_args.options());
   } catch (const std::exception& e) {
-    Log("%s", e.what());
+    services::Log(e.what());
     return 1;
   }
-  return 0;
 }

@@ -3,9 +3,10 @@
 # what it dropped and goes on; none crashes; all exit 0 on SIGINT.
 #
 # usage: garbage_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI PERCEPTION
+#                        INJECT_GARBAGE
 set -u
 src=$1
-sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 perc_bin=$6
+sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 perc_bin=$6 inject_bin=$7
 source "$(dirname "$0")/common.sh"
 
 "$sim_bin" --scene "$scene" --local --camera-rate 5 >"$work/sim.log" 2>&1 &
@@ -47,7 +48,7 @@ all_seen() {
 deadline=$((SECONDS + 90))
 rounds=0
 while :; do
-  "$cli_bin" inject-garbage --local >>"$work/inject.log" 2>&1
+  "$inject_bin" --local >>"$work/inject.log" 2>&1
   check "garbage published (round $((rounds + 1)))" [ $? -eq 0 ]
   rounds=$((rounds + 1))
   wait_for 5 all_seen && break

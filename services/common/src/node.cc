@@ -7,17 +7,16 @@
 #include <csignal>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <optional>
 #include <stdexcept>
+
+#include "tendril/services/arg_parser.h"
 
 namespace tendril::services {
 namespace {
 
 namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
-
-std::atomic<bool> g_stop{false};
-
-void OnSignal(int) { g_stop.store(true); }
 
 bool Exists(const std::string& path) {
   struct stat st;
@@ -45,7 +44,12 @@ Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
   int domain = options.domain_id;
   if (domain < 0) {
     if (const char* env = std::getenv("TENDRIL_DOMAIN_ID")) {
-      domain = std::atoi(env);
+      const std::optional<long> id = ParseInteger(env);
+      if (!id || *id < 0 || *id > 232) {
+        throw std::runtime_error(name + ": TENDRIL_DOMAIN_ID='" + env +
+                                 "' is not a domain id from 0 to 232");
+      }
+      domain = static_cast<int>(*id);
     }
   }
   participant_ =
@@ -125,6 +129,18 @@ dds::DataReader* Node::CreateReader(dds::Topic* topic,
   return r;
 }
 
+void NodeArgs::AddTo(ArgParser* parser) {
+  parser->Flag("--local", &local);
+  parser->Integer("--domain", &domain, 0, 232);
+}
+
+NodeOptions NodeArgs::options() const {
+  NodeOptions o;
+  if (local) o.participant_profile = "tendril_participant_local";
+  o.domain_id = static_cast<int>(domain);
+  return o;
+}
+
 bool ParseNodeOption(int* i, int argc, char** argv, NodeOptions* options,
                      std::string* error) {
   const std::string a = argv[*i];
@@ -142,26 +158,6 @@ bool ParseNodeOption(int* i, int argc, char** argv, NodeOptions* options,
   }
   ++*i;
   return true;
-}
-
-void InstallStopSignals() {
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-}
-
-bool StopRequested() { return g_stop.load(); }
-void RequestStop() { g_stop.store(true); }
-
-std::int64_t NowNanoseconds() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-double MonotonicSeconds() {
-  return std::chrono::duration<double>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
 }
 
 }  // namespace tendril::services

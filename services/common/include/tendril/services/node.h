@@ -19,6 +19,11 @@
 #include <string>
 #include <vector>
 
+#include "tendril/services/arg_parser.h"
+#include "tendril/services/clock.h"
+#include "tendril/services/stop_signal.h"
+#include "tendril/services/topics.h"
+
 namespace tendril::services {
 
 /// How a service joins the DDS domain; every field has a default.
@@ -186,6 +191,17 @@ class Node {
         signals_.back().get());
   }
 
+  /// A writer of a topic of the table (topics.h), with its writer profile.
+  template <class PubSubType>
+  Writer<typename PubSubType::type> MakeWriter(const TopicSpec& topic) {
+    return MakeWriter<PubSubType>(topic.name, topic.writer_profile);
+  }
+  /// A reader of a topic of the table (topics.h), with its reader profile.
+  template <class PubSubType>
+  Reader<typename PubSubType::type> MakeReader(const TopicSpec& topic) {
+    return MakeReader<PubSubType>(topic.name, topic.reader_profile);
+  }
+
   int domain_id() const { return domain_id_; }
 
  private:
@@ -217,22 +233,23 @@ class Node {
   std::vector<std::unique_ptr<DataSignal>> signals_;
 };
 
+/// The command-line options every service shares, for an ArgParser:
+/// `--local` (the tendril_participant_local profile: traffic stays on this
+/// machine) and `--domain N` (0 … 232).
+struct NodeArgs {
+  bool local = false;
+  long domain = -1;
+  /// Declares both options on `parser` (which must outlive no NodeArgs).
+  void AddTo(ArgParser* parser);
+  /// The node options they ask for.
+  NodeOptions options() const;
+};
+
 /// Parses the command-line options every service shares: `--local` (the
 /// tendril_participant_local profile: traffic stays on this machine) and
 /// `--domain N`. Returns true when argv[*i] was one of them (advancing *i
 /// past its value); sets *error when its value is bad.
 bool ParseNodeOption(int* i, int argc, char** argv, NodeOptions* options,
                      std::string* error);
-
-/// Makes SIGINT and SIGTERM request a clean stop (see StopRequested).
-void InstallStopSignals();
-/// True once SIGINT/SIGTERM arrived or RequestStop() was called.
-bool StopRequested();
-void RequestStop();
-
-/// Nanoseconds on the system clock (for message stamps).
-std::int64_t NowNanoseconds();
-/// Seconds on a monotonic clock (for rates and timeouts).
-double MonotonicSeconds();
 
 }  // namespace tendril::services

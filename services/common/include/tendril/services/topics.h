@@ -1,22 +1,64 @@
 #pragma once
 
-// Topic names (ROS 2 convention: "rt/" + the ROS topic name) and the QoS
-// profile of each, as deploy/profiles/tendril_profiles.xml defines them.
+#include <array>
+#include <string_view>
 
-namespace tendril::services::topics {
+// Every topic of Tendril in one table: its name (ROS 2 convention: "rt/" +
+// the ROS topic name) and the QoS profiles of
+// deploy/profiles/tendril_profiles.xml that its writers and its readers use.
+// Node::MakeWriter/MakeReader take these, so a profile name is written once.
 
-inline constexpr const char* kArmState = "rt/tendril/arm/state";
-inline constexpr const char* kArmCommand = "rt/tendril/arm/command";
-inline constexpr const char* kTipColor = "rt/tendril/tip_camera/color";
-inline constexpr const char* kTipDepth = "rt/tendril/tip_camera/depth";
-inline constexpr const char* kTipCameraInfo =
-    "rt/tendril/tip_camera/camera_info";
-inline constexpr const char* kPartialMesh = "rt/tendril/perception/mesh";
-inline constexpr const char* kGraspRequest = "rt/tendril/planner/request";
-inline constexpr const char* kKnots = "rt/tendril/planner/knots";
-inline constexpr const char* kPlannerStatus = "rt/tendril/planner/status";
-inline constexpr const char* kExecutorControl = "rt/tendril/executor/control";
-inline constexpr const char* kExecutorStatus = "rt/tendril/executor/status";
-inline constexpr const char* kSimContacts = "rt/tendril/sim/contacts";
+namespace tendril::services {
 
-}  // namespace tendril::services::topics
+/// One topic: name, writer profile, reader profile.
+struct TopicSpec {
+  const char* name;
+  const char* writer_profile;
+  const char* reader_profile;
+};
+
+namespace topics {
+
+inline constexpr TopicSpec kArmState{"rt/tendril/arm/state", "sensor_writer",
+                                     "sensor_reader"};
+inline constexpr TopicSpec kArmCommand{"rt/tendril/arm/command",
+                                       "command_writer", "command_reader"};
+inline constexpr TopicSpec kTipColor{"rt/tendril/tip_camera/color",
+                                     "sensor_writer", "sensor_reader"};
+inline constexpr TopicSpec kTipDepth{"rt/tendril/tip_camera/depth",
+                                     "sensor_writer", "sensor_reader"};
+inline constexpr TopicSpec kTipCameraInfo{"rt/tendril/tip_camera/camera_info",
+                                          "sensor_writer", "sensor_reader"};
+/// Snapshots and cumulative deltas: the reader keeps a short history so a
+/// snapshot is not pushed out by the deltas behind it.
+inline constexpr TopicSpec kPartialMesh{"rt/tendril/perception/mesh",
+                                        "latched_writer", "mesh_reader"};
+inline constexpr TopicSpec kGraspRequest{"rt/tendril/planner/request",
+                                         "request_writer", "request_reader"};
+inline constexpr TopicSpec kKnots{"rt/tendril/planner/knots", "knot_writer",
+                                  "knot_reader"};
+inline constexpr TopicSpec kPlannerStatus{"rt/tendril/planner/status",
+                                          "latched_writer", "latched_reader"};
+inline constexpr TopicSpec kExecutorControl{"rt/tendril/executor/control",
+                                            "request_writer", "request_reader"};
+inline constexpr TopicSpec kExecutorStatus{"rt/tendril/executor/status",
+                                           "latched_writer", "latched_reader"};
+inline constexpr TopicSpec kSimContacts{"rt/tendril/sim/contacts",
+                                        "sensor_writer", "sensor_reader"};
+
+/// Every topic above.
+inline constexpr std::array<TopicSpec, 12> kAll = {
+    kArmState,      kArmCommand,      kTipColor,       kTipDepth,
+    kTipCameraInfo, kPartialMesh,     kGraspRequest,   kKnots,
+    kPlannerStatus, kExecutorControl, kExecutorStatus, kSimContacts};
+
+/// The entry of kAll named `name`, or nullptr.
+inline const TopicSpec* Find(std::string_view name) {
+  for (const TopicSpec& t : kAll) {
+    if (name == t.name) return &t;
+  }
+  return nullptr;
+}
+
+}  // namespace topics
+}  // namespace tendril::services

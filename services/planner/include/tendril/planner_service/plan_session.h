@@ -1,0 +1,128 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tendril/planner/grasp_planner.h"
+#include "tendril/planner/scene.h"
+
+namespace tendril::planner_service {
+
+/// What the planner service tells the world about a plan in progress.
+enum class SessionState { kProbing, kPaused };
+
+/// The executor's progress as its status reports it.
+struct ExecutorProgress {
+  std::uint32_t knot_index = 0;  ///< The last knot the arm reached.
+  std::uint32_t rejected_knots = 0;
+  std::string message;
+};
+
+/// One partial mesh sample as the link took it.
+struct MeshSample {
+  bool applied =
+      false;  ///< False: refused (bad, or a delta before a snapshot).
+  std::int64_t frame_stamp_ns = 0;  ///< The newest camera frame behind it.
+};
+
+/// The outside world of a PlanSession: where knots and status go, where
+/// executor progress and partial meshes come from, and the clocks. The
+/// planner service implements it over DDS; tests implement it by hand.
+class SessionLink {
+ public:
+  virtual ~SessionLink() = default;
+  /// Publishes a knot with the plan's metrics so far.
+  virtual void PublishKnot(const planner::PlannedKnot& knot,
+                           const planner::PlanMetrics& so_far) = 0;
+  /// Publishes the plan's state.
+  virtual void PublishStatus(SessionState state, const std::string& message,
+                             const planner::PlanMetrics& so_far) = 0;
+  /// Waits up to timeout_s for an executor status; nullopt on timeout.
+  virtual std::optional<ExecutorProgress> TakeExecutorStatus(
+      double timeout_s) = 0;
+  /// Waits up to timeout_s for a partial mesh sample and applies it;
+  /// nullopt when none came.
+  virtual std::optional<MeshSample> TakeMesh(double timeout_s) = 0;
+  /// The newest applied partial mesh (visible flags: observed), or nullptr
+  /// before the first snapshot.
+  virtual const planner::TriangleMesh* mesh() const = 0;
+  /// Seconds on a monotonic clock.
+  virtual double MonotonicSeconds() = 0;
+  /// Nanoseconds on the clock of message stamps.
+  virtual std::int64_t NowNanoseconds() = 0;
+  /// True once the service is asked to stop.
+  virtual bool StopRequested() = 0;
+  /// A line for the service's log.
+  virtual void Log(const std::string& line) = 0;
+};
+
+/// Options of PlanSession; every field has a default.
+struct SessionOptions {
+  /// Plan up to this many knots ahead of the executor.
+  int lookahead = 1;
+  /// Vertices become visible from the partial mesh (else all are).
+  bool mesh_visibility = true;
+  /// With mesh visibility: no partial mesh for this long pauses planning
+  /// until one comes, since every further knot would be planned blind.
+  double perception_timeout_s = 5.0;
+  /// How long to wait after a knot is reached for a mesh built from a
+  /// camera frame taken since (a few frames at 15 Hz).
+  double fresh_view_wait_s = 0.3;
+  /// Executor silence before the status says the plan waits for it.
+  double executor_silence_s = 1.0;
+};
+
+/// The planner service's pacing of one plan, with no middleware: a
+/// KnotObserver for planner::PlanGrasp that publishes each knot, waits
+/// until the executor has reached the knot lookahead behind it, waits
+/// briefly for a view of the object from there, hands the planner the
+/// newest partial mesh (visibility only grows within a plan: what was seen
+/// stays seen), and pauses while perception is silent. A knot the executor
+/// rejects ends the plan: the executor would never reach it.
+class PlanSession : public planner::KnotObserver {
+ public:
+  /// `scene` (the request's, whose target mesh the partial mesh refines)
+  /// and `link` must outlive the session.
+  PlanSession(const planner::Scene& scene, const SessionOptions& options,
+              SessionLink* link);
+
+  void OnKnot(const planner::PlannedKnot& knot,
+              planner::TargetUpdate* update) override;
+  bool StopRequested() override;
+
+  /// Why the plan was ended early; empty when it was not.
+  const std::string& failure() const { return failure_; }
+  /// The plan's metrics so far.
+  const planner::PlanMetrics& metrics() const { return metrics_; }
+  /// Median, p99 and max of the per-knot service overhead (publishing and
+  /// taking the mesh) and of the camera wait, for the log.
+  std::string TimingSummary() const;
+
+ private:
+  void WaitForExecutor(int index);
+  void WaitForFreshView();
+  void WaitForPerception(planner::TargetUpdate* update);
+  // Takes one sample: nullopt when none came, else whether it applied.
+  std::optional<bool> ApplyOne(double timeout_s, std::int64_t* stamp);
+  void TakeMesh(planner::TargetUpdate* update);
+
+  const planner::Scene& scene_;
+  SessionOptions options_;
+  SessionLink* link_;
+  planner::PlanMetrics metrics_;
+  planner::Configuration previous_;
+  double total_s_ = 0.0;
+  std::int64_t checks_ = 0;
+  long reached_ = -1;
+  long rejected_at_start_ = -1;
+  std::string failure_;
+  double last_heard_s_;
+  double last_mesh_s_;
+  bool mesh_changed_ = false;  // Applied since the planner last looked.
+  std::vector<std::uint8_t> known_visible_;
+  std::vector<double> overhead_s_, camera_wait_s_;
+};
+
+}  // namespace tendril::planner_service

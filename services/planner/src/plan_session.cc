@@ -1,0 +1,165 @@
+#include "tendril/planner_service/plan_session.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "tendril/planner/configuration.h"
+
+namespace tendril::planner_service {
+
+PlanSession::PlanSession(const planner::Scene& scene,
+                         const SessionOptions& options, SessionLink* link)
+    : scene_(scene),
+      options_(options),
+      link_(link),
+      last_heard_s_(link->MonotonicSeconds()),
+      last_mesh_s_(link->MonotonicSeconds()) {}
+
+void PlanSession::OnKnot(const planner::PlannedKnot& knot,
+                         planner::TargetUpdate* update) {
+  if (knot.index > 0) {
+    metrics_.knots = knot.index;
+    total_s_ += knot.planning_time_s;
+    checks_ += knot.collision_checks;
+    metrics_.path_length_m +=
+        planner::ConfigurationDistance(scene_.arm, previous_, knot.C);
+    metrics_.total_planning_time_s = total_s_;
+    metrics_.planning_time_per_knot_ms = 1e3 * total_s_ / knot.index;
+    metrics_.avg_collision_checks_per_knot = double(checks_) / knot.index;
+  }
+  previous_ = knot.C;
+  const double t0 = link_->MonotonicSeconds();
+  link_->PublishKnot(knot, metrics_);
+  link_->PublishStatus(SessionState::kProbing, "", metrics_);
+  const double t1 = link_->MonotonicSeconds();
+  WaitForExecutor(knot.index);
+  const double t2 = link_->MonotonicSeconds();
+  if (options_.mesh_visibility) WaitForFreshView();
+  const double t3 = link_->MonotonicSeconds();
+  TakeMesh(update);
+  const double t4 = link_->MonotonicSeconds();
+  if (options_.mesh_visibility) WaitForPerception(update);
+  // What the service adds per knot to the planner library's own time:
+  // publishing and taking the mesh; not the arm's motion, not the wait for
+  // a camera frame (reported apart), not a pause for perception.
+  overhead_s_.push_back((t1 - t0) + (t4 - t3));
+  camera_wait_s_.push_back(t3 - t2);
+}
+
+bool PlanSession::StopRequested() {
+  return link_->StopRequested() || !failure_.empty();
+}
+
+void PlanSession::WaitForExecutor(int index) {
+  const int wanted = index - options_.lookahead;
+  if (wanted < 0) return;
+  bool paused = false;
+  while (!link_->StopRequested()) {
+    if (const std::optional<ExecutorProgress> st =
+            link_->TakeExecutorStatus(0.1)) {
+      if (rejected_at_start_ < 0) rejected_at_start_ = st->rejected_knots;
+      if (st->rejected_knots > rejected_at_start_) {
+        failure_ = "the executor rejected a knot: " + st->message;
+        link_->Log(failure_);
+        return;
+      }
+      reached_ = std::max<long>(reached_, st->knot_index);
+      last_heard_s_ = link_->MonotonicSeconds();
+    }
+    if (reached_ >= wanted) break;
+    if (!paused && link_->MonotonicSeconds() - last_heard_s_ >
+                       options_.executor_silence_s) {
+      link_->PublishStatus(
+          SessionState::kPaused,
+          "waiting for the executor to reach knot " + std::to_string(wanted),
+          metrics_);
+      paused = true;
+    }
+  }
+}
+
+std::optional<bool> PlanSession::ApplyOne(double timeout_s,
+                                          std::int64_t* stamp) {
+  const std::optional<MeshSample> sample = link_->TakeMesh(timeout_s);
+  if (!sample) return std::nullopt;
+  if (!sample->applied) return false;
+  *stamp = sample->frame_stamp_ns;
+  last_mesh_s_ = link_->MonotonicSeconds();
+  mesh_changed_ = true;
+  return true;
+}
+
+void PlanSession::WaitForFreshView() {
+  const std::int64_t reached_ns = link_->NowNanoseconds();
+  // Before the first snapshot nothing is known: wait longer for it.
+  const double give_up =
+      link_->MonotonicSeconds() + (link_->mesh() != nullptr
+                                       ? options_.fresh_view_wait_s
+                                       : options_.perception_timeout_s);
+  while (!link_->StopRequested() && link_->MonotonicSeconds() < give_up) {
+    std::int64_t stamp = 0;
+    if (ApplyOne(0.05, &stamp).value_or(false) && stamp >= reached_ns) return;
+  }
+}
+
+void PlanSession::WaitForPerception(planner::TargetUpdate* update) {
+  if (link_->MonotonicSeconds() - last_mesh_s_ <=
+      options_.perception_timeout_s) {
+    return;
+  }
+  link_->Log("no partial mesh for " +
+             std::to_string(options_.perception_timeout_s) +
+             " s: paused until the perception service is back");
+  link_->PublishStatus(SessionState::kPaused,
+                       "waiting for the perception service (no partial mesh)",
+                       metrics_);
+  std::int64_t stamp = 0;
+  while (!link_->StopRequested() && !ApplyOne(0.2, &stamp).value_or(false)) {
+  }
+  if (link_->StopRequested()) return;
+  TakeMesh(update);  // Hands the mesh applied above to the planner.
+  link_->Log("the partial mesh is back: planning again");
+  link_->PublishStatus(SessionState::kProbing, "", metrics_);
+}
+
+void PlanSession::TakeMesh(planner::TargetUpdate* update) {
+  std::int64_t stamp = 0;
+  while (ApplyOne(0.0, &stamp).has_value()) {
+  }
+  const bool changed = mesh_changed_;
+  mesh_changed_ = false;
+  const planner::TriangleMesh* mesh = link_->mesh();
+  if (!changed || !options_.mesh_visibility || mesh == nullptr) return;
+  if (mesh->num_vertices() == scene_.target.mesh_W.num_vertices()) {
+    // Visibility only grows within a plan: a restarted perception service
+    // starts from nothing, but what was seen stays seen.
+    known_visible_.resize(mesh->visible.size(), 0);
+    for (size_t v = 0; v < known_visible_.size(); ++v) {
+      known_visible_[v] = known_visible_[v] || mesh->visible[v];
+    }
+    update->has_visibility = true;
+    update->visible = known_visible_;
+  } else if (mesh->num_triangles() > 0) {
+    update->has_mesh = true;
+    update->mesh_W = *mesh;
+  }
+}
+
+std::string PlanSession::TimingSummary() const {
+  auto stats = [](std::vector<double> v) {
+    if (v.empty()) return std::string("n/a");
+    std::sort(v.begin(), v.end());
+    auto at = [&v](double q) {
+      return 1e3 * v[std::min(v.size() - 1, size_t(q * (v.size() - 1)))];
+    };
+    char text[96];
+    std::snprintf(text, sizeof text, "p50 %.3f ms, p99 %.3f ms, max %.3f ms",
+                  at(0.5), at(0.99), 1e3 * v.back());
+    return std::string(text);
+  };
+  return "service overhead per knot " + stats(overhead_s_) +
+         "; camera wait per knot " + stats(camera_wait_s_) + " (" +
+         std::to_string(overhead_s_.size()) + " knots)";
+}
+
+}  // namespace tendril::planner_service

@@ -1,0 +1,263 @@
+#include "tendril/planner_service/plan_session.h"
+
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "tendril/planner/configuration.h"
+
+namespace tendril::planner_service {
+namespace {
+
+// A scripted world on a fake clock: each Take* without data advances the
+// clock by its timeout, so waits end without real time passing.
+class FakeLink : public SessionLink {
+ public:
+  struct Timed {
+    double at_s;
+    ExecutorProgress progress;
+  };
+  struct TimedMesh {
+    double at_s;
+    MeshSample sample;
+    planner::TriangleMesh mesh;
+  };
+
+  void PublishKnot(const planner::PlannedKnot& knot,
+                   const planner::PlanMetrics& so_far) override {
+    knots.push_back(knot.index);
+    metrics.push_back(so_far);
+    knot_times.push_back(now_s);
+  }
+  void PublishStatus(SessionState state, const std::string& message,
+                     const planner::PlanMetrics&) override {
+    statuses.push_back({state, message});
+  }
+  std::optional<ExecutorProgress> TakeExecutorStatus(double timeout) override {
+    if (!executor.empty() && executor.front().at_s <= now_s + timeout) {
+      now_s = std::max(now_s, executor.front().at_s);
+      ExecutorProgress p = executor.front().progress;
+      executor.pop_front();
+      return p;
+    }
+    now_s += timeout;
+    return std::nullopt;
+  }
+  std::optional<MeshSample> TakeMesh(double timeout) override {
+    ++mesh_takes;
+    if (!meshes.empty() && meshes.front().at_s <= now_s + timeout) {
+      now_s = std::max(now_s, meshes.front().at_s);
+      TimedMesh m = meshes.front();
+      meshes.pop_front();
+      if (m.sample.applied) current = m.mesh;
+      return m.sample;
+    }
+    now_s += timeout;
+    return std::nullopt;
+  }
+  const planner::TriangleMesh* mesh() const override {
+    return current.num_vertices() > 0 ? &current : nullptr;
+  }
+  double MonotonicSeconds() override { return now_s; }
+  std::int64_t NowNanoseconds() override {
+    return static_cast<std::int64_t>(now_s * 1e9);
+  }
+  bool StopRequested() override { return now_s > 1000.0; }
+  void Log(const std::string& line) override { log.push_back(line); }
+
+  double now_s = 0.0;
+  std::deque<Timed> executor;
+  std::deque<TimedMesh> meshes;
+  planner::TriangleMesh current;
+  std::vector<int> knots;
+  std::vector<planner::PlanMetrics> metrics;
+  std::vector<double> knot_times;
+  std::vector<std::pair<SessionState, std::string>> statuses;
+  std::vector<std::string> log;
+  int mesh_takes = 0;
+};
+
+planner::Scene OneSectionScene() {
+  planner::Scene scene;
+  scene.arm.sections = {{0.02, 0.1, 0.3, 10.0, -3.0, 3.0}};
+  scene.target.mesh_W.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  scene.target.mesh_W.triangles = {{0, 1, 2}};
+  scene.target.mesh_W.visible = {0, 0, 0};
+  return scene;
+}
+
+planner::PlannedKnot Knot(int index, double length) {
+  planner::PlannedKnot k;
+  k.index = index;
+  k.C = {{length, 0.0, 0.0}};
+  k.planning_time_s = 0.001;
+  k.collision_checks = 10;
+  return k;
+}
+
+planner::TriangleMesh Seen(std::vector<std::uint8_t> visible) {
+  planner::TriangleMesh m = OneSectionScene().target.mesh_W;
+  m.visible = std::move(visible);
+  return m;
+}
+
+TEST(PlanSessionTest, PublishesEachKnotWithItsMetricsSoFar) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.mesh_visibility = false;
+  o.lookahead = 1;
+  link.executor = {{0.0, {0, 0, ""}}, {0.0, {1, 0, ""}}, {0.0, {2, 0, ""}}};
+  PlanSession session(scene, o, &link);
+  planner::TargetUpdate update;
+  session.OnKnot(Knot(0, 0.1), &update);
+  session.OnKnot(Knot(1, 0.11), &update);
+  session.OnKnot(Knot(2, 0.13), &update);
+  EXPECT_EQ(link.knots, (std::vector<int>{0, 1, 2}));
+  ASSERT_EQ(link.metrics.size(), 3u);
+  EXPECT_EQ(link.metrics[2].knots, 2);
+  // Path length: 0.01 + 0.02 m of section length (the path metric of
+  // arm-kinematics.md is the configuration distance).
+  EXPECT_NEAR(link.metrics[2].path_length_m,
+              planner::ConfigurationDistance(scene.arm, Knot(0, 0.1).C,
+                                             Knot(2, 0.13).C),
+              1e-12);
+  EXPECT_NEAR(link.metrics[2].avg_collision_checks_per_knot, 10.0, 1e-12);
+  EXPECT_NEAR(link.metrics[2].planning_time_per_knot_ms, 1.0, 1e-9);
+  EXPECT_FALSE(update.has_visibility);  // Everything visible: no updates.
+}
+
+TEST(PlanSessionTest, WaitsUntilTheExecutorIsWithinTheLookahead) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.mesh_visibility = false;
+  o.lookahead = 1;
+  // The arm reaches knot 1 only at t = 5 s, silent before: after 1 s the
+  // status says the plan waits for it.
+  link.executor = {{5.0, {1, 0, ""}}};
+  PlanSession session(scene, o, &link);
+  planner::TargetUpdate update;
+  session.OnKnot(Knot(0, 0.1), &update);  // C0: nothing to wait for.
+  EXPECT_EQ(link.now_s, 0.0);
+  session.OnKnot(Knot(1, 0.11), &update);  // Needs knot 0 reached.
+  session.OnKnot(Knot(2, 0.12), &update);  // Needs knot 1 reached.
+  EXPECT_GE(link.now_s, 5.0);
+  bool paused = false;
+  for (const auto& [state, message] : link.statuses) {
+    paused = paused || (state == SessionState::kPaused &&
+                        message.find("executor") != std::string::npos);
+  }
+  EXPECT_TRUE(paused);
+}
+
+TEST(PlanSessionTest, ARejectedKnotEndsThePlan) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.mesh_visibility = false;
+  link.executor = {{0.0, {0, 2, ""}}, {0.1, {0, 3, "rejected knot 1: jump"}}};
+  PlanSession session(scene, o, &link);
+  planner::TargetUpdate update;
+  session.OnKnot(Knot(0, 0.1), &update);
+  session.OnKnot(Knot(1, 0.11), &update);
+  EXPECT_FALSE(session.StopRequested());  // 2 rejected before this plan.
+  session.OnKnot(Knot(2, 0.12), &update);
+  EXPECT_TRUE(session.StopRequested());
+  EXPECT_NE(session.failure().find("rejected knot 1"), std::string::npos);
+}
+
+TEST(PlanSessionTest, VisibilityOnlyGrowsAndWaitsForAFreshView) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.lookahead = 0;
+  // A snapshot seeing vertex 0, then (after the knot) a view from after
+  // the knot seeing vertex 2 only, from a restarted perception service.
+  FakeLink::TimedMesh first{0.0, {true, 0}, Seen({1, 0, 0})};
+  FakeLink::TimedMesh later{0.2, {true, 150'000'000}, Seen({0, 0, 1})};
+  link.meshes = {first, later};
+  link.executor = {{0.0, {0, 0, ""}}, {0.1, {1, 0, ""}}};
+  PlanSession session(scene, o, &link);
+  planner::TargetUpdate update;
+  session.OnKnot(Knot(0, 0.1), &update);
+  // Waited for a view stamped after the knot was reached (t = 0): the
+  // first one (stamp 0) counts already; the fresh-view wait took it.
+  ASSERT_TRUE(update.has_visibility);
+  EXPECT_EQ(update.visible, (std::vector<std::uint8_t>{1, 0, 0}));
+  link.now_s = 0.1;
+  planner::TargetUpdate next;
+  session.OnKnot(Knot(1, 0.11), &next);
+  ASSERT_TRUE(next.has_visibility);
+  EXPECT_EQ(next.visible, (std::vector<std::uint8_t>{1, 0, 1}));
+}
+
+TEST(PlanSessionTest, ANewGeometryIsHandedOverWhole) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.lookahead = 0;
+  planner::TriangleMesh bigger = Seen({1, 1, 1});
+  bigger.vertices.push_back({1, 1, 0});
+  bigger.visible.push_back(1);
+  bigger.triangles.push_back({1, 3, 2});
+  link.meshes = {{0.0, {true, 0}, bigger}};
+  link.executor = {{0.0, {0, 0, ""}}};
+  PlanSession session(scene, o, &link);
+  planner::TargetUpdate update;
+  session.OnKnot(Knot(0, 0.1), &update);
+  EXPECT_TRUE(update.has_mesh);
+  EXPECT_EQ(update.mesh_W.num_vertices(), 4);
+}
+
+TEST(PlanSessionTest, PausesWithoutPerceptionAndResumesWhenItIsBack) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.lookahead = 0;
+  o.perception_timeout_s = 3.0;
+  // One snapshot at t = 0, then silence until t = 20 s.
+  link.meshes = {{0.0, {true, 0}, Seen({1, 0, 0})},
+                 {20.0, {true, 20'000'000'000}, Seen({1, 1, 0})}};
+  link.executor = {{0.0, {0, 0, ""}}, {4.0, {1, 0, ""}}};
+  PlanSession session(scene, o, &link);
+  planner::TargetUpdate update;
+  session.OnKnot(Knot(0, 0.1), &update);
+  link.now_s = 4.0;  // Silent for more than 3 s.
+  planner::TargetUpdate next;
+  session.OnKnot(Knot(1, 0.11), &next);
+  EXPECT_GE(link.now_s, 20.0);  // It waited for perception.
+  bool paused = false, resumed = false;
+  for (const auto& [state, message] : link.statuses) {
+    if (state == SessionState::kPaused &&
+        message.find("perception") != std::string::npos) {
+      paused = true;
+    } else if (paused && state == SessionState::kProbing) {
+      resumed = true;
+    }
+  }
+  EXPECT_TRUE(paused);
+  EXPECT_TRUE(resumed);
+  ASSERT_TRUE(next.has_visibility);
+  EXPECT_EQ(next.visible, (std::vector<std::uint8_t>{1, 1, 0}));
+}
+
+TEST(PlanSessionTest, RefusedSamplesDoNotStopTheDrain) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.lookahead = 0;
+  // A delta before any snapshot (refused), then a snapshot: both queued.
+  link.meshes = {{0.0, {false, 0}, {}}, {0.0, {true, 0}, Seen({0, 1, 0})}};
+  link.executor = {{0.0, {0, 0, ""}}};
+  PlanSession session(scene, o, &link);
+  planner::TargetUpdate update;
+  session.OnKnot(Knot(0, 0.1), &update);
+  ASSERT_TRUE(update.has_visibility);
+  EXPECT_EQ(update.visible, (std::vector<std::uint8_t>{0, 1, 0}));
+}
+
+}  // namespace
+}  // namespace tendril::planner_service
