@@ -16,7 +16,7 @@ PACKAGES=(
   build-essential cmake pkg-config ccache
   libeigen3-dev libfcl-dev libccd-dev
   libassimp-dev assimp-testmodels libyaml-cpp-dev libqhull-dev libembree-dev
-  nlohmann-json3-dev libopencv-dev
+  nlohmann-json3-dev libopencv-dev libpcl-dev liboctomap-dev
   fastddsgen libfastrtps-dev libfastcdr-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev

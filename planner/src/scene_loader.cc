@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -309,6 +310,9 @@ class Parser {
 
   void ParseArm(const Field& f, Scene* scene) const;
   void ParseTarget(const Field& f, Scene* scene) const;
+  Eigen::Vector3d Rgb(const Field& f) const;
+  std::pair<int, int> IntRange(const Field& f, int top, bool wrap) const;
+  UnknownTarget Unknown(const Field& f) const;
   void ParseObstacles(const Field& f, Scene* scene) const;
   void ParseContact(const Field& f, Scene* scene) const;
   void ParsePlanner(const Field& f, Scene* scene) const;
@@ -414,20 +418,101 @@ void Parser::ParseArm(const Field& f, Scene* scene) const {
 }
 
 void Parser::ParseTarget(const Field& f, Scene* scene) const {
-  MapView t(this, f, {"name", "mesh", "mesh_index", "scale", "pose"});
+  MapView t(
+      this, f,
+      {"name", "mesh", "unknown", "mesh_index", "scale", "pose", "color"});
   scene->target.name = "target";
   if (auto name = t.Optional("name")) scene->target.name = Name(*name);
+  if (auto color = t.Optional("color")) scene->target.color = Rgb(*color);
+  const auto unknown = t.Optional("unknown");
+  const auto mesh = t.Optional("mesh");
+  if (unknown && mesh) {
+    Fail(unknown->line >= mesh->line ? *unknown : *mesh,
+         "a target has exactly one of mesh and unknown");
+  }
+  if (unknown) {
+    for (const char* key : {"mesh_index", "scale", "pose"}) {
+      if (auto extra = t.Optional(key)) {
+        Fail(*extra, "goes with mesh only; an unknown target has none");
+      }
+    }
+    scene->target.unknown = Unknown(*unknown);
+    return;
+  }
+  if (!mesh) {
+    FailAt(t.field().key_line, t.field().path + ".mesh",
+           "missing required key (a target needs mesh or unknown)");
+  }
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   if (auto pose = t.Optional("pose")) X_WO = Pose(*pose);
   scene->target.mesh_W = Mesh(t, X_WO, &scene->target.mesh_path);
 }
 
+// An rgb colour, each channel in [0, 1].
+Eigen::Vector3d Parser::Rgb(const Field& f) const {
+  const Eigen::Vector3d c = Vec3(f);
+  for (int k = 0; k < 3; ++k) {
+    if (c[k] < 0.0 || c[k] > 1.0) {
+      Fail(f, "colour channels must lie in [0, 1], got " + Num(c[k]));
+    }
+  }
+  return c;
+}
+
+// A closed integer range [lo, hi] within [0, top]; lo > hi only if wrap.
+std::pair<int, int> Parser::IntRange(const Field& f, int top, bool wrap) const {
+  const std::string what = "expected a list of 2 integers, got ";
+  if (!f.node.IsSequence()) Fail(f, what + Describe(f.node));
+  if (f.node.size() != 2) {
+    Fail(f, what + "a list of " + std::to_string(f.node.size()));
+  }
+  const std::vector<Field> items = Items(f);
+  const int lo = static_cast<int>(Integer(items[0], 0, top));
+  const int hi = static_cast<int>(Integer(items[1], 0, top));
+  if (lo > hi && !wrap) {
+    Fail(f, "min " + std::to_string(lo) + " is greater than max " +
+                std::to_string(hi));
+  }
+  return {lo, hi};
+}
+
+UnknownTarget Parser::Unknown(const Field& f) const {
+  MapView u(this, f, {"region", "color"});
+  UnknownTarget out;
+  MapView region(this, u.Required("region"), {"center", "size"});
+  const Eigen::Vector3d center = Vec3(region.Required("center"));
+  const Field& size_field = region.Required("size");
+  const Eigen::Vector3d size = Vec3(size_field);
+  for (int k = 0; k < 3; ++k) {
+    if (size[k] <= 0.0) {
+      Fail(size_field,
+           "region size must be positive on every axis, got " + Num(size[k]));
+    }
+  }
+  out.region_W = Eigen::AlignedBox3d(center - 0.5 * size, center + 0.5 * size);
+  if (auto color = u.Optional("color")) {
+    MapView c(this, *color, {"hue", "saturation", "value"});
+    HsvRange hsv;
+    std::tie(hsv.hue_min, hsv.hue_max) =
+        IntRange(c.Required("hue"), 179, /*wrap=*/true);
+    if (auto s = c.Optional("saturation")) {
+      std::tie(hsv.saturation_min, hsv.saturation_max) =
+          IntRange(*s, 255, false);
+    }
+    if (auto v = c.Optional("value")) {
+      std::tie(hsv.value_min, hsv.value_max) = IntRange(*v, 255, false);
+    }
+    out.color = hsv;
+  }
+  return out;
+}
+
 void Parser::ParseObstacles(const Field& f, Scene* scene) const {
   std::map<std::string, int> name_line;
   for (const Field& item : Items(f)) {
-    MapView o(
-        this, item,
-        {"name", "box", "cylinder", "mesh", "mesh_index", "scale", "pose"});
+    MapView o(this, item,
+              {"name", "box", "cylinder", "mesh", "mesh_index", "scale", "pose",
+               "color"});
     Obstacle obstacle;
     const Field& name = o.Required("name");
     obstacle.name = Name(name);
@@ -457,6 +542,7 @@ void Parser::ParseObstacles(const Field& f, Scene* scene) const {
       }
     }
     obstacle.X_WO = Pose(o.Required("pose"));
+    if (auto color = o.Optional("color")) obstacle.color = Rgb(*color);
 
     if (auto box = o.Optional("box")) {
       obstacle.shape = Obstacle::Shape::kBox;

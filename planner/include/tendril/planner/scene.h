@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,11 +11,33 @@
 
 namespace tendril::planner {
 
-/// The object to grasp: its triangles in W.
+/// An OpenCV HSV range (H 0-179, S and V 0-255, bounds inclusive); a hue
+/// range whose min is larger than its max wraps through 0 (e.g. [170, 10]).
+struct HsvRange {
+  int hue_min = 0, hue_max = 179;
+  int saturation_min = 0, saturation_max = 255;
+  int value_min = 0, value_max = 255;
+};
+
+/// What a task scene tells of a target whose mesh is unknown
+/// (scene-format.md, "Unknown targets").
+struct UnknownTarget {
+  /// An axis-aligned box in W that holds the whole target (positive size).
+  Eigen::AlignedBox3d region_W;
+  /// The target's colour in the tip camera's rgb8 image, when given.
+  std::optional<HsvRange> color;
+};
+
+/// The object to grasp: its triangles in W, or (task scene) only the region
+/// that holds it.
 struct Target {
   std::string name;
   std::string mesh_path;  ///< The resolved file the mesh came from.
-  TriangleMesh mesh_W;    ///< Scaled and posed into W.
+  TriangleMesh mesh_W;    ///< Scaled and posed into W; empty when unknown.
+  /// Set in a task scene (`unknown` instead of `mesh`); mesh_W is then empty.
+  std::optional<UnknownTarget> unknown;
+  /// Render colour, rgb in [0, 1] (scene `color`; default 0.80, 0.25, 0.10).
+  Eigen::Vector3d color = Eigen::Vector3d(0.80, 0.25, 0.10);
 };
 
 /// One obstacle: a box, a cylinder, or a mesh, posed in W.
@@ -27,6 +50,8 @@ struct Obstacle {
   double cylinder_radius = 0.0;  ///< Axis along the local z axis.
   double cylinder_length = 0.0;
   TriangleMesh mesh_W;  ///< For kMesh: scaled and posed into W.
+  /// Render colour, rgb in [0, 1] (scene `color`; default 0.60 grey).
+  Eigen::Vector3d color = Eigen::Vector3d(0.60, 0.60, 0.60);
 };
 
 /// Contact parameters (scene `contact` block).
