@@ -7,6 +7,9 @@
 #include <stdexcept>
 
 #include "tendril/perception/model_perception.h"
+#ifdef TENDRIL_HAVE_FUSION
+#include "tendril/perception/fusion_perception.h"
+#endif
 
 namespace tendril::perception {
 namespace {
@@ -21,6 +24,11 @@ Registry& TheRegistry() {
   static Registry* registry = [] {
     auto* r = new Registry;
     r->factories["model"] = [] { return std::make_unique<ModelPerception>(); };
+#ifdef TENDRIL_HAVE_FUSION
+    r->factories["fusion"] = [] {
+      return std::make_unique<FusionPerception>();
+    };
+#endif
     return r;
   }();
   return *registry;

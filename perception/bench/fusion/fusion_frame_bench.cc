@@ -1,0 +1,130 @@
+// Per-frame cost of the `fusion` plugin on the teapot_u pair: self-filter,
+// segmentation, normals, TSDF integration, meshing of the changed blocks and
+// the OctoMap insert of the clutter, single thread; and, for scale, a plain
+// octomap::OcTree::insertPointCloud of every valid point of the same frame at
+// 2 cm.
+#include <benchmark/benchmark.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <random>
+
+#include "tendril/perception/fusion_perception.h"
+#include "tendril/perception/tip_camera_renderer.h"
+#include "tendril/planner/scene_loader.h"
+
+namespace tendril::perception {
+namespace {
+
+const std::string kPairs =
+    std::string(TENDRIL_SOURCE_DIR) + "/deploy/scenes/pairs/";
+
+struct Setup {
+  planner::Scene task;
+  SensorFrame frame;
+};
+
+// One noisy frame (1 mm + 0.3 % of depth) of the curled arm looking at the
+// teapot, at the given size.
+Setup MakeSetup(int width, int height) {
+  Setup s;
+  planner::Scene world = planner::LoadScene(kPairs + "teapot_u.world.yaml");
+  s.task = planner::LoadScene(kPairs + "teapot_u.task.yaml");
+  world.camera.width = s.task.camera.width = width;
+  world.camera.height = s.task.camera.height = height;
+  planner::Configuration C = world.initial;
+  C[3].curvature = 18.0;
+  C[2].curvature = 9.0;
+  C[1].curvature = 3.0;
+  const TipCameraRenderer renderer(world);
+  CameraFrame c = renderer.Render(C);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (float& d : c.depth) {
+    if (!std::isnan(d)) d = float(d + (0.001 + 0.003 * d) * unit(rng));
+  }
+  const CameraIntrinsics& k = renderer.intrinsics();
+  SensorFrame& f = s.frame;
+  f.width = c.width;
+  f.height = c.height;
+  f.depth = c.depth;
+  f.rgb = c.rgb;
+  f.fx = k.fx;
+  f.fy = k.fy;
+  f.cx = k.cx;
+  f.cy = k.cy;
+  f.X_WC = c.X_WC;
+  f.arm = C;
+  return s;
+}
+
+void BM_FusionFrame(benchmark::State& state) {
+  const Setup s = MakeSetup(int(state.range(0)), int(state.range(1)));
+  FusionPerception fusion;
+  fusion.Reset(s.task);
+  fusion.OnFrame(s.frame);  // The first frame meshes much of the region.
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fusion.OnFrame(s.frame));
+  }
+  state.counters["vertices"] = fusion.mesh().num_vertices();
+  state.counters["changed_blocks"] = double(fusion.last_changed_blocks().size());
+}
+BENCHMARK(BM_FusionFrame)
+    ->Args({160, 120})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+void BM_FusionFirstFrame(benchmark::State& state) {
+  const Setup s = MakeSetup(int(state.range(0)), int(state.range(1)));
+  FusionPerception fusion;
+  for (auto _ : state) {
+    state.PauseTiming();
+    fusion.Reset(s.task);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(fusion.OnFrame(s.frame));
+  }
+}
+BENCHMARK(BM_FusionFirstFrame)
+    ->Args({160, 120})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+// For scale: every valid point of the frame into a fresh 2 cm OcTree by
+// insertPointCloud (ray casting, max range 1 m, no filtering).
+void BM_OctomapInsertPointCloud2cm(benchmark::State& state) {
+  const Setup s = MakeSetup(int(state.range(0)), int(state.range(1)));
+  const SensorFrame& f = s.frame;
+  octomap::Pointcloud cloud;
+  for (int v = 0; v < f.height; ++v) {
+    for (int u = 0; u < f.width; ++u) {
+      const float d = f.depth[size_t(v) * f.width + u];
+      if (std::isnan(d)) continue;
+      const Eigen::Vector3d p =
+          f.X_WC * Eigen::Vector3d(d * (u + 0.5 - f.cx) / f.fx,
+                                   d * (v + 0.5 - f.cy) / f.fy, d);
+      cloud.push_back(float(p.x()), float(p.y()), float(p.z()));
+    }
+  }
+  const Eigen::Vector3d o = f.X_WC.translation();
+  for (auto _ : state) {
+    octomap::OcTree tree(0.02);
+    tree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), 1.0);
+    benchmark::DoNotOptimize(tree.size());
+  }
+  state.counters["points"] = double(cloud.size());
+}
+BENCHMARK(BM_OctomapInsertPointCloud2cm)
+    ->Args({160, 120})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+}  // namespace
+}  // namespace tendril::perception
+
+BENCHMARK_MAIN();

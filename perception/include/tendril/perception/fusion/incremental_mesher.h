@@ -1,0 +1,72 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "tendril/perception/fusion/tsdf_volume.h"
+#include "tendril/planner/triangle_mesh.h"
+
+namespace tendril::perception::fusion {
+
+/// The surface inside one TSDF block: the cubes whose lowest voxel lies in
+/// the block. A vertex sits on a grid edge; its id is stable within the
+/// block (the edge's lower voxel in the block's 9^3 neighbourhood and the
+/// edge's direction), so a block that is remeshed keeps the ids of vertices
+/// on the same edges. An empty block (no triangles) is a deleted one.
+struct MeshBlock {
+  int block_id = -1;
+  std::vector<std::uint32_t> vertex_ids;    ///< Stable id per vertex.
+  std::vector<Eigen::Vector3d> vertices_W;  ///< Positions in W.
+  std::vector<std::array<int, 3>> triangles;  ///< Into vertices_W.
+  /// Frames that observed each vertex: the smaller count of its edge's two
+  /// voxels when both are kNearSurface (a measured surface), else 0 (the
+  /// unseen frontier).
+  std::vector<std::uint32_t> observations;
+  bool empty() const { return triangles.empty(); }
+};
+
+/// Marching cubes over a TsdfVolume, run on changed blocks only. Each cube is
+/// split into six tetrahedra along its main diagonal (the Kuhn split, the
+/// same in every cube), which needs no case table, has no ambiguous cases
+/// and gives a watertight surface; vertices lie on the cube's 3 axis edges,
+/// 3 face diagonals and its body diagonal. Triangles face the free side.
+class IncrementalMesher {
+ public:
+  /// Meshes every block of `volume` (which must outlive the mesher).
+  explicit IncrementalMesher(const TsdfVolume& volume);
+
+  /// Remeshes the blocks whose voxels changed (ids from
+  /// TsdfVolume::Integrate) and the blocks whose cubes read those voxels;
+  /// returns the ids of the blocks whose mesh changed, ascending.
+  std::vector<int> Update(const std::vector<int>& changed_blocks);
+
+  /// The mesh of block `id` (empty when it holds no surface).
+  const MeshBlock& block(int id) const { return blocks_[id]; }
+  int num_blocks() const { return int(blocks_.size()); }
+
+  /// The merged mesh in W, vertices welded across blocks. Vertex indices are
+  /// stable for the mesher's life: a vertex is the surface's crossing of one
+  /// grid edge, and its index is assigned when that edge first carries the
+  /// surface. An edge that no longer does keeps its vertex (last position,
+  /// counts kept) but no triangle uses it. `visible` is 1 for vertices on a
+  /// measured surface (observations >= 1). Both only grow per vertex.
+  const planner::TriangleMesh& mesh() const { return mesh_; }
+  const std::vector<std::uint32_t>& observations() const {
+    return observations_;
+  }
+
+ private:
+  void MeshBlockAt(int id, MeshBlock* out) const;
+  void Merge();
+
+  const TsdfVolume& volume_;
+  std::vector<MeshBlock> blocks_;
+  std::unordered_map<std::uint64_t, int> global_index_;  // Edge key -> index.
+  planner::TriangleMesh mesh_;
+  std::vector<std::uint32_t> observations_;
+};
+
+}  // namespace tendril::perception::fusion

@@ -1,0 +1,92 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "tendril/perception/fusion/arm_self_filter.h"
+#include "tendril/perception/fusion/incremental_mesher.h"
+#include "tendril/perception/fusion/obstacle_map.h"
+#include "tendril/perception/fusion/target_segmenter.h"
+#include "tendril/perception/fusion/tsdf_volume.h"
+#include "tendril/perception/perception_plugin.h"
+
+namespace tendril::perception {
+
+/// Options of the `fusion` plugin; every field has a default.
+struct FusionPerceptionOptions {
+  fusion::SelfFilterOptions self_filter;
+  fusion::TsdfOptions tsdf;
+  fusion::ObstacleMapOptions obstacles;
+  /// Weight target pixels by the cosine of the angle between the ray and the
+  /// surface normal (PCL integral-image normals), floored at this value;
+  /// <= 0 turns normals off (every target pixel weighs 1).
+  double min_incidence_weight = 0.2;
+  /// For a scene whose target has a mesh (a world scene), the region is the
+  /// mesh's bounding box grown by this margin on every side.
+  double known_target_margin = 0.01;
+};
+
+/// The `fusion` plugin: the target is unknown but for its region (and maybe
+/// colour). Each frame is self-filtered (the arm's pixels removed),
+/// segmented, fused into a TSDF over the region and meshed incrementally;
+/// the remaining clutter goes into an OctoMap. mesh() is the merged partial
+/// mesh: unseen space counts as inside, so it is closed, and its vertices
+/// on the unseen frontier have 0 observations and are not visible.
+///
+/// Depth follows the SensorFrame convention: NaN is "no measurement" and is
+/// skipped; ±inf, zero or negative depth makes the frame malformed.
+class FusionPerception : public PerceptionPlugin {
+ public:
+  explicit FusionPerception(const FusionPerceptionOptions& options = {});
+  ~FusionPerception() override;
+
+  std::string name() const override { return "fusion"; }
+  /// Takes the region (and colour) from the scene's unknown target, or from
+  /// the bounds of its mesh (a world scene; the colour range is then centred
+  /// on the target's render colour). Throws std::invalid_argument when the
+  /// region has zero or negative size or the scene has no target at all,
+  /// leaving the plugin as it was.
+  void Reset(const planner::Scene& scene) override;
+  /// Throws std::invalid_argument (state unchanged) when the frame is
+  /// malformed: sizes, intrinsics that do not fit the image (focal lengths,
+  /// principal point outside it), a pose or arm state that is not finite or
+  /// does not fit the arm, infinite or non-positive depth; std::logic_error
+  /// before Reset.
+  bool OnFrame(const SensorFrame& frame) override;
+  const planner::TriangleMesh& mesh() const override;
+  const std::vector<std::uint32_t>& observations() const override;
+
+  /// Replaces the segmenter (the default is RegionColorSegmenter); kept
+  /// across Reset only until the next Reset.
+  void SetSegmenter(std::unique_ptr<fusion::TargetSegmenter> segmenter);
+
+  /// The pieces, for publishing and tests (valid after Reset).
+  const fusion::TsdfVolume& tsdf() const { return *tsdf_; }
+  const fusion::IncrementalMesher& mesher() const { return *mesher_; }
+  const fusion::ObstacleMap& obstacle_map() const { return *obstacles_; }
+  /// Mesh blocks changed by the last frame (for per-block deltas).
+  const std::vector<int>& last_changed_blocks() const {
+    return last_changed_blocks_;
+  }
+  /// Per-pixel labels of the last accepted frame.
+  const std::vector<fusion::PixelLabel>& last_labels() const {
+    return last_labels_;
+  }
+  const FusionPerceptionOptions& options() const { return options_; }
+
+ private:
+  FusionPerceptionOptions options_;
+  std::optional<planner::ArmModel> arm_;
+  std::unique_ptr<fusion::ArmSelfFilter> self_filter_;
+  std::unique_ptr<fusion::TargetSegmenter> segmenter_;
+  std::unique_ptr<fusion::TsdfVolume> tsdf_;
+  std::unique_ptr<fusion::IncrementalMesher> mesher_;
+  std::unique_ptr<fusion::ObstacleMap> obstacles_;
+  std::vector<int> last_changed_blocks_;
+  std::vector<fusion::PixelLabel> last_labels_;
+  planner::TriangleMesh empty_mesh_;
+  std::vector<std::uint32_t> empty_observations_;
+};
+
+}  // namespace tendril::perception

@@ -1,0 +1,94 @@
+#include "tendril/perception/fusion/arm_self_filter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "tendril/planner/kinematics.h"
+
+namespace tendril::perception::fusion {
+
+ArmSelfFilter::ArmSelfFilter(const planner::ArmModel& arm,
+                             const SelfFilterOptions& options)
+    : arm_(arm), options_(options) {
+  if (!std::isfinite(options.padding) || options.padding < 0) {
+    throw std::invalid_argument("self-filter padding must be >= 0, got " +
+                                std::to_string(options.padding));
+  }
+}
+
+std::vector<float> ArmSelfFilter::RenderArmDepth(
+    const PinholeCamera& camera, const planner::Configuration& C) const {
+  const planner::ArmFrames frames = planner::ComputeFrames(arm_, C);
+  // The camera frame is F_n: place the arm relative to it.
+  const Eigen::Isometry3d X_CW = frames.X_WF.back().inverse();
+  const int w = camera.width, h = camera.height;
+  std::vector<float> out(size_t(w) * h, std::numeric_limits<float>::infinity());
+  for (size_t k = 0; k < C.size(); ++k) {
+    const double r = arm_.sections[k].radius;
+    const double R0 = r + options_.padding;
+    // Spheres of radius R at spacing s cover the solid swept by radius R0
+    // when R^2 = R0^2 + (s/2)^2.
+    const double s_max = std::max(0.5 * r, 1e-4);
+    const int n = std::max(1, int(std::ceil(C[k].length / s_max)));
+    const double s = C[k].length / n;
+    const double R = std::sqrt(R0 * R0 + 0.25 * s * s);
+    for (int j = 0; j <= n; ++j) {
+      const Eigen::Vector3d c = X_CW * planner::BackbonePoint(
+                                           frames, C, int(k), C[k].length * j / n);
+      if (c.norm() <= R) continue;  // Holds the camera: it looks out of it.
+      if (c.z() <= -R) continue;    // Wholly behind the camera.
+      int u0 = 0, u1 = w - 1, v0 = 0, v1 = h - 1;
+      if (c.z() - R > 1e-6) {
+        // x/z and y/z over the sphere's bounding box (z > 0 throughout).
+        double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+        for (double dz : {-R, R}) {
+          for (double d : {-R, R}) {
+            xmin = std::min(xmin, (c.x() + d) / (c.z() + dz));
+            xmax = std::max(xmax, (c.x() + d) / (c.z() + dz));
+            ymin = std::min(ymin, (c.y() + d) / (c.z() + dz));
+            ymax = std::max(ymax, (c.y() + d) / (c.z() + dz));
+          }
+        }
+        u0 = std::max(0, int(std::floor(camera.fx * xmin + camera.cx - 1)));
+        u1 = std::min(w - 1, int(std::ceil(camera.fx * xmax + camera.cx)));
+        v0 = std::max(0, int(std::floor(camera.fy * ymin + camera.cy - 1)));
+        v1 = std::min(h - 1, int(std::ceil(camera.fy * ymax + camera.cy)));
+      }
+      const double cc = c.squaredNorm() - R * R;
+      for (int v = v0; v <= v1; ++v) {
+        const double dy = (v + 0.5 - camera.cy) / camera.fy;
+        for (int u = u0; u <= u1; ++u) {
+          // Ray p = t d with d_z = 1, so t is the depth.
+          const double dx = (u + 0.5 - camera.cx) / camera.fx;
+          const double dd = dx * dx + dy * dy + 1.0;
+          const double dc = dx * c.x() + dy * c.y() + c.z();
+          const double disc = dc * dc - dd * cc;
+          if (disc < 0) continue;
+          const double t = (dc - std::sqrt(disc)) / dd;
+          if (t <= 0) continue;
+          float& o = out[size_t(v) * w + u];
+          o = std::min(o, float(t));
+        }
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> ArmSelfFilter::Mask(
+    const PinholeCamera& camera, const std::vector<float>& depth,
+    const planner::Configuration& C) const {
+  const std::vector<float> arm = RenderArmDepth(camera, C);
+  if (depth.size() != arm.size()) {
+    throw std::invalid_argument("depth image does not match the camera");
+  }
+  std::vector<std::uint8_t> mask(arm.size(), 0);
+  for (size_t i = 0; i < arm.size(); ++i) {
+    mask[i] = std::isfinite(arm[i]) && depth[i] >= arm[i];
+  }
+  return mask;
+}
+
+}  // namespace tendril::perception::fusion

@@ -1,0 +1,242 @@
+#include "tendril/perception/fusion_perception.h"
+
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "tendril/perception/fusion/region_color_segmenter.h"
+
+namespace tendril::perception {
+namespace {
+
+using fusion::PixelLabel;
+
+fusion::PinholeCamera CameraOf(const SensorFrame& f) {
+  fusion::PinholeCamera c;
+  c.width = f.width;
+  c.height = f.height;
+  c.fx = f.fx;
+  c.fy = f.fy;
+  c.cx = f.cx;
+  c.cy = f.cy;
+  c.X_WC = f.X_WC;
+  return c;
+}
+
+// An HSV range around an rgb colour in [0, 1]: hue +-10, saturation from
+// half of the colour's, any value but the darkest.
+planner::HsvRange RangeAround(const Eigen::Vector3d& rgb) {
+  cv::Mat px(1, 1, CV_8UC3);
+  for (int c = 0; c < 3; ++c) {
+    px.at<cv::Vec3b>(0, 0)[c] =
+        cv::saturate_cast<std::uint8_t>(std::lround(255.0 * rgb[c]));
+  }
+  cv::Mat hsv;
+  cv::cvtColor(px, hsv, cv::COLOR_RGB2HSV);
+  const cv::Vec3b h = hsv.at<cv::Vec3b>(0, 0);
+  planner::HsvRange r;
+  r.hue_min = (int(h[0]) + 180 - 10) % 180;
+  r.hue_max = (int(h[0]) + 10) % 180;
+  r.saturation_min = h[1] / 2;
+  r.value_min = 30;
+  return r;
+}
+
+void CheckFrame(const SensorFrame& f, const planner::ArmModel& arm) {
+  ValidateFrame(f);
+  if (!(f.cx > 0 && f.cx < f.width && f.cy > 0 && f.cy < f.height)) {
+    throw std::invalid_argument(
+        "camera intrinsics do not match the image: principal point (" +
+        std::to_string(f.cx) + ", " + std::to_string(f.cy) +
+        ") lies outside the " + std::to_string(f.width) + "x" +
+        std::to_string(f.height) + " image");
+  }
+  if (!std::isfinite(f.fx) || !std::isfinite(f.fy)) {
+    throw std::invalid_argument("camera focal lengths are not finite");
+  }
+  if (f.arm.size() != arm.sections.size()) {
+    throw std::invalid_argument(
+        "arm state has " + std::to_string(f.arm.size()) +
+        " sections, the arm " + std::to_string(arm.sections.size()));
+  }
+  for (size_t k = 0; k < f.arm.size(); ++k) {
+    const auto& q = f.arm[k];
+    if (!std::isfinite(q.length) || !std::isfinite(q.curvature) ||
+        !std::isfinite(q.phi) || q.length < 0 || q.curvature < 0) {
+      throw std::invalid_argument("arm state of section " +
+                                  std::to_string(k + 1) + " is not usable");
+    }
+  }
+  for (size_t i = 0; i < f.depth.size(); ++i) {
+    const float d = f.depth[i];
+    if (std::isnan(d)) continue;  // No measurement.
+    if (!std::isfinite(d) || d <= 0) {
+      throw std::invalid_argument(
+          "depth at pixel (" + std::to_string(i % f.width) + ", " +
+          std::to_string(i / f.width) + ") is " + std::to_string(d) +
+          "; expected a positive finite depth or NaN");
+    }
+  }
+}
+
+}  // namespace
+
+FusionPerception::FusionPerception(const FusionPerceptionOptions& options)
+    : options_(options) {}
+
+FusionPerception::~FusionPerception() = default;
+
+void FusionPerception::Reset(const planner::Scene& scene) {
+  Eigen::AlignedBox3d region;
+  std::optional<planner::HsvRange> color;
+  if (scene.target.unknown) {
+    region = scene.target.unknown->region_W;
+    color = scene.target.unknown->color;
+  } else if (scene.target.mesh_W.num_vertices() > 0) {
+    for (const auto& v : scene.target.mesh_W.vertices) region.extend(v);
+    region.min().array() -= options_.known_target_margin;
+    region.max().array() += options_.known_target_margin;
+    color = RangeAround(scene.target.color);
+  } else {
+    throw std::invalid_argument("scene '" + scene.name +
+                                "' has neither a target mesh nor a region");
+  }
+  if (region.isEmpty() || (region.sizes().array() <= 0).any()) {
+    throw std::invalid_argument("scene '" + scene.name +
+                                "': the target's region has zero or "
+                                "negative size");
+  }
+  // Build everything first, so that a throw leaves the plugin as it was.
+  auto self_filter =
+      std::make_unique<fusion::ArmSelfFilter>(scene.arm, options_.self_filter);
+  auto segmenter = std::make_unique<fusion::RegionColorSegmenter>(region, color);
+  auto tsdf = std::make_unique<fusion::TsdfVolume>(region, options_.tsdf);
+  auto obstacles = std::make_unique<fusion::ObstacleMap>(options_.obstacles);
+  auto mesher = std::make_unique<fusion::IncrementalMesher>(*tsdf);
+  arm_ = scene.arm;
+  self_filter_ = std::move(self_filter);
+  segmenter_ = std::move(segmenter);
+  mesher_.reset();
+  tsdf_ = std::move(tsdf);
+  mesher_ = std::move(mesher);
+  obstacles_ = std::move(obstacles);
+  last_changed_blocks_.clear();
+  last_labels_.clear();
+}
+
+void FusionPerception::SetSegmenter(
+    std::unique_ptr<fusion::TargetSegmenter> segmenter) {
+  if (segmenter == nullptr) {
+    throw std::invalid_argument("the segmenter may not be null");
+  }
+  segmenter_ = std::move(segmenter);
+}
+
+const planner::TriangleMesh& FusionPerception::mesh() const {
+  return mesher_ ? mesher_->mesh() : empty_mesh_;
+}
+
+const std::vector<std::uint32_t>& FusionPerception::observations() const {
+  return mesher_ ? mesher_->observations() : empty_observations_;
+}
+
+bool FusionPerception::OnFrame(const SensorFrame& frame) {
+  if (!tsdf_) throw std::logic_error("fusion: OnFrame before Reset");
+  CheckFrame(frame, *arm_);
+  const fusion::PinholeCamera cam = CameraOf(frame);
+  const size_t n = frame.depth.size();
+
+  // 1. Self-filter, 2. segmentation.
+  const std::vector<std::uint8_t> arm_mask =
+      self_filter_->Mask(cam, frame.depth, frame.arm);
+  std::vector<std::uint8_t> usable(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    usable[i] = !std::isnan(frame.depth[i]) && !arm_mask[i];
+  }
+  std::vector<std::uint8_t> is_target;
+  fusion::SegmenterInput in;
+  in.camera = &cam;
+  in.depth = &frame.depth;
+  in.rgb = &frame.rgb;
+  in.usable = &usable;
+  segmenter_->Segment(in, &is_target);
+  std::vector<PixelLabel> labels(n, PixelLabel::kInvalid);
+  bool any_target = false;
+  for (size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    labels[i] = is_target[i] ? PixelLabel::kTarget : PixelLabel::kOther;
+    any_target |= is_target[i] != 0;
+  }
+
+  // Weights: the cosine of the incidence angle, from PCL's integral-image
+  // normals of the organised cloud in C.
+  std::vector<float> weights;
+  if (options_.min_incidence_weight > 0 && any_target) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(
+        frame.width, frame.height);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int v = 0; v < frame.height; ++v) {
+      for (int u = 0; u < frame.width; ++u) {
+        const size_t i = size_t(v) * frame.width + u;
+        pcl::PointXYZ& p = (*cloud)(u, v);
+        if (labels[i] == PixelLabel::kTarget) {
+          const Eigen::Vector3d q = cam.BackProject(u, v, frame.depth[i]);
+          p = pcl::PointXYZ(float(q.x()), float(q.y()), float(q.z()));
+        } else {
+          p = pcl::PointXYZ(nan, nan, nan);
+        }
+      }
+    }
+    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setNormalEstimationMethod(ne.AVERAGE_3D_GRADIENT);
+    ne.setMaxDepthChangeFactor(0.02f);
+    ne.setNormalSmoothingSize(4.0f);
+    ne.setInputCloud(cloud);
+    pcl::PointCloud<pcl::Normal> normals;
+    ne.compute(normals);
+    const float floor = float(options_.min_incidence_weight);
+    weights.assign(n, floor);
+    for (int v = 0; v < frame.height; ++v) {
+      for (int u = 0; u < frame.width; ++u) {
+        const size_t i = size_t(v) * frame.width + u;
+        if (labels[i] != PixelLabel::kTarget) continue;
+        const pcl::Normal& nn = normals(u, v);
+        if (!std::isfinite(nn.normal_x)) continue;
+        const Eigen::Vector3d ray = cam.BackProject(u, v, 1.0).normalized();
+        const double c = std::abs(ray.dot(
+            Eigen::Vector3d(nn.normal_x, nn.normal_y, nn.normal_z)));
+        weights[i] = std::max(floor, float(c));
+      }
+    }
+  }
+
+  // 3. TSDF, 4. meshing of the changed blocks.
+  const std::vector<int> changed =
+      tsdf_->Integrate(cam, frame.depth, labels, weights.empty() ? nullptr
+                                                                 : &weights);
+  last_changed_blocks_ = mesher_->Update(changed);
+
+  // 5. Clutter into the octree.
+  std::vector<Eigen::Vector3f> clutter;
+  for (int v = 0; v < frame.height; ++v) {
+    for (int u = 0; u < frame.width; ++u) {
+      const size_t i = size_t(v) * frame.width + u;
+      if (labels[i] != PixelLabel::kOther) continue;
+      clutter.push_back(
+          (frame.X_WC * cam.BackProject(u, v, frame.depth[i])).cast<float>());
+    }
+  }
+  obstacles_->Insert(clutter, frame.X_WC.translation());
+  last_labels_ = std::move(labels);
+  return !last_changed_blocks_.empty();
+}
+
+}  // namespace tendril::perception

@@ -1,0 +1,190 @@
+#include "tendril/perception/fusion/incremental_mesher.h"
+
+#include <algorithm>
+#include <set>
+
+namespace tendril::perception::fusion {
+namespace {
+
+constexpr int B = TsdfVolume::kBlock;
+constexpr int kSide = B + 1;  // Lower edge ends of a block's cubes: 0..8.
+constexpr int kLocalIds = kSide * kSide * kSide * 7;
+
+// The six tetrahedra of the Kuhn split: corner c has offset
+// (c & 1, c >> 1 & 1, c >> 2 & 1); each tetrahedron walks 0 -> 7 adding one
+// axis at a time, so any two of its corners are nested (one's bits hold the
+// other's) and every edge goes from a corner to a superset corner.
+constexpr int kTets[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
+                             {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
+
+Eigen::Vector3i Offset(int c) { return {c & 1, (c >> 1) & 1, (c >> 2) & 1}; }
+
+}  // namespace
+
+IncrementalMesher::IncrementalMesher(const TsdfVolume& volume)
+    : volume_(volume), blocks_(size_t(volume.num_blocks())) {
+  for (int id = 0; id < volume.num_blocks(); ++id) {
+    blocks_[id].block_id = id;
+    MeshBlockAt(id, &blocks_[id]);
+  }
+  Merge();
+}
+
+void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
+  out->block_id = id;
+  out->vertex_ids.clear();
+  out->vertices_W.clear();
+  out->triangles.clear();
+  out->observations.clear();
+  const Eigen::Vector3i dims = volume_.dims();
+  const Eigen::Vector3i g0 = B * volume_.BlockCoords(id);
+  thread_local std::vector<int> slot(kLocalIds, -1);
+  std::vector<int> used;
+  // The vertex on the edge from corner ci to its superset corner cj of the
+  // cube whose lowest voxel is g (local l).
+  auto vertex = [&](const Eigen::Vector3i& g, const Eigen::Vector3i& l, int ci,
+                    int cj, const float* f) {
+    const Eigen::Vector3i a = l + Offset(ci);
+    const int code = ci ^ cj;
+    const int local = ((a.z() * kSide + a.y()) * kSide + a.x()) * 7 + code - 1;
+    if (slot[local] >= 0) return slot[local];
+    const Eigen::Vector3i ga = g + Offset(ci);
+    const Eigen::Vector3i gb = g + Offset(cj);
+    const double t = double(f[ci]) / (double(f[ci]) - double(f[cj]));
+    const Eigen::Vector3d pa = volume_.Center(ga.x(), ga.y(), ga.z());
+    const Eigen::Vector3d pb = volume_.Center(gb.x(), gb.y(), gb.z());
+    const TsdfVoxel& va = volume_.voxel(ga.x(), ga.y(), ga.z());
+    const TsdfVoxel& vb = volume_.voxel(gb.x(), gb.y(), gb.z());
+    const bool measured = va.state == VoxelState::kNearSurface &&
+                          vb.state == VoxelState::kNearSurface;
+    slot[local] = int(out->vertices_W.size());
+    used.push_back(local);
+    out->vertex_ids.push_back(std::uint32_t(local));
+    out->vertices_W.push_back(pa + t * (pb - pa));
+    out->observations.push_back(
+        measured ? std::min(va.observations, vb.observations) : 0);
+    return slot[local];
+  };
+  float f[8];
+  Eigen::Vector3d p[8];
+  for (int lz = 0; lz < B; ++lz) {
+    for (int ly = 0; ly < B; ++ly) {
+      for (int lx = 0; lx < B; ++lx) {
+        const Eigen::Vector3i l(lx, ly, lz);
+        const Eigen::Vector3i g = g0 + l;
+        if (g.x() + 1 >= dims.x() || g.y() + 1 >= dims.y() ||
+            g.z() + 1 >= dims.z()) {
+          continue;
+        }
+        int inside = 0;
+        for (int c = 0; c < 8; ++c) {
+          const Eigen::Vector3i gc = g + Offset(c);
+          f[c] = volume_.Value(gc.x(), gc.y(), gc.z());
+          inside += f[c] < 0;
+        }
+        if (inside == 0 || inside == 8) continue;
+        for (int c = 0; c < 8; ++c) {
+          const Eigen::Vector3i gc = g + Offset(c);
+          p[c] = volume_.Center(gc.x(), gc.y(), gc.z());
+        }
+        for (const auto& tet : kTets) {
+          int in[4], outc[4], ni = 0, no = 0;
+          for (int c : tet) (f[c] < 0 ? in[ni++] : outc[no++]) = c;
+          if (ni == 0 || no == 0) continue;
+          auto edge = [&](int x, int y) {
+            return x < y ? vertex(g, l, x, y, f) : vertex(g, l, y, x, f);
+          };
+          Eigen::Vector3d dir = Eigen::Vector3d::Zero();
+          for (int k = 0; k < no; ++k) dir += p[outc[k]] / no;
+          for (int k = 0; k < ni; ++k) dir -= p[in[k]] / ni;
+          auto emit = [&](int a, int b, int c) {
+            const Eigen::Vector3d n =
+                (out->vertices_W[b] - out->vertices_W[a])
+                    .cross(out->vertices_W[c] - out->vertices_W[a]);
+            if (n.dot(dir) < 0) std::swap(b, c);
+            out->triangles.push_back({a, b, c});
+          };
+          if (ni == 1 || no == 1) {
+            const int lone = ni == 1 ? in[0] : outc[0];
+            const int* others = ni == 1 ? outc : in;
+            emit(edge(lone, others[0]), edge(lone, others[1]),
+                 edge(lone, others[2]));
+          } else {  // Two in, two out: a quad.
+            const int a = edge(in[0], outc[0]), b = edge(in[0], outc[1]);
+            const int c = edge(in[1], outc[1]), d = edge(in[1], outc[0]);
+            emit(a, b, c);
+            emit(a, c, d);
+          }
+        }
+      }
+    }
+  }
+  for (int local : used) slot[local] = -1;
+}
+
+std::vector<int> IncrementalMesher::Update(
+    const std::vector<int>& changed_blocks) {
+  // A voxel is read by the cubes of its block and of the blocks below it.
+  std::set<int> dirty;
+  const Eigen::Vector3i bd = volume_.block_dims();
+  for (int id : changed_blocks) {
+    const Eigen::Vector3i b = volume_.BlockCoords(id);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3i n = b - Offset(c);
+      if ((n.array() < 0).any() || (n.array() >= bd.array()).any()) continue;
+      dirty.insert(volume_.BlockId(n.x(), n.y(), n.z()));
+    }
+  }
+  std::vector<int> remeshed;
+  MeshBlock fresh;
+  for (int id : dirty) {
+    MeshBlockAt(id, &fresh);
+    MeshBlock& old = blocks_[id];
+    if (fresh.vertex_ids != old.vertex_ids ||
+        fresh.triangles != old.triangles ||
+        fresh.observations != old.observations ||
+        fresh.vertices_W != old.vertices_W) {
+      std::swap(old, fresh);
+      remeshed.push_back(id);
+    }
+  }
+  if (!remeshed.empty()) Merge();
+  return remeshed;
+}
+
+void IncrementalMesher::Merge() {
+  mesh_.triangles.clear();
+  const Eigen::Vector3i dims = volume_.dims();
+  for (const MeshBlock& block : blocks_) {
+    if (block.empty()) continue;
+    const Eigen::Vector3i g0 = B * volume_.BlockCoords(block.block_id);
+    std::vector<int> index(block.vertices_W.size());
+    for (size_t v = 0; v < block.vertices_W.size(); ++v) {
+      const std::uint32_t local = block.vertex_ids[v];
+      const int code = int(local % 7) + 1;
+      const int cell = int(local / 7);
+      const Eigen::Vector3i g =
+          g0 + Eigen::Vector3i(cell % kSide, (cell / kSide) % kSide,
+                               cell / (kSide * kSide));
+      const std::uint64_t key =
+          ((std::uint64_t(g.z()) * dims.y() + g.y()) * dims.x() + g.x()) * 8 +
+          code;
+      auto [it, added] = global_index_.emplace(key, int(mesh_.vertices.size()));
+      if (added) {
+        mesh_.vertices.push_back(block.vertices_W[v]);
+        mesh_.visible.push_back(0);
+        observations_.push_back(0);
+      }
+      const int gi = it->second;
+      index[v] = gi;
+      mesh_.vertices[gi] = block.vertices_W[v];
+      observations_[gi] = block.observations[v];
+      mesh_.visible[gi] = block.observations[v] > 0;
+    }
+    for (const auto& t : block.triangles) {
+      mesh_.triangles.emplace_back(index[t[0]], index[t[1]], index[t[2]]);
+    }
+  }
+}
+
+}  // namespace tendril::perception::fusion

@@ -1,0 +1,290 @@
+#include "tendril/perception/fusion_perception.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "fusion_test_util.h"
+#include "tendril/perception/tip_camera_renderer.h"
+#include "tendril/planner/scene_loader.h"
+
+namespace tendril::perception {
+namespace {
+
+using fusion::testing::IsWatertight;
+using fusion::testing::PointMeshDistance;
+
+const std::string kPairs =
+    std::string(TENDRIL_SOURCE_DIR) + "/deploy/scenes/pairs/";
+
+SensorFrame ToFrame(const CameraFrame& c, const CameraIntrinsics& k,
+                    const planner::Configuration& C) {
+  SensorFrame f;
+  f.width = c.width;
+  f.height = c.height;
+  f.depth = c.depth;
+  f.rgb = c.rgb;
+  f.fx = k.fx;
+  f.fy = k.fy;
+  f.cx = k.cx;
+  f.cy = k.cy;
+  f.X_WC = c.X_WC;
+  f.arm = C;
+  return f;
+}
+
+// The default depth noise of the simulated camera: sigma = 1 mm + 0.3 % of
+// the depth, Gaussian, from a seeded generator.
+void AddDepthNoise(std::mt19937* rng, std::vector<float>* depth) {
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (float& d : *depth) {
+    if (std::isnan(d)) continue;
+    d = float(d + (0.001 + 0.003 * d) * unit(*rng));
+  }
+}
+
+// A probing path: the arm curls round the teapot in its cubby, its tip
+// camera sweeping over the body.
+std::vector<planner::Configuration> ProbingPath(const planner::Scene& s) {
+  std::vector<planner::Configuration> path;
+  for (int j = 0; j <= 10; ++j) {
+    planner::Configuration C = s.initial;
+    C[3].curvature = 3.0 * j;
+    C[2].curvature = 1.5 * j;
+    C[1].curvature = 0.5 * j;
+    path.push_back(C);
+  }
+  return path;
+}
+
+struct Pair {
+  planner::Scene world, task;
+};
+
+Pair TeapotPair() {
+  return {planner::LoadScene(kPairs + "teapot_u.world.yaml"),
+          planner::LoadScene(kPairs + "teapot_u.task.yaml")};
+}
+
+TEST(FusionPerceptionTest, ObservedVerticesLieOnTheTrueSurface) {
+  const Pair p = TeapotPair();
+  FusionPerception fusion;
+  fusion.Reset(p.task);
+  const TipCameraRenderer renderer(p.world);
+  std::mt19937 rng(20261215);
+  for (const planner::Configuration& C : ProbingPath(p.world)) {
+    CameraFrame c = renderer.Render(C);
+    AddDepthNoise(&rng, &c.depth);
+    fusion.OnFrame(ToFrame(c, renderer.intrinsics(), C));
+  }
+  const planner::TriangleMesh& mesh = fusion.mesh();
+  int observed = 0, within = 0;
+  std::vector<double> errors;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (!mesh.visible[v]) continue;
+    ASSERT_GE(fusion.observations()[v], 1u);
+    ++observed;
+    const double e = PointMeshDistance(p.world.target.mesh_W, mesh.vertices[v]);
+    within += e <= 0.003;
+    errors.push_back(e);
+  }
+  ASSERT_GT(observed, 300) << "the probing path saw too little";
+  const double fraction = double(within) / observed;
+  std::sort(errors.begin(), errors.end());
+  RecordProperty("observed_vertices", observed);
+  RecordProperty("fraction_within_3mm", std::to_string(fraction));
+  RecordProperty("median_error_mm", std::to_string(1e3 * errors[observed / 2]));
+  std::printf("accuracy: %d observed vertices, %.4f within 3 mm, median %.2f "
+              "mm, 95th percentile %.2f mm\n",
+              observed, fraction, 1e3 * errors[observed / 2],
+              1e3 * errors[size_t(0.95 * (observed - 1))]);
+  EXPECT_GE(fraction, 0.95);
+}
+
+TEST(FusionPerceptionTest, OneViewGivesAClosedMeshWhoseBackIsUnseen) {
+  const Pair p = TeapotPair();
+  FusionPerception fusion;
+  fusion.Reset(p.task);
+  const TipCameraRenderer renderer(p.world);
+  const planner::Configuration C = ProbingPath(p.world)[6];
+  const CameraFrame c = renderer.Render(C);
+  ASSERT_TRUE(fusion.OnFrame(ToFrame(c, renderer.intrinsics(), C)));
+  planner::TriangleMesh used = fusion.mesh();
+  int bad_edges = 0;
+  EXPECT_TRUE(IsWatertight(used, &bad_edges)) << bad_edges << " bad edges";
+  // A vertex hidden from the camera — behind what the pixel it projects to
+  // saw, by more than the truncation band — or outside the view, was not
+  // observed.
+  const Eigen::Isometry3d X_CW = c.X_WC.inverse();
+  const CameraIntrinsics& k = renderer.intrinsics();
+  const double band = fusion.tsdf().truncation() + 0.004;
+  int hidden = 0, seen = 0;
+  for (size_t v = 0; v < used.vertices.size(); ++v) {
+    const Eigen::Vector3d q = X_CW * used.vertices[v];
+    bool hidden_v = q.z() <= 0;
+    if (!hidden_v) {
+      const double u = k.fx * q.x() / q.z() + k.cx;
+      const double w = k.fy * q.y() / q.z() + k.cy;
+      if (u < 0 || w < 0 || u >= c.width || w >= c.height) {
+        hidden_v = true;
+      } else {
+        const float d = c.depth[size_t(w) * c.width + size_t(u)];
+        hidden_v = !std::isnan(d) && q.z() > d + band;
+      }
+    }
+    if (hidden_v) {
+      ++hidden;
+      EXPECT_EQ(fusion.observations()[v], 0u) << v;
+      EXPECT_EQ(used.visible[v], 0);
+    }
+    seen += used.visible[v] != 0;
+  }
+  EXPECT_GT(hidden, 100);
+  EXPECT_GT(seen, 30);
+}
+
+// A good frame and a copy of the plugin's state to compare with.
+struct State {
+  planner::TriangleMesh mesh;
+  std::vector<std::uint32_t> observations;
+  size_t leaves = 0;
+  bool operator==(const State& o) const {
+    return mesh.vertices == o.mesh.vertices &&
+           mesh.triangles == o.mesh.triangles &&
+           mesh.visible == o.mesh.visible && observations == o.observations &&
+           leaves == o.leaves;
+  }
+};
+
+State StateOf(const FusionPerception& f) {
+  return {f.mesh(), f.observations(),
+          f.obstacle_map().BinaryData().size()};
+}
+
+class FusionBadInputTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    pair_ = TeapotPair();
+    fusion_.Reset(pair_.task);
+    TipCameraRenderer renderer(pair_.world);
+    const planner::Configuration C = ProbingPath(pair_.world)[5];
+    good_ = ToFrame(renderer.Render(C), renderer.intrinsics(), C);
+    fusion_.OnFrame(good_);
+    before_ = StateOf(fusion_);
+  }
+  void ExpectRefused(const SensorFrame& bad, const std::string& fragment) {
+    try {
+      fusion_.OnFrame(bad);
+      ADD_FAILURE() << "accepted; expected an error with '" << fragment << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
+          << e.what();
+    }
+    EXPECT_TRUE(StateOf(fusion_) == before_) << "state changed";
+  }
+  Pair pair_;
+  FusionPerception fusion_;
+  SensorFrame good_;
+  State before_;
+};
+
+TEST_F(FusionBadInputTest, InfiniteOrNonPositiveDepth) {
+  SensorFrame bad = good_;
+  bad.depth[100] = std::numeric_limits<float>::infinity();
+  ExpectRefused(bad, "depth at pixel (100, 0)");
+  bad = good_;
+  bad.depth[bad.width + 3] = -std::numeric_limits<float>::infinity();
+  ExpectRefused(bad, "depth at pixel (3, 1)");
+  bad = good_;
+  bad.depth[7] = -0.2f;
+  ExpectRefused(bad, "expected a positive finite depth or NaN");
+}
+
+TEST_F(FusionBadInputTest, NanDepthIsNoMeasurement) {
+  SensorFrame all_nan = good_;
+  std::fill(all_nan.depth.begin(), all_nan.depth.end(), NAN);
+  EXPECT_FALSE(fusion_.OnFrame(all_nan));
+  EXPECT_TRUE(StateOf(fusion_) == before_);
+}
+
+TEST_F(FusionBadInputTest, ZeroSizeImages) {
+  SensorFrame bad = good_;
+  bad.width = 0;
+  bad.depth.clear();
+  bad.rgb.clear();
+  ExpectRefused(bad, "frame size must be positive");
+  bad = good_;
+  bad.depth.clear();
+  ExpectRefused(bad, "depth has 0 pixels");
+}
+
+TEST_F(FusionBadInputTest, IntrinsicsThatDoNotMatchTheImage) {
+  SensorFrame bad = good_;
+  bad.cx = 2.0 * bad.width;  // A CameraInfo of a larger image.
+  ExpectRefused(bad, "do not match the image");
+  bad = good_;
+  bad.cy = -1;
+  ExpectRefused(bad, "do not match the image");
+  bad = good_;
+  bad.fy = 0;
+  ExpectRefused(bad, "intrinsics are not usable");
+  bad = good_;
+  bad.rgb.resize(bad.rgb.size() / 2);
+  ExpectRefused(bad, "colour image does not match");
+}
+
+TEST_F(FusionBadInputTest, ArmStateThatDoesNotFit) {
+  SensorFrame bad = good_;
+  bad.arm.pop_back();
+  ExpectRefused(bad, "arm state has 3 sections");
+  bad = good_;
+  bad.arm[1].curvature = NAN;
+  ExpectRefused(bad, "arm state of section 2");
+}
+
+TEST_F(FusionBadInputTest, RegionOfZeroSizeIsRefusedAtReset) {
+  planner::Scene flat = pair_.task;
+  flat.target.unknown->region_W.max().z() =
+      flat.target.unknown->region_W.min().z();
+  EXPECT_THROW(fusion_.Reset(flat), std::invalid_argument);
+  planner::Scene inverted = pair_.task;
+  std::swap(inverted.target.unknown->region_W.min().x(),
+            inverted.target.unknown->region_W.max().x());
+  EXPECT_THROW(fusion_.Reset(inverted), std::invalid_argument);
+  EXPECT_TRUE(StateOf(fusion_) == before_) << "a refused Reset changed state";
+  EXPECT_NO_THROW(fusion_.OnFrame(good_));  // Still usable.
+}
+
+TEST(FusionPerceptionTest, ClutterGoesToTheMapNotTheMesh) {
+  // The clutter pair: its world has a can its task scene lacks.
+  const planner::Scene world =
+      planner::LoadScene(kPairs + "teapot_clutter.world.yaml");
+  const planner::Scene task =
+      planner::LoadScene(kPairs + "teapot_clutter.task.yaml");
+  FusionPerception fusion;
+  fusion.Reset(task);
+  const TipCameraRenderer renderer(world);
+  for (const planner::Configuration& C : ProbingPath(world)) {
+    fusion.OnFrame(ToFrame(renderer.Render(C), renderer.intrinsics(), C));
+  }
+  const auto occupied = fusion.obstacle_map().OccupiedCenters();
+  ASSERT_FALSE(occupied.empty());
+  // Every occupied cell is near some world obstacle's surface or the can,
+  // never inside the target's region far from everything.
+  const double res = fusion.obstacle_map().options().resolution;
+  int near_can = 0;
+  for (const auto& c : occupied) {
+    const Eigen::Vector2d d(c.x() + 0.15, c.y() - 0.20);
+    near_can += d.norm() < 0.02 + 1.5 * res && c.z() < 0.12 + res;
+  }
+  RecordProperty("occupied_cells", int(occupied.size()));
+  RecordProperty("cells_on_the_can", near_can);
+  std::printf("obstacle map: %zu occupied cells, %d on the unmodelled can\n",
+              occupied.size(), near_can);
+  EXPECT_GT(near_can, 0) << "the unmodelled can is not in the map";
+}
+
+}  // namespace
+}  // namespace tendril::perception

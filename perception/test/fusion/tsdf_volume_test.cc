@@ -1,0 +1,158 @@
+#include "tendril/perception/fusion/tsdf_volume.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace tendril::perception::fusion {
+namespace {
+
+// A camera at the origin of W looking along +z at a wall of depth `d`.
+PinholeCamera Camera(int w = 80, int h = 60) {
+  PinholeCamera c;
+  c.width = w;
+  c.height = h;
+  c.fx = c.fy = 60;
+  c.cx = w / 2.0;
+  c.cy = h / 2.0;
+  return c;
+}
+
+Eigen::AlignedBox3d Box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return Eigen::AlignedBox3d(lo, hi);
+}
+
+TEST(TsdfVolumeTest, RefusesRegionsOfZeroOrNegativeSize) {
+  EXPECT_THROW(TsdfVolume(Box({0, 0, 0}, {0.1, 0.0, 0.1})),
+               std::invalid_argument);
+  EXPECT_THROW(TsdfVolume(Box({0, 0, 0}, {0.1, -0.1, 0.1})),
+               std::invalid_argument);
+  EXPECT_THROW(TsdfVolume(Eigen::AlignedBox3d()), std::invalid_argument);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(TsdfVolume(Box({0, 0, nan}, {0.1, 0.1, 0.1})),
+               std::invalid_argument);
+  TsdfOptions bad;
+  bad.voxel_size = 0;
+  EXPECT_THROW(TsdfVolume(Box({0, 0, 0}, {0.1, 0.1, 0.1}), bad),
+               std::invalid_argument);
+}
+
+TEST(TsdfVolumeTest, GridCoversTheRegionInBlocksWithAnOutsideBorder) {
+  // 0.1 / 0.004 = 25 region voxels, + 2 border = 27, 4 blocks of 8 = 32.
+  TsdfVolume tsdf(Box({0, 0, 0}, {0.1, 0.06, 0.02}));
+  EXPECT_EQ(tsdf.dims(), Eigen::Vector3i(32, 24, 8));
+  EXPECT_EQ(tsdf.block_dims(), Eigen::Vector3i(4, 3, 1));
+  EXPECT_EQ(tsdf.voxel(0, 5, 3).state, VoxelState::kOutside);
+  EXPECT_EQ(tsdf.voxel(26, 5, 3).state, VoxelState::kOutside);
+  EXPECT_EQ(tsdf.voxel(25, 15, 5).state, VoxelState::kUnseen);
+  EXPECT_EQ(tsdf.voxel(1, 1, 1).state, VoxelState::kUnseen);
+  EXPECT_NEAR((tsdf.Center(1, 1, 1) - Eigen::Vector3d(0.002, 0.002, 0.002))
+                  .norm(),
+              0, 1e-12);
+  EXPECT_EQ(tsdf.Value(0, 0, 0), 1.0f);
+  EXPECT_EQ(tsdf.Value(3, 3, 3), -1.0f);
+}
+
+TEST(TsdfVolumeTest, AWallGivesTheAnalyticSignedDistance) {
+  const double d = 0.5;
+  TsdfVolume tsdf(Box({-0.04, -0.03, 0.46}, {0.04, 0.03, 0.54}));
+  const PinholeCamera cam = Camera();
+  const size_t n = size_t(cam.width) * cam.height;
+  std::vector<float> depth(n, float(d));
+  std::vector<PixelLabel> labels(n, PixelLabel::kTarget);
+  const auto changed = tsdf.Integrate(cam, depth, labels);
+  EXPECT_FALSE(changed.empty());
+  const double trunc = tsdf.truncation();
+  int near = 0, empty = 0, hidden = 0;
+  for (int k = 0; k < tsdf.dims().z(); ++k) {
+    for (int j = 0; j < tsdf.dims().y(); ++j) {
+      for (int i = 0; i < tsdf.dims().x(); ++i) {
+        const TsdfVoxel& v = tsdf.voxel(i, j, k);
+        if (v.state == VoxelState::kOutside) continue;
+        const double z = tsdf.Center(i, j, k).z();
+        const double sdf = d - z;  // Every pixel of the wall has depth d.
+        if (sdf < -trunc - 1e-9) {
+          EXPECT_EQ(v.state, VoxelState::kUnseen) << i << " " << j << " " << k;
+          EXPECT_EQ(v.observations, 0);
+          ++hidden;
+        } else if (sdf > trunc + 1e-9) {
+          EXPECT_EQ(v.state, VoxelState::kEmpty);
+          EXPECT_FLOAT_EQ(v.sdf, 1.0f);
+          EXPECT_EQ(v.observations, 1);
+          ++empty;
+        } else if (std::abs(std::abs(sdf) - trunc) > 1e-9) {
+          EXPECT_EQ(v.state, VoxelState::kNearSurface);
+          EXPECT_NEAR(v.sdf, sdf / trunc, 1e-5);
+          ++near;
+        }
+      }
+    }
+  }
+  EXPECT_GT(near, 100);
+  EXPECT_GT(empty, 100);
+  EXPECT_GT(hidden, 100);
+}
+
+TEST(TsdfVolumeTest, CountsGrowPerFrameAndWeightsAverage) {
+  TsdfVolume tsdf(Box({-0.02, -0.02, 0.48}, {0.02, 0.02, 0.52}));
+  const PinholeCamera cam = Camera();
+  const size_t n = size_t(cam.width) * cam.height;
+  std::vector<PixelLabel> labels(n, PixelLabel::kTarget);
+  // Two frames at depths 0.500 and 0.504: the average is 0.502.
+  tsdf.Integrate(cam, std::vector<float>(n, 0.500f), labels);
+  tsdf.Integrate(cam, std::vector<float>(n, 0.504f), labels);
+  int checked = 0;
+  for (int k = 1; k < tsdf.dims().z(); ++k) {
+    const TsdfVoxel& v = tsdf.voxel(5, 5, k);
+    if (v.state != VoxelState::kNearSurface) continue;
+    const double z = tsdf.Center(5, 5, k).z();
+    if (std::abs(0.502 - z) > tsdf.truncation() - 0.002) continue;
+    EXPECT_EQ(v.observations, 2);
+    EXPECT_NEAR(v.sdf, (0.502 - z) / tsdf.truncation(), 1e-4);
+    ++checked;
+  }
+  EXPECT_GE(checked, 2);
+}
+
+TEST(TsdfVolumeTest, ClutterOnlyClearsSpaceInFrontOfIt) {
+  TsdfVolume tsdf(Box({-0.02, -0.02, 0.46}, {0.02, 0.02, 0.54}));
+  const PinholeCamera cam = Camera();
+  const size_t n = size_t(cam.width) * cam.height;
+  tsdf.Integrate(cam, std::vector<float>(n, 0.5f),
+                 std::vector<PixelLabel>(n, PixelLabel::kOther));
+  for (int k = 1; k < tsdf.dims().z(); ++k) {
+    const TsdfVoxel& v = tsdf.voxel(5, 5, k);
+    if (v.state == VoxelState::kOutside) continue;
+    const double z = tsdf.Center(5, 5, k).z();
+    if (z < 0.5 - tsdf.truncation() - 1e-9) {
+      EXPECT_EQ(v.state, VoxelState::kEmpty) << z;
+    } else if (z > 0.5 - tsdf.truncation() + 1e-9) {
+      EXPECT_EQ(v.state, VoxelState::kUnseen) << z;
+    }
+  }
+}
+
+TEST(TsdfVolumeTest, InvalidPixelsAndBlocksOutOfViewAreUntouched) {
+  TsdfVolume tsdf(Box({-0.02, -0.02, 0.46}, {0.02, 0.02, 0.54}));
+  PinholeCamera cam = Camera();
+  const size_t n = size_t(cam.width) * cam.height;
+  EXPECT_TRUE(tsdf.Integrate(cam, std::vector<float>(n, 0.5f),
+                             std::vector<PixelLabel>(n, PixelLabel::kInvalid))
+                  .empty());
+  // Looking away (rotated by pi about x): the region is behind the camera.
+  cam.X_WC.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())
+                          .toRotationMatrix();
+  EXPECT_TRUE(tsdf.Integrate(cam, std::vector<float>(n, 0.5f),
+                             std::vector<PixelLabel>(n, PixelLabel::kTarget))
+                  .empty());
+  for (int k = 1; k < 10; ++k) {
+    EXPECT_EQ(tsdf.voxel(5, 5, k).state, VoxelState::kUnseen);
+  }
+  EXPECT_THROW(tsdf.Integrate(cam, std::vector<float>(n - 1, 0.5f),
+                              std::vector<PixelLabel>(n, PixelLabel::kTarget)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tendril::perception::fusion
