@@ -126,6 +126,39 @@ TEST_P(PluginConformanceTest, MalformedFramesAreRejectedAndChangeNothing) {
   for (auto v : plugin->mesh().visible) EXPECT_EQ(v, 0);
 }
 
+TEST_P(PluginConformanceTest, ZeroSizeFramesAreRejected) {
+  const planner::Scene scene = TeapotU();
+  auto plugin = PerceptionPluginRegistry::Create(GetParam());
+  plugin->Reset(scene);
+  SensorFrame empty;
+  empty.fx = empty.fy = 100;
+  empty.arm = scene.initial;
+  EXPECT_THROW(plugin->OnFrame(empty), std::invalid_argument);
+  for (auto v : plugin->mesh().visible) EXPECT_EQ(v, 0);
+}
+
+TEST_P(PluginConformanceTest, ResetStartsOverAndFusionIsDeterministic) {
+  const planner::Scene scene = TeapotU();
+  auto plugin = PerceptionPluginRegistry::Create(GetParam());
+  TipCameraRenderer renderer(scene);
+  std::vector<SensorFrame> frames;
+  for (const planner::Configuration& C : Poses(scene)) {
+    frames.push_back(ToFrame(renderer.Render(C), renderer.intrinsics(), C));
+  }
+  plugin->Reset(scene);
+  for (const SensorFrame& f : frames) plugin->OnFrame(f);
+  const planner::TriangleMesh first = plugin->mesh();
+  const std::vector<std::uint32_t> first_counts = plugin->observations();
+  plugin->Reset(scene);
+  for (auto v : plugin->mesh().visible) ASSERT_EQ(v, 0);
+  for (auto o : plugin->observations()) ASSERT_EQ(o, 0u);
+  for (const SensorFrame& f : frames) plugin->OnFrame(f);
+  EXPECT_EQ(plugin->mesh().vertices, first.vertices);
+  EXPECT_EQ(plugin->mesh().triangles, first.triangles);
+  EXPECT_EQ(plugin->mesh().visible, first.visible);
+  EXPECT_EQ(plugin->observations(), first_counts);
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryPlugin, PluginConformanceTest,
                          ::testing::ValuesIn(PerceptionPluginRegistry::Names()),
                          [](const ::testing::TestParamInfo<std::string>& p) {

@@ -67,7 +67,8 @@ void BM_FusionFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(fusion.OnFrame(s.frame));
   }
   state.counters["vertices"] = fusion.mesh().num_vertices();
-  state.counters["changed_blocks"] = double(fusion.last_changed_blocks().size());
+  state.counters["changed_blocks"] =
+      double(fusion.last_changed_blocks().size());
 }
 BENCHMARK(BM_FusionFrame)
     ->Args({160, 120})

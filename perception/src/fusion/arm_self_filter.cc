@@ -35,8 +35,8 @@ std::vector<float> ArmSelfFilter::RenderArmDepth(
     const double s = C[k].length / n;
     const double R = std::sqrt(R0 * R0 + 0.25 * s * s);
     for (int j = 0; j <= n; ++j) {
-      const Eigen::Vector3d c = X_CW * planner::BackbonePoint(
-                                           frames, C, int(k), C[k].length * j / n);
+      const Eigen::Vector3d c =
+          X_CW * planner::BackbonePoint(frames, C, int(k), C[k].length * j / n);
       if (c.norm() <= R) continue;  // Holds the camera: it looks out of it.
       if (c.z() <= -R) continue;    // Wholly behind the camera.
       int u0 = 0, u1 = w - 1, v0 = 0, v1 = h - 1;

@@ -117,7 +117,8 @@ void FusionPerception::Reset(const planner::Scene& scene) {
   // Build everything first, so that a throw leaves the plugin as it was.
   auto self_filter =
       std::make_unique<fusion::ArmSelfFilter>(scene.arm, options_.self_filter);
-  auto segmenter = std::make_unique<fusion::RegionColorSegmenter>(region, color);
+  auto segmenter =
+      std::make_unique<fusion::RegionColorSegmenter>(region, color);
   auto tsdf = std::make_unique<fusion::TsdfVolume>(region, options_.tsdf);
   auto obstacles = std::make_unique<fusion::ObstacleMap>(options_.obstacles);
   auto mesher = std::make_unique<fusion::IncrementalMesher>(*tsdf);
@@ -180,8 +181,8 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
   // normals of the organised cloud in C.
   std::vector<float> weights;
   if (options_.min_incidence_weight > 0 && any_target) {
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(
-        frame.width, frame.height);
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(frame.width,
+                                                                  frame.height);
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (int v = 0; v < frame.height; ++v) {
       for (int u = 0; u < frame.width; ++u) {
@@ -211,17 +212,16 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
         const pcl::Normal& nn = normals(u, v);
         if (!std::isfinite(nn.normal_x)) continue;
         const Eigen::Vector3d ray = cam.BackProject(u, v, 1.0).normalized();
-        const double c = std::abs(ray.dot(
-            Eigen::Vector3d(nn.normal_x, nn.normal_y, nn.normal_z)));
+        const double c = std::abs(
+            ray.dot(Eigen::Vector3d(nn.normal_x, nn.normal_y, nn.normal_z)));
         weights[i] = std::max(floor, float(c));
       }
     }
   }
 
   // 3. TSDF, 4. meshing of the changed blocks.
-  const std::vector<int> changed =
-      tsdf_->Integrate(cam, frame.depth, labels, weights.empty() ? nullptr
-                                                                 : &weights);
+  const std::vector<int> changed = tsdf_->Integrate(
+      cam, frame.depth, labels, weights.empty() ? nullptr : &weights);
   last_changed_blocks_ = mesher_->Update(changed);
 
   // 5. Clutter into the octree.

@@ -1,12 +1,12 @@
 #include "tendril/perception/fusion/obstacle_map.h"
 
+#include <octomap/OcTree.h>
 #include <pcl/filters/radius_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
 #include <cmath>
-#include <octomap/OcTree.h>
 #include <sstream>
 #include <stdexcept>
 

@@ -12,6 +12,30 @@ constexpr int B = TsdfVolume::kBlock;
 
 int Local(int i, int j, int k) { return ((k % B) * B + (j % B)) * B + (i % B); }
 
+// The depth at image point (uf, vf): bilinear between the four pixel
+// centres around it when they share the nearest pixel's label and lie within
+// the truncation of its depth (one surface), else the nearest pixel's.
+float Sample(const PinholeCamera& cam, const std::vector<float>& depth,
+             const std::vector<PixelLabel>& labels, double uf, double vf,
+             size_t nearest, float trunc) {
+  const float d0 = depth[nearest];
+  const double x = uf - 0.5, y = vf - 0.5;
+  const int u0 = int(std::floor(x)), v0 = int(std::floor(y));
+  if (u0 < 0 || v0 < 0 || u0 + 1 >= cam.width || v0 + 1 >= cam.height) {
+    return d0;
+  }
+  const size_t i00 = size_t(v0) * cam.width + u0;
+  const size_t idx[4] = {i00, i00 + 1, i00 + cam.width, i00 + cam.width + 1};
+  for (size_t i : idx) {
+    if (labels[i] != labels[nearest] || !(std::abs(depth[i] - d0) < trunc)) {
+      return d0;
+    }
+  }
+  const float a = float(x - u0), b = float(y - v0);
+  return (1 - b) * ((1 - a) * depth[idx[0]] + a * depth[idx[1]]) +
+         b * ((1 - a) * depth[idx[2]] + a * depth[idx[3]]);
+}
+
 }  // namespace
 
 TsdfVolume::TsdfVolume(const Eigen::AlignedBox3d& region_W,
@@ -111,14 +135,16 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
   std::vector<int> changed;
   for (int id = 0; id < num_blocks(); ++id) {
     const Eigen::Vector3i b = BlockCoords(id);
-    const Eigen::Vector3d lo_W = origin_W_ + voxel_size_ * (B * b).cast<double>();
+    const Eigen::Vector3d lo_W =
+        origin_W_ + voxel_size_ * (B * b).cast<double>();
     // Cull blocks wholly behind the camera or beside the image.
     bool all_behind = true;
     bool left = true, right = true, up = true, down = true;
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3d p_C =
-          X_CW * (lo_W + voxel_size_ * B *
-                             Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1));
+          X_CW *
+          (lo_W + voxel_size_ * B *
+                      Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1));
       if (p_C.z() > zmin) {
         all_behind = false;
         const double u = cam.fx * p_C.x() / p_C.z() + cam.cx;
@@ -152,7 +178,7 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
           const size_t pix = size_t(int(vf)) * cam.width + size_t(int(uf));
           const PixelLabel label = labels[pix];
           if (label == PixelLabel::kInvalid) continue;
-          const float d = depth[pix];
+          const float d = Sample(cam, depth, labels, uf, vf, pix, trunc);
           const float sdf = float(d - z);
           float w = 1.0f;
           bool near = false;

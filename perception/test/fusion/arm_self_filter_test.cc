@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tendril/perception/tip_camera_renderer.h"
+#include "tendril/planner/kinematics.h"
 #include "tendril/planner/scene_loader.h"
 
 namespace tendril::perception::fusion {
@@ -36,6 +37,37 @@ PinholeCamera CameraOf(const CameraFrame& f, const CameraIntrinsics& k) {
   return c;
 }
 
+// Brute force: how far pixel (u, v)'s ray passes from the arm's surface, by
+// backbone samples 0.5 mm apart (the gap to a sample minus its radius).
+class RayArmGap {
+ public:
+  RayArmGap(const planner::ArmModel& arm, const planner::Configuration& C) {
+    const planner::ArmFrames frames = planner::ComputeFrames(arm, C);
+    const Eigen::Isometry3d X_CW = frames.X_WF.back().inverse();
+    for (size_t k = 0; k < C.size(); ++k) {
+      const int n = int(std::ceil(C[k].length / 5e-4));
+      for (int j = 0; j <= n; ++j) {
+        points_.push_back(X_CW * planner::BackbonePoint(frames, C, int(k),
+                                                        C[k].length * j / n));
+        radii_.push_back(arm.sections[k].radius);
+      }
+    }
+  }
+  double operator()(const PinholeCamera& cam, int u, int v) const {
+    const Eigen::Vector3d d = cam.BackProject(u, v, 1.0).normalized();
+    double best = 1e300;
+    for (size_t i = 0; i < points_.size(); ++i) {
+      const double t = std::max(0.0, points_[i].dot(d));
+      best = std::min(best, (points_[i] - t * d).norm() - radii_[i]);
+    }
+    return best;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<double> radii_;
+};
+
 TEST(ArmSelfFilterTest, MasksWhatARenderOfTheArmAloneShows) {
   planner::Scene alone = TeapotU();
   alone.obstacles.clear();
@@ -58,12 +90,22 @@ TEST(ArmSelfFilterTest, MasksWhatARenderOfTheArmAloneShows) {
   }
   ASSERT_GT(arm_pixels, 500) << "the pose does not look at the arm";
   EXPECT_EQ(masked, arm_pixels);
-  // The padded render is wider than the true arm by about the padding only:
-  // it covers at most 30% more pixels than the arm.
+  // The padded render is wider than the true arm by the padding only: every
+  // extra pixel's ray passes within the padding of the arm's surface.
+  const RayArmGap gap(alone.arm, C);
+  const double pad = filter.options().padding;
   int padded = 0;
-  for (float d : arm_depth) padded += std::isfinite(d);
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const size_t i = size_t(v) * cam.width + u;
+      if (!std::isfinite(arm_depth[i])) continue;
+      ++padded;
+      if (std::isnan(f.depth[i])) {
+        EXPECT_LE(gap(cam, u, v), pad + 5e-4) << u << " " << v;
+      }
+    }
+  }
   EXPECT_GE(padded, arm_pixels);
-  EXPECT_LT(padded, 1.3 * arm_pixels);
   RecordProperty("arm_pixels", arm_pixels);
   RecordProperty("padded_pixels", padded);
 }
@@ -78,11 +120,13 @@ TEST(ArmSelfFilterTest, KeepsTheWorldAroundTheArm) {
   const CameraFrame f = world.Render(C);
   const CameraFrame a = arm_only.Render(C);
   const PinholeCamera cam = CameraOf(f, world.intrinsics());
-  const std::vector<std::uint8_t> mask =
-      ArmSelfFilter(scene.arm).Mask(cam, f.depth, C);
+  const ArmSelfFilter filter(scene.arm);
+  const std::vector<std::uint8_t> mask = filter.Mask(cam, f.depth, C);
+  const RayArmGap gap(scene.arm, C);
   int world_pixels = 0, wrongly_masked = 0, arm_pixels = 0, arm_kept = 0;
   for (size_t i = 0; i < f.depth.size(); ++i) {
     if (std::isnan(f.depth[i])) continue;
+    const int u = int(i % cam.width), v = int(i / cam.width);
     // The arm is what the world render shows where it agrees with the
     // arm-alone render.
     const bool is_arm =
@@ -92,16 +136,19 @@ TEST(ArmSelfFilterTest, KeepsTheWorldAroundTheArm) {
       arm_kept += !mask[i];
     } else {
       ++world_pixels;
-      wrongly_masked += mask[i];
+      if (mask[i]) {
+        ++wrongly_masked;
+        // Only world pixels whose ray grazes the arm within the padding may
+        // be masked (the price of the padding).
+        EXPECT_LE(gap(cam, u, v), filter.options().padding + 5e-4)
+            << u << " " << v;
+      }
     }
   }
   ASSERT_GT(arm_pixels, 500);
   ASSERT_GT(world_pixels, 500);
   EXPECT_EQ(arm_kept, 0);
-  // Only world pixels just beside the arm's silhouette, within the padding,
-  // may be masked.
-  EXPECT_LT(wrongly_masked, 0.05 * world_pixels)
-      << wrongly_masked << " of " << world_pixels;
+  RecordProperty("world_pixels_in_padding", wrongly_masked);
 }
 
 TEST(ArmSelfFilterTest, AStraightArmSeesNothingOfItself) {

@@ -96,10 +96,11 @@ TEST(FusionPerceptionTest, ObservedVerticesLieOnTheTrueSurface) {
   RecordProperty("observed_vertices", observed);
   RecordProperty("fraction_within_3mm", std::to_string(fraction));
   RecordProperty("median_error_mm", std::to_string(1e3 * errors[observed / 2]));
-  std::printf("accuracy: %d observed vertices, %.4f within 3 mm, median %.2f "
-              "mm, 95th percentile %.2f mm\n",
-              observed, fraction, 1e3 * errors[observed / 2],
-              1e3 * errors[size_t(0.95 * (observed - 1))]);
+  std::printf(
+      "accuracy: %d observed vertices, %.4f within 3 mm, median %.2f "
+      "mm, 95th percentile %.2f mm\n",
+      observed, fraction, 1e3 * errors[observed / 2],
+      1e3 * errors[size_t(0.95 * (observed - 1))]);
   EXPECT_GE(fraction, 0.95);
 }
 
@@ -159,8 +160,7 @@ struct State {
 };
 
 State StateOf(const FusionPerception& f) {
-  return {f.mesh(), f.observations(),
-          f.obstacle_map().BinaryData().size()};
+  return {f.mesh(), f.observations(), f.obstacle_map().BinaryData().size()};
 }
 
 class FusionBadInputTest : public ::testing::Test {

@@ -48,9 +48,9 @@ inline double PointMeshDistance(const planner::TriangleMesh& m,
                                 const Eigen::Vector3d& p) {
   double best = 1e300;
   for (const auto& t : m.triangles) {
-    best = std::min(best, PointTriangleDistance(p, m.vertices[t[0]],
-                                                m.vertices[t[1]],
-                                                m.vertices[t[2]]));
+    best = std::min(best,
+                    PointTriangleDistance(p, m.vertices[t[0]], m.vertices[t[1]],
+                                          m.vertices[t[2]]));
   }
   return best;
 }

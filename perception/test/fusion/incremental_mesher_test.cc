@@ -16,11 +16,12 @@ using testing::IsWatertight;
 
 PinholeCamera Camera(const Eigen::Isometry3d& X_WC) {
   PinholeCamera c;
-  c.width = 80;
-  c.height = 60;
-  c.fx = c.fy = 60;
-  c.cx = 40;
-  c.cy = 30;
+  // The tip camera's 160x120 at fov_y 1.0 rad (2.4 mm pixels at 0.27 m).
+  c.width = 160;
+  c.height = 120;
+  c.fx = c.fy = 109.4;
+  c.cx = 80;
+  c.cy = 60;
   c.X_WC = X_WC;
   return c;
 }
@@ -37,7 +38,8 @@ std::vector<float> SphereDepth(const PinholeCamera& cam,
                               (v + 0.5 - cam.cy) / cam.fy, 1.0);
       const double a = d.dot(d), b = d.dot(c), q = c.dot(c) - r * r;
       const double disc = b * b - a * q;
-      if (disc >= 0) depth[size_t(v) * cam.width + u] = (b - std::sqrt(disc)) / a;
+      if (disc >= 0)
+        depth[size_t(v) * cam.width + u] = (b - std::sqrt(disc)) / a;
     }
   }
   return depth;
@@ -69,9 +71,9 @@ TEST(IncrementalMesherTest, AnUnseenRegionMeshesAsItsClosedBox) {
   EXPECT_LE(EnclosedVolume(m), volume + 1e-12);
   EXPECT_GE(EnclosedVolume(m), volume - edges * 0.125 * vs * vs);
   for (const auto& p : m.vertices) {
-    const double on_face = std::min(
-        {std::abs(p.x()), std::abs(p.x() - 0.04), std::abs(p.y()),
-         std::abs(p.y() - 0.06), std::abs(p.z()), std::abs(p.z() - 0.032)});
+    const double on_face = std::min({std::abs(p.x()), std::abs(p.x() - 0.04),
+                                     std::abs(p.y()), std::abs(p.y() - 0.06),
+                                     std::abs(p.z()), std::abs(p.z() - 0.032)});
     EXPECT_LT(on_face, 1e-9) << p.transpose();
     EXPECT_TRUE(box.contains(p));
   }
@@ -107,6 +109,7 @@ TEST(IncrementalMesherTest, ASeenSphereIsMeasuredInFrontAndClosedBehind) {
   }
   EXPECT_GT(measured, 100);
   EXPECT_GT(close, 0.95 * measured) << close << " of " << measured;
+  RecordProperty("within_1mm", std::to_string(double(close) / measured));
   // ...and every vertex behind the sphere's middle is on the unseen frontier.
   for (size_t v = 0; v < m.vertices.size(); ++v) {
     if (m.vertices[v].z() > centre.z() + 0.01) {
@@ -168,7 +171,9 @@ TEST(IncrementalMesherTest, BlockIdsAreUniqueAndStableAcrossRemeshing) {
   for (size_t v = 0; v < first.vertices.size(); ++v) {
     EXPECT_NEAR((second.vertices[v] - first.vertices[v]).norm(), 0, 1e-6);
     EXPECT_GE(mesher.observations()[v], first_counts[v]);
-    if (first.visible[v]) EXPECT_EQ(mesher.observations()[v], 2u);
+    if (first.visible[v]) {
+      EXPECT_EQ(mesher.observations()[v], 2u);
+    }
   }
   for (int id = 0; id < mesher.num_blocks(); ++id) {
     const auto& ids = mesher.block(id).vertex_ids;

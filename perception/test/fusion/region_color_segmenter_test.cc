@@ -93,11 +93,11 @@ TEST(RegionColorSegmenterTest, UnusablePixelsAndOtherDepthsAreNotTarget) {
 }
 
 TEST(RegionColorSegmenterTest, RefusesEmptyRegionsAndBadRanges) {
-  EXPECT_THROW(RegionColorSegmenter(
-                   Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0),
-                                       Eigen::Vector3d(0, 1, 1)),
-                   std::nullopt),
-               std::invalid_argument);
+  EXPECT_THROW(
+      RegionColorSegmenter(Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0),
+                                               Eigen::Vector3d(0, 1, 1)),
+                           std::nullopt),
+      std::invalid_argument);
   planner::HsvRange bad;
   bad.hue_max = 200;
   EXPECT_THROW(RegionColorSegmenter(kRegion, bad), std::invalid_argument);

@@ -47,9 +47,9 @@ TEST(TsdfVolumeTest, GridCoversTheRegionInBlocksWithAnOutsideBorder) {
   EXPECT_EQ(tsdf.voxel(26, 5, 3).state, VoxelState::kOutside);
   EXPECT_EQ(tsdf.voxel(25, 15, 5).state, VoxelState::kUnseen);
   EXPECT_EQ(tsdf.voxel(1, 1, 1).state, VoxelState::kUnseen);
-  EXPECT_NEAR((tsdf.Center(1, 1, 1) - Eigen::Vector3d(0.002, 0.002, 0.002))
-                  .norm(),
-              0, 1e-12);
+  EXPECT_NEAR(
+      (tsdf.Center(1, 1, 1) - Eigen::Vector3d(0.002, 0.002, 0.002)).norm(), 0,
+      1e-12);
   EXPECT_EQ(tsdf.Value(0, 0, 0), 1.0f);
   EXPECT_EQ(tsdf.Value(3, 3, 3), -1.0f);
 }
@@ -141,8 +141,8 @@ TEST(TsdfVolumeTest, InvalidPixelsAndBlocksOutOfViewAreUntouched) {
                              std::vector<PixelLabel>(n, PixelLabel::kInvalid))
                   .empty());
   // Looking away (rotated by pi about x): the region is behind the camera.
-  cam.X_WC.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())
-                          .toRotationMatrix();
+  cam.X_WC.linear() =
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   EXPECT_TRUE(tsdf.Integrate(cam, std::vector<float>(n, 0.5f),
                              std::vector<PixelLabel>(n, PixelLabel::kTarget))
                   .empty());

@@ -17,8 +17,7 @@ struct PinholeCamera {
 
   /// p_C of pixel (u, v) at depth z (the pixel centre's ray).
   Eigen::Vector3d BackProject(int u, int v, double z) const {
-    return Eigen::Vector3d(z * (u + 0.5 - cx) / fx, z * (v + 0.5 - cy) / fy,
-                           z);
+    return Eigen::Vector3d(z * (u + 0.5 - cx) / fx, z * (v + 0.5 - cy) / fy, z);
   }
   /// The pixel index (row-major) that p_C projects into, or -1 when it is
   /// behind the camera or outside the image.

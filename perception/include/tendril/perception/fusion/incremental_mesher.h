@@ -18,8 +18,8 @@ namespace tendril::perception::fusion {
 /// on the same edges. An empty block (no triangles) is a deleted one.
 struct MeshBlock {
   int block_id = -1;
-  std::vector<std::uint32_t> vertex_ids;    ///< Stable id per vertex.
-  std::vector<Eigen::Vector3d> vertices_W;  ///< Positions in W.
+  std::vector<std::uint32_t> vertex_ids;      ///< Stable id per vertex.
+  std::vector<Eigen::Vector3d> vertices_W;    ///< Positions in W.
   std::vector<std::array<int, 3>> triangles;  ///< Into vertices_W.
   /// Frames that observed each vertex: the smaller count of its edge's two
   /// voxels when both are kNearSurface (a measured surface), else 0 (the
