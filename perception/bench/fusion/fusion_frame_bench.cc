@@ -21,7 +21,8 @@ const std::string kPairs =
 
 struct Setup {
   planner::Scene task;
-  SensorFrame frame;
+  SensorFrame frame;                // The pose below.
+  std::vector<SensorFrame> frames;  // A probing path of 8 poses.
 };
 
 // One noisy frame (1 mm + 0.3 % of depth) of the curled arm looking at the
@@ -32,47 +33,62 @@ Setup MakeSetup(int width, int height) {
   s.task = planner::LoadScene(kPairs + "teapot_u.task.yaml");
   world.camera.width = s.task.camera.width = width;
   world.camera.height = s.task.camera.height = height;
-  planner::Configuration C = world.initial;
-  C[3].curvature = 18.0;
-  C[2].curvature = 9.0;
-  C[1].curvature = 3.0;
   const TipCameraRenderer renderer(world);
-  CameraFrame c = renderer.Render(C);
   std::mt19937 rng(1);
   std::normal_distribution<double> unit(0.0, 1.0);
-  for (float& d : c.depth) {
-    if (!std::isnan(d)) d = float(d + (0.001 + 0.003 * d) * unit(rng));
+  for (int j = 0; j <= 8; ++j) {
+    planner::Configuration C = world.initial;
+    const double a = j < 8 ? 3.0 + 0.75 * j : 6.0;  // Last: the pose below.
+    C[3].curvature = 3.0 * a;
+    C[2].curvature = 1.5 * a;
+    C[1].curvature = 0.5 * a;
+    CameraFrame c = renderer.Render(C);
+    for (float& d : c.depth) {
+      if (!std::isnan(d)) d = float(d + (0.001 + 0.003 * d) * unit(rng));
+    }
+    const CameraIntrinsics& k = renderer.intrinsics();
+    SensorFrame f;
+    f.width = c.width;
+    f.height = c.height;
+    f.depth = c.depth;
+    f.rgb = c.rgb;
+    f.fx = k.fx;
+    f.fy = k.fy;
+    f.cx = k.cx;
+    f.cy = k.cy;
+    f.X_WC = c.X_WC;
+    f.arm = C;
+    (j < 8 ? s.frames.push_back(f) : void(s.frame = f));
   }
-  const CameraIntrinsics& k = renderer.intrinsics();
-  SensorFrame& f = s.frame;
-  f.width = c.width;
-  f.height = c.height;
-  f.depth = c.depth;
-  f.rgb = c.rgb;
-  f.fx = k.fx;
-  f.fy = k.fy;
-  f.cx = k.cx;
-  f.cy = k.cy;
-  f.X_WC = c.X_WC;
-  f.arm = C;
   return s;
 }
 
+// Frames of a probing path, over and over: each changes the blocks its view
+// touches. With state.range(2) = 1 the merged TriangleMesh is also
+// assembled (what a consumer of mesh() pays once per change).
 void BM_FusionFrame(benchmark::State& state) {
   const Setup s = MakeSetup(int(state.range(0)), int(state.range(1)));
+  const bool merged = state.range(2) != 0;
   FusionPerception fusion;
   fusion.Reset(s.task);
-  fusion.OnFrame(s.frame);  // The first frame meshes much of the region.
+  for (const SensorFrame& f : s.frames) fusion.OnFrame(f);
+  size_t j = 0, changed = 0, frames = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(fusion.OnFrame(s.frame));
+    benchmark::DoNotOptimize(fusion.OnFrame(s.frames[j++ % s.frames.size()]));
+    if (merged) benchmark::DoNotOptimize(fusion.mesh().triangles.data());
+    changed += fusion.last_changed_blocks().size();
+    ++frames;
   }
   state.counters["vertices"] = fusion.mesh().num_vertices();
+  state.counters["triangles"] = fusion.mesh().num_triangles();
   state.counters["changed_blocks"] =
-      double(fusion.last_changed_blocks().size());
+      double(changed) / std::max<size_t>(1, frames);
 }
 BENCHMARK(BM_FusionFrame)
-    ->Args({160, 120})
-    ->Args({640, 480})
+    ->Args({160, 120, 0})
+    ->Args({160, 120, 1})
+    ->Args({640, 480, 0})
+    ->Args({640, 480, 1})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);

@@ -56,10 +56,29 @@ std::vector<float> ArmSelfFilter::RenderArmDepth(
         v0 = std::max(0, int(std::floor(camera.fy * ymin + camera.cy - 1)));
         v1 = std::min(h - 1, int(std::ceil(camera.fy * ymax + camera.cy)));
       }
-      const double cc = c.squaredNorm() - R * R;
+      const double cc = c.squaredNorm() - R * R;  // > 0: c is outside.
       for (int v = v0; v <= v1; ++v) {
         const double dy = (v + 0.5 - camera.cy) / camera.fy;
-        for (int u = u0; u <= u1; ++u) {
+        // Ray d = (x, dy, 1) meets the sphere when (d.c)^2 >= |d|^2 cc: a
+        // quadratic a x^2 + b x + q >= 0 in x, solved for this row's span.
+        const double e = dy * c.y() + c.z();
+        const double a = c.x() * c.x() - cc;
+        const double b = 2.0 * c.x() * e;
+        const double q = e * e - (dy * dy + 1.0) * cc;
+        int ua = u0, ub = u1;
+        if (a < 0) {
+          const double disc = b * b - 4.0 * a * q;
+          if (disc < 0) continue;
+          const double root = std::sqrt(disc);
+          const double x1 = (-b + root) / (2.0 * a);
+          const double x2 = (-b - root) / (2.0 * a);
+          const double lo = camera.fx * std::min(x1, x2) + camera.cx - 0.5;
+          const double hi = camera.fx * std::max(x1, x2) + camera.cx - 0.5;
+          if (hi < u0 - 1 || lo > u1 + 1) continue;
+          ua = std::max(u0, int(std::floor(lo)) - 1);
+          ub = std::min(u1, int(std::ceil(hi)) + 1);
+        }
+        for (int u = ua; u <= ub; ++u) {
           // Ray p = t d with d_z = 1, so t is the depth.
           const double dx = (u + 0.5 - camera.cx) / camera.fx;
           const double dd = dx * dx + dy * dy + 1.0;

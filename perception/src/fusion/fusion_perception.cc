@@ -178,16 +178,20 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
   }
 
   // Weights: the cosine of the incidence angle, from PCL's integral-image
-  // normals of the organised cloud in C.
+  // normals of the organised cloud in C. Images wider than 160 pixels are
+  // sampled every `stride` pixels first, which keeps the cost of a frame
+  // (the integral images) that of a 160-pixel-wide one.
   std::vector<float> weights;
   if (options_.min_incidence_weight > 0 && any_target) {
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(frame.width,
-                                                                  frame.height);
+    const int stride = std::max(1, frame.width / 160);
+    const int sw = frame.width / stride, sh = frame.height / stride;
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(sw, sh);
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    for (int v = 0; v < frame.height; ++v) {
-      for (int u = 0; u < frame.width; ++u) {
+    for (int sv = 0; sv < sh; ++sv) {
+      for (int su = 0; su < sw; ++su) {
+        const int u = su * stride, v = sv * stride;
         const size_t i = size_t(v) * frame.width + u;
-        pcl::PointXYZ& p = (*cloud)(u, v);
+        pcl::PointXYZ& p = (*cloud)(su, sv);
         if (labels[i] == PixelLabel::kTarget) {
           const Eigen::Vector3d q = cam.BackProject(u, v, frame.depth[i]);
           p = pcl::PointXYZ(float(q.x()), float(q.y()), float(q.z()));
@@ -206,10 +210,11 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
     const float floor = float(options_.min_incidence_weight);
     weights.assign(n, floor);
     for (int v = 0; v < frame.height; ++v) {
+      const int sv = std::min(v / stride, sh - 1);
       for (int u = 0; u < frame.width; ++u) {
         const size_t i = size_t(v) * frame.width + u;
         if (labels[i] != PixelLabel::kTarget) continue;
-        const pcl::Normal& nn = normals(u, v);
+        const pcl::Normal& nn = normals(std::min(u / stride, sw - 1), sv);
         if (!std::isfinite(nn.normal_x)) continue;
         const Eigen::Vector3d ray = cam.BackProject(u, v, 1.0).normalized();
         const double c = std::abs(
@@ -225,9 +230,12 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
   last_changed_blocks_ = mesher_->Update(changed);
 
   // 5. Clutter into the octree.
+  // Images wider than 160 pixels are sampled every width/160 pixels: a
+  // 640-pixel tip camera's pixels are far finer than the octree's cells.
   std::vector<Eigen::Vector3f> clutter;
-  for (int v = 0; v < frame.height; ++v) {
-    for (int u = 0; u < frame.width; ++u) {
+  const int step = std::max(1, frame.width / 160);
+  for (int v = 0; v < frame.height; v += step) {
+    for (int u = 0; u < frame.width; u += step) {
       const size_t i = size_t(v) * frame.width + u;
       if (labels[i] != PixelLabel::kOther) continue;
       clutter.push_back(

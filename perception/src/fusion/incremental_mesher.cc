@@ -19,6 +19,11 @@ constexpr int kTets[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
 
 Eigen::Vector3i Offset(int c) { return {c & 1, (c >> 1) & 1, (c >> 2) & 1}; }
 
+// Index of a point of a block's 9^3 neighbourhood.
+int Cell(const Eigen::Vector3i& l) {
+  return (l.z() * kSide + l.y()) * kSide + l.x();
+}
+
 }  // namespace
 
 IncrementalMesher::IncrementalMesher(const TsdfVolume& volume)
@@ -27,7 +32,10 @@ IncrementalMesher::IncrementalMesher(const TsdfVolume& volume)
     blocks_[id].block_id = id;
     MeshBlockAt(id, &blocks_[id]);
   }
-  Merge();
+  block_triangles_.resize(blocks_.size());
+  std::vector<int> all(blocks_.size());
+  for (size_t id = 0; id < all.size(); ++id) all[id] = int(id);
+  Merge(all);
 }
 
 void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
@@ -65,6 +73,19 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
         measured ? std::min(va.observations, vb.observations) : 0);
     return slot[local];
   };
+  // The values of the block's cubes' corners: its voxels and the first layer
+  // of the blocks above it (outside the grid: the border's +1).
+  thread_local std::vector<float> value(kSide * kSide * kSide);
+  for (int z = 0; z < kSide; ++z) {
+    for (int y = 0; y < kSide; ++y) {
+      for (int x = 0; x < kSide; ++x) {
+        const Eigen::Vector3i g = g0 + Eigen::Vector3i(x, y, z);
+        value[Cell({x, y, z})] = (g.array() < dims.array()).all()
+                                     ? volume_.Value(g.x(), g.y(), g.z())
+                                     : 1.0f;
+      }
+    }
+  }
   float f[8];
   Eigen::Vector3d p[8];
   for (int lz = 0; lz < B; ++lz) {
@@ -78,8 +99,7 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
         }
         int inside = 0;
         for (int c = 0; c < 8; ++c) {
-          const Eigen::Vector3i gc = g + Offset(c);
-          f[c] = volume_.Value(gc.x(), gc.y(), gc.z());
+          f[c] = value[Cell(l + Offset(c))];
           inside += f[c] < 0;
         }
         if (inside == 0 || inside == 8) continue;
@@ -148,16 +168,15 @@ std::vector<int> IncrementalMesher::Update(
       remeshed.push_back(id);
     }
   }
-  if (!remeshed.empty()) Merge();
+  if (!remeshed.empty()) Merge(remeshed);
   return remeshed;
 }
 
-void IncrementalMesher::Merge() {
-  mesh_.triangles.clear();
+void IncrementalMesher::Merge(const std::vector<int>& remeshed) {
   const Eigen::Vector3i dims = volume_.dims();
-  for (const MeshBlock& block : blocks_) {
-    if (block.empty()) continue;
-    const Eigen::Vector3i g0 = B * volume_.BlockCoords(block.block_id);
+  for (int id : remeshed) {
+    const MeshBlock& block = blocks_[id];
+    const Eigen::Vector3i g0 = B * volume_.BlockCoords(id);
     std::vector<int> index(block.vertices_W.size());
     for (size_t v = 0; v < block.vertices_W.size(); ++v) {
       const std::uint32_t local = block.vertex_ids[v];
@@ -181,10 +200,27 @@ void IncrementalMesher::Merge() {
       observations_[gi] = block.observations[v];
       mesh_.visible[gi] = block.observations[v] > 0;
     }
+    std::vector<Eigen::Vector3i>& tris = block_triangles_[id];
+    tris.clear();
     for (const auto& t : block.triangles) {
-      mesh_.triangles.emplace_back(index[t[0]], index[t[1]], index[t[2]]);
+      tris.emplace_back(index[t[0]], index[t[1]], index[t[2]]);
     }
   }
+  triangles_stale_ = true;
+}
+
+const planner::TriangleMesh& IncrementalMesher::mesh() const {
+  if (triangles_stale_) {
+    size_t total = 0;
+    for (const auto& tris : block_triangles_) total += tris.size();
+    mesh_.triangles.clear();
+    mesh_.triangles.reserve(total);
+    for (const auto& tris : block_triangles_) {
+      mesh_.triangles.insert(mesh_.triangles.end(), tris.begin(), tris.end());
+    }
+    triangles_stale_ = false;
+  }
+  return mesh_;
 }
 
 }  // namespace tendril::perception::fusion

@@ -53,19 +53,23 @@ class IncrementalMesher {
   /// surface. An edge that no longer does keeps its vertex (last position,
   /// counts kept) but no triangle uses it. `visible` is 1 for vertices on a
   /// measured surface (observations >= 1). Both only grow per vertex.
-  const planner::TriangleMesh& mesh() const { return mesh_; }
+  /// The triangle list is assembled from the blocks on the first call after
+  /// an Update that changed something (not thread-safe against Update).
+  const planner::TriangleMesh& mesh() const;
   const std::vector<std::uint32_t>& observations() const {
     return observations_;
   }
 
  private:
   void MeshBlockAt(int id, MeshBlock* out) const;
-  void Merge();
+  void Merge(const std::vector<int>& remeshed);
 
   const TsdfVolume& volume_;
   std::vector<MeshBlock> blocks_;
   std::unordered_map<std::uint64_t, int> global_index_;  // Edge key -> index.
-  planner::TriangleMesh mesh_;
+  std::vector<std::vector<Eigen::Vector3i>> block_triangles_;  // Global ids.
+  mutable planner::TriangleMesh mesh_;
+  mutable bool triangles_stale_ = true;
   std::vector<std::uint32_t> observations_;
 };
 
