@@ -119,6 +119,11 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     return BadInput(e.what());
   }
+  if (scene.target.unknown) {
+    return BadInput(scene_path +
+                    ": the target is unknown (a task scene); it cannot be "
+                    "planned with a model of the target");
+  }
 
   tendril::tools::PlanRun run;
   try {

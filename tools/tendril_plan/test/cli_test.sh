@@ -30,6 +30,8 @@ grep -q "missing.yaml" "$work/err" || { echo "FAIL: error does not name the file
 printf 'format: tendril-scene/1\nname: x\narm: 3\n' >"$work/bad.yaml"
 expect 2 "bad scene" -- "$plan" "$work/bad.yaml"
 grep -q "bad.yaml:3: arm" "$work/err" || { echo "FAIL: bad scene message: $(cat "$work/err")"; failures=$((failures + 1)); }
+expect 2 "task scene" -- "$plan" "$src/deploy/scenes/pairs/teapot_u.task.yaml" --quiet
+grep -q "target is unknown" "$work/err" || { echo "FAIL: task scene message: $(cat "$work/err")"; failures=$((failures + 1)); }
 expect 2 "unknown option" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --frobnicate
 expect 2 "bad strategy" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --strategy best --quiet
 expect 2 "bad seed" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --seed -3 --quiet
