@@ -57,6 +57,26 @@ const char* PlanStatusName(PlanResult::Status status) {
   return "unknown";
 }
 
+std::optional<double> BendSidePhi(const ArmModel& arm, const Configuration& C,
+                                  const TriangleMesh& target_W) {
+  if (arm.num_sections() == 0 || target_W.num_vertices() == 0) {
+    return std::nullopt;
+  }
+  for (const SectionConfig& s : C) {
+    if (s.curvature != 0.0) return std::nullopt;  // Not a straight stick.
+  }
+  Eigen::Vector3d centroid_W;
+  double radius = 0.0;
+  TargetCentroidAndRadius(target_W, &centroid_W, &radius);
+  const SectionPlane plane = ComputeSectionPlane(ComputeFrames(arm, C), 0);
+  if ((centroid_W - plane.origin_W).dot(plane.x_W) >= 0.0) return std::nullopt;
+  const SectionLimits& lim = arm.sections[0];
+  for (double phi : {C[0].phi + M_PI, C[0].phi - M_PI}) {
+    if (phi >= lim.phi_min && phi <= lim.phi_max) return phi;
+  }
+  return std::nullopt;
+}
+
 void TargetCentroidAndRadius(const TriangleMesh& mesh_W,
                              Eigen::Vector3d* centroid_W, double* radius) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -183,6 +203,40 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
   };
   emit(scene.initial, -1, c0.contacts, 0.0, false);
 
+  Configuration C = scene.initial;
+  std::vector<Contact> contacts = c0.contacts;
+  bool stopped = false;
+  if (options.bend_toward_target) {
+    // A section curls toward its frame's x (φ = 0). When the straight stick
+    // C0 has the target on its other side, section 1's φ turns by π first:
+    // the stick does not move, only every section's bending plane turns.
+    const std::optional<double> phi = BendSidePhi(arm, C, scene.target.mesh_W);
+    if (phi) {
+      const Clock::time_point t0 = Clock::now();
+      const double from = C[0].phi;
+      const int steps = static_cast<int>(
+          std::ceil(std::abs(*phi - from) / options.max_twist_per_knot));
+      MotionRequest motion;
+      motion.max_displacement = options.motion_resolution;
+      for (int k = 1; k <= steps; ++k) {
+        Configuration C_new = C;
+        C_new[0].phi = from + (*phi - from) * k / steps;
+        const FeasibilityResult f = checker->Check(C_new, full);
+        if (!f.feasible || !checker->CheckMotion(C, C_new, motion).feasible) {
+          break;  // Cannot happen for a straight stick; keep what is safe.
+        }
+        C = std::move(C_new);
+        contacts = f.contacts;
+        const double dt = Seconds(t0, Clock::now()) / k;
+        planning_s += dt;
+        if (!emit(C, 0, f.contacts, dt, false)) {
+          stopped = true;
+          break;
+        }
+      }
+    }
+  }
+
   std::vector<int> moves_left(n);
   for (int i = 0; i < n; ++i) {
     const SectionLimits& lim = arm.sections[i];
@@ -201,10 +255,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
   request.motion_resolution = options.motion_resolution;
   std::mt19937_64 rng(options.seed);
 
-  Configuration C = scene.initial;
-  std::vector<Contact> contacts = c0.contacts;
   double time_since_knot = 0.0;
-  bool stopped = false;
   while (!stopped) {
     bool all_paused = true;
     for (int step = 0; step < n && !stopped; ++step) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -27,6 +28,48 @@ const char* KnotOutcomeName(KnotOutcome outcome) {
       return "motion_infeasible";
   }
   return "unknown";
+}
+
+CrossSectionPolyline ResamplePolyline(const CrossSectionPolyline& polyline,
+                                      double spacing) {
+  if (!(spacing > 0.0)) {
+    throw std::invalid_argument("ResamplePolyline: spacing must be > 0");
+  }
+  const int n = polyline.num_vertices();
+  const int segments = polyline.num_segments();
+  CrossSectionPolyline out;
+  out.closed = polyline.closed;
+  if (n < 2 || segments < 1) return polyline;
+  std::vector<double> start(segments + 1, 0.0);  // Arc length at vertices.
+  for (int k = 0; k < segments; ++k) {
+    start[k + 1] = start[k] + (polyline.vertices[(k + 1) % n].p_W -
+                               polyline.vertices[k].p_W)
+                                  .norm();
+  }
+  const double total = start[segments];
+  if (!(total > 0.0)) return polyline;
+  int count = std::max(1, static_cast<int>(std::ceil(total / spacing - 1e-9)));
+  const double step = total / count;
+  if (!polyline.closed) ++count;  // The chain's last vertex too.
+  int k = 0;
+  for (int j = 0; j < count; ++j) {
+    const double s = std::min(j * step, total);
+    while (k + 1 < segments && start[k + 1] <= s) ++k;
+    const double len = start[k + 1] - start[k];
+    const double u = len > 0.0 ? std::clamp((s - start[k]) / len, 0.0, 1.0)
+                               : 0.0;
+    const CrossSectionVertex& a = polyline.vertices[k];
+    const CrossSectionVertex& b = polyline.vertices[(k + 1) % n];
+    CrossSectionVertex v = u < 0.5 ? a : b;  // Its mesh edge, for normals.
+    v.p_W = (1.0 - u) * a.p_W + u * b.p_W;
+    v.x = (1.0 - u) * a.x + u * b.x;
+    v.z = (1.0 - u) * a.z + u * b.z;
+    v.visible = a.visible && b.visible;
+    if (u == 0.0) v.visible = a.visible;
+    if (u == 1.0) v.visible = b.visible;
+    out.vertices.push_back(v);
+  }
+  return out;
 }
 
 Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
@@ -68,13 +111,20 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   const SectionPlane plane = ComputeSectionPlane(frames, section);
   const Eigen::Vector3d p_tip = frames.tip(section);
   const CrossSection cut = target.Compute(plane);
-  const PolylineSelection selection = SelectWrappedPolyline(cut, p_tip);
+  PolylineSelection selection = SelectWrappedPolyline(cut, p_tip);
   if (selection.index < 0) {
     attempt.outcome = KnotOutcome::kNoCrossSection;
     attempt.detail = "the section's plane does not cut the target";
     return attempt;
   }
-  const CrossSectionPolyline& poly = cut.polylines[selection.index];
+  const CrossSectionPolyline poly =
+      request.candidate_spacing > 0.0
+          ? ResamplePolyline(cut.polylines[selection.index],
+                             request.candidate_spacing)
+          : cut.polylines[selection.index];
+  if (request.candidate_spacing > 0.0) {
+    selection.closest = ClosestPointOnPolyline(poly, p_tip);
+  }
   const int num_vertices = poly.num_vertices();
 
   // V: the visible, unreached vertices ahead.
@@ -237,8 +287,13 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   FeasibilityRequest prefix;
   prefix.verdict_only = true;
   prefix.stop_at_first_infeasible_section = true;
-  int num_reachable = 0;
+  int num_reachable = 0, num_tried = 0;
   for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
+    if (num_tried >= request.max_candidates_tried ||
+        num_reachable >= request.max_steps_tried) {
+      break;  // Bounded work per knot: the strategy's first ones only.
+    }
+    ++num_tried;
     const SectionIkResult sol =
         SolveSectionIk(frames.X_WF[section], aims[k], limits, ik);
     if (!sol.reachable) continue;

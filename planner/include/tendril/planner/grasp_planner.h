@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,11 @@ struct PlannerOptions {
   /// KnotRequest::explore_unseen). With every vertex visible it never
   /// triggers.
   bool probe_with_tip = true;
+  /// Before wrapping, turn the straight stick's bending planes to the side
+  /// the target lies on (BendSidePhi), in knots of at most
+  /// max_twist_per_knot radians of φ (the stick itself does not move).
+  bool bend_toward_target = true;
+  double max_twist_per_knot = 0.45;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
@@ -154,6 +160,14 @@ const char* PlanStatusName(PlanResult::Status status);
 /// a malformed scene give status kFailed with a message.
 PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
                      KnotObserver* observer = nullptr);
+
+/// The φ for section 1 that turns a straight stick C so that its sections
+/// bend toward the target: C[0].phi ± π when the target's centroid lies on
+/// the side of section 1's plane away from its bending direction (within
+/// section 1's φ limits); nullopt when C is not straight, the target is
+/// already on the bending side, or no turn fits the limits.
+std::optional<double> BendSidePhi(const ArmModel& arm, const Configuration& C,
+                                  const TriangleMesh& target_W);
 
 /// The target's area-weighted surface centroid and its radius about it (the
 /// largest vertex distance): the force-closure test's torque reference.

@@ -41,7 +41,29 @@ struct KnotRequest {
   /// curls the section further (and extends it at the curl limit) toward
   /// the contour, so a camera it carries turns along the object.
   bool explore_unseen = false;
+  /// Candidates are taken on the cut contour every candidate_spacing
+  /// metres of arc length, not at the mesh's own cut vertices, so a coarse
+  /// and a fine mesh of one object offer the same targets and their number
+  /// does not grow with the mesh (0: the cut vertices, as the paper). See
+  /// ResamplePolyline.
+  double candidate_spacing = 0.005;
+  /// At most this many candidates are tested for reachability per call, and
+  /// at most max_steps_tried of them get a step (with its repair and motion
+  /// check): the checks per knot stay bounded whatever the mesh.
+  int max_candidates_tried = 24;
+  int max_steps_tried = 6;
 };
+
+/// A copy of `polyline` with vertices every `spacing` metres of arc length,
+/// starting at its first vertex (a closed loop's spacing is shrunk so that
+/// it divides the perimeter; an open chain keeps its last vertex too), so
+/// that what a section aims at depends on the contour, not on the mesh's
+/// resolution. Each new vertex takes the mesh edge (vertex_a, vertex_b, t)
+/// of the original vertex nearer to it along the contour, for its surface
+/// normal, and is visible when both ends of the original segment holding it
+/// are. Throws std::invalid_argument unless spacing > 0.
+CrossSectionPolyline ResamplePolyline(const CrossSectionPolyline& polyline,
+                                      double spacing);
 
 /// Why GenerateKnot moved or paused.
 enum class KnotOutcome {
