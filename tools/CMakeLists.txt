@@ -25,3 +25,15 @@ if(TENDRIL_BUILD_TESTS)
   target_include_directories(tip_camera_plan_test
                              PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
 endif()
+
+# Procedural scenes for the generality suite (issue 8).
+add_library(tendril_scenegen STATIC
+  tendril_scenes/mesh_shapes.cc
+  tendril_scenes/scene_generator.cc)
+target_include_directories(tendril_scenegen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tendril_scenegen
+  PUBLIC tendril_planner
+  PRIVATE tendril_options Qhull::qhull_r)
+
+add_executable(tendril-scenes tendril_scenes/tendril_scenes_main.cc)
+target_link_libraries(tendril-scenes PRIVATE tendril_scenegen tendril_options)
