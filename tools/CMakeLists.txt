@@ -37,3 +37,19 @@ target_link_libraries(tendril_scenegen
 
 add_executable(tendril-scenes tendril_scenes/tendril_scenes_main.cc)
 target_link_libraries(tendril-scenes PRIVATE tendril_scenegen tendril_options)
+
+# The generality suite runner. Its validity check includes the planner's
+# brute-force test headers (planner/test), which include gtest.h, so it is
+# built with the tests.
+if(TENDRIL_BUILD_TESTS)
+  find_package(Threads REQUIRED)
+  add_library(tendril_suite_lib STATIC tendril_suite/suite_runner.cc)
+  target_include_directories(tendril_suite_lib
+    PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+    PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
+  target_link_libraries(tendril_suite_lib
+    PUBLIC tendril_plan_tool tendril_scenegen Threads::Threads
+    PRIVATE tendril_options GTest::gtest)
+  add_executable(tendril-suite tendril_suite/tendril_suite_main.cc)
+  target_link_libraries(tendril-suite PRIVATE tendril_suite_lib tendril_options)
+endif()

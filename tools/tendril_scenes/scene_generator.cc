@@ -29,7 +29,7 @@ constexpr double kWall = 0.02;  // Wall and roof thickness.
 // κ_max · w ≈ 0.35 (teapot_u's 4-section arm is the middle one).
 struct ArmSpec {
   std::vector<double> radius, s_min, kappa_max;
-  double s_max(int i) const { return 2.5 * s_min[i]; }
+  double s_max(int i) const { return std::round(2.5e6 * s_min[i]) / 1e6; }
   int n() const { return static_cast<int>(radius.size()); }
   double reach() const {
     double r = 0.0;

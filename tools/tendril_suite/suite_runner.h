@@ -1,0 +1,81 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tendril_plan/plan_runner.h"
+#include "tendril_scenes/scene_generator.h"
+
+namespace tendril::tools::suite {
+
+/// What RunSuite plans.
+struct SuiteRequest {
+  int scenes = 24;         ///< Generated scenes (pairs count twice).
+  std::uint64_t seed = 1;  ///< Of the scene generator.
+  /// Strategies run on every scene ("nearest", "farthest", "random").
+  std::vector<std::string> strategies = {"nearest", "random", "farthest"};
+  std::vector<VisibilityMode> visibilities = {VisibilityMode::kTipCamera};
+  std::string out_dir = "tendril-suite-out";
+  int jobs = 0;  ///< Worker threads; 0: the number of cores.
+  bool progress = true;  ///< A progress bar on stderr.
+  bool png = true;       ///< Draw each run's PNG.
+  bool pairs = false;    ///< Coarse/fine target pairs (scenes/2 pairs).
+  std::optional<scenes::ClutterFamily> family;
+  std::optional<int> arm_sections;
+};
+
+/// One plan of one scene and what the suite measured about it.
+struct SuiteRun {
+  scenes::GeneratedScene scene;
+  std::string strategy;
+  VisibilityMode visibility = VisibilityMode::kTipCamera;
+  std::string status;  ///< force_closure | no_force_closure | failed.
+  bool force_closure = false;
+  std::string message;  ///< The planner's.
+  /// Why it ended without force closure, from the planner's status, message
+  /// and Algorithm 2 outcome counts, e.g. "wrench rank short (5/6); no
+  /// reachable vertex"; empty on force closure.
+  std::string cause;
+  int knots = 0;
+  int contacts = 0;
+  double ms_per_knot = 0.0;
+  double plan_s = 0.0;
+  double checks_per_knot = 0.0;
+  double epsilon = 0.0;
+  /// The brute-force check of every knot and every straight-line
+  /// interpolation (planner/test/brute_force_path_check.h) passed.
+  bool valid = false;
+  std::string validity;  ///< What failed, when !valid.
+  int judged = 0;        ///< Configurations the brute force judged.
+  std::string result_path, png_path;
+};
+
+/// Everything RunSuite did.
+struct SuiteReport {
+  std::vector<SuiteRun> runs;  ///< In scene, strategy, visibility order.
+  int threads = 1;
+  double wall_s = 0.0;
+};
+
+/// Generates the scenes into out_dir/scenes, plans every (scene, strategy,
+/// visibility) on a pool of `jobs` threads (one plan per thread at a time;
+/// the planner builds its own FeasibilityChecker per plan and each run has
+/// its own tip camera, so nothing is shared but the read-only scenes),
+/// writes out_dir/runs/NAME.json and .png per run and out_dir/runs.csv.
+///
+/// Throws std::invalid_argument on a bad request and std::runtime_error when
+/// scenes cannot be generated or files cannot be written.
+SuiteReport RunSuite(const SuiteRequest& request);
+
+/// The summary table: success rate per strategy, clutter family, object, arm
+/// and resolution with median knots, ms/knot, checks/knot and ε; failures
+/// grouped by cause; resolution-pair agreement when there are pairs; ending
+/// with the line `suite: force closure X/N (P%), valid V/N`.
+std::string FormatReport(const SuiteReport& report);
+
+/// The runs as CSV text, one line per run with a header line.
+std::string RunsCsv(const SuiteReport& report);
+
+}  // namespace tendril::tools::suite
