@@ -52,4 +52,16 @@ if(TENDRIL_BUILD_TESTS)
     PRIVATE tendril_options GTest::gtest)
   add_executable(tendril-suite tendril_suite/tendril_suite_main.cc)
   target_link_libraries(tendril-suite PRIVATE tendril_suite_lib tendril_options)
+
+  tendril_add_tests(tendril_scenegen ${CMAKE_CURRENT_SOURCE_DIR}/tendril_scenes/test)
+  target_include_directories(scene_generator_test
+                             PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
+  # 24 scenes, nearest strategy, tip camera: 100% valid and a force-closure
+  # rate of at least the last argument (percent; the rate measured when the
+  # test was set, rounded down; raise it as the planner improves).
+  add_test(NAME generality_suite_24
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test/generality_suite_test.sh
+                   $<TARGET_FILE:tendril-suite>
+                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 4)
+  set_tests_properties(generality_suite_24 PROPERTIES TIMEOUT 300)
 endif()

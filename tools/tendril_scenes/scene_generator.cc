@@ -316,8 +316,12 @@ struct Candidate {
 };
 
 // Draws one candidate; false when the draw cannot hold the design rules.
+// The arm is placed against the coarse mesh, the fine one, or both (pairs).
+enum class Placement { kCoarse, kFine, kBoth };
+
 bool Draw(std::mt19937_64* rng, ClutterFamily family, int sections,
-          ObjectLibrary* lib, Candidate* c, std::string* why) {
+          Placement placement, ObjectLibrary* lib, Candidate* c,
+          std::string* why) {
   c->arm = MakeArm(sections);
   c->family = family;
   const ArmSpec& arm = c->arm;
@@ -402,7 +406,9 @@ bool Draw(std::mt19937_64* rng, ClutterFamily family, int sections,
 
   // The arm's lateral place: gap to the target 4–20 mm, from outside in.
   const NearTriangles nc(c->coarse, h, 0.08), nf(c->fine, h, 0.08);
-  const std::vector<const NearTriangles*> near = {&nc, &nf};
+  std::vector<const NearTriangles*> near;
+  if (placement != Placement::kFine) near.push_back(&nc);
+  if (placement != Placement::kCoarse) near.push_back(&nf);
   const double want = UniformIn(rng, 0.004, 0.020);
   double x_out = ox1 + w1 + 0.06, x_in = x_out;
   const double x_stop = 0.5 * (slice.x_min + slice.x_max);
@@ -583,7 +589,7 @@ bool Draw(std::mt19937_64* rng, ClutterFamily family, int sections,
 
 std::string SceneYaml(const Candidate& c, const std::string& name,
                       const std::string& mesh_file, const std::string& res,
-                      int triangles) {
+                      int triangles, double target_gap) {
   const Eigen::Matrix3d Rz =
       Eigen::AngleAxisd(c.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const std::string yaw = ShortestDouble(c.yaw);
@@ -594,7 +600,7 @@ std::string SceneYaml(const Candidate& c, const std::string& name,
     << " triangles), " << c.arm.n() << "-section arm.\n"
     << "# Girth " << ShortestDouble(c.girth) << " m of reach "
     << ShortestDouble(c.arm.reach()) << " m; C0 gap to the target "
-    << ShortestDouble(c.target_gap) << " m, slot (" << c.slot << ") "
+    << ShortestDouble(target_gap) << " m, slot (" << c.slot << ") "
     << ShortestDouble(c.slot_gap) << " m.\n"
     << "format: tendril-scene/1\nname: " << name << "\n\narm:\n  base:\n"
     << "    position: " << Vec(Rz * Eigen::Vector3d(c.line.x, c.line.y_b,
@@ -642,11 +648,16 @@ std::string WriteAndCheck(const Candidate& c, const std::string& dir,
   const TriangleMesh& mesh = fine ? c.fine : c.coarse;
   const std::string res = fine ? "fine" : "coarse";
   const std::string mesh_file = name + "_target.obj";
+  // Measured against the mesh written (a pair's arm was placed against the
+  // nearer of the two).
+  const NearTriangles near(mesh, c.line.h, 0.08);
+  const double target_gap = TargetGap({&near}, c.line, 1.0);
   WriteFile((fs::path(dir) / mesh_file).string(),
             MeshObjText(mesh, "target"));
   const std::string yaml_path = (fs::path(dir) / (name + ".yaml")).string();
   WriteFile(yaml_path,
-            SceneYaml(c, name, mesh_file, res, mesh.num_triangles()));
+            SceneYaml(c, name, mesh_file, res, mesh.num_triangles(),
+                      target_gap));
   try {
     const planner::Scene scene = planner::LoadScene(yaml_path);
     const planner::FeasibilityChecker checker(scene);
@@ -665,7 +676,7 @@ std::string WriteAndCheck(const Candidate& c, const std::string& dir,
   out->reach = c.arm.reach();
   out->girth = c.girth;
   out->arm_height = c.line.h;
-  out->target_gap = c.target_gap;
+  out->target_gap = target_gap;
   out->slot_obstacle = c.slot;
   out->slot_gap = c.slot_gap;
   out->passage_obstacles = c.passage;
@@ -789,7 +800,10 @@ std::vector<GeneratedScene> GenerateScenes(const SceneGenRequest& request) {
           pick < 0.25 ? 3 : (pick < 0.75 ? 4 : 5));
       const bool fine = Uniform01(&rng) < 0.5;
       Candidate c;
-      if (!Draw(&rng, family, sections, &lib, &c, &why)) continue;
+      const Placement placement = request.pairs ? Placement::kBoth
+                                  : fine        ? Placement::kFine
+                                                : Placement::kCoarse;
+      if (!Draw(&rng, family, sections, placement, &lib, &c, &why)) continue;
       if (request.pairs) {
         GeneratedScene a, b;
         why = WriteAndCheck(c, request.out_dir, std::string(base) + "_coarse",
