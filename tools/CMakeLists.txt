@@ -54,6 +54,7 @@ if(TENDRIL_BUILD_TESTS)
   target_link_libraries(tendril-suite PRIVATE tendril_suite_lib tendril_options)
 
   tendril_add_tests(tendril_scenegen ${CMAKE_CURRENT_SOURCE_DIR}/tendril_scenes/test)
+  tendril_add_tests(tendril_suite_lib ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test)
   target_include_directories(scene_generator_test
                              PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
   # 24 scenes, nearest strategy, tip camera: 100% valid and a force-closure

@@ -11,13 +11,13 @@ namespace tendril::tools::scenes {
 
 /// The clutter around the target.
 enum class ClutterFamily {
-  kTable,       ///< An open table; the arm runs 3–40 mm above it.
-  kCorner,      ///< A wall beside the arm and a wall behind the target.
-  kUChannel,    ///< Walls on three sides (teapot_u's kind, without a roof).
-  kPosts,       ///< Two or three vertical posts.
-  kShelfNiche,  ///< Walls on three sides and a roof over the target.
-  kBin,         ///< Four walls; the arm enters over the low front wall.
-  kRandomBoxes, ///< Three to six boxes round the target.
+  kTable,        ///< An open table; the arm runs 3–40 mm above it.
+  kCorner,       ///< A wall beside the arm and a wall behind the target.
+  kUChannel,     ///< Walls on three sides (teapot_u's kind, without a roof).
+  kPosts,        ///< Two or three vertical posts.
+  kShelfNiche,   ///< Walls on three sides and a roof over the target.
+  kBin,          ///< Four walls; the arm enters over the low front wall.
+  kRandomBoxes,  ///< Three to six boxes round the target.
 };
 
 /// Every family, in the order scenes cycle through them.
@@ -32,9 +32,9 @@ std::optional<ClutterFamily> ParseClutterFamily(const std::string& name);
 
 /// What GenerateScenes writes.
 struct SceneGenRequest {
-  int count = 10;           ///< Scenes (pairs when `pairs`).
-  std::uint64_t seed = 1;   ///< Everything follows from it.
-  std::string out_dir;      ///< Created when missing.
+  int count = 10;                       ///< Scenes (pairs when `pairs`).
+  std::uint64_t seed = 1;               ///< Everything follows from it.
+  std::string out_dir;                  ///< Created when missing.
   std::optional<ClutterFamily> family;  ///< Default: cycle through all.
   std::optional<int> arm_sections;      ///< 3, 4 or 5; default: drawn.
   /// Each scene twice, target at coarse and at fine mesh resolution, the
@@ -61,8 +61,8 @@ struct GeneratedScene {
   std::string resolution;  ///< "coarse" or "fine".
   int arm_sections = 4;
   int target_triangles = 0;
-  double reach = 0.0;   ///< Σ s_max.
-  double girth = 0.0;   ///< Perimeter of the target's convex slice in P_1.
+  double reach = 0.0;       ///< Σ s_max.
+  double girth = 0.0;       ///< Perimeter of the target's convex slice in P_1.
   double arm_height = 0.0;  ///< Height of the arm's axis above the table.
   double target_gap = 0.0;  ///< Arm solid to target at C0, designed.
   /// The obstacle that makes the slot beside the arm (3–40 mm), and its gap.
@@ -71,10 +71,10 @@ struct GeneratedScene {
   /// Obstacles placed with room for the arm to pass round the target: their
   /// gap to the target is at least 2 w_1 + 3 mm.
   std::vector<std::string> passage_obstacles;
-  double passage_min_gap = 0.0;  ///< That lower bound, metres.
+  double passage_min_gap = 0.0;       ///< That lower bound, metres.
   std::vector<ObstacleGap> arm_gaps;  ///< Every obstacle.
-  int attempts = 1;  ///< Candidates drawn until one passed.
-  std::string pair_key;  ///< Same for both scenes of a pair.
+  int attempts = 1;                   ///< Candidates drawn until one passed.
+  std::string pair_key;               ///< Same for both scenes of a pair.
 };
 
 /// Writes `request.count` scenes (or pairs) of tendril-scene/1 YAML and OBJ

@@ -14,7 +14,8 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: tendril-scenes --count N --seed S --out DIR [options]
+constexpr const char* kUsage =
+    R"(usage: tendril-scenes --count N --seed S --out DIR [options]
 
 Writes N procedural scenes (tendril-scene/1 YAML and OBJ meshes) into DIR,
 byte-identical for the same arguments. Each scene's C0 is checked with the
@@ -70,7 +71,8 @@ int main(int argc, char** argv) {
       have_seed = true;
       ++i;
     } else if (arg == "--out") {
-      if (next == nullptr || *next == '\0') return Usage("--out needs a folder");
+      if (next == nullptr || *next == '\0')
+        return Usage("--out needs a folder");
       request.out_dir = next;
       ++i;
     } else if (arg == "--family") {

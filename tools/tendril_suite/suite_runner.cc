@@ -51,8 +51,10 @@ planner::brute::BruteMesh CullTo(const planner::brute::BruteMesh& full,
 // section's samples over the interval: a triangle beyond cannot make a
 // violation, and a fine mesh is then judged in seconds, not minutes. Returns
 // "" when all pass.
-std::string CheckPath(const planner::Scene& scene, const PlanResult& r,
-                      int* judged) {
+}  // namespace
+
+std::string CheckPlanValidity(const planner::Scene& scene, const PlanResult& r,
+                              int* judged) {
   namespace pt = planner::testing;
   namespace brute = planner::brute;
   const brute::BruteMesh target(scene.target.mesh_W);
@@ -70,10 +72,9 @@ std::string CheckPath(const planner::Scene& scene, const PlanResult& r,
     int steps = 1;
     if (j > 0) {
       steps = std::max(
-          1, static_cast<int>(std::ceil(
-                 planner::ConfigurationDistance(scene.arm, r.knots[j - 1].C,
-                                                B) /
-                 1e-3)));
+          1, static_cast<int>(std::ceil(planner::ConfigurationDistance(
+                                            scene.arm, r.knots[j - 1].C, B) /
+                                        1e-3)));
     }
     // samples[s][k]: section k's backbone at step s.
     std::vector<std::vector<brute::PointGroups>> samples;
@@ -116,12 +117,12 @@ std::string CheckPath(const planner::Scene& scene, const PlanResult& r,
         for (int i = k + 2; i < n; ++i) {
           const double d =
               brute::MinDistance(samples[s][k], samples[s][i], 1.0);
-          v.self_margin = std::min(v.self_margin,
-                                   d - w - scene.arm.sections[i].radius);
+          v.self_margin =
+              std::min(v.self_margin, d - w - scene.arm.sections[i].radius);
         }
       }
-      const std::string where = "knot " + std::to_string(j) + " step " +
-                                std::to_string(s + 1) + ": ";
+      const std::string where =
+          "knot " + std::to_string(j) + " step " + std::to_string(s + 1) + ": ";
       char buf[96];
       if (v.obstacle_gap <= -pt::kSlack) {
         std::snprintf(buf, sizeof(buf), "obstacle gap %.2f mm",
@@ -143,16 +144,20 @@ std::string CheckPath(const planner::Scene& scene, const PlanResult& r,
   return "";
 }
 
+namespace {
+
 // The moves each section may make (as PlanGrasp counts its budget).
 std::vector<int> MoveBudget(const planner::Scene& scene) {
   std::vector<int> budget;
   for (const planner::SectionLimits& lim : scene.arm.sections) {
-    budget.push_back(static_cast<int>(
-        std::ceil((lim.length_max - lim.length_min) / scene.planner.step_length +
-                  lim.curvature_max / scene.planner.step_curvature)));
+    budget.push_back(static_cast<int>(std::ceil(
+        (lim.length_max - lim.length_min) / scene.planner.step_length +
+        lim.curvature_max / scene.planner.step_curvature)));
   }
   return budget;
 }
+
+}  // namespace
 
 std::string FailureCause(const planner::Scene& scene, const PlanResult& r) {
   if (r.status == PlanResult::Status::kForceClosure) return "";
@@ -199,6 +204,8 @@ std::string FailureCause(const planner::Scene& scene, const PlanResult& r) {
   return fc + "; " + stop;
 }
 
+namespace {
+
 double Median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -240,8 +247,8 @@ SuiteReport RunSuite(const SuiteRequest& request) {
   std::error_code ec;
   fs::create_directories(run_dir, ec);
   if (ec) {
-    throw std::runtime_error(run_dir.string() + ": cannot create: " +
-                             ec.message());
+    throw std::runtime_error(run_dir.string() +
+                             ": cannot create: " + ec.message());
   }
   scenes::SceneGenRequest gen;
   gen.count = request.pairs ? std::max(1, request.scenes / 2) : request.scenes;
@@ -254,7 +261,8 @@ SuiteReport RunSuite(const SuiteRequest& request) {
       scenes::GenerateScenes(gen);
   std::vector<planner::Scene> loaded;
   loaded.reserve(generated.size());
-  for (const auto& g : generated) loaded.push_back(planner::LoadScene(g.yaml_path));
+  for (const auto& g : generated)
+    loaded.push_back(planner::LoadScene(g.yaml_path));
 
   SuiteReport report;
   for (size_t k = 0; k < generated.size(); ++k) {
@@ -285,10 +293,10 @@ SuiteReport RunSuite(const SuiteRequest& request) {
     const double el = std::chrono::duration<double>(
                           std::chrono::steady_clock::now() - t_start)
                           .count();
-    std::fprintf(stderr,
-                 "\rsuite [%-*s] %d/%d runs  force closure %d  valid %d  %.0f s ",
-                 width, std::string(filled, '#').c_str(), done, n_runs, closed,
-                 valid, el);
+    std::fprintf(
+        stderr,
+        "\rsuite [%-*s] %d/%d runs  force closure %d  valid %d  %.0f s ", width,
+        std::string(filled, '#').c_str(), done, n_runs, closed, valid, el);
     std::fflush(stderr);
   };
   {
@@ -331,7 +339,7 @@ SuiteReport RunSuite(const SuiteRequest& request) {
           run.png_path = (run_dir / (stem + ".png")).string();
           WritePlanImage(scene, r, run.png_path);
         }
-        run.validity = CheckPath(scene, r, &run.judged);
+        run.validity = CheckPlanValidity(scene, r, &run.judged);
         run.valid = run.validity.empty();
       } catch (const std::exception& e) {
         // A run that could not finish counts as neither closed nor valid.
@@ -351,9 +359,9 @@ SuiteReport RunSuite(const SuiteRequest& request) {
   for (std::thread& t : pool) t.join();
   if (request.progress) std::fprintf(stderr, "\n");
   WriteText((out / "runs.csv").string(), RunsCsv(report));
-  report.wall_s = std::chrono::duration<double>(
-                      std::chrono::steady_clock::now() - t_start)
-                      .count();
+  report.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
+          .count();
   return report;
 }
 
@@ -389,10 +397,9 @@ std::string FormatReport(const SuiteReport& report) {
     std::map<std::string, std::vector<const SuiteRun*>> groups;
     for (const SuiteRun& r : report.runs) groups[key_of(r)].push_back(&r);
     char line[256];
-    std::snprintf(line, sizeof(line),
-                  "%-16s %6s %6s %7s %7s %9s %9s %9s %9s\n", title.c_str(),
-                  "runs", "fc", "rate", "knots", "ms/knot", "ms/plan",
-                  "chk/knot", "eps(fc)");
+    std::snprintf(line, sizeof(line), "%-16s %6s %6s %7s %7s %9s %9s %9s %9s\n",
+                  title.c_str(), "runs", "fc", "rate", "knots", "ms/knot",
+                  "ms/plan", "chk/knot", "eps(fc)");
     o << line;
     for (const auto& [key, runs] : groups) {
       int fc = 0;
@@ -487,8 +494,9 @@ std::string FormatReport(const SuiteReport& report) {
   std::snprintf(line, sizeof(line), "%d runs on %d threads in %.1f s\n", n,
                 report.threads, report.wall_s);
   o << line;
-  std::snprintf(line, sizeof(line), "suite: force closure %d/%d (%.1f%%), valid %d/%d\n",
-                fc, n, n ? 100.0 * fc / n : 0.0, valid, n);
+  std::snprintf(line, sizeof(line),
+                "suite: force closure %d/%d (%.1f%%), valid %d/%d\n", fc, n,
+                n ? 100.0 * fc / n : 0.0, valid, n);
   o << line;
   return o.str();
 }

@@ -18,7 +18,7 @@ struct SuiteRequest {
   std::vector<std::string> strategies = {"nearest", "random", "farthest"};
   std::vector<VisibilityMode> visibilities = {VisibilityMode::kTipCamera};
   std::string out_dir = "tendril-suite-out";
-  int jobs = 0;  ///< Worker threads; 0: the number of cores.
+  int jobs = 0;          ///< Worker threads; 0: the number of cores.
   bool progress = true;  ///< A progress bar on stderr.
   bool png = true;       ///< Draw each run's PNG.
   bool pairs = false;    ///< Coarse/fine target pairs (scenes/2 pairs).
@@ -77,5 +77,24 @@ std::string FormatReport(const SuiteReport& report);
 
 /// The runs as CSV text, one line per run with a header line.
 std::string RunsCsv(const SuiteReport& report);
+
+/// The brute-force check of a plan: every knot within the limits, and every
+/// knot and every straight-line interpolation between successive knots (at
+/// steps of 1 mm of the path metric) free of obstacle collision, of target
+/// penetration beyond the tolerance and of self-collision, judged by
+/// planner/test/brute_force_geometry.h with brute_force_path_check.h's
+/// sample spacing and slack. Returns "" when the plan passes, else where and
+/// what failed; `judged` receives the number of configurations judged.
+std::string CheckPlanValidity(const planner::Scene& scene,
+                              const planner::PlanResult& result, int* judged);
+
+/// Why a plan ended without force closure: the planner's failure message,
+/// or the force-closure shortfall ("no contacts", "wrench rank short (K/6)",
+/// "origin outside the wrench hull") and what stopped the sweep ("budget
+/// exhausted" when every section spent its move budget, else the most
+/// frequent Algorithm 2 pause outcome, e.g. "no reachable vertex"). Empty on
+/// force closure.
+std::string FailureCause(const planner::Scene& scene,
+                         const planner::PlanResult& result);
 
 }  // namespace tendril::tools::suite

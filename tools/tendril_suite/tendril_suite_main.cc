@@ -16,7 +16,8 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: tendril-suite --scenes N --seed S [options]
+constexpr const char* kUsage =
+    R"(usage: tendril-suite --scenes N --seed S [options]
 
 Generates N scenes (tendril-scenes), plans each with every strategy and
 visibility asked for on a pool of threads, checks every knot and every

@@ -30,7 +30,8 @@ using planner::Scene;
 using planner::TriangleMesh;
 
 fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("tendril_scenes_" + name);
+  const fs::path p =
+      fs::path(::testing::TempDir()) / ("tendril_scenes_" + name);
   fs::remove_all(p);
   return p;
 }
@@ -76,8 +77,8 @@ double ArmGap(const Scene& scene, const std::vector<brute::PointGroups>& s,
               const brute::BruteObstacle& o) {
   double best = brute::kInf;
   for (int k = 0; k < scene.arm.num_sections(); ++k) {
-    best = std::min(best,
-                    o.MinDistance(s[k], 1.0) - scene.arm.sections[k].radius);
+    best =
+        std::min(best, o.MinDistance(s[k], 1.0) - scene.arm.sections[k].radius);
   }
   return best;
 }
@@ -190,10 +191,10 @@ TEST(MeshShapesTest, AssetSolidsLoadAndAreClosedOrNearlySo) {
   };
   // Sphere and duck are closed; Wuson has 412 open edges of 5598 (seams of
   // its parts), the Utah teapot 128 of 2976 (scene-format.md says so).
-  for (const Asset& a : {Asset{"Collada/sphere.dae", 0, 0.0},
-                         Asset{"STL/Wuson.stl", 0, 0.08},
-                         Asset{"Collada/duck.dae", 0, 0.0},
-                         Asset{"Collada/teapot_instancenodes.DAE", 1, 0.05}}) {
+  for (const Asset& a :
+       {Asset{"Collada/sphere.dae", 0, 0.0}, Asset{"STL/Wuson.stl", 0, 0.08},
+        Asset{"Collada/duck.dae", 0, 0.0},
+        Asset{"Collada/teapot_instancenodes.DAE", 1, 0.05}}) {
     planner::MeshRequest req;
     req.path = a.path;
     if (a.index > 0) req.mesh_index = a.index;
@@ -297,8 +298,7 @@ TEST(SceneGeneratorTest, ScenesHoldTheDesignRulesByBruteForce) {
         for (const auto& v : scene.target.mesh_W.vertices) {
           d = std::min(d, b.Distance(v));
         }
-        EXPECT_GE(d, 2 * scene.arm.sections[0].radius + 0.003 - 1e-6)
-            << o.name;
+        EXPECT_GE(d, 2 * scene.arm.sections[0].radius + 0.003 - 1e-6) << o.name;
       }
     }
     EXPECT_TRUE(slot_seen);
@@ -338,7 +338,7 @@ TEST(SceneGeneratorTest, ResolutionPairsAreTheSameObject) {
     ASSERT_EQ(sc.obstacles.size(), sf.obstacles.size());
     for (size_t k = 0; k < sc.obstacles.size(); ++k) {
       EXPECT_TRUE(sc.obstacles[k].X_WO.matrix() ==
-                sf.obstacles[k].X_WO.matrix());
+                  sf.obstacles[k].X_WO.matrix());
     }
     // Same surface: each mesh's vertices lie within 5% of the size of the
     // other's surface (a 12-gon against a 180-gon: 3.4% of the radius).

@@ -6,6 +6,10 @@
 set -u
 suite="$1"; out="$2"; min="$3"
 rm -rf "$out"
+"$suite" --scenes 0 --seed 1 2>/dev/null; rc=$?
+if [ "$rc" -ne 2 ]; then echo "FAIL: bad usage exited $rc, expected 2"; exit 1; fi
+"$suite" --scenes 2 --seed 1 --strategy best 2>/dev/null; rc=$?
+if [ "$rc" -ne 2 ]; then echo "FAIL: bad strategy exited $rc, expected 2"; exit 1; fi
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
 "$suite" --scenes 24 --seed 2026 --strategy nearest --visibility tip-camera \
