@@ -25,3 +25,44 @@ if(TENDRIL_BUILD_TESTS)
   target_include_directories(tip_camera_plan_test
                              PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
 endif()
+
+# Procedural scenes for the generality suite (issue 8).
+add_library(tendril_scenegen STATIC
+  tendril_scenes/mesh_shapes.cc
+  tendril_scenes/scene_generator.cc)
+target_include_directories(tendril_scenegen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tendril_scenegen
+  PUBLIC tendril_planner
+  PRIVATE tendril_options Qhull::qhull_r)
+
+add_executable(tendril-scenes tendril_scenes/tendril_scenes_main.cc)
+target_link_libraries(tendril-scenes PRIVATE tendril_scenegen tendril_options)
+
+# The generality suite runner. Its validity check includes the planner's
+# brute-force test headers (planner/test), which include gtest.h, so it is
+# built with the tests.
+if(TENDRIL_BUILD_TESTS)
+  find_package(Threads REQUIRED)
+  add_library(tendril_suite_lib STATIC tendril_suite/suite_runner.cc)
+  target_include_directories(tendril_suite_lib
+    PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+    PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
+  target_link_libraries(tendril_suite_lib
+    PUBLIC tendril_plan_tool tendril_scenegen Threads::Threads
+    PRIVATE tendril_options GTest::gtest)
+  add_executable(tendril-suite tendril_suite/tendril_suite_main.cc)
+  target_link_libraries(tendril-suite PRIVATE tendril_suite_lib tendril_options)
+
+  tendril_add_tests(tendril_scenegen ${CMAKE_CURRENT_SOURCE_DIR}/tendril_scenes/test)
+  tendril_add_tests(tendril_suite_lib ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test)
+  target_include_directories(scene_generator_test
+                             PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
+  # 24 scenes, nearest strategy, tip camera: 100% valid and a force-closure
+  # rate of at least the last argument (percent; the rate measured when the
+  # test was set, rounded down; raise it as the planner improves).
+  add_test(NAME generality_suite_24
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test/generality_suite_test.sh
+                   $<TARGET_FILE:tendril-suite>
+                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 12)
+  set_tests_properties(generality_suite_24 PROPERTIES TIMEOUT 300)
+endif()
