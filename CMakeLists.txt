@@ -36,6 +36,9 @@ endif()
 option(TENDRIL_BUILD_DDS "Build the DDS message types and services"
        ${_dds_default})
 
+if(TENDRIL_BUILD_TESTS)
+  add_subdirectory(tests/support)
+endif()
 add_subdirectory(planner)
 add_subdirectory(perception)
 add_subdirectory(executor)

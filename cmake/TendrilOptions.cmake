@@ -32,14 +32,15 @@ if(TENDRIL_SANITIZE)
 endif()
 
 # tendril_add_tests(<lib> <dir>): one gtest executable per <dir>/*_test.cc,
-# each registered with ctest through gtest_discover_tests.
+# each registered with ctest through gtest_discover_tests. Every test links
+# tendril_test_support (the shared oracles, scenes and meshes).
 function(tendril_add_tests lib dir)
   file(GLOB _tests CONFIGURE_DEPENDS ${dir}/*_test.cc)
   foreach(_src ${_tests})
     get_filename_component(_name ${_src} NAME_WE)
     add_executable(${_name} ${_src})
-    target_link_libraries(${_name} PRIVATE ${lib} tendril_options
-                          GTest::gtest GTest::gtest_main)
+    target_link_libraries(${_name} PRIVATE ${lib} tendril_test_support
+                          tendril_options GTest::gtest GTest::gtest_main)
     target_compile_definitions(${_name} PRIVATE
       TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60

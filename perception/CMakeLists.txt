@@ -5,7 +5,7 @@ add_library(tendril_perception ${TENDRIL_PERCEPTION_SOURCES})
 target_include_directories(tendril_perception PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_perception
-  PUBLIC tendril_planner
+  PUBLIC tendril_model
   PRIVATE tendril_options embree)
 
 if(TENDRIL_BUILD_TESTS)

@@ -10,9 +10,8 @@ endif()
 
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   add_executable(check_setpoints multiprocess/check_setpoints.cc)
-  target_include_directories(check_setpoints PRIVATE
-    ${PROJECT_SOURCE_DIR}/planner/test)
-  target_link_libraries(check_setpoints PRIVATE tendril_planner
+  target_link_libraries(check_setpoints PRIVATE tendril_test_support
+                        tendril_planner
                         nlohmann_json::nlohmann_json tendril_options)
   add_test(NAME distributed_grasp
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/grasp_test.sh

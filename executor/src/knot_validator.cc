@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "tendril/planner/configuration.h"
+#include "tendril/model/configuration.h"
 
 namespace tendril::executor {
 

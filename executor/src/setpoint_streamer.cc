@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "tendril/planner/configuration.h"
+#include "tendril/model/configuration.h"
 
 namespace tendril::executor {
 

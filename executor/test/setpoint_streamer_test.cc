@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "tendril/executor/knot_validator.h"
-#include "tendril/planner/configuration.h"
+#include "tendril/model/configuration.h"
 
 namespace tendril::executor {
 namespace {

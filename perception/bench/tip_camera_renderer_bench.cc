@@ -5,8 +5,8 @@
 
 #include <string>
 
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/perception/tip_camera_renderer.h"
-#include "tendril/planner/scene_loader.h"
 
 namespace tendril::perception {
 namespace {

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/world_export.h"
+#include "tendril/model/io/world_export.h"
+#include "tendril/model/kinematics.h"
 
 namespace tendril::perception::internal {
 namespace {

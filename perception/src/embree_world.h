@@ -8,9 +8,9 @@
 
 #include <vector>
 
-#include "tendril/planner/arm_model.h"
-#include "tendril/planner/scene.h"
-#include "tendril/planner/triangle_mesh.h"
+#include "tendril/model/arm_model.h"
+#include "tendril/model/scene.h"
+#include "tendril/model/triangle_mesh.h"
 
 namespace tendril::perception::internal {
 

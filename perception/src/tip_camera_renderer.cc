@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "embree_world.h"
-#include "tendril/planner/kinematics.h"
+#include "tendril/model/kinematics.h"
 
 namespace tendril::perception {
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "embree_world.h"
-#include "tendril/planner/kinematics.h"
+#include "tendril/model/kinematics.h"
 
 namespace tendril::perception {
 

@@ -8,12 +8,12 @@
 #include <limits>
 #include <string>
 
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
 #include "tendril/perception/model_perception.h"
 #include "tendril/perception/perception_plugin.h"
 #include "tendril/perception/tip_camera_renderer.h"
 #include "tendril/perception/tip_camera_visibility.h"
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/scene_loader.h"
 
 namespace tendril::perception {
 namespace {

@@ -44,8 +44,8 @@
 #include <thread>
 #include <vector>
 
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/msg/ArmPubSubTypes.h"
-#include "tendril/planner/scene_loader.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/topics.h"
 

@@ -19,10 +19,10 @@
 
 #include "tendril/executor/knot_validator.h"
 #include "tendril/executor/setpoint_streamer.h"
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
-#include "tendril/planner/scene_loader.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/node.h"
 #include "tendril/services/topics.h"

@@ -13,11 +13,11 @@
 
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/perception/perception_plugin.h"
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/scene_loader.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/node.h"
 #include "tendril/services/topics.h"

@@ -12,18 +12,18 @@
 #include <string>
 #include <vector>
 
+#include "tendril/model/configuration.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/io/world_export.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
-#include "tendril/planner/configuration.h"
 #include "tendril/planner/grasp_planner.h"
 #include "tendril/planner/plan_result_json.h"
-#include "tendril/planner/scene_loader.h"
-#include "tendril/planner/world_export.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/node.h"
 #include "tendril/services/topics.h"
-#include "tendril_plan/plan_image.h"
+#include "tendril/viz/plan_image.h"
 
 namespace {
 
@@ -402,7 +402,7 @@ int main(int argc, char** argv) {
               out_path);
         }
         if (!world_path.empty()) planner::WriteWorldObj(scene, world_path);
-        if (!png_path.empty()) tools::WritePlanImage(scene, r, png_path);
+        if (!png_path.empty()) viz::WritePlanImage(scene, r, png_path);
       } catch (const std::exception& e) {
         Log(e.what());
       }

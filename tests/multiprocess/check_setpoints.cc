@@ -13,10 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "brute_force_geometry.h"
-#include "tendril/planner/configuration.h"
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/configuration.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/test_support/brute_force_geometry.h"
 
 int main(int argc, char** argv) {
   using namespace tendril::planner;

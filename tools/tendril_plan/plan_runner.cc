@@ -5,7 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "tendril/perception/tip_camera_observer.h"
+#include "tendril_plan/tip_camera_observer.h"
 
 namespace tendril::tools {
 namespace {
@@ -65,7 +65,7 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
       scene.camera.present ? VisibilityMode::kTipCamera : VisibilityMode::kAll);
   run.target_vertices = scene.target.mesh_W.num_vertices();
 
-  std::unique_ptr<perception::TipCameraObserver> camera;
+  std::unique_ptr<TipCameraObserver> camera;
   if (run.visibility == VisibilityMode::kTipCamera) {
     if (!scene.camera.present) {
       throw std::invalid_argument("scene '" + scene.name +
@@ -74,7 +74,7 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
     }
     // Nothing is known before the camera has looked.
     problem.scene.target.mesh_W.visible.assign(run.target_vertices, 0);
-    camera = std::make_unique<perception::TipCameraObserver>(
+    camera = std::make_unique<TipCameraObserver>(
         problem.scene, problem.scene.target.mesh_W.visible);
     // The stick slid in along its axis to reach C0; its camera saw the way.
     if (request.insertion_distance > 0.0) {

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "tendril/model/scene.h"
 #include "tendril/planner/grasp_planner.h"
-#include "tendril/planner/scene.h"
 
 namespace tendril::tools {
 

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/io/world_export.h"
 #include "tendril/planner/plan_result_json.h"
-#include "tendril/planner/scene_loader.h"
-#include "tendril/planner/world_export.h"
-#include "tendril_plan/plan_image.h"
+#include "tendril/viz/plan_image.h"
 #include "tendril_plan/plan_runner.h"
 
 namespace {
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
                                             out_path);
     }
     if (!world_path.empty()) tendril::planner::WriteWorldObj(scene, world_path);
-    if (!png_path.empty()) tendril::tools::WritePlanImage(scene, r, png_path);
+    if (!png_path.empty()) tendril::viz::WritePlanImage(scene, r, png_path);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tendril-plan: %s\n", e.what());
     status = 2;

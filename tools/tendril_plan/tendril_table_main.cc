@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/io/scene_loader.h"
 #include "tendril_plan/plan_runner.h"
 
 int main(int argc, char** argv) {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "tendril/planner/configuration.h"
+#include "tendril/model/configuration.h"
 
 namespace tendril::services {
 namespace {

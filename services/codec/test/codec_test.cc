@@ -8,8 +8,8 @@
 #include <limits>
 #include <random>
 
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/msg/PlanPubSubTypes.h"
-#include "tendril/planner/scene_loader.h"
 
 namespace tendril::services {
 namespace {

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "tendril/planner/configuration.h"
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/configuration.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
 #include "tendril_plan/plan_runner.h"
 
 namespace tendril::tools {

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "brute_force_path_check.h"
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/test_support/brute_force_path_check.h"
 #include "tendril_plan/plan_runner.h"
 
 namespace tendril::tools {

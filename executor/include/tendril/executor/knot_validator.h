@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "tendril/planner/arm_model.h"
+#include "tendril/model/arm_model.h"
 
 namespace tendril::executor {
 

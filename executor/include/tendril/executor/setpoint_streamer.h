@@ -3,7 +3,7 @@
 #include <deque>
 #include <vector>
 
-#include "tendril/planner/arm_model.h"
+#include "tendril/model/arm_model.h"
 
 namespace tendril::executor {
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "tendril/planner/arm_model.h"
-#include "tendril/planner/scene.h"
-#include "tendril/planner/triangle_mesh.h"
+#include "tendril/model/arm_model.h"
+#include "tendril/model/scene.h"
+#include "tendril/model/triangle_mesh.h"
 
 namespace tendril::perception {
 

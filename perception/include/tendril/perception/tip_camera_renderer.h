@@ -5,8 +5,8 @@
 #include <memory>
 #include <vector>
 
-#include "tendril/planner/arm_model.h"
-#include "tendril/planner/scene.h"
+#include "tendril/model/arm_model.h"
+#include "tendril/model/scene.h"
 
 namespace tendril::perception {
 

@@ -6,15 +6,15 @@
 #include <vector>
 
 #include "builtin_interfaces/msg/Time.h"
+#include "tendril/geometry/feasibility_checker.h"
+#include "tendril/model/arm_model.h"
+#include "tendril/model/scene.h"
+#include "tendril/model/triangle_mesh.h"
 #include "tendril/msg/Arm.h"
 #include "tendril/msg/PartialMesh.h"
 #include "tendril/msg/Plan.h"
 #include "tendril/msg/Sim.h"
-#include "tendril/planner/arm_model.h"
-#include "tendril/planner/feasibility_checker.h"
 #include "tendril/planner/grasp_planner.h"
-#include "tendril/planner/scene.h"
-#include "tendril/planner/triangle_mesh.h"
 
 namespace tendril::services {
 

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "tendril/model/triangle_mesh.h"
+
+namespace tendril::planner {
+
+/// Unoriented triangle normals around each mesh edge and vertex, for asking
+/// "which way does the surface face here" at a cross-section vertex.
+///
+/// Vertices at the same position (duplicates of a file's split normals) are
+/// one vertex, identified by their smallest id, as CrossSectionVertex does.
+/// The mesh may be open and inconsistently wound: a normal is only ever
+/// oriented toward a caller-given direction, never by inside/outside.
+class SurfaceNormals {
+ public:
+  /// Precomputes vertex → triangle adjacency of mesh_W (O(T log V)).
+  explicit SurfaceNormals(const TriangleMesh& mesh_W);
+
+  /// The unit surface normal at the mesh edge (a, b) (a == b: at vertex a),
+  /// averaged over the triangles there after flipping each toward `toward`;
+  /// `toward` itself when no non-degenerate triangle is found.
+  Eigen::Vector3d Normal(int a, int b, const Eigen::Vector3d& toward) const;
+
+ private:
+  std::vector<int> rep_;                     // Vertex id → welded id.
+  std::vector<std::vector<int>> triangles_;  // Welded id → triangles.
+  std::vector<Eigen::Vector3d> normals_;     // Per triangle, unit or zero.
+};
+
+}  // namespace tendril::planner

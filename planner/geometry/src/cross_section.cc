@@ -1,0 +1,475 @@
+#include "tendril/geometry/cross_section.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+namespace tendril::planner {
+namespace {
+
+// A grid cell (or, for exact welding, the coordinates' bit patterns).
+struct CellKey {
+  std::array<std::int64_t, 3> c;
+  bool operator==(const CellKey& o) const { return c == o.c; }
+};
+
+struct CellKeyHash {
+  std::size_t operator()(const CellKey& k) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (std::int64_t v : k.c) {
+      h ^= static_cast<std::uint64_t>(v) + 0x9e3779b97f4a7c15ull + (h << 6) +
+           (h >> 2);
+    }
+    return static_cast<std::size_t>(h);
+  }
+};
+
+CellKey ExactKey(const Eigen::Vector3d& p) {
+  CellKey k;
+  for (int i = 0; i < 3; ++i) {
+    // +0.0 so that −0.0 and 0.0 weld.
+    const double v = p[i] + 0.0;
+    std::memcpy(&k.c[i], &v, sizeof(double));
+  }
+  return k;
+}
+
+// rep[i] = the smallest id whose position is within `tolerance` of vertex i's
+// (first come first served, so not transitive; fine for near-duplicates).
+std::vector<int> WeldVertices(const std::vector<Eigen::Vector3d>& p,
+                              double tolerance) {
+  const int n = static_cast<int>(p.size());
+  std::vector<int> rep(n);
+  double max_abs = 0.0;
+  for (const auto& v : p) max_abs = std::max(max_abs, v.cwiseAbs().maxCoeff());
+  // Below double resolution a tolerance means bit-identical positions; this
+  // also keeps the cell indices far from int64 overflow.
+  const bool exact = tolerance == 0.0 || max_abs > 1e15 * tolerance;
+  std::unordered_map<CellKey, int, CellKeyHash> head;
+  head.reserve(2 * n);
+  std::vector<int> next(n, -1);  // Linked list of representatives per cell.
+  for (int i = 0; i < n; ++i) {
+    if (exact) {
+      const auto [it, inserted] = head.emplace(ExactKey(p[i]), i);
+      rep[i] = inserted ? i : it->second;
+      continue;
+    }
+    std::array<std::int64_t, 3> cell;
+    for (int k = 0; k < 3; ++k) {
+      cell[k] = static_cast<std::int64_t>(std::floor(p[i][k] / tolerance));
+    }
+    int found = -1;
+    for (int dx = -1; dx <= 1 && found < 0; ++dx) {
+      for (int dy = -1; dy <= 1 && found < 0; ++dy) {
+        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+          const auto it =
+              head.find(CellKey{{cell[0] + dx, cell[1] + dy, cell[2] + dz}});
+          if (it == head.end()) continue;
+          for (int j = it->second; j >= 0; j = next[j]) {
+            if ((p[j] - p[i]).norm() <= tolerance) {
+              found = j;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (found >= 0) {
+      rep[i] = found;
+    } else {
+      rep[i] = i;
+      auto [it, inserted] = head.emplace(CellKey{cell}, i);
+      if (!inserted) {
+        next[i] = it->second;
+        it->second = i;
+      }
+    }
+  }
+  return rep;
+}
+
+bool AllFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+}  // namespace
+
+CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
+                                   const CrossSectionRequest& request) {
+  if (!(request.weld_tolerance >= 0.0) ||
+      !std::isfinite(request.weld_tolerance)) {
+    throw std::invalid_argument(
+        "CrossSectionMesh: weld_tolerance must be finite and >= 0");
+  }
+  const int nv = mesh_W.num_vertices();
+  if (mesh_W.visible.size() != mesh_W.vertices.size()) {
+    throw std::invalid_argument(
+        "CrossSectionMesh: mesh has " + std::to_string(nv) + " vertices but " +
+        std::to_string(mesh_W.visible.size()) + " visibility flags");
+  }
+  for (int i = 0; i < nv; ++i) {
+    if (!AllFinite(mesh_W.vertices[i])) {
+      throw std::invalid_argument("CrossSectionMesh: vertex " +
+                                  std::to_string(i) + " is not finite");
+    }
+  }
+  positions_ = mesh_W.vertices;
+  rep_ = WeldVertices(positions_, request.weld_tolerance);
+  for (int i = 0; i < nv; ++i) {
+    if (rep_[i] == i) welded_.push_back(i);
+  }
+  UpdateVisibility(mesh_W.visible);
+
+  // Kept triangles: mapped to representatives, degenerate and repeated ones
+  // dropped (a repeated triangle would let a chain turn back on itself).
+  std::vector<std::pair<std::array<int, 3>, int>> sorted;
+  sorted.reserve(mesh_W.triangles.size());
+  for (int t = 0; t < mesh_W.num_triangles(); ++t) {
+    const Eigen::Vector3i& tri = mesh_W.triangles[t];
+    std::array<int, 3> r;
+    for (int k = 0; k < 3; ++k) {
+      if (tri[k] < 0 || tri[k] >= nv) {
+        throw std::invalid_argument("CrossSectionMesh: triangle " +
+                                    std::to_string(t) + " has vertex index " +
+                                    std::to_string(tri[k]) + " out of range");
+      }
+      r[k] = rep_[tri[k]];
+    }
+    if (r[0] == r[1] || r[1] == r[2] || r[0] == r[2]) continue;
+    std::array<int, 3> key = r;
+    std::sort(key.begin(), key.end());
+    sorted.emplace_back(key, t);
+  }
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<int> kept;
+  kept.reserve(sorted.size());
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    if (i > 0 && sorted[i].first == sorted[i - 1].first) continue;
+    kept.push_back(sorted[i].second);
+  }
+  std::sort(kept.begin(), kept.end());  // Keep the mesh's triangle order.
+  const int nt = static_cast<int>(kept.size());
+  tri_vertices_.resize(nt);
+  for (int k = 0; k < nt; ++k) {
+    const Eigen::Vector3i& tri = mesh_W.triangles[kept[k]];
+    tri_vertices_[k] =
+        Eigen::Vector3i(rep_[tri[0]], rep_[tri[1]], rep_[tri[2]]);
+  }
+
+  // Unique edges and the edge → triangle adjacency (CSR).
+  struct Corner {
+    std::int64_t key;
+    int tri;
+    int slot;
+    bool operator<(const Corner& o) const {
+      return key != o.key ? key < o.key : tri < o.tri;
+    }
+  };
+  std::vector<Corner> corners;
+  corners.reserve(3 * nt);
+  for (int t = 0; t < nt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = tri_vertices_[t][k];
+      const int b = tri_vertices_[t][(k + 1) % 3];
+      const std::int64_t key =
+          static_cast<std::int64_t>(std::min(a, b)) * nv + std::max(a, b);
+      corners.push_back({key, t, k});
+    }
+  }
+  std::sort(corners.begin(), corners.end());
+  tri_edges_.assign(nt, Eigen::Vector3i::Constant(-1));
+  edge_tris_.reserve(corners.size());
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    if (i == 0 || corners[i].key != corners[i - 1].key) {
+      const int a = static_cast<int>(corners[i].key / nv);
+      const int b = static_cast<int>(corners[i].key % nv);
+      edge_vertices_.emplace_back(a, b);
+      edge_tri_begin_.push_back(static_cast<int>(edge_tris_.size()));
+    }
+    tri_edges_[corners[i].tri][corners[i].slot] =
+        static_cast<int>(edge_vertices_.size()) - 1;
+    edge_tris_.push_back(corners[i].tri);
+  }
+  edge_tri_begin_.push_back(static_cast<int>(edge_tris_.size()));
+}
+
+void CrossSectionMesh::UpdateVisibility(
+    const std::vector<std::uint8_t>& visible) {
+  if (visible.size() != positions_.size()) {
+    throw std::invalid_argument("CrossSectionMesh::UpdateVisibility: " +
+                                std::to_string(visible.size()) + " flags for " +
+                                std::to_string(positions_.size()) +
+                                " vertices");
+  }
+  rep_visible_.assign(positions_.size(), 0);
+  for (std::size_t i = 0; i < positions_.size(); ++i) {
+    if (visible[i]) rep_visible_[rep_[i]] = 1;
+  }
+}
+
+int CrossSectionMesh::num_boundary_edges() const {
+  int count = 0;
+  for (int e = 0; e < num_edges(); ++e) {
+    if (edge_tri_begin_[e + 1] - edge_tri_begin_[e] == 1) ++count;
+  }
+  return count;
+}
+
+CrossSection CrossSectionMesh::Compute(const SectionPlane& plane) const {
+  if (!plane.origin_W.allFinite() || !plane.x_W.allFinite() ||
+      !plane.z_W.allFinite() || !plane.normal_W.allFinite()) {
+    throw std::invalid_argument("CrossSectionMesh::Compute: plane not finite");
+  }
+  if (plane.normal_W.squaredNorm() == 0.0) {
+    throw std::invalid_argument("CrossSectionMesh::Compute: zero normal");
+  }
+  const Eigen::Vector3d& n = plane.normal_W;
+  const Eigen::Vector3d& o = plane.origin_W;
+  const int nt = num_triangles();
+
+  // Signed distances (scaled by |n|) at the representatives; distance 0
+  // counts as positive (the symbolic perturbation).
+  std::vector<double> d(positions_.size(), 0.0);
+  std::vector<std::uint8_t> positive(positions_.size(), 0);
+  for (int v : welded_) {
+    d[v] = n.dot(positions_[v] - o);
+    positive[v] = d[v] >= 0.0;
+  }
+
+  // The two cut edges of every crossed triangle; each yields one segment.
+  std::vector<Eigen::Vector2i> cut(nt);
+  std::vector<std::uint8_t> used(nt, 1);  // Not crossed counts as used.
+  std::vector<int> crossed;
+  for (int t = 0; t < nt; ++t) {
+    const Eigen::Vector3i& tv = tri_vertices_[t];
+    const bool s0 = positive[tv[0]], s1 = positive[tv[1]], s2 = positive[tv[2]];
+    if (s0 == s1 && s1 == s2) continue;
+    int m = 0;
+    if (s0 != s1) cut[t][m++] = tri_edges_[t][0];
+    if (s1 != s2) cut[t][m++] = tri_edges_[t][1];
+    if (s2 != s0) cut[t][m++] = tri_edges_[t][2];
+    used[t] = 0;
+    crossed.push_back(t);
+  }
+
+  auto degree = [&](int e) {
+    return edge_tri_begin_[e + 1] - edge_tri_begin_[e];
+  };
+  auto unused_tri_at = [&](int e) {
+    for (int i = edge_tri_begin_[e]; i < edge_tri_begin_[e + 1]; ++i) {
+      if (!used[edge_tris_[i]]) return edge_tris_[i];
+    }
+    return -1;
+  };
+  // Walks from edge `start` through triangle `t` until a dead end or back at
+  // `start`; returns the cut edges visited (start first) and whether closed.
+  auto walk = [&](int start, int t, std::vector<int>* nodes) {
+    nodes->assign(1, start);
+    int e = start;
+    while (t >= 0) {
+      used[t] = 1;
+      e = cut[t][0] == e ? cut[t][1] : cut[t][0];
+      if (e == start) return true;
+      nodes->push_back(e);
+      t = unused_tri_at(e);
+    }
+    return false;
+  };
+
+  std::vector<std::pair<std::vector<int>, bool>> chains;
+  std::vector<int> forward, backward;
+  auto trace = [&](int start, int t) {
+    if (walk(start, t, &forward)) {
+      chains.emplace_back(forward, true);
+      return;
+    }
+    // Open: extend backwards from the start, where a chain begun mid-way
+    // (or at a non-manifold edge) may continue.
+    for (int tb = unused_tri_at(start); tb >= 0; tb = unused_tri_at(start)) {
+      if (walk(start, tb, &backward)) {
+        chains.emplace_back(backward, true);  // A separate loop.
+        continue;
+      }
+      std::reverse(backward.begin(), backward.end());
+      backward.insert(backward.end(), forward.begin() + 1, forward.end());
+      forward.swap(backward);
+      break;
+    }
+    chains.emplace_back(forward, false);
+  };
+  // Chain ends first (odd degree: open or non-manifold edges), then loops.
+  for (int t : crossed) {
+    for (int k = 0; k < 2; ++k) {
+      if (!used[t] && degree(cut[t][k]) % 2 == 1) trace(cut[t][k], t);
+    }
+  }
+  for (int t : crossed) {
+    if (!used[t]) trace(cut[t][0], t);
+  }
+
+  CrossSection result;
+  const double n_norm = n.norm();
+  for (auto& [nodes, closed_walk] : chains) {
+    CrossSectionPolyline poly;
+    poly.closed = closed_walk;
+    int last_vertex = -1;  // Mesh vertex of the previous cut, if on one.
+    for (int e : nodes) {
+      const int a = edge_vertices_[e][0];
+      const int b = edge_vertices_[e][1];
+      CrossSectionVertex cv;
+      // Only a positive end can be at distance 0, so at most one is.
+      const int on = d[a] == 0.0 ? a : (d[b] == 0.0 ? b : -1);
+      if (on >= 0) {
+        if (on == last_vertex) continue;
+        cv.vertex_a = cv.vertex_b = on;
+        cv.t = 0.0;
+        cv.p_W = positions_[on];
+        cv.visible = rep_visible_[on];
+      } else {
+        cv.vertex_a = a;
+        cv.vertex_b = b;
+        cv.t = d[a] / (d[a] - d[b]);
+        cv.p_W = positions_[a] + cv.t * (positions_[b] - positions_[a]);
+        cv.visible = rep_visible_[a] && rep_visible_[b];
+      }
+      last_vertex = on;
+      const Eigen::Vector3d r = cv.p_W - o;
+      cv.x = r.dot(plane.x_W);
+      cv.z = r.dot(plane.z_W);
+      poly.vertices.push_back(cv);
+    }
+    auto& vs = poly.vertices;
+    if (poly.closed && vs.size() > 1 && vs.front().on_mesh_vertex() &&
+        vs.back().on_mesh_vertex() &&
+        vs.front().vertex_a == vs.back().vertex_a) {
+      vs.pop_back();
+    }
+    if (vs.size() < 2) continue;             // The plane only touches a vertex.
+    if (vs.size() < 3) poly.closed = false;  // A sliver along one edge.
+
+    // Orientation: turning sense about the vertex centroid (for a loop, twice
+    // its signed area) must be positive about normal_W.
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& v : vs) c += v.p_W;
+    c /= static_cast<double>(vs.size());
+    double turning = 0.0;
+    const int m = poly.num_segments();
+    for (int j = 0; j < m; ++j) {
+      const Eigen::Vector3d& p = vs[j].p_W;
+      const Eigen::Vector3d& q = vs[(j + 1) % vs.size()].p_W;
+      turning += ((p - c).cross(q - c)).dot(n) / n_norm;
+    }
+    if (turning < 0.0) {
+      std::reverse(vs.begin(), vs.end());
+      // Keep the loop's start vertex first.
+      if (poly.closed) std::rotate(vs.begin(), vs.end() - 1, vs.end());
+    }
+    result.polylines.push_back(std::move(poly));
+  }
+  return result;
+}
+
+CrossSection ComputeCrossSection(const TriangleMesh& mesh_W,
+                                 const SectionPlane& plane,
+                                 const CrossSectionRequest& request) {
+  return CrossSectionMesh(mesh_W, request).Compute(plane);
+}
+
+PolylinePoint ClosestPointOnPolyline(const CrossSectionPolyline& polyline,
+                                     const Eigen::Vector3d& p_W) {
+  const int n = polyline.num_vertices();
+  if (n == 0) {
+    throw std::invalid_argument("ClosestPointOnPolyline: empty polyline");
+  }
+  const auto& vs = polyline.vertices;
+  PolylinePoint best;
+  if (n == 1) {
+    best.segment = 0;
+    best.p_W = vs[0].p_W;
+    best.distance = (best.p_W - p_W).norm();
+    return best;
+  }
+  double best_d2 = std::numeric_limits<double>::infinity();
+  const int m = polyline.num_segments();
+  for (int j = 0; j < m; ++j) {
+    const Eigen::Vector3d& a = vs[j].p_W;
+    const Eigen::Vector3d ab = vs[(j + 1) % n].p_W - a;
+    const double len2 = ab.squaredNorm();
+    const double u =
+        len2 > 0.0 ? std::clamp((p_W - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector3d q = a + u * ab;
+    const double d2 = (q - p_W).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best.segment = j;
+      best.u = u;
+      best.p_W = q;
+    }
+  }
+  // The end of a segment is the start of the next one, if there is one.
+  if (best.u == 1.0 && (polyline.closed || best.segment + 1 < m)) {
+    best.segment = (best.segment + 1) % n;
+    best.u = 0.0;
+  }
+  best.parameter = best.segment + best.u;
+  best.distance = std::sqrt(best_d2);
+  if (polyline.closed) {
+    best.next_vertex = (best.segment + 1) % n;
+  } else {
+    best.next_vertex = best.u < 1.0 ? best.segment + 1 : -1;
+  }
+  return best;
+}
+
+std::vector<int> VerticesAhead(const CrossSectionPolyline& polyline,
+                               const PolylinePoint& from) {
+  const int n = polyline.num_vertices();
+  if (from.segment < 0 || from.segment >= n) {
+    throw std::invalid_argument(
+        "VerticesAhead: segment " + std::to_string(from.segment) +
+        " is not a vertex of a polyline of " + std::to_string(n));
+  }
+  std::vector<int> ahead;
+  if (polyline.closed) {
+    for (int i = 1; i < n; ++i) ahead.push_back((from.segment + i) % n);
+  } else if (from.next_vertex >= 0) {
+    for (int i = from.next_vertex; i < n; ++i) ahead.push_back(i);
+  }
+  return ahead;
+}
+
+PolylineSelection SelectWrappedPolyline(
+    const CrossSection& section, const Eigen::Vector3d& p_W,
+    const PolylineSelectionRequest& request) {
+  PolylineSelection best;
+  double best_extent = -1.0;
+  for (int i = 0; i < static_cast<int>(section.polylines.size()); ++i) {
+    const CrossSectionPolyline& poly = section.polylines[i];
+    if (poly.vertices.empty()) continue;
+    const PolylinePoint closest = ClosestPointOnPolyline(poly, p_W);
+    Eigen::Vector3d lo = poly.vertices[0].p_W, hi = lo;
+    for (const auto& v : poly.vertices) {
+      lo = lo.cwiseMin(v.p_W);
+      hi = hi.cwiseMax(v.p_W);
+    }
+    const double extent = (hi - lo).norm();
+    bool better = best.index < 0;
+    if (!better) {
+      const double gap = closest.distance - best.closest.distance;
+      better = gap < -request.tie_tolerance ||
+               (std::abs(gap) <= request.tie_tolerance && extent > best_extent);
+    }
+    if (better) {
+      best.index = i;
+      best.closest = closest;
+      best_extent = extent;
+    }
+  }
+  return best;
+}
+
+}  // namespace tendril::planner

@@ -1,0 +1,658 @@
+#include "tendril/geometry/feasibility_checker.h"
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "arc_cover.h"
+#include "mesh_bvh.h"
+#include "tendril/geometry/segment_distance.h"
+#include "tendril/model/configuration.h"
+#include "tendril/model/kinematics.h"
+
+namespace tendril::planner {
+namespace {
+
+Eigen::AlignedBox3d TransformedBox(const Eigen::Isometry3d& X_WO,
+                                   const Eigen::Vector3d& lo_O,
+                                   const Eigen::Vector3d& hi_O) {
+  Eigen::AlignedBox3d box;
+  box.setEmpty();
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p((corner & 1) ? hi_O.x() : lo_O.x(),
+                            (corner & 2) ? hi_O.y() : lo_O.y(),
+                            (corner & 4) ? hi_O.z() : lo_O.z());
+    box.extend(X_WO * p);
+  }
+  return box;
+}
+
+bool BoxesOverlap(const Eigen::AlignedBox3d& a, double inflate,
+                  const Eigen::AlignedBox3d& b) {
+  return (a.min().array() - inflate <= b.max().array()).all() &&
+         (b.min().array() <= a.max().array() + inflate).all();
+}
+
+// Whether the capsule (or sphere, for a point) of radius r around [p0, p1]
+// meets the geometry, according to fcl::collide.
+bool FclCapsuleHits(const fcl::CollisionGeometryd& geometry,
+                    const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& p0_W,
+                    const Eigen::Vector3d& p1_W, double r) {
+  const fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::Transform3d X_WC = fcl::Transform3d::Identity();
+  const Eigen::Vector3d axis = p1_W - p0_W;
+  const double len = axis.norm();
+  if (len < 1e-12) {
+    const fcl::Sphered sphere(r);
+    X_WC.translation() = p0_W;
+    return fcl::collide(&sphere, X_WC, &geometry, X_WO, request, result) > 0;
+  }
+  const fcl::Capsuled capsule(r, len);
+  X_WC.linear() =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis)
+          .toRotationMatrix();
+  X_WC.translation() = 0.5 * (p0_W + p1_W);
+  return fcl::collide(&capsule, X_WC, &geometry, X_WO, request, result) > 0;
+}
+
+double ChordFraction(const ArcCover::Piece& piece, const Eigen::Vector3d& p) {
+  const double len = (piece.p1_W - piece.p0_W).norm();
+  return len > 0.0 ? std::min(1.0, (p - piece.p0_W).norm() / len) : 0.0;
+}
+
+void RecordIssue(const ArcCover& cover, const PieceHit& hit, bool body,
+                 SectionIssue* issue) {
+  // The body location wins: the body case's repair subsumes the tip's.
+  if (body || !issue->at_body) {
+    issue->arc_length = cover.ArcLengthAt(hit);
+    issue->point_W = cover.PointAt(issue->arc_length);
+  }
+  (body ? issue->at_body : issue->at_tip) = true;
+}
+
+}  // namespace
+
+struct FeasibilityWorkspace::Buffers {
+  std::vector<ArcCover> covers;
+  std::vector<Eigen::AlignedBox3d> section_bounds;
+  std::vector<signed char> pair_state;
+  MeshBvhScratch mesh_scratch;
+  std::vector<int> piece_stack;
+  std::vector<std::pair<int, int>> pair_stack;
+  std::vector<MeshBvh::NearRecord> near_records;
+};
+
+FeasibilityWorkspace::FeasibilityWorkspace()
+    : buffers_(std::make_unique<Buffers>()) {}
+FeasibilityWorkspace::~FeasibilityWorkspace() = default;
+FeasibilityWorkspace::FeasibilityWorkspace(const FeasibilityWorkspace&)
+    : FeasibilityWorkspace() {}
+FeasibilityWorkspace& FeasibilityWorkspace::operator=(
+    const FeasibilityWorkspace&) {
+  return *this;
+}
+FeasibilityWorkspace::FeasibilityWorkspace(FeasibilityWorkspace&&) noexcept =
+    default;
+FeasibilityWorkspace& FeasibilityWorkspace::operator=(
+    FeasibilityWorkspace&&) noexcept = default;
+
+FeasibilityChecker::FeasibilityChecker(const Scene& scene,
+                                       const FeasibilityOptions& options)
+    : arm_(scene.arm), contact_(scene.contact), options_(options) {
+  if (!(options.resolution > 0.0 && options.resolution <= 5e-4)) {
+    throw std::invalid_argument(
+        "FeasibilityChecker: resolution must be in (0, 0.0005] m");
+  }
+  if (!(options.tip_zone_radii >= 0.0 && options.tip_zone_fraction >= 0.0 &&
+        options.tip_zone_fraction <= 1.0)) {
+    throw std::invalid_argument("FeasibilityChecker: bad tip zone options");
+  }
+  if (!(options.contact_piece_length > 0.0 &&
+        options.contact_cluster_length > 0.0)) {
+    throw std::invalid_argument(
+        "FeasibilityChecker: contact piece and cluster lengths must be > 0");
+  }
+  if (!(contact_.penetration_tolerance >= 0.0 && contact_.distance >= 0.0)) {
+    throw std::invalid_argument(
+        "FeasibilityChecker: contact distance and penetration tolerance must "
+        "be ≥ 0");
+  }
+  for (int k = 0; k < arm_.num_sections(); ++k) {
+    if (!(arm_.sections[k].radius > contact_.penetration_tolerance)) {
+      throw std::invalid_argument(
+          "FeasibilityChecker: section " + std::to_string(k + 1) +
+          "'s radius must exceed the penetration tolerance");
+    }
+  }
+  target_ = std::make_shared<const MeshBvh>(scene.target.mesh_W);
+  for (const Obstacle& o : scene.obstacles) {
+    ObstacleEntry e;
+    e.name = o.name;
+    switch (o.shape) {
+      case Obstacle::Shape::kBox:
+        if (!(o.box_size.minCoeff() > 0.0)) {
+          throw std::invalid_argument("FeasibilityChecker: box '" + o.name +
+                                      "' needs positive extents");
+        }
+        e.kind = ObstacleEntry::Kind::kBox;
+        e.X_WO = o.X_WO;
+        e.half_extents = 0.5 * o.box_size;
+        e.geometry = std::make_shared<fcl::Boxd>(o.box_size);
+        e.bounds_W = TransformedBox(e.X_WO, -e.half_extents, e.half_extents);
+        break;
+      case Obstacle::Shape::kCylinder: {
+        if (!(o.cylinder_radius > 0.0 && o.cylinder_length > 0.0)) {
+          throw std::invalid_argument("FeasibilityChecker: cylinder '" +
+                                      o.name + "' needs positive sizes");
+        }
+        e.kind = ObstacleEntry::Kind::kCylinder;
+        e.X_WO = o.X_WO;
+        e.radius = o.cylinder_radius;
+        e.half_length = 0.5 * o.cylinder_length;
+        e.geometry =
+            std::make_shared<fcl::Cylinderd>(e.radius, o.cylinder_length);
+        const Eigen::Vector3d half(e.radius, e.radius, e.half_length);
+        e.bounds_W = TransformedBox(e.X_WO, -half, half);
+        break;
+      }
+      case Obstacle::Shape::kMesh:
+        if (o.mesh_W.triangles.empty()) {
+          throw std::invalid_argument("FeasibilityChecker: mesh obstacle '" +
+                                      o.name + "' has no triangles");
+        }
+        // mesh_W is already in W.
+        e.kind = ObstacleEntry::Kind::kMesh;
+        e.X_WO = Eigen::Isometry3d::Identity();
+        e.mesh = std::make_shared<const MeshBvh>(o.mesh_W);
+        e.geometry = e.mesh->model();
+        e.bounds_W = e.mesh->bounds_W();
+        break;
+    }
+    if (options_.use_fcl_for_primitives &&
+        e.kind != ObstacleEntry::Kind::kMesh) {
+      e.kind = ObstacleEntry::Kind::kFcl;
+    }
+    e.X_OW = e.X_WO.inverse();
+    e.geometry->computeLocalAABB();
+    obstacles_.push_back(std::move(e));
+  }
+}
+
+int FeasibilityChecker::AddObstacle(
+    const std::string& name, std::shared_ptr<fcl::CollisionGeometryd> geometry,
+    const Eigen::Isometry3d& X_WO) {
+  if (geometry == nullptr) {
+    throw std::invalid_argument("FeasibilityChecker::AddObstacle: '" + name +
+                                "' has no geometry");
+  }
+  geometry->computeLocalAABB();
+  ObstacleEntry e;
+  e.name = name;
+  e.kind = ObstacleEntry::Kind::kFcl;
+  e.X_WO = X_WO;
+  e.X_OW = X_WO.inverse();
+  e.bounds_W = TransformedBox(X_WO, geometry->aabb_local.min_,
+                              geometry->aabb_local.max_);
+  e.geometry = std::move(geometry);
+  obstacles_.push_back(std::move(e));
+  return static_cast<int>(obstacles_.size()) - 1;
+}
+
+double FeasibilityChecker::TipZoneLength(int section, double length) const {
+  const double w = arm_.sections.at(section).radius;
+  return std::min(length, std::max(options_.tip_zone_radii * w,
+                                   options_.tip_zone_fraction * length));
+}
+
+FeasibilityResult FeasibilityChecker::Check(
+    const Configuration& C, const FeasibilityRequest& request) const {
+  return Check(C, request, &own_workspace_);
+}
+
+FeasibilityResult FeasibilityChecker::Check(
+    const Configuration& C, const FeasibilityRequest& request,
+    FeasibilityWorkspace* workspace) const {
+  FeasibilityResult result;
+  CheckImpl(C, request, &result, workspace->buffers_.get());
+  return result;
+}
+
+bool FeasibilityChecker::IsFeasible(const Configuration& C) const {
+  return IsFeasible(C, &own_workspace_);
+}
+
+bool FeasibilityChecker::IsFeasible(const Configuration& C,
+                                    FeasibilityWorkspace* workspace) const {
+  FeasibilityRequest request;
+  request.verdict_only = true;
+  return CheckImpl(C, request, nullptr, workspace->buffers_.get());
+}
+
+PieceHit FeasibilityChecker::FindObstacleHit(const ObstacleEntry& o,
+                                             ArcCover* cover,
+                                             const std::vector<int>& tops,
+                                             double radius, Buffers* ws) const {
+  if (tops.empty()) return {};
+  const double leaf = 0.5 * options_.resolution;
+  if (o.kind == ObstacleEntry::Kind::kMesh) {
+    return o.mesh->FindWithin(cover, tops, radius, leaf, &ws->mesh_scratch);
+  }
+  std::vector<int>& stack = ws->piece_stack;
+  stack.assign(tops.rbegin(), tops.rend());
+  while (!stack.empty()) {
+    const int pi = stack.back();
+    stack.pop_back();
+    const ArcCover::Piece& piece = cover->piece(pi);
+    const double h = piece.sagitta;
+    bool hit_outer = false;
+    bool hit_inner = false;
+    double fraction = 0.5;  // FCL does not say where.
+    switch (o.kind) {
+      case ObstacleEntry::Kind::kBox: {
+        const Eigen::Vector3d p0_O = o.X_OW * piece.p0_W;
+        const ClosestPoints cp =
+            SegmentBoxClosest(p0_O, o.X_OW * piece.p1_W, o.half_extents);
+        hit_outer = cp.distance < radius + h;
+        hit_inner = cp.distance < radius - h;
+        fraction = ChordFraction(piece, o.X_WO * cp.p);
+        break;
+      }
+      case ObstacleEntry::Kind::kCylinder: {
+        const ClosestPoints cp =
+            SegmentCylinderClosest(o.X_OW * piece.p0_W, o.X_OW * piece.p1_W,
+                                   o.radius, o.half_length, radius - h);
+        hit_outer = cp.distance < radius + h;
+        hit_inner = cp.distance < radius - h;
+        fraction = ChordFraction(piece, o.X_WO * cp.p);
+        break;
+      }
+      default:
+        hit_outer = FclCapsuleHits(*o.geometry, o.X_WO, piece.p0_W, piece.p1_W,
+                                   radius + h);
+        hit_inner = hit_outer && radius - h > 0.0 &&
+                    FclCapsuleHits(*o.geometry, o.X_WO, piece.p0_W, piece.p1_W,
+                                   radius - h);
+        break;
+    }
+    if (!hit_outer) continue;
+    if (hit_inner || h <= leaf) return {pi, fraction};
+    const int c = cover->Split(pi);
+    stack.push_back(c + 1);
+    stack.push_back(c);
+  }
+  return {};
+}
+
+bool FeasibilityChecker::SectionsCollide(int i, int j, Buffers* ws) const {
+  ArcCover& A = ws->covers[i];
+  ArcCover& B = ws->covers[j];
+  const double R = arm_.sections[i].radius + arm_.sections[j].radius;
+  const double leaf = 0.5 * options_.resolution;
+  auto& stack = ws->pair_stack;
+  stack.clear();
+  for (int a : A.all_tops()) {
+    for (int b : B.all_tops()) stack.emplace_back(a, b);
+  }
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    const ArcCover::Piece& pa = A.piece(a);
+    const ArcCover::Piece& pb = B.piece(b);
+    const double ha = pa.sagitta;
+    const double hb = pb.sagitta;
+    const double H = ha + hb;
+    const Eigen::Vector3d ma = 0.5 * (pa.p0_W + pa.p1_W);
+    const Eigen::Vector3d mb = 0.5 * (pb.p0_W + pb.p1_W);
+    const double reach = pa.bounding_radius + pb.bounding_radius + R;
+    if ((ma - mb).squaredNorm() >= reach * reach) continue;
+    const double d =
+        SegmentSegmentClosest(pa.p0_W, pa.p1_W, pb.p0_W, pb.p1_W).distance;
+    if (d >= R + H) continue;
+    if (d < R - H || H <= leaf) return true;
+    if (ha >= hb) {
+      const int c = A.Split(a);
+      stack.emplace_back(c + 1, b);
+      stack.emplace_back(c, b);
+    } else {
+      const int c = B.Split(b);
+      stack.emplace_back(a, c + 1);
+      stack.emplace_back(a, c);
+    }
+  }
+  return false;
+}
+
+void FeasibilityChecker::CollectContacts(int section,
+                                         std::vector<Contact>* contacts,
+                                         Buffers* ws) const {
+  ArcCover& cover = ws->covers[section];
+  const double w = arm_.sections[section].radius;
+  auto& records = ws->near_records;
+  records.clear();
+  target_->CollectNear(&cover, cover.all_tops(), w + contact_.distance,
+                       0.5 * options_.resolution, options_.contact_piece_length,
+                       &ws->mesh_scratch, &records);
+  if (records.empty()) return;
+  std::sort(records.begin(), records.end(),
+            [&](const MeshBvh::NearRecord& x, const MeshBvh::NearRecord& y) {
+              return cover.piece(x.piece).t0 < cover.piece(y.piece).t0;
+            });
+  auto emit = [&](const MeshBvh::NearRecord& rec) {
+    // Alternate nearest-point projections between the arc and the triangle;
+    // each step can only shorten the pair's distance.
+    Eigen::Vector3d q = rec.q_W;
+    double t = 0.0;
+    Eigen::Vector3d c;
+    for (int iter = 0; iter < 2; ++iter) {
+      t = cover.ClosestArcLength(q);
+      c = cover.PointAt(t);
+      q = target_->ClosestPointOnTriangle(rec.triangle, c);
+    }
+    t = cover.ClosestArcLength(q);
+    c = cover.PointAt(t);
+    const double dist = (c - q).norm();
+    const double gap = dist - w;
+    if (!(gap < contact_.distance)) return;
+    Contact contact;
+    contact.section = section;
+    contact.arc_length = t;
+    contact.point_W = q;
+    contact.backbone_point_W = c;
+    contact.gap = gap;
+    if (dist > 1e-12) {
+      contact.normal_W = (c - q) / dist;
+    } else {
+      // The backbone touches the surface: fall back on the face normal,
+      // turned toward the chord's side.
+      contact.normal_W = target_->TriangleNormal(rec.triangle);
+      if (contact.normal_W.dot(rec.p_W - q) < 0.0) contact.normal_W *= -1.0;
+    }
+    contacts->push_back(contact);
+  };
+  const int count = static_cast<int>(records.size());
+  int i = 0;
+  while (i < count) {
+    const double chunk_t0 = cover.piece(records[i].piece).t0;
+    int best = i;
+    int j = i + 1;
+    while (j < count &&
+           cover.piece(records[j].piece).t0 ==
+               cover.piece(records[j - 1].piece).t1 &&
+           cover.piece(records[j].piece).t1 - chunk_t0 <=
+               options_.contact_cluster_length + 1e-9) {
+      if (records[j].distance < records[best].distance) best = j;
+      ++j;
+    }
+    emit(records[best]);
+    i = j;
+  }
+}
+
+bool FeasibilityChecker::CheckImpl(const Configuration& C,
+                                   const FeasibilityRequest& request,
+                                   FeasibilityResult* result,
+                                   Buffers* ws) const {
+  const int n = arm_.num_sections();
+  if (static_cast<int>(C.size()) != n) {
+    throw std::invalid_argument("FeasibilityChecker: configuration has " +
+                                std::to_string(C.size()) +
+                                " sections, the arm has " + std::to_string(n));
+  }
+  for (int k = 0; k < n; ++k) {
+    if (!(C[k].length >= 0.0 && C[k].curvature >= 0.0 &&
+          std::isfinite(C[k].length) && std::isfinite(C[k].curvature) &&
+          std::isfinite(C[k].phi))) {
+      throw std::invalid_argument(
+          "FeasibilityChecker: section " + std::to_string(k + 1) +
+          " needs a finite length ≥ 0, curvature ≥ 0 and phi");
+    }
+  }
+  ++num_checks_.value;
+  ws->covers.resize(n);
+  ws->section_bounds.resize(n);
+  const ArmFrames frames = ComputeFrames(arm_, C);
+  for (int k = 0; k < n; ++k) {
+    ArcCover& cover = ws->covers[k];
+    cover.Reset(frames.X_WS[k], C[k].curvature, C[k].length,
+                TipZoneLength(k, C[k].length));
+    Eigen::AlignedBox3d& box = ws->section_bounds[k];
+    box.setEmpty();
+    for (int top : cover.all_tops()) {
+      const ArcCover::Piece& p = cover.piece(top);
+      box.extend((p.p0_W.cwiseMin(p.p1_W).array() - p.sagitta).matrix());
+      box.extend((p.p0_W.cwiseMax(p.p1_W).array() + p.sagitta).matrix());
+    }
+  }
+  ws->pair_state.assign(n * n, -1);
+  if (result != nullptr) {
+    result->feasible = true;
+    result->first_infeasible_section = -1;
+    result->sections.assign(n, SectionFeasibility());
+    result->contacts.clear();
+  }
+  const double leaf = 0.5 * options_.resolution;
+  bool feasible = true;
+  SectionFeasibility scratch_section;
+  for (int k = 0; k < n; ++k) {
+    ArcCover& cover = ws->covers[k];
+    const double w = arm_.sections[k].radius;
+    SectionFeasibility& sf =
+        result != nullptr ? result->sections[k] : scratch_section;
+    sf.checked = true;
+    auto stop_now = [&]() {
+      if (result != nullptr) {
+        result->feasible = false;
+        result->first_infeasible_section = k;
+      }
+      return false;
+    };
+
+    for (int oi = 0; oi < num_obstacles(); ++oi) {
+      const ObstacleEntry& o = obstacles_[oi];
+      if (!BoxesOverlap(ws->section_bounds[k], w, o.bounds_W)) continue;
+      const PieceHit body =
+          FindObstacleHit(o, &cover, cover.body_tops(), w, ws);
+      if (body.found()) RecordIssue(cover, body, true, &sf.obstacle);
+      if (body.found() && request.verdict_only) {
+        sf.obstacles.push_back(oi);
+        return stop_now();
+      }
+      const PieceHit tip = FindObstacleHit(o, &cover, cover.tip_tops(), w, ws);
+      if (tip.found()) RecordIssue(cover, tip, false, &sf.obstacle);
+      if (body.found() || tip.found()) {
+        sf.obstacles.push_back(oi);
+        if (request.verdict_only) return stop_now();
+      }
+    }
+
+    const double r_pen = w - contact_.penetration_tolerance;
+    if (!cover.body_tops().empty()) {
+      const PieceHit body = target_->FindWithin(&cover, cover.body_tops(),
+                                                r_pen, leaf, &ws->mesh_scratch);
+      if (body.found()) {
+        RecordIssue(cover, body, true, &sf.penetration);
+        if (request.verdict_only) return stop_now();
+      }
+    }
+    const PieceHit tip = target_->FindWithin(&cover, cover.tip_tops(), r_pen,
+                                             leaf, &ws->mesh_scratch);
+    if (tip.found()) {
+      RecordIssue(cover, tip, false, &sf.penetration);
+      if (request.verdict_only) return stop_now();
+    }
+
+    for (int j = 0; j < n; ++j) {
+      if (std::abs(j - k) < 2) continue;
+      signed char& state = ws->pair_state[std::min(j, k) * n + std::max(j, k)];
+      if (state < 0) state = SectionsCollide(k, j, ws) ? 1 : 0;
+      if (state == 1) {
+        sf.self_collisions.push_back(j);
+        if (request.verdict_only) return stop_now();
+      }
+    }
+
+    if (request.compute_contacts && result != nullptr) {
+      CollectContacts(k, &result->contacts, ws);
+    }
+    if (!sf.feasible()) {
+      feasible = false;
+      if (result != nullptr) {
+        result->feasible = false;
+        if (result->first_infeasible_section < 0) {
+          result->first_infeasible_section = k;
+        }
+      }
+      if (request.stop_at_first_infeasible_section) break;
+    }
+  }
+  return feasible;
+}
+
+double FeasibilityChecker::MotionSpeedBound(const Configuration& A,
+                                            const Configuration& B) const {
+  const int n = arm_.num_sections();
+  if (static_cast<int>(A.size()) != n || static_cast<int>(B.size()) != n) {
+    throw std::invalid_argument(
+        "FeasibilityChecker::MotionSpeedBound: wrong number of sections");
+  }
+  // Λ_j: the longest arc from section j's base to the arm's tip on the line
+  // (lengths are linear in u, so the larger end bounds them).
+  std::vector<double> reach(n + 1, 0.0);
+  for (int j = n - 1; j >= 0; --j) {
+    reach[j] = reach[j + 1] + std::max(A[j].length, B[j].length);
+  }
+  // Each factor of the frame chain moves downstream points by at most its
+  // translation speed plus its turning speed times the lever arm, and a lever
+  // arm is never longer than the arc behind it. Per section j (d/du):
+  //   Rz(φ_j): turns by |Δφ| about an axis through p_{j−1}: |Δφ| Λ_j;
+  //   r(κ, σs) inside the section: |∂r/∂κ| ≤ s²/2, |∂r/∂t| = 1;
+  //   Ry(κs) at the tip: turns by |Δκ s + κ Δs| about p_j: · Λ_{j+1}.
+  double v = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double s = std::max(A[j].length, B[j].length);
+    const double kappa = std::max(A[j].curvature, B[j].curvature);
+    const double ds = std::abs(B[j].length - A[j].length);
+    const double dk = std::abs(B[j].curvature - A[j].curvature);
+    const double dphi = std::abs(WrapAngle(B[j].phi - A[j].phi));
+    v += dphi * reach[j] + ds + 0.5 * s * s * dk +
+         (dk * s + kappa * ds) * reach[j + 1];
+  }
+  return v;
+}
+
+namespace {
+
+// An upper bound on the distance from o to any point of section k's arc.
+double FarthestBound(const ArmFrames& frames, const Configuration& C, int k,
+                     const Eigen::Vector3d& o) {
+  const double s = C[k].length;
+  const double kappa = C[k].curvature;
+  const double ends =
+      std::max((frames.base(k) - o).norm(), (frames.tip(k) - o).norm());
+  const double theta = kappa * s;
+  if (theta <= M_PI) {
+    // Each arc point is within the sagitta of a chord point, and the chord's
+    // farthest point from o is an end.
+    const double half = std::sin(0.25 * theta);
+    return ends + (kappa > 0.0 ? 2.0 * half * half / kappa : 0.0);
+  }
+  const std::optional<SectionCircle> circle =
+      ComputeSectionCircle(frames, C, k);
+  return std::min((circle->center_W - o).norm() + circle->radius,
+                  (frames.base(k) - o).norm() + s);
+}
+
+}  // namespace
+
+double FeasibilityChecker::MotionStepLength(const Configuration& A,
+                                            const Configuration& B, double u,
+                                            double max_displacement) const {
+  const int n = arm_.num_sections();
+  const double v_max = MotionSpeedBound(A, B);
+  if (!(v_max > 0.0)) return std::numeric_limits<double>::infinity();
+  const Configuration Q = Interpolate(A, B, u);
+  const ArmFrames frames = ComputeFrames(arm_, Q);
+  // lever_phi[j]: farthest point of sections ≥ j from p_{j−1};
+  // lever_tip[j]: farthest point of sections > j from p_j.
+  std::vector<double> lever_phi(n, 0.0), lever_tip(n, 0.0);
+  for (int j = 0; j < n; ++j) {
+    for (int m = j; m < n; ++m) {
+      lever_phi[j] =
+          std::max(lever_phi[j], FarthestBound(frames, Q, m, frames.base(j)));
+      if (m > j) {
+        lever_tip[j] =
+            std::max(lever_tip[j], FarthestBound(frames, Q, m, frames.tip(j)));
+      }
+    }
+  }
+  // Speed at u + τ ≤ a + b τ: each lever arm grows by at most 2 v_max τ
+  // (both its ends move at most v_max), the rest is as in MotionSpeedBound.
+  double a = 0.0, turn = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double s = std::max(A[j].length, B[j].length);
+    const double kappa = std::max(A[j].curvature, B[j].curvature);
+    const double ds = std::abs(B[j].length - A[j].length);
+    const double dk = std::abs(B[j].curvature - A[j].curvature);
+    const double dphi = std::abs(WrapAngle(B[j].phi - A[j].phi));
+    const double tip_turn = dk * s + kappa * ds;
+    a += dphi * lever_phi[j] + ds + 0.5 * s * s * dk + tip_turn * lever_tip[j];
+    turn += dphi + tip_turn;
+  }
+  const double b = 2.0 * v_max * turn;
+  // The path length over [u, u + Δ] is ≤ aΔ + bΔ²/2; make it ≤ δ.
+  if (b <= 0.0)
+    return a > 0.0 ? max_displacement / a
+                   : std::numeric_limits<double>::infinity();
+  return (std::sqrt(a * a + 2.0 * b * max_displacement) - a) / b;
+}
+
+MotionResult FeasibilityChecker::CheckMotion(
+    const Configuration& A, const Configuration& B,
+    const MotionRequest& request) const {
+  return CheckMotion(A, B, request, &own_workspace_);
+}
+
+MotionResult FeasibilityChecker::CheckMotion(
+    const Configuration& A, const Configuration& B,
+    const MotionRequest& request, FeasibilityWorkspace* workspace) const {
+  if (!(request.max_displacement > 0.0)) {
+    throw std::invalid_argument(
+        "FeasibilityChecker::CheckMotion: max_displacement must be > 0");
+  }
+  MotionResult out;
+  auto check = [&](double u) {
+    ++out.num_samples;
+    if (IsFeasible(Interpolate(A, B, u), workspace)) {
+      out.last_feasible_u = u;
+      return true;
+    }
+    out.feasible = false;
+    out.first_infeasible_u = u;
+    return false;
+  };
+  if (request.check_start && !check(0.0)) return out;
+  double u = 0.0;
+  while (u < 1.0) {
+    const double step = MotionStepLength(A, B, u, request.max_displacement);
+    u = step >= 1.0 - u ? 1.0 : u + step;
+    if (++out.num_intervals > 1000000) {
+      throw std::invalid_argument(
+          "FeasibilityChecker::CheckMotion: the motion needs more than 1e6 "
+          "samples");
+    }
+    if (!check(u)) return out;
+  }
+  return out;
+}
+
+}  // namespace tendril::planner

@@ -1,0 +1,231 @@
+#include "mesh_bvh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "tendril/geometry/segment_distance.h"
+
+namespace tendril::planner {
+
+MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
+  if (mesh_W.triangles.empty()) {
+    throw std::invalid_argument("MeshBvh: the mesh has no triangles");
+  }
+  const int nv = mesh_W.num_vertices();
+  std::vector<fcl::Vector3d> vertices(mesh_W.vertices.begin(),
+                                      mesh_W.vertices.end());
+  std::vector<fcl::Triangle> triangles;
+  triangles.reserve(mesh_W.triangles.size());
+  for (const Eigen::Vector3i& t : mesh_W.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      if (t[k] < 0 || t[k] >= nv) {
+        throw std::invalid_argument("MeshBvh: triangle vertex index " +
+                                    std::to_string(t[k]) + " out of range");
+      }
+    }
+    triangles.emplace_back(t[0], t[1], t[2]);
+  }
+  model_ = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  if (model_->beginModel(static_cast<int>(triangles.size()), nv) !=
+          fcl::BVH_OK ||
+      model_->addSubModel(vertices, triangles) != fcl::BVH_OK ||
+      model_->endModel() != fcl::BVH_OK) {
+    throw std::invalid_argument("MeshBvh: FCL could not build the hierarchy");
+  }
+  model_->computeLocalAABB();
+
+  // Leaves name the triangle by its index in tri_indices, which FCL keeps in
+  // input order.
+  triangles_.resize(model_->num_tris);
+  for (int i = 0; i < model_->num_tris; ++i) {
+    const fcl::Triangle& t = model_->tri_indices[i];
+    Triangle& tri = triangles_[i];
+    tri.a = model_->vertices[t[0]];
+    tri.b = model_->vertices[t[1]];
+    tri.c = model_->vertices[t[2]];
+    const Eigen::Vector3d n = (tri.b - tri.a).cross(tri.c - tri.a);
+    const double len = n.norm();
+    tri.n = len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+  }
+  nodes_.resize(model_->getNumBVs());
+  for (int i = 0; i < model_->getNumBVs(); ++i) {
+    const fcl::BVNode<fcl::OBBRSSd>& bv = model_->getBV(i);
+    Node& node = nodes_[i];
+    node.R_WB = bv.bv.obb.axis;
+    node.center_W = bv.bv.obb.To;
+    node.half_extents = bv.bv.obb.extent;
+    node.radius = node.half_extents.norm();
+    if (bv.isLeaf()) {
+      node.child = -(bv.primitiveId() + 1);
+    } else {
+      node.child = bv.leftChild();
+      if (bv.rightChild() != node.child + 1) {
+        throw std::logic_error("MeshBvh: unexpected FCL node layout");
+      }
+    }
+  }
+  bounds_W_.setEmpty();
+  for (const Eigen::Vector3d& v : mesh_W.vertices) bounds_W_.extend(v);
+}
+
+bool MeshBvh::CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
+                                const Eigen::Vector3d& p1_W, double radius) {
+  const Eigen::Vector3d a = node.R_WB.transpose() * (p0_W - node.center_W);
+  const Eigen::Vector3d b = node.R_WB.transpose() * (p1_W - node.center_W);
+  const Eigen::Vector3d m = 0.5 * (a + b);
+  const Eigen::Vector3d u = 0.5 * (b - a);
+  const Eigen::Vector3d& e = node.half_extents;
+  // The capsule's projection on any axis is the segment's widened by r.
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(m[k]) > e[k] + std::abs(u[k]) + radius) return false;
+  }
+  const Eigen::Vector3d au = u.cwiseAbs();
+  // Axes u × x̂, u × ŷ, u × ẑ, on which the segment projects to one point.
+  if (std::abs(m.y() * u.z() - m.z() * u.y()) >
+      e.y() * au.z() + e.z() * au.y() +
+          radius * std::sqrt(u.y() * u.y() + u.z() * u.z())) {
+    return false;
+  }
+  if (std::abs(m.z() * u.x() - m.x() * u.z()) >
+      e.x() * au.z() + e.z() * au.x() +
+          radius * std::sqrt(u.x() * u.x() + u.z() * u.z())) {
+    return false;
+  }
+  if (std::abs(m.x() * u.y() - m.y() * u.x()) >
+      e.x() * au.y() + e.y() * au.x() +
+          radius * std::sqrt(u.x() * u.x() + u.y() * u.y())) {
+    return false;
+  }
+  return true;
+}
+
+double MeshBvh::TriangleDistance(int index, const Eigen::Vector3d& p0_W,
+                                 const Eigen::Vector3d& p1_W, double beyond,
+                                 Eigen::Vector3d* p_W,
+                                 Eigen::Vector3d* q_W) const {
+  const Triangle& t = triangles_[index];
+  // Both ends far on one side of the plane: the plane distance bounds it.
+  const double da = t.n.dot(p0_W - t.a);
+  const double db = t.n.dot(p1_W - t.a);
+  if ((da >= beyond && db >= beyond) || (da <= -beyond && db <= -beyond)) {
+    if (t.n.squaredNorm() > 0.0) {
+      return std::numeric_limits<double>::infinity();
+    }
+  }
+  const ClosestPoints cp = SegmentTriangleClosest(p0_W, p1_W, t.a, t.b, t.c);
+  if (p_W != nullptr) *p_W = cp.p;
+  if (q_W != nullptr) *q_W = cp.q;
+  return cp.distance;
+}
+
+namespace {
+
+double ChordFraction(const ArcCover::Piece& piece, const Eigen::Vector3d& p) {
+  const double len = (piece.p1_W - piece.p0_W).norm();
+  return len > 0.0 ? std::min(1.0, (p - piece.p0_W).norm() / len) : 0.0;
+}
+
+}  // namespace
+
+PieceHit MeshBvh::FindWithin(ArcCover* cover, const std::vector<int>& tops,
+                             double radius, double leaf_sagitta,
+                             MeshBvhScratch* scratch) const {
+  auto& stack = scratch->stack;
+  stack.clear();
+  for (auto it = tops.rbegin(); it != tops.rend(); ++it) {
+    stack.emplace_back(*it, 0);
+  }
+  while (!stack.empty()) {
+    const auto [pi, ni] = stack.back();
+    stack.pop_back();
+    const ArcCover::Piece& piece = cover->piece(pi);
+    const double h = piece.sagitta;
+    const double r_out = radius + h;
+    const Node& node = nodes_[ni];
+    if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, r_out)) continue;
+    if (node.child < 0) {
+      Eigen::Vector3d p;
+      const double d = TriangleDistance(-node.child - 1, piece.p0_W, piece.p1_W,
+                                        r_out, &p, nullptr);
+      if (d >= r_out) continue;
+      if (d < radius - h || h <= leaf_sagitta) {
+        return {pi, ChordFraction(piece, p)};
+      }
+      const int c = cover->Split(pi);  // Invalidates `piece`.
+      stack.emplace_back(c + 1, ni);
+      stack.emplace_back(c, ni);
+    } else if (piece.bounding_radius > node.radius && piece.length() > 1e-6) {
+      const int c = cover->Split(pi);
+      stack.emplace_back(c + 1, ni);
+      stack.emplace_back(c, ni);
+    } else {
+      stack.emplace_back(pi, node.child + 1);
+      stack.emplace_back(pi, node.child);
+    }
+  }
+  return {};
+}
+
+void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
+                          double radius, double leaf_sagitta,
+                          double leaf_length, MeshBvhScratch* scratch,
+                          std::vector<NearRecord>* records) const {
+  auto& stack = scratch->stack;
+  auto& record_of_piece = scratch->record_of_piece;
+  stack.clear();
+  record_of_piece.assign(cover->num_pieces(), -1);
+  for (auto it = tops.rbegin(); it != tops.rend(); ++it) {
+    stack.emplace_back(*it, 0);
+  }
+  while (!stack.empty()) {
+    const auto [pi, ni] = stack.back();
+    stack.pop_back();
+    const ArcCover::Piece& piece = cover->piece(pi);
+    const double h = piece.sagitta;
+    const double r_out = radius + h;
+    const Node& node = nodes_[ni];
+    if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, r_out)) continue;
+    const bool leaf = h <= leaf_sagitta && piece.length() <= leaf_length;
+    if (node.child < 0) {
+      const int tri = -node.child - 1;
+      Eigen::Vector3d p, q;
+      const double d =
+          TriangleDistance(tri, piece.p0_W, piece.p1_W, r_out, &p, &q);
+      if (d >= r_out) continue;
+      if (!leaf) {
+        const int c = cover->Split(pi);
+        stack.emplace_back(c + 1, ni);
+        stack.emplace_back(c, ni);
+        continue;
+      }
+      if (static_cast<int>(record_of_piece.size()) <= pi) {
+        record_of_piece.resize(cover->num_pieces(), -1);
+      }
+      int& slot = record_of_piece[pi];
+      if (slot < 0) {
+        slot = static_cast<int>(records->size());
+        records->push_back({pi, tri, d, p, q});
+      } else if (d < (*records)[slot].distance) {
+        (*records)[slot] = {pi, tri, d, p, q};
+      }
+    } else if (!leaf && piece.bounding_radius > node.radius) {
+      const int c = cover->Split(pi);
+      stack.emplace_back(c + 1, ni);
+      stack.emplace_back(c, ni);
+    } else {
+      stack.emplace_back(pi, node.child + 1);
+      stack.emplace_back(pi, node.child);
+    }
+  }
+}
+
+Eigen::Vector3d MeshBvh::ClosestPointOnTriangle(
+    int index, const Eigen::Vector3d& p_W) const {
+  const Triangle& t = triangles_[index];
+  return PointTriangleClosest(p_W, t.a, t.b, t.c);
+}
+
+}  // namespace tendril::planner

@@ -1,0 +1,120 @@
+#pragma once
+
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBBRSS.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "arc_cover.h"
+#include "tendril/model/triangle_mesh.h"
+
+namespace tendril::planner {
+
+/// Reusable work space of MeshBvh queries (one per thread).
+struct MeshBvhScratch {
+  std::vector<std::pair<int, int>> stack;  ///< (piece, node) pairs to visit.
+  std::vector<int> record_of_piece;        ///< CollectNear: piece → record.
+};
+
+/// A triangle mesh in W with FCL's OBBRSS hierarchy, queried against the
+/// chord capsules of an ArcCover without going through fcl::collide.
+///
+/// The hierarchy is FCL's own (fcl::BVHModel<OBBRSS>, built once); its OBBs
+/// and the triangles are copied into compact arrays so that the traversal
+/// touches little memory. A (piece, node) pair is pruned when the capsule of
+/// radius r + h around the piece's chord misses the node's OBB (a separating
+/// axis test on the OBB's 3 axes and the 3 axes chord × OBB axis: exact for
+/// "disjoint", conservative otherwise); at a triangle the exact
+/// segment–triangle distance d decides with the bounds of ArcCover:
+/// d ≥ r + h is a miss, d < r − h a hit, anything between splits the piece.
+class MeshBvh {
+ public:
+  /// Builds the hierarchy of `mesh_W`.
+  ///
+  /// Throws std::invalid_argument when the mesh has no triangles or a
+  /// triangle indexes a missing vertex.
+  explicit MeshBvh(const TriangleMesh& mesh_W);
+
+  /// FCL's model of the mesh (for fcl::collide / fcl::distance callers).
+  const std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>& model() const {
+    return model_;
+  }
+
+  int num_triangles() const { return static_cast<int>(triangles_.size()); }
+
+  /// Whether some backbone point of the cover's `tops` lies closer than
+  /// `radius` to a triangle, and which piece showed it.
+  ///
+  /// Returns "not found" when every point is at distance ≥ radius (exact up
+  /// to rounding), otherwise a piece whose sub-arc has a point closer than
+  /// radius + 2·leaf_sagitta (a piece with sagitta ≤ leaf_sagitta that is
+  /// still undecided counts as a hit) and where along its chord the nearest
+  /// triangle is. Splits pieces of `cover` as needed.
+  PieceHit FindWithin(ArcCover* cover, const std::vector<int>& tops,
+                      double radius, double leaf_sagitta,
+                      MeshBvhScratch* scratch) const;
+
+  /// One leaf piece near the mesh: its nearest triangle and closest points.
+  struct NearRecord {
+    int piece = -1;
+    int triangle = -1;
+    double distance = 0.0;  ///< Chord-to-triangle distance.
+    Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< On the chord.
+    Eigen::Vector3d q_W = Eigen::Vector3d::Zero();  ///< On the triangle.
+  };
+
+  /// Every leaf piece (sagitta ≤ leaf_sagitta and length ≤ leaf_length) of
+  /// `tops` whose sub-arc may come closer than `radius` to the mesh (chord
+  /// distance − sagitta < radius), with its nearest triangle.
+  ///
+  /// Complete: a leaf piece with a backbone point closer than radius is
+  /// always listed. Records are appended to `records` in no order.
+  void CollectNear(ArcCover* cover, const std::vector<int>& tops, double radius,
+                   double leaf_sagitta, double leaf_length,
+                   MeshBvhScratch* scratch,
+                   std::vector<NearRecord>* records) const;
+
+  /// The point of triangle `index` nearest to p_W.
+  Eigen::Vector3d ClosestPointOnTriangle(int index,
+                                         const Eigen::Vector3d& p_W) const;
+
+  /// The unit normal of triangle `index` (orientation as in the mesh; zero
+  /// for a degenerate triangle).
+  const Eigen::Vector3d& TriangleNormal(int index) const {
+    return triangles_[index].n;
+  }
+
+  /// A world AABB of the mesh.
+  const Eigen::AlignedBox3d& bounds_W() const { return bounds_W_; }
+
+ private:
+  struct Node {
+    Eigen::Matrix3d R_WB;      // OBB axes (columns) in W.
+    Eigen::Vector3d center_W;  // OBB centre.
+    Eigen::Vector3d half_extents;
+    double radius = 0.0;  // |half_extents|.
+    int child = 0;        // ≥ 0: first child; < 0: −(triangle + 1).
+  };
+  struct Triangle {
+    Eigen::Vector3d a, b, c;
+    Eigen::Vector3d n;  // Unit normal, zero when degenerate.
+  };
+
+  // Whether the capsule [p0, p1] ⊕ radius may overlap the node's OBB.
+  static bool CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
+                                const Eigen::Vector3d& p1_W, double radius);
+  // Exact chord–triangle distance, or +∞ early when it is ≥ `beyond`.
+  double TriangleDistance(int index, const Eigen::Vector3d& p0_W,
+                          const Eigen::Vector3d& p1_W, double beyond,
+                          Eigen::Vector3d* p_W, Eigen::Vector3d* q_W) const;
+
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
+  std::vector<Node> nodes_;
+  std::vector<Triangle> triangles_;
+  Eigen::AlignedBox3d bounds_W_;
+};
+
+}  // namespace tendril::planner

@@ -1,0 +1,640 @@
+#include "tendril/geometry/feasibility_checker.h"
+
+#include <fcl/geometry/shape/box.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tendril/model/configuration.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/test_support/brute_force_geometry.h"
+#include "tendril/test_support/test_meshes.h"
+
+namespace tendril::planner {
+namespace {
+
+// An arm at the origin (section 1 leaves along +z), generous limits, and a
+// far-away one-triangle target that nothing touches.
+Scene BaseScene(const std::vector<double>& radii) {
+  Scene scene;
+  scene.name = "unit";
+  for (double w : radii) {
+    SectionLimits lim;
+    lim.radius = w;
+    lim.length_min = 0.01;
+    lim.length_max = 0.5;
+    lim.curvature_max = 0.9 / w;
+    scene.arm.sections.push_back(lim);
+    scene.initial.push_back({0.1, 0.0, 0.0});
+  }
+  scene.target.name = "far";
+  scene.target.mesh_W.vertices = {{10, 10, 10}, {10.1, 10, 10}, {10, 10.1, 10}};
+  scene.target.mesh_W.triangles = {{0, 1, 2}};
+  scene.target.mesh_W.SetAllVisible();
+  return scene;
+}
+
+Obstacle Box(const std::string& name, const Eigen::Vector3d& center,
+             const Eigen::Vector3d& size) {
+  Obstacle o;
+  o.name = name;
+  o.shape = Obstacle::Shape::kBox;
+  o.box_size = size;
+  o.X_WO = Eigen::Translation3d(center) * Eigen::Isometry3d::Identity();
+  return o;
+}
+
+// Section 1 of BaseScene({w}) straight with length 0.2 runs along the z axis
+// from 0 to 0.2; its tip zone is the last max(2w, 0.03) = 0.04 m (w = 0.02).
+constexpr double kW = 0.02;
+constexpr double kS = 0.2;
+
+TEST(FeasibilityCheckerTest, StraightSectionBesideABoxAtKnownDistance) {
+  for (const double gap : {2e-3, 1e-6, 0.0, -1e-6, -2e-3}) {
+    Scene scene = BaseScene({kW});
+    // Face at x = w + gap, spanning z in [-0.05, 0.25].
+    scene.obstacles.push_back(
+        Box("wall", {kW + gap + 0.05, 0, 0.1}, {0.1, 0.1, 0.3}));
+    const FeasibilityChecker checker(scene);
+    const Configuration C = {{kS, 0.0, 0.0}};
+    const FeasibilityResult r = checker.Check(C);
+    // A straight section's capsule is exact: the verdict flips at gap 0
+    // (collision is gap < 0).
+    EXPECT_EQ(r.feasible, gap >= 0.0) << gap;
+    EXPECT_EQ(checker.IsFeasible(C), gap >= 0.0) << gap;
+    if (gap < 0.0) {
+      EXPECT_EQ(r.first_infeasible_section, 0);
+      ASSERT_EQ(r.sections[0].obstacles.size(), 1u);
+      EXPECT_EQ(checker.obstacle_name(r.sections[0].obstacles[0]), "wall");
+      EXPECT_TRUE(r.sections[0].obstacle.at_body);
+      EXPECT_TRUE(r.sections[0].obstacle.at_tip);
+      EXPECT_EQ(r.sections[0].obstacle.zone(), SectionZone::kBody);
+      EXPECT_FALSE(r.sections[0].penetration.found());
+    }
+  }
+}
+
+TEST(FeasibilityCheckerTest, TipAndBodyCollisionsAreTold) {
+  const FeasibilityChecker probe(BaseScene({kW}));
+  ASSERT_DOUBLE_EQ(probe.TipZoneLength(0, kS), 0.04);
+  // A box 1 mm into the solid over z ∈ [z0, z1]: offending backbone points
+  // reach about sqrt(2 w · 1 mm) ≈ 6.3 mm beyond its ends.
+  struct Case {
+    double z0, z1;
+    bool tip, body;
+  };
+  for (const Case& c :
+       {Case{0.19, 0.30, true, false}, Case{0.05, 0.10, false, true},
+        Case{0.12, 0.18, true, true}}) {
+    Scene scene = BaseScene({kW});
+    scene.obstacles.push_back(Box("block",
+                                  {kW - 1e-3 + 0.05, 0, 0.5 * (c.z0 + c.z1)},
+                                  {0.1, 0.1, c.z1 - c.z0}));
+    const FeasibilityChecker checker(scene);
+    const FeasibilityResult r = checker.Check({{kS, 0.0, 0.0}});
+    const SectionIssue& issue = r.sections[0].obstacle;
+    EXPECT_EQ(issue.at_tip, c.tip) << c.z0;
+    EXPECT_EQ(issue.at_body, c.body) << c.z0;
+    EXPECT_EQ(issue.zone(), c.body ? SectionZone::kBody : SectionZone::kTip);
+    // The named point offends: within 6.4 mm of the box's span.
+    EXPECT_GT(issue.arc_length, c.z0 - 6.4e-3);
+    EXPECT_LT(issue.arc_length, c.z1 + 6.4e-3);
+    EXPECT_TRUE(
+        issue.point_W.isApprox(Eigen::Vector3d(0, 0, issue.arc_length), 1e-12));
+  }
+}
+
+TEST(FeasibilityCheckerTest, TipAndBodyPenetrationsAreTold) {
+  // An open sheet (the target) in the plane x = w − 2 mm over z ∈ [z0, z1]:
+  // penetration is distance < w − 1 mm, reached ≈ 6 mm beyond the sheet.
+  struct Case {
+    double z0, z1;
+    bool tip, body;
+  };
+  for (const Case& c :
+       {Case{0.17, 0.30, true, false}, Case{0.05, 0.10, false, true}}) {
+    Scene scene = BaseScene({kW});
+    Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
+    X_WM.linear() =
+        Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).matrix();
+    X_WM.translation() = Eigen::Vector3d(kW - 2e-3, 0, 0);
+    // Sheet coordinates (u, v) map to (x, y, z) = (w − 2 mm, v, −u).
+    scene.target.mesh_W = test::FlatGrid(-c.z1, -c.z0, -0.05, 0.05, 6, 6, X_WM);
+    const FeasibilityChecker checker(scene);
+    const FeasibilityResult r = checker.Check({{kS, 0.0, 0.0}});
+    EXPECT_FALSE(r.feasible);
+    EXPECT_FALSE(r.sections[0].obstacle.found());
+    EXPECT_EQ(r.sections[0].penetration.at_tip, c.tip) << c.z0;
+    EXPECT_EQ(r.sections[0].penetration.at_body, c.body) << c.z0;
+  }
+}
+
+TEST(FeasibilityCheckerTest, LongTouchingStretchGivesAFewContacts) {
+  // The sheet x = w + 2 mm along the whole straight section.
+  Scene scene = BaseScene({kW});
+  Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
+  X_WM.linear() =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).matrix();
+  X_WM.translation() = Eigen::Vector3d(kW + 2e-3, 0, 0);
+  scene.target.mesh_W = test::FlatGrid(-0.25, 0.05, -0.05, 0.05, 30, 10, X_WM);
+  const FeasibilityChecker checker(scene);
+  FeasibilityRequest request;
+  request.compute_contacts = true;
+  const FeasibilityResult r = checker.Check({{kS, 0.0, 0.0}}, request);
+  EXPECT_TRUE(r.feasible);
+  // One contact per 5 cm of the 20 cm stretch.
+  ASSERT_EQ(r.contacts.size(), 4u);
+  double last = -1.0;
+  for (const Contact& c : r.contacts) {
+    EXPECT_EQ(c.section, 0);
+    EXPECT_NEAR(c.gap, 2e-3, 1e-12);
+    EXPECT_NEAR(c.point_W.x(), kW + 2e-3, 1e-12);
+    EXPECT_TRUE(c.normal_W.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+    EXPECT_NEAR(c.backbone_point_W.x(), 0.0, 1e-12);
+    EXPECT_GT(c.arc_length, last);  // Sorted along the section.
+    last = c.arc_length;
+  }
+}
+
+TEST(FeasibilityCheckerTest, OpenMeshWorksFromBothSides) {
+  // One big triangle, no inside: the section may come from either side.
+  for (const double side : {1.0, -1.0}) {
+    for (const double gap : {2e-3, -2e-3}) {
+      Scene scene = BaseScene({kW});
+      const double x = side * (kW + gap);
+      scene.target.mesh_W.vertices = {{x, -1, -1}, {x, 1, -1}, {x, 0, 2}};
+      const FeasibilityChecker checker(scene);
+      FeasibilityRequest request;
+      request.compute_contacts = true;
+      const FeasibilityResult r = checker.Check({{kS, 0.0, 0.0}}, request);
+      EXPECT_EQ(r.feasible, gap > 0.0);
+      EXPECT_EQ(r.sections[0].penetration.found(), gap < 0.0);
+      ASSERT_FALSE(r.contacts.empty());
+      for (const Contact& c : r.contacts) {
+        EXPECT_NEAR(c.gap, gap, 1e-12);
+        EXPECT_TRUE(c.normal_W.isApprox(Eigen::Vector3d(-side, 0, 0), 1e-12));
+      }
+    }
+  }
+}
+
+// A bent section (radius of curvature ρ = 0.1, bending 1.5 rad) and an
+// icosphere target centred on the section's circle: every backbone point is
+// exactly ρ from the sphere's centre.
+struct WrapCase {
+  Scene scene;
+  Configuration C;
+  Eigen::Vector3d center_W;
+};
+
+WrapCase SphereAtCircleCenter(double sphere_radius) {
+  WrapCase out{BaseScene({0.015}), {{0.15, 10.0, 0.0}}, {0.1, 0, 0}};
+  out.scene.target.mesh_W = test::IcoSphere(out.center_W, sphere_radius, 4);
+  return out;
+}
+
+// The sampled exact gap (independent of the engine).
+double SampledGap(const Scene& scene, const Configuration& C, int k) {
+  const ArmFrames frames = ComputeFrames(scene.arm, C);
+  const brute::BruteMesh mesh(scene.target.mesh_W);
+  const brute::PointGroups pts(
+      brute::SampleArc(frames, C, k, 0.0, C[k].length, 1e-4));
+  return mesh.MinDistance(pts, 1.0) - scene.arm.sections[k].radius;
+}
+
+TEST(FeasibilityCheckerTest, BentSectionWrappedAroundASphereMesh) {
+  // Ball gaps chosen so that the mesh gaps (a little larger, as facets lie
+  // inside the ball) straddle d_contact = 4 mm and −tol = −1 mm.
+  for (const double ball_gap : {4.3e-3, 3.5e-3, -0.6e-3, -1.5e-3}) {
+    WrapCase w = SphereAtCircleCenter(0.1 - 0.015 - ball_gap);
+    const double g = SampledGap(w.scene, w.C, 0);
+    ASSERT_GE(g, ball_gap - 1e-9);
+    ASSERT_LT(g, ball_gap + 1.5e-4);
+    const FeasibilityChecker checker(w.scene);
+    FeasibilityRequest request;
+    request.compute_contacts = true;
+    const FeasibilityResult r = checker.Check(w.C, request);
+    EXPECT_EQ(r.feasible, g > -1e-3 + 1e-4) << ball_gap;
+    EXPECT_EQ(r.sections[0].penetration.found(), g < -1e-3) << ball_gap;
+    if (g >= 4e-3 + 1e-4) {
+      EXPECT_TRUE(r.contacts.empty());
+      continue;
+    }
+    // Touching along the whole 15 cm: a few contacts, spread along it.
+    EXPECT_GE(r.contacts.size(), 3u);
+    EXPECT_LE(r.contacts.size(), 4u);
+    double min_gap = 1.0;
+    for (const Contact& c : r.contacts) {
+      min_gap = std::min(min_gap, c.gap);
+      const Eigen::Vector3d radial =
+          (c.backbone_point_W - w.center_W).normalized();
+      EXPECT_GT(c.normal_W.dot(radial), 0.998);
+    }
+    EXPECT_NEAR(min_gap, g, 1.5e-4);
+    EXPECT_GT(r.contacts.back().arc_length - r.contacts.front().arc_length,
+              0.08);
+  }
+}
+
+TEST(FeasibilityCheckerTest, BentSectionGrazingASphereMeshFromOutside) {
+  // The sphere sits outside the circle on the ray through the arc's middle
+  // (arc length 0.075, angle 0.75 rad); the nearest backbone point is there.
+  const double rho = 0.1, w = 0.015, sphere_r = 0.03;
+  for (const double ball_gap : {5e-3, 2e-3, -3e-3}) {
+    Scene scene = BaseScene({w});
+    const Eigen::Vector3d O(rho, 0, 0);
+    const Eigen::Vector3d out_dir(-std::cos(0.75), 0, std::sin(0.75));
+    const Eigen::Vector3d center =
+        O + (rho + w + ball_gap + sphere_r) * out_dir;
+    scene.target.mesh_W = test::IcoSphere(center, sphere_r, 4);
+    const Configuration C = {{0.15, 1.0 / rho, 0.0}};
+    const double g = SampledGap(scene, C, 0);
+    const FeasibilityChecker checker(scene);
+    FeasibilityRequest request;
+    request.compute_contacts = true;
+    const FeasibilityResult r = checker.Check(C, request);
+    EXPECT_EQ(r.sections[0].penetration.found(), g < -1e-3) << ball_gap;
+    if (g >= 4e-3) {
+      EXPECT_TRUE(r.contacts.empty());
+      continue;
+    }
+    ASSERT_EQ(r.contacts.size(), 1u) << ball_gap;
+    EXPECT_NEAR(r.contacts[0].gap, g, 1.5e-4);
+    EXPECT_NEAR(r.contacts[0].arc_length, 0.075, 2e-3);
+    EXPECT_GT(r.contacts[0].normal_W.dot(-out_dir), 0.998);
+    if (r.sections[0].penetration.found()) {
+      // The middle of the section is its body.
+      EXPECT_TRUE(r.sections[0].penetration.at_body);
+      EXPECT_FALSE(r.sections[0].penetration.at_tip);
+      EXPECT_NEAR(r.sections[0].penetration.arc_length, 0.075, 0.02);
+    }
+  }
+}
+
+TEST(FeasibilityCheckerTest, SelfCollisionOfACurledArm) {
+  // Section 1 straight up, section 2 a half circle of diameter D, section 3
+  // straight back down beside section 1, D apart.
+  const double w1 = 0.02, w2 = 0.01, w3 = 0.014;
+  for (const double clearance : {5e-4, 1e-6, -1e-6, -5e-4}) {
+    const double D = w1 + w3 + clearance;
+    const Scene scene = BaseScene({w1, w2, w3});
+    const FeasibilityChecker checker(scene);
+    const Configuration C = {
+        {0.2, 0.0, 0.0}, {M_PI * D / 2, 2.0 / D, 0.0}, {0.15, 0.0, 0.0}};
+    const FeasibilityResult r = checker.Check(C);
+    // Parallel straight sections: exact.
+    EXPECT_EQ(r.feasible, clearance >= 0.0) << clearance;
+    const std::vector<int> expect_0 =
+        clearance < 0 ? std::vector<int>{2} : std::vector<int>{};
+    const std::vector<int> expect_2 =
+        clearance < 0 ? std::vector<int>{0} : std::vector<int>{};
+    EXPECT_EQ(r.sections[0].self_collisions, expect_0);
+    EXPECT_EQ(r.sections[2].self_collisions, expect_2);
+    EXPECT_TRUE(r.sections[1].self_collisions.empty());  // Only adjacent ones.
+  }
+}
+
+TEST(FeasibilityCheckerTest, SelfCollisionOfBentSections) {
+  // Two bent sections (1 and 3) compared with sampled distances.
+  const Scene scene = BaseScene({0.02, 0.017, 0.014, 0.011});
+  const FeasibilityChecker checker(scene);
+  std::mt19937_64 rng(3);
+  int colliding = 0;
+  for (int i = 0; i < 300; ++i) {
+    Configuration C;
+    for (int k = 0; k < 4; ++k) {
+      C.push_back({std::uniform_real_distribution<double>(0.05, 0.2)(rng),
+                   std::uniform_real_distribution<double>(
+                       0.0, 0.9 / scene.arm.sections[k].radius)(rng),
+                   std::uniform_real_distribution<double>(-M_PI, M_PI)(rng)});
+    }
+    const FeasibilityResult r = checker.Check(C);
+    const ArmFrames frames = ComputeFrames(scene.arm, C);
+    for (const auto& [i0, j0] : {std::pair{0, 2}, {0, 3}, {1, 3}}) {
+      const brute::PointGroups a(
+          brute::SampleArc(frames, C, i0, 0, C[i0].length, 2e-4));
+      const brute::PointGroups b(
+          brute::SampleArc(frames, C, j0, 0, C[j0].length, 2e-4));
+      const double R =
+          scene.arm.sections[i0].radius + scene.arm.sections[j0].radius;
+      const double gap = brute::MinDistance(a, b, R + 0.01) - R;
+      const auto& list = r.sections[i0].self_collisions;
+      const bool listed = std::find(list.begin(), list.end(), j0) != list.end();
+      if (listed) {
+        ++colliding;
+        EXPECT_LT(gap, 1e-4 + 2e-4 + 1e-9);
+      } else {
+        EXPECT_GE(gap, -1e-9);
+      }
+    }
+  }
+  EXPECT_GT(colliding, 10);  // The sample has both outcomes.
+}
+
+TEST(FeasibilityCheckerTest, RequestsStopWhereAsked) {
+  // Section 1 collides with a wall; section 3 also does, farther up.
+  Scene scene = BaseScene({0.02, 0.02, 0.02});
+  scene.obstacles.push_back(Box("wall", {0.069, 0, 0.15}, {0.1, 0.1, 0.4}));
+  const FeasibilityChecker checker(scene);
+  const Configuration C = {{0.1, 0, 0}, {0.1, 0, 0}, {0.1, 0, 0}};
+  const FeasibilityResult full = checker.Check(C);
+  EXPECT_FALSE(full.feasible);
+  EXPECT_EQ(full.first_infeasible_section, 0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(full.sections[k].checked);
+    EXPECT_FALSE(full.sections[k].feasible());
+  }
+  FeasibilityRequest stop;
+  stop.stop_at_first_infeasible_section = true;
+  const FeasibilityResult first = checker.Check(C, stop);
+  EXPECT_TRUE(first.sections[0].checked);
+  EXPECT_FALSE(first.sections[1].checked);
+  EXPECT_FALSE(first.sections[2].checked);
+  EXPECT_EQ(first.sections[0].obstacles, full.sections[0].obstacles);
+  FeasibilityRequest verdict;
+  verdict.verdict_only = true;
+  const FeasibilityResult v = checker.Check(C, verdict);
+  EXPECT_FALSE(v.feasible);
+  EXPECT_EQ(v.first_infeasible_section, 0);
+  EXPECT_FALSE(v.sections[1].checked);
+}
+
+TEST(FeasibilityCheckerTest, CountsEveryWholeConfigurationCheck) {
+  const Scene scene = BaseScene({0.02});
+  FeasibilityChecker checker(scene);
+  EXPECT_EQ(checker.num_checks(), 0);
+  checker.Check({{0.1, 0, 0}});
+  checker.IsFeasible({{0.1, 0, 0}});
+  EXPECT_EQ(checker.num_checks(), 2);
+  const MotionResult m =
+      checker.CheckMotion({{0.1, 0, 0}}, {{0.2, 0, 0}}, MotionRequest{});
+  EXPECT_EQ(checker.num_checks(), 2 + m.num_samples);
+  checker.ResetCheckCount();
+  EXPECT_EQ(checker.num_checks(), 0);
+}
+
+TEST(FeasibilityCheckerTest, CopiesAnswerAlikeAndCountApart) {
+  Scene scene = BaseScene({kW});
+  scene.obstacles.push_back(
+      Box("wall", {kW + 1e-3 + 0.05, 0, 0.1}, {0.1, 0.1, 0.3}));
+  const FeasibilityChecker original(scene);
+  FeasibilityChecker copy = original;
+  EXPECT_FALSE(copy.IsFeasible({{kS, 5.0, 0.0}}));  // Bends into the wall.
+  EXPECT_TRUE(copy.IsFeasible({{kS, 5.0, M_PI}}));  // Bends away.
+  EXPECT_EQ(copy.num_checks(), 2);
+  EXPECT_EQ(original.num_checks(), 0);
+}
+
+TEST(FeasibilityCheckerTest, RejectsBadInput) {
+  const Scene scene = BaseScene({0.02, 0.02});
+  const FeasibilityChecker checker(scene);
+  EXPECT_THROW(checker.Check({{0.1, 0, 0}}), std::invalid_argument);
+  EXPECT_THROW(checker.Check({{0.1, -1.0, 0}, {0.1, 0, 0}}),
+               std::invalid_argument);
+  EXPECT_THROW(checker.IsFeasible({{NAN, 0, 0}, {0.1, 0, 0}}),
+               std::invalid_argument);
+  Scene thin = scene;
+  thin.arm.sections[1].radius = thin.contact.penetration_tolerance;
+  EXPECT_THROW(FeasibilityChecker{thin}, std::invalid_argument);
+  Scene empty = scene;
+  empty.target.mesh_W.triangles.clear();
+  EXPECT_THROW(FeasibilityChecker{empty}, std::invalid_argument);
+  FeasibilityOptions coarse;
+  coarse.resolution = 1e-3;
+  EXPECT_THROW(FeasibilityChecker(scene, coarse), std::invalid_argument);
+  Scene flat_box = scene;
+  flat_box.obstacles.push_back(Box("flat", {1, 0, 0}, {0.1, 0.0, 0.1}));
+  EXPECT_THROW(FeasibilityChecker{flat_box}, std::invalid_argument);
+}
+
+TEST(FeasibilityCheckerTest, AnyFclGeometryCanBeAnObstacle) {
+  // teapot_u's walls given as generic fcl::Box obstacles (the path an
+  // fcl::OcTree would take) give the same verdicts as the scene's boxes.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/deploy/scenes/teapot_u.yaml");
+  Scene bare = scene;
+  bare.obstacles.clear();
+  FeasibilityChecker generic(bare);
+  for (const Obstacle& o : scene.obstacles) {
+    ASSERT_EQ(o.shape, Obstacle::Shape::kBox);
+    generic.AddObstacle(o.name, std::make_shared<fcl::Boxd>(o.box_size),
+                        o.X_WO);
+  }
+  const FeasibilityChecker builtin(scene);
+  ASSERT_EQ(generic.num_obstacles(), builtin.num_obstacles());
+  std::mt19937_64 rng(11);
+  int colliding = 0;
+  for (int i = 0; i < 500; ++i) {
+    Configuration C;
+    for (const SectionLimits& lim : scene.arm.sections) {
+      C.push_back(
+          {std::uniform_real_distribution<double>(lim.length_min,
+                                                  lim.length_max)(rng),
+           std::uniform_real_distribution<double>(0, lim.curvature_max)(rng),
+           std::uniform_real_distribution<double>(-M_PI, M_PI)(rng)});
+    }
+    const FeasibilityResult a = generic.Check(C);
+    const FeasibilityResult b = builtin.Check(C);
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(a.sections[k].obstacles, b.sections[k].obstacles);
+      colliding += !b.sections[k].obstacles.empty();
+    }
+  }
+  EXPECT_GT(colliding, 100);
+}
+
+TEST(FeasibilityCheckerTest, TeapotInitialConfigurationAgreesWithSampling) {
+  // C0 of teapot_u (a straight stick beside the teapot and the right wall),
+  // against sampled gaps; the expectations come from the samples, not from
+  // the scene's comments, so retuning the scene does not break this.
+  Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                          "/deploy/scenes/teapot_u.yaml");
+  const Configuration& C0 = scene.initial;
+  const int n = scene.arm.num_sections();
+  std::vector<double> target_gap(n);
+  for (int k = 0; k < n; ++k) target_gap[k] = SampledGap(scene, C0, k);
+  int nearest = 0;
+  for (int k = 1; k < n; ++k) {
+    if (target_gap[k] < target_gap[nearest]) nearest = k;
+  }
+  ASSERT_GT(target_gap[nearest], 0.0);
+  {
+    const FeasibilityChecker checker(scene);
+    EXPECT_TRUE(checker.IsFeasible(C0));
+  }
+  // With d_contact just above the nearest section's gap, exactly the
+  // sections below it touch, at the sampled gaps.
+  scene.contact.distance = target_gap[nearest] + 5e-4;
+  const FeasibilityChecker checker(scene);
+  FeasibilityRequest request;
+  request.compute_contacts = true;
+  const FeasibilityResult r = checker.Check(C0, request);
+  EXPECT_TRUE(r.feasible);
+  std::vector<double> engine_gap(n, 1.0);
+  for (const Contact& c : r.contacts) {
+    engine_gap[c.section] = std::min(engine_gap[c.section], c.gap);
+  }
+  for (int k = 0; k < n; ++k) {
+    if (target_gap[k] < scene.contact.distance - 1.5e-4) {
+      EXPECT_NEAR(engine_gap[k], target_gap[k], 1.5e-4) << k;
+    } else if (target_gap[k] > scene.contact.distance + 1e-4) {
+      EXPECT_EQ(engine_gap[k], 1.0) << k;
+    }
+  }
+  EXPECT_LT(engine_gap[nearest], 1.0);
+  // The right wall: thickened toward the arm by its sampled gap ± 0.1 mm.
+  int wall = -1;
+  for (int o = 0; o < static_cast<int>(scene.obstacles.size()); ++o) {
+    if (scene.obstacles[o].name == "wall_right") wall = o;
+  }
+  ASSERT_GE(wall, 0);
+  const ArmFrames frames = ComputeFrames(scene.arm, C0);
+  const brute::BruteObstacle wall_brute(scene.obstacles[wall]);
+  double wall_gap = 1.0;
+  for (int k = 0; k < n; ++k) {
+    const brute::PointGroups pts(
+        brute::SampleArc(frames, C0, k, 0.0, C0[k].length, 1e-4));
+    wall_gap = std::min(wall_gap, wall_brute.MinDistance(pts, 1.0) -
+                                      scene.arm.sections[k].radius);
+  }
+  ASSERT_GT(wall_gap, 2e-4);
+  for (const double extra : {1e-4, -1e-4}) {
+    Scene tight = scene;
+    tight.obstacles[wall].box_size.x() += 2.0 * (wall_gap + extra);
+    EXPECT_EQ(FeasibilityChecker(tight).IsFeasible(C0), extra < 0) << extra;
+  }
+}
+
+TEST(FeasibilityCheckerTest, MotionSpeedBoundHolds) {
+  const Scene scene = BaseScene({0.02, 0.017, 0.014, 0.011});
+  const FeasibilityChecker checker(scene);
+  std::mt19937_64 rng(8);
+  auto random_config = [&]() {
+    Configuration C;
+    for (const SectionLimits& lim : scene.arm.sections) {
+      C.push_back(
+          {std::uniform_real_distribution<double>(0.05, 0.25)(rng),
+           std::uniform_real_distribution<double>(0, lim.curvature_max)(rng),
+           std::uniform_real_distribution<double>(-M_PI, M_PI)(rng)});
+    }
+    return C;
+  };
+  for (int trial = 0; trial < 50; ++trial) {
+    const Configuration A = random_config();
+    const Configuration B = random_config();
+    const double bound = checker.MotionSpeedBound(A, B);
+    // Fastest sampled backbone point (by section and fraction of length).
+    constexpr int kSteps = 400;
+    double fastest = 0.0;
+    ArmFrames prev_frames = ComputeFrames(scene.arm, A);
+    Configuration prev = A;
+    for (int i = 1; i <= kSteps; ++i) {
+      const Configuration Q = Interpolate(A, B, double(i) / kSteps);
+      const ArmFrames frames = ComputeFrames(scene.arm, Q);
+      for (int k = 0; k < 4; ++k) {
+        for (double f = 0.0; f <= 1.0; f += 0.125) {
+          const Eigen::Vector3d a =
+              BackbonePoint(prev_frames, prev, k, f * prev[k].length);
+          const Eigen::Vector3d b =
+              BackbonePoint(frames, Q, k, f * Q[k].length);
+          fastest = std::max(fastest, (b - a).norm() * kSteps);
+        }
+      }
+      prev = Q;
+      prev_frames = frames;
+    }
+    EXPECT_LE(fastest, bound * (1 + 1e-9));
+    EXPECT_GT(fastest, bound / 40);  // And not absurdly loose.
+  }
+}
+
+TEST(FeasibilityCheckerTest, MotionStepLengthBoundsTheTravel) {
+  // Over [u, u + Δ] no sampled backbone point's path (summed over fine
+  // sub-steps) exceeds δ, for random lines and planner-sized steps.
+  const Scene scene = BaseScene({0.02, 0.017, 0.014, 0.011});
+  const FeasibilityChecker checker(scene);
+  std::mt19937_64 rng(9);
+  constexpr double kDelta = 1e-3;
+  double worst = 0.0;
+  for (int trial = 0; trial < 100; ++trial) {
+    Configuration A, B;
+    const bool small = trial % 2 == 0;
+    for (const SectionLimits& lim : scene.arm.sections) {
+      A.push_back(
+          {std::uniform_real_distribution<double>(0.05, 0.25)(rng),
+           std::uniform_real_distribution<double>(0, lim.curvature_max)(rng),
+           std::uniform_real_distribution<double>(-M_PI, M_PI)(rng)});
+      SectionConfig b = A.back();
+      if (small) {
+        b.length += 0.005;
+        b.curvature += 0.25;
+        b.phi += 0.05;
+      } else {
+        b = {std::uniform_real_distribution<double>(0.05, 0.25)(rng),
+             std::uniform_real_distribution<double>(0, lim.curvature_max)(rng),
+             std::uniform_real_distribution<double>(-M_PI, M_PI)(rng)};
+      }
+      B.push_back(b);
+    }
+    const double u = std::uniform_real_distribution<double>(0.0, 0.9)(rng);
+    const double step = checker.MotionStepLength(A, B, u, kDelta);
+    // Never worse than the global bound.
+    EXPECT_GE(step, kDelta / checker.MotionSpeedBound(A, B) * (1 - 1e-12));
+    const double end = std::min(1.0, u + step);
+    constexpr int kSub = 200;
+    std::vector<double> travel(4 * 9, 0.0);
+    Configuration prev = Interpolate(A, B, u);
+    ArmFrames prev_frames = ComputeFrames(scene.arm, prev);
+    for (int i = 1; i <= kSub; ++i) {
+      const Configuration Q = Interpolate(A, B, u + (end - u) * i / kSub);
+      const ArmFrames frames = ComputeFrames(scene.arm, Q);
+      for (int k = 0; k < 4; ++k) {
+        for (int f = 0; f <= 8; ++f) {
+          travel[k * 9 + f] +=
+              (BackbonePoint(frames, Q, k, f / 8.0 * Q[k].length) -
+               BackbonePoint(prev_frames, prev, k, f / 8.0 * prev[k].length))
+                  .norm();
+        }
+      }
+      prev = Q;
+      prev_frames = frames;
+    }
+    for (double t : travel) {
+      EXPECT_LE(t, kDelta * (1 + 1e-9));
+      worst = std::max(worst, t);
+    }
+  }
+  EXPECT_GT(worst, 0.1 * kDelta);  // Not absurdly short steps.
+}
+
+TEST(FeasibilityCheckerTest, MotionThroughAThinPlateIsCaught) {
+  // A bent section turning about its base tangent sweeps through a 2 mm
+  // plate that neither end configuration touches.
+  Scene scene = BaseScene({0.01});
+  scene.obstacles.push_back(Box("plate", {0.15, 0.0, 0.15}, {0.1, 2e-3, 0.1}));
+  const FeasibilityChecker checker(scene);
+  const Configuration A = {{0.2, 8.0, -1.0}};
+  const Configuration B = {{0.2, 8.0, 1.0}};
+  ASSERT_TRUE(checker.IsFeasible(A));
+  ASSERT_TRUE(checker.IsFeasible(B));
+  ASSERT_FALSE(checker.IsFeasible({{0.2, 8.0, 0.0}}));
+  const MotionResult m = checker.CheckMotion(A, B);
+  EXPECT_FALSE(m.feasible);
+  EXPECT_GT(m.first_infeasible_u, 0.0);
+  EXPECT_LT(m.first_infeasible_u, 0.5);
+  EXPECT_LT(m.last_feasible_u, m.first_infeasible_u);
+  EXPECT_EQ(m.num_samples, m.num_intervals);
+  // Away from the plate the same sweep is clear.
+  const MotionResult clear =
+      checker.CheckMotion({{0.2, 8.0, 2.0}}, {{0.2, 8.0, 3.0}});
+  EXPECT_TRUE(clear.feasible);
+  EXPECT_EQ(clear.num_samples, clear.num_intervals);
+  EXPECT_DOUBLE_EQ(clear.last_feasible_u, 1.0);
+  // Identical ends: one sample.
+  EXPECT_EQ(checker.CheckMotion(A, A).num_samples, 1);
+}
+
+}  // namespace
+}  // namespace tendril::planner

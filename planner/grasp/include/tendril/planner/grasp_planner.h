@@ -1,0 +1,163 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tendril/geometry/feasibility_checker.h"
+#include "tendril/model/scene.h"
+#include "tendril/planner/force_closure.h"
+#include "tendril/planner/knot_generator.h"
+#include "tendril/planner/vertex_strategy.h"
+
+namespace tendril::planner {
+
+/// A grasp problem: the arm, C0, obstacles, contact parameters and the target
+/// mesh with its per-vertex visibility flags (scene.target.mesh_W.visible).
+struct GraspProblem {
+  Scene scene;
+};
+
+/// Planner options; FromScene() takes the scene's planner block.
+struct PlannerOptions {
+  VertexStrategy strategy = VertexStrategy::kNearest;
+  std::uint64_t seed = 1;
+  double step_length = 0.005;
+  double step_curvature = 0.25;
+  double step_phi = 0.05;
+  int repair_tries = 8;
+  double aim_gap = 0.0025;  ///< See KnotRequest::aim_gap.
+  double motion_resolution = 1e-3;
+  int cone_edges = 8;  ///< Friction cone edges of the force-closure test.
+  /// Sweep the sections from the tip to the base, the order the paper's
+  /// introduction describes ("the tip of the manipulator is made to move a
+  /// small step along the contour ... by extending and curling every arm
+  /// section, starting from the tip section"; "led by the tip"), instead of
+  /// base to tip as its Algorithm 1 lists them. Its Algorithm 1 is silent on
+  /// why; tip first lets the tip take its step along the contour before the
+  /// proximal sections, whose steps carry it rigidly, feed length behind it
+  /// (and their repairs, case 4's "flatten and extend sec_{i−1}", are what
+  /// extends the arm along a tight slot). Both orders reach force closure on
+  /// teapot_u's perturbation grid; tip first did so for every cell with the
+  /// deterministic strategies.
+  bool tip_first = true;
+  /// The tip section, which carries the camera, probes when it sees no
+  /// vertex ahead but the contour ahead has unseen ones (see
+  /// KnotRequest::explore_unseen). With every vertex visible it never
+  /// triggers.
+  bool probe_with_tip = true;
+  /// Safety cap on generated knots (the paper's per-section step budget
+  /// ends planning long before on any sane scene).
+  int max_knots = 20000;
+  FeasibilityOptions feasibility;
+
+  /// The options a scene's planner block asks for. Throws
+  /// std::invalid_argument on an unknown strategy name.
+  static PlannerOptions FromScene(const Scene& scene);
+};
+
+/// One knot configuration of the path (C0 is knot 0).
+struct PlannedKnot {
+  int index = 0;
+  Configuration C;
+  int moved_section = -1;               ///< 0-based; −1 for C0.
+  std::vector<Eigen::Vector3d> tips_W;  ///< p_1 … p_n.
+  std::vector<Contact> contacts;        ///< Contacts of C with the target.
+  std::int64_t collision_checks = 0;    ///< Checks spent since the last knot.
+  double planning_time_s = 0.0;         ///< Planner time since the last knot.
+  /// A probing step of the tip section (no vertex seen ahead), not a step
+  /// toward a vertex.
+  bool probing = false;
+  /// Sections whose latest attempt did not move (wrapping paused) or that
+  /// have spent their step budget, when this knot was emitted.
+  int sections_paused = 0;
+};
+
+/// A change of the target that an observer hands back between knots.
+struct TargetUpdate {
+  bool has_mesh = false;
+  TriangleMesh mesh_W;  ///< New geometry (its own visible flags are used).
+  bool has_visibility = false;
+  std::vector<std::uint8_t> visible;  ///< New flags for the current mesh.
+};
+
+/// Receives each knot as it is generated (the planner service streams them).
+class KnotObserver {
+ public:
+  virtual ~KnotObserver() = default;
+  /// Called with C0 first, then with every new knot. The observer may fill
+  /// `update`; it is applied before the next knot is planned. Time spent here
+  /// is not planning time.
+  virtual void OnKnot(const PlannedKnot& knot, TargetUpdate* update) = 0;
+  /// Polled between knots: true ends planning with status kFailed.
+  virtual bool StopRequested() { return false; }
+};
+
+/// The paper's five metrics plus ε (plan-result.md).
+struct PlanMetrics {
+  int knots = 0;  ///< Generated knots, C0 excluded.
+  double planning_time_per_knot_ms = 0.0;
+  double total_planning_time_s = 0.0;
+  double avg_collision_checks_per_knot = 0.0;
+  double path_length_m = 0.0;
+  double epsilon = 0.0;
+};
+
+/// Outcome of PlanGrasp.
+struct PlanResult {
+  enum class Status { kForceClosure, kNoForceClosure, kFailed };
+  Status status = Status::kFailed;
+  std::string message;
+  std::vector<PlannedKnot> knots;  ///< C0 first.
+  std::vector<Contact> contacts;   ///< Of the last knot.
+  ForceClosureResult force_closure;
+  PlanMetrics metrics;
+  std::int64_t total_collision_checks = 0;
+  double force_closure_time_s = 0.0;  ///< Included in total planning time.
+  /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
+  std::vector<int> outcome_counts;
+};
+
+/// "force_closure", "no_force_closure" or "failed".
+const char* PlanStatusName(PlanResult::Status status);
+
+/// Algorithm 1 (GenGrasp): plans a progressive contour-following grasp.
+///
+/// From C0, sweeps the sections (n … 1 by default, see
+/// PlannerOptions::tip_first), each making one small feasible move
+/// (Algorithm 2, repaired by Algorithm 3) per sweep, until a whole sweep has
+/// every section paused ("wrapping paused" or its step budget spent); then
+/// tests force closure on the contacts of the final knot. Section i may move
+/// at most max_i = ceil((s_max_i − s_min_i)/step_length +
+/// κ_max_i/step_curvature) times: the steps one move takes in length and in
+/// curvature to sweep both ranges (the paper's "max", per section since the
+/// ranges differ). Deterministic for a given problem, options and seed.
+///
+/// Where the paper is silent the planner decides as follows (details at
+/// PlannerOptions::tip_first, GenerateKnot, KnotRequest::aim_gap and
+/// RepairConfiguration): sweeps go tip first; a section curls and extends in
+/// its own plane only (φ changes only by Algorithm 3's twist); a target is
+/// reachable when sections 1 … i are feasible with the tip on it, the distal
+/// sections riding along to be repaired after each step; the vertex taken is
+/// the first in the strategy's order toward which a feasible, moving knot
+/// exists (a section pauses only when no vertex of V admits one); "reached"
+/// compares the tip with aim points, so a tip that floated off the contour
+/// aims back onto it; Algorithm 3's steps stop at the limits instead of
+/// stepping past them. Together these let a tight slot's arm first extend
+/// along the slot (sec_1 straight up to the body's tangent point, mostly by
+/// case 4's "flatten and extend sec_{i−1}") and then wrap the distal
+/// sections round, so teapot_u reaches force closure with every strategy
+/// for base shifts of x ± 2 mm and z 0.030 … 0.035 m
+/// (knot_generator_test.cc checks the deterministic ones).
+/// Never throws on bad problems: an infeasible C0, a C0 outside the limits or
+/// a malformed scene give status kFailed with a message.
+PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
+                     KnotObserver* observer = nullptr);
+
+/// The target's area-weighted surface centroid and its radius about it (the
+/// largest vertex distance): the force-closure test's torque reference.
+void TargetCentroidAndRadius(const TriangleMesh& mesh_W,
+                             Eigen::Vector3d* centroid_W, double* radius);
+
+}  // namespace tendril::planner

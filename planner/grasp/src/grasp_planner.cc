@@ -1,0 +1,281 @@
+#include "tendril/planner/grasp_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <stdexcept>
+
+#include "tendril/geometry/cross_section.h"
+#include "tendril/model/configuration.h"
+#include "tendril/model/kinematics.h"
+
+namespace tendril::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+std::vector<GraspContact> ToGraspContacts(const std::vector<Contact>& in) {
+  std::vector<GraspContact> out;
+  out.reserve(in.size());
+  for (const Contact& c : in) out.push_back({c.point_W, c.normal_W});
+  return out;
+}
+
+}  // namespace
+
+PlannerOptions PlannerOptions::FromScene(const Scene& scene) {
+  PlannerOptions options;
+  const auto strategy = ParseVertexStrategy(scene.planner.strategy);
+  if (!strategy) {
+    throw std::invalid_argument("unknown strategy '" + scene.planner.strategy +
+                                "'");
+  }
+  options.strategy = *strategy;
+  options.seed = scene.planner.seed;
+  options.step_length = scene.planner.step_length;
+  options.step_curvature = scene.planner.step_curvature;
+  options.step_phi = scene.planner.step_phi;
+  options.repair_tries = scene.planner.repair_tries;
+  return options;
+}
+
+const char* PlanStatusName(PlanResult::Status status) {
+  switch (status) {
+    case PlanResult::Status::kForceClosure:
+      return "force_closure";
+    case PlanResult::Status::kNoForceClosure:
+      return "no_force_closure";
+    case PlanResult::Status::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+void TargetCentroidAndRadius(const TriangleMesh& mesh_W,
+                             Eigen::Vector3d* centroid_W, double* radius) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (const Eigen::Vector3i& t : mesh_W.triangles) {
+    const Eigen::Vector3d& a = mesh_W.vertices[t[0]];
+    const Eigen::Vector3d& b = mesh_W.vertices[t[1]];
+    const Eigen::Vector3d& c = mesh_W.vertices[t[2]];
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    sum += A * (a + b + c) / 3.0;
+    area += A;
+  }
+  if (area > 0.0) {
+    *centroid_W = sum / area;
+  } else {
+    *centroid_W = Eigen::Vector3d::Zero();
+    for (const auto& v : mesh_W.vertices) *centroid_W += v;
+    if (!mesh_W.vertices.empty()) *centroid_W /= mesh_W.vertices.size();
+  }
+  *radius = 0.0;
+  for (const auto& v : mesh_W.vertices) {
+    *radius = std::max(*radius, (v - *centroid_W).norm());
+  }
+}
+
+PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
+                     KnotObserver* observer) {
+  PlanResult result;
+  result.outcome_counts.assign(6, 0);
+  Scene scene = problem.scene;  // The target may change between knots.
+  const ArmModel& arm = scene.arm;
+  const int n = arm.num_sections();
+  auto fail = [&result](const std::string& why) {
+    result.status = PlanResult::Status::kFailed;
+    result.message = why;
+    return result;
+  };
+  if (n == 0) return fail("the arm has no sections");
+  std::string why;
+  if (!WithinLimits(arm, scene.initial, &why)) {
+    return fail("C0 is outside the arm's limits: " + why);
+  }
+  if (scene.target.mesh_W.visible.size() !=
+      scene.target.mesh_W.vertices.size()) {
+    scene.target.mesh_W.SetAllVisible();
+  }
+
+  const Clock::time_point start = Clock::now();
+  std::unique_ptr<FeasibilityChecker> checker;
+  std::unique_ptr<CrossSectionMesh> xmesh;
+  std::unique_ptr<SurfaceNormals> normals;
+  try {
+    checker = std::make_unique<FeasibilityChecker>(scene, options.feasibility);
+    xmesh = std::make_unique<CrossSectionMesh>(scene.target.mesh_W);
+    normals = std::make_unique<SurfaceNormals>(scene.target.mesh_W);
+  } catch (const std::exception& e) {
+    return fail(std::string("cannot prepare the scene: ") + e.what());
+  }
+
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  const FeasibilityResult c0 = checker->Check(scene.initial, full);
+  if (!c0.feasible) {
+    const int k = c0.first_infeasible_section;
+    const SectionFeasibility& s = c0.sections[k];
+    std::string what = s.obstacle.found() ? "collides with an obstacle"
+                       : s.penetration.found()
+                           ? "penetrates the target"
+                           : "collides with another section";
+    result.total_collision_checks = checker->num_checks();
+    return fail("C0 is infeasible: section " + std::to_string(k + 1) + " " +
+                what);
+  }
+
+  std::vector<bool> paused(n, false);
+  double planning_s = Seconds(start, Clock::now());
+  std::int64_t checks_at_last_knot = 0;
+  auto emit = [&](Configuration C, int moved, std::vector<Contact> contacts,
+                  double time_s, bool probing) {
+    PlannedKnot knot;
+    knot.probing = probing;
+    knot.sections_paused =
+        static_cast<int>(std::count(paused.begin(), paused.end(), true));
+    knot.index = static_cast<int>(result.knots.size());
+    knot.tips_W = TipPoints(arm, C);
+    knot.C = std::move(C);
+    knot.moved_section = moved;
+    knot.contacts = std::move(contacts);
+    knot.collision_checks = checker->num_checks() - checks_at_last_knot;
+    checks_at_last_knot = checker->num_checks();
+    knot.planning_time_s = time_s;
+    result.knots.push_back(std::move(knot));
+    if (observer == nullptr) return true;
+    TargetUpdate update;
+    observer->OnKnot(result.knots.back(), &update);
+    try {
+      if (update.has_mesh) {
+        // New geometry: the checker's and the cutter's models are rebuilt
+        // (planning time, since the planner cannot go on without them).
+        const Clock::time_point t0 = Clock::now();
+        scene.target.mesh_W = std::move(update.mesh_W);
+        if (scene.target.mesh_W.visible.size() !=
+            scene.target.mesh_W.vertices.size()) {
+          scene.target.mesh_W.SetAllVisible();
+        }
+        const std::int64_t checks = checker->num_checks();
+        checker =
+            std::make_unique<FeasibilityChecker>(scene, options.feasibility);
+        // Keep counting across the rebuilt checker.
+        result.total_collision_checks += checks;
+        checks_at_last_knot -= checks;
+        xmesh = std::make_unique<CrossSectionMesh>(scene.target.mesh_W);
+        normals = std::make_unique<SurfaceNormals>(scene.target.mesh_W);
+        planning_s += Seconds(t0, Clock::now());
+      }
+      if (update.has_visibility) {
+        scene.target.mesh_W.visible = update.visible;
+        xmesh->UpdateVisibility(update.visible);
+      }
+    } catch (const std::exception& e) {
+      result.message = std::string("target update rejected: ") + e.what();
+    }
+    return !observer->StopRequested();
+  };
+  emit(scene.initial, -1, c0.contacts, 0.0, false);
+
+  std::vector<int> moves_left(n);
+  for (int i = 0; i < n; ++i) {
+    const SectionLimits& lim = arm.sections[i];
+    moves_left[i] = static_cast<int>(
+        std::ceil((lim.length_max - lim.length_min) / options.step_length +
+                  lim.curvature_max / options.step_curvature));
+  }
+
+  KnotRequest request;
+  request.strategy = options.strategy;
+  request.step_length = options.step_length;
+  request.step_curvature = options.step_curvature;
+  request.step_phi = options.step_phi;
+  request.repair_tries = options.repair_tries;
+  request.aim_gap = options.aim_gap;
+  request.motion_resolution = options.motion_resolution;
+  std::mt19937_64 rng(options.seed);
+
+  Configuration C = scene.initial;
+  std::vector<Contact> contacts = c0.contacts;
+  double time_since_knot = 0.0;
+  bool stopped = false;
+  while (!stopped) {
+    bool all_paused = true;
+    for (int step = 0; step < n && !stopped; ++step) {
+      const int i = options.tip_first ? n - 1 - step : step;
+      if (moves_left[i] <= 0) continue;
+      if (static_cast<int>(result.knots.size()) > options.max_knots) break;
+      const Clock::time_point t0 = Clock::now();
+      request.explore_unseen = options.probe_with_tip && i == n - 1;
+      KnotAttempt attempt =
+          GenerateKnot(*checker, *xmesh, *normals, C, i, request, &rng);
+      const double dt = Seconds(t0, Clock::now());
+      planning_s += dt;
+      time_since_knot += dt;
+      ++result.outcome_counts[static_cast<int>(attempt.outcome)];
+      paused[i] = !attempt.moved() || moves_left[i] <= 1;
+      if (!attempt.moved()) continue;
+      all_paused = false;
+      --moves_left[i];
+      C = attempt.C_new;
+      contacts = attempt.contacts;
+      stopped = !emit(attempt.C_new, i, std::move(attempt.contacts),
+                      time_since_knot, attempt.explored);
+      time_since_knot = 0.0;
+      // While the tip probes, the sections behind it hold: their steps
+      // carry the tip, and with it the camera, away from the contour it is
+      // turning to look at.
+      if (attempt.explored) break;
+    }
+    if (all_paused ||
+        static_cast<int>(result.knots.size()) > options.max_knots) {
+      break;
+    }
+  }
+
+  result.total_collision_checks += checker->num_checks();
+  result.contacts = contacts;
+  const int generated = static_cast<int>(result.knots.size()) - 1;
+  std::vector<Configuration> path;
+  path.reserve(result.knots.size());
+  for (const PlannedKnot& k : result.knots) path.push_back(k.C);
+
+  if (stopped) {
+    result.status = PlanResult::Status::kFailed;
+    result.message = "planning was stopped";
+  } else {
+    const Clock::time_point t0 = Clock::now();
+    ForceClosureRequest fc;
+    fc.friction = scene.contact.friction;
+    fc.cone_edges = options.cone_edges;
+    TargetCentroidAndRadius(scene.target.mesh_W, &fc.centroid_W, &fc.radius);
+    result.force_closure = EvaluateForceClosure(ToGraspContacts(contacts), fc);
+    result.force_closure_time_s = Seconds(t0, Clock::now());
+    planning_s += result.force_closure_time_s;
+    result.status = result.force_closure.force_closure
+                        ? PlanResult::Status::kForceClosure
+                        : PlanResult::Status::kNoForceClosure;
+    if (!result.force_closure.force_closure && result.message.empty()) {
+      result.message = "no force closure: " + result.force_closure.message;
+    }
+  }
+
+  PlanMetrics& m = result.metrics;
+  m.knots = generated;
+  m.total_planning_time_s = planning_s;
+  m.planning_time_per_knot_ms =
+      generated > 0 ? 1e3 * planning_s / generated : 0.0;
+  m.avg_collision_checks_per_knot =
+      generated > 0 ? double(result.total_collision_checks) / generated : 0.0;
+  m.path_length_m = PathLength(arm, path);
+  m.epsilon = result.force_closure.epsilon;
+  return result;
+}
+
+}  // namespace tendril::planner

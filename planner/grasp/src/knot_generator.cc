@@ -1,0 +1,275 @@
+#include "tendril/planner/knot_generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "tendril/model/configuration.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/model/section_ik.h"
+
+namespace tendril::planner {
+
+const char* KnotOutcomeName(KnotOutcome outcome) {
+  switch (outcome) {
+    case KnotOutcome::kMoved:
+      return "moved";
+    case KnotOutcome::kNoCrossSection:
+      return "no_cross_section";
+    case KnotOutcome::kNoVisibleVertex:
+      return "no_visible_vertex";
+    case KnotOutcome::kNoReachableVertex:
+      return "no_reachable_vertex";
+    case KnotOutcome::kRepairFailed:
+      return "repair_failed";
+    case KnotOutcome::kMotionInfeasible:
+      return "motion_infeasible";
+  }
+  return "unknown";
+}
+
+Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
+                         const Eigen::Vector3d& normal_W, double offset,
+                         const SurfaceNormals* normals) {
+  const int n = polyline.num_vertices();
+  const Eigen::Vector3d& p = polyline.vertices[index].p_W;
+  const Eigen::Vector3d unit_normal = normal_W.normalized();
+  Eigen::Vector3d outward = Eigen::Vector3d::Zero();
+  auto add_segment = [&](int a, int b) {
+    const Eigen::Vector3d d =
+        polyline.vertices[b].p_W - polyline.vertices[a].p_W;
+    const double len = d.norm();
+    if (len > 0.0) outward += (d / len).cross(unit_normal);
+  };
+  if (polyline.closed || index > 0) add_segment((index - 1 + n) % n, index);
+  if (polyline.closed || index + 1 < n) add_segment(index, (index + 1) % n);
+  const double len = outward.norm();
+  if (len < 1e-12) return p;
+  const Eigen::Vector3d u = outward / len;
+  double cosine = 1.0;
+  if (normals != nullptr) {
+    const CrossSectionVertex& v = polyline.vertices[index];
+    cosine = std::max(0.25, u.dot(normals->Normal(v.vertex_a, v.vertex_b, u)));
+  }
+  return p + (offset / cosine) * u;
+}
+
+KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
+                         const CrossSectionMesh& target,
+                         const SurfaceNormals& normals,
+                         const Configuration& C_current, int section,
+                         const KnotRequest& request, std::mt19937_64* rng) {
+  const ArmModel& arm = checker.arm();
+  const SectionLimits& limits = arm.sections[section];
+  KnotAttempt attempt;
+
+  const ArmFrames frames = ComputeFrames(arm, C_current);
+  const SectionPlane plane = ComputeSectionPlane(frames, section);
+  const Eigen::Vector3d p_tip = frames.tip(section);
+  const CrossSection cut = target.Compute(plane);
+  const PolylineSelection selection = SelectWrappedPolyline(cut, p_tip);
+  if (selection.index < 0) {
+    attempt.outcome = KnotOutcome::kNoCrossSection;
+    attempt.detail = "the section's plane does not cut the target";
+    return attempt;
+  }
+  const CrossSectionPolyline& poly = cut.polylines[selection.index];
+  const int num_vertices = poly.num_vertices();
+
+  // V: the visible, unreached vertices ahead.
+  const double offset = limits.radius + request.aim_gap;
+  std::vector<int> V;
+  std::vector<Eigen::Vector3d> aims;
+  // On a closed loop "ahead" stops half way round: the far half lies behind
+  // the tip, and aiming there would only pull the section back. Nor does it
+  // reach farther along the contour than the section is long: its tip cannot
+  // follow the contour farther than that, and a far vertex reachable only by
+  // swinging across would undo the wrap.
+  double perimeter = 0.0;
+  for (int k = 0; k < poly.num_segments(); ++k) {
+    perimeter +=
+        (poly.vertices[(k + 1) % num_vertices].p_W - poly.vertices[k].p_W)
+            .norm();
+  }
+  std::vector<int> ahead = VerticesAhead(poly, selection.closest);
+  Eigen::Vector3d previous = selection.closest.p_W;
+  // The tip runs w_i + aim_gap off the contour, so the contour point nearest
+  // to it can lie past a vertex whose aim point the tip has not reached (a
+  // tip that floated out while other sections moved). That vertex is still
+  // unreached when its aim point lies ahead of the tip along the contour: it
+  // is where the section settles back onto the object.
+  const int behind = selection.closest.segment;
+  if (behind >= 0 && behind < num_vertices &&
+      (poly.closed || behind + 1 < num_vertices)) {
+    const Eigen::Vector3d direction =
+        poly.vertices[(behind + 1) % num_vertices].p_W -
+        poly.vertices[behind].p_W;
+    const Eigen::Vector3d aim =
+        AimPoint(poly, behind, plane.normal_W, offset, &normals);
+    if ((aim - p_tip).dot(direction) > 0.0) {
+      ahead.insert(ahead.begin(), behind);
+      previous = poly.vertices[behind].p_W;
+    }
+  }
+  double along = 0.0;
+  int num_unseen = 0;
+  for (int v : ahead) {
+    along += (poly.vertices[v].p_W - previous).norm();
+    previous = poly.vertices[v].p_W;
+    if (poly.closed && along > 0.5 * perimeter) break;
+    if (along > limits.length_max) break;
+    if (!poly.vertices[v].visible) {
+      ++num_unseen;
+      continue;
+    }
+    const Eigen::Vector3d aim =
+        AimPoint(poly, v, plane.normal_W, offset, &normals);
+    if ((aim - p_tip).norm() < request.reached_tolerance) continue;
+    V.push_back(v);
+    aims.push_back(aim);
+  }
+  attempt.num_candidates = static_cast<int>(V.size());
+
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  RepairRequest repair;
+  repair.max_tries = request.repair_tries;
+  repair.step_curvature = request.step_curvature;
+  repair.step_length = request.step_length;
+  repair.step_phi = request.step_phi;
+  MotionRequest motion;
+  motion.max_displacement = request.motion_resolution;
+  KnotOutcome failure = KnotOutcome::kNoReachableVertex;
+  std::string failure_detail;
+  // One small straight-line step from C_current toward C_r, repaired by
+  // Algorithm 3 when infeasible; true and attempt filled when it moves.
+  auto step_toward = [&](const Configuration& C_r) {
+    const SectionConfig& from = C_current[section];
+    const SectionConfig& to = C_r[section];
+    double u = 1.0;
+    auto limit_step = [&u](double delta, double step) {
+      if (std::abs(delta) > step) u = std::min(u, step / std::abs(delta));
+    };
+    limit_step(to.length - from.length, request.step_length);
+    limit_step(to.curvature - from.curvature, request.step_curvature);
+    limit_step(WrapAngle(to.phi - from.phi), request.step_phi);
+    Configuration C_new = Interpolate(C_current, C_r, u);
+
+    FeasibilityResult check = checker.Check(C_new, full);
+    std::vector<RepairAction> repairs;
+    if (!check.feasible) {
+      RepairResult repaired =
+          RepairConfiguration(checker, C_new, check, repair);
+      repairs = std::move(repaired.actions);
+      if (!repaired.repaired) {
+        failure = KnotOutcome::kRepairFailed;
+        failure_detail = "repair fails: " + repaired.message;
+        return false;
+      }
+      C_new = std::move(repaired.C);
+      check = checker.Check(C_new, full);
+    }
+    // A repair that takes the step back leaves no move: the knot would
+    // repeat C_current and the section would spend its budget standing.
+    if (ConfigurationDistance(arm, C_current, C_new) <
+        request.reached_tolerance) {
+      failure = KnotOutcome::kRepairFailed;
+      failure_detail = "the repair undoes the step";
+      return false;
+    }
+    if (!checker.CheckMotion(C_current, C_new, motion).feasible) {
+      failure = KnotOutcome::kMotionInfeasible;
+      failure_detail = "the straight-line motion to the new knot collides";
+      return false;
+    }
+    attempt.outcome = KnotOutcome::kMoved;
+    attempt.repairs = std::move(repairs);
+    attempt.C_new = std::move(C_new);
+    attempt.contacts = std::move(check.contacts);
+    return true;
+  };
+
+  if (V.empty()) {
+    if (request.explore_unseen && num_unseen > 0) {
+      // Nothing seen ahead, but the contour goes on unseen: probe. Curl
+      // (and, at the curl limit, extend) one step toward the side the
+      // contour lies on, so the tip and its camera turn along it.
+      Configuration C_r = C_current;
+      SectionConfig& to = C_r[section];
+      if (to.curvature < limits.curvature_max) {
+        to.curvature = std::min(limits.curvature_max,
+                                to.curvature + request.step_curvature);
+      } else {
+        to.length =
+            std::min(limits.length_max, to.length + request.step_length);
+      }
+      const ArmFrames turned = ComputeFrames(arm, C_r);
+      const Eigen::Vector3d turn = turned.X_WF[section + 1].linear().col(2) -
+                                   frames.X_WF[section + 1].linear().col(2);
+      const bool toward_contour =
+          turn.dot(selection.closest.p_W - p_tip) > 0.0 ||
+          to.curvature == C_current[section].curvature;
+      if (toward_contour && step_toward(C_r)) {
+        attempt.explored = true;
+        attempt.aim_W = TipPoints(arm, attempt.C_new)[section];
+        attempt.detail = "probing: " + std::to_string(num_unseen) +
+                         " unseen vertices ahead, none seen";
+        return attempt;
+      }
+      attempt.outcome = KnotOutcome::kNoVisibleVertex;
+      attempt.detail =
+          "no visible vertex ahead, and probing toward the " +
+          std::to_string(num_unseen) + " unseen ones fails" +
+          (failure_detail.empty() ? std::string() : ": " + failure_detail);
+      return attempt;
+    }
+    attempt.outcome = KnotOutcome::kNoVisibleVertex;
+    attempt.detail = "no visible, unreached vertex ahead";
+    return attempt;
+  }
+
+  // The candidates in the strategy's order: the first that is reachable and
+  // whose knot can be made feasible gives C_new.
+  SectionIkRequest ik;
+  ik.current_phi = C_current[section].phi;
+  ik.in_plane_tolerance = 1e-9;
+  FeasibilityRequest prefix;
+  prefix.verdict_only = true;
+  prefix.stop_at_first_infeasible_section = true;
+  int num_reachable = 0;
+  for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
+    const SectionIkResult sol =
+        SolveSectionIk(frames.X_WF[section], aims[k], limits, ik);
+    if (!sol.reachable) continue;
+    // Algorithm 2 curls and extends the section in its plane P_i, where
+    // poly_i lies; a vertex it could reach only by bending the other way
+    // (φ turned by π) is not reachable by it.
+    if (std::abs(WrapAngle(sol.config.phi - C_current[section].phi)) > 1e-6) {
+      continue;
+    }
+    Configuration C_r = C_current;
+    C_r[section] = sol.config;
+    const FeasibilityResult verdict = checker.Check(C_r, prefix);
+    if (!verdict.feasible && verdict.first_infeasible_section <= section) {
+      continue;
+    }
+    ++num_reachable;
+    if (!step_toward(C_r)) continue;
+    attempt.chosen = k;
+    attempt.aim_W = aims[k];
+    return attempt;
+  }
+  if (num_reachable == 0) {
+    attempt.outcome = KnotOutcome::kNoReachableVertex;
+    attempt.detail = "none of " + std::to_string(attempt.num_candidates) +
+                     " candidate vertices is reachable";
+  } else {
+    attempt.outcome = failure;
+    attempt.detail = failure_detail + " (the last of " +
+                     std::to_string(num_reachable) + " reachable candidates)";
+  }
+  return attempt;
+}
+
+}  // namespace tendril::planner

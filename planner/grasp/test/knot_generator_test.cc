@@ -1,0 +1,119 @@
+#include "tendril/planner/knot_generator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "tendril/model/configuration.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/planner/grasp_planner.h"
+#include "tendril/test_support/planner_test_scenes.h"
+
+namespace tendril::planner {
+namespace {
+
+using testing::ArmScene;
+
+const std::string kTeapotU =
+    std::string(TENDRIL_SOURCE_DIR) + "/deploy/scenes/teapot_u.yaml";
+
+// One straight section along +z beside a box target on its +x side (the side
+// it bends toward), 5 mm clear of it.
+Scene BesideABox() {
+  return ArmScene(1, 0.01, {0.015, -0.05, 0.02}, {0.1, 0.05, 0.3});
+}
+
+TEST(KnotGeneratorTest, OneSmallFeasibleStepTowardAVertex) {
+  const Scene scene = BesideABox();
+  const FeasibilityChecker checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  std::mt19937_64 rng(1);
+  const KnotAttempt a =
+      GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+  ASSERT_TRUE(a.moved()) << a.detail;
+  EXPECT_GT(a.num_candidates, 0);
+  EXPECT_GE(a.chosen, 0);
+  const SectionConfig& from = scene.initial[0];
+  const SectionConfig& to = a.C_new[0];
+  EXPECT_LE(std::abs(to.length - from.length), request.step_length + 1e-12);
+  EXPECT_LE(std::abs(to.curvature - from.curvature),
+            request.step_curvature + 1e-12);
+  EXPECT_EQ(to.phi, from.phi);  // Curls and extends in its plane.
+  EXPECT_TRUE(checker.IsFeasible(a.C_new));
+  EXPECT_TRUE(checker.CheckMotion(scene.initial, a.C_new).feasible);
+}
+
+TEST(KnotGeneratorTest, AVertexOnlyReachableByBendingAwayIsNotReachable) {
+  // The box lies on the section's −x side: reaching it would turn φ by π.
+  const Scene scene =
+      ArmScene(1, 0.01, {-0.1, -0.05, 0.02}, {-0.015, 0.05, 0.3});
+  const FeasibilityChecker checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  std::mt19937_64 rng(1);
+  for (VertexStrategy strategy :
+       {VertexStrategy::kNearest, VertexStrategy::kFarthest,
+        VertexStrategy::kRandom}) {
+    KnotRequest request;
+    request.strategy = strategy;
+    const KnotAttempt a =
+        GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+    EXPECT_GT(a.num_candidates, 0) << VertexStrategyName(strategy);
+    EXPECT_EQ(a.outcome, KnotOutcome::kNoReachableVertex)
+        << VertexStrategyName(strategy) << ": " << a.detail;
+  }
+}
+
+// Plans teapot_u with its base moved by (dx, ·, z) and checks the plan:
+// force closure, and every knot and every straight line between successive
+// knots feasible.
+void ExpectForceClosure(VertexStrategy strategy, std::uint64_t seed, double dx,
+                        double z) {
+  Scene scene = LoadScene(kTeapotU);
+  scene.arm.X_WBase.translation().x() += dx;
+  scene.arm.X_WBase.translation().z() = z;
+  scene.target.mesh_W.SetAllVisible();
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.strategy = strategy;
+  options.seed = seed;
+  const PlanResult r = PlanGrasp(GraspProblem{scene}, options);
+  const std::string what = std::string(VertexStrategyName(strategy)) +
+                           " seed " + std::to_string(seed) + " dx " +
+                           std::to_string(dx) + " z " + std::to_string(z);
+  EXPECT_EQ(r.status, PlanResult::Status::kForceClosure)
+      << what << ": " << r.message;
+  EXPECT_GT(r.metrics.epsilon, 0.0) << what;
+  const FeasibilityChecker checker(scene);
+  for (size_t k = 1; k < r.knots.size(); ++k) {
+    ASSERT_TRUE(checker.IsFeasible(r.knots[k].C)) << what << " knot " << k;
+    ASSERT_TRUE(checker.CheckMotion(r.knots[k - 1].C, r.knots[k].C).feasible)
+        << what << " motion into knot " << k;
+  }
+}
+
+TEST(KnotGeneratorTest, TeapotUReachesForceClosureWithEveryStrategy) {
+  const double z = LoadScene(kTeapotU).arm.X_WBase.translation().z();
+  ExpectForceClosure(VertexStrategy::kNearest, 1, 0.0, z);
+  ExpectForceClosure(VertexStrategy::kFarthest, 1, 0.0, z);
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    ExpectForceClosure(VertexStrategy::kRandom, seed, 0.0, z);
+  }
+}
+
+TEST(KnotGeneratorTest, TeapotUIsRobustToSmallPerturbations) {
+  // The deterministic strategies over x ± 2 mm, z 0.030 … 0.035.
+  for (double dx : {-0.002, 0.0, 0.002}) {
+    for (double z : {0.030, 0.0325, 0.035}) {
+      ExpectForceClosure(VertexStrategy::kNearest, 1, dx, z);
+      ExpectForceClosure(VertexStrategy::kFarthest, 1, dx, z);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace tendril::planner

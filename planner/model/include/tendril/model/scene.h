@@ -1,0 +1,72 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tendril/model/arm_model.h"
+#include "tendril/model/triangle_mesh.h"
+
+namespace tendril::planner {
+
+/// The object to grasp: its triangles in W.
+struct Target {
+  std::string name;
+  std::string mesh_path;  ///< The resolved file the mesh came from.
+  TriangleMesh mesh_W;    ///< Scaled and posed into W.
+};
+
+/// One obstacle: a box, a cylinder, or a mesh, posed in W.
+struct Obstacle {
+  enum class Shape { kBox, kCylinder, kMesh };
+  std::string name;
+  Shape shape = Shape::kBox;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  ///< Full extents.
+  double cylinder_radius = 0.0;  ///< Axis along the local z axis.
+  double cylinder_length = 0.0;
+  TriangleMesh mesh_W;  ///< For kMesh: scaled and posed into W.
+};
+
+/// Contact parameters (scene `contact` block).
+struct ContactParams {
+  double distance = 0.004;               ///< d_contact.
+  double friction = 0.5;                 ///< Coulomb μ.
+  double penetration_tolerance = 0.001;  ///< Allowed press into the target.
+};
+
+/// Planner parameters (scene `planner` block); every field has a default.
+struct PlannerParams {
+  std::string strategy = "nearest";  ///< farthest | nearest | random.
+  std::uint64_t seed = 1;
+  double step_length = 0.005;
+  double step_curvature = 0.25;
+  double step_phi = 0.05;
+  int repair_tries = 8;
+};
+
+/// The tip camera (scene `camera` block), at F_n looking along +z.
+struct CameraParams {
+  bool present = false;  ///< False when the scene has no camera block.
+  int width = 160;
+  int height = 120;
+  double fov_y = 1.0;
+  double range_min = 0.02;
+  double range_max = 1.5;
+};
+
+/// A loaded, validated scene (scene-format.md, `tendril-scene/1`).
+struct Scene {
+  std::string name;
+  std::string source_path;  ///< The YAML file it was loaded from.
+  ArmModel arm;
+  Configuration initial;  ///< C0.
+  Target target;
+  std::vector<Obstacle> obstacles;
+  ContactParams contact;
+  PlannerParams planner;
+  CameraParams camera;
+};
+
+}  // namespace tendril::planner

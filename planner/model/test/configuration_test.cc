@@ -1,0 +1,91 @@
+#include "tendril/model/configuration.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tendril/model/kinematics.h"
+
+namespace tendril::planner {
+namespace {
+
+ArmModel TwoSectionArm() {
+  ArmModel arm;
+  arm.sections = {{0.02, 0.1, 0.3, 10.0, -M_PI, M_PI},
+                  {0.015, 0.08, 0.2, 15.0, -1.0, 1.0}};
+  return arm;
+}
+
+TEST(WrapAngleTest, IntoHalfOpenInterval) {
+  EXPECT_DOUBLE_EQ(WrapAngle(-M_PI), M_PI);
+  EXPECT_DOUBLE_EQ(WrapAngle(M_PI), M_PI);
+  EXPECT_NEAR(WrapAngle(3 * M_PI / 2), -M_PI / 2, 1e-15);
+  EXPECT_NEAR(WrapAngle(-7.0), -7.0 + 2 * M_PI, 1e-15);
+}
+
+TEST(WithinLimitsTest, NamesTheOffendingSection) {
+  const ArmModel arm = TwoSectionArm();
+  std::string why;
+  EXPECT_TRUE(WithinLimits(arm, {{0.1, 0, 0}, {0.08, 0, 0}}, &why));
+  EXPECT_FALSE(WithinLimits(arm, {{0.1, 0, 0}, {0.08, 0, 1.5}}, &why));
+  EXPECT_NE(why.find("section 2"), std::string::npos);
+  EXPECT_NE(why.find("phi"), std::string::npos);
+  EXPECT_FALSE(WithinLimits(arm, {{0.35, 0, 0}, {0.08, 0, 0}}, &why));
+  EXPECT_NE(why.find("section 1: length"), std::string::npos);
+  EXPECT_FALSE(WithinLimits(arm, {{0.1, -0.1, 0}, {0.08, 0, 0}}, &why));
+  EXPECT_FALSE(WithinLimits(arm, {{0.1, NAN, 0}, {0.08, 0, 0}}, &why));
+  EXPECT_NE(why.find("finite"), std::string::npos);
+  EXPECT_FALSE(WithinLimits(arm, {{0.1, 0, 0}}, &why));
+  EXPECT_NE(why.find("1 sections"), std::string::npos);
+  // A full ring: κ·s = 35 · 0.2 > 2π is out even though each value is in
+  // range.
+  ArmModel ring = TwoSectionArm();
+  ring.sections[1].curvature_max = 40.0;
+  EXPECT_FALSE(WithinLimits(ring, {{0.1, 0, 0}, {0.2, 35.0, 0}}, &why));
+  EXPECT_NE(why.find("2*pi"), std::string::npos);
+}
+
+TEST(ClampTest, ResultIsWithinLimitsAndIdempotent) {
+  const ArmModel arm = TwoSectionArm();
+  const Configuration wild = {{1.0, -3.0, 4.0}, {0.0, 99.0, -2.0}};
+  const Configuration c = Clamp(arm, wild);
+  EXPECT_TRUE(WithinLimits(arm, c));
+  EXPECT_DOUBLE_EQ(c[0].length, 0.3);
+  EXPECT_DOUBLE_EQ(c[0].curvature, 0.0);
+  EXPECT_NEAR(c[0].phi, 4.0 - 2 * M_PI, 1e-15);
+  EXPECT_DOUBLE_EQ(c[1].length, 0.08);
+  EXPECT_DOUBLE_EQ(c[1].curvature, 15.0);
+  EXPECT_DOUBLE_EQ(c[1].phi, -1.0);
+  EXPECT_EQ(Clamp(arm, c), c);
+}
+
+TEST(InterpolateTest, EndpointsMidpointAndShortWayRound) {
+  const Configuration A = {{0.1, 0.0, 3.0}, {0.1, 2.0, 0.0}};
+  const Configuration B = {{0.2, 4.0, -3.0}, {0.1, 6.0, 0.5}};
+  EXPECT_EQ(Interpolate(A, B, 0.0), A);
+  EXPECT_EQ(Interpolate(A, B, 1.0), B);
+  const Configuration mid = Interpolate(A, B, 0.5);
+  EXPECT_DOUBLE_EQ(mid[0].length, 0.15);
+  EXPECT_DOUBLE_EQ(mid[0].curvature, 2.0);
+  EXPECT_NEAR(std::abs(mid[0].phi), M_PI, 1e-12);  // Through ±π, not 0.
+  EXPECT_DOUBLE_EQ(mid[1].phi, 0.25);
+  EXPECT_THROW(Interpolate(A, {{0.1, 0, 0}}, 0.5), std::invalid_argument);
+}
+
+TEST(PathLengthTest, SumsTipDisplacements) {
+  ArmModel arm = TwoSectionArm();
+  // Extending section 1 straight moves both tips by 0.1.
+  const Configuration A = {{0.1, 0, 0}, {0.1, 0, 0}};
+  const Configuration B = {{0.2, 0, 0}, {0.1, 0, 0}};
+  EXPECT_NEAR(ConfigurationDistance(arm, A, B), 0.2, 1e-15);
+  // Bending section 2 into a quarter circle of radius R moves its tip from
+  // (0,0,0.1+s2) to (R,0,0.1+R) with s2 = πR/2.
+  const double R = 0.1 / (M_PI / 2);
+  const Configuration Cq = {{0.1, 0, 0}, {0.1, 1 / R, 0}};
+  EXPECT_NEAR(ConfigurationDistance(arm, A, Cq), std::hypot(R, 0.1 - R), 1e-12);
+  EXPECT_NEAR(PathLength(arm, {A, B, A}), 0.4, 1e-15);
+  EXPECT_EQ(PathLength(arm, {A}), 0.0);
+}
+
+}  // namespace
+}  // namespace tendril::planner

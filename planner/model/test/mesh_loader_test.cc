@@ -1,0 +1,318 @@
+#include "tendril/model/io/mesh_loader.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+namespace tendril::planner {
+namespace {
+
+const std::string kData =
+    std::string(TENDRIL_SOURCE_DIR) + "/planner/model/test/data";
+const std::string kModels = "/usr/share/assimp/models";
+
+Eigen::AlignedBox3d Bounds(const TriangleMesh& mesh) {
+  Eigen::AlignedBox3d box;
+  for (const auto& v : mesh.vertices) box.extend(v);
+  return box;
+}
+
+// Holds TENDRIL_DATA_PATH at a value for one test and restores it after.
+class ScopedDataPath {
+ public:
+  explicit ScopedDataPath(const char* value) {
+    const char* old = std::getenv("TENDRIL_DATA_PATH");
+    had_ = old != nullptr;
+    if (had_) old_ = old;
+    if (value == nullptr) {
+      unsetenv("TENDRIL_DATA_PATH");
+    } else {
+      setenv("TENDRIL_DATA_PATH", value, 1);
+    }
+  }
+  ~ScopedDataPath() {
+    if (had_) {
+      setenv("TENDRIL_DATA_PATH", old_.c_str(), 1);
+    } else {
+      unsetenv("TENDRIL_DATA_PATH");
+    }
+  }
+
+ private:
+  bool had_ = false;
+  std::string old_;
+};
+
+// A fresh folder under /tmp for files a test writes; removed at the end.
+class TempDir {
+ public:
+  TempDir() {
+    char pattern[] = "/tmp/tendril_mesh_test_XXXXXX";
+    const char* dir = mkdtemp(pattern);
+    EXPECT_NE(dir, nullptr);
+    path_ = dir != nullptr ? dir : "/tmp";
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string ErrorOf(const MeshRequest& request) {
+  try {
+    LoadMesh(request);
+  } catch (const MeshError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no MeshError for " << request.path;
+  return "";
+}
+
+TEST(MeshLoaderTest, LoadsTetrahedronAsIs) {
+  MeshRequest request;
+  request.path = kData + "/tetra.obj";
+  std::string resolved;
+  const TriangleMesh mesh = LoadMesh(request, &resolved);
+  EXPECT_EQ(resolved, request.path);
+  ASSERT_EQ(mesh.num_vertices(), 4);
+  ASSERT_EQ(mesh.num_triangles(), 4);
+  ASSERT_EQ(mesh.visible.size(), 4u);
+  for (auto v : mesh.visible) EXPECT_EQ(v, 1);
+  // Every corner of the unit right tetrahedron is there exactly once.
+  const Eigen::Vector3d expected[4] = {
+      {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (const auto& e : expected) {
+    int hits = 0;
+    for (const auto& v : mesh.vertices) hits += (v == e) ? 1 : 0;
+    EXPECT_EQ(hits, 1) << e.transpose();
+  }
+  // Total area: three right triangles of 1/2 and the slanted face sqrt(3)/2.
+  double area = 0.0;
+  for (const auto& t : mesh.triangles) {
+    area += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+                      .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]])
+                      .norm();
+  }
+  EXPECT_NEAR(area, 1.5 + std::sqrt(3.0) / 2.0, 1e-12);
+}
+
+TEST(MeshLoaderTest, WeldsPerCornerDuplicatesAndDropsDegenerates) {
+  // 36 corner vertices with per-face normals (Assimp keeps 24 + 4), a
+  // collinear triangle and one with a repeated corner.
+  MeshRequest request;
+  request.path = kData + "/cube_corners.obj";
+  const TriangleMesh mesh = LoadMesh(request);
+  EXPECT_EQ(mesh.num_vertices(), 8);
+  EXPECT_EQ(mesh.num_triangles(), 12);
+  // Properly indexed: every edge of a closed cube is shared by two triangles.
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}]++;
+    }
+  }
+  EXPECT_EQ(edges.size(), 18u);
+  for (const auto& [edge, count] : edges) EXPECT_EQ(count, 2);
+}
+
+TEST(MeshLoaderTest, ScaleAppliesBeforePose) {
+  MeshRequest request;
+  request.path = kData + "/tetra.obj";
+  request.scale = Eigen::Vector3d(2.0, 3.0, 4.0);
+  request.X_WO.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
+  request.X_WO.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
+  const TriangleMesh mesh = LoadMesh(request);
+  ASSERT_EQ(mesh.num_vertices(), 4);
+  const Eigen::Vector3d local[4] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (const auto& p : local) {
+    const Eigen::Vector3d p_W =
+        request.X_WO.linear() * p.cwiseProduct(request.scale) +
+        request.X_WO.translation();
+    double best = 1e9;
+    for (const auto& v : mesh.vertices) best = std::min(best, (v - p_W).norm());
+    EXPECT_LT(best, 1e-12) << p.transpose();
+  }
+}
+
+TEST(MeshLoaderTest, MeshIndexIsOneBased) {
+  MeshRequest request;
+  request.path = kData + "/two_objects.obj";
+  const TriangleMesh all = LoadMesh(request);
+  EXPECT_EQ(all.num_triangles(), 3);
+  request.mesh_index = 1;
+  const TriangleMesh first = LoadMesh(request);
+  EXPECT_EQ(first.num_triangles(), 1);
+  EXPECT_EQ(Bounds(first).max().z(), 0.0);
+  request.mesh_index = 2;
+  const TriangleMesh second = LoadMesh(request);
+  EXPECT_EQ(second.num_triangles(), 2);
+  EXPECT_EQ(Bounds(second).min().z(), 1.0);
+  EXPECT_EQ(Bounds(second).max().x(), 2.0);
+
+  for (int bad : {0, 3, -1}) {
+    request.mesh_index = bad;
+    const std::string what = ErrorOf(request);
+    EXPECT_NE(what.find("two_objects.obj"), std::string::npos) << what;
+    EXPECT_NE(what.find("mesh_index " + std::to_string(bad)), std::string::npos)
+        << what;
+  }
+}
+
+// Collada/teapot_instancenodes.DAE: one mesh, instanced by two nodes; the
+// root node holds the file's unit (0.0254 m per inch) and z-up to y-up turn.
+// Raw mesh extents (from the file): x [-65.3032, 74.6225], y +-43.5355,
+// z [0, 68.5684]. The second instance sits -117 inches along the file's x
+// and the instances' shared offset (2.58064 inches) along its y.
+TEST(MeshLoaderTest, TeapotMeshIndexIsOneMeshInFileCoordinates) {
+  MeshRequest request;
+  request.path = "Collada/teapot_instancenodes.DAE";
+  request.mesh_index = 1;
+  ScopedDataPath path(nullptr);
+  std::string resolved;
+  const TriangleMesh one = LoadMesh(request, &resolved);
+  EXPECT_EQ(resolved, kModels + "/Collada/teapot_instancenodes.DAE");
+  const Eigen::AlignedBox3d box = Bounds(one);
+  const double in = 0.0254;
+  EXPECT_NEAR(box.min().x(), -65.3032 * in, 1e-5);
+  EXPECT_NEAR(box.max().x(), 74.6225 * in, 1e-5);
+  EXPECT_NEAR(box.min().y(), 0.0, 1e-5);  // File z is up: our y.
+  EXPECT_NEAR(box.max().y(), 68.5684 * in, 1e-5);
+  EXPECT_NEAR(box.min().z(), -43.5355 * in, 1e-5);
+  EXPECT_NEAR(box.max().z(), 43.5355 * in, 1e-5);
+  // Collada keeps per-corner vertices; welding leaves far fewer than the
+  // 3 per triangle of a soup.
+  EXPECT_LT(one.num_vertices(), one.num_triangles());
+
+  request.mesh_index.reset();
+  const TriangleMesh both = LoadMesh(request);
+  EXPECT_EQ(both.num_triangles(), 2 * one.num_triangles());
+  EXPECT_EQ(both.num_vertices(), 2 * one.num_vertices());
+  const Eigen::AlignedBox3d box2 = Bounds(both);
+  // Both instances carry the first node's offset; the second 117 inches more.
+  EXPECT_NEAR(box2.max().x(), (74.6225 - 3.80132) * in, 1e-5);
+  EXPECT_NEAR(box2.min().x(), (-65.3032 - 3.80132 - 120.801) * in, 1e-5);
+}
+
+TEST(MeshLoaderTest, LinesAndPointsOnlyFilesHaveNoTriangles) {
+  for (const std::string& file :
+       {kData + "/lines_only.obj", kModels + "/OBJ/testline.obj",
+        kModels + "/OBJ/testpoints.obj"}) {
+    MeshRequest request;
+    request.path = file;
+    const std::string what = ErrorOf(request);
+    EXPECT_NE(what.find(file), std::string::npos) << what;
+    EXPECT_NE(what.find("no triangles"), std::string::npos) << what;
+  }
+}
+
+TEST(MeshLoaderTest, EmptyFileIsAnError) {
+  MeshRequest request;
+  request.path = kData + "/empty.obj";
+  const std::string what = ErrorOf(request);
+  EXPECT_NE(what.find("empty.obj"), std::string::npos) << what;
+  EXPECT_NE(what.find("is empty"), std::string::npos) << what;
+}
+
+TEST(MeshLoaderTest, UnreadableFileIsAnError) {
+  const TempDir dir;
+  const std::string file = dir.path() + "/garbage.xyz";
+  WriteFile(file, "this is not a mesh file in any format\n");
+  MeshRequest request;
+  request.path = file;
+  const std::string what = ErrorOf(request);
+  EXPECT_NE(what.find(file), std::string::npos) << what;
+  EXPECT_NE(what.find("cannot be read"), std::string::npos) << what;
+}
+
+TEST(MeshLoaderTest, MissingFileNamesFileAndFolders) {
+  ScopedDataPath path("/nonexistent/a:/nonexistent/b");
+  MeshRequest request;
+  request.path = "no_such_mesh.stl";
+  request.base_dir = kData;
+  const std::string what = ErrorOf(request);
+  EXPECT_NE(what.find("no_such_mesh.stl"), std::string::npos) << what;
+  EXPECT_NE(what.find("not found"), std::string::npos) << what;
+  EXPECT_NE(what.find(kData), std::string::npos) << what;
+  EXPECT_NE(what.find("/nonexistent/a"), std::string::npos) << what;
+  EXPECT_NE(what.find("/nonexistent/b"), std::string::npos) << what;
+
+  request.path = "/nonexistent/abs.obj";
+  EXPECT_NE(ErrorOf(request).find("/nonexistent/abs.obj"), std::string::npos);
+  // A folder is not a mesh file.
+  request.path = kData;
+  EXPECT_NE(ErrorOf(request).find("not found"), std::string::npos);
+}
+
+TEST(MeshLoaderTest, BadScaleIsAnError) {
+  MeshRequest request;
+  request.path = kData + "/tetra.obj";
+  for (double s : {0.0, -1.0, std::nan("")}) {
+    request.scale = Eigen::Vector3d(1.0, s, 1.0);
+    const std::string what = ErrorOf(request);
+    EXPECT_NE(what.find("tetra.obj"), std::string::npos) << what;
+    EXPECT_NE(what.find("scale"), std::string::npos) << what;
+  }
+}
+
+TEST(MeshLoaderTest, DefaultSearchPathEndsWithAssimpModels) {
+  ScopedDataPath path(nullptr);
+  const auto folders = MeshSearchFolders();
+  ASSERT_FALSE(folders.empty());
+  EXPECT_EQ(folders.back(), kModels);
+  ScopedDataPath empty("");
+  EXPECT_EQ(MeshSearchFolders().back(), kModels);
+}
+
+TEST(MeshLoaderTest, DataPathIsColonSeparatedAndSkipsEmptyEntries) {
+  ScopedDataPath path("/a::/b/:");
+  const auto folders = MeshSearchFolders();
+  ASSERT_EQ(folders.size(), 2u);
+  EXPECT_EQ(folders[0], "/a");
+  EXPECT_EQ(folders[1], "/b/");
+}
+
+TEST(MeshLoaderTest, SceneFolderComesBeforeDataPath) {
+  const TempDir scene_tmp, a_tmp, b_tmp;
+  const std::string& scene_dir = scene_tmp.path();
+  const std::string& data_a = a_tmp.path();
+  const std::string& data_b = b_tmp.path();
+  // The same name in all three folders; and one name only in data_b.
+  WriteFile(scene_dir + "/m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  WriteFile(data_a + "/m.obj", "v 0 0 0\nv 2 0 0\nv 0 2 0\nf 1 2 3\n");
+  WriteFile(data_b + "/m.obj", "v 0 0 0\nv 3 0 0\nv 0 3 0\nf 1 2 3\n");
+  WriteFile(data_b + "/only_b.obj", "v 0 0 0\nv 4 0 0\nv 0 4 0\nf 1 2 3\n");
+  ScopedDataPath path((data_a + ":" + data_b).c_str());
+
+  EXPECT_EQ(ResolveMeshPath("m.obj", scene_dir), scene_dir + "/m.obj");
+  MeshRequest request;
+  request.path = "m.obj";
+  request.base_dir = scene_dir;
+  EXPECT_EQ(Bounds(LoadMesh(request)).max().x(), 1.0);
+  // No scene folder copy: the first data folder wins over the second.
+  request.base_dir = data_b + "/nothing_here";
+  EXPECT_EQ(Bounds(LoadMesh(request)).max().x(), 2.0);
+  request.path = "only_b.obj";
+  std::string resolved;
+  EXPECT_EQ(Bounds(LoadMesh(request, &resolved)).max().x(), 4.0);
+  EXPECT_EQ(resolved, data_b + "/only_b.obj");
+}
+
+}  // namespace
+}  // namespace tendril::planner

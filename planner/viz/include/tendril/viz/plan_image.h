@@ -1,0 +1,21 @@
+#pragma once
+
+#include <string>
+
+#include "tendril/model/scene.h"
+#include "tendril/planner/grasp_planner.h"
+
+namespace tendril::viz {
+
+/// Draws a plan as a PNG a person can judge the grasp from.
+///
+/// Two orthographic views side by side (from above, and obliquely from the
+/// open front), z-buffered and shaded by surface slope and depth so they
+/// read as 3-D: the target filled, obstacles as edges, the arm at C0 (grey),
+/// a few knots along the way (faint) and the final grasp (a colour per
+/// section), with the contacts marked. Throws std::runtime_error naming the
+/// file when it cannot be written.
+void WritePlanImage(const planner::Scene& scene,
+                    const planner::PlanResult& result, const std::string& path);
+
+}  // namespace tendril::viz
