@@ -25,8 +25,9 @@ TEST(SetpointStreamerTest, MovesAlongTheLineAtTheRateLimits) {
   SetpointStreamer s(Arm(), Limits());
   const planner::Configuration A = {{0.1, 0.0, 0.0}, {0.08, 0.0, 0.0}};
   const planner::Configuration B = {{0.12, 2.0, 0.0}, {0.1, 4.0, 0.2}};
-  // Slowest variable: section 1's curvature, 2.0 / 5.0 = 0.4 s
-  // (section 2: 0.02/0.04 = 0.5 s length, 4/8 = 0.5 s, 0.2/0.5 = 0.4 s).
+  // Slowest variables: section 2's length, 0.02 / 0.04 = 0.5 s, and
+  // curvature, 4 / 8 = 0.5 s (its φ: 0.2 / 0.5 = 0.4 s; section 1: length
+  // 0.02 / 0.05 = 0.4 s, curvature 2 / 5 = 0.4 s).
   EXPECT_NEAR(s.MoveDuration(A, B), 0.5, 1e-12);
   s.Reset(A);
   s.Push(B);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -112,6 +113,15 @@ TEST_P(PluginConformanceTest, MalformedFramesAreRejectedAndChangeNothing) {
   auto plugin = PerceptionPluginRegistry::Create(GetParam());
   plugin->Reset(scene);
   TipCameraRenderer renderer(scene);
+  // A good frame first, so "nothing changes" is checked from a state with
+  // some vertices seen (not only from the all-unseen start).
+  const planner::Configuration first = Poses(scene)[4];
+  plugin->OnFrame(
+      ToFrame(renderer.Render(first), renderer.intrinsics(), first));
+  const planner::TriangleMesh before = plugin->mesh();
+  ASSERT_GT(std::count_if(before.visible.begin(), before.visible.end(),
+                          [](auto v) { return v != 0; }),
+            0);
   const SensorFrame good = ToFrame(renderer.Render(Poses(scene)[3]),
                                    renderer.intrinsics(), Poses(scene)[3]);
   SensorFrame bad = good;
@@ -123,7 +133,9 @@ TEST_P(PluginConformanceTest, MalformedFramesAreRejectedAndChangeNothing) {
   bad = good;
   bad.X_WC.translation().x() = NAN;
   EXPECT_THROW(plugin->OnFrame(bad), std::invalid_argument);
-  for (auto v : plugin->mesh().visible) EXPECT_EQ(v, 0);
+  EXPECT_EQ(plugin->mesh().visible, before.visible);
+  EXPECT_EQ(plugin->mesh().vertices, before.vertices);
+  EXPECT_EQ(plugin->mesh().triangles, before.triangles);
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryPlugin, PluginConformanceTest,

@@ -149,9 +149,9 @@ void BM_MotionStepFree(benchmark::State& state) {
   for (const Configuration& A : f.free) {
     Configuration B = A;
     for (SectionConfig& q : B) {
-      q.length += f.scene.planner.step_length;
-      q.curvature += f.scene.planner.step_curvature;
-      q.phi += f.scene.planner.step_phi;
+      q.length += f.scene.planner.step.length;
+      q.curvature += f.scene.planner.step.curvature;
+      q.phi += f.scene.planner.step.phi;
     }
     steps.emplace_back(A, B);
   }

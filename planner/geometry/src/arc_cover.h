@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <vector>
 
 namespace tendril::planner {
@@ -46,6 +47,12 @@ class ArcCover {
     int first_child = -1;  ///< Index of the first child; −1 until split.
 
     double length() const { return t1 - t0; }
+    /// The fraction of the chord, from p0, at the chord point nearest p
+    /// (|p − p0| / |p1 − p0|, capped at 1; 0 for a point chord).
+    double ChordFraction(const Eigen::Vector3d& p) const {
+      const double len = (p1_W - p0_W).norm();
+      return len > 0.0 ? std::min(1.0, (p - p0_W).norm() / len) : 0.0;
+    }
   };
 
   ArcCover() = default;

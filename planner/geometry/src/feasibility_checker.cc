@@ -65,10 +65,29 @@ bool FclCapsuleHits(const fcl::CollisionGeometryd& geometry,
   return fcl::collide(&capsule, X_WC, &geometry, X_WO, request, result) > 0;
 }
 
-double ChordFraction(const ArcCover::Piece& piece, const Eigen::Vector3d& p) {
-  const double len = (piece.p1_W - piece.p0_W).norm();
-  return len > 0.0 ? std::min(1.0, (p - piece.p0_W).norm() / len) : 0.0;
-}
+// How fast (d/du, at their largest over the motion A → B) section j's
+// variables change, and the speed of backbone points that it causes: the
+// terms MotionSpeedBound and MotionStepLength share.
+struct SectionRates {
+  double s = 0.0;         // max(s_A, s_B).
+  double ds = 0.0;        // |Δs|.
+  double dk = 0.0;        // |Δκ|.
+  double dphi = 0.0;      // |Δφ| (wrapped).
+  double tip_turn = 0.0;  // |Δκ| s + κ |Δs|: the turning rate at p_j.
+
+  SectionRates(const Configuration& A, const Configuration& B, int j)
+      : s(std::max(A[j].length, B[j].length)),
+        ds(std::abs(B[j].length - A[j].length)),
+        dk(std::abs(B[j].curvature - A[j].curvature)),
+        dphi(std::abs(WrapAngle(B[j].phi - A[j].phi))),
+        tip_turn(dk * s + std::max(A[j].curvature, B[j].curvature) * ds) {}
+
+  // The speed bound of the points downstream, given the lever arm about
+  // p_{j−1} (for φ) and about p_j (for the tip's turn).
+  double Speed(double lever_phi, double lever_tip) const {
+    return dphi * lever_phi + ds + 0.5 * s * s * dk + tip_turn * lever_tip;
+  }
+};
 
 void RecordIssue(const ArcCover& cover, const PieceHit& hit, bool body,
                  SectionIssue* issue) {
@@ -264,7 +283,7 @@ PieceHit FeasibilityChecker::FindObstacleHit(const ObstacleEntry& o,
             SegmentBoxClosest(p0_O, o.X_OW * piece.p1_W, o.half_extents);
         hit_outer = cp.distance < radius + h;
         hit_inner = cp.distance < radius - h;
-        fraction = ChordFraction(piece, o.X_WO * cp.p);
+        fraction = piece.ChordFraction(o.X_WO * cp.p);
         break;
       }
       case ObstacleEntry::Kind::kCylinder: {
@@ -273,7 +292,7 @@ PieceHit FeasibilityChecker::FindObstacleHit(const ObstacleEntry& o,
                                    o.radius, o.half_length, radius - h);
         hit_outer = cp.distance < radius + h;
         hit_inner = cp.distance < radius - h;
-        fraction = ChordFraction(piece, o.X_WO * cp.p);
+        fraction = piece.ChordFraction(o.X_WO * cp.p);
         break;
       }
       default:
@@ -539,13 +558,7 @@ double FeasibilityChecker::MotionSpeedBound(const Configuration& A,
   //   Ry(κs) at the tip: turns by |Δκ s + κ Δs| about p_j: · Λ_{j+1}.
   double v = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double s = std::max(A[j].length, B[j].length);
-    const double kappa = std::max(A[j].curvature, B[j].curvature);
-    const double ds = std::abs(B[j].length - A[j].length);
-    const double dk = std::abs(B[j].curvature - A[j].curvature);
-    const double dphi = std::abs(WrapAngle(B[j].phi - A[j].phi));
-    v += dphi * reach[j] + ds + 0.5 * s * s * dk +
-         (dk * s + kappa * ds) * reach[j + 1];
+    v += SectionRates(A, B, j).Speed(reach[j], reach[j + 1]);
   }
   return v;
 }
@@ -599,14 +612,9 @@ double FeasibilityChecker::MotionStepLength(const Configuration& A,
   // (both its ends move at most v_max), the rest is as in MotionSpeedBound.
   double a = 0.0, turn = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double s = std::max(A[j].length, B[j].length);
-    const double kappa = std::max(A[j].curvature, B[j].curvature);
-    const double ds = std::abs(B[j].length - A[j].length);
-    const double dk = std::abs(B[j].curvature - A[j].curvature);
-    const double dphi = std::abs(WrapAngle(B[j].phi - A[j].phi));
-    const double tip_turn = dk * s + kappa * ds;
-    a += dphi * lever_phi[j] + ds + 0.5 * s * s * dk + tip_turn * lever_tip[j];
-    turn += dphi + tip_turn;
+    const SectionRates r(A, B, j);
+    a += r.Speed(lever_phi[j], lever_tip[j]);
+    turn += r.dphi + r.tip_turn;
   }
   const double b = 2.0 * v_max * turn;
   // The path length over [u, u + Δ] is ≤ aΔ + bΔ²/2; make it ≤ δ.

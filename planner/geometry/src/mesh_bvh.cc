@@ -121,15 +121,6 @@ double MeshBvh::TriangleDistance(int index, const Eigen::Vector3d& p0_W,
   return cp.distance;
 }
 
-namespace {
-
-double ChordFraction(const ArcCover::Piece& piece, const Eigen::Vector3d& p) {
-  const double len = (piece.p1_W - piece.p0_W).norm();
-  return len > 0.0 ? std::min(1.0, (p - piece.p0_W).norm() / len) : 0.0;
-}
-
-}  // namespace
-
 PieceHit MeshBvh::FindWithin(ArcCover* cover, const std::vector<int>& tops,
                              double radius, double leaf_sagitta,
                              MeshBvhScratch* scratch) const {
@@ -152,7 +143,7 @@ PieceHit MeshBvh::FindWithin(ArcCover* cover, const std::vector<int>& tops,
                                         r_out, &p, nullptr);
       if (d >= r_out) continue;
       if (d < radius - h || h <= leaf_sagitta) {
-        return {pi, ChordFraction(piece, p)};
+        return {pi, piece.ChordFraction(p)};
       }
       const int c = cover->Split(pi);  // Invalidates `piece`.
       stack.emplace_back(c + 1, ni);

@@ -67,7 +67,7 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
     }
     const SectionFeasibility& s = result.check.sections[i];
     Configuration& q = result.C;
-    const double dk = request.step_curvature;
+    const double dk = request.step.curvature;
     // Each change is a small step toward a limit that stops at the limit; a
     // case none of whose variables can move any more fails ("out of the
     // physical limits"). Stopping at the limit instead of stepping past it
@@ -86,7 +86,7 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
     auto extend = [&](int k) {
       const double limit = arm.sections[k].length_max;
       changed |= q[k].length < limit;
-      q[k].length = std::min(limit, q[k].length + request.step_length);
+      q[k].length = std::min(limit, q[k].length + request.step.length);
     };
     if (s.obstacle.found()) {
       if (s.obstacle.at_tip || i == 0) {
@@ -115,7 +115,7 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
       const int j = std::max(i, *std::max_element(s.self_collisions.begin(),
                                                   s.self_collisions.end()));
       const double sign = q[j].phi < 0.0 ? -1.0 : 1.0;
-      q[j].phi = q[j].phi + sign * request.step_phi;
+      q[j].phi = q[j].phi + sign * request.step.phi;
       changed = true;
       result.actions.push_back({RepairAction::Kind::kTwist, j});
     }

@@ -31,18 +31,17 @@ std::vector<GraspContact> ToGraspContacts(const std::vector<Contact>& in) {
 
 PlannerOptions PlannerOptions::FromScene(const Scene& scene) {
   PlannerOptions options;
-  const auto strategy = ParseVertexStrategy(scene.planner.strategy);
-  if (!strategy) {
-    throw std::invalid_argument("unknown strategy '" + scene.planner.strategy +
-                                "'");
-  }
-  options.strategy = *strategy;
+  options.strategy = scene.planner.strategy;
   options.seed = scene.planner.seed;
-  options.step_length = scene.planner.step_length;
-  options.step_curvature = scene.planner.step_curvature;
-  options.step_phi = scene.planner.step_phi;
+  options.step = scene.planner.step;
   options.repair_tries = scene.planner.repair_tries;
   return options;
+}
+
+int StepBudget(const SectionLimits& limits, const StepSizes& step) {
+  return static_cast<int>(
+      std::ceil((limits.length_max - limits.length_min) / step.length +
+                limits.curvature_max / step.curvature));
 }
 
 const char* PlanStatusName(PlanResult::Status status) {
@@ -185,17 +184,12 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
 
   std::vector<int> moves_left(n);
   for (int i = 0; i < n; ++i) {
-    const SectionLimits& lim = arm.sections[i];
-    moves_left[i] = static_cast<int>(
-        std::ceil((lim.length_max - lim.length_min) / options.step_length +
-                  lim.curvature_max / options.step_curvature));
+    moves_left[i] = StepBudget(arm.sections[i], options.step);
   }
 
   KnotRequest request;
   request.strategy = options.strategy;
-  request.step_length = options.step_length;
-  request.step_curvature = options.step_curvature;
-  request.step_phi = options.step_phi;
+  request.step = options.step;
   request.repair_tries = options.repair_tries;
   request.aim_gap = options.aim_gap;
   request.motion_resolution = options.motion_resolution;

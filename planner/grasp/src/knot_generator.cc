@@ -135,9 +135,7 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   full.compute_contacts = true;
   RepairRequest repair;
   repair.max_tries = request.repair_tries;
-  repair.step_curvature = request.step_curvature;
-  repair.step_length = request.step_length;
-  repair.step_phi = request.step_phi;
+  repair.step = request.step;
   MotionRequest motion;
   motion.max_displacement = request.motion_resolution;
   KnotOutcome failure = KnotOutcome::kNoReachableVertex;
@@ -151,9 +149,9 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     auto limit_step = [&u](double delta, double step) {
       if (std::abs(delta) > step) u = std::min(u, step / std::abs(delta));
     };
-    limit_step(to.length - from.length, request.step_length);
-    limit_step(to.curvature - from.curvature, request.step_curvature);
-    limit_step(WrapAngle(to.phi - from.phi), request.step_phi);
+    limit_step(to.length - from.length, request.step.length);
+    limit_step(to.curvature - from.curvature, request.step.curvature);
+    limit_step(WrapAngle(to.phi - from.phi), request.step.phi);
     Configuration C_new = Interpolate(C_current, C_r, u);
 
     FeasibilityResult check = checker.Check(C_new, full);
@@ -199,10 +197,10 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
       SectionConfig& to = C_r[section];
       if (to.curvature < limits.curvature_max) {
         to.curvature = std::min(limits.curvature_max,
-                                to.curvature + request.step_curvature);
+                                to.curvature + request.step.curvature);
       } else {
         to.length =
-            std::min(limits.length_max, to.length + request.step_length);
+            std::min(limits.length_max, to.length + request.step.length);
       }
       const ArmFrames turned = ComputeFrames(arm, C_r);
       const Eigen::Vector3d turn = turned.X_WF[section + 1].linear().col(2) -

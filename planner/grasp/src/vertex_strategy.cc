@@ -7,25 +7,6 @@
 
 namespace tendril::planner {
 
-const char* VertexStrategyName(VertexStrategy strategy) {
-  switch (strategy) {
-    case VertexStrategy::kFarthest:
-      return "farthest";
-    case VertexStrategy::kNearest:
-      return "nearest";
-    case VertexStrategy::kRandom:
-      return "random";
-  }
-  return "unknown";
-}
-
-std::optional<VertexStrategy> ParseVertexStrategy(const std::string& name) {
-  if (name == "farthest") return VertexStrategy::kFarthest;
-  if (name == "nearest") return VertexStrategy::kNearest;
-  if (name == "random") return VertexStrategy::kRandom;
-  return std::nullopt;
-}
-
 std::vector<int> CandidateOrder(VertexStrategy strategy, int m,
                                 std::mt19937_64* rng) {
   std::vector<int> order(std::max(m, 0));

@@ -103,7 +103,7 @@ TEST(ConfigurationRepairTest, SelfCollisionTwistsTheDistalSection) {
   const Configuration C = {
       {0.3, 0.0, 0.0}, {M_PI * 0.035, 1 / 0.035, 0.0}, {0.2, 3.0, 0.0}};
   RepairRequest request;
-  request.step_phi = 0.3;
+  request.step.phi = 0.3;
   const RepairResult r = Repair(scene, C, request);
   ASSERT_TRUE(r.repaired) << r.message;
   ASSERT_FALSE(r.actions.empty());

@@ -56,10 +56,23 @@ TEST(GraspPlannerTest, SameSeedSamePlan) {
   options.seed = 7;
   const PlanResult a = PlanGrasp({scene}, options);
   const PlanResult b = PlanGrasp({scene}, options);
+  // A plan that moved at all (C0 alone would compare equal trivially).
+  ASSERT_GT(a.metrics.knots, 10);
   ASSERT_EQ(a.knots.size(), b.knots.size());
   for (size_t k = 0; k < a.knots.size(); ++k) {
     EXPECT_EQ(a.knots[k].C, b.knots[k].C) << "knot " << k;
   }
+}
+
+TEST(GraspPlannerTest, StepBudgetSweepsLengthAndCurvature) {
+  SectionLimits limits;
+  limits.length_min = 0.25;
+  limits.length_max = 0.75;
+  limits.curvature_max = 10.0;
+  // 0.5 m in 0.125 m steps and 10 /m in 0.25 /m steps.
+  EXPECT_EQ(StepBudget(limits, StepSizes{0.125, 0.25, 0.05}), 4 + 40);
+  // 5/3 + 5/2 steps: the part steps count as one whole step.
+  EXPECT_EQ(StepBudget(limits, StepSizes{0.3, 4.0, 0.05}), 5);
 }
 
 TEST(GraspPlannerTest, InfeasibleC0FailsWithAMessage) {
@@ -105,10 +118,8 @@ TEST(GraspPlannerTest, BlindTipProbesAloneThenStops) {
   ASSERT_GT(r.metrics.knots, 0);
   const int tip = scene.arm.num_sections() - 1;
   const SectionLimits& limits = scene.arm.sections[tip];
-  const int budget = static_cast<int>(
-      std::ceil((limits.length_max - limits.length_min) / 0.005 +
-                limits.curvature_max / 0.25));
-  EXPECT_LE(r.metrics.knots, budget);
+  EXPECT_LE(r.metrics.knots,
+            StepBudget(limits, PlannerOptions::FromScene(scene).step));
   for (size_t k = 1; k < r.knots.size(); ++k) {
     const PlannedKnot& knot = r.knots[k];
     EXPECT_TRUE(knot.probing) << k;

@@ -40,9 +40,9 @@ TEST(KnotGeneratorTest, OneSmallFeasibleStepTowardAVertex) {
   EXPECT_GE(a.chosen, 0);
   const SectionConfig& from = scene.initial[0];
   const SectionConfig& to = a.C_new[0];
-  EXPECT_LE(std::abs(to.length - from.length), request.step_length + 1e-12);
+  EXPECT_LE(std::abs(to.length - from.length), request.step.length + 1e-12);
   EXPECT_LE(std::abs(to.curvature - from.curvature),
-            request.step_curvature + 1e-12);
+            request.step.curvature + 1e-12);
   EXPECT_EQ(to.phi, from.phi);  // Curls and extends in its plane.
   EXPECT_TRUE(checker.IsFeasible(a.C_new));
   EXPECT_TRUE(checker.CheckMotion(scene.initial, a.C_new).feasible);

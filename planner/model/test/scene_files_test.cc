@@ -261,11 +261,11 @@ TEST(SceneFilesTest, TeapotUIsThePapersTableIScene) {
   EXPECT_LT(room("wall_right"), 0.06);
   EXPECT_NEAR(room("table"), 0.0, 1e-3);
 
-  EXPECT_EQ(scene.planner.strategy, "nearest");
+  EXPECT_EQ(scene.planner.strategy, VertexStrategy::kNearest);
   EXPECT_EQ(scene.planner.seed, 1u);
-  EXPECT_EQ(scene.planner.step_length, 0.005);
-  EXPECT_EQ(scene.planner.step_curvature, 0.25);
-  EXPECT_EQ(scene.planner.step_phi, 0.05);
+  EXPECT_EQ(scene.planner.step.length, 0.005);
+  EXPECT_EQ(scene.planner.step.curvature, 0.25);
+  EXPECT_EQ(scene.planner.step.phi, 0.05);
   EXPECT_EQ(scene.planner.repair_tries, 8);
   EXPECT_EQ(scene.contact.distance, 0.004);
   EXPECT_EQ(scene.contact.friction, 0.5);

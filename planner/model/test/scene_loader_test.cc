@@ -176,7 +176,7 @@ TEST(SceneLoaderTest, ParsesValidSceneWithDefaults) {
   const PlannerParams planner;
   EXPECT_EQ(scene.planner.strategy, planner.strategy);
   EXPECT_EQ(scene.planner.seed, planner.seed);
-  EXPECT_EQ(scene.planner.step_length, planner.step_length);
+  EXPECT_EQ(scene.planner.step.length, planner.step.length);
   EXPECT_EQ(scene.planner.repair_tries, planner.repair_tries);
   EXPECT_FALSE(scene.camera.present);
 }
@@ -186,11 +186,11 @@ TEST(SceneLoaderTest, ParsesOptionalBlocks) {
   EXPECT_EQ(scene.contact.distance, 0.005);
   EXPECT_EQ(scene.contact.friction, 0.7);
   EXPECT_EQ(scene.contact.penetration_tolerance, 0.002);
-  EXPECT_EQ(scene.planner.strategy, "random");
+  EXPECT_EQ(scene.planner.strategy, VertexStrategy::kRandom);
   EXPECT_EQ(scene.planner.seed, 42u);
-  EXPECT_EQ(scene.planner.step_length, 0.004);
-  EXPECT_EQ(scene.planner.step_curvature, 0.2);
-  EXPECT_EQ(scene.planner.step_phi, 0.03);
+  EXPECT_EQ(scene.planner.step.length, 0.004);
+  EXPECT_EQ(scene.planner.step.curvature, 0.2);
+  EXPECT_EQ(scene.planner.step.phi, 0.03);
   EXPECT_EQ(scene.planner.repair_tries, 3);
   EXPECT_TRUE(scene.camera.present);
   EXPECT_EQ(scene.camera.width, 64);
@@ -203,9 +203,9 @@ TEST(SceneLoaderTest, ParsesOptionalBlocks) {
 TEST(SceneLoaderTest, PartialBlocksKeepOtherDefaults) {
   const Scene scene =
       Parse(std::string(kScene) + "planner: {step: {phi: 0.1}}\ncamera: {}\n");
-  EXPECT_EQ(scene.planner.step_phi, 0.1);
-  EXPECT_EQ(scene.planner.step_length, PlannerParams().step_length);
-  EXPECT_EQ(scene.planner.strategy, "nearest");
+  EXPECT_EQ(scene.planner.step.phi, 0.1);
+  EXPECT_EQ(scene.planner.step.length, PlannerParams().step.length);
+  EXPECT_EQ(scene.planner.strategy, VertexStrategy::kNearest);
   EXPECT_TRUE(scene.camera.present);
   EXPECT_EQ(scene.camera.width, CameraParams().width);
 }
@@ -327,7 +327,7 @@ TEST(SceneLoaderTest, SpecExampleLoads) {
   ASSERT_EQ(scene.obstacles.size(), 3u);
   EXPECT_EQ(scene.obstacles[2].name, "rock");
   EXPECT_GT(scene.obstacles[2].mesh_W.num_triangles(), 1000);
-  EXPECT_EQ(scene.planner.strategy, "nearest");
+  EXPECT_EQ(scene.planner.strategy, VertexStrategy::kNearest);
   EXPECT_TRUE(scene.camera.present);
 }
 

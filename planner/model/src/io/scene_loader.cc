@@ -494,12 +494,13 @@ void Parser::ParsePlanner(const Field& f, Scene* scene) const {
   MapView m(this, f, {"strategy", "seed", "step", "repair_tries"});
   PlannerParams& p = scene->planner;
   if (auto v = m.Optional("strategy")) {
-    p.strategy = Text(*v);
-    if (p.strategy != "farthest" && p.strategy != "nearest" &&
-        p.strategy != "random") {
-      Fail(*v, "unknown strategy \"" + p.strategy +
+    const std::string name = Text(*v);
+    const std::optional<VertexStrategy> strategy = ParseVertexStrategy(name);
+    if (!strategy) {
+      Fail(*v, "unknown strategy \"" + name +
                    "\"; expected farthest, nearest or random");
     }
+    p.strategy = *strategy;
   }
   if (auto v = m.Optional("seed")) {
     // Seeds above 2^63 - 1 are not needed; keep the parse simple.
@@ -507,9 +508,9 @@ void Parser::ParsePlanner(const Field& f, Scene* scene) const {
   }
   if (auto v = m.Optional("step")) {
     MapView s(this, *v, {"length", "curvature", "phi"});
-    if (auto x = s.Optional("length")) p.step_length = Positive(*x);
-    if (auto x = s.Optional("curvature")) p.step_curvature = Positive(*x);
-    if (auto x = s.Optional("phi")) p.step_phi = Positive(*x);
+    if (auto x = s.Optional("length")) p.step.length = Positive(*x);
+    if (auto x = s.Optional("curvature")) p.step.curvature = Positive(*x);
+    if (auto x = s.Optional("phi")) p.step.phi = Positive(*x);
   }
   if (auto v = m.Optional("repair_tries")) {
     p.repair_tries = static_cast<int>(Integer(*v, 0, 1000000));

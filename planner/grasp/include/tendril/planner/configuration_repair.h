@@ -5,15 +5,16 @@
 
 #include "tendril/geometry/feasibility_checker.h"
 #include "tendril/model/arm_model.h"
+#include "tendril/model/step_sizes.h"
 
 namespace tendril::planner {
 
 /// Options of RepairConfiguration (Algorithm 3); every field has a default.
 struct RepairRequest {
-  int max_tries = 8;             ///< #tries per infeasible section.
-  double step_curvature = 0.25;  ///< Curl / flatten by this much.
-  double step_length = 0.005;    ///< Extend by this much (case 4).
-  double step_phi = 0.05;        ///< |φ| grows by this (self-collision).
+  int max_tries = 8;  ///< #tries per infeasible section.
+  /// Curl / flatten by step.curvature, extend by step.length (case 4), and
+  /// |φ| grows by step.phi (self-collision).
+  StepSizes step;
   /// Only sections below this index must become feasible (the rest are
   /// ignored); −1 means all.
   int num_sections = -1;

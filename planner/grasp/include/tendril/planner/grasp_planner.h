@@ -23,9 +23,7 @@ struct GraspProblem {
 struct PlannerOptions {
   VertexStrategy strategy = VertexStrategy::kNearest;
   std::uint64_t seed = 1;
-  double step_length = 0.005;
-  double step_curvature = 0.25;
-  double step_phi = 0.05;
+  StepSizes step;
   int repair_tries = 8;
   double aim_gap = 0.0025;  ///< See KnotRequest::aim_gap.
   double motion_resolution = 1e-3;
@@ -52,8 +50,7 @@ struct PlannerOptions {
   int max_knots = 20000;
   FeasibilityOptions feasibility;
 
-  /// The options a scene's planner block asks for. Throws
-  /// std::invalid_argument on an unknown strategy name.
+  /// The options a scene's planner block asks for.
   static PlannerOptions FromScene(const Scene& scene);
 };
 
@@ -129,8 +126,8 @@ const char* PlanStatusName(PlanResult::Status status);
 /// (Algorithm 2, repaired by Algorithm 3) per sweep, until a whole sweep has
 /// every section paused ("wrapping paused" or its step budget spent); then
 /// tests force closure on the contacts of the final knot. Section i may move
-/// at most max_i = ceil((s_max_i − s_min_i)/step_length +
-/// κ_max_i/step_curvature) times: the steps one move takes in length and in
+/// at most StepBudget() = ceil((s_max_i − s_min_i)/step.length +
+/// κ_max_i/step.curvature) times: the steps one move takes in length and in
 /// curvature to sweep both ranges (the paper's "max", per section since the
 /// ranges differ). Deterministic for a given problem, options and seed.
 ///
@@ -154,6 +151,11 @@ const char* PlanStatusName(PlanResult::Status status);
 /// a malformed scene give status kFailed with a message.
 PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
                      KnotObserver* observer = nullptr);
+
+/// Section moves allowed to a section with these limits (Algorithm 1's
+/// "max"): ceil((length_max − length_min)/step.length +
+/// curvature_max/step.curvature), the moves that sweep both ranges.
+int StepBudget(const SectionLimits& limits, const StepSizes& step);
 
 /// The target's area-weighted surface centroid and its radius about it (the
 /// largest vertex distance): the force-closure test's torque reference.

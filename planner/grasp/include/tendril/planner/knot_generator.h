@@ -17,9 +17,7 @@ namespace tendril::planner {
 /// Options of GenerateKnot (Algorithm 2); every field has a default.
 struct KnotRequest {
   VertexStrategy strategy = VertexStrategy::kNearest;
-  double step_length = 0.005;    ///< Largest |Δs| of one move.
-  double step_curvature = 0.25;  ///< Largest |Δκ| of one move.
-  double step_phi = 0.05;        ///< Largest |Δφ| of one move.
+  StepSizes step;  ///< Largest |Δs|, |Δκ|, |Δφ| of one move.
   int repair_tries = 8;
   /// The tip aims at the vertex pushed out of the contour, in the section's
   /// plane, by w_i + aim_gap: the backbone cannot lie on the surface, so this

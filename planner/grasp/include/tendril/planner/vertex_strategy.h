@@ -1,24 +1,11 @@
 #pragma once
 
-#include <optional>
 #include <random>
-#include <string>
 #include <vector>
 
+#include "tendril/model/vertex_strategy.h"
+
 namespace tendril::planner {
-
-/// How Algorithm 2 chooses the target vertex among v_1 … v_m (paper §III.B).
-enum class VertexStrategy {
-  kFarthest,  ///< (1) the farthest visible, reachable vertex.
-  kNearest,   ///< (2) the nearest visible, reachable vertex.
-  kRandom,    ///< (3) a random reachable vertex between v_1 and v_m.
-};
-
-/// "farthest", "nearest" or "random".
-const char* VertexStrategyName(VertexStrategy strategy);
-
-/// The strategy named `name`, or nullopt for any other text.
-std::optional<VertexStrategy> ParseVertexStrategy(const std::string& name);
 
 /// The order in which to try the candidates 0 … m−1 (0 = v_1, the nearest).
 ///

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "tendril/model/arm_model.h"
+#include "tendril/model/step_sizes.h"
 #include "tendril/model/triangle_mesh.h"
+#include "tendril/model/vertex_strategy.h"
 
 namespace tendril::planner {
 
@@ -38,11 +40,9 @@ struct ContactParams {
 
 /// Planner parameters (scene `planner` block); every field has a default.
 struct PlannerParams {
-  std::string strategy = "nearest";  ///< farthest | nearest | random.
+  VertexStrategy strategy = VertexStrategy::kNearest;
   std::uint64_t seed = 1;
-  double step_length = 0.005;
-  double step_curvature = 0.25;
-  double step_phi = 0.05;
+  StepSizes step;
   int repair_tries = 8;
 };
 
