@@ -1,16 +1,15 @@
-# Command-line tools over the pure libraries (no middleware).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-
-add_library(tendril_plan_tool STATIC
-  tendril_plan/plan_image.cc
-  tendril_plan/plan_runner.cc)
+# Command-line tools over the pure libraries (no middleware). The tip camera
+# observer lives here: it joins perception to the planner's KnotObserver.
+add_library(tendril_plan_tool STATIC tendril_plan/plan_runner.cc
+  tendril_plan/tip_camera_observer.cc)
 target_include_directories(tendril_plan_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tendril_plan_tool
   PUBLIC tendril_planner tendril_perception
-  PRIVATE tendril_options ${OpenCV_LIBS})
+  PRIVATE tendril_options)
 
 add_executable(tendril-plan tendril_plan/tendril_plan_main.cc)
-target_link_libraries(tendril-plan PRIVATE tendril_plan_tool tendril_options)
+target_link_libraries(tendril-plan PRIVATE tendril_plan_tool tendril_viz
+                      tendril_options)
 
 add_executable(tendril-table tendril_plan/tendril_table_main.cc)
 target_link_libraries(tendril-table PRIVATE tendril_plan_tool tendril_options)
@@ -21,9 +20,6 @@ if(TENDRIL_BUILD_TESTS)
                    $<TARGET_FILE:tendril-plan> ${PROJECT_SOURCE_DIR})
   tendril_add_tests(tendril_plan_tool ${CMAKE_CURRENT_SOURCE_DIR}/tendril_plan/test)
   target_link_libraries(plan_result_json_test PRIVATE nlohmann_json::nlohmann_json)
-  # The planner's independent brute-force path check.
-  target_include_directories(tip_camera_plan_test
-                             PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
 endif()
 
 # Procedural scenes for the generality suite (issue 8).
@@ -38,25 +34,22 @@ target_link_libraries(tendril_scenegen
 add_executable(tendril-scenes tendril_scenes/tendril_scenes_main.cc)
 target_link_libraries(tendril-scenes PRIVATE tendril_scenegen tendril_options)
 
-# The generality suite runner. Its validity check includes the planner's
-# brute-force test headers (planner/test), which include gtest.h, so it is
-# built with the tests.
+# The generality suite runner. Its validity check includes the brute-force
+# test headers (tendril_test_support), which include gtest.h, so it is built
+# with the tests.
 if(TENDRIL_BUILD_TESTS)
   find_package(Threads REQUIRED)
   add_library(tendril_suite_lib STATIC tendril_suite/suite_runner.cc)
   target_include_directories(tendril_suite_lib
-    PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-    PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
+    PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(tendril_suite_lib
     PUBLIC tendril_plan_tool tendril_scenegen Threads::Threads
-    PRIVATE tendril_options GTest::gtest)
+    PRIVATE tendril_viz tendril_test_support tendril_options GTest::gtest)
   add_executable(tendril-suite tendril_suite/tendril_suite_main.cc)
   target_link_libraries(tendril-suite PRIVATE tendril_suite_lib tendril_options)
 
   tendril_add_tests(tendril_scenegen ${CMAKE_CURRENT_SOURCE_DIR}/tendril_scenes/test)
   tendril_add_tests(tendril_suite_lib ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test)
-  target_include_directories(scene_generator_test
-                             PRIVATE ${PROJECT_SOURCE_DIR}/planner/test)
   # 24 scenes, nearest strategy, tip camera: 100% valid and a force-closure
   # rate of at least the last argument (percent; the rate measured when the
   # test was set, rounded down; raise it as the planner improves).

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "tendril/planner/kinematics.h"
+#include "tendril/model/kinematics.h"
 
 namespace tendril::perception {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "tendril/planner/kinematics.h"
+#include "tendril/model/kinematics.h"
 
 namespace tendril::perception {
 namespace {

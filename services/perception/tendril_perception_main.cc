@@ -13,6 +13,8 @@
 
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/perception/frame_assembler.h"

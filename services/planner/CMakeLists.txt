@@ -14,4 +14,4 @@ endif()
 add_executable(tendril-planner tendril_planner_main.cc)
 target_link_libraries(tendril-planner PRIVATE tendril_service_common
                       tendril_codec tendril_plan_session tendril_planner
-                      tendril_plan_tool tendril_options)
+                      tendril_viz tendril_options)

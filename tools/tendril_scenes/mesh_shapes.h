@@ -4,7 +4,7 @@
 #include <random>
 #include <string>
 
-#include "tendril/planner/triangle_mesh.h"
+#include "tendril/model/triangle_mesh.h"
 
 namespace tendril::tools::scenes {
 

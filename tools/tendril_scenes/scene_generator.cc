@@ -11,10 +11,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "tendril/planner/feasibility_checker.h"
-#include "tendril/planner/mesh_loader.h"
-#include "tendril/planner/scene_loader.h"
-#include "tendril/planner/segment_distance.h"
+#include "tendril/geometry/feasibility_checker.h"
+#include "tendril/model/io/mesh_loader.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/geometry/segment_distance.h"
 #include "tendril_scenes/mesh_shapes.h"
 
 namespace tendril::tools::scenes {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "tendril/planner/triangle_mesh.h"
+#include "tendril/model/triangle_mesh.h"
 
 namespace tendril::tools::scenes {
 

@@ -14,13 +14,13 @@
 #include <thread>
 
 // The planner's independent brute-force geometry (not the engine's code).
-#include "brute_force_path_check.h"
-#include "tendril/planner/configuration.h"
-#include "tendril/planner/kinematics.h"
+#include "tendril/test_support/brute_force_path_check.h"
+#include "tendril/model/configuration.h"
+#include "tendril/model/kinematics.h"
 #include "tendril/planner/knot_generator.h"
 #include "tendril/planner/plan_result_json.h"
-#include "tendril/planner/scene_loader.h"
-#include "tendril_plan/plan_image.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/viz/plan_image.h"
 
 namespace tendril::tools::suite {
 namespace {
@@ -150,9 +150,7 @@ namespace {
 std::vector<int> MoveBudget(const planner::Scene& scene) {
   std::vector<int> budget;
   for (const planner::SectionLimits& lim : scene.arm.sections) {
-    budget.push_back(static_cast<int>(std::ceil(
-        (lim.length_max - lim.length_min) / scene.planner.step_length +
-        lim.curvature_max / scene.planner.step_curvature)));
+    budget.push_back(planner::StepBudget(lim, scene.planner.step));
   }
   return budget;
 }
@@ -337,7 +335,7 @@ SuiteReport RunSuite(const SuiteRequest& request) {
                                      run.result_path);
         if (request.png) {
           run.png_path = (run_dir / (stem + ".png")).string();
-          WritePlanImage(scene, r, run.png_path);
+          viz::WritePlanImage(scene, r, run.png_path);
         }
         run.validity = CheckPlanValidity(scene, r, &run.judged);
         run.valid = run.validity.empty();

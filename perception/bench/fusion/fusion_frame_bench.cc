@@ -11,7 +11,7 @@
 
 #include "tendril/perception/fusion_perception.h"
 #include "tendril/perception/tip_camera_renderer.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/io/scene_loader.h"
 
 namespace tendril::perception {
 namespace {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "tendril/planner/kinematics.h"
+#include "tendril/model/kinematics.h"
 
 namespace tendril::perception::fusion {
 

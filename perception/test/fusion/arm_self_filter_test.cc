@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "tendril/perception/tip_camera_renderer.h"
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/model/io/scene_loader.h"
 
 namespace tendril::perception::fusion {
 namespace {

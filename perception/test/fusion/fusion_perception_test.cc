@@ -8,7 +8,7 @@
 
 #include "fusion_test_util.h"
 #include "tendril/perception/tip_camera_renderer.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/io/scene_loader.h"
 
 namespace tendril::perception {
 namespace {

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "tendril/planner/triangle_mesh.h"
+#include "tendril/model/triangle_mesh.h"
 
 namespace tendril::perception::fusion::testing {
 

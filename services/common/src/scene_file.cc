@@ -2,7 +2,7 @@
 
 #include <exception>
 
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/services/log.h"
 
 namespace tendril::services {

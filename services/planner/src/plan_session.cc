@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "tendril/planner/configuration.h"
+#include "tendril/model/configuration.h"
 
 namespace tendril::planner_service {
 

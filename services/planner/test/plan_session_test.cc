@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "tendril/planner/configuration.h"
+#include "tendril/model/configuration.h"
 
 namespace tendril::planner_service {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/io/scene_loader.h"
 
 namespace tendril::sim {
 namespace {

@@ -1,5 +1,5 @@
 // Tests of tendril-scenes' generator, judged by the planner's independent
-// brute-force geometry (planner/test/brute_force_geometry.h) and by
+// brute-force geometry (tests/support brute_force_geometry.h) and by
 // geometry recomputed here, not by the generator's own measurements.
 
 #include "tendril_scenes/scene_generator.h"
@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "brute_force_geometry.h"
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/mesh_loader.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/test_support/brute_force_geometry.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/model/io/mesh_loader.h"
+#include "tendril/model/io/scene_loader.h"
 #include "tendril_scenes/mesh_shapes.h"
 
 namespace tendril::tools::scenes {

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "tendril/planner/kinematics.h"
-#include "tendril/planner/scene_loader.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/model/io/scene_loader.h"
 
 namespace tendril::tools::suite {
 namespace {

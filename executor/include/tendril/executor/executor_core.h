@@ -7,7 +7,7 @@
 
 #include "tendril/executor/knot_validator.h"
 #include "tendril/executor/setpoint_streamer.h"
-#include "tendril/planner/arm_model.h"
+#include "tendril/model/arm_model.h"
 
 namespace tendril::executor {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "tendril/perception/perception_plugin.h"
-#include "tendril/planner/arm_model.h"
+#include "tendril/model/arm_model.h"
 
 namespace tendril::perception {
 

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "tendril/perception/fusion/depth_view.h"
-#include "tendril/planner/arm_model.h"
+#include "tendril/model/arm_model.h"
 
 namespace tendril::perception::fusion {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "tendril/perception/fusion/tsdf_volume.h"
-#include "tendril/planner/triangle_mesh.h"
+#include "tendril/model/triangle_mesh.h"
 
 namespace tendril::perception::fusion {
 

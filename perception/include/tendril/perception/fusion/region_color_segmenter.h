@@ -4,7 +4,7 @@
 #include <optional>
 
 #include "tendril/perception/fusion/target_segmenter.h"
-#include "tendril/planner/scene.h"
+#include "tendril/model/scene.h"
 
 namespace tendril::perception::fusion {
 

@@ -3,7 +3,7 @@
 #include <optional>
 #include <string>
 
-#include "tendril/planner/scene.h"
+#include "tendril/model/scene.h"
 
 namespace tendril::services {
 

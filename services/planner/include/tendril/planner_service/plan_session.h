@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "tendril/planner/grasp_planner.h"
-#include "tendril/planner/scene.h"
+#include "tendril/model/scene.h"
 
 namespace tendril::planner_service {
 

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "tendril/executor/setpoint_streamer.h"
-#include "tendril/planner/feasibility_checker.h"
-#include "tendril/planner/scene.h"
+#include "tendril/geometry/feasibility_checker.h"
+#include "tendril/model/scene.h"
 
 namespace tendril::sim {
 
