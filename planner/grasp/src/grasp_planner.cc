@@ -284,9 +284,65 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
     }
   }
 
+  // Squeeze (not in the paper; docs/planner.md): when the wrapped arm's
+  // contacts fall short of force closure, close the arm like a hand. Each
+  // section in turn, tip first, curls (at its curl limit, extends) in small
+  // feasible steps until it gains a contact or cannot move on; force closure
+  // is tested after each round.
+  if (!stopped && options.squeeze_rounds > 0) {
+    ForceClosureRequest fc;
+    fc.friction = scene.contact.friction;
+    fc.cone_edges = options.cone_edges;
+    TargetCentroidAndRadius(scene.target.mesh_W, &fc.centroid_W, &fc.radius);
+    auto on_section = [](const std::vector<Contact>& cs, int i) {
+      return std::count_if(cs.begin(), cs.end(),
+                           [i](const Contact& c) { return c.section == i; });
+    };
+    MotionRequest motion;
+    motion.max_displacement = options.motion_resolution;
+    const Clock::time_point t0 = Clock::now();
+    for (int round = 0; round < options.squeeze_rounds && !stopped; ++round) {
+      if (EvaluateForceClosure(ToGraspContacts(contacts), fc).force_closure) {
+        break;
+      }
+      bool moved_any = false;
+      for (int k = 0; k < n && !stopped; ++k) {
+        const int i = n - 1 - k;
+        const SectionLimits& lim = arm.sections[i];
+        const auto had = on_section(contacts, i);
+        for (int t = 0; t < options.squeeze_steps && !stopped; ++t) {
+          Configuration C_new = C;
+          SectionConfig& sec = C_new[i];
+          const double dk = 0.25 * options.step.curvature;
+          const double ds = 0.5 * options.step.length;
+          if (sec.curvature + dk <= lim.curvature_max) {
+            sec.curvature += dk;
+          } else if (sec.length + ds <= lim.length_max) {
+            sec.length += ds;
+          } else {
+            break;
+          }
+          if (!WithinLimits(arm, C_new)) break;  // E.g. κ·s would reach 2π.
+          const FeasibilityResult f = checker->Check(C_new, full);
+          if (!f.feasible || !checker->CheckMotion(C, C_new, motion).feasible) {
+            break;
+          }
+          C = std::move(C_new);
+          contacts = f.contacts;
+          moved_any = true;
+          const double dt = Seconds(t0, Clock::now());
+          planning_s += dt;
+          stopped = !emit(C, i, f.contacts, dt, false);
+          if (on_section(contacts, i) > had) break;
+        }
+      }
+      if (!moved_any) break;
+    }
+  }
   result.total_collision_checks += checker->num_checks();
   result.contacts = contacts;
   const int generated = static_cast<int>(result.knots.size()) - 1;
+
   std::vector<Configuration> path;
   path.reserve(result.knots.size());
   for (const PlannedKnot& k : result.knots) path.push_back(k.C);

@@ -36,38 +36,53 @@ CrossSectionPolyline ResamplePolyline(const CrossSectionPolyline& polyline,
     throw std::invalid_argument("ResamplePolyline: spacing must be > 0");
   }
   const int n = polyline.num_vertices();
-  const int segments = polyline.num_segments();
+  if (n < 3) return polyline;
+  const auto& in = polyline.vertices;
+  // Keep cut vertices at least `spacing` apart along the contour, and every
+  // corner (a turn of more than 30 degrees), so a fine mesh offers what a
+  // coarser one would.
+  auto corner = [&](int k) {
+    if (!polyline.closed && (k == 0 || k == n - 1)) return true;
+    const Eigen::Vector3d a = in[k].p_W - in[(k - 1 + n) % n].p_W;
+    const Eigen::Vector3d b = in[(k + 1) % n].p_W - in[k].p_W;
+    const double la = a.norm(), lb = b.norm();
+    return la > 0.0 && lb > 0.0 && a.dot(b) < std::cos(M_PI / 6) * la * lb;
+  };
+  std::vector<int> kept = {0};
+  double since = 0.0;
+  for (int k = 1; k < n; ++k) {
+    since += (in[k].p_W - in[k - 1].p_W).norm();
+    const bool last_before_start =
+        polyline.closed && k == n - 1 &&
+        since + (in[0].p_W - in[k].p_W).norm() < spacing && !corner(k);
+    if ((since >= spacing || corner(k)) && !last_before_start) {
+      kept.push_back(k);
+      since = 0.0;
+    }
+  }
+  // Long straight stretches get targets too (a box's side would otherwise
+  // offer none between its corners): at most 4 x spacing apart.
+  const double longest = 4.0 * spacing;
   CrossSectionPolyline out;
   out.closed = polyline.closed;
-  if (n < 2 || segments < 1) return polyline;
-  std::vector<double> start(segments + 1, 0.0);  // Arc length at vertices.
-  for (int k = 0; k < segments; ++k) {
-    start[k + 1] = start[k] + (polyline.vertices[(k + 1) % n].p_W -
-                               polyline.vertices[k].p_W)
-                                  .norm();
-  }
-  const double total = start[segments];
-  if (!(total > 0.0)) return polyline;
-  int count = std::max(1, static_cast<int>(std::ceil(total / spacing - 1e-9)));
-  const double step = total / count;
-  if (!polyline.closed) ++count;  // The chain's last vertex too.
-  int k = 0;
-  for (int j = 0; j < count; ++j) {
-    const double s = std::min(j * step, total);
-    while (k + 1 < segments && start[k + 1] <= s) ++k;
-    const double len = start[k + 1] - start[k];
-    const double u = len > 0.0 ? std::clamp((s - start[k]) / len, 0.0, 1.0)
-                               : 0.0;
-    const CrossSectionVertex& a = polyline.vertices[k];
-    const CrossSectionVertex& b = polyline.vertices[(k + 1) % n];
-    CrossSectionVertex v = u < 0.5 ? a : b;  // Its mesh edge, for normals.
-    v.p_W = (1.0 - u) * a.p_W + u * b.p_W;
-    v.x = (1.0 - u) * a.x + u * b.x;
-    v.z = (1.0 - u) * a.z + u * b.z;
-    v.visible = a.visible && b.visible;
-    if (u == 0.0) v.visible = a.visible;
-    if (u == 1.0) v.visible = b.visible;
-    out.vertices.push_back(v);
+  const int m = static_cast<int>(kept.size());
+  const int segments = polyline.closed ? m : m - 1;
+  for (int j = 0; j < m; ++j) {
+    const CrossSectionVertex& a = in[kept[j]];
+    out.vertices.push_back(a);
+    if (j >= segments) continue;
+    const CrossSectionVertex& b = in[kept[(j + 1) % m]];
+    const int pieces =
+        static_cast<int>(std::ceil((b.p_W - a.p_W).norm() / longest - 1e-9));
+    for (int q = 1; q < pieces; ++q) {
+      const double u = static_cast<double>(q) / pieces;
+      CrossSectionVertex v = u < 0.5 ? a : b;  // Its mesh edge, for normals.
+      v.p_W = (1.0 - u) * a.p_W + u * b.p_W;
+      v.x = (1.0 - u) * a.x + u * b.x;
+      v.z = (1.0 - u) * a.z + u * b.z;
+      v.visible = a.visible && b.visible;
+      out.vertices.push_back(v);
+    }
   }
   return out;
 }
@@ -217,6 +232,13 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
       }
       C_new = std::move(repaired.C);
       check = checker.Check(C_new, full);
+    }
+    // A knot outside the limits (a repair or a long curled section can
+    // close a ring, κ·s >= 2π) is no knot, however clear it is.
+    if (std::string why; !WithinLimits(arm, C_new, &why)) {
+      failure = KnotOutcome::kRepairFailed;
+      failure_detail = "the step leaves the limits: " + why;
+      return false;
     }
     // A repair that takes the step back leaves no move: the knot would
     // repeat C_current and the section would spend its budget standing.

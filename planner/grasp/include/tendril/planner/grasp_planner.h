@@ -51,6 +51,12 @@ struct PlannerOptions {
   /// max_twist_per_knot radians of φ (the stick itself does not move).
   bool bend_toward_target = true;
   double max_twist_per_knot = 0.45;
+  /// After wrapping, while the contacts fall short of force closure: up to
+  /// squeeze_rounds rounds in which each section, tip first, curls (then
+  /// extends) by up to squeeze_steps quarter steps until it gains a contact
+  /// (0 rounds: the paper's Algorithm 1 alone).
+  int squeeze_rounds = 6;
+  int squeeze_steps = 24;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;

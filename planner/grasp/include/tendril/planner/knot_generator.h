@@ -39,12 +39,11 @@ struct KnotRequest {
   /// curls the section further (and extends it at the curl limit) toward
   /// the contour, so a camera it carries turns along the object.
   bool explore_unseen = false;
-  /// Candidates are taken on the cut contour every candidate_spacing
-  /// metres of arc length, not at the mesh's own cut vertices, so a coarse
-  /// and a fine mesh of one object offer the same targets and their number
-  /// does not grow with the mesh (0: the cut vertices, as the paper). See
-  /// ResamplePolyline.
-  double candidate_spacing = 0.005;
+  /// The cut contour's vertices are evened out to about this spacing
+  /// (ResamplePolyline) before candidates are taken, so their number does
+  /// not grow with the mesh's resolution (0: every cut vertex, as the
+  /// paper).
+  double candidate_spacing = 0.0;
   /// At most this many candidates are tested for reachability per call, and
   /// at most max_steps_tried of them get a step (with its repair and motion
   /// check): the checks per knot stay bounded whatever the mesh.
@@ -52,14 +51,14 @@ struct KnotRequest {
   int max_steps_tried = 6;
 };
 
-/// A copy of `polyline` with vertices every `spacing` metres of arc length,
-/// starting at its first vertex (a closed loop's spacing is shrunk so that
-/// it divides the perimeter; an open chain keeps its last vertex too), so
-/// that what a section aims at depends on the contour, not on the mesh's
-/// resolution. Each new vertex takes the mesh edge (vertex_a, vertex_b, t)
-/// of the original vertex nearer to it along the contour, for its surface
-/// normal, and is visible when both ends of the original segment holding it
-/// are. Throws std::invalid_argument unless spacing > 0.
+/// `polyline` with its vertices evened out to the contour's scale: cut
+/// vertices closer than `spacing` along the contour to the last one kept are
+/// dropped (corners, turns over 30 degrees, and an open chain's ends are
+/// kept), and stretches longer than 4 × spacing get evenly spaced vertices,
+/// visible when both ends are, each taking the mesh edge of the nearer end
+/// (for its surface normal). So a fine mesh offers about the candidates a
+/// coarse one does, and a box's side is not one long gap. Throws
+/// std::invalid_argument unless spacing > 0.
 CrossSectionPolyline ResamplePolyline(const CrossSectionPolyline& polyline,
                                       double spacing);
 
