@@ -56,6 +56,12 @@ if(TENDRIL_BUILD_TESTS)
   add_test(NAME generality_suite_24
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test/generality_suite_test.sh
                    $<TARGET_FILE:tendril-suite>
-                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 12)
+                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 16)
   set_tests_properties(generality_suite_24 PROPERTIES TIMEOUT 300)
 endif()
+
+# Planning cost against mesh resolution (issue 12): a bench program, not a
+# test. Run: resolution_bench <source dir> <out dir> [max triangles].
+add_executable(resolution_bench tendril_suite/bench/resolution_bench.cc)
+target_link_libraries(resolution_bench PRIVATE tendril_scenegen tendril_planner
+                      tendril_options)

@@ -1,0 +1,111 @@
+// resolution_bench: the planning cost against mesh resolution (issue 12).
+// One object and one clutter: a bottle-like surface of revolution standing
+// where teapot_u's teapot stands, in teapot_u's U-channel, with teapot_u's
+// arm and C0; the same bottle at several mesh resolutions, generated here.
+// For each it prints the time to load the scene and build what planning
+// needs (BVH, cross-section mesh, normals), and one whole plan (nearest,
+// every vertex visible): knots, ms/knot, total s, checks/knot, force
+// closure and epsilon, and the process's peak RSS so far (resolutions run
+// from coarse to fine, so it is each one's peak).
+//
+// usage: resolution_bench SOURCE_DIR OUT_DIR [MAX_TRIANGLES]
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "tendril/geometry/cross_section.h"
+#include "tendril/geometry/feasibility_checker.h"
+#include "tendril/geometry/surface_normals.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/planner/grasp_planner.h"
+#include "tendril_scenes/mesh_shapes.h"
+
+namespace {
+
+using namespace tendril;
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: resolution_bench SOURCE_DIR OUT_DIR "
+                         "[MAX_TRIANGLES]\n");
+    return 2;
+  }
+  const std::filesystem::path src = argv[1], out = argv[2];
+  const long max_triangles = argc > 3 ? std::atol(argv[3]) : 400000;
+  std::filesystem::create_directories(out);
+  std::ifstream in(src / "deploy/scenes/teapot_u.yaml");
+  if (!in) {
+    std::fprintf(stderr, "resolution_bench: no teapot_u.yaml under %s\n",
+                 argv[1]);
+    return 2;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  std::printf("%10s %8s %8s %9s %9s %10s %7s %9s %8s\n", "triangles", "load_s",
+              "knots", "ms/knot", "total_s", "checks/kn", "fc", "epsilon",
+              "rss_MB");
+  // Bands round x bands along: about 2 x sides x rings triangles each.
+  const int grid[][2] = {{12, 14}, {24, 28}, {64, 73}, {180, 207}, {360, 411}};
+  for (const auto& g : grid) {
+    const planner::TriangleMesh bottle =
+        tools::scenes::MakeBottle(0.11, 0.22, g[0], g[1]);
+    if (bottle.num_triangles() > max_triangles) break;
+    const std::string stem = "bottle_u_" + std::to_string(bottle.num_triangles());
+    const std::filesystem::path obj = out / (stem + ".obj");
+    std::ofstream(obj) << tools::scenes::MeshObjText(bottle, "bottle");
+    // teapot_u with its target replaced by the bottle, upright at the origin.
+    std::string yaml = std::regex_replace(
+        text.str(), std::regex("name: teapot_u"), "name: " + stem);
+    yaml = std::regex_replace(
+        yaml,
+        std::regex("mesh: Collada/teapot_instancenodes.DAE\\n\\s*mesh_index: 1"
+                   "\\n\\s*scale: 0.1\\n\\s*pose: \\{[^}]*\\}"),
+        "mesh: " + obj.string() + "\n  pose: {position: [0, 0, 0], rpy: [0, 0, 0]}");
+    const std::filesystem::path scene_path = out / (stem + ".yaml");
+    std::ofstream(scene_path) << yaml;
+
+    const Clock::time_point t0 = Clock::now();
+    planner::Scene scene = planner::LoadScene(scene_path.string());
+    scene.target.mesh_W.SetAllVisible();
+    {
+      const planner::FeasibilityChecker checker(scene);
+      const planner::CrossSectionMesh cut(scene.target.mesh_W);
+      const planner::SurfaceNormals normals(scene.target.mesh_W);
+    }
+    const double load_s = Since(t0);
+    planner::PlannerOptions options = planner::PlannerOptions::FromScene(scene);
+    options.strategy = planner::VertexStrategy::kNearest;
+    const planner::PlanResult r = planner::PlanGrasp({scene}, options);
+    std::printf("%10d %8.3f %8d %9.3f %9.3f %10.1f %7s %9.4f %8.1f\n",
+                bottle.num_triangles(), load_s, r.metrics.knots,
+                r.metrics.planning_time_per_knot_ms,
+                r.metrics.total_planning_time_s,
+                r.metrics.avg_collision_checks_per_knot,
+                r.status == planner::PlanResult::Status::kForceClosure ? "yes"
+                                                                       : "no",
+                r.metrics.epsilon, PeakRssMb());
+    std::fflush(stdout);
+  }
+  return 0;
+}
