@@ -5,7 +5,7 @@ add_library(tendril_service_util src/arg_parser.cc src/log.cc src/rate_loop.cc
             src/stop_signal.cc src/clock.cc src/scene_file.cc)
 target_include_directories(tendril_service_util PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(tendril_service_util PUBLIC tendril_planner
+target_link_libraries(tendril_service_util PUBLIC tendril_model
                       PRIVATE tendril_options)
 
 # tendril_service_common: the narrow DDS layer every service uses (a Node

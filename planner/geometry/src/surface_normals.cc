@@ -1,27 +1,16 @@
 #include "tendril/geometry/surface_normals.h"
 
 #include <algorithm>
-#include <map>
+
+#include "tendril/model/vertex_welder.h"
 
 namespace tendril::planner {
-namespace {
 
-struct Lexicographic {
-  bool operator()(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(),
-                                        b.data() + 3);
-  }
-};
-
-}  // namespace
-
-SurfaceNormals::SurfaceNormals(const TriangleMesh& mesh_W) {
+SurfaceNormals::SurfaceNormals(const TriangleMesh& mesh_W,
+                               double weld_tolerance) {
   const int nv = mesh_W.num_vertices();
-  rep_.resize(nv);
-  std::map<Eigen::Vector3d, int, Lexicographic> first;
-  for (int v = 0; v < nv; ++v) {
-    rep_[v] = first.emplace(mesh_W.vertices[v], v).first->second;
-  }
+  // The cross-sections' welding, so both agree on which vertices are one.
+  rep_ = WeldVertices(mesh_W.vertices, weld_tolerance);
   triangles_.resize(nv);
   normals_.reserve(mesh_W.triangles.size());
   for (int t = 0; t < mesh_W.num_triangles(); ++t) {

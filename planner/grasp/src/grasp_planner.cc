@@ -153,6 +153,8 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
   std::vector<bool> paused(n, false);
   double planning_s = Seconds(start, Clock::now());
   std::int64_t checks_at_last_knot = 0;
+  PlanMetrics running;  // Metrics so far, carried on each knot.
+  std::int64_t running_checks = 0;
   auto emit = [&](Configuration C, int moved, std::vector<Contact> contacts,
                   double time_s, bool probing) {
     PlannedKnot knot;
@@ -167,6 +169,17 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
     knot.collision_checks = checker->num_checks() - checks_at_last_knot;
     checks_at_last_knot = checker->num_checks();
     knot.planning_time_s = time_s;
+    if (!result.knots.empty()) {
+      PlanMetrics& m = running;
+      m.knots = knot.index;
+      m.total_planning_time_s += time_s;
+      running_checks += knot.collision_checks;
+      m.planning_time_per_knot_ms = 1e3 * m.total_planning_time_s / m.knots;
+      m.avg_collision_checks_per_knot = double(running_checks) / m.knots;
+      m.path_length_m +=
+          ConfigurationDistance(arm, result.knots.back().C, knot.C);
+    }
+    knot.so_far = running;
     result.knots.push_back(std::move(knot));
     if (observer == nullptr) return true;
     TargetUpdate update;
@@ -211,7 +224,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
     // the stick does not move, only every section's bending plane turns.
     const std::optional<double> phi = BendSidePhi(arm, C, scene.target.mesh_W);
     if (phi) {
-      const Clock::time_point t0 = Clock::now();
+      Clock::time_point last = Clock::now();
       const double from = C[0].phi;
       const int steps = static_cast<int>(
           std::ceil(std::abs(*phi - from) / options.max_twist_per_knot));
@@ -226,7 +239,9 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
         }
         C = std::move(C_new);
         contacts = f.contacts;
-        const double dt = Seconds(t0, Clock::now()) / k;
+        const Clock::time_point now = Clock::now();
+        const double dt = Seconds(last, now);
+        last = now;
         planning_s += dt;
         if (!emit(C, 0, f.contacts, dt, false)) {
           stopped = true;
@@ -289,7 +304,11 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
   // section in turn, tip first, curls (at its curl limit, extends) in small
   // feasible steps until it gains a contact or cannot move on; force closure
   // is tested after each round.
-  if (!stopped && options.squeeze_rounds > 0) {
+  // Only an arm that touches a target it has seen closes on it: with no
+  // contact it has not wrapped anything, and curling blind is no grasp.
+  const std::vector<std::uint8_t>& seen = scene.target.mesh_W.visible;
+  if (!stopped && options.squeeze_rounds > 0 && !contacts.empty() &&
+      std::find(seen.begin(), seen.end(), 1) != seen.end()) {
     ForceClosureRequest fc;
     fc.friction = scene.contact.friction;
     fc.cone_edges = options.cone_edges;
@@ -300,7 +319,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
     };
     MotionRequest motion;
     motion.max_displacement = options.motion_resolution;
-    const Clock::time_point t0 = Clock::now();
+    Clock::time_point last = Clock::now();
     for (int round = 0; round < options.squeeze_rounds && !stopped; ++round) {
       if (EvaluateForceClosure(ToGraspContacts(contacts), fc).force_closure) {
         break;
@@ -330,7 +349,9 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
           C = std::move(C_new);
           contacts = f.contacts;
           moved_any = true;
-          const double dt = Seconds(t0, Clock::now());
+          const Clock::time_point now = Clock::now();
+          const double dt = Seconds(last, now);
+          last = now;
           planning_s += dt;
           stopped = !emit(C, i, f.contacts, dt, false);
           if (on_section(contacts, i) > had) break;
@@ -338,6 +359,7 @@ PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
       }
       if (!moved_any) break;
     }
+    planning_s += Seconds(last, Clock::now());  // The last tests' time.
   }
   result.total_collision_checks += checker->num_checks();
   result.contacts = contacts;

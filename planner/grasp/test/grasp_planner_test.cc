@@ -37,6 +37,24 @@ TEST_P(TeapotUStrategyTest, ReachesForceClosureOnAnIndependentlyFeasiblePath) {
   EXPECT_GT(r.metrics.knots, 10);
   ExpectMetricsConsistent(scene, r);
   ExpectWholePathFeasible(scene, r);
+  // Each knot carries the metrics so far; the last one's are the plan's
+  // (its time leaves out the final force-closure test).
+  const PlanMetrics& last = r.knots.back().so_far;
+  EXPECT_EQ(last.knots, r.metrics.knots);
+  EXPECT_NEAR(last.path_length_m, r.metrics.path_length_m, 1e-9);
+  // Checks spent after the last knot (attempts that moved nothing) count
+  // in the plan's total only.
+  EXPECT_LE(last.avg_collision_checks_per_knot,
+            r.metrics.avg_collision_checks_per_knot + 1e-12);
+  EXPECT_NEAR(last.avg_collision_checks_per_knot * last.knots,
+              std::round(last.avg_collision_checks_per_knot * last.knots),
+              1e-6);  // A whole number of checks.
+  EXPECT_LE(last.total_planning_time_s, r.metrics.total_planning_time_s);
+  for (size_t k = 1; k < r.knots.size(); ++k) {
+    EXPECT_EQ(r.knots[k].so_far.knots, static_cast<int>(k));
+    EXPECT_GE(r.knots[k].so_far.path_length_m,
+              r.knots[k - 1].so_far.path_length_m);
+  }
   // The final contacts really touch the target (independent distances).
   const BruteMesh target(scene.target.mesh_W);
   for (const Contact& c : r.contacts) {

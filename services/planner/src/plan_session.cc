@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "tendril/model/configuration.h"
 
 namespace tendril::planner_service {
 
@@ -17,17 +16,7 @@ PlanSession::PlanSession(const planner::Scene& scene,
 
 void PlanSession::OnKnot(const planner::PlannedKnot& knot,
                          planner::TargetUpdate* update) {
-  if (knot.index > 0) {
-    metrics_.knots = knot.index;
-    total_s_ += knot.planning_time_s;
-    checks_ += knot.collision_checks;
-    metrics_.path_length_m +=
-        planner::ConfigurationDistance(scene_.arm, previous_, knot.C);
-    metrics_.total_planning_time_s = total_s_;
-    metrics_.planning_time_per_knot_ms = 1e3 * total_s_ / knot.index;
-    metrics_.avg_collision_checks_per_knot = double(checks_) / knot.index;
-  }
-  previous_ = knot.C;
+  metrics_ = knot.so_far;  // The planner carries them on each knot.
   const double t0 = link_->MonotonicSeconds();
   link_->PublishKnot(knot, metrics_);
   link_->PublishStatus(SessionState::kProbing, "", metrics_);

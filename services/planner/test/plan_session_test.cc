@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "tendril/model/configuration.h"
 
 namespace tendril::planner_service {
 namespace {
@@ -103,7 +102,7 @@ planner::TriangleMesh Seen(std::vector<std::uint8_t> visible) {
   return m;
 }
 
-TEST(PlanSessionTest, PublishesEachKnotWithItsMetricsSoFar) {
+TEST(PlanSessionTest, PublishesEachKnotWithTheMetricsItCarries) {
   const planner::Scene scene = OneSectionScene();
   FakeLink link;
   SessionOptions o;
@@ -112,20 +111,17 @@ TEST(PlanSessionTest, PublishesEachKnotWithItsMetricsSoFar) {
   link.executor = {{0.0, {0, 0, ""}}, {0.0, {1, 0, ""}}, {0.0, {2, 0, ""}}};
   PlanSession session(scene, o, &link);
   planner::TargetUpdate update;
-  session.OnKnot(Knot(0, 0.1), &update);
-  session.OnKnot(Knot(1, 0.11), &update);
-  session.OnKnot(Knot(2, 0.13), &update);
+  for (int k = 0; k <= 2; ++k) {
+    planner::PlannedKnot knot = Knot(k, 0.1 + 0.01 * k);
+    knot.so_far.knots = k;
+    knot.so_far.path_length_m = 0.01 * k;
+    session.OnKnot(knot, &update);
+  }
   EXPECT_EQ(link.knots, (std::vector<int>{0, 1, 2}));
   ASSERT_EQ(link.metrics.size(), 3u);
   EXPECT_EQ(link.metrics[2].knots, 2);
-  // Path length: 0.01 + 0.02 m of section length (the path metric of
-  // arm-kinematics.md is the configuration distance).
-  EXPECT_NEAR(link.metrics[2].path_length_m,
-              planner::ConfigurationDistance(scene.arm, Knot(0, 0.1).C,
-                                             Knot(2, 0.13).C),
-              1e-12);
-  EXPECT_NEAR(link.metrics[2].avg_collision_checks_per_knot, 10.0, 1e-12);
-  EXPECT_NEAR(link.metrics[2].planning_time_per_knot_ms, 1.0, 1e-9);
+  EXPECT_EQ(link.metrics[2].path_length_m, 0.02);
+  EXPECT_EQ(session.metrics().knots, 2);
   EXPECT_FALSE(update.has_visibility);  // Everything visible: no updates.
 }
 

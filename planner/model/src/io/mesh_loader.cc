@@ -13,6 +13,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "tendril/model/vertex_welder.h"
+
 #ifndef TENDRIL_DEFAULT_DATA_PATH
 #define TENDRIL_DEFAULT_DATA_PATH "/usr/share/assimp/models"
 #endif
@@ -88,50 +90,18 @@ TriangleMesh Weld(const Soup& soup) {
   const double diag = box.diagonal().norm();
   const double tol = diag > 0.0 ? 1e-7 * diag : 1e-300;
 
-  // Grid hash with cells of size tol: a match lies in one of 27 cells.
-  struct CellHash {
-    std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
-      std::uint64_t h = 1469598103934665603ull;
-      for (std::int64_t v : c) {
-        h ^= static_cast<std::uint64_t>(v);
-        h *= 1099511628211ull;
-      }
-      return static_cast<std::size_t>(h);
-    }
-  };
-  std::unordered_map<std::array<std::int64_t, 3>, std::vector<int>, CellHash>
-      grid;
-  auto cell_of = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3d q = (p - box.min()) / tol;
-    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(q.x()),
-                                       static_cast<std::int64_t>(q.y()),
-                                       static_cast<std::int64_t>(q.z())};
-  };
+  // The project's one welder; its representatives, renumbered densely in
+  // the order they first appear, are the mesh's vertices.
+  const std::vector<int> rep =
+      WeldVertices(soup.corners, diag > 0.0 ? tol : 0.0);
   std::vector<int> index_of(soup.corners.size());
   for (std::size_t i = 0; i < soup.corners.size(); ++i) {
-    const Eigen::Vector3d& p = soup.corners[i];
-    const auto c = cell_of(p);
-    int found = -1;
-    for (int dx = -1; dx <= 1 && found < 0; ++dx) {
-      for (int dy = -1; dy <= 1 && found < 0; ++dy) {
-        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
-          auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == grid.end()) continue;
-          for (int v : it->second) {
-            if ((out.vertices[v] - p).norm() <= tol) {
-              found = v;
-              break;
-            }
-          }
-        }
-      }
+    if (rep[i] == static_cast<int>(i)) {
+      index_of[i] = out.num_vertices();
+      out.vertices.push_back(soup.corners[i]);
+    } else {
+      index_of[i] = index_of[rep[i]];
     }
-    if (found < 0) {
-      found = out.num_vertices();
-      out.vertices.push_back(p);
-      grid[c].push_back(found);
-    }
-    index_of[i] = found;
   }
 
   // Zero area: the cross product vanishes to rounding.

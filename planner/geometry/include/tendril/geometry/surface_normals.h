@@ -10,14 +10,17 @@ namespace tendril::planner {
 /// Unoriented triangle normals around each mesh edge and vertex, for asking
 /// "which way does the surface face here" at a cross-section vertex.
 ///
-/// Vertices at the same position (duplicates of a file's split normals) are
-/// one vertex, identified by their smallest id, as CrossSectionVertex does.
+/// Vertices within weld_tolerance (duplicates of a file's split normals) are
+/// one vertex, identified by their smallest id, welded by the same
+/// WeldVertices and default tolerance as CrossSectionMesh, so the ids a
+/// CrossSectionVertex reports are the ones this knows.
 /// The mesh may be open and inconsistently wound: a normal is only ever
 /// oriented toward a caller-given direction, never by inside/outside.
 class SurfaceNormals {
  public:
-  /// Precomputes vertex → triangle adjacency of mesh_W (O(T log V)).
-  explicit SurfaceNormals(const TriangleMesh& mesh_W);
+  /// Precomputes vertex → triangle adjacency of mesh_W (expected O(V + T)).
+  explicit SurfaceNormals(const TriangleMesh& mesh_W,
+                          double weld_tolerance = 1e-9);
 
   /// The unit surface normal at the mesh edge (a, b) (a == b: at vertex a),
   /// averaged over the triangles there after flipping each toward `toward`;

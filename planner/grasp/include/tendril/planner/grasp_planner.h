@@ -55,8 +55,8 @@ struct PlannerOptions {
   /// squeeze_rounds rounds in which each section, tip first, curls (then
   /// extends) by up to squeeze_steps quarter steps until it gains a contact
   /// (0 rounds: the paper's Algorithm 1 alone).
-  int squeeze_rounds = 6;
-  int squeeze_steps = 24;
+  int squeeze_rounds = 3;
+  int squeeze_steps = 12;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
@@ -64,6 +64,16 @@ struct PlannerOptions {
 
   /// The options a scene's planner block asks for.
   static PlannerOptions FromScene(const Scene& scene);
+};
+
+/// The paper's five metrics plus ε (plan-result.md).
+struct PlanMetrics {
+  int knots = 0;  ///< Generated knots, C0 excluded.
+  double planning_time_per_knot_ms = 0.0;
+  double total_planning_time_s = 0.0;
+  double avg_collision_checks_per_knot = 0.0;
+  double path_length_m = 0.0;
+  double epsilon = 0.0;
 };
 
 /// One knot configuration of the path (C0 is knot 0).
@@ -81,6 +91,10 @@ struct PlannedKnot {
   /// Sections whose latest attempt did not move (wrapping paused) or that
   /// have spent their step budget, when this knot was emitted.
   int sections_paused = 0;
+  /// The plan's metrics up to and including this knot (epsilon stays 0:
+  /// force closure is tested at the end), so whoever streams the knots need
+  /// not recompute them.
+  PlanMetrics so_far;
 };
 
 /// A change of the target that an observer hands back between knots.
@@ -103,15 +117,6 @@ class KnotObserver {
   virtual bool StopRequested() { return false; }
 };
 
-/// The paper's five metrics plus ε (plan-result.md).
-struct PlanMetrics {
-  int knots = 0;  ///< Generated knots, C0 excluded.
-  double planning_time_per_knot_ms = 0.0;
-  double total_planning_time_s = 0.0;
-  double avg_collision_checks_per_knot = 0.0;
-  double path_length_m = 0.0;
-  double epsilon = 0.0;
-};
 
 /// Outcome of PlanGrasp.
 struct PlanResult {

@@ -33,7 +33,7 @@ struct MeshSample {
 class SessionLink {
  public:
   virtual ~SessionLink() = default;
-  /// Publishes a knot with the plan's metrics so far.
+  /// Publishes a knot with the plan's metrics so far (knot.so_far).
   virtual void PublishKnot(const planner::PlannedKnot& knot,
                            const planner::PlanMetrics& so_far) = 0;
   /// Publishes the plan's state.
@@ -112,9 +112,6 @@ class PlanSession : public planner::KnotObserver {
   SessionOptions options_;
   SessionLink* link_;
   planner::PlanMetrics metrics_;
-  planner::Configuration previous_;
-  double total_s_ = 0.0;
-  std::int64_t checks_ = 0;
   long reached_ = -1;
   long rejected_at_start_ = -1;
   std::string failure_;

@@ -1,0 +1,94 @@
+#include "tendril/model/vertex_welder.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <unordered_map>
+
+namespace tendril::planner {
+namespace {
+
+// A grid cell (or, for exact welding, the coordinates' bit patterns).
+struct CellKey {
+  std::array<std::int64_t, 3> c;
+  bool operator==(const CellKey& o) const { return c == o.c; }
+};
+
+struct CellKeyHash {
+  std::size_t operator()(const CellKey& k) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (std::int64_t v : k.c) {
+      h ^= static_cast<std::uint64_t>(v) + 0x9e3779b97f4a7c15ull + (h << 6) +
+           (h >> 2);
+    }
+    return static_cast<std::size_t>(h);
+  }
+};
+
+CellKey ExactKey(const Eigen::Vector3d& p) {
+  CellKey k;
+  for (int i = 0; i < 3; ++i) {
+    // +0.0 so that −0.0 and 0.0 weld.
+    const double v = p[i] + 0.0;
+    std::memcpy(&k.c[i], &v, sizeof(double));
+  }
+  return k;
+}
+
+}  // namespace
+
+std::vector<int> WeldVertices(const std::vector<Eigen::Vector3d>& p,
+                              double tolerance) {
+  const int n = static_cast<int>(p.size());
+  std::vector<int> rep(n);
+  double max_abs = 0.0;
+  for (const auto& v : p) max_abs = std::max(max_abs, v.cwiseAbs().maxCoeff());
+  // Below double resolution a tolerance means bit-identical positions; this
+  // also keeps the cell indices far from int64 overflow.
+  const bool exact = tolerance == 0.0 || max_abs > 1e15 * tolerance;
+  std::unordered_map<CellKey, int, CellKeyHash> head;
+  head.reserve(2 * n);
+  std::vector<int> next(n, -1);  // Linked list of representatives per cell.
+  for (int i = 0; i < n; ++i) {
+    if (exact) {
+      const auto [it, inserted] = head.emplace(ExactKey(p[i]), i);
+      rep[i] = inserted ? i : it->second;
+      continue;
+    }
+    std::array<std::int64_t, 3> cell;
+    for (int k = 0; k < 3; ++k) {
+      cell[k] = static_cast<std::int64_t>(std::floor(p[i][k] / tolerance));
+    }
+    // The smallest representative within reach, whichever cell holds it.
+    int found = -1;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it =
+              head.find(CellKey{{cell[0] + dx, cell[1] + dy, cell[2] + dz}});
+          if (it == head.end()) continue;
+          for (int j = it->second; j >= 0; j = next[j]) {
+            if ((found < 0 || j < found) && (p[j] - p[i]).norm() <= tolerance) {
+              found = j;
+            }
+          }
+        }
+      }
+    }
+    if (found >= 0) {
+      rep[i] = found;
+    } else {
+      rep[i] = i;
+      auto [it, inserted] = head.emplace(CellKey{cell}, i);
+      if (!inserted) {
+        next[i] = it->second;
+        it->second = i;
+      }
+    }
+  }
+  return rep;
+}
+
+}  // namespace tendril::planner
