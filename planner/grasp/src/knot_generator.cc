@@ -113,39 +113,43 @@ Eigen::Vector3d AimPoint(const CrossSectionPolyline& polyline, int index,
   return p + (offset / cosine) * u;
 }
 
-KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
-                         const CrossSectionMesh& target,
-                         const SurfaceNormals& normals,
-                         const Configuration& C_current, int section,
-                         const KnotRequest& request, std::mt19937_64* rng) {
-  const ArmModel& arm = checker.arm();
-  const SectionLimits& limits = arm.sections[section];
-  KnotAttempt attempt;
+namespace {
 
-  const ArmFrames frames = ComputeFrames(arm, C_current);
-  const SectionPlane plane = ComputeSectionPlane(frames, section);
-  const Eigen::Vector3d p_tip = frames.tip(section);
-  const CrossSection cut = target.Compute(plane);
-  PolylineSelection selection = SelectWrappedPolyline(cut, p_tip);
-  if (selection.index < 0) {
-    attempt.outcome = KnotOutcome::kNoCrossSection;
-    attempt.detail = "the section's plane does not cut the target";
-    return attempt;
-  }
-  const CrossSectionPolyline poly =
-      request.candidate_spacing > 0.0
-          ? ResamplePolyline(cut.polylines[selection.index],
-                             request.candidate_spacing)
-          : cut.polylines[selection.index];
-  if (request.candidate_spacing > 0.0) {
-    selection.closest = ClosestPointOnPolyline(poly, p_tip);
-  }
-  const int num_vertices = poly.num_vertices();
-
-  // V: the visible, unreached vertices ahead.
-  const double offset = limits.radius + request.aim_gap;
+// What Algorithm 2 aims at: the contour the section wraps, where its tip is
+// on it, and V (visible, unreached vertices ahead) with their aim points.
+struct Candidates {
+  ArmFrames frames;
+  SectionPlane plane;
+  Eigen::Vector3d p_tip = Eigen::Vector3d::Zero();
+  CrossSectionPolyline poly;
+  PolylinePoint closest;
   std::vector<int> V;
   std::vector<Eigen::Vector3d> aims;
+  int num_unseen = 0;  // Unseen vertices ahead.
+};
+
+// Cuts the target by the section's plane and lists V. False when the plane
+// misses the target.
+bool CollectCandidates(const ArmModel& arm, const CrossSectionMesh& target,
+                       const SurfaceNormals& normals,
+                       const Configuration& C_current, int section,
+                       const KnotRequest& request, Candidates* c) {
+  const SectionLimits& limits = arm.sections[section];
+  c->frames = ComputeFrames(arm, C_current);
+  c->plane = ComputeSectionPlane(c->frames, section);
+  c->p_tip = c->frames.tip(section);
+  const CrossSection cut = target.Compute(c->plane);
+  const PolylineSelection selection = SelectWrappedPolyline(cut, c->p_tip);
+  if (selection.index < 0) return false;
+  c->closest = selection.closest;
+  c->poly = cut.polylines[selection.index];
+  if (request.candidate_spacing > 0.0) {
+    c->poly = ResamplePolyline(c->poly, request.candidate_spacing);
+    c->closest = ClosestPointOnPolyline(c->poly, c->p_tip);
+  }
+  const CrossSectionPolyline& poly = c->poly;
+  const int num_vertices = poly.num_vertices();
+  const double offset = limits.radius + request.aim_gap;
   // On a closed loop "ahead" stops half way round: the far half lies behind
   // the tip, and aiming there would only pull the section back. Nor does it
   // reach farther along the contour than the section is long: its tip cannot
@@ -157,150 +161,182 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
         (poly.vertices[(k + 1) % num_vertices].p_W - poly.vertices[k].p_W)
             .norm();
   }
-  std::vector<int> ahead = VerticesAhead(poly, selection.closest);
-  Eigen::Vector3d previous = selection.closest.p_W;
+  std::vector<int> ahead = VerticesAhead(poly, c->closest);
+  Eigen::Vector3d previous = c->closest.p_W;
   // The tip runs w_i + aim_gap off the contour, so the contour point nearest
   // to it can lie past a vertex whose aim point the tip has not reached (a
   // tip that floated out while other sections moved). That vertex is still
   // unreached when its aim point lies ahead of the tip along the contour: it
   // is where the section settles back onto the object.
-  const int behind = selection.closest.segment;
+  const int behind = c->closest.segment;
   if (behind >= 0 && behind < num_vertices &&
       (poly.closed || behind + 1 < num_vertices)) {
     const Eigen::Vector3d direction =
         poly.vertices[(behind + 1) % num_vertices].p_W -
         poly.vertices[behind].p_W;
     const Eigen::Vector3d aim =
-        AimPoint(poly, behind, plane.normal_W, offset, &normals);
-    if ((aim - p_tip).dot(direction) > 0.0) {
+        AimPoint(poly, behind, c->plane.normal_W, offset, &normals);
+    if ((aim - c->p_tip).dot(direction) > 0.0) {
       ahead.insert(ahead.begin(), behind);
       previous = poly.vertices[behind].p_W;
     }
   }
   double along = 0.0;
-  int num_unseen = 0;
   for (int v : ahead) {
     along += (poly.vertices[v].p_W - previous).norm();
     previous = poly.vertices[v].p_W;
     if (poly.closed && along > 0.5 * perimeter) break;
     if (along > limits.length_max) break;
     if (!poly.vertices[v].visible) {
-      ++num_unseen;
+      ++c->num_unseen;
       continue;
     }
     const Eigen::Vector3d aim =
-        AimPoint(poly, v, plane.normal_W, offset, &normals);
-    if ((aim - p_tip).norm() < request.reached_tolerance) continue;
-    V.push_back(v);
-    aims.push_back(aim);
+        AimPoint(poly, v, c->plane.normal_W, offset, &normals);
+    if ((aim - c->p_tip).norm() < request.reached_tolerance) continue;
+    c->V.push_back(v);
+    c->aims.push_back(aim);
   }
-  attempt.num_candidates = static_cast<int>(V.size());
+  return true;
+}
 
-  FeasibilityRequest full;
-  full.compute_contacts = true;
-  RepairRequest repair;
-  repair.max_tries = request.repair_tries;
-  repair.step = request.step;
-  MotionRequest motion;
-  motion.max_displacement = request.motion_resolution;
-  KnotOutcome failure = KnotOutcome::kNoReachableVertex;
-  std::string failure_detail;
-  // One small straight-line step from C_current toward C_r, repaired by
-  // Algorithm 3 when infeasible; true and attempt filled when it moves.
-  auto step_toward = [&](const Configuration& C_r) {
-    const SectionConfig& from = C_current[section];
-    const SectionConfig& to = C_r[section];
+// One small straight-line step of a section from C_current toward C_r,
+// repaired by Algorithm 3 when infeasible. Take() fills the attempt when
+// the section moves; otherwise failure() says why the last try did not.
+class Stepper {
+ public:
+  Stepper(const FeasibilityChecker& checker, const Configuration& C_current,
+          int section, const KnotRequest& request)
+      : checker_(checker),
+        C_current_(C_current),
+        section_(section),
+        request_(request) {
+    full_.compute_contacts = true;
+    repair_.max_tries = request.repair_tries;
+    repair_.step = request.step;
+    motion_.max_displacement = request.motion_resolution;
+  }
+
+  bool Take(const Configuration& C_r, KnotAttempt* attempt) {
+    const ArmModel& arm = checker_.arm();
+    const SectionConfig& from = C_current_[section_];
+    const SectionConfig& to = C_r[section_];
     double u = 1.0;
     auto limit_step = [&u](double delta, double step) {
       if (std::abs(delta) > step) u = std::min(u, step / std::abs(delta));
     };
-    limit_step(to.length - from.length, request.step.length);
-    limit_step(to.curvature - from.curvature, request.step.curvature);
-    limit_step(WrapAngle(to.phi - from.phi), request.step.phi);
-    Configuration C_new = Interpolate(C_current, C_r, u);
+    limit_step(to.length - from.length, request_.step.length);
+    limit_step(to.curvature - from.curvature, request_.step.curvature);
+    limit_step(WrapAngle(to.phi - from.phi), request_.step.phi);
+    Configuration C_new = Interpolate(C_current_, C_r, u);
 
-    FeasibilityResult check = checker.Check(C_new, full);
+    FeasibilityResult check = checker_.Check(C_new, full_);
     std::vector<RepairAction> repairs;
     if (!check.feasible) {
       RepairResult repaired =
-          RepairConfiguration(checker, C_new, check, repair);
+          RepairConfiguration(checker_, C_new, check, repair_);
       repairs = std::move(repaired.actions);
       if (!repaired.repaired) {
-        failure = KnotOutcome::kRepairFailed;
-        failure_detail = "repair fails: " + repaired.message;
-        return false;
+        return Fail(KnotOutcome::kRepairFailed,
+                    "repair fails: " + repaired.message);
       }
       C_new = std::move(repaired.C);
-      check = checker.Check(C_new, full);
+      check = checker_.Check(C_new, full_);
     }
     // A knot outside the limits (a repair or a long curled section can
     // close a ring, κ·s >= 2π) is no knot, however clear it is.
     if (std::string why; !WithinLimits(arm, C_new, &why)) {
-      failure = KnotOutcome::kRepairFailed;
-      failure_detail = "the step leaves the limits: " + why;
-      return false;
+      return Fail(KnotOutcome::kRepairFailed,
+                  "the step leaves the limits: " + why);
     }
     // A repair that takes the step back leaves no move: the knot would
     // repeat C_current and the section would spend its budget standing.
-    if (ConfigurationDistance(arm, C_current, C_new) <
-        request.reached_tolerance) {
-      failure = KnotOutcome::kRepairFailed;
-      failure_detail = "the repair undoes the step";
-      return false;
+    if (ConfigurationDistance(arm, C_current_, C_new) <
+        request_.reached_tolerance) {
+      return Fail(KnotOutcome::kRepairFailed, "the repair undoes the step");
     }
-    if (!checker.CheckMotion(C_current, C_new, motion).feasible) {
-      failure = KnotOutcome::kMotionInfeasible;
-      failure_detail = "the straight-line motion to the new knot collides";
-      return false;
+    if (!checker_.CheckMotion(C_current_, C_new, motion_).feasible) {
+      return Fail(KnotOutcome::kMotionInfeasible,
+                  "the straight-line motion to the new knot collides");
     }
-    attempt.outcome = KnotOutcome::kMoved;
-    attempt.repairs = std::move(repairs);
-    attempt.C_new = std::move(C_new);
-    attempt.contacts = std::move(check.contacts);
+    attempt->outcome = KnotOutcome::kMoved;
+    attempt->repairs = std::move(repairs);
+    attempt->C_new = std::move(C_new);
+    attempt->contacts = std::move(check.contacts);
     return true;
-  };
+  }
 
-  if (V.empty()) {
-    if (request.explore_unseen && num_unseen > 0) {
-      // Nothing seen ahead, but the contour goes on unseen: probe. Curl
-      // (and, at the curl limit, extend) one step toward the side the
-      // contour lies on, so the tip and its camera turn along it.
-      Configuration C_r = C_current;
-      SectionConfig& to = C_r[section];
-      if (to.curvature < limits.curvature_max) {
-        to.curvature = std::min(limits.curvature_max,
-                                to.curvature + request.step.curvature);
-      } else {
-        to.length =
-            std::min(limits.length_max, to.length + request.step.length);
-      }
-      const ArmFrames turned = ComputeFrames(arm, C_r);
-      const Eigen::Vector3d turn = turned.X_WF[section + 1].linear().col(2) -
-                                   frames.X_WF[section + 1].linear().col(2);
-      const bool toward_contour =
-          turn.dot(selection.closest.p_W - p_tip) > 0.0 ||
-          to.curvature == C_current[section].curvature;
-      if (toward_contour && step_toward(C_r)) {
-        attempt.explored = true;
-        attempt.aim_W = TipPoints(arm, attempt.C_new)[section];
-        attempt.detail = "probing: " + std::to_string(num_unseen) +
-                         " unseen vertices ahead, none seen";
-        return attempt;
-      }
-      attempt.outcome = KnotOutcome::kNoVisibleVertex;
-      attempt.detail =
-          "no visible vertex ahead, and probing toward the " +
-          std::to_string(num_unseen) + " unseen ones fails" +
-          (failure_detail.empty() ? std::string() : ": " + failure_detail);
-      return attempt;
-    }
-    attempt.outcome = KnotOutcome::kNoVisibleVertex;
+  KnotOutcome failure() const { return failure_; }
+  const std::string& failure_detail() const { return failure_detail_; }
+
+ private:
+  bool Fail(KnotOutcome outcome, std::string detail) {
+    failure_ = outcome;
+    failure_detail_ = std::move(detail);
+    return false;
+  }
+
+  const FeasibilityChecker& checker_;
+  const Configuration& C_current_;
+  int section_;
+  const KnotRequest& request_;
+  FeasibilityRequest full_;
+  RepairRequest repair_;
+  MotionRequest motion_;
+  KnotOutcome failure_ = KnotOutcome::kNoReachableVertex;
+  std::string failure_detail_;
+};
+
+// Nothing seen ahead: probe when the contour goes on unseen. Curl (and, at
+// the curl limit, extend) one step toward the side the contour lies on, so
+// the tip and its camera turn along it; else the section pauses.
+KnotAttempt Probe(const ArmModel& arm, const Candidates& c,
+                  const Configuration& C_current, int section,
+                  const KnotRequest& request, Stepper* stepper) {
+  KnotAttempt attempt;
+  attempt.outcome = KnotOutcome::kNoVisibleVertex;
+  if (!request.explore_unseen || c.num_unseen == 0) {
     attempt.detail = "no visible, unreached vertex ahead";
     return attempt;
   }
+  const SectionLimits& limits = arm.sections[section];
+  Configuration C_r = C_current;
+  SectionConfig& to = C_r[section];
+  if (to.curvature < limits.curvature_max) {
+    to.curvature =
+        std::min(limits.curvature_max, to.curvature + request.step.curvature);
+  } else {
+    to.length = std::min(limits.length_max, to.length + request.step.length);
+  }
+  const ArmFrames turned = ComputeFrames(arm, C_r);
+  const Eigen::Vector3d turn = turned.X_WF[section + 1].linear().col(2) -
+                               c.frames.X_WF[section + 1].linear().col(2);
+  const bool toward_contour = turn.dot(c.closest.p_W - c.p_tip) > 0.0 ||
+                              to.curvature == C_current[section].curvature;
+  if (toward_contour && stepper->Take(C_r, &attempt)) {
+    attempt.explored = true;
+    attempt.aim_W = TipPoints(arm, attempt.C_new)[section];
+    attempt.detail = "probing: " + std::to_string(c.num_unseen) +
+                     " unseen vertices ahead, none seen";
+    return attempt;
+  }
+  attempt.detail =
+      "no visible vertex ahead, and probing toward the " +
+      std::to_string(c.num_unseen) + " unseen ones fails" +
+      (stepper->failure_detail().empty() ? std::string()
+                                         : ": " + stepper->failure_detail());
+  return attempt;
+}
 
-  // The candidates in the strategy's order: the first that is reachable and
-  // whose knot can be made feasible gives C_new.
+// The candidates in the strategy's order: the first that is reachable and
+// whose knot can be made feasible gives C_new.
+KnotAttempt TryCandidates(const FeasibilityChecker& checker,
+                          const Candidates& c, const Configuration& C_current,
+                          int section, const KnotRequest& request,
+                          Stepper* stepper, std::mt19937_64* rng) {
+  const SectionLimits& limits = checker.arm().sections[section];
+  KnotAttempt attempt;
+  attempt.num_candidates = static_cast<int>(c.V.size());
   SectionIkRequest ik;
   ik.current_phi = C_current[section].phi;
   ik.in_plane_tolerance = 1e-9;
@@ -315,7 +351,7 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     }
     ++num_tried;
     const SectionIkResult sol =
-        SolveSectionIk(frames.X_WF[section], aims[k], limits, ik);
+        SolveSectionIk(c.frames.X_WF[section], c.aims[k], limits, ik);
     if (!sol.reachable) continue;
     // Algorithm 2 curls and extends the section in its plane P_i, where
     // poly_i lies; a vertex it could reach only by bending the other way
@@ -330,9 +366,9 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
       continue;
     }
     ++num_reachable;
-    if (!step_toward(C_r)) continue;
+    if (!stepper->Take(C_r, &attempt)) continue;
     attempt.chosen = k;
-    attempt.aim_W = aims[k];
+    attempt.aim_W = c.aims[k];
     return attempt;
   }
   if (num_reachable == 0) {
@@ -340,11 +376,33 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
     attempt.detail = "none of " + std::to_string(attempt.num_candidates) +
                      " candidate vertices is reachable";
   } else {
-    attempt.outcome = failure;
-    attempt.detail = failure_detail + " (the last of " +
+    attempt.outcome = stepper->failure();
+    attempt.detail = stepper->failure_detail() + " (the last of " +
                      std::to_string(num_reachable) + " reachable candidates)";
   }
   return attempt;
+}
+
+}  // namespace
+
+KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
+                         const CrossSectionMesh& target,
+                         const SurfaceNormals& normals,
+                         const Configuration& C_current, int section,
+                         const KnotRequest& request, std::mt19937_64* rng) {
+  Candidates c;
+  if (!CollectCandidates(checker.arm(), target, normals, C_current, section,
+                         request, &c)) {
+    KnotAttempt attempt;
+    attempt.outcome = KnotOutcome::kNoCrossSection;
+    attempt.detail = "the section's plane does not cut the target";
+    return attempt;
+  }
+  Stepper stepper(checker, C_current, section, request);
+  if (c.V.empty()) {
+    return Probe(checker.arm(), c, C_current, section, request, &stepper);
+  }
+  return TryCandidates(checker, c, C_current, section, request, &stepper, rng);
 }
 
 }  // namespace tendril::planner
