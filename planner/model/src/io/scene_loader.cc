@@ -309,6 +309,10 @@ class Parser {
   }
 
   void ParseArm(const Field& f, Scene* scene) const;
+  SectionLimits ParseSectionLimits(const Field& f,
+                                   const std::string& number) const;
+  SectionConfig ParseInitialSection(const Field& f, const SectionLimits& lim,
+                                    const std::string& number) const;
   void ParseTarget(const Field& f, Scene* scene) const;
   Eigen::Vector3d Rgb(const Field& f) const;
   std::pair<int, int> IntRange(const Field& f, int top, bool wrap) const;
@@ -330,51 +334,8 @@ void Parser::ParseArm(const Field& f, Scene* scene) const {
   const std::vector<Field> items = Items(sections);
   if (items.empty()) Fail(sections, "the arm needs at least one section");
   for (std::size_t i = 0; i < items.size(); ++i) {
-    const std::string number = " (section " + std::to_string(i + 1) + ")";
-    MapView s(this, items[i], {"radius", "length", "curvature_max", "phi"});
-    SectionLimits lim;
-    lim.radius = Positive(s.Required("radius"));
-
-    const Field& length = s.Required("length");
-    const auto len = Numbers(length, 2);
-    if (len[0] < 0.0 || len[1] < 0.0) {
-      Fail(length, "lengths must not be negative, got [" + Num(len[0]) + ", " +
-                       Num(len[1]) + "]" + number);
-    }
-    if (len[0] > len[1]) {
-      Fail(length, "s_min " + Num(len[0]) + " is greater than s_max " +
-                       Num(len[1]) + number);
-    }
-    if (len[1] <= 0.0) Fail(length, "s_max must be positive" + number);
-    lim.length_min = len[0];
-    lim.length_max = len[1];
-
-    const Field& kmax = s.Required("curvature_max");
-    lim.curvature_max = NonNegative(kmax);
-    const double kw = lim.curvature_max * lim.radius;
-    if (kw >= 1.0) {
-      Fail(kmax, "curvature_max * radius = " + Num(kw) +
-                     " must be < 1, or the inner side folds onto itself" +
-                     number);
-    }
-
-    if (auto phi = s.Optional("phi")) {
-      auto p = Numbers(*phi, 2);
-      for (double& a : p) {
-        if (std::abs(a) > M_PI + kPiSlack) {
-          Fail(*phi,
-               "phi limits must lie in [-pi, pi], got " + Num(a) + number);
-        }
-        a = std::max(-M_PI, std::min(M_PI, a));
-      }
-      if (p[0] > p[1]) {
-        Fail(*phi, "phi_min " + Num(p[0]) + " is greater than phi_max " +
-                       Num(p[1]) + number);
-      }
-      lim.phi_min = p[0];
-      lim.phi_max = p[1];
-    }
-    scene->arm.sections.push_back(lim);
+    scene->arm.sections.push_back(ParseSectionLimits(
+        items[i], " (section " + std::to_string(i + 1) + ")"));
   }
 
   const Field& initial = arm.Required("initial");
@@ -385,36 +346,90 @@ void Parser::ParseArm(const Field& f, Scene* scene) const {
                       std::to_string(items.size()) + " sections");
   }
   for (std::size_t i = 0; i < c0.size(); ++i) {
-    const std::string number = " (section " + std::to_string(i + 1) + ")";
-    const SectionLimits& lim = scene->arm.sections[i];
-    MapView c(this, c0[i], {"length", "curvature", "phi"});
-    SectionConfig q;
-    const Field& s = c.Required("length");
-    q.length = Number(s);
-    if (q.length < lim.length_min || q.length > lim.length_max) {
-      Fail(s, "length " + Num(q.length) + " outside the limits [" +
-                  Num(lim.length_min) + ", " + Num(lim.length_max) + "]" +
-                  number);
-    }
-    const Field& k = c.Required("curvature");
-    q.curvature = Number(k);
-    if (q.curvature < 0.0 || q.curvature > lim.curvature_max) {
-      Fail(k, "curvature " + Num(q.curvature) + " outside the limits [0, " +
-                  Num(lim.curvature_max) + "]" + number);
-    }
-    if (q.curvature * q.length >= 2.0 * M_PI) {
-      Fail(k, "curvature * length = " + Num(q.curvature * q.length) +
-                  " must be < 2*pi, or the section closes into a ring" +
-                  number);
-    }
-    const Field& phi = c.Required("phi");
-    q.phi = Number(phi);
-    if (q.phi < lim.phi_min - 1e-12 || q.phi > lim.phi_max + 1e-12) {
-      Fail(phi, "phi " + Num(q.phi) + " outside the limits [" +
-                    Num(lim.phi_min) + ", " + Num(lim.phi_max) + "]" + number);
-    }
-    scene->initial.push_back(q);
+    scene->initial.push_back(
+        ParseInitialSection(c0[i], scene->arm.sections[i],
+                            " (section " + std::to_string(i + 1) + ")"));
   }
+}
+
+// One entry of arm.sections: radius, length range, curvature_max, phi.
+SectionLimits Parser::ParseSectionLimits(const Field& f,
+                                         const std::string& number) const {
+  MapView s(this, f, {"radius", "length", "curvature_max", "phi"});
+  SectionLimits lim;
+  lim.radius = Positive(s.Required("radius"));
+
+  const Field& length = s.Required("length");
+  const auto len = Numbers(length, 2);
+  if (len[0] < 0.0 || len[1] < 0.0) {
+    Fail(length, "lengths must not be negative, got [" + Num(len[0]) + ", " +
+                     Num(len[1]) + "]" + number);
+  }
+  if (len[0] > len[1]) {
+    Fail(length, "s_min " + Num(len[0]) + " is greater than s_max " +
+                     Num(len[1]) + number);
+  }
+  if (len[1] <= 0.0) Fail(length, "s_max must be positive" + number);
+  lim.length_min = len[0];
+  lim.length_max = len[1];
+
+  const Field& kmax = s.Required("curvature_max");
+  lim.curvature_max = NonNegative(kmax);
+  const double kw = lim.curvature_max * lim.radius;
+  if (kw >= 1.0) {
+    Fail(kmax, "curvature_max * radius = " + Num(kw) +
+                   " must be < 1, or the inner side folds onto itself" +
+                   number);
+  }
+
+  if (auto phi = s.Optional("phi")) {
+    auto p = Numbers(*phi, 2);
+    for (double& a : p) {
+      if (std::abs(a) > M_PI + kPiSlack) {
+        Fail(*phi, "phi limits must lie in [-pi, pi], got " + Num(a) + number);
+      }
+      a = std::max(-M_PI, std::min(M_PI, a));
+    }
+    if (p[0] > p[1]) {
+      Fail(*phi, "phi_min " + Num(p[0]) + " is greater than phi_max " +
+                     Num(p[1]) + number);
+    }
+    lim.phi_min = p[0];
+    lim.phi_max = p[1];
+  }
+  return lim;
+}
+
+// One entry of arm.initial, within its section's limits.
+SectionConfig Parser::ParseInitialSection(const Field& f,
+                                          const SectionLimits& lim,
+                                          const std::string& number) const {
+  MapView c(this, f, {"length", "curvature", "phi"});
+  SectionConfig q;
+  const Field& s = c.Required("length");
+  q.length = Number(s);
+  if (q.length < lim.length_min || q.length > lim.length_max) {
+    Fail(s, "length " + Num(q.length) + " outside the limits [" +
+                Num(lim.length_min) + ", " + Num(lim.length_max) + "]" +
+                number);
+  }
+  const Field& k = c.Required("curvature");
+  q.curvature = Number(k);
+  if (q.curvature < 0.0 || q.curvature > lim.curvature_max) {
+    Fail(k, "curvature " + Num(q.curvature) + " outside the limits [0, " +
+                Num(lim.curvature_max) + "]" + number);
+  }
+  if (q.curvature * q.length >= 2.0 * M_PI) {
+    Fail(k, "curvature * length = " + Num(q.curvature * q.length) +
+                " must be < 2*pi, or the section closes into a ring" + number);
+  }
+  const Field& phi = c.Required("phi");
+  q.phi = Number(phi);
+  if (q.phi < lim.phi_min - 1e-12 || q.phi > lim.phi_max + 1e-12) {
+    Fail(phi, "phi " + Num(q.phi) + " outside the limits [" + Num(lim.phi_min) +
+                  ", " + Num(lim.phi_max) + "]" + number);
+  }
+  return q;
 }
 
 void Parser::ParseTarget(const Field& f, Scene* scene) const {
