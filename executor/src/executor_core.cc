@@ -6,22 +6,6 @@
 
 namespace tendril::executor {
 
-const char* ExecutorStateName(ExecutorState state) {
-  switch (state) {
-    case ExecutorState::kIdle:
-      return "idle";
-    case ExecutorState::kMoving:
-      return "moving";
-    case ExecutorState::kHolding:
-      return "holding";
-    case ExecutorState::kStaleState:
-      return "stale_state";
-    case ExecutorState::kAborted:
-      return "aborted";
-  }
-  return "unknown";
-}
-
 namespace {
 
 const ExecutorCoreOptions& Checked(const ExecutorCoreOptions& options) {

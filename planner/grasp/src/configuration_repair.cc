@@ -17,22 +17,6 @@ int FirstInfeasible(const FeasibilityResult& check, int num_sections) {
 
 }  // namespace
 
-const char* RepairActionName(RepairAction::Kind kind) {
-  switch (kind) {
-    case RepairAction::Kind::kCurlTip:
-      return "curl_tip";
-    case RepairAction::Kind::kCurlBody:
-      return "curl_body";
-    case RepairAction::Kind::kFlattenTip:
-      return "flatten_tip";
-    case RepairAction::Kind::kFlattenBody:
-      return "flatten_body";
-    case RepairAction::Kind::kTwist:
-      return "twist";
-  }
-  return "unknown";
-}
-
 RepairResult RepairConfiguration(const FeasibilityChecker& checker,
                                  const Configuration& C,
                                  const FeasibilityResult& initial,

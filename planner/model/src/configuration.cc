@@ -122,14 +122,4 @@ double PathLength(const ArmModel& arm, const std::vector<Configuration>& path) {
   return sum;
 }
 
-bool IsFinite(const Configuration& C) {
-  for (const SectionConfig& q : C) {
-    if (!std::isfinite(q.length) || !std::isfinite(q.curvature) ||
-        !std::isfinite(q.phi)) {
-      return false;
-    }
-  }
-  return true;
-}
-
 }  // namespace tendril::planner

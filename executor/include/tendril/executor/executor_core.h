@@ -14,9 +14,6 @@ namespace tendril::executor {
 /// What the executor is doing (rt/tendril/executor/status says the same).
 enum class ExecutorState { kIdle, kMoving, kHolding, kStaleState, kAborted };
 
-/// "idle", "moving", … for logs.
-const char* ExecutorStateName(ExecutorState state);
-
 /// An operator's command (rt/tendril/executor/control).
 enum class ControlCommand { kHold, kResume, kAbort };
 

@@ -44,9 +44,6 @@ struct RepairResult {
   std::string message;  ///< Why it failed.
 };
 
-/// Name of a repair action kind, e.g. "curl_tip".
-const char* RepairActionName(RepairAction::Kind kind);
-
 /// Algorithm 3: repairs an infeasible configuration section by section.
 ///
 /// Starts from the infeasible section of smallest index i and applies the

@@ -35,7 +35,4 @@ double ConfigurationDistance(const ArmModel& arm, const Configuration& A,
 /// The sum of ConfigurationDistance over successive configurations.
 double PathLength(const ArmModel& arm, const std::vector<Configuration>& path);
 
-/// True when every value of C is finite.
-bool IsFinite(const Configuration& C);
-
 }  // namespace tendril::planner
