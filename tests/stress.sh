@@ -4,7 +4,8 @@
 # table: test, runs, failures, slowest time. The busy loops are started and
 # stopped by this script (also on Ctrl-C). Exit 0 when no run failed.
 #
-# usage: tests/stress.sh [RUNS]     (build dir: TENDRIL_BUILD_DIR or build/)
+# usage: tests/stress.sh [RUNS] [REGEX]   (REGEX: only the multi-process
+#        tests whose names match; build dir: TENDRIL_BUILD_DIR or build/)
 set -u
 runs=${1:-5}
 case $runs in '' | *[!0-9]* | 0) echo "usage: $0 [RUNS > 0]" >&2; exit 2 ;; esac
@@ -12,8 +13,9 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${TENDRIL_BUILD_DIR:-$root/build}
 [ -f "$build/CTestTestfile.cmake" ] ||
   { echo "stress: no build in $build (run ./deploy/setup.sh)" >&2; exit 2; }
+select=${2:-.}
 mapfile -t tests < <(ctest --test-dir "$build" -N -L multiprocess |
-                     sed -n 's/^ *Test *#[0-9]*: //p')
+                     sed -n 's/^ *Test *#[0-9]*: //p' | grep -E "$select")
 [ "${#tests[@]}" -gt 0 ] ||
   { echo "stress: no test labelled multiprocess in $build" >&2; exit 2; }
 

@@ -113,6 +113,18 @@
         <durability><kind>VOLATILE</kind></durability>
       </qos>
     </data_reader>
+    <!-- Arm state for a reader that pairs it with camera frames by stamp
+         (perception): half a second at 200 Hz, so the state a frame was
+         taken at is still there when the frame arrives on a busy machine. -->
+    <data_reader profile_name="state_history_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+    </data_reader>
 
     <data_writer profile_name="knot_writer">
       <topic>

@@ -56,7 +56,8 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       node.MakeReader<sensor_msgs::msg::ImagePubSubType>(topics::kTipDepth);
   auto info = node.MakeReader<sensor_msgs::msg::CameraInfoPubSubType>(
       topics::kTipCameraInfo);
-  auto states = node.MakeReader<msg::ArmStatePubSubType>(topics::kArmState);
+  auto states =
+      node.MakeReader<msg::ArmStatePubSubType>(topics::kArmStateHistory);
   auto mesh_writer =
       node.MakeWriter<msg::PartialMeshPubSubType>(topics::kPartialMesh);
   Log("plugin " + plugin->name() + " on scene " + scene.name);
@@ -97,7 +98,8 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       }
     }
     sensor_msgs::msg::Image image;
-    if (!depth.Take(&image, 0.05)) continue;
+    // Short waits, so arm states are drained often too.
+    if (!depth.Take(&image, 0.01)) continue;
     if (!frames.ready()) continue;  // Nothing to place the frame with yet.
     try {
       if (image.encoding() != "32FC1" || image.step() != 4 * image.width() ||

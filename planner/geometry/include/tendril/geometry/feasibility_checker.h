@@ -181,7 +181,6 @@ class FeasibilityChecker {
     return obstacles_.at(index).name;
   }
   const ArmModel& arm() const { return arm_; }
-  const ContactParams& contact_params() const { return contact_; }
   const FeasibilityOptions& options() const { return options_; }
 
  private:

@@ -48,7 +48,7 @@ struct KnotRequest {
   /// at most max_steps_tried of them get a step (with its repair and motion
   /// check): the checks per knot stay bounded whatever the mesh.
   int max_candidates_tried = 24;
-  int max_steps_tried = 6;
+  int max_steps_tried = 24;
 };
 
 /// `polyline` with its vertices evened out to the contour's scale: cut

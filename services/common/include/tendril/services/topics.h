@@ -21,6 +21,11 @@ namespace topics {
 
 inline constexpr TopicSpec kArmState{"rt/tendril/arm/state", "sensor_writer",
                                      "sensor_reader"};
+/// The same topic for a reader that pairs states with camera frames by
+/// stamp (perception): a deep history, so the state of a frame's stamp is
+/// still kept when the frame arrives.
+inline constexpr TopicSpec kArmStateHistory{
+    "rt/tendril/arm/state", "sensor_writer", "state_history_reader"};
 inline constexpr TopicSpec kArmCommand{"rt/tendril/arm/command",
                                        "command_writer", "command_reader"};
 inline constexpr TopicSpec kTipColor{"rt/tendril/tip_camera/color",
