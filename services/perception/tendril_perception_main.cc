@@ -75,7 +75,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   std::uint64_t published_version = version;
   publish(services::ToSnapshotMsg(published, plugin->observations(), version));
   double next_snapshot = services::MonotonicSeconds() + snapshot_period;
-  long taken = 0, dropped = 0;
+  long taken = 0, dropped = 0, unplaced = 0;
   while (!services::StopRequested()) {
     msg::ArmState st;
     while (states.Take(&st)) {
@@ -100,7 +100,13 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
     sensor_msgs::msg::Image image;
     // Short waits, so arm states are drained often too.
     if (!depth.Take(&image, 0.01)) continue;
-    if (!frames.ready()) continue;  // Nothing to place the frame with yet.
+    if (!frames.ready()) {  // Nothing to place the frame with yet.
+      if (++unplaced == 30) {
+        Log("30 depth frames came before any camera info and arm state: "
+            "waiting for them");
+      }
+      continue;
+    }
     try {
       if (image.encoding() != "32FC1" || image.step() != 4 * image.width() ||
           image.data().size() != size_t(image.step()) * image.height()) {
