@@ -16,6 +16,7 @@
 
 #include "tendril/msg/PlanPubSubTypes.h"
 #include "tendril/services/codec.h"
+#include "tendril/services/arg_parser.h"
 #include "tendril/services/node.h"
 
 namespace {
@@ -39,21 +40,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string mode = argv[1];
-  int count = 2000, period_us = 2000;
-  services::NodeOptions options;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    std::string error;
-    if (a == "--count" && i + 1 < argc)
-      count = std::atoi(argv[++i]);
-    else if (a == "--period-us" && i + 1 < argc)
-      period_us = std::atoi(argv[++i]);
-    else if (!services::ParseNodeOption(&i, argc, argv, &options, &error) ||
-             !error.empty()) {
-      std::fprintf(stderr, "bad argument %s\n", a.c_str());
-      return 2;
-    }
-  }
+  long count = 2000, period_us = 2000;
+  services::NodeArgs node_args;
+  services::ArgParser args("knot_latency_bench",
+                           "usage: knot_latency_bench pub|sub [--count N] "
+                           "[--period-us P] [--local] [--domain N]\n");
+  args.Integer("--count", &count, 1, 100000000);
+  args.Integer("--period-us", &period_us, 1, 10000000);
+  node_args.AddTo(&args);
+  if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
+  const services::NodeOptions options = node_args.options();
   services::InstallStopSignals();
   services::Node node("knot_latency_bench", options);
   if (mode == "pub") {

@@ -141,23 +141,5 @@ NodeOptions NodeArgs::options() const {
   return o;
 }
 
-bool ParseNodeOption(int* i, int argc, char** argv, NodeOptions* options,
-                     std::string* error) {
-  const std::string a = argv[*i];
-  if (a == "--local") {
-    options->participant_profile = "tendril_participant_local";
-    return true;
-  }
-  if (a != "--domain") return false;
-  char* end = nullptr;
-  const long id = *i + 1 < argc ? std::strtol(argv[*i + 1], &end, 10) : -1;
-  if (*i + 1 >= argc || *end != '\0' || id < 0 || id > 232) {
-    *error = "--domain needs a domain id from 0 to 232";
-  } else {
-    options->domain_id = static_cast<int>(id);
-  }
-  ++*i;
-  return true;
-}
 
 }  // namespace tendril::services

@@ -245,11 +245,5 @@ struct NodeArgs {
   NodeOptions options() const;
 };
 
-/// Parses the command-line options every service shares: `--local` (the
-/// tendril_participant_local profile: traffic stays on this machine) and
-/// `--domain N`. Returns true when argv[*i] was one of them (advancing *i
-/// past its value); sets *error when its value is bad.
-bool ParseNodeOption(int* i, int argc, char** argv, NodeOptions* options,
-                     std::string* error);
 
 }  // namespace tendril::services
