@@ -2,7 +2,8 @@
 # (argument parsing, logging, a rate loop, stop signals, clocks, scene
 # loading), unit-tested without middleware.
 add_library(tendril_service_util src/arg_parser.cc src/log.cc src/rate_loop.cc
-            src/stop_signal.cc src/clock.cc src/scene_file.cc)
+            src/stop_signal.cc src/clock.cc src/scene_file.cc
+            src/shm_participant_id.cc)
 target_include_directories(tendril_service_util PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_service_util PUBLIC tendril_model

@@ -1,5 +1,7 @@
 #include "tendril/services/node.h"
 
+#include <fastrtps/attributes/ParticipantAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <sys/stat.h>
 
 #include <atomic>
@@ -7,10 +9,12 @@
 #include <csignal>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <optional>
 #include <stdexcept>
 
 #include "tendril/services/arg_parser.h"
+#include "tendril/services/shm_participant_id.h"
 
 namespace tendril::services {
 namespace {
@@ -52,11 +56,25 @@ Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
       domain = static_cast<int>(*id);
     }
   }
-  participant_ =
-      domain >= 0 ? factory->create_participant_with_profile(
-                        domain, options.participant_profile, options.listener)
-                  : factory->create_participant_with_profile(
-                        options.participant_profile, options.listener);
+  dds::DomainParticipantQos qos;
+  eprosima::fastrtps::ParticipantAttributes profile_attributes;
+  if (factory->get_participant_qos_from_profile(
+          options.participant_profile, qos) != ReturnCode_t::RETCODE_OK ||
+      eprosima::fastrtps::xmlparser::XMLProfileManager::
+              fillParticipantAttributes(options.participant_profile,
+                                        profile_attributes) !=
+          eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK) {
+    throw std::runtime_error(name + ": no participant profile " +
+                             options.participant_profile);
+  }
+  if (domain < 0) domain = static_cast<int>(profile_attributes.domainId);
+  // A participant id no shared-memory port file uses yet, so a service
+  // restarted after a crash does not inherit its dead predecessor's port
+  // (see shm_participant_id.h).
+  if (qos.wire_protocol().participant_id < 0) {
+    qos.wire_protocol().participant_id = UnusedShmParticipantId(domain);
+  }
+  participant_ = factory->create_participant(domain, qos, options.listener);
   if (participant_ == nullptr) {
     throw std::runtime_error(name +
                              ": cannot create a participant with "
@@ -140,6 +158,5 @@ NodeOptions NodeArgs::options() const {
   o.domain_id = static_cast<int>(domain);
   return o;
 }
-
 
 }  // namespace tendril::services
