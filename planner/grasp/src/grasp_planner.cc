@@ -56,8 +56,8 @@ const char* PlanStatusName(PlanResult::Status status) {
   return "unknown";
 }
 
-std::optional<double> BendSidePhi(const ArmModel& arm, const Configuration& C,
-                                  const TriangleMesh& target_W) {
+std::optional<double> FacingPhi(const ArmModel& arm, const Configuration& C,
+                                const TriangleMesh& target_W, double min_turn) {
   if (arm.num_sections() == 0 || target_W.num_vertices() == 0) {
     return std::nullopt;
   }
@@ -68,12 +68,39 @@ std::optional<double> BendSidePhi(const ArmModel& arm, const Configuration& C,
   double radius = 0.0;
   TargetCentroidAndRadius(target_W, &centroid_W, &radius);
   const SectionPlane plane = ComputeSectionPlane(ComputeFrames(arm, C), 0);
-  if ((centroid_W - plane.origin_W).dot(plane.x_W) >= 0.0) return std::nullopt;
+  // The centroid's direction across the stick, in section 1's base frame.
+  const Eigen::Vector3d d = centroid_W - plane.origin_W;
+  double reach = 0.0;
+  for (const SectionLimits& lim : arm.sections) reach += lim.length_max;
+  if (d.norm() - radius > reach) return std::nullopt;  // Out of reach.
+  const double x = d.dot(plane.x_W), y = d.dot(plane.normal_W);
+  if (std::hypot(x, y) < 1e-9) return std::nullopt;  // On the stick's axis.
+  const double misalignment = std::atan2(y, x);
+  if (std::abs(misalignment) < min_turn) return std::nullopt;
+  // Which sign of φ turns x toward the plane's normal is the kinematics'
+  // convention: try both and keep the one that faces the centroid.
   const SectionLimits& lim = arm.sections[0];
-  for (double phi : {C[0].phi + M_PI, C[0].phi - M_PI}) {
-    if (phi >= lim.phi_min && phi <= lim.phi_max) return phi;
+  std::optional<double> best;
+  double best_alignment = x;  // Turning must face the centroid better.
+  for (double turn : {misalignment, -misalignment}) {
+    for (double wrap : {0.0, 2.0 * M_PI, -2.0 * M_PI}) {
+      const double phi = C[0].phi + turn + wrap;
+      if (phi < lim.phi_min || phi > lim.phi_max) continue;
+      Configuration turned = C;
+      turned[0].phi = phi;
+      const double alignment =
+          d.dot(ComputeSectionPlane(ComputeFrames(arm, turned), 0).x_W);
+      const bool better = alignment > best_alignment + 1e-9;
+      const bool as_good_but_shorter =
+          best && alignment > best_alignment - 1e-9 &&
+          std::abs(phi - C[0].phi) < std::abs(*best - C[0].phi);
+      if (better || as_good_but_shorter) {
+        best = phi;
+        best_alignment = std::max(best_alignment, alignment);
+      }
+    }
   }
-  return std::nullopt;
+  return best;
 }
 
 void TargetCentroidAndRadius(const TriangleMesh& mesh_W,
@@ -127,6 +154,7 @@ class GraspRun {
     TurnToTargetSide();
     Sweep();
     Squeeze();
+    CloseGap();
     result_.total_collision_checks += checker_->num_checks();
     result_.contacts = contacts_;
     EvaluateFinalGrasp();
@@ -260,13 +288,64 @@ class GraspRun {
     return !stopped_;
   }
 
-  // A section curls toward its frame's x (φ = 0). When the straight stick
-  // C0 has the target on its other side, section 1's φ turns by π first:
-  // the stick does not move, only every section's bending plane turns.
+  // A section curls toward its frame's x (φ = 0). Before wrapping, the
+  // straight stick C0 turns about its own axis (section 1's φ; the stick
+  // does not move, only every section's bending plane turns) so that its
+  // planes bend toward the target: by π when the target lies on the other
+  // side, and on to face the target's centroid (FacingPhi) when that plane
+  // cuts a contour at least (1 + min_facing_gain) times longer. A small
+  // misalignment keeps the plane the clutter was entered in.
+  std::optional<double> TargetSidePhi() const {
+    const std::optional<double> facing =
+        FacingPhi(arm_, C_, scene_.target.mesh_W, options_.min_facing_turn);
+    if (!facing) return std::nullopt;
+    Eigen::Vector3d centroid_W;
+    double radius = 0.0;
+    TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W, &radius);
+    const SectionPlane plane = ComputeSectionPlane(ComputeFrames(arm_, C_), 0);
+    std::optional<double> side;  // The φ bending toward the target's side.
+    if ((centroid_W - plane.origin_W).dot(plane.x_W) >= 0.0) {
+      side = C_[0].phi;
+    } else {
+      const SectionLimits& lim = arm_.sections[0];
+      for (double phi : {C_[0].phi + M_PI, C_[0].phi - M_PI}) {
+        if (phi >= lim.phi_min && phi <= lim.phi_max) {
+          side = phi;
+          break;
+        }
+      }
+    }
+    if (side && CutPerimeter(*facing) <
+                    (1.0 + options_.min_facing_gain) * CutPerimeter(*side)) {
+      if (*side == C_[0].phi) return std::nullopt;
+      return side;
+    }
+    return facing;
+  }
+
+  // The length of the longest contour section 1's plane cuts from the
+  // target when section 1's φ is `phi`.
+  double CutPerimeter(double phi) const {
+    Configuration C = C_;
+    C[0].phi = phi;
+    const CrossSection cut =
+        xmesh_->Compute(ComputeSectionPlane(ComputeFrames(arm_, C), 0));
+    double longest = 0.0;
+    for (const CrossSectionPolyline& poly : cut.polylines) {
+      double length = 0.0;
+      const int n = poly.num_vertices();
+      for (int k = 0; k < poly.num_segments(); ++k) {
+        length +=
+            (poly.vertices[(k + 1) % n].p_W - poly.vertices[k].p_W).norm();
+      }
+      longest = std::max(longest, length);
+    }
+    return longest;
+  }
+
   void TurnToTargetSide() {
     if (!options_.bend_toward_target) return;
-    const std::optional<double> phi =
-        BendSidePhi(arm_, C_, scene_.target.mesh_W);
+    const std::optional<double> phi = TargetSidePhi();
     if (!phi) return;
     Clock::time_point last = Clock::now();
     const double from = C_[0].phi;
@@ -326,8 +405,60 @@ class GraspRun {
         // is turning to look at.
         if (attempt.explored) break;
       }
+      if (all_paused && !stopped_ && !TooManyKnots() &&
+          ProbeBesideTarget(request, &moves_left, &rng, &time_since_knot)) {
+        all_paused = false;
+      }
       if (all_paused || TooManyKnots()) break;
     }
+  }
+
+  // When no section moved in a whole sweep, a section behind the tip probes
+  // (KnotRequest::explore_unseen): the one whose tip lies nearest the
+  // target's centroid first. A long arm's tip often reaches past the
+  // target, which then lies unseen beside the sections behind it; curling
+  // the section beside it swings the tip and its camera round it. True when
+  // a section moved.
+  bool ProbeBesideTarget(KnotRequest request, std::vector<int>* moves_left,
+                         std::mt19937_64* rng, double* time_since_knot) {
+    if (!options_.probe_with_tip || !options_.probe_with_any_section) {
+      return false;
+    }
+    const Clock::time_point t0 = Clock::now();
+    Eigen::Vector3d centroid_W;
+    double radius = 0.0;
+    TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W, &radius);
+    const std::vector<Eigen::Vector3d> tips_W = TipPoints(arm_, C_);
+    std::vector<int> order;
+    for (int i = 0; i + 1 < n_; ++i) {
+      if ((*moves_left)[i] > 0) order.push_back(i);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return (tips_W[a] - centroid_W).squaredNorm() <
+             (tips_W[b] - centroid_W).squaredNorm();
+    });
+    request.explore_unseen = true;
+    for (int i : order) {
+      KnotAttempt attempt =
+          GenerateKnot(*checker_, *xmesh_, *normals_, C_, i, request, rng);
+      ++result_.outcome_counts[static_cast<int>(attempt.outcome)];
+      if (!attempt.moved()) continue;
+      const double dt = Seconds(t0, Clock::now());
+      planning_s_ += dt;
+      *time_since_knot += dt;
+      --(*moves_left)[i];
+      paused_[i] = false;
+      C_ = attempt.C_new;
+      contacts_ = attempt.contacts;
+      stopped_ = !Emit(attempt.C_new, i, std::move(attempt.contacts),
+                       *time_since_knot, attempt.explored);
+      *time_since_knot = 0.0;
+      return true;
+    }
+    const double dt = Seconds(t0, Clock::now());
+    planning_s_ += dt;
+    *time_since_knot += dt;
+    return false;
   }
 
   bool TooManyKnots() const {
@@ -396,6 +527,96 @@ class GraspRun {
       if (!moved_any) break;
     }
     planning_s_ += Seconds(last, Clock::now());  // The last tests' time.
+  }
+
+  // CloseGap (not in the paper; docs/planner.md): when the contacts still
+  // fall short of force closure and all push the target one way, the
+  // target could slip out on the other side. The section nearest that side
+  // moves, in small feasible steps of its own length and curvature or of
+  // the section before it, to come closest to the target's extreme point
+  // there, until it touches (a contact on it within the aim's reach) or no
+  // step brings it closer.
+  void CloseGap() {
+    if (stopped_ || options_.close_gap_rounds <= 0 || contacts_.empty()) {
+      return;
+    }
+    const TriangleMesh& target = scene_.target.mesh_W;
+    const ForceClosureRequest fc = ForceClosureOptions();
+    Clock::time_point last = Clock::now();
+    for (int round = 0; round < options_.close_gap_rounds && !stopped_;
+         ++round) {
+      if (EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
+        break;
+      }
+      Eigen::Vector3d push = Eigen::Vector3d::Zero();
+      for (const Contact& c : contacts_) push -= c.normal_W;
+      // Balanced contacts (e.g. a ring in one plane): no side to close.
+      if (push.norm() < 0.25 * contacts_.size()) break;
+      const Eigen::Vector3d side = push.normalized();
+      // The target's extreme seen point on that side.
+      int extreme = -1;
+      double best = -1e300;
+      for (int v = 0; v < target.num_vertices(); ++v) {
+        if (!target.visible.empty() && !target.visible[v]) continue;
+        const double h = (target.vertices[v] - fc.centroid_W).dot(side);
+        if (h > best) best = h, extreme = v;
+      }
+      if (extreme < 0) break;
+      const Eigen::Vector3d aim_W = target.vertices[extreme];
+      auto distance = [&](const Configuration& C, int k) {
+        const ArmFrames frames = ComputeFrames(arm_, C);
+        double d = 1e300;
+        constexpr int kSamples = 16;
+        for (int q = 0; q <= kSamples; ++q) {
+          const double t = C[k].length * q / kSamples;
+          d = std::min(d, (BackbonePoint(frames, C, k, t) - aim_W).norm() -
+                              arm_.sections[k].radius);
+        }
+        return d;
+      };
+      int nearest = 0;
+      for (int k = 1; k < n_; ++k) {
+        if (distance(C_, k) < distance(C_, nearest)) nearest = k;
+      }
+      const double reach = scene_.contact.distance;  // d_contact.
+      bool moved = false;
+      for (int step = 0; step < options_.close_gap_steps && !stopped_; ++step) {
+        const double now = distance(C_, nearest);
+        if (now < reach) break;
+        std::optional<Configuration> best_C;
+        FeasibilityResult best_f;
+        double best_d = now - 1e-4;
+        for (int k : {nearest, nearest - 1}) {
+          if (k < 0) continue;
+          const double dk = 0.25 * options_.step.curvature;
+          const double ds = 0.5 * options_.step.length;
+          for (auto [dkappa, dlength] :
+               {std::pair{dk, 0.0}, {-dk, 0.0}, {0.0, ds}, {0.0, -ds}}) {
+            Configuration C_new = C_;
+            C_new[k].curvature += dkappa;
+            C_new[k].length += dlength;
+            if (!WithinLimits(arm_, C_new)) continue;
+            const double d = distance(C_new, nearest);
+            if (d >= best_d) continue;
+            FeasibilityResult f = checker_->Check(C_new, full_);
+            if (!f.feasible ||
+                !checker_->CheckMotion(C_, C_new, motion_).feasible) {
+              continue;
+            }
+            best_d = d;
+            best_C = std::move(C_new);
+            best_f = std::move(f);
+          }
+        }
+        if (!best_C) break;
+        moved = true;
+        if (!Advance(std::move(*best_C), nearest, best_f.contacts, &last)) {
+          break;
+        }
+      }
+      if (!moved) break;
+    }
+    planning_s_ += Seconds(last, Clock::now());
   }
 
   // Force closure on the contacts of the final knot.

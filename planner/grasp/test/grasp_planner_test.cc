@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "tendril/model/configuration.h"
@@ -125,39 +126,134 @@ TEST(GraspPlannerTest, NoVisibleVertexEndsWithoutForceClosure) {
             scene.arm.num_sections());
 }
 
-TEST(GraspPlannerTest, BlindTipProbesAloneThenStops) {
+TEST(GraspPlannerTest, BlindArmProbesTipFirstThenStops) {
   // Nothing is ever seen: the tip section curls (and then extends) probe
-  // step by probe step, the sections behind it hold, and planning ends at
-  // the tip's step budget or limits without force closure.
+  // step by probe step while the sections behind it hold; once the tip
+  // cannot probe on, the sections behind it probe in turn (the one whose
+  // tip is nearest the teapot first). Planning ends within the step
+  // budgets without force closure.
   Scene scene = TeapotU();
   scene.target.mesh_W.visible.assign(scene.target.mesh_W.vertices.size(), 0);
-  const PlanResult r = PlanGrasp({scene}, PlannerOptions::FromScene(scene));
+  const PlannerOptions options = PlannerOptions::FromScene(scene);
+  const PlanResult r = PlanGrasp({scene}, options);
   EXPECT_EQ(r.status, PlanResult::Status::kNoForceClosure);
   ASSERT_GT(r.metrics.knots, 0);
   const int tip = scene.arm.num_sections() - 1;
-  const SectionLimits& limits = scene.arm.sections[tip];
-  EXPECT_LE(r.metrics.knots,
-            StepBudget(limits, PlannerOptions::FromScene(scene).step));
+  std::vector<int> moves(tip + 1, 0);
+  size_t first_behind = r.knots.size();
   for (size_t k = 1; k < r.knots.size(); ++k) {
     const PlannedKnot& knot = r.knots[k];
     EXPECT_TRUE(knot.probing) << k;
-    EXPECT_EQ(knot.moved_section, tip) << k;
-    // Curl first, never uncurl; length only grows once the curl is at its
-    // limit or a repair flattened it.
-    const SectionConfig& before = r.knots[k - 1].C[tip];
-    const SectionConfig& after = knot.C[tip];
-    EXPECT_GE(after.length, before.length - 1e-12) << k;
-    for (int i = 0; i < tip; ++i) {
-      EXPECT_EQ(knot.C[i].length, scene.initial[i].length) << k;
-      EXPECT_EQ(knot.C[i].curvature, scene.initial[i].curvature) << k;
+    ++moves[knot.moved_section];
+    if (knot.moved_section != tip) {
+      first_behind = std::min(first_behind, k);
+    } else if (first_behind == r.knots.size()) {
+      // Before any section behind it moves, only the tip does.
+      for (int i = 0; i < tip; ++i) {
+        EXPECT_EQ(knot.C[i].length, scene.initial[i].length) << k;
+        EXPECT_EQ(knot.C[i].curvature, scene.initial[i].curvature) << k;
+      }
     }
   }
-  // The curl turned the tip toward the teapot (world -x at C0).
+  for (int i = 0; i <= tip; ++i) {
+    EXPECT_LE(moves[i], StepBudget(scene.arm.sections[i], options.step)) << i;
+  }
+  ASSERT_GT(first_behind, 1u);
+  // The tip's curl turned it toward the teapot (world -x at C0).
   const Eigen::Vector3d t0 =
       ComputeFrames(scene.arm, r.knots.front().C).X_WF.back().linear().col(2);
   const Eigen::Vector3d t1 =
-      ComputeFrames(scene.arm, r.knots.back().C).X_WF.back().linear().col(2);
+      ComputeFrames(scene.arm, r.knots[first_behind - 1].C)
+          .X_WF.back()
+          .linear()
+          .col(2);
   EXPECT_LT(t1.x(), t0.x() - 0.5);
+}
+
+TEST(GraspPlannerTest, WithoutProbingBehindOnlyTheTipProbes) {
+  Scene scene = TeapotU();
+  scene.target.mesh_W.visible.assign(scene.target.mesh_W.vertices.size(), 0);
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.probe_with_any_section = false;
+  const PlanResult r = PlanGrasp({scene}, options);
+  ASSERT_GT(r.metrics.knots, 0);
+  for (size_t k = 1; k < r.knots.size(); ++k) {
+    EXPECT_EQ(r.knots[k].moved_section, scene.arm.num_sections() - 1) << k;
+  }
+}
+
+// A box target centred at angle θ around the unit arm's stick (along +z,
+// bending toward +x at φ = 0), at height z and distance r from the axis.
+Scene TargetAround(double theta, double r = 0.1, double z = 0.15) {
+  const Eigen::Vector3d c(r * std::cos(theta), r * std::sin(theta), z);
+  const Eigen::Vector3d half(0.02, 0.02, 0.02);
+  return testing::ArmScene(3, 0.01, c - half, c + half);
+}
+
+TEST(FacingPhiTest, TurnsTheBendingPlaneToFaceTheCentroid) {
+  for (double theta : {0.3, 1.2, 2.0, 3.0, -0.7, -2.5}) {
+    const Scene scene = TargetAround(theta);
+    const std::optional<double> phi =
+        FacingPhi(scene.arm, scene.initial, scene.target.mesh_W);
+    ASSERT_TRUE(phi) << theta;
+    Configuration turned = scene.initial;
+    turned[0].phi = *phi;
+    const SectionPlane plane =
+        ComputeSectionPlane(ComputeFrames(scene.arm, turned), 0);
+    // The plane now bends straight at the box's centre (its surface
+    // centroid, by symmetry).
+    EXPECT_NEAR(plane.x_W.x(), std::cos(theta), 1e-9) << theta;
+    EXPECT_NEAR(plane.x_W.y(), std::sin(theta), 1e-9) << theta;
+    EXPECT_LE(std::abs(*phi), M_PI + 1e-12) << theta;
+  }
+}
+
+TEST(FacingPhiTest, NoTurnWhenNoneIsNeededOrPossible) {
+  const Scene aligned = TargetAround(0.01);
+  EXPECT_FALSE(
+      FacingPhi(aligned.arm, aligned.initial, aligned.target.mesh_W, 0.05));
+  EXPECT_TRUE(FacingPhi(aligned.arm, aligned.initial, aligned.target.mesh_W));
+
+  Scene curved = TargetAround(2.0);
+  curved.initial[1].curvature = 1.0;
+  EXPECT_FALSE(FacingPhi(curved.arm, curved.initial, curved.target.mesh_W));
+
+  const Scene on_axis = TargetAround(0.0, 0.0, 0.5);
+  EXPECT_FALSE(FacingPhi(on_axis.arm, on_axis.initial, on_axis.target.mesh_W));
+
+  // Three sections reach 1.2 m at most.
+  const Scene far = TargetAround(2.0, 5.0);
+  EXPECT_FALSE(FacingPhi(far.arm, far.initial, far.target.mesh_W));
+
+  Scene limited = TargetAround(2.0);
+  limited.arm.sections[0].phi_min = -0.5;
+  limited.arm.sections[0].phi_max = 0.5;
+  EXPECT_FALSE(FacingPhi(limited.arm, limited.initial, limited.target.mesh_W));
+}
+
+TEST(GraspPlannerTest, TurnKnotsOnlyTwistTheStraightStick) {
+  // The target sits at 2 rad around the stick: the plan starts with knots
+  // that turn only section 1's φ, each by at most max_twist_per_knot.
+  const Scene scene = TargetAround(2.0);
+  const PlannerOptions options = PlannerOptions::FromScene(scene);
+  const PlanResult r = PlanGrasp({scene}, options);
+  ASSERT_GE(r.knots.size(), 3u);
+  int turns = 0;
+  for (size_t k = 1; k < r.knots.size(); ++k) {
+    const Configuration& a = r.knots[k - 1].C;
+    const Configuration& b = r.knots[k].C;
+    if (b[0].phi == a[0].phi) break;
+    ++turns;
+    EXPECT_LE(std::abs(b[0].phi - a[0].phi),
+              options.max_twist_per_knot + 1e-12);
+    for (size_t i = 0; i < b.size(); ++i) {
+      EXPECT_EQ(b[i].length, a[i].length);
+      EXPECT_EQ(b[i].curvature, 0.0);
+      if (i > 0) EXPECT_EQ(b[i].phi, a[i].phi);
+    }
+  }
+  EXPECT_EQ(turns,
+            static_cast<int>(std::ceil(2.0 / options.max_twist_per_knot)));
 }
 
 TEST(GraspPlannerTest, NoProbingWhenEverythingIsVisible) {
@@ -169,13 +265,14 @@ TEST(GraspPlannerTest, NoProbingWhenEverythingIsVisible) {
 
 TEST(GraspPlannerTest, StopsWhenEverySectionPaused) {
   // The target is far off every section's plane: each section pauses at
-  // once and the first sweep ends planning.
+  // once, the two behind the tip cannot probe either, and the first sweep
+  // ends planning.
   Scene scene = testing::ArmScene(3, 0.01, {1.0, 1.0, 1.0}, {1.1, 1.1, 1.1});
   const PlanResult r = PlanGrasp({scene}, PlannerOptions::FromScene(scene));
   EXPECT_EQ(r.status, PlanResult::Status::kNoForceClosure);
   EXPECT_EQ(r.metrics.knots, 0);
   EXPECT_EQ(r.outcome_counts[static_cast<int>(KnotOutcome::kNoCrossSection)],
-            3);
+            3 + 2);
 }
 
 // An observer that reveals the target only after the first knot, and can

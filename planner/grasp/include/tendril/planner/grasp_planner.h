@@ -46,10 +46,19 @@ struct PlannerOptions {
   /// KnotRequest::explore_unseen). With every vertex visible it never
   /// triggers.
   bool probe_with_tip = true;
-  /// Before wrapping, turn the straight stick's bending planes to the side
-  /// the target lies on (BendSidePhi), in knots of at most
-  /// max_twist_per_knot radians of φ (the stick itself does not move).
+  /// When a whole sweep moves no section, a section behind the tip probes the
+  /// same way, the one whose tip is nearest the target's centroid first: a
+  /// long arm's tip often reaches past the target, which then lies unseen
+  /// beside the sections behind it.
+  bool probe_with_any_section = true;
+  /// Before wrapping, turn the straight stick's bending planes to the
+  /// target's side, and on to face its centroid (FacingPhi) when they miss
+  /// it by more than min_facing_turn radians and the facing plane cuts a
+  /// contour at least (1 + min_facing_gain) times longer; in knots of at
+  /// most max_twist_per_knot radians of φ (the stick itself does not move).
   bool bend_toward_target = true;
+  double min_facing_turn = 0.05;
+  double min_facing_gain = 0.25;
   double max_twist_per_knot = 0.45;
   /// After wrapping, while the contacts fall short of force closure: up to
   /// squeeze_rounds rounds in which each section, tip first, curls (then
@@ -57,6 +66,14 @@ struct PlannerOptions {
   /// (0 rounds: the paper's Algorithm 1 alone).
   int squeeze_rounds = 3;
   int squeeze_steps = 12;
+  /// Then, while short of force closure with contacts that all push the
+  /// target one way: up to close_gap_rounds rounds in which the section
+  /// nearest the open side moves by up to close_gap_steps small steps
+  /// (its own or the previous section's length or curvature) toward the
+  /// target's extreme point there, until within d_contact of it
+  /// (0 rounds: off).
+  int close_gap_rounds = 3;
+  int close_gap_steps = 24;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
@@ -117,7 +134,6 @@ class KnotObserver {
   virtual bool StopRequested() { return false; }
 };
 
-
 /// Outcome of PlanGrasp.
 struct PlanResult {
   enum class Status { kForceClosure, kNoForceClosure, kFailed };
@@ -169,13 +185,16 @@ const char* PlanStatusName(PlanResult::Status status);
 PlanResult PlanGrasp(const GraspProblem& problem, const PlannerOptions& options,
                      KnotObserver* observer = nullptr);
 
-/// The φ for section 1 that turns a straight stick C so that its sections
-/// bend toward the target: C[0].phi ± π when the target's centroid lies on
-/// the side of section 1's plane away from its bending direction (within
-/// section 1's φ limits); nullopt when C is not straight, the target is
-/// already on the bending side, or no turn fits the limits.
-std::optional<double> BendSidePhi(const ArmModel& arm, const Configuration& C,
-                                  const TriangleMesh& target_W);
+/// The φ for section 1 that turns a straight stick C so that every section's
+/// bending plane passes through the target's centroid and the sections bend
+/// toward it: the plane that cuts the target across its middle, where a wrap
+/// has the most contour to follow. nullopt when C is not straight, the
+/// target lies beyond the arm's reach, the centroid lies on the stick's axis,
+/// the planes already face it within `min_turn` radians, or no φ within section
+/// 1's limits faces it better.
+std::optional<double> FacingPhi(const ArmModel& arm, const Configuration& C,
+                                const TriangleMesh& target_W,
+                                double min_turn = 0.0);
 
 /// Section moves allowed to a section with these limits (Algorithm 1's
 /// "max"): ceil((length_max − length_min)/step.length +
