@@ -20,6 +20,7 @@ PACKAGES=(
   fastddsgen libfastrtps-dev libfastcdr-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
+  fastdds-tools libssl-dev openssl libsystemd-dev nftables iproute2
 )
 
 missing=()

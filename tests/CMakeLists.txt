@@ -6,6 +6,12 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   target_compile_definitions(profiles_test PRIVATE
     TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(profiles_test DISCOVERY_TIMEOUT 60)
+  add_executable(discovery_profiles_test profiles/discovery_profiles_test.cc)
+  target_link_libraries(discovery_profiles_test PRIVATE fastrtps tendril_options
+                        GTest::gtest GTest::gtest_main)
+  target_compile_definitions(discovery_profiles_test PRIVATE
+    TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(discovery_profiles_test DISCOVERY_TIMEOUT 60)
 endif()
 
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)

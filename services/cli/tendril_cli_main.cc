@@ -51,7 +51,8 @@ commands:
                              command the executor (waits S s, default
                              30, for it to match)
 
-options: --local (traffic stays on this machine), --domain N
+options: --local (traffic stays on this machine), --domain N,
+  --profile NAME, --security DIR (deploy/pki.sh files), --identity NAME
 )";
 
 json Header(const std_msgs::msg::Header& h) {

@@ -1,12 +1,15 @@
 # tendril_service_util: what every service program shares that needs no DDS
 # (argument parsing, logging, a rate loop, stop signals, clocks, scene
-# loading), unit-tested without middleware.
+# loading, the DDS Security file checks with OpenSSL), unit-tested without
+# middleware.
+find_package(OpenSSL REQUIRED)
 add_library(tendril_service_util src/arg_parser.cc src/log.cc src/rate_loop.cc
-            src/stop_signal.cc src/clock.cc src/scene_file.cc)
+            src/stop_signal.cc src/clock.cc src/scene_file.cc
+            src/security_files.cc)
 target_include_directories(tendril_service_util PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_service_util PUBLIC tendril_model
-                      PRIVATE tendril_options)
+                      PRIVATE tendril_options OpenSSL::Crypto)
 
 # tendril_service_common: the narrow DDS layer every service uses (a Node
 # with typed readers and writers, QoS from the XML profiles).

@@ -39,6 +39,9 @@ options:
   --phi-rate R        rad/s                                     (1)
   --local             keep DDS traffic on this machine
   --domain N          DDS domain id (default: profile / TENDRIL_DOMAIN_ID)
+  --profile NAME      participant profile (default TENDRIL_PARTICIPANT)
+  --security DIR      DDS Security files of deploy/pki.sh (TENDRIL_SECURITY)
+  --identity NAME     whose files in DIR (default: this service's)
   -h, --help
 )";
 

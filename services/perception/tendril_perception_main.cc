@@ -44,6 +44,9 @@ options:
   --snapshot-period S   publish a whole snapshot every S seconds (2)
   --local               keep DDS traffic on this machine
   --domain N            DDS domain id
+  --profile NAME        participant profile (default TENDRIL_PARTICIPANT)
+  --security DIR        DDS Security files of deploy/pki.sh (TENDRIL_SECURITY)
+  --identity NAME       whose files in DIR (default: this service's)
   -h, --help
 )";
 

@@ -50,6 +50,9 @@ options:
   --once                exit after the first plan
   --local               keep DDS traffic on this machine
   --domain N            DDS domain id
+  --profile NAME        participant profile (default TENDRIL_PARTICIPANT)
+  --security DIR        DDS Security files of deploy/pki.sh (TENDRIL_SECURITY)
+  --identity NAME       whose files in DIR (default: this service's)
   -h, --help
 )";
 

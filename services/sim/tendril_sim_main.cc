@@ -45,6 +45,9 @@ options:
   --insertion-speed V  metres per second of the slide         (0.2)
   --local          keep DDS traffic on this machine
   --domain N       DDS domain id
+  --profile NAME   participant profile (default TENDRIL_PARTICIPANT)
+  --security DIR   DDS Security files of deploy/pki.sh (TENDRIL_SECURITY)
+  --identity NAME  whose files in DIR (default: this service's)
   -h, --help
 )";
 

@@ -1,5 +1,7 @@
 #include "tendril/services/node.h"
 
+#include <fastrtps/attributes/ParticipantAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <sys/stat.h>
 
 #include <atomic>
@@ -7,10 +9,12 @@
 #include <csignal>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <optional>
 #include <stdexcept>
 
 #include "tendril/services/arg_parser.h"
+#include "tendril/services/security_files.h"
 
 namespace tendril::services {
 namespace {
@@ -21,6 +25,77 @@ using eprosima::fastrtps::types::ReturnCode_t;
 bool Exists(const std::string& path) {
   struct stat st;
   return stat(path.c_str(), &st) == 0;
+}
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? v : "";
+}
+
+// Loads every file of a ':'-separated list; throws naming the one that fails.
+void LoadExtraProfiles(const std::string& node, const std::string& list,
+                       dds::DomainParticipantFactory* factory) {
+  size_t begin = 0;
+  while (begin <= list.size()) {
+    size_t end = list.find(':', begin);
+    if (end == std::string::npos) end = list.size();
+    const std::string path = list.substr(begin, end - begin);
+    begin = end + 1;
+    if (path.empty()) continue;
+    if (!Exists(path) ||
+        factory->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(node +
+                               ": cannot load the participant profiles " +
+                               path + " (TENDRIL_PARTICIPANT_PROFILES)");
+    }
+  }
+}
+
+// A participant of `options.participant_profile` with the DDS Security
+// properties of its identity, after the files were checked.
+dds::DomainParticipant* CreateSecureParticipant(
+    const std::string& name, const NodeOptions& options, int domain,
+    dds::DomainParticipantFactory* factory) {
+  dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(
+          options.participant_profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(name + ": no participant profile named " +
+                             options.participant_profile);
+  }
+  if (domain < 0) {
+    // The profile's domain: creating from a QoS needs it explicitly.
+    eprosima::fastrtps::ParticipantAttributes attributes;
+    domain = eprosima::fastrtps::xmlparser::XMLProfileManager::
+                         fillParticipantAttributes(options.participant_profile,
+                                                   attributes, false) ==
+                     eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK
+                 ? static_cast<int>(attributes.domainId)
+                 : 0;
+  }
+  std::string identity = options.identity;
+  if (identity.empty()) {
+    identity = name.rfind("tendril-", 0) == 0 ? name.substr(8) : name;
+  }
+  const SecurityFiles files =
+      SecurityFiles::InDirectory(options.security_dir, identity);
+  try {
+    CheckSecurityFiles(files);
+  } catch (const SecurityFileError& e) {
+    throw std::runtime_error(name + ": DDS Security: " + e.what());
+  }
+  for (const auto& [key, value] : files.ParticipantProperties()) {
+    qos.properties().properties().emplace_back(key, value);
+  }
+  dds::DomainParticipant* participant =
+      factory->create_participant(domain, qos, options.listener);
+  if (participant == nullptr) {
+    throw std::runtime_error(
+        name + ": cannot create a participant with profile " +
+        options.participant_profile + " and DDS Security identity " + identity +
+        " of " + options.security_dir +
+        " (the files passed the checks: see Fast DDS's log above)");
+  }
+  return participant;
 }
 
 }  // namespace
@@ -41,6 +116,7 @@ Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
       throw std::runtime_error(name + ": cannot load the QoS profiles " + path);
     }
   }
+  LoadExtraProfiles(name, Env("TENDRIL_PARTICIPANT_PROFILES"), factory);
   int domain = options.domain_id;
   if (domain < 0) {
     if (const char* env = std::getenv("TENDRIL_DOMAIN_ID")) {
@@ -52,16 +128,19 @@ Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
       domain = static_cast<int>(*id);
     }
   }
-  participant_ =
-      domain >= 0 ? factory->create_participant_with_profile(
-                        domain, options.participant_profile, options.listener)
-                  : factory->create_participant_with_profile(
-                        options.participant_profile, options.listener);
-  if (participant_ == nullptr) {
-    throw std::runtime_error(name +
-                             ": cannot create a participant with "
-                             "profile " +
-                             options.participant_profile);
+  if (options.security_dir.empty()) {
+    participant_ =
+        domain >= 0 ? factory->create_participant_with_profile(
+                          domain, options.participant_profile, options.listener)
+                    : factory->create_participant_with_profile(
+                          options.participant_profile, options.listener);
+    if (participant_ == nullptr) {
+      throw std::runtime_error(name +
+                               ": cannot create a participant with profile " +
+                               options.participant_profile);
+    }
+  } else {
+    participant_ = CreateSecureParticipant(name, options, domain, factory);
   }
   domain_id_ = participant_->get_domain_id();
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
@@ -131,15 +210,29 @@ dds::DataReader* Node::CreateReader(dds::Topic* topic,
 
 void NodeArgs::AddTo(ArgParser* parser) {
   parser->Flag("--local", &local);
+  parser->Text("--profile", &profile);
   parser->Integer("--domain", &domain, 0, 232);
+  parser->Text("--security", &security);
+  parser->Text("--identity", &identity);
 }
 
 NodeOptions NodeArgs::options() const {
+  if (local && !profile.empty()) {
+    throw std::invalid_argument(
+        "--local and --profile both choose the participant profile: give one");
+  }
   NodeOptions o;
-  if (local) o.participant_profile = "tendril_participant_local";
+  if (local) {
+    o.participant_profile = "tendril_participant_local";
+  } else if (!profile.empty()) {
+    o.participant_profile = profile;
+  } else if (const std::string env = Env("TENDRIL_PARTICIPANT"); !env.empty()) {
+    o.participant_profile = env;
+  }
   o.domain_id = static_cast<int>(domain);
+  o.security_dir = !security.empty() ? security : Env("TENDRIL_SECURITY");
+  o.identity = !identity.empty() ? identity : Env("TENDRIL_IDENTITY");
   return o;
 }
-
 
 }  // namespace tendril::services

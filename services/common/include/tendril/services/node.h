@@ -28,9 +28,18 @@ namespace tendril::services {
 
 /// How a service joins the DDS domain; every field has a default.
 struct NodeOptions {
-  /// The participant profile of the XML file (tendril_participant: shared
-  /// memory and UDPv4; tendril_participant_local: nothing off the machine).
+  /// The participant profile of the XML files (tendril_participant: shared
+  /// memory and UDPv4; tendril_participant_local: nothing off the machine;
+  /// tendril_participant_unicast and tendril_participant_ds_client from the
+  /// files of TENDRIL_PARTICIPANT_PROFILES, see docs/deployment.md).
   std::string participant_profile = "tendril_participant";
+  /// Non-empty: DDS Security on, with the files deploy/pki.sh wrote in
+  /// this directory for `identity` (checked before the participant is
+  /// created; see security_files.h).
+  std::string security_dir;
+  /// The security identity (a subdirectory of security_dir); empty: the
+  /// node's name without its "tendril-" prefix (tendril-sim: sim).
+  std::string identity;
   /// −1: the TENDRIL_DOMAIN_ID environment variable, else the profile's.
   int domain_id = -1;
   /// Optional discovery listener (callbacks run on DDS threads: keep them
@@ -164,7 +173,11 @@ class Reader {
 ///
 /// QoS comes only from the XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE, or
 /// TENDRIL_PROFILES, default deploy/profiles/tendril_profiles.xml of the
-/// source tree). Entities are deleted in reverse order of creation.
+/// source tree), then the participant profiles of every file listed in
+/// TENDRIL_PARTICIPANT_PROFILES (separated by ':'). With
+/// NodeOptions::security_dir the security files are checked first and the
+/// participant gets the DDS Security properties of its identity. Entities
+/// are deleted in reverse order of creation.
 class Node {
  public:
   /// Joins the domain. Throws std::runtime_error saying what failed.
@@ -235,15 +248,23 @@ class Node {
 
 /// The command-line options every service shares, for an ArgParser:
 /// `--local` (the tendril_participant_local profile: traffic stays on this
-/// machine) and `--domain N` (0 … 232).
+/// machine), `--profile NAME` (a participant profile; default the
+/// TENDRIL_PARTICIPANT environment variable, else tendril_participant),
+/// `--domain N` (0 … 232), `--security DIR` (DDS Security with the files of
+/// deploy/pki.sh; default the TENDRIL_SECURITY environment variable) and
+/// `--identity NAME` (whose files in DIR; default TENDRIL_IDENTITY, else
+/// the service's own).
 struct NodeArgs {
   bool local = false;
   long domain = -1;
-  /// Declares both options on `parser` (which must outlive no NodeArgs).
+  std::string profile;
+  std::string security;
+  std::string identity;
+  /// Declares the options on `parser` (which must outlive no NodeArgs).
   void AddTo(ArgParser* parser);
-  /// The node options they ask for.
+  /// The node options they ask for. Throws std::invalid_argument when
+  /// --local and --profile are both given.
   NodeOptions options() const;
 };
-
 
 }  // namespace tendril::services
