@@ -62,3 +62,15 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                      LABELS multiprocess)
 endif()
 add_subdirectory(monitor)
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_subdirectory(intruder)
+  add_test(NAME distributed_security
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/security_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>
+                   $<TARGET_FILE:tendril-intruder>)
+  set_tests_properties(distributed_security PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                     LABELS multiprocess)
+endif()
