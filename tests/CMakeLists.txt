@@ -74,3 +74,10 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   set_tests_properties(distributed_security PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
                      LABELS multiprocess)
 endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME systemd_units
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/units_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(systemd_units PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()

@@ -5,7 +5,23 @@
 find_package(OpenSSL REQUIRED)
 add_library(tendril_service_util src/arg_parser.cc src/log.cc src/rate_loop.cc
             src/stop_signal.cc src/clock.cc src/scene_file.cc
-            src/security_files.cc)
+            src/security_files.cc src/supervision.cc)
+# systemd supervision (sd_notify READY and WATCHDOG) when libsystemd is
+# there; without it the notify calls do nothing.
+option(TENDRIL_WITH_SYSTEMD "Notify systemd (libsystemd) when found" ON)
+if(TENDRIL_WITH_SYSTEMD)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(TENDRIL_SYSTEMD QUIET IMPORTED_TARGET libsystemd)
+  endif()
+endif()
+if(TENDRIL_SYSTEMD_FOUND)
+  target_link_libraries(tendril_service_util PRIVATE PkgConfig::TENDRIL_SYSTEMD)
+  target_compile_definitions(tendril_service_util PRIVATE TENDRIL_HAVE_SYSTEMD)
+  message(STATUS "Tendril: systemd supervision with libsystemd ${TENDRIL_SYSTEMD_VERSION}")
+else()
+  message(STATUS "Tendril: no libsystemd, services do not notify systemd")
+endif()
 target_include_directories(tendril_service_util PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_service_util PUBLIC tendril_model

@@ -18,6 +18,7 @@
 #include "tendril/services/node.h"
 #include "tendril/services/rate_loop.h"
 #include "tendril/services/scene_file.h"
+#include "tendril/services/supervision.h"
 
 namespace {
 
@@ -92,7 +93,9 @@ int Run(const planner::ArmModel& arm, const executor::ExecutorCoreOptions& o,
   std::uint64_t sequence = 0;
   services::RateLoop loop(o.rate_hz);
   services::RateLoop::TightenTimerSlack();  // This thread's wake-ups only.
+  services::NotifyReady("streaming");
   do {
+    services::NotifyAlive();
     const double now = services::MonotonicSeconds();
     msg::ArmState state;
     while (states.Take(&state)) {

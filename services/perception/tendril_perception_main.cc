@@ -24,6 +24,7 @@
 #include "tendril/services/log.h"
 #include "tendril/services/node.h"
 #include "tendril/services/scene_file.h"
+#include "tendril/services/supervision.h"
 
 namespace {
 
@@ -79,7 +80,9 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   publish(services::ToSnapshotMsg(published, plugin->observations(), version));
   double next_snapshot = services::MonotonicSeconds() + snapshot_period;
   long taken = 0, dropped = 0, unplaced = 0;
+  services::NotifyReady("fusing depth frames");
   while (!services::StopRequested()) {
+    services::NotifyAlive();
     msg::ArmState st;
     while (states.Take(&st)) {
       try {

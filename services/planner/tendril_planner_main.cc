@@ -25,6 +25,7 @@
 #include "tendril/services/codec.h"
 #include "tendril/services/log.h"
 #include "tendril/services/node.h"
+#include "tendril/services/supervision.h"
 #include "tendril/viz/plan_image.h"
 
 namespace {
@@ -145,7 +146,10 @@ class DdsLink : public planner_service::SessionLink {
   }
   double MonotonicSeconds() override { return services::MonotonicSeconds(); }
   std::int64_t NowNanoseconds() override { return services::NowNanoseconds(); }
-  bool StopRequested() override { return services::StopRequested(); }
+  bool StopRequested() override {
+    services::NotifyAlive();  // polled while planning
+    return services::StopRequested();
+  }
   void Log(const std::string& line) override { services::Log(line); }
 
  private:
@@ -190,7 +194,9 @@ int main(int argc, char** argv) {
     PublishPlannerStatus(w, 0, msg::PLANNER_IDLE, "waiting for a grasp request",
                          {});
     Log("waiting for grasp requests");
+    services::NotifyReady("waiting for grasp requests");
     while (!services::StopRequested()) {
+      services::NotifyAlive();
       msg::GraspRequest req;
       if (!requests.Take(&req, 0.2)) continue;
       Log("request " + std::to_string(req.plan_id()) + ": scene " +

@@ -21,6 +21,7 @@
 #include "tendril/services/node.h"
 #include "tendril/services/rate_loop.h"
 #include "tendril/services/scene_file.h"
+#include "tendril/services/supervision.h"
 #include "tendril/sim/sim_core.h"
 
 namespace {
@@ -117,7 +118,9 @@ int Run(const planner::Scene& scene, const sim::SimCoreOptions& options,
   bool colliding = false;
   services::Log("scene " + scene.name + ": publishing arm state");
   services::RateLoop loop(options.rate_hz);
+  services::NotifyReady("publishing arm state");
   do {
+    services::NotifyAlive();
     msg::ArmCommand cmd;
     while (commands.Take(&cmd)) {
       try {

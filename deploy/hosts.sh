@@ -1,0 +1,146 @@
+#!/usr/bin/env bash
+# The distributed grasp across three simulated computers on this machine:
+# network namespaces joined by veth pairs to a bridge (itself in a namespace
+# of its own), one per computer:
+#   arm         tendril-sim and tendril-executor
+#   perception  tendril-perception
+#   planner     tendril-planner and tendril-cli
+# Each process runs in its computer's namespace. DDS: SIMPLE discovery over
+# unicast peers (deploy/profiles/make_unicast_profile.sh --no-shm), multicast
+# off on every link, DDS Security on (credentials from deploy/pki.sh, made
+# afresh for the run). Prints the same progress and result as demo.sh, and
+# removes every namespace, link and process it made when it ends, also on
+# Ctrl-C. It uses only addresses inside the namespaces it creates (nothing
+# is added to this machine's own network).
+#
+# usage: sudo deploy/hosts.sh [SCENE]
+# Environment: TENDRIL_BUILD_DIR (default <repo>/build; build it first with
+# deploy/setup.sh), TENDRIL_OUT (default <repo>/out: logs and result),
+# TENDRIL_HOSTS_SUBNET (the /24's first three octets, default 10.213.<n>).
+# Exit: 0 force closure, 1 no force closure, 2 cannot run, 3 the grasp failed.
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD_DIR=${TENDRIL_BUILD_DIR:-$ROOT/build}
+OUT=${TENDRIL_OUT:-$ROOT/out}
+SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
+name=$(basename "$SCENE" .yaml)
+S=$BUILD_DIR/services
+
+die() { echo "hosts.sh: $*" >&2; exit 2; }
+[ "$(id -u)" -eq 0 ] || die "needs root (network namespaces): sudo $0"
+command -v ip >/dev/null || die "needs ip (Debian package iproute2)"
+for b in sim/tendril-sim executor/tendril-executor perception/tendril-perception \
+         planner/tendril-planner cli/tendril-cli; do
+  [ -x "$S/$b" ] || die "$S/$b is missing: build first (deploy/setup.sh)"
+done
+[ -f "$SCENE" ] || die "no scene $SCENE"
+
+# Names of this run only: two runs side by side do not meet.
+id=$(( $$ % 100000 ))
+net=${TENDRIL_HOSTS_SUBNET:-10.213.$(( $$ % 250 ))}
+computers=(arm perception planner)
+declare -A addr=([arm]=$net.1 [perception]=$net.2 [planner]=$net.3)
+ns_of() { echo "tendril$id-$1"; }
+switch=$(ns_of switch)
+mkdir -p "$OUT"
+work=$(mktemp -d)
+pids=()
+made=()
+
+cleanup() {
+  trap - EXIT INT TERM
+  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+  for _ in $(seq 50); do
+    alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 1 ] || break
+    sleep 0.1
+  done
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  # Anything else still in the namespaces (children), then the namespaces:
+  # deleting one deletes its links, the bridge with the switch's.
+  for ns in "${made[@]}"; do
+    for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
+  done
+  for ns in "${made[@]}"; do ip netns delete "$ns" 2>/dev/null || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+trap 'echo; echo "hosts.sh: interrupted, cleaning up"; exit 130' INT TERM
+
+ip netns add "$switch" || die "cannot create a network namespace"
+made+=("$switch")
+ip -n "$switch" link add br0 type bridge
+ip -n "$switch" link set br0 up
+i=0
+for c in "${computers[@]}"; do
+  ns=$(ns_of "$c")
+  ip netns add "$ns"
+  made+=("$ns")
+  ip -n "$ns" link set lo up
+  # The pair is made in the computer's namespace and one end moved to the
+  # switch's, so no link of this machine's own namespace is involved.
+  ip -n "$ns" link add eth0 type veth peer name port$i
+  ip -n "$ns" link set port$i netns "$switch"
+  ip -n "$switch" link set port$i master br0 multicast off up
+  ip -n "$ns" addr add "${addr[$c]}/24" dev eth0
+  ip -n "$ns" link set eth0 multicast off up
+  i=$((i + 1))
+done
+
+"$ROOT/deploy/pki.sh" "$work/pki" >"$work/pki.log" 2>&1 ||
+  { cat "$work/pki.log" >&2; die "deploy/pki.sh failed"; }
+for c in "${computers[@]}"; do
+  peers=()
+  for o in "${computers[@]}"; do [ "$o" = "$c" ] || peers+=("${addr[$o]}"); done
+  "$ROOT/deploy/profiles/make_unicast_profile.sh" --no-shm "${addr[$c]}" "${peers[@]}" \
+    >"$work/$c.xml"
+done
+
+# on COMPUTER PROGRAM ARGS...: runs a program in the computer's namespace
+# with the computer's settings.
+on() {
+  local c=$1
+  shift
+  ip netns exec "$(ns_of "$c")" env \
+    -u FASTRTPS_DEFAULT_PROFILES_FILE -u ROS_DISCOVERY_SERVER \
+    TENDRIL_PROFILES="$ROOT/deploy/profiles/tendril_profiles.xml" \
+    TENDRIL_PARTICIPANT_PROFILES="$work/$c.xml" \
+    TENDRIL_PARTICIPANT=tendril_participant_unicast \
+    TENDRIL_SECURITY="$work/pki" TENDRIL_DOMAIN_ID=0 "$@"
+}
+
+echo
+echo "== $name over DDS on three computers (network namespaces, unicast discovery, DDS Security;"
+echo "   arm ${addr[arm]}: sim + executor, perception ${addr[perception]}, planner ${addr[planner]}: planner + cli;"
+echo "   logs in $OUT/hosts-*.log)"
+on arm "$S/sim/tendril-sim" --scene "$SCENE" 2>"$OUT/hosts-sim.log" & pids+=($!)
+on arm "$S/executor/tendril-executor" --scene "$SCENE" 2>"$OUT/hosts-executor.log" & pids+=($!)
+on perception "$S/perception/tendril-perception" --scene "$SCENE" \
+  2>"$OUT/hosts-perception.log" & pids+=($!)
+on planner "$S/planner/tendril-planner" --visibility mesh \
+  --out "$OUT/$name-hosts.json" 2>"$OUT/hosts-planner.log" & pids+=($!)
+# Progress: the planner's status as it changes (as demo.sh prints it).
+on planner "$S/cli/tendril-cli" echo rt/tendril/planner/status 2>/dev/null \
+  > >(sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
+      awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
+pids+=($!)
+status=0
+# In the background and waited for, so that Ctrl-C (or a SIGINT to this
+# script alone) is handled at once.
+on planner "$S/cli/tendril-cli" request "$SCENE" --wait --timeout 600 \
+  >"$OUT/$name-hosts-status.json" 2>"$OUT/hosts-request.log" &
+request=$!
+pids+=($request)
+wait "$request" || status=$?
+sleep 0.3
+case $status in
+  0) echo "   force closure over DDS" ;;
+  1) echo "   no force closure over DDS" ;;
+  *) echo "   the distributed grasp failed (exit $status; see $OUT/hosts-planner.log)"; status=3 ;;
+esac
+echo
+echo "Files:"
+echo "  $OUT/$name-hosts.json  $OUT/$name-hosts-status.json"
+exit "$status"
