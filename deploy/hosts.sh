@@ -13,7 +13,8 @@
 # Ctrl-C. It uses only addresses inside the namespaces it creates (nothing
 # is added to this machine's own network).
 #
-# usage: sudo deploy/hosts.sh [SCENE]
+# usage: sudo deploy/hosts.sh [--no-security] [SCENE]
+#   --no-security       the same without DDS Security
 # Environment: TENDRIL_BUILD_DIR (default <repo>/build; build it first with
 # deploy/setup.sh), TENDRIL_OUT (default <repo>/out: logs and result),
 # TENDRIL_HOSTS_SUBNET (the /24's first three octets, default 10.213.<n>).
@@ -23,6 +24,15 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD_DIR=${TENDRIL_BUILD_DIR:-$ROOT/build}
 OUT=${TENDRIL_OUT:-$ROOT/out}
+security=1
+discovery=unicast
+case "${1:-}" in
+  --no-security) security=0; shift ;;
+  # Discovery servers on the planner computer (no security): not yet
+  # working across the namespaces (the clients never match); kept for the
+  # next step, undocumented.
+  --discovery-server-experimental) security=0; discovery=server; shift ;;
+esac
 SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
 name=$(basename "$SCENE" .yaml)
 S=$BUILD_DIR/services
@@ -89,30 +99,60 @@ for c in "${computers[@]}"; do
   i=$((i + 1))
 done
 
-"$ROOT/deploy/pki.sh" "$work/pki" >"$work/pki.log" 2>&1 ||
-  { cat "$work/pki.log" >&2; die "deploy/pki.sh failed"; }
+security_dir=
+if [ "$security" -eq 1 ]; then
+  "$ROOT/deploy/pki.sh" "$work/pki" >"$work/pki.log" 2>&1 ||
+    { cat "$work/pki.log" >&2; die "deploy/pki.sh failed"; }
+  security_dir=$work/pki
+fi
 for c in "${computers[@]}"; do
   peers=()
   for o in "${computers[@]}"; do [ "$o" = "$c" ] || peers+=("${addr[$o]}"); done
+  # A client of the discovery servers announces itself to them only.
+  [ "$discovery" = unicast ] || peers=("${addr[$c]}")
   "$ROOT/deploy/profiles/make_unicast_profile.sh" --no-shm "${addr[$c]}" "${peers[@]}" \
     >"$work/$c.xml"
 done
+# With discovery servers: every participant is a client of both (Fast DDS
+# 2.9 turns a SIMPLE participant, as tendril_participant_unicast is, into
+# one when ROS_DISCOVERY_SERVER is set).
+ds_list=
+participant=tendril_participant_unicast
+if [ "$discovery" = server ]; then
+  ds_list="${addr[planner]}:11811;${addr[planner]}:11812"
+fi
 
 # on COMPUTER PROGRAM ARGS...: runs a program in the computer's namespace
 # with the computer's settings.
 on() {
   local c=$1
   shift
-  ip netns exec "$(ns_of "$c")" env \
+  # exec: a background `on` is then the program itself, so its pid is the
+  # one to signal.
+  exec ip netns exec "$(ns_of "$c")" env \
     -u FASTRTPS_DEFAULT_PROFILES_FILE -u ROS_DISCOVERY_SERVER \
     TENDRIL_PROFILES="$ROOT/deploy/profiles/tendril_profiles.xml" \
     TENDRIL_PARTICIPANT_PROFILES="$work/$c.xml" \
-    TENDRIL_PARTICIPANT=tendril_participant_unicast \
-    TENDRIL_SECURITY="$work/pki" TENDRIL_DOMAIN_ID=0 "$@"
+    TENDRIL_PARTICIPANT="$participant" \
+    TENDRIL_SECURITY="$security_dir" TENDRIL_DOMAIN_ID=0 \
+    ${ds_list:+ROS_DISCOVERY_SERVER=$ds_list} "$@"
 }
 
+if [ "$discovery" = server ]; then
+  # The servers' own profile: UDP on the planner computer's address only.
+  for i in 0 1; do
+    ip netns exec "$(ns_of planner)" fast-discovery-server -i $i \
+      -l "${addr[planner]}" -p $((11811 + i)) >"$OUT/hosts-discovery-$i.log" 2>&1 &
+    pids+=($!)
+  done
+  mode="discovery servers ${addr[planner]}:11811 and :11812, no security"
+elif [ "$security" -eq 1 ]; then
+  mode="unicast discovery, DDS Security"
+else
+  mode="unicast discovery, no security"
+fi
 echo
-echo "== $name over DDS on three computers (network namespaces, unicast discovery, DDS Security;"
+echo "== $name over DDS on three computers (network namespaces, $mode;"
 echo "   arm ${addr[arm]}: sim + executor, perception ${addr[perception]}, planner ${addr[planner]}: planner + cli;"
 echo "   logs in $OUT/hosts-*.log)"
 on arm "$S/sim/tendril-sim" --scene "$SCENE" 2>"$OUT/hosts-sim.log" & pids+=($!)

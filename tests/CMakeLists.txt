@@ -81,3 +81,11 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(systemd_units PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME distributed_hosts
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/hosts_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(distributed_hosts PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+                     SKIP_RETURN_CODE 77 LABELS multiprocess)
+endif()

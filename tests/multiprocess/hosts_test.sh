@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# deploy/hosts.sh, the grasp across three network namespaces with DDS
+# Security and no multicast: it reaches force closure with demo.sh's
+# progress and result lines and leaves no namespace or process behind; a
+# second run interrupted by SIGINT (as Ctrl-C sends it) mid-grasp also
+# cleans up everything. Needs root (skipped, exit 77, without it or when
+# network namespaces cannot be made).
+#
+# usage: hosts_test.sh SOURCE_DIR BUILD_DIR
+set -u
+src=$1 build=$2
+if [ "$(id -u)" -ne 0 ]; then
+  echo "SKIP: hosts.sh needs root (network namespaces); run as root to test it"
+  exit 77
+fi
+probe=tendril-probe-$$
+if ! ip netns add "$probe" 2>/dev/null; then
+  echo "SKIP: cannot create network namespaces here (ip netns add failed)"
+  exit 77
+fi
+ip netns delete "$probe"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0 passed=0
+check() {  # check DESCRIPTION COMMAND...
+  local what=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+wait_for() {  # wait_for SECONDS COMMAND...: polls every 0.1 s
+  local deadline=$((SECONDS + $1))
+  shift
+  while ! "$@"; do
+    [ "$SECONDS" -lt "$deadline" ] || return 1
+    sleep 0.1
+  done
+}
+namespaces() { ip netns list | grep -c '^tendril[0-9]*-' || true; }
+programs() { pgrep -fc "^$build/services/" || true; }
+ns_before=$(namespaces)
+programs_before=$(programs)
+export TENDRIL_BUILD_DIR=$build
+
+# 1. The whole grasp.
+start=$SECONDS
+TENDRIL_OUT=$work/out1 timeout 500 "$src/deploy/hosts.sh" >"$work/run1.log" 2>&1
+code=$?
+check "hosts.sh exits 0 (exit $code): $(tail -5 "$work/run1.log")" [ "$code" -eq 0 ]
+check "it reports force closure" grep -q '^   force closure over DDS$' "$work/run1.log"
+check "it prints the planner's progress" grep -q '^   planner: probing, [0-9]* knots, path' "$work/run1.log"
+check "security and unicast discovery are on" grep -q 'unicast discovery, DDS Security' "$work/run1.log"
+check "the result file is written" [ -s "$work/out1/teapot_u-hosts.json" ]
+check "no namespace is left ($(namespaces) vs $ns_before)" [ "$(namespaces)" -eq "$ns_before" ]
+check "no service is left" [ "$(programs)" -eq "$programs_before" ]
+echo "three-computer secure grasp: $((SECONDS - start)) s"
+
+# 2. Interrupted mid-grasp. A background job of a script starts with SIGINT
+# ignored; reset it, as a terminal's Ctrl-C would find it.
+TENDRIL_OUT=$work/out2 python3 -c '
+import os, signal, sys
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+os.execv(sys.argv[1], sys.argv[1:])' "$src/deploy/hosts.sh" >"$work/run2.log" 2>&1 &
+run=$!
+check "the second run gets to planning" wait_for 240 grep -q '^   planner: probing' "$work/run2.log"
+check "its namespaces exist meanwhile" [ "$(namespaces)" -gt "$ns_before" ]
+kill -INT "$run"
+check "hosts.sh exits within 20 s of SIGINT" wait_for 20 eval '! kill -0 $run 2>/dev/null'
+wait "$run"
+code=$?
+check "it exits 130 after SIGINT (exit $code)" [ "$code" -eq 130 ]
+check "it says it cleans up" grep -q 'interrupted, cleaning up' "$work/run2.log"
+check "no namespace is left after SIGINT" [ "$(namespaces)" -eq "$ns_before" ]
+check "no service is left after SIGINT" [ "$(programs)" -eq "$programs_before" ]
+if [ "$failures" -ne 0 ]; then
+  for f in "$work"/out1/hosts-*.log; do echo "--- $f"; tail -n 3 "$f"; done
+fi
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
