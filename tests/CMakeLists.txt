@@ -89,3 +89,12 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   set_tests_properties(distributed_hosts PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
                      SKIP_RETURN_CODE 77 LABELS multiprocess)
 endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME distributed_discovery_server
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/discovery_server_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-cli>)
+  set_tests_properties(distributed_discovery_server PROPERTIES TIMEOUT 180
+                     RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
+endif()
