@@ -13,8 +13,12 @@
 # Ctrl-C. It uses only addresses inside the namespaces it creates (nothing
 # is added to this machine's own network).
 #
-# usage: sudo deploy/hosts.sh [--no-security] [SCENE]
+# usage: sudo deploy/hosts.sh [--no-security | --discovery-server] [SCENE]
 #   --no-security       the same without DDS Security
+#   --discovery-server  discovery through a main and a backup Fast DDS
+#                       discovery server on the planner computer instead of
+#                       unicast peers (ROS_DISCOVERY_SERVER), without DDS
+#                       Security: Fast DDS 2.9.1 cannot combine the two
 # Environment: TENDRIL_BUILD_DIR (default <repo>/build; build it first with
 # deploy/setup.sh), TENDRIL_OUT (default <repo>/out: logs and result),
 # TENDRIL_HOSTS_SUBNET (the /24's first three octets, default 10.213.<n>).
@@ -28,10 +32,7 @@ security=1
 discovery=unicast
 case "${1:-}" in
   --no-security) security=0; shift ;;
-  # Discovery servers on the planner computer (no security): not yet
-  # working across the namespaces (the clients never match); kept for the
-  # next step, undocumented.
-  --discovery-server-experimental) security=0; discovery=server; shift ;;
+  --discovery-server) security=0; discovery=server; shift ;;
 esac
 SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
 name=$(basename "$SCENE" .yaml)
@@ -110,7 +111,9 @@ for c in "${computers[@]}"; do
   for o in "${computers[@]}"; do [ "$o" = "$c" ] || peers+=("${addr[$o]}"); done
   # A client of the discovery servers announces itself to them only.
   [ "$discovery" = unicast ] || peers=("${addr[$c]}")
-  "$ROOT/deploy/profiles/make_unicast_profile.sh" --no-shm "${addr[$c]}" "${peers[@]}" \
+  flags=(--no-shm)
+  [ "$discovery" = unicast ] || flags+=(--no-whitelist)
+  "$ROOT/deploy/profiles/make_unicast_profile.sh" "${flags[@]}" "${addr[$c]}" "${peers[@]}" \
     >"$work/$c.xml"
 done
 # With discovery servers: every participant is a client of both (Fast DDS

@@ -8,12 +8,23 @@
 # select it with --profile tendril_participant_unicast (or
 # TENDRIL_PARTICIPANT=tendril_participant_unicast).
 #
-# usage: make_unicast_profile.sh [--no-shm] SELF PEER...
-#   --no-shm  UDPv4 only (computers that share no memory, or network
-#             namespaces on one machine that must talk over their veths)
+# usage: make_unicast_profile.sh [--no-shm] [--no-whitelist] SELF PEER...
+#   --no-shm        UDPv4 only (computers that share no memory, or network
+#                   namespaces on one machine that must talk over their
+#                   veths); the UDP socket stays on SELF's interface
+#   --no-whitelist  with --no-shm, do not restrict the socket to SELF's
+#                   interface: for a participant that ROS_DISCOVERY_SERVER
+#                   turns into a discovery-server client (with an interface
+#                   whitelist, Fast DDS 2.9.1 clients never match)
 set -euo pipefail
-shm=1
-if [ "${1:-}" = "--no-shm" ]; then shm=0; shift; fi
+shm=1 whitelist=1
+while [ $# -gt 0 ]; do
+  case $1 in
+    --no-shm) shm=0; shift ;;
+    --no-whitelist) whitelist=0; shift ;;
+    *) break ;;
+  esac
+done
 if [ $# -lt 2 ]; then
   echo "usage: $0 [--no-shm] SELF PEER..." >&2
   exit 2
@@ -38,7 +49,7 @@ cat <<XML
         <maxInitialPeersRange>32</maxInitialPeersRange>
 XML
 # Without shared memory the socket stays on SELF's interface.
-if [ "$shm" -eq 0 ]; then
+if [ "$shm" -eq 0 ] && [ "$whitelist" -eq 1 ]; then
   echo "        <interfaceWhiteList><address>$self</address></interfaceWhiteList>"
 fi
 cat <<XML

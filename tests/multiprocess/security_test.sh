@@ -6,9 +6,9 @@
 # a certificate of another CA (another pki.sh run; its own permissions
 # there would allow everything it tries), and one with a valid identity of
 # this PKI without permission (pki.sh's extra "guest"). They come after the
-# grasp because with the guest running during it the grasp missed force
-# closure in 3 of 3 runs (2 of 2 reached it with only the unauthenticated
-# intruder): an open question, see docs/deployment.md.
+# grasp because with them running during it the grasp missed force closure
+# in 3 of 4 runs here (the grasp's timing sensitivity under load, perhaps
+# made likelier by them: see docs/deployment.md).
 # Checks:
 #  - a permissions file tampered with after signing stops the executor at
 #    start, naming the file and the reason;
