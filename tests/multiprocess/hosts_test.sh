@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# deploy/hosts.sh, the grasp across three network namespaces with DDS
-# Security and no multicast: it reaches force closure with demo.sh's
-# progress and result lines and leaves no namespace or process behind; a
-# second run interrupted by SIGINT (as Ctrl-C sends it) mid-grasp also
-# cleans up everything. Needs root (skipped, exit 77, without it or when
+# deploy/hosts.sh, the grasp across three network namespaces with no
+# multicast: with DDS Security over unicast peers it reaches force closure;
+# through a main and a backup discovery server it runs to a result; both
+# print demo.sh's progress and result lines and leave no namespace or
+# process behind; a
+# run interrupted by SIGINT (as Ctrl-C sends it) mid-grasp also cleans up
+# everything. Needs root (skipped, exit 77, without it or when
 # network namespaces cannot be made).
 #
 # usage: hosts_test.sh SOURCE_DIR BUILD_DIR
@@ -41,18 +43,38 @@ ns_before=$(namespaces)
 programs_before=$(programs)
 export TENDRIL_BUILD_DIR=$build
 
-# 1. The whole grasp.
-start=$SECONDS
-TENDRIL_OUT=$work/out1 timeout 500 "$src/deploy/hosts.sh" >"$work/run1.log" 2>&1
-code=$?
-check "hosts.sh exits 0 (exit $code): $(tail -5 "$work/run1.log")" [ "$code" -eq 0 ]
-check "it reports force closure" grep -q '^   force closure over DDS$' "$work/run1.log"
-check "it prints the planner's progress" grep -q '^   planner: probing, [0-9]* knots, path' "$work/run1.log"
-check "security and unicast discovery are on" grep -q 'unicast discovery, DDS Security' "$work/run1.log"
-check "the result file is written" [ -s "$work/out1/teapot_u-hosts.json" ]
-check "no namespace is left ($(namespaces) vs $ns_before)" [ "$(namespaces)" -eq "$ns_before" ]
-check "no service is left" [ "$(programs)" -eq "$programs_before" ]
-echo "three-computer secure grasp: $((SECONDS - start)) s"
+# grasp_run LABEL ARGS...: runs hosts.sh to its end (its exit status in
+# $code) and checks that it cleaned up.
+grasp_run() {
+  local label=$1 start
+  shift
+  start=$SECONDS
+  TENDRIL_OUT=$work/$label timeout 500 "$src/deploy/hosts.sh" "$@" >"$work/$label.log" 2>&1
+  code=$?
+  echo "$label: exit $code after $((SECONDS - start)) s"
+  check "$label: it prints the planner's progress" grep -q '^   planner: probing, [0-9]* knots, path' "$work/$label.log"
+  check "$label: the result file is written" [ -s "$work/$label/teapot_u-hosts.json" ]
+  check "$label: no namespace is left ($(namespaces) vs $ns_before)" [ "$(namespaces)" -eq "$ns_before" ]
+  check "$label: no service is left" [ "$(programs)" -eq "$programs_before" ]
+}
+
+# 1. The whole grasp with security over unicast peers: force closure.
+grasp_run secure
+check "secure: hosts.sh exits 0 (exit $code): $(tail -5 "$work/secure.log")" [ "$code" -eq 0 ]
+check "secure: it reports force closure" grep -q '^   force closure over DDS$' "$work/secure.log"
+check "secure: security and unicast discovery are on" grep -q 'unicast discovery, DDS Security' "$work/secure.log"
+
+# Through the discovery servers: every service is discovered and the grasp
+# runs to a result (exit 0 force closure, 1 not). Force closure is not
+# required: this run missed it in 4 of 6 tries on this machine under load,
+# always with the same 152-154-knot plan (docs/deployment.md).
+grasp_run discovery_server --discovery-server
+check "discovery_server: the grasp ran to a result (exit $code): $(tail -5 "$work/discovery_server.log")" \
+  [ "$code" -eq 0 -o "$code" -eq 1 ]
+check "discovery_server: it reports the result" \
+  grep -qE '^   (no )?force closure over DDS$' "$work/discovery_server.log"
+check "discovery goes through the servers" grep -q 'discovery servers .*:11811 and :11812' "$work/discovery_server.log"
+check "no discovery server is left" eval '! pgrep -x fast-discovery-server >/dev/null'
 
 # 2. Interrupted mid-grasp. A background job of a script starts with SIGINT
 # ignored; reset it, as a terminal's Ctrl-C would find it.
@@ -72,7 +94,9 @@ check "it says it cleans up" grep -q 'interrupted, cleaning up' "$work/run2.log"
 check "no namespace is left after SIGINT" [ "$(namespaces)" -eq "$ns_before" ]
 check "no service is left after SIGINT" [ "$(programs)" -eq "$programs_before" ]
 if [ "$failures" -ne 0 ]; then
-  for f in "$work"/out1/hosts-*.log; do echo "--- $f"; tail -n 3 "$f"; done
+  for f in "$work"/secure/hosts-*.log "$work"/discovery_server/hosts-*.log; do
+    echo "--- $f"; tail -n 3 "$f"
+  done
 fi
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]

@@ -14,6 +14,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -97,6 +98,28 @@ TEST(DiscoveryProfilesTest, GeneratedUnicastProfileListsItsPeers) {
   EXPECT_EQ(Addresses(p.rtps.defaultUnicastLocatorList),
             std::set<std::string>{"10.77.0.2"});
   std::remove(file.c_str());
+}
+
+TEST(DiscoveryProfilesTest, NoWhitelistKeepsTheRestForDiscoveryClients) {
+  const std::string with = MakeUnicast("--no-shm 10.77.0.2 10.77.0.3");
+  const std::string without =
+      MakeUnicast("--no-shm --no-whitelist 10.77.0.2 10.77.0.3");
+  ASSERT_FALSE(with.empty());
+  ASSERT_FALSE(without.empty());
+  ParticipantAttributes p;
+  Load(without, "tendril_participant_unicast", &p);
+  ExpectUnicastOnly(p, "10.77.0.2", {"10.77.0.2", "10.77.0.3"});
+  // The whitelist is a transport setting: read the files themselves.
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  EXPECT_NE(read(with).find("<interfaceWhiteList>"), std::string::npos);
+  EXPECT_EQ(read(without).find("<interfaceWhiteList>"), std::string::npos);
+  std::remove(with.c_str());
+  std::remove(without.c_str());
 }
 
 TEST(DiscoveryProfilesTest, GeneratorRefusesBadAddresses) {
