@@ -6,6 +6,12 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   target_compile_definitions(profiles_test PRIVATE
     TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(profiles_test DISCOVERY_TIMEOUT 60)
+  add_executable(discovery_profiles_test profiles/discovery_profiles_test.cc)
+  target_link_libraries(discovery_profiles_test PRIVATE fastrtps tendril_options
+                        GTest::gtest GTest::gtest_main)
+  target_compile_definitions(discovery_profiles_test PRIVATE
+    TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(discovery_profiles_test DISCOVERY_TIMEOUT 60)
 endif()
 
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
@@ -56,3 +62,39 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                      LABELS multiprocess)
 endif()
 add_subdirectory(monitor)
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_subdirectory(intruder)
+  add_test(NAME distributed_security
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/security_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>
+                   $<TARGET_FILE:tendril-intruder>)
+  set_tests_properties(distributed_security PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                     LABELS multiprocess)
+endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME systemd_units
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd/units_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(systemd_units PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME distributed_hosts
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/hosts_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(distributed_hosts PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+                     SKIP_RETURN_CODE 77 LABELS multiprocess)
+endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME distributed_discovery_server
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/discovery_server_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-cli>)
+  set_tests_properties(distributed_discovery_server PROPERTIES TIMEOUT 180
+                     RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
+endif()

@@ -24,6 +24,7 @@
 #include "tendril/services/log.h"
 #include "tendril/services/node.h"
 #include "tendril/services/scene_file.h"
+#include "tendril/services/supervision.h"
 
 namespace {
 
@@ -44,6 +45,9 @@ options:
   --snapshot-period S   publish a whole snapshot every S seconds (2)
   --local               keep DDS traffic on this machine
   --domain N            DDS domain id
+  --profile NAME        participant profile (default TENDRIL_PARTICIPANT)
+  --security DIR        DDS Security files of deploy/pki.sh (TENDRIL_SECURITY)
+  --identity NAME       whose files in DIR (default: this service's)
   -h, --help
 )";
 
@@ -76,7 +80,9 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   publish(services::ToSnapshotMsg(published, plugin->observations(), version));
   double next_snapshot = services::MonotonicSeconds() + snapshot_period;
   long taken = 0, dropped = 0, unplaced = 0;
+  services::NotifyReady("fusing depth frames");
   while (!services::StopRequested()) {
+    services::NotifyAlive();
     msg::ArmState st;
     while (states.Take(&st)) {
       try {

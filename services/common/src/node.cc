@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "tendril/services/arg_parser.h"
+#include "tendril/services/security_files.h"
 #include "tendril/services/shm_participant_id.h"
 
 namespace tendril::services {
@@ -25,6 +26,93 @@ using eprosima::fastrtps::types::ReturnCode_t;
 bool Exists(const std::string& path) {
   struct stat st;
   return stat(path.c_str(), &st) == 0;
+}
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? v : "";
+}
+
+// Loads every file of a ':'-separated list; throws naming the one that fails.
+void LoadExtraProfiles(const std::string& node, const std::string& list,
+                       dds::DomainParticipantFactory* factory) {
+  size_t begin = 0;
+  while (begin <= list.size()) {
+    size_t end = list.find(':', begin);
+    if (end == std::string::npos) end = list.size();
+    const std::string path = list.substr(begin, end - begin);
+    begin = end + 1;
+    if (path.empty()) continue;
+    if (!Exists(path) ||
+        factory->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(node +
+                               ": cannot load the participant profiles " +
+                               path + " (TENDRIL_PARTICIPANT_PROFILES)");
+    }
+  }
+}
+
+// A participant of `options.participant_profile` on `domain` (−1: the
+// profile's), with an unused shared-memory participant id and, with a
+// security directory, the DDS Security properties of its identity once the
+// files passed the checks.
+dds::DomainParticipant* CreateParticipant(
+    const std::string& name, const NodeOptions& options, int domain,
+    dds::DomainParticipantFactory* factory) {
+  dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(
+          options.participant_profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(name + ": no participant profile named " +
+                             options.participant_profile);
+  }
+  if (domain < 0) {
+    // The profile's domain: creating from a QoS needs it explicitly.
+    eprosima::fastrtps::ParticipantAttributes attributes;
+    domain = eprosima::fastrtps::xmlparser::XMLProfileManager::
+                         fillParticipantAttributes(options.participant_profile,
+                                                   attributes, false) ==
+                     eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK
+                 ? static_cast<int>(attributes.domainId)
+                 : 0;
+  }
+  // A participant id no shared-memory port file uses yet, so a service
+  // restarted after a crash does not inherit its dead predecessor's port
+  // (see shm_participant_id.h). Within the first 32, the ids the unicast
+  // profiles' initial peers cover.
+  if (qos.wire_protocol().participant_id < 0) {
+    qos.wire_protocol().participant_id =
+        UnusedShmParticipantId(domain, "/dev/shm", 32);
+  }
+  std::string identity;
+  if (!options.security_dir.empty()) {
+    identity = options.identity;
+    if (identity.empty()) {
+      identity = name.rfind("tendril-", 0) == 0 ? name.substr(8) : name;
+    }
+    const SecurityFiles files =
+        SecurityFiles::InDirectory(options.security_dir, identity);
+    try {
+      CheckSecurityFiles(files);
+    } catch (const SecurityFileError& e) {
+      throw std::runtime_error(name + ": DDS Security: " + e.what());
+    }
+    for (const auto& [key, value] : files.ParticipantProperties()) {
+      qos.properties().properties().emplace_back(key, value);
+    }
+  }
+  dds::DomainParticipant* participant =
+      factory->create_participant(domain, qos, options.listener);
+  if (participant == nullptr) {
+    throw std::runtime_error(
+        name + ": cannot create a participant with profile " +
+        options.participant_profile +
+        (identity.empty() ? std::string()
+                          : " and DDS Security identity " + identity + " of " +
+                                options.security_dir +
+                                " (the files passed the checks: see Fast "
+                                "DDS's log above)"));
+  }
+  return participant;
 }
 
 }  // namespace
@@ -45,6 +133,7 @@ Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
       throw std::runtime_error(name + ": cannot load the QoS profiles " + path);
     }
   }
+  LoadExtraProfiles(name, Env("TENDRIL_PARTICIPANT_PROFILES"), factory);
   int domain = options.domain_id;
   if (domain < 0) {
     if (const char* env = std::getenv("TENDRIL_DOMAIN_ID")) {
@@ -56,31 +145,7 @@ Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
       domain = static_cast<int>(*id);
     }
   }
-  dds::DomainParticipantQos qos;
-  eprosima::fastrtps::ParticipantAttributes profile_attributes;
-  if (factory->get_participant_qos_from_profile(
-          options.participant_profile, qos) != ReturnCode_t::RETCODE_OK ||
-      eprosima::fastrtps::xmlparser::XMLProfileManager::
-              fillParticipantAttributes(options.participant_profile,
-                                        profile_attributes) !=
-          eprosima::fastrtps::xmlparser::XMLP_ret::XML_OK) {
-    throw std::runtime_error(name + ": no participant profile " +
-                             options.participant_profile);
-  }
-  if (domain < 0) domain = static_cast<int>(profile_attributes.domainId);
-  // A participant id no shared-memory port file uses yet, so a service
-  // restarted after a crash does not inherit its dead predecessor's port
-  // (see shm_participant_id.h).
-  if (qos.wire_protocol().participant_id < 0) {
-    qos.wire_protocol().participant_id = UnusedShmParticipantId(domain);
-  }
-  participant_ = factory->create_participant(domain, qos, options.listener);
-  if (participant_ == nullptr) {
-    throw std::runtime_error(name +
-                             ": cannot create a participant with "
-                             "profile " +
-                             options.participant_profile);
-  }
+  participant_ = CreateParticipant(name, options, domain, factory);
   domain_id_ = participant_->get_domain_id();
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -149,13 +214,28 @@ dds::DataReader* Node::CreateReader(dds::Topic* topic,
 
 void NodeArgs::AddTo(ArgParser* parser) {
   parser->Flag("--local", &local);
+  parser->Text("--profile", &profile);
   parser->Integer("--domain", &domain, 0, 232);
+  parser->Text("--security", &security);
+  parser->Text("--identity", &identity);
 }
 
 NodeOptions NodeArgs::options() const {
+  if (local && !profile.empty()) {
+    throw std::invalid_argument(
+        "--local and --profile both choose the participant profile: give one");
+  }
   NodeOptions o;
-  if (local) o.participant_profile = "tendril_participant_local";
+  if (local) {
+    o.participant_profile = "tendril_participant_local";
+  } else if (!profile.empty()) {
+    o.participant_profile = profile;
+  } else if (const std::string env = Env("TENDRIL_PARTICIPANT"); !env.empty()) {
+    o.participant_profile = env;
+  }
   o.domain_id = static_cast<int>(domain);
+  o.security_dir = !security.empty() ? security : Env("TENDRIL_SECURITY");
+  o.identity = !identity.empty() ? identity : Env("TENDRIL_IDENTITY");
   return o;
 }
 
