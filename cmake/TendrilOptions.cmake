@@ -32,7 +32,8 @@ if(TENDRIL_SANITIZE)
 endif()
 
 # tendril_add_tests(<lib> <dir>): one gtest executable per <dir>/*_test.cc,
-# each registered with ctest through gtest_discover_tests. Every test links
+# each registered with ctest through gtest_discover_tests (one ctest per
+# program for the names in TENDRIL_ONE_PROCESS_TESTS). Every test links
 # tendril_test_support (the shared oracles, scenes and meshes).
 function(tendril_add_tests lib dir)
   file(GLOB _tests CONFIGURE_DEPENDS ${dir}/*_test.cc)
@@ -43,9 +44,17 @@ function(tendril_add_tests lib dir)
                           tendril_options GTest::gtest GTest::gtest_main)
     target_compile_definitions(${_name} PRIVATE
       TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60
-                         PROPERTIES ENVIRONMENT
-                         "TENDRIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    if(_name IN_LIST TENDRIL_ONE_PROCESS_TESTS)
+      # One ctest for the whole program: its suite set-up is costly and
+      # would otherwise run again in every test case's process.
+      add_test(NAME ${_name} COMMAND ${_name})
+      set_tests_properties(${_name} PROPERTIES ENVIRONMENT
+                           "TENDRIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    else()
+      gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60
+                           PROPERTIES ENVIRONMENT
+                           "TENDRIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    endif()
   endforeach()
 endfunction()
 

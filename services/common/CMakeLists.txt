@@ -39,5 +39,7 @@ target_compile_definitions(tendril_service_common PRIVATE
   TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(TENDRIL_BUILD_TESTS)
+  # security_files_test makes two PKIs with deploy/pki.sh once per process.
+  set(TENDRIL_ONE_PROCESS_TESTS security_files_test)
   tendril_add_tests(tendril_service_util ${CMAKE_CURRENT_SOURCE_DIR}/test)
 endif()
