@@ -59,6 +59,9 @@ void LoadExtraProfiles(const std::string& node, const std::string& list,
 dds::DomainParticipant* CreateParticipant(
     const std::string& name, const NodeOptions& options, int domain,
     dds::DomainParticipantFactory* factory) {
+  // Fast DDS reads FASTRTPS_DEFAULT_PROFILES_FILE only when something asks
+  // for it; looking a profile up does not.
+  factory->load_profiles();
   dds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(
           options.participant_profile, qos) != ReturnCode_t::RETCODE_OK) {
