@@ -1,5 +1,6 @@
 #include "tendril/geometry/cross_section.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,6 +17,19 @@ namespace tendril::planner {
 namespace {
 
 bool AllFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+void CheckPlane(const SectionPlane& plane) {
+  if (!plane.origin_W.allFinite() || !plane.x_W.allFinite() ||
+      !plane.z_W.allFinite() || !plane.normal_W.allFinite()) {
+    throw std::invalid_argument("CrossSectionMesh::Compute: plane not finite");
+  }
+  if (plane.normal_W.squaredNorm() == 0.0) {
+    throw std::invalid_argument("CrossSectionMesh::Compute: zero normal");
+  }
+}
+
+// Triangles per leaf of the cross-section tree.
+constexpr int kTreeLeafSize = 8;
 
 }  // namespace
 
@@ -116,6 +130,7 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
     edge_tris_.push_back(corners[i].tri);
   }
   edge_tri_begin_.push_back(static_cast<int>(edge_tris_.size()));
+  BuildTree();
 }
 
 void CrossSectionMesh::UpdateVisibility(
@@ -140,14 +155,8 @@ int CrossSectionMesh::num_boundary_edges() const {
   return count;
 }
 
-CrossSection CrossSectionMesh::Compute(const SectionPlane& plane) const {
-  if (!plane.origin_W.allFinite() || !plane.x_W.allFinite() ||
-      !plane.z_W.allFinite() || !plane.normal_W.allFinite()) {
-    throw std::invalid_argument("CrossSectionMesh::Compute: plane not finite");
-  }
-  if (plane.normal_W.squaredNorm() == 0.0) {
-    throw std::invalid_argument("CrossSectionMesh::Compute: zero normal");
-  }
+CrossSection CrossSectionMesh::ComputeByScan(const SectionPlane& plane) const {
+  CheckPlane(plane);
   const Eigen::Vector3d& n = plane.normal_W;
   const Eigen::Vector3d& o = plane.origin_W;
   const int nt = num_triangles();
@@ -254,6 +263,246 @@ CrossSection CrossSectionMesh::Compute(const SectionPlane& plane) const {
         cv.vertex_a = a;
         cv.vertex_b = b;
         cv.t = d[a] / (d[a] - d[b]);
+        cv.p_W = positions_[a] + cv.t * (positions_[b] - positions_[a]);
+        cv.visible = rep_visible_[a] && rep_visible_[b];
+      }
+      last_vertex = on;
+      const Eigen::Vector3d r = cv.p_W - o;
+      cv.x = r.dot(plane.x_W);
+      cv.z = r.dot(plane.z_W);
+      poly.vertices.push_back(cv);
+    }
+    auto& vs = poly.vertices;
+    if (poly.closed && vs.size() > 1 && vs.front().on_mesh_vertex() &&
+        vs.back().on_mesh_vertex() &&
+        vs.front().vertex_a == vs.back().vertex_a) {
+      vs.pop_back();
+    }
+    if (vs.size() < 2) continue;             // The plane only touches a vertex.
+    if (vs.size() < 3) poly.closed = false;  // A sliver along one edge.
+
+    // Orientation: turning sense about the vertex centroid (for a loop, twice
+    // its signed area) must be positive about normal_W.
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& v : vs) c += v.p_W;
+    c /= static_cast<double>(vs.size());
+    double turning = 0.0;
+    const int m = poly.num_segments();
+    for (int j = 0; j < m; ++j) {
+      const Eigen::Vector3d& p = vs[j].p_W;
+      const Eigen::Vector3d& q = vs[(j + 1) % vs.size()].p_W;
+      turning += ((p - c).cross(q - c)).dot(n) / n_norm;
+    }
+    if (turning < 0.0) {
+      std::reverse(vs.begin(), vs.end());
+      // Keep the loop's start vertex first.
+      if (poly.closed) std::rotate(vs.begin(), vs.end() - 1, vs.end());
+    }
+    result.polylines.push_back(std::move(poly));
+  }
+  return result;
+}
+
+void CrossSectionMesh::BuildTree() {
+  const int nt = num_triangles();
+  tree_.clear();
+  tree_order_.resize(nt);
+  for (int t = 0; t < nt; ++t) tree_order_[t] = t;
+  if (nt == 0) return;
+  std::vector<Eigen::Vector3f> centroid(nt);
+  for (int t = 0; t < nt; ++t) {
+    const Eigen::Vector3i& tv = tri_vertices_[t];
+    centroid[t] = ((positions_[tv[0]] + positions_[tv[1]] + positions_[tv[2]]) /
+                   3.0)
+                      .cast<float>();
+  }
+  tree_.reserve(2 * (nt / kTreeLeafSize + 1));
+  tree_.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, nt, -1});
+  std::vector<int> pending = {0};
+  while (!pending.empty()) {
+    const int ni = pending.back();
+    pending.pop_back();
+    const int begin = tree_[ni].begin, end = tree_[ni].end;
+    Eigen::AlignedBox3d box;
+    Eigen::AlignedBox3f centres;
+    for (int i = begin; i < end; ++i) {
+      const int t = tree_order_[i];
+      for (int k = 0; k < 3; ++k) box.extend(positions_[tri_vertices_[t][k]]);
+      centres.extend(centroid[t]);
+    }
+    tree_[ni].center = box.center();
+    tree_[ni].half = 0.5 * box.sizes();
+    if (end - begin <= kTreeLeafSize) continue;
+    int axis = 0;
+    centres.sizes().maxCoeff(&axis);
+    const int mid = begin + (end - begin) / 2;
+    std::nth_element(tree_order_.begin() + begin, tree_order_.begin() + mid,
+                     tree_order_.begin() + end, [&](int a, int b) {
+                       return centroid[a][axis] < centroid[b][axis];
+                     });
+    const int left = static_cast<int>(tree_.size());
+    tree_[ni].left = left;
+    tree_.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), begin,
+                     mid, -1});
+    tree_.push_back(
+        {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), mid, end, -1});
+    pending.push_back(left + 1);
+    pending.push_back(left);
+  }
+}
+
+std::vector<int> CrossSectionMesh::CrossedTriangles(
+    const Eigen::Vector3d& n, const Eigen::Vector3d& o) const {
+  std::vector<int> crossed;
+  if (tree_.empty()) return crossed;
+  const Eigen::Vector3d abs_n = n.cwiseAbs();
+  const double n1 = abs_n.sum();
+  const double o_max = o.cwiseAbs().maxCoeff();
+  std::vector<int> stack = {0};
+  while (!stack.empty()) {
+    const TreeNode& node = tree_[stack.back()];
+    stack.pop_back();
+    // Every vertex in the box has n·(p − o) within dc ± r; a box wholly on
+    // one side by more than a rounding margin (far above the error of the
+    // per-vertex dot products) holds no crossed triangle.
+    const Eigen::Vector3d rel = node.center - o;
+    const double dc = n.dot(rel);
+    const double r = abs_n.dot(node.half);
+    const double margin =
+        1e-9 * n1 *
+        (rel.cwiseAbs().maxCoeff() + node.half.maxCoeff() + o_max + 1e-300);
+    if (dc - r > margin || dc + r < -margin) continue;
+    if (node.left >= 0) {
+      stack.push_back(node.left + 1);
+      stack.push_back(node.left);
+      continue;
+    }
+    for (int i = node.begin; i < node.end; ++i) {
+      const int t = tree_order_[i];
+      const Eigen::Vector3i& tv = tri_vertices_[t];
+      const bool s0 = n.dot(positions_[tv[0]] - o) >= 0.0;
+      const bool s1 = n.dot(positions_[tv[1]] - o) >= 0.0;
+      const bool s2 = n.dot(positions_[tv[2]] - o) >= 0.0;
+      if (s0 != s1 || s1 != s2) crossed.push_back(t);
+    }
+  }
+  std::sort(crossed.begin(), crossed.end());
+  return crossed;
+}
+
+CrossSection CrossSectionMesh::Compute(const SectionPlane& plane) const {
+  CheckPlane(plane);
+  const Eigen::Vector3d& n = plane.normal_W;
+  const Eigen::Vector3d& o = plane.origin_W;
+  // Signed distance (scaled by |n|) of a representative; 0 counts as
+  // positive (the symbolic perturbation). The same expression as the scan's.
+  auto dist = [&](int v) { return n.dot(positions_[v] - o); };
+
+  // The crossed triangles, by increasing id (the scan's order), each known
+  // by its position in `crossed`, with its two cut edges.
+  const std::vector<int> crossed = CrossedTriangles(n, o);
+  const int num_crossed = static_cast<int>(crossed.size());
+  std::vector<Eigen::Vector2i> cut(num_crossed);
+  std::vector<std::uint8_t> used(num_crossed, 0);
+  for (int li = 0; li < num_crossed; ++li) {
+    const int t = crossed[li];
+    const Eigen::Vector3i& tv = tri_vertices_[t];
+    const bool s0 = dist(tv[0]) >= 0.0, s1 = dist(tv[1]) >= 0.0,
+               s2 = dist(tv[2]) >= 0.0;
+    int m = 0;
+    if (s0 != s1) cut[li][m++] = tri_edges_[t][0];
+    if (s1 != s2) cut[li][m++] = tri_edges_[t][1];
+    if (s2 != s0) cut[li][m++] = tri_edges_[t][2];
+  }
+  auto local = [&](int t) {
+    const auto it = std::lower_bound(crossed.begin(), crossed.end(), t);
+    return it != crossed.end() && *it == t
+               ? static_cast<int>(it - crossed.begin())
+               : -1;
+  };
+
+  auto degree = [&](int e) {
+    return edge_tri_begin_[e + 1] - edge_tri_begin_[e];
+  };
+  // A crossed, not yet chained triangle at edge e (as a position in
+  // `crossed`), or −1.
+  auto unused_tri_at = [&](int e) {
+    for (int i = edge_tri_begin_[e]; i < edge_tri_begin_[e + 1]; ++i) {
+      const int li = local(edge_tris_[i]);
+      if (li >= 0 && !used[li]) return li;
+    }
+    return -1;
+  };
+  // Walks from edge `start` through crossed triangle `li` until a dead end
+  // or back at `start`; returns the cut edges visited (start first) and
+  // whether closed.
+  auto walk = [&](int start, int li, std::vector<int>* nodes) {
+    nodes->assign(1, start);
+    int e = start;
+    while (li >= 0) {
+      used[li] = 1;
+      e = cut[li][0] == e ? cut[li][1] : cut[li][0];
+      if (e == start) return true;
+      nodes->push_back(e);
+      li = unused_tri_at(e);
+    }
+    return false;
+  };
+
+  std::vector<std::pair<std::vector<int>, bool>> chains;
+  std::vector<int> forward, backward;
+  auto trace = [&](int start, int li) {
+    if (walk(start, li, &forward)) {
+      chains.emplace_back(forward, true);
+      return;
+    }
+    // Open: extend backwards from the start, where a chain begun mid-way
+    // (or at a non-manifold edge) may continue.
+    for (int lb = unused_tri_at(start); lb >= 0; lb = unused_tri_at(start)) {
+      if (walk(start, lb, &backward)) {
+        chains.emplace_back(backward, true);  // A separate loop.
+        continue;
+      }
+      std::reverse(backward.begin(), backward.end());
+      backward.insert(backward.end(), forward.begin() + 1, forward.end());
+      forward.swap(backward);
+      break;
+    }
+    chains.emplace_back(forward, false);
+  };
+  // Chain ends first (odd degree: open or non-manifold edges), then loops.
+  for (int li = 0; li < num_crossed; ++li) {
+    for (int k = 0; k < 2; ++k) {
+      if (!used[li] && degree(cut[li][k]) % 2 == 1) trace(cut[li][k], li);
+    }
+  }
+  for (int li = 0; li < num_crossed; ++li) {
+    if (!used[li]) trace(cut[li][0], li);
+  }
+
+  CrossSection result;
+  const double n_norm = n.norm();
+  for (auto& [nodes, closed_walk] : chains) {
+    CrossSectionPolyline poly;
+    poly.closed = closed_walk;
+    int last_vertex = -1;  // Mesh vertex of the previous cut, if on one.
+    for (int e : nodes) {
+      const int a = edge_vertices_[e][0];
+      const int b = edge_vertices_[e][1];
+      const double da = dist(a), db = dist(b);
+      CrossSectionVertex cv;
+      // Only a positive end can be at distance 0, so at most one is.
+      const int on = da == 0.0 ? a : (db == 0.0 ? b : -1);
+      if (on >= 0) {
+        if (on == last_vertex) continue;
+        cv.vertex_a = cv.vertex_b = on;
+        cv.t = 0.0;
+        cv.p_W = positions_[on];
+        cv.visible = rep_visible_[on];
+      } else {
+        cv.vertex_a = a;
+        cv.vertex_b = b;
+        cv.t = da / (da - db);
         cv.p_W = positions_[a] + cv.t * (positions_[b] - positions_[a]);
         cv.visible = rep_visible_[a] && rep_visible_[b];
       }

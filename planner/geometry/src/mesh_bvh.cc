@@ -178,13 +178,21 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
     const double h = piece.sagitta;
     const double r_out = radius + h;
     const Node& node = nodes_[ni];
-    if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, r_out)) continue;
     const bool leaf = h <= leaf_sagitta && piece.length() <= leaf_length;
+    // A leaf piece keeps only its nearest triangle, so a node farther than
+    // the nearest found so far holds nothing it would keep (branch and
+    // bound: the same record, without visiting every triangle in reach).
+    double reach = r_out;
+    if (leaf && pi < static_cast<int>(record_of_piece.size()) &&
+        record_of_piece[pi] >= 0) {
+      reach = std::min(reach, (*records)[record_of_piece[pi]].distance);
+    }
+    if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
     if (node.child < 0) {
       const int tri = -node.child - 1;
       Eigen::Vector3d p, q;
       const double d =
-          TriangleDistance(tri, piece.p0_W, piece.p1_W, r_out, &p, &q);
+          TriangleDistance(tri, piece.p0_W, piece.p1_W, reach, &p, &q);
       if (d >= r_out) continue;
       if (!leaf) {
         const int c = cover->Split(pi);

@@ -70,8 +70,8 @@ struct CrossSection {
   std::vector<CrossSectionPolyline> polylines;
 };
 
-/// A mesh prepared for many cross-sections: welded vertices and edge
-/// adjacency, built once in O(V + T log T).
+/// A mesh prepared for many cross-sections: welded vertices, edge adjacency
+/// and a bounding-box tree over the triangles, built once in O(V + T log T).
 ///
 /// The plane cut uses a symbolic perturbation: a vertex at signed distance
 /// exactly 0 counts as on the positive (normal_W) side. So every triangle
@@ -97,12 +97,20 @@ class CrossSectionMesh {
   /// the mesh's vertex count.
   void UpdateVisibility(const std::vector<std::uint8_t>& visible);
 
-  /// The cross-section of the mesh by `plane`, in O(V + T).
+  /// The cross-section of the mesh by `plane`.
   ///
-  /// Throws std::invalid_argument when plane.normal_W is zero or any plane
-  /// vector is not finite. normal_W need not be unit (only its direction is
-  /// used); x_W and z_W are used as given for the in-plane coordinates.
+  /// Visits only the tree's boxes that the plane may cut, so it costs about
+  /// O(k log k + log T) for k triangles crossed (not O(V + T)); the result
+  /// is the one ComputeByScan gives, polyline for polyline and vertex for
+  /// vertex. Throws std::invalid_argument when plane.normal_W is zero or any
+  /// plane vector is not finite. normal_W need not be unit (only its
+  /// direction is used); x_W and z_W are used as given for the in-plane
+  /// coordinates.
   CrossSection Compute(const SectionPlane& plane) const;
+
+  /// The same cross-section as Compute, found by testing every triangle, in
+  /// O(V + T): the reference Compute is checked against. Throws as Compute.
+  CrossSection ComputeByScan(const SectionPlane& plane) const;
 
   /// Vertices of the mesh as given (before welding).
   int num_vertices() const { return static_cast<int>(positions_.size()); }
@@ -125,6 +133,24 @@ class CrossSectionMesh {
   std::vector<Eigen::Vector3i> tri_edges_;      // Edge k joins corners k, k+1.
   std::vector<int> edge_tri_begin_;             // CSR: edge → kept triangles.
   std::vector<int> edge_tris_;
+  // Bounding-box tree over the kept triangles (at their representatives'
+  // positions). A node holds tree_order_[begin, end); an inner node's
+  // children are `left` and left + 1, a leaf has left < 0.
+  struct TreeNode {
+    Eigen::Vector3d center;
+    Eigen::Vector3d half;
+    int begin = 0;
+    int end = 0;
+    int left = -1;
+  };
+  std::vector<TreeNode> tree_;
+  std::vector<int> tree_order_;
+
+  void BuildTree();
+  // The kept triangles the plane crosses (vertices on both sides, distance 0
+  // counting as positive), in increasing order.
+  std::vector<int> CrossedTriangles(const Eigen::Vector3d& n,
+                                    const Eigen::Vector3d& o) const;
 };
 
 /// The cross-section of mesh_W by `plane` (builds a CrossSectionMesh; use
