@@ -193,8 +193,7 @@ FeasibilityChecker::FeasibilityChecker(const Scene& scene,
         e.kind = ObstacleEntry::Kind::kMesh;
         e.X_WO = Eigen::Isometry3d::Identity();
         e.mesh = std::make_shared<const MeshBvh>(o.mesh_W);
-        e.geometry = e.mesh->model();
-        e.bounds_W = e.mesh->bounds_W();
+        e.bounds_W = e.mesh->bounds_W();  // No FCL geometry: MeshBvh tests it.
         break;
     }
     if (options_.use_fcl_for_primitives &&
@@ -202,7 +201,7 @@ FeasibilityChecker::FeasibilityChecker(const Scene& scene,
       e.kind = ObstacleEntry::Kind::kFcl;
     }
     e.X_OW = e.X_WO.inverse();
-    e.geometry->computeLocalAABB();
+    if (e.geometry != nullptr) e.geometry->computeLocalAABB();
     obstacles_.push_back(std::move(e));
   }
 }

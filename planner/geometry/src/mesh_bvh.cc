@@ -1,5 +1,7 @@
 #include "mesh_bvh.h"
 
+#include <fcl/math/bv/OBB.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -28,35 +30,37 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
     }
     triangles.emplace_back(t[0], t[1], t[2]);
   }
-  model_ = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-  if (model_->beginModel(static_cast<int>(triangles.size()), nv) !=
-          fcl::BVH_OK ||
-      model_->addSubModel(vertices, triangles) != fcl::BVH_OK ||
-      model_->endModel() != fcl::BVH_OK) {
+  fcl::BVHModel<fcl::OBBd> model;
+  if (model.beginModel(static_cast<int>(triangles.size()), nv) != fcl::BVH_OK ||
+      model.addSubModel(vertices, triangles) != fcl::BVH_OK ||
+      model.endModel() != fcl::BVH_OK) {
     throw std::invalid_argument("MeshBvh: FCL could not build the hierarchy");
   }
-  model_->computeLocalAABB();
+  vertices.clear();
+  vertices.shrink_to_fit();
+  triangles.clear();
+  triangles.shrink_to_fit();
 
   // Leaves name the triangle by its index in tri_indices, which FCL keeps in
   // input order.
-  triangles_.resize(model_->num_tris);
-  for (int i = 0; i < model_->num_tris; ++i) {
-    const fcl::Triangle& t = model_->tri_indices[i];
+  triangles_.resize(model.num_tris);
+  for (int i = 0; i < model.num_tris; ++i) {
+    const fcl::Triangle& t = model.tri_indices[i];
     Triangle& tri = triangles_[i];
-    tri.a = model_->vertices[t[0]];
-    tri.b = model_->vertices[t[1]];
-    tri.c = model_->vertices[t[2]];
+    tri.a = model.vertices[t[0]];
+    tri.b = model.vertices[t[1]];
+    tri.c = model.vertices[t[2]];
     const Eigen::Vector3d n = (tri.b - tri.a).cross(tri.c - tri.a);
     const double len = n.norm();
     tri.n = len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
   }
-  nodes_.resize(model_->getNumBVs());
-  for (int i = 0; i < model_->getNumBVs(); ++i) {
-    const fcl::BVNode<fcl::OBBRSSd>& bv = model_->getBV(i);
+  nodes_.resize(model.getNumBVs());
+  for (int i = 0; i < model.getNumBVs(); ++i) {
+    const fcl::BVNode<fcl::OBBd>& bv = model.getBV(i);
     Node& node = nodes_[i];
-    node.R_WB = bv.bv.obb.axis;
-    node.center_W = bv.bv.obb.To;
-    node.half_extents = bv.bv.obb.extent;
+    node.R_WB = bv.bv.axis;
+    node.center_W = bv.bv.To;
+    node.half_extents = bv.bv.extent;
     node.radius = node.half_extents.norm();
     if (bv.isLeaf()) {
       node.child = -(bv.primitiveId() + 1);
@@ -67,8 +71,45 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
       }
     }
   }
+  // Leaf ranks: the order a left-first depth-first traversal meets them.
+  std::vector<int> pending = {0};
+  int rank = 0;
+  while (!pending.empty()) {
+    Node& node = nodes_[pending.back()];
+    pending.pop_back();
+    if (node.child < 0) {
+      node.rank = rank++;
+    } else {
+      pending.push_back(node.child + 1);
+      pending.push_back(node.child);
+    }
+  }
   bounds_W_.setEmpty();
   for (const Eigen::Vector3d& v : mesh_W.vertices) bounds_W_.extend(v);
+}
+
+const std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>& MeshBvh::model() const {
+  std::call_once(model_once_, [this]() {
+    std::vector<fcl::Vector3d> vertices;
+    std::vector<fcl::Triangle> triangles;
+    vertices.reserve(3 * triangles_.size());
+    triangles.reserve(triangles_.size());
+    for (const Triangle& t : triangles_) {
+      const int first = static_cast<int>(vertices.size());
+      vertices.push_back(t.a);
+      vertices.push_back(t.b);
+      vertices.push_back(t.c);
+      triangles.emplace_back(first, first + 1, first + 2);
+    }
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    model->beginModel(static_cast<int>(triangles.size()),
+                      static_cast<int>(vertices.size()));
+    model->addSubModel(vertices, triangles);
+    model->endModel();
+    model->computeLocalAABB();
+    model_ = std::move(model);
+  });
+  return model_;
 }
 
 bool MeshBvh::CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
@@ -185,7 +226,9 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
     double reach = r_out;
     if (leaf && pi < static_cast<int>(record_of_piece.size()) &&
         record_of_piece[pi] >= 0) {
-      reach = std::min(reach, (*records)[record_of_piece[pi]].distance);
+      // A relative margin far above rounding keeps exact ties in reach.
+      reach = std::min(
+          reach, (*records)[record_of_piece[pi]].distance * (1.0 + 1e-9));
     }
     if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
     if (node.child < 0) {
@@ -206,14 +249,31 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
       int& slot = record_of_piece[pi];
       if (slot < 0) {
         slot = static_cast<int>(records->size());
-        records->push_back({pi, tri, d, p, q});
-      } else if (d < (*records)[slot].distance) {
-        (*records)[slot] = {pi, tri, d, p, q};
+        records->push_back({pi, tri, d, p, q, node.rank});
+      } else {
+        NearRecord& best = (*records)[slot];
+        // Ties go to the earlier leaf in depth-first order, whatever order
+        // the traversal met them in.
+        if (d < best.distance ||
+            (d == best.distance && node.rank < best.rank)) {
+          best = {pi, tri, d, p, q, node.rank};
+        }
       }
     } else if (!leaf && piece.bounding_radius > node.radius) {
       const int c = cover->Split(pi);
       stack.emplace_back(c + 1, ni);
       stack.emplace_back(c, ni);
+    } else if (leaf) {
+      // Nearer child (by centre distance less radius) first, so the bound
+      // tightens early.
+      const Eigen::Vector3d mid = 0.5 * (piece.p0_W + piece.p1_W);
+      const Node& a = nodes_[node.child];
+      const Node& b = nodes_[node.child + 1];
+      const double da = (mid - a.center_W).norm() - a.radius;
+      const double db = (mid - b.center_W).norm() - b.radius;
+      const int first = da <= db ? node.child : node.child + 1;
+      stack.emplace_back(pi, first == node.child ? node.child + 1 : node.child);
+      stack.emplace_back(pi, first);
     } else {
       stack.emplace_back(pi, node.child + 1);
       stack.emplace_back(pi, node.child);

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -22,9 +23,11 @@ struct MeshBvhScratch {
 /// A triangle mesh in W with FCL's OBBRSS hierarchy, queried against the
 /// chord capsules of an ArcCover without going through fcl::collide.
 ///
-/// The hierarchy is FCL's own (fcl::BVHModel<OBBRSS>, built once); its OBBs
-/// and the triangles are copied into compact arrays so that the traversal
-/// touches little memory. A (piece, node) pair is pruned when the capsule of
+/// The hierarchy is FCL's own (an fcl::BVHModel<OBB>, built once: the same
+/// tree and OBBs as FCL's OBBRSS model, without fitting the RSS volumes
+/// nothing here reads); its OBBs and the triangles are copied into compact
+/// arrays so that the traversal touches little memory, and FCL's model is
+/// not kept. A (piece, node) pair is pruned when the capsule of
 /// radius r + h around the piece's chord misses the node's OBB (a separating
 /// axis test on the OBB's 3 axes and the 3 axes chord × OBB axis: exact for
 /// "disjoint", conservative otherwise); at a triangle the exact
@@ -38,10 +41,10 @@ class MeshBvh {
   /// triangle indexes a missing vertex.
   explicit MeshBvh(const TriangleMesh& mesh_W);
 
-  /// FCL's model of the mesh (for fcl::collide / fcl::distance callers).
-  const std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>& model() const {
-    return model_;
-  }
+  /// FCL's OBBRSS model of the mesh's triangles (for fcl::collide /
+  /// fcl::distance callers such as the benchmarks' baselines), built on the
+  /// first call (thread-safe). No query of this class uses it.
+  const std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>& model() const;
 
   int num_triangles() const { return static_cast<int>(triangles_.size()); }
 
@@ -64,6 +67,9 @@ class MeshBvh {
     double distance = 0.0;  ///< Chord-to-triangle distance.
     Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< On the chord.
     Eigen::Vector3d q_W = Eigen::Vector3d::Zero();  ///< On the triangle.
+    /// The triangle's leaf in left-first depth-first order of the hierarchy:
+    /// of equally near triangles the first in that order is kept.
+    int rank = -1;
   };
 
   /// Every leaf piece (sagitta ≤ leaf_sagitta and length ≤ leaf_length) of
@@ -71,7 +77,10 @@ class MeshBvh {
   /// distance − sagitta < radius), with its nearest triangle.
   ///
   /// Complete: a leaf piece with a backbone point closer than radius is
-  /// always listed. Records are appended to `records` in no order.
+  /// always listed. Records are appended to `records` in no order. A leaf
+  /// piece visits the hierarchy nearest child first and skips nodes farther
+  /// than its nearest triangle so far (branch and bound), so its cost grows
+  /// with the tree's depth, not with the triangles in reach.
   void CollectNear(ArcCover* cover, const std::vector<int>& tops, double radius,
                    double leaf_sagitta, double leaf_length,
                    MeshBvhScratch* scratch,
@@ -97,6 +106,7 @@ class MeshBvh {
     Eigen::Vector3d half_extents;
     double radius = 0.0;  // |half_extents|.
     int child = 0;        // ≥ 0: first child; < 0: −(triangle + 1).
+    int rank = -1;        // A leaf's place in left-first depth-first order.
   };
   struct Triangle {
     Eigen::Vector3d a, b, c;
@@ -111,7 +121,8 @@ class MeshBvh {
                           const Eigen::Vector3d& p1_W, double beyond,
                           Eigen::Vector3d* p_W, Eigen::Vector3d* q_W) const;
 
-  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
+  mutable std::once_flag model_once_;
+  mutable std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
   std::vector<Node> nodes_;
   std::vector<Triangle> triangles_;
   Eigen::AlignedBox3d bounds_W_;
