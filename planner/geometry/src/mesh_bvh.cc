@@ -231,6 +231,18 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
           reach, (*records)[record_of_piece[pi]].distance * (1.0 + 1e-9));
     }
     if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
+    if (reach < r_out && node.child >= 0) {
+      // The exact chord–OBB distance bounds every triangle below the node;
+      // on a smooth surface it prunes the many nodes beside the nearest
+      // point that the separating axes cannot.
+      const Eigen::Vector3d a =
+          node.R_WB.transpose() * (piece.p0_W - node.center_W);
+      const Eigen::Vector3d b =
+          node.R_WB.transpose() * (piece.p1_W - node.center_W);
+      if (SegmentBoxClosest(a, b, node.half_extents).distance > reach) {
+        continue;
+      }
+    }
     if (node.child < 0) {
       const int tri = -node.child - 1;
       Eigen::Vector3d p, q;
