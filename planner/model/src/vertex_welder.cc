@@ -48,24 +48,43 @@ std::vector<int> WeldVertices(const std::vector<Eigen::Vector3d>& p,
   // Below double resolution a tolerance means bit-identical positions; this
   // also keeps the cell indices far from int64 overflow.
   const bool exact = tolerance == 0.0 || max_abs > 1e15 * tolerance;
+  // A position seen before has that vertex's representative: the
+  // representatives within reach can only have grown since by ones with
+  // larger ids. So repeated corners (unindexed files) cost one look-up.
+  std::unordered_map<CellKey, int, CellKeyHash> first_at;
+  first_at.reserve(n);
   std::unordered_map<CellKey, int, CellKeyHash> head;
-  head.reserve(2 * n);
-  std::vector<int> next(n, -1);  // Linked list of representatives per cell.
+  if (!exact) head.reserve(n);
+  std::vector<int> next(exact ? 0 : n, -1);  // Representatives per cell.
+  // Cells of size 2·tolerance: a point within tolerance of p lies, along
+  // each axis, in p's cell or the one on the side of p's nearer face (both
+  // when p sits near the cell's middle, against rounding): at most 8 cells.
+  const double cell_size = 2.0 * tolerance;
   for (int i = 0; i < n; ++i) {
+    const auto [seen, inserted] = first_at.emplace(ExactKey(p[i]), i);
+    if (!inserted) {
+      rep[i] = rep[seen->second];
+      continue;
+    }
     if (exact) {
-      const auto [it, inserted] = head.emplace(ExactKey(p[i]), i);
-      rep[i] = inserted ? i : it->second;
+      rep[i] = i;
       continue;
     }
     std::array<std::int64_t, 3> cell;
+    std::array<int, 3> lo, hi;
     for (int k = 0; k < 3; ++k) {
-      cell[k] = static_cast<std::int64_t>(std::floor(p[i][k] / tolerance));
+      const double u = p[i][k] / cell_size;
+      const double c = std::floor(u);
+      cell[k] = static_cast<std::int64_t>(c);
+      const double frac = u - c;
+      lo[k] = frac < 0.5 + 1e-6 ? -1 : 0;
+      hi[k] = frac > 0.5 - 1e-6 ? 1 : 0;
     }
     // The smallest representative within reach, whichever cell holds it.
     int found = -1;
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
+    for (int dx = lo[0]; dx <= hi[0]; ++dx) {
+      for (int dy = lo[1]; dy <= hi[1]; ++dy) {
+        for (int dz = lo[2]; dz <= hi[2]; ++dz) {
           const auto it =
               head.find(CellKey{{cell[0] + dx, cell[1] + dy, cell[2] + dz}});
           if (it == head.end()) continue;
@@ -81,8 +100,8 @@ std::vector<int> WeldVertices(const std::vector<Eigen::Vector3d>& p,
       rep[i] = found;
     } else {
       rep[i] = i;
-      auto [it, inserted] = head.emplace(CellKey{cell}, i);
-      if (!inserted) {
+      auto [it, fresh] = head.emplace(CellKey{cell}, i);
+      if (!fresh) {
         next[i] = it->second;
         it->second = i;
       }

@@ -53,5 +53,34 @@ TEST(VertexWelderTest, AgreesWithBruteForceOnRandomClusters) {
   }
 }
 
+// Repeated corners (as in an unindexed file) and points on and beside the
+// grid's cell faces and cell middles, where a cell search most easily misses
+// a neighbour: still exactly the definition.
+TEST(VertexWelderTest, AgreesWithBruteForceOnRepeatsAndCellBorders) {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<int> grid(-6, 6);   // Test data only.
+  std::uniform_int_distribution<int> jitter(-3, 3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double tol : {1e-4, 1e-3, 0.37}) {
+    std::vector<Eigen::Vector3d> p;
+    for (int c = 0; c < 300; ++c) {
+      Eigen::Vector3d q;
+      for (int k = 0; k < 3; ++k) {
+        // Multiples of tol/2: faces and middles of cells of size 2·tol (and
+        // of size tol), nudged by a few ulps-sized steps or by up to tol.
+        q[k] = 0.5 * tol * grid(rng) + jitter(rng) * 1e-12 * tol +
+               (c % 3 == 0 ? 0.9 * tol * u(rng) : 0.0);
+      }
+      p.push_back(q);
+      if (c % 2 == 0) p.push_back(q);  // An exact repeat, right away ...
+    }
+    for (int c = 0; c < 200; ++c) {   // ... and later ones, out of order.
+      p.push_back(p[std::uniform_int_distribution<int>(
+          0, static_cast<int>(p.size()) - 1)(rng)]);
+    }
+    EXPECT_EQ(WeldVertices(p, tol), BruteWeld(p, tol)) << tol;
+  }
+}
+
 }  // namespace
 }  // namespace tendril::planner
