@@ -989,5 +989,120 @@ TEST(CrossSectionTest, TeapotRandomPlanesMatchBruteForce) {
   EXPECT_GT(open, 0);  // Some planes cross the open rims.
 }
 
+// Exactly equal cross-sections: same polylines in the same order, same
+// vertices (edge ids, t, coordinates, visibility), bit for bit.
+void ExpectIdentical(const CrossSection& a, const CrossSection& b) {
+  ASSERT_EQ(a.polylines.size(), b.polylines.size());
+  for (std::size_t i = 0; i < a.polylines.size(); ++i) {
+    const CrossSectionPolyline& pa = a.polylines[i];
+    const CrossSectionPolyline& pb = b.polylines[i];
+    EXPECT_EQ(pa.closed, pb.closed) << "polyline " << i;
+    ASSERT_EQ(pa.num_vertices(), pb.num_vertices()) << "polyline " << i;
+    for (int k = 0; k < pa.num_vertices(); ++k) {
+      const CrossSectionVertex& va = pa.vertices[k];
+      const CrossSectionVertex& vb = pb.vertices[k];
+      EXPECT_EQ(va.vertex_a, vb.vertex_a);
+      EXPECT_EQ(va.vertex_b, vb.vertex_b);
+      EXPECT_EQ(va.t, vb.t);
+      EXPECT_EQ(va.p_W, vb.p_W);
+      EXPECT_EQ(va.x, vb.x);
+      EXPECT_EQ(va.z, vb.z);
+      EXPECT_EQ(va.visible, vb.visible);
+    }
+  }
+}
+
+// A closed surface of revolution with `sides` columns and `rings` rows (a
+// bottle-like radius profile), fine enough that the tree has many levels.
+TriangleMesh MakeRevolved(int sides, int rings) {
+  TriangleMesh mesh;
+  for (int r = 0; r <= rings; ++r) {
+    const double v = static_cast<double>(r) / rings;
+    const double radius = 0.05 + 0.03 * std::sin(3.0 * v) + 0.01 * v * v;
+    for (int i = 0; i < sides; ++i) {
+      const double a = 2 * M_PI * i / sides;
+      mesh.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a),
+                                 0.2 * v);
+    }
+  }
+  auto id = [&](int r, int i) { return r * sides + i % sides; };
+  for (int r = 0; r < rings; ++r) {
+    for (int i = 0; i < sides; ++i) {
+      mesh.triangles.emplace_back(id(r, i), id(r, i + 1), id(r + 1, i + 1));
+      mesh.triangles.emplace_back(id(r, i), id(r + 1, i + 1), id(r + 1, i));
+    }
+  }
+  // Fans close both ends.
+  const int bottom = mesh.num_vertices();
+  mesh.vertices.emplace_back(0, 0, 0);
+  const int top = mesh.num_vertices();
+  mesh.vertices.emplace_back(0, 0, 0.2);
+  for (int i = 0; i < sides; ++i) {
+    mesh.triangles.emplace_back(bottom, id(0, i + 1), id(0, i));
+    mesh.triangles.emplace_back(top, id(rings, i), id(rings, i + 1));
+  }
+  mesh.SetAllVisible();
+  return mesh;
+}
+
+// The tree-guided Compute against the scan of every triangle, the old
+// implementation, kept as ComputeByScan: random planes (half of them through
+// a mesh vertex, some axis-aligned through rows of vertices) on a fine
+// closed surface, an open tube, a welded-duplicates soup with part of it
+// unseen, and a random soup with non-manifold edges.
+TEST(CrossSectionTest, TreeGuidedCutEqualsTheScanOfEveryTriangle) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<TriangleMesh> meshes;
+  meshes.push_back(MakeRevolved(96, 80));
+  meshes.push_back(MakeTube(0.04, 40, {0.0, 0.01, 0.02, 0.05, 0.09}, false,
+                            false));
+  {
+    TriangleMesh soup = Unweld(MakeRevolved(24, 12));
+    for (std::size_t i = 0; i < soup.visible.size(); i += 3) {
+      soup.visible[i] = 0;
+    }
+    meshes.push_back(soup);
+  }
+  {
+    TriangleMesh random;
+    for (int i = 0; i < 60; ++i) {
+      random.vertices.emplace_back(0.05 * u(rng), 0.05 * u(rng),
+                                   0.05 * u(rng));
+    }
+    std::uniform_int_distribution<int> pick(0, 59);
+    for (int t = 0; t < 200; ++t) {
+      random.triangles.emplace_back(pick(rng), pick(rng), pick(rng));
+    }
+    random.SetAllVisible();
+    meshes.push_back(random);
+  }
+  int nonempty = 0, trials = 0;
+  for (const TriangleMesh& mesh : meshes) {
+    const CrossSectionMesh m(mesh);
+    std::uniform_int_distribution<int> vertex(0, mesh.num_vertices() - 1);
+    for (int trial = 0; trial < 200; ++trial, ++trials) {
+      SCOPED_TRACE("mesh of " + std::to_string(mesh.num_triangles()) +
+                   " triangles, trial " + std::to_string(trial));
+      Eigen::Vector3d x(u(rng), u(rng), u(rng));
+      Eigen::Vector3d z = x.cross(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      if (trial % 5 == 0) {  // Horizontal: through a whole ring of vertices.
+        x = Eigen::Vector3d::UnitX();
+        z = Eigen::Vector3d::UnitY();
+      }
+      const Eigen::Vector3d origin =
+          trial % 2 == 1 || trial % 5 == 0
+              ? mesh.vertices[vertex(rng)]
+              : Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng),
+                                0.1 + 0.15 * u(rng));
+      const SectionPlane plane = MakePlane(origin, x, z);
+      const CrossSection fast = m.Compute(plane);
+      ExpectIdentical(fast, m.ComputeByScan(plane));
+      if (!fast.polylines.empty()) ++nonempty;
+    }
+  }
+  EXPECT_GT(nonempty, trials / 2);  // Most planes do cut something.
+}
+
 }  // namespace
 }  // namespace tendril::planner
