@@ -11,8 +11,19 @@ SurfaceNormals::SurfaceNormals(const TriangleMesh& mesh_W,
   const int nv = mesh_W.num_vertices();
   // The cross-sections' welding, so both agree on which vertices are one.
   rep_ = WeldVertices(mesh_W.vertices, weld_tolerance);
-  triangles_.resize(nv);
   normals_.reserve(mesh_W.triangles.size());
+  // A triangle is listed once per welded corner (twice-welded corners of a
+  // degenerate one count once), in triangle order.
+  auto corners = [&](int t, auto&& visit) {
+    const Eigen::Vector3i& tri = mesh_W.triangles[t];
+    for (int c = 0; c < 3; ++c) {
+      const int r = rep_[tri[c]];
+      bool repeated = false;
+      for (int e = 0; e < c; ++e) repeated = repeated || rep_[tri[e]] == r;
+      if (!repeated) visit(r);
+    }
+  };
+  begin_.assign(nv + 1, 0);
   for (int t = 0; t < mesh_W.num_triangles(); ++t) {
     const Eigen::Vector3i& tri = mesh_W.triangles[t];
     const Eigen::Vector3d n =
@@ -21,10 +32,13 @@ SurfaceNormals::SurfaceNormals(const TriangleMesh& mesh_W,
     const double len = n.norm();
     normals_.push_back(len > 0.0 ? Eigen::Vector3d(n / len)
                                  : Eigen::Vector3d::Zero());
-    for (int c = 0; c < 3; ++c) {
-      std::vector<int>& list = triangles_[rep_[tri[c]]];
-      if (list.empty() || list.back() != t) list.push_back(t);
-    }
+    corners(t, [&](int r) { ++begin_[r + 1]; });
+  }
+  for (int v = 0; v < nv; ++v) begin_[v + 1] += begin_[v];
+  triangles_.resize(begin_[nv]);
+  std::vector<int> fill(begin_.begin(), begin_.end() - 1);
+  for (int t = 0; t < mesh_W.num_triangles(); ++t) {
+    corners(t, [&](int r) { triangles_[fill[r]++] = t; });
   }
 }
 
@@ -34,12 +48,15 @@ Eigen::Vector3d SurfaceNormals::Normal(int a, int b,
       b >= static_cast<int>(rep_.size())) {
     return toward;
   }
-  const std::vector<int>& ta = triangles_[rep_[a]];
-  const std::vector<int>& tb = triangles_[rep_[b]];
+  const int* ta = triangles_.data() + begin_[rep_[a]];
+  const int* ta_end = triangles_.data() + begin_[rep_[a] + 1];
+  const int* tb = triangles_.data() + begin_[rep_[b]];
+  const int* tb_end = triangles_.data() + begin_[rep_[b] + 1];
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int t : ta) {
+  for (const int* it = ta; it != ta_end; ++it) {
+    const int t = *it;
     // On an edge only the triangles holding both ends count.
-    if (rep_[a] != rep_[b] && std::find(tb.begin(), tb.end(), t) == tb.end()) {
+    if (rep_[a] != rep_[b] && std::find(tb, tb_end, t) == tb_end) {
       continue;
     }
     const Eigen::Vector3d& n = normals_[t];

@@ -296,6 +296,8 @@ class GraspRun {
     request.repair_tries = options_.repair_tries;
     request.aim_gap = options_.aim_gap;
     request.motion_resolution = options_.motion_resolution;
+    request.candidate_spacing =
+        options_.candidate_spacing_steps * options_.step.length;
     std::mt19937_64 rng(options_.seed);
     double time_since_knot = 0.0;
     while (!stopped_) {

@@ -29,7 +29,9 @@ class SurfaceNormals {
 
  private:
   std::vector<int> rep_;                     // Vertex id → welded id.
-  std::vector<std::vector<int>> triangles_;  // Welded id → triangles.
+  // Welded id → its triangles (CSR: triangles_[begin_[v], begin_[v + 1])).
+  std::vector<int> begin_;
+  std::vector<int> triangles_;
   std::vector<Eigen::Vector3d> normals_;     // Per triangle, unit or zero.
 };
 
