@@ -312,12 +312,13 @@ void CrossSectionMesh::BuildTree() {
   std::vector<Eigen::Vector3f> centroid(nt);
   for (int t = 0; t < nt; ++t) {
     const Eigen::Vector3i& tv = tri_vertices_[t];
-    centroid[t] = ((positions_[tv[0]] + positions_[tv[1]] + positions_[tv[2]]) /
-                   3.0)
-                      .cast<float>();
+    centroid[t] =
+        ((positions_[tv[0]] + positions_[tv[1]] + positions_[tv[2]]) / 3.0)
+            .cast<float>();
   }
   tree_.reserve(2 * (nt / kTreeLeafSize + 1));
-  tree_.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, nt, -1});
+  tree_.push_back(
+      {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, nt, -1});
   std::vector<int> pending = {0};
   while (!pending.empty()) {
     const int ni = pending.back();
@@ -342,8 +343,8 @@ void CrossSectionMesh::BuildTree() {
                      });
     const int left = static_cast<int>(tree_.size());
     tree_[ni].left = left;
-    tree_.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), begin,
-                     mid, -1});
+    tree_.push_back(
+        {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), begin, mid, -1});
     tree_.push_back(
         {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), mid, end, -1});
     pending.push_back(left + 1);

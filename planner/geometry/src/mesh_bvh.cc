@@ -227,8 +227,8 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
     if (leaf && pi < static_cast<int>(record_of_piece.size()) &&
         record_of_piece[pi] >= 0) {
       // A relative margin far above rounding keeps exact ties in reach.
-      reach = std::min(
-          reach, (*records)[record_of_piece[pi]].distance * (1.0 + 1e-9));
+      reach = std::min(reach,
+                       (*records)[record_of_piece[pi]].distance * (1.0 + 1e-9));
     }
     if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
     if (reach < r_out && node.child >= 0) {

@@ -1055,8 +1055,8 @@ TEST(CrossSectionTest, TreeGuidedCutEqualsTheScanOfEveryTriangle) {
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<TriangleMesh> meshes;
   meshes.push_back(MakeRevolved(96, 80));
-  meshes.push_back(MakeTube(0.04, 40, {0.0, 0.01, 0.02, 0.05, 0.09}, false,
-                            false));
+  meshes.push_back(
+      MakeTube(0.04, 40, {0.0, 0.01, 0.02, 0.05, 0.09}, false, false));
   {
     TriangleMesh soup = Unweld(MakeRevolved(24, 12));
     for (std::size_t i = 0; i < soup.visible.size(); i += 3) {
@@ -1067,8 +1067,7 @@ TEST(CrossSectionTest, TreeGuidedCutEqualsTheScanOfEveryTriangle) {
   {
     TriangleMesh random;
     for (int i = 0; i < 60; ++i) {
-      random.vertices.emplace_back(0.05 * u(rng), 0.05 * u(rng),
-                                   0.05 * u(rng));
+      random.vertices.emplace_back(0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng));
     }
     std::uniform_int_distribution<int> pick(0, 59);
     for (int t = 0; t < 200; ++t) {

@@ -58,7 +58,7 @@ TEST(VertexWelderTest, AgreesWithBruteForceOnRandomClusters) {
 // a neighbour: still exactly the definition.
 TEST(VertexWelderTest, AgreesWithBruteForceOnRepeatsAndCellBorders) {
   std::mt19937_64 rng(11);
-  std::uniform_int_distribution<int> grid(-6, 6);   // Test data only.
+  std::uniform_int_distribution<int> grid(-6, 6);  // Test data only.
   std::uniform_int_distribution<int> jitter(-3, 3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (double tol : {1e-4, 1e-3, 0.37}) {
@@ -74,7 +74,7 @@ TEST(VertexWelderTest, AgreesWithBruteForceOnRepeatsAndCellBorders) {
       p.push_back(q);
       if (c % 2 == 0) p.push_back(q);  // An exact repeat, right away ...
     }
-    for (int c = 0; c < 200; ++c) {   // ... and later ones, out of order.
+    for (int c = 0; c < 200; ++c) {  // ... and later ones, out of order.
       p.push_back(p[std::uniform_int_distribution<int>(
           0, static_cast<int>(p.size()) - 1)(rng)]);
     }

@@ -194,7 +194,7 @@ class FeasibilityChecker {
     double radius = 0.0;                                     // Cylinder.
     double half_length = 0.0;                                // Cylinder.
     std::shared_ptr<const MeshBvh> mesh;                     // Mesh.
-    std::shared_ptr<fcl::CollisionGeometryd> geometry;  // All but kMesh.
+    std::shared_ptr<fcl::CollisionGeometryd> geometry;       // All but kMesh.
     Eigen::AlignedBox3d bounds_W;
   };
 
