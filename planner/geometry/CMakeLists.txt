@@ -14,6 +14,9 @@ if(TENDRIL_BUILD_TESTS)
   # ArcCover has its own unit test, through the private header.
   target_include_directories(arc_cover_test PRIVATE
                              ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  # So does MeshBvh (its bounded contact search against the exhaustive one).
+  target_include_directories(mesh_bvh_test PRIVATE
+                             ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()
 if(TENDRIL_BUILD_BENCHMARKS)
   tendril_add_benchmarks(tendril_geometry ${CMAKE_CURRENT_SOURCE_DIR}/bench)

@@ -204,7 +204,8 @@ PieceHit MeshBvh::FindWithin(ArcCover* cover, const std::vector<int>& tops,
 void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
                           double radius, double leaf_sagitta,
                           double leaf_length, MeshBvhScratch* scratch,
-                          std::vector<NearRecord>* records) const {
+                          std::vector<NearRecord>* records,
+                          bool branch_and_bound) const {
   auto& stack = scratch->stack;
   auto& record_of_piece = scratch->record_of_piece;
   stack.clear();
@@ -224,22 +225,27 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
     // the nearest found so far holds nothing it would keep (branch and
     // bound: the same record, without visiting every triangle in reach).
     double reach = r_out;
-    if (leaf && pi < static_cast<int>(record_of_piece.size()) &&
+    if (branch_and_bound && leaf &&
+        pi < static_cast<int>(record_of_piece.size()) &&
         record_of_piece[pi] >= 0) {
       // A relative margin far above rounding keeps exact ties in reach.
       reach = std::min(reach,
                        (*records)[record_of_piece[pi]].distance * (1.0 + 1e-9));
     }
     if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
-    if (reach < r_out && node.child >= 0) {
+    if (branch_and_bound && leaf && node.child >= 0) {
       // The exact chord–OBB distance bounds every triangle below the node;
       // on a smooth surface it prunes the many nodes beside the nearest
-      // point that the separating axes cannot.
+      // point (or, before any is found, just out of reach) that the
+      // separating axes cannot. Only for leaf pieces: a piece that may
+      // still split must reach every node its children would (they test
+      // with their own, smaller radius).
       const Eigen::Vector3d a =
           node.R_WB.transpose() * (piece.p0_W - node.center_W);
       const Eigen::Vector3d b =
           node.R_WB.transpose() * (piece.p1_W - node.center_W);
-      if (SegmentBoxClosest(a, b, node.half_extents).distance > reach) {
+      const double beyond = reach < r_out ? reach : r_out * (1.0 + 1e-9);
+      if (SegmentBoxClosest(a, b, node.half_extents).distance > beyond) {
         continue;
       }
     }
@@ -275,7 +281,7 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
       const int c = cover->Split(pi);
       stack.emplace_back(c + 1, ni);
       stack.emplace_back(c, ni);
-    } else if (leaf) {
+    } else if (branch_and_bound && leaf) {
       // Nearer child (by centre distance less radius) first, so the bound
       // tightens early.
       const Eigen::Vector3d mid = 0.5 * (piece.p0_W + piece.p1_W);

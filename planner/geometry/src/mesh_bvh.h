@@ -81,10 +81,13 @@ class MeshBvh {
   /// piece visits the hierarchy nearest child first and skips nodes farther
   /// than its nearest triangle so far (branch and bound), so its cost grows
   /// with the tree's depth, not with the triangles in reach.
+  /// branch_and_bound = false visits every node in reach, in the
+  /// hierarchy's order (the reference the bounded search is tested against;
+  /// same records).
   void CollectNear(ArcCover* cover, const std::vector<int>& tops, double radius,
                    double leaf_sagitta, double leaf_length,
-                   MeshBvhScratch* scratch,
-                   std::vector<NearRecord>* records) const;
+                   MeshBvhScratch* scratch, std::vector<NearRecord>* records,
+                   bool branch_and_bound = true) const;
 
   /// The point of triangle `index` nearest to p_W.
   Eigen::Vector3d ClosestPointOnTriangle(int index,

@@ -1,0 +1,135 @@
+#include "mesh_bvh.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <tuple>
+
+#include "arc_cover.h"
+
+namespace tendril::planner {
+namespace {
+
+// A closed surface of revolution (bottle-like profile), `sides` × `rings`
+// quads split in two, with fans at both ends.
+TriangleMesh MakeRevolved(int sides, int rings) {
+  TriangleMesh mesh;
+  for (int r = 0; r <= rings; ++r) {
+    const double v = static_cast<double>(r) / rings;
+    const double radius = 0.05 + 0.03 * std::sin(3.0 * v) + 0.01 * v * v;
+    for (int i = 0; i < sides; ++i) {
+      const double a = 2 * M_PI * i / sides;
+      mesh.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a),
+                                 0.2 * v);
+    }
+  }
+  auto id = [&](int r, int i) { return r * sides + i % sides; };
+  for (int r = 0; r < rings; ++r) {
+    for (int i = 0; i < sides; ++i) {
+      mesh.triangles.emplace_back(id(r, i), id(r, i + 1), id(r + 1, i + 1));
+      mesh.triangles.emplace_back(id(r, i), id(r + 1, i + 1), id(r + 1, i));
+    }
+  }
+  const int bottom = mesh.num_vertices();
+  mesh.vertices.emplace_back(0, 0, 0);
+  const int top = mesh.num_vertices();
+  mesh.vertices.emplace_back(0, 0, 0.2);
+  for (int i = 0; i < sides; ++i) {
+    mesh.triangles.emplace_back(bottom, id(0, i + 1), id(0, i));
+    mesh.triangles.emplace_back(top, id(rings, i), id(rings, i + 1));
+  }
+  mesh.SetAllVisible();
+  return mesh;
+}
+
+// Records keyed by their piece's arc-length interval (piece ids depend on
+// the order pieces were split in).
+std::vector<
+    std::tuple<double, double, int, double, Eigen::Vector3d, Eigen::Vector3d>>
+Keyed(const ArcCover& cover, const std::vector<MeshBvh::NearRecord>& records) {
+  std::vector<
+      std::tuple<double, double, int, double, Eigen::Vector3d, Eigen::Vector3d>>
+      out;
+  for (const MeshBvh::NearRecord& r : records) {
+    const ArcCover::Piece& p = cover.piece(r.piece);
+    out.emplace_back(p.t0, p.t1, r.triangle, r.distance, r.p_W, r.q_W);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return std::tie(std::get<0>(a), std::get<1>(a)) <
+           std::tie(std::get<0>(b), std::get<1>(b));
+  });
+  return out;
+}
+
+// The bounded search (nearer child first, nodes beyond the nearest triangle
+// so far or beyond reach skipped) lists the same leaf pieces with the same
+// nearest triangle, distance and points as the visit of every node in
+// reach: random arcs wrapped around and along a fine and a coarse surface,
+// where many triangles are nearly as near as the nearest (and, on the
+// flat end fans and along shared edges, exactly as near).
+TEST(MeshBvhTest, BoundedContactSearchEqualsTheExhaustiveOne) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);  // Test data only.
+  int records = 0, arcs_with_records = 0;
+  for (const auto& [sides, rings] : {std::pair{160, 120}, std::pair{12, 8}}) {
+    const MeshBvh bvh(MakeRevolved(sides, rings));
+    MeshBvhScratch scratch;
+    for (int trial = 0; trial < 150; ++trial) {
+      SCOPED_TRACE("mesh " + std::to_string(sides) + "x" +
+                   std::to_string(rings) + ", trial " + std::to_string(trial));
+      // A start point just outside the surface's radius range, a tangent
+      // mostly around or along it, a curl of up to 25 /m.
+      const double angle = M_PI * u(rng);
+      const double height = 0.1 + 0.12 * u(rng);
+      const double out = 0.07 + 0.03 * u(rng);
+      Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+      const Eigen::Vector3d p(out * std::cos(angle), out * std::sin(angle),
+                              height);
+      Eigen::Vector3d z =
+          Eigen::Vector3d(-std::sin(angle), std::cos(angle), 0.0) +
+          0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      z.normalize();
+      // x (the curl direction) points roughly toward the axis.
+      Eigen::Vector3d x = -p;
+      x.z() = 0.0;
+      x = (x - x.dot(z) * z).normalized();
+      X_WS.linear().col(0) = x;
+      X_WS.linear().col(1) = z.cross(x);
+      X_WS.linear().col(2) = z;
+      X_WS.translation() = p;
+      const double curvature = 12.5 * (1.0 + u(rng));
+      const double length = 0.15 + 0.1 * u(rng);
+      const double radius = 0.01 + 0.008 * u(rng);
+
+      ArcCover bounded, exhaustive;
+      bounded.Reset(X_WS, curvature, length, 0.3 * length);
+      exhaustive.Reset(X_WS, curvature, length, 0.3 * length);
+      std::vector<MeshBvh::NearRecord> a, b;
+      bvh.CollectNear(&bounded, bounded.all_tops(), radius, 5e-5, 0.005,
+                      &scratch, &a, true);
+      bvh.CollectNear(&exhaustive, exhaustive.all_tops(), radius, 5e-5, 0.005,
+                      &scratch, &b, false);
+      const auto ka = Keyed(bounded, a);
+      const auto kb = Keyed(exhaustive, b);
+      ASSERT_EQ(ka.size(), kb.size());
+      for (std::size_t i = 0; i < ka.size(); ++i) {
+        EXPECT_EQ(std::get<0>(ka[i]), std::get<0>(kb[i]));
+        EXPECT_EQ(std::get<1>(ka[i]), std::get<1>(kb[i]));
+        EXPECT_EQ(std::get<2>(ka[i]), std::get<2>(kb[i])) << "record " << i;
+        EXPECT_EQ(std::get<3>(ka[i]), std::get<3>(kb[i]));
+        EXPECT_EQ(std::get<4>(ka[i]), std::get<4>(kb[i]));
+        EXPECT_EQ(std::get<5>(ka[i]), std::get<5>(kb[i]));
+      }
+      records += static_cast<int>(ka.size());
+      if (!ka.empty()) ++arcs_with_records;
+    }
+  }
+  // The arcs do come near the surfaces, over many leaf pieces.
+  EXPECT_GT(arcs_with_records, 100);
+  EXPECT_GT(records, 2000);
+}
+
+}  // namespace
+}  // namespace tendril::planner
