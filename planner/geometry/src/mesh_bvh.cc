@@ -233,18 +233,21 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
                        (*records)[record_of_piece[pi]].distance * (1.0 + 1e-9));
     }
     if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
-    if (branch_and_bound && leaf && node.child >= 0) {
+    if (branch_and_bound && node.child >= 0) {
       // The exact chord–OBB distance bounds every triangle below the node;
       // on a smooth surface it prunes the many nodes beside the nearest
       // point (or, before any is found, just out of reach) that the
-      // separating axes cannot. Only for leaf pieces: a piece that may
-      // still split must reach every node its children would (they test
-      // with their own, smaller radius).
+      // separating axes cannot. A piece that may still split must keep
+      // every node where a piece of its sub-arc could find a triangle: such
+      // a piece (sagitta h_c ≤ h) records only triangles within r + h_c of
+      // its chord, so within r + 2h_c of the arc and r + 3h of this chord.
       const Eigen::Vector3d a =
           node.R_WB.transpose() * (piece.p0_W - node.center_W);
       const Eigen::Vector3d b =
           node.R_WB.transpose() * (piece.p1_W - node.center_W);
-      const double beyond = reach < r_out ? reach : r_out * (1.0 + 1e-9);
+      const double beyond = !leaf           ? (radius + 3.0 * h) * (1.0 + 1e-9)
+                            : reach < r_out ? reach
+                                            : r_out * (1.0 + 1e-9);
       if (SegmentBoxClosest(a, b, node.half_extents).distance > beyond) {
         continue;
       }
