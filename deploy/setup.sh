@@ -20,6 +20,7 @@ PACKAGES=(
   fastddsgen libfastrtps-dev libfastcdr-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
+  libzstd-dev liblz4-dev
 )
 
 missing=()

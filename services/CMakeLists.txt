@@ -1,5 +1,6 @@
 add_subdirectory(codec)
 add_subdirectory(common)
+add_subdirectory(mcap)
 add_subdirectory(cli)
 add_subdirectory(executor)
 add_subdirectory(perception)

@@ -1,0 +1,368 @@
+#include "tendril/mcap/mcap_reader.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <set>
+
+#include "byte_reader.h"
+#include "compression.h"
+#include "mapped_file.h"
+#include "record_parser.h"
+#include "tendril/mcap/crc32.h"
+#include "tendril/mcap/mcap_error.h"
+
+namespace tendril::mcap {
+
+using internal::ByteReader;
+using internal::FrameRecord;
+using internal::RecordSpan;
+
+namespace {
+
+std::string Hex(std::uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "0x%08X", v);
+  return buf;
+}
+
+}  // namespace
+
+McapReader McapReader::Open(const std::string& path,
+                            McapReaderOptions options) {
+  auto file = internal::MappedFile::Open(path);
+  McapReader reader;
+  reader.options_ = options;
+  reader.bytes_ = file->bytes();
+  reader.owner_ = file;
+  reader.Scan();
+  return reader;
+}
+
+McapReader McapReader::FromBytes(std::vector<std::uint8_t> bytes,
+                                 McapReaderOptions options) {
+  auto owned = std::make_shared<std::vector<std::uint8_t>>(std::move(bytes));
+  McapReader reader;
+  reader.options_ = options;
+  reader.bytes_ = std::span<const std::uint8_t>(owned->data(), owned->size());
+  reader.owner_ = owned;
+  reader.Scan();
+  return reader;
+}
+
+void McapReader::AddSchema(const Schema& s, std::uint64_t offset) {
+  if (s.id == 0) return;  // invalid per the specification; ignored
+  auto [it, inserted] = schemas_.emplace(s.id, s);
+  if (!inserted && !(it->second == s)) {
+    throw McapError(offset, "schema " + std::to_string(s.id) +
+                                " redefined differently ('" + s.name +
+                                "' after '" + it->second.name + "')");
+  }
+}
+
+void McapReader::AddChannel(const Channel& c, std::uint64_t offset) {
+  if (c.schema_id != 0 && schemas_.count(c.schema_id) == 0) {
+    throw McapError(offset, "channel " + std::to_string(c.id) + " (" + c.topic +
+                                ") refers to schema " +
+                                std::to_string(c.schema_id) +
+                                ", which is not defined before it");
+  }
+  auto [it, inserted] = channels_.emplace(c.id, c);
+  if (!inserted && !(it->second == c)) {
+    throw McapError(offset, "channel " + std::to_string(c.id) +
+                                " redefined differently ('" + c.topic +
+                                "' after '" + it->second.topic + "')");
+  }
+}
+
+void McapReader::ScanChunk(std::uint64_t chunk_offset,
+                           std::uint32_t chunk_number,
+                           std::span<const std::uint8_t> records) {
+  std::uint64_t pos = 0;
+  try {
+    while (pos < records.size()) {
+      const RecordSpan rec = FrameRecord(records, pos, 0, "chunk records");
+      const std::string name = internal::OpcodeName(rec.opcode);
+      ByteReader r(rec.content, rec.offset + 9, name.c_str());
+      switch (static_cast<Opcode>(rec.opcode)) {
+        case Opcode::kSchema:
+          AddSchema(internal::ParseSchema(r), rec.offset);
+          break;
+        case Opcode::kChannel:
+          AddChannel(internal::ParseChannel(r), rec.offset);
+          break;
+        case Opcode::kMessage: {
+          const MessageView m = internal::ParseMessage(r);
+          if (channels_.count(m.channel_id) == 0) {
+            throw McapError(rec.offset, "message on channel " +
+                                            std::to_string(m.channel_id) +
+                                            ", which is not defined before it");
+          }
+          messages_.push_back(
+              {m.log_time, chunk_number, rec.offset, m.channel_id});
+          break;
+        }
+        default:
+          break;  // Other and unknown records inside chunks are skipped.
+      }
+      pos += rec.total_length();
+    }
+  } catch (const McapError& e) {
+    throw McapError(
+        chunk_offset,
+        std::string("in the chunk's decompressed records, ") + e.what());
+  }
+}
+
+void McapReader::Scan() {
+  const std::uint64_t size = bytes_.size();
+  if (size < 8 ||
+      !std::equal(std::begin(kMagic), std::end(kMagic), bytes_.begin())) {
+    throw McapError(0, size < 8 ? "truncated: shorter than the MCAP magic"
+                                : "not an MCAP file (bad magic)");
+  }
+  std::uint64_t pos = 8;
+  {
+    const RecordSpan rec = FrameRecord(bytes_, pos, 0, "the file");
+    if (rec.opcode != static_cast<std::uint8_t>(Opcode::kHeader)) {
+      throw McapError(pos, "expected the Header record, found " +
+                               internal::OpcodeName(rec.opcode));
+    }
+    header_ = internal::ParseHeader(ByteReader(rec.content, pos + 9, "Header"));
+    pos += rec.total_length();
+  }
+  internal::Decompressor decompressor;
+  std::vector<std::uint8_t> buffer;
+  std::set<std::uint64_t> chunk_offsets;
+  while (true) {
+    if (pos == size) {
+      if (!options_.require_footer) break;
+      throw McapError(pos,
+                      "truncated: file ends without a Data End or "
+                      "Footer record");
+    }
+    const RecordSpan rec = FrameRecord(bytes_, pos, 0, "the file");
+    const std::string name = internal::OpcodeName(rec.opcode);
+    ByteReader r(rec.content, pos + 9, name.c_str());
+    const auto op = static_cast<Opcode>(rec.opcode);
+    if (op == Opcode::kDataEnd) {
+      const std::uint32_t stored = r.U32();
+      if (options_.validate_crcs && stored != 0) {
+        const std::uint32_t computed = ComputeCrc32(bytes_.data(), pos);
+        if (computed != stored) {
+          throw McapError(pos, "data section CRC mismatch (Data End says " +
+                                   Hex(stored) + ", bytes give " +
+                                   Hex(computed) + ")");
+        }
+      }
+      ScanSummary(pos + rec.total_length(), pos);
+      break;
+    }
+    if (op == Opcode::kFooter) {
+      ScanSummary(pos, pos);
+      break;
+    }
+    switch (op) {
+      case Opcode::kHeader:
+        throw McapError(pos, "a second Header record");
+      case Opcode::kSchema:
+        AddSchema(internal::ParseSchema(r), pos);
+        break;
+      case Opcode::kChannel:
+        AddChannel(internal::ParseChannel(r), pos);
+        break;
+      case Opcode::kMessage: {
+        const MessageView m = internal::ParseMessage(r);
+        if (channels_.count(m.channel_id) == 0) {
+          throw McapError(pos, "message on channel " +
+                                   std::to_string(m.channel_id) +
+                                   ", which is not defined before it");
+        }
+        messages_.push_back({m.log_time, kNoChunk, pos, m.channel_id});
+        break;
+      }
+      case Opcode::kChunk: {
+        const internal::ChunkRecord c = internal::ParseChunk(r);
+        decompressor.Decompress(c.compression, c.records, c.uncompressed_size,
+                                pos, &buffer);
+        if (options_.validate_crcs && c.uncompressed_crc != 0) {
+          const std::uint32_t computed =
+              ComputeCrc32(buffer.data(), buffer.size());
+          if (computed != c.uncompressed_crc) {
+            throw McapError(pos, "chunk CRC mismatch (chunk says " +
+                                     Hex(c.uncompressed_crc) +
+                                     ", decompressed records give " +
+                                     Hex(computed) + ")");
+          }
+        }
+        const auto number = static_cast<std::uint32_t>(chunks_.size());
+        chunks_.push_back({pos, c.compression, c.records, c.uncompressed_size});
+        chunk_offsets.insert(pos);
+        ScanChunk(pos, number, buffer);
+        break;
+      }
+      case Opcode::kMetadata:
+        metadata_.push_back(internal::ParseMetadata(r));
+        break;
+      case Opcode::kAttachment: {
+        r.U64();
+        r.U64();
+        r.String("name");
+        r.String("media_type");
+        const std::uint64_t n = r.U64();
+        r.Bytes(n, "data");
+        const std::uint64_t crc_covers = r.offset() - (pos + 9);
+        const std::uint32_t stored = r.U32();
+        if (options_.validate_crcs && stored != 0) {
+          const std::uint32_t computed =
+              ComputeCrc32(rec.content.data(), crc_covers);
+          if (computed != stored) {
+            throw McapError(pos, "attachment CRC mismatch (record says " +
+                                     Hex(stored) + ", bytes give " +
+                                     Hex(computed) + ")");
+          }
+        }
+        ++statistics_.attachment_count;
+        break;
+      }
+      default:
+        break;  // Indexes are rebuilt from the records; unknown: skipped.
+    }
+    pos += rec.total_length();
+  }
+
+  // Statistics of what was read.
+  statistics_.message_count = messages_.size();
+  statistics_.schema_count = static_cast<std::uint16_t>(schemas_.size());
+  statistics_.channel_count = static_cast<std::uint32_t>(channels_.size());
+  statistics_.metadata_count = static_cast<std::uint32_t>(metadata_.size());
+  statistics_.chunk_count = static_cast<std::uint32_t>(chunks_.size());
+  for (const auto& [id, c] : channels_) statistics_.channel_message_counts[id];
+  for (std::size_t i = 0; i < messages_.size(); ++i) {
+    const MessageRef& m = messages_[i];
+    if (i == 0 || m.log_time < statistics_.message_start_time) {
+      statistics_.message_start_time = m.log_time;
+    }
+    if (i == 0 || m.log_time > statistics_.message_end_time) {
+      statistics_.message_end_time = m.log_time;
+    }
+    ++statistics_.channel_message_counts[m.channel_id];
+  }
+  std::stable_sort(messages_.begin(), messages_.end(),
+                   [](const MessageRef& a, const MessageRef& b) {
+                     return a.log_time < b.log_time;
+                   });
+  for (const ChunkIndex& ci : chunk_indexes_) {
+    if (chunk_offsets.count(ci.chunk_start_offset) == 0) {
+      throw McapError(ci.chunk_start_offset,
+                      "a Chunk Index points here, but no chunk starts here");
+    }
+  }
+}
+
+void McapReader::ScanSummary(std::uint64_t pos, std::uint64_t data_end_offset) {
+  const std::uint64_t size = bytes_.size();
+  const std::uint64_t summary_begin = pos;
+  // First frame every record up to the Footer and check the Footer, the
+  // trailing magic and the summary CRC, so a damaged summary is reported
+  // as such before its records are interpreted.
+  std::vector<RecordSpan> records;
+  while (true) {
+    if (pos == size) {
+      if (!options_.require_footer) break;
+      throw McapError(pos, "truncated: file ends without a Footer record");
+    }
+    const RecordSpan rec = FrameRecord(bytes_, pos, 0, "the file");
+    if (rec.opcode != static_cast<std::uint8_t>(Opcode::kFooter)) {
+      records.push_back(rec);
+      pos += rec.total_length();
+      continue;
+    }
+    const internal::FooterRecord f =
+        internal::ParseFooter(ByteReader(rec.content, pos + 9, "Footer"));
+    const std::uint64_t end = pos + rec.total_length();
+    if (size - end < 8) {
+      throw McapError(end, "truncated: the trailing magic is missing");
+    }
+    if (size - end > 8 || !std::equal(std::begin(kMagic), std::end(kMagic),
+                                      bytes_.begin() + end)) {
+      throw McapError(end, size - end > 8 ? "bytes after the trailing magic"
+                                          : "bad trailing magic");
+    }
+    if (f.summary_start != 0 &&
+        (f.summary_start < data_end_offset || f.summary_start > pos)) {
+      throw McapError(pos, "Footer's summary_start " +
+                               std::to_string(f.summary_start) +
+                               " is outside the summary section");
+    }
+    if (options_.validate_crcs && f.summary_crc != 0 && f.summary_start != 0) {
+      // From the summary start through the footer's summary_offset_start.
+      const std::uint64_t covered_end = pos + 9 + 16;
+      const std::uint32_t computed = ComputeCrc32(
+          bytes_.data() + f.summary_start, covered_end - f.summary_start);
+      if (computed != f.summary_crc) {
+        throw McapError(pos, "summary CRC mismatch (Footer says " +
+                                 Hex(f.summary_crc) + ", bytes give " +
+                                 Hex(computed) + ")");
+      }
+    }
+    break;
+  }
+  has_summary_ = pos > summary_begin;
+  for (const RecordSpan& rec : records) {
+    const std::string name = internal::OpcodeName(rec.opcode);
+    ByteReader r(rec.content, rec.offset + 9, name.c_str());
+    switch (static_cast<Opcode>(rec.opcode)) {
+      case Opcode::kSchema:
+        AddSchema(internal::ParseSchema(r), rec.offset);
+        break;
+      case Opcode::kChannel:
+        AddChannel(internal::ParseChannel(r), rec.offset);
+        break;
+      case Opcode::kStatistics:
+        stored_statistics_ = internal::ParseStatistics(r);
+        break;
+      case Opcode::kChunkIndex:
+        chunk_indexes_.push_back(internal::ParseChunkIndex(r));
+        break;
+      case Opcode::kMessage:
+      case Opcode::kChunk:
+        throw McapError(rec.offset, name + " record in the summary section");
+      default:
+        break;  // Other indexes, offsets and unknown records: skipped.
+    }
+  }
+}
+
+void McapReader::ForEachMessage(
+    const std::function<void(const MessageView&)>& visit) const {
+  internal::Decompressor decompressor;
+  // A few decompressed chunks, most recently used first: chunks whose log
+  // times overlap are visited alternately.
+  constexpr std::size_t kCacheSize = 4;
+  std::vector<std::pair<std::uint32_t, std::vector<std::uint8_t>>> cache;
+  for (const MessageRef& ref : messages_) {
+    std::span<const std::uint8_t> source = bytes_;
+    if (ref.chunk != kNoChunk) {
+      auto it = std::find_if(cache.begin(), cache.end(), [&](const auto& e) {
+        return e.first == ref.chunk;
+      });
+      if (it == cache.end()) {
+        if (cache.size() == kCacheSize) cache.pop_back();
+        cache.emplace(cache.begin(), ref.chunk, std::vector<std::uint8_t>());
+        const ChunkRef& c = chunks_[ref.chunk];
+        decompressor.Decompress(c.compression, c.compressed,
+                                c.uncompressed_size, c.offset,
+                                &cache.front().second);
+      } else if (it != cache.begin()) {
+        std::rotate(cache.begin(), it, it + 1);
+      }
+      source = cache.front().second;
+    }
+    const RecordSpan rec = FrameRecord(source, ref.offset, 0, "the records");
+    visit(internal::ParseMessage(ByteReader(rec.content, 0, "Message")));
+  }
+}
+
+}  // namespace tendril::mcap
