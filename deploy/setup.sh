@@ -50,4 +50,13 @@ if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
   cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE"
 fi
 cmake --build "$BUILD_DIR" -j"$JOBS"
+# The MCAP conformance test's npm packages (pinned by package-lock.json) go
+# into the build tree; without npm or a registry the test skips.
+JS_DIR=$BUILD_DIR/tests/mcap/js
+if command -v npm >/dev/null && [ ! -d "$JS_DIR/node_modules/@mcap/core" ]; then
+  mkdir -p "$JS_DIR"
+  cp "$ROOT/tests/mcap/package.json" "$ROOT/tests/mcap/package-lock.json" "$JS_DIR/"
+  (cd "$JS_DIR" && npm ci --no-audit --no-fund --loglevel=error) ||
+    echo "setup: npm ci failed; the MCAP conformance test will skip"
+fi
 echo "setup: built in $BUILD_DIR"

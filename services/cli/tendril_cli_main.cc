@@ -6,6 +6,7 @@
 //   tendril-cli request SCENE [--strategy S] [--seed N] [--plan-id N]
 //                             [--wait] [--timeout S]
 //   tendril-cli control hold|resume|abort [--timeout S]
+//   tendril-cli mcap info FILE | mcap recover FILE [--out F]
 //
 // Common options: --local (keep traffic on this machine), --domain N.
 
@@ -21,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_commands.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/msg/ArmPubSubTypes.h"
@@ -50,6 +52,9 @@ commands:
   control hold|resume|abort [--timeout S]
                              command the executor (waits S s, default
                              30, for it to match)
+  mcap info FILE             topics, types, counts, duration and rates
+  mcap recover FILE [--out F]
+                             rebuild a valid file from every complete chunk
 
 options: --local (traffic stays on this machine), --domain N
 )";
@@ -403,6 +408,12 @@ int main(int argc, char** argv) {
     if (command == "echo") return EchoCommand(argc, argv);
     if (command == "request") return Request(argc, argv);
     if (command == "control") return Control(argc, argv);
+    if (command == "mcap") {
+      const std::string sub = argc >= 3 ? argv[2] : "";
+      if (sub == "info") return cli::McapInfoCommand(argc, argv);
+      if (sub == "recover") return cli::McapRecoverCommand(argc, argv);
+      return Fail("mcap takes info or recover (see --help)");
+    }
   } catch (const std::exception& e) {
     return Fail(e.what());
   }

@@ -1,0 +1,17 @@
+# MCAP conformance: our files read by the MCAP project's own JS reader, and
+# files its JS writer made read by ours. npm installs the pinned packages
+# (package-lock.json) into the build tree on first run; without node/npm
+# the test is skipped.
+add_executable(mcap_conformance_writer mcap_conformance_writer.cc)
+target_link_libraries(mcap_conformance_writer PRIVATE tendril_mcap tendril_options)
+add_executable(mcap_dump mcap_dump.cc)
+target_link_libraries(mcap_dump PRIVATE tendril_mcap tendril_options)
+
+if(TENDRIL_BUILD_TESTS)
+  add_test(NAME mcap_conformance
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/conformance_test.sh
+                   ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE:tendril-cli>)
+  set_tests_properties(mcap_conformance PROPERTIES SKIP_RETURN_CODE 77
+                       TIMEOUT 300 LABELS "conformance")
+endif()

@@ -1,0 +1,216 @@
+// MCAP conformance against the MCAP project's own TypeScript library.
+//
+//   node conformance.mjs check FILE...      validate files Tendril wrote
+//   node conformance.mjs write DIR          write reference files with
+//                                           @mcap/core and the expected
+//                                           reading of each (DIR/NAME.txt)
+//
+// check: every chunk CRC (McapStreamReader), the summary CRC
+// (McapIndexedReader), the data section CRC (computed here), Statistics
+// equal to what is read, and every message decodes with its channel's
+// ros2msg schema (rosmsg2-serialization) and re-encodes to the same bytes.
+// Exit 0 on success, 1 with a message naming file and problem.
+
+import { crc32 } from "@foxglove/crc";
+import { McapIndexedReader, McapStreamReader, McapWriter } from "@mcap/core";
+import { FileHandleReadable } from "@mcap/nodejs";
+import { loadDecompressHandlers } from "@mcap/support";
+import { parse as parseMsg } from "@foxglove/rosmsg";
+import { MessageReader, MessageWriter } from "@foxglove/rosmsg2-serialization";
+import zstd from "@foxglove/wasm-zstd";
+import lz4js from "lz4js";
+import { open, readFile, writeFile } from "node:fs/promises";
+
+function fail(msg) {
+  console.error(`conformance: ${msg}`);
+  process.exit(1);
+}
+
+async function check(path, handlers) {
+  const bytes = new Uint8Array(await readFile(path));
+  // 1. Stream every record, validating chunk CRCs.
+  const stream = new McapStreamReader({ decompressHandlers: handlers, validateCrcs: true });
+  stream.append(bytes);
+  const schemas = new Map();
+  const channels = new Map();
+  const counts = new Map();
+  let messages = 0;
+  let start, end;
+  let chunks = 0;
+  let metadata = 0;
+  let statistics;
+  let inSummary = false;
+  let rec;
+  const decoders = new Map();
+  while ((rec = stream.nextRecord())) {
+    switch (rec.type) {
+      case "Schema": schemas.set(rec.id, rec); break;
+      case "Channel": channels.set(rec.id, rec); break;
+      case "Metadata": metadata++; break;
+      case "DataEnd": inSummary = true; break;
+      case "Statistics": statistics = rec; break;
+      case "ChunkIndex": chunks++; break;
+      case "Message": {
+        if (inSummary) fail(`${path}: message in the summary`);
+        messages++;
+        counts.set(rec.channelId, (counts.get(rec.channelId) ?? 0n) + 1n);
+        if (start === undefined || rec.logTime < start) start = rec.logTime;
+        if (end === undefined || rec.logTime > end) end = rec.logTime;
+        const channel = channels.get(rec.channelId);
+        if (!channel) fail(`${path}: message on unknown channel ${rec.channelId}`);
+        if (channel.messageEncoding !== "cdr") fail(`${path}: ${channel.topic} is not cdr`);
+        let codec = decoders.get(rec.channelId);
+        if (!codec) {
+          const schema = schemas.get(channel.schemaId);
+          if (!schema || schema.encoding !== "ros2msg") {
+            fail(`${path}: ${channel.topic} has no ros2msg schema`);
+          }
+          const defs = parseMsg(new TextDecoder().decode(schema.data), { ros2: true });
+          codec = { reader: new MessageReader(defs), writer: new MessageWriter(defs), name: schema.name };
+          decoders.set(rec.channelId, codec);
+        }
+        let decoded, again;
+        try {
+          decoded = codec.reader.readMessage(rec.data);
+          again = codec.writer.writeMessage(decoded);
+        } catch (e) {
+          fail(`${path}: ${channel.topic} message ${rec.sequence} does not decode as ${codec.name}: ${e}`);
+        }
+        // Re-encoding may differ only by trailing alignment padding.
+        const same = again.length <= rec.data.length &&
+          again.every((b, i) => b === rec.data[i]) &&
+          rec.data.subarray(again.length).every((b) => b === 0) &&
+          rec.data.length - again.length < 8;
+        if (!same) {
+          fail(`${path}: ${channel.topic} message ${rec.sequence} (${codec.name}) re-encodes ` +
+               `to ${again.length} bytes, recorded ${rec.data.length}`);
+        }
+        break;
+      }
+      default: break;
+    }
+  }
+  if (!stream.done()) fail(`${path}: stream reader did not reach the end`);
+  // 2. The indexed reader: footer, summary CRC, chunk indexes.
+  const handle = await open(path, "r");
+  let indexed;
+  try {
+    indexed = await McapIndexedReader.Initialize({
+      readable: new FileHandleReadable(handle), decompressHandlers: handlers });
+    let viaIndex = 0;
+    for await (const m of indexed.readMessages()) viaIndex += m ? 1 : 0;
+    // Messages outside chunks cannot be indexed (specification).
+    if (chunks > 0 && viaIndex !== messages) fail(`${path}: indexed reader gives ${viaIndex} messages, stream ${messages}`);
+  } catch (e) {
+    fail(`${path}: McapIndexedReader: ${e.message ?? e}`);
+  } finally {
+    await handle.close();
+  }
+  // 3. Data section CRC: every byte before the Data End record.
+  const dataEnd = Number(indexed.footer.summaryStart) - 13;
+  if (bytes[dataEnd] !== 0x0f) fail(`${path}: no Data End record before the summary`);
+  const dataCrc = new DataView(bytes.buffer).getUint32(dataEnd + 9, true);
+  if (dataCrc === 0) fail(`${path}: data section CRC not written`);
+  if (crc32(bytes.subarray(0, dataEnd)) !== dataCrc) fail(`${path}: data section CRC mismatch`);
+  if (indexed.footer.summaryCrc === 0) fail(`${path}: summary CRC not written`);
+  // 4. Statistics equal what was read.
+  if (!statistics) fail(`${path}: no Statistics record`);
+  const expect = (what, got, want) => {
+    if (got !== want) fail(`${path}: Statistics ${what} = ${got}, read ${want}`);
+  };
+  expect("messageCount", statistics.messageCount, BigInt(messages));
+  expect("schemaCount", statistics.schemaCount, schemas.size);
+  expect("channelCount", statistics.channelCount, channels.size);
+  expect("chunkCount", statistics.chunkCount, chunks);
+  expect("metadataCount", statistics.metadataCount, metadata);
+  expect("messageStartTime", statistics.messageStartTime, start ?? 0n);
+  expect("messageEndTime", statistics.messageEndTime, end ?? 0n);
+  for (const [id] of channels) {
+    expect(`channelMessageCounts[${id}]`, statistics.channelMessageCounts.get(id) ?? 0n,
+           counts.get(id) ?? 0n);
+  }
+  if (indexed.chunkIndexes.length !== chunks) fail(`${path}: chunk index count mismatch`);
+  console.log(`conformance: ${path}: ok (${messages} messages, ${chunks} chunks, ` +
+              `${channels.size} channels, all CRCs valid, all messages decode)`);
+}
+
+class MemoryWritable {
+  constructor() { this.parts = []; this.size = 0n; }
+  position() { return this.size; }
+  async write(buffer) { this.parts.push(Buffer.from(buffer)); this.size += BigInt(buffer.byteLength); }
+  bytes() { return Buffer.concat(this.parts); }
+}
+
+const STRING_SCHEMA = "string data\n";
+const POINT_SCHEMA = "float64 x\nfloat64 y\nfloat64 z\n";
+
+// Deterministic messages: 60 strings and 25 points with repeating and
+// decreasing log times, and the expected reading in log-time order.
+function referenceMessages() {
+  const out = [];
+  const strWriter = new MessageWriter(parseMsg(STRING_SCHEMA, { ros2: true }));
+  const ptWriter = new MessageWriter(parseMsg(POINT_SCHEMA, { ros2: true }));
+  for (let i = 0; i < 85; i++) {
+    const isPoint = i % 7 === 3 || i >= 60 && i % 2 === 0;
+    const logTime = BigInt(2_000_000_000 + 1000 * i - (i % 9 === 8 ? 4000 : 0) - (i % 4 === 3 ? 1000 : 0));
+    const data = isPoint
+      ? ptWriter.writeMessage({ x: i * 0.5, y: -i, z: 1 / (i + 1) })
+      : strWriter.writeMessage({ data: `message ${i} `.repeat(1 + (i % 13)) });
+    out.push({ topic: isPoint ? "/tendril/point" : "/tendril/text", sequence: i, logTime,
+               publishTime: logTime - 5n, data });
+  }
+  return out;
+}
+
+async function writeReference(dir) {
+  await zstd.isLoaded;
+  const variants = [
+    { name: "js_zstd", useChunks: true,
+      compress: (d) => ({ compression: "zstd", compressedData: zstd.compress(d, 3) }) },
+    { name: "js_lz4", useChunks: true,
+      compress: (d) => ({ compression: "lz4", compressedData: new Uint8Array(lz4js.compress(d)) }) },
+    { name: "js_none", useChunks: true, compress: undefined },
+    { name: "js_unchunked", useChunks: false, compress: undefined },
+  ];
+  const msgs = referenceMessages();
+  for (const v of variants) {
+    const writable = new MemoryWritable();
+    const writer = new McapWriter({ writable, useChunks: v.useChunks, chunkSize: 600,
+                                    compressChunk: v.compress });
+    await writer.start({ profile: "ros2", library: "@mcap/core reference" });
+    const s1 = await writer.registerSchema({ name: "std_msgs/msg/String", encoding: "ros2msg",
+      data: new TextEncoder().encode(STRING_SCHEMA) });
+    const s2 = await writer.registerSchema({ name: "geometry_msgs/msg/Point", encoding: "ros2msg",
+      data: new TextEncoder().encode(POINT_SCHEMA) });
+    const ids = {
+      "/tendril/text": await writer.registerChannel({ schemaId: s1, topic: "/tendril/text",
+        messageEncoding: "cdr", metadata: new Map([["offered_qos_profiles", ""]]) }),
+      "/tendril/point": await writer.registerChannel({ schemaId: s2, topic: "/tendril/point",
+        messageEncoding: "cdr", metadata: new Map() }),
+    };
+    for (const m of msgs) {
+      await writer.addMessage({ channelId: ids[m.topic], sequence: m.sequence, logTime: m.logTime,
+                                publishTime: m.publishTime, data: m.data });
+    }
+    await writer.addMetadata({ name: "reference", metadata: new Map([["writer", v.name]]) });
+    await writer.end();
+    await writeFile(`${dir}/${v.name}.mcap`, writable.bytes());
+    // The expected reading: log-time order, ties in file order.
+    const sorted = msgs.map((m, i) => ({ ...m, i })).sort((a, b) =>
+      a.logTime < b.logTime ? -1 : a.logTime > b.logTime ? 1 : a.i - b.i);
+    const lines = sorted.map((m) =>
+      `${m.topic} ${m.sequence} ${m.logTime} ${m.publishTime} ${m.data.length} ${crc32(m.data)}`);
+    await writeFile(`${dir}/${v.name}.txt`, lines.join("\n") + "\n");
+  }
+  console.log(`conformance: wrote ${variants.length} reference files to ${dir}`);
+}
+
+const [mode, ...args] = process.argv.slice(2);
+if (mode === "check") {
+  const handlers = await loadDecompressHandlers();
+  for (const f of args) await check(f, handlers);
+} else if (mode === "write" && args.length === 1) {
+  await writeReference(args[0]);
+} else {
+  fail("usage: conformance.mjs check FILE... | write DIR");
+}
