@@ -6,6 +6,7 @@
 //   tendril-cli request SCENE [--strategy S] [--seed N] [--plan-id N]
 //                             [--wait] [--timeout S]
 //   tendril-cli control hold|resume|abort [--timeout S]
+//   tendril-cli record --out FILE.mcap [TOPIC ...]
 //   tendril-cli mcap info FILE | mcap recover FILE [--out F]
 //
 // Common options: --local (keep traffic on this machine), --domain N.
@@ -52,6 +53,9 @@ commands:
   control hold|resume|abort [--timeout S]
                              command the executor (waits S s, default
                              30, for it to match)
+  record --out FILE.mcap [TOPIC...] [--duration S]
+                             record rt/tendril/ topics to MCAP until
+                             SIGINT/SIGTERM
   mcap info FILE             topics, types, counts, duration and rates
   mcap recover FILE [--out F]
                              rebuild a valid file from every complete chunk
@@ -408,6 +412,7 @@ int main(int argc, char** argv) {
     if (command == "echo") return EchoCommand(argc, argv);
     if (command == "request") return Request(argc, argv);
     if (command == "control") return Control(argc, argv);
+    if (command == "record") return cli::RecordCommand(argc, argv);
     if (command == "mcap") {
       const std::string sub = argc >= 3 ? argv[2] : "";
       if (sub == "info") return cli::McapInfoCommand(argc, argv);

@@ -15,3 +15,16 @@ if(TENDRIL_BUILD_TESTS)
   set_tests_properties(mcap_conformance PROPERTIES SKIP_RETURN_CODE 77
                        TIMEOUT 300 LABELS "conformance")
 endif()
+
+add_executable(mcap_record_check mcap_record_check.cc)
+target_link_libraries(mcap_record_check PRIVATE tendril_mcap tendril_options)
+if(TENDRIL_BUILD_TESTS)
+  add_test(NAME mcap_record
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-cli>
+                   $<TARGET_FILE:mcap_record_check>
+                   ${CMAKE_CURRENT_BINARY_DIR}/js)
+  set_tests_properties(mcap_record PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE
+                       LABELS multiprocess)
+endif()

@@ -1,0 +1,88 @@
+// tendril-cli record: every rt/tendril/ topic (or the ones named) into an
+// MCAP file until SIGINT or SIGTERM.
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli_commands.h"
+#include "recorder/mcap_recorder.h"
+#include "tendril/mcap/mcap_error.h"
+#include "tendril/services/arg_parser.h"
+#include "tendril/services/log.h"
+#include "tendril/services/node.h"
+#include "tendril/services/stop_signal.h"
+
+namespace tendril::cli {
+
+namespace {
+
+constexpr const char* kRecordUsage = R"(usage:
+  tendril-cli record --out FILE.mcap [TOPIC ...] [--duration S]
+                     [--chunk-size BYTES] [--compression zstd|lz4|none]
+                     [--local] [--domain N]
+      record every rt/tendril/ topic (also ones that appear later), or the
+      TOPICs named (/tendril/arm/state or rt/tendril/arm/state), until
+      SIGINT or SIGTERM (or S seconds); prints per-topic counts and lost
+      samples at the end
+)";
+
+}  // namespace
+
+int RecordCommand(int argc, char** argv) {
+  services::NodeArgs node_args;
+  std::string out;
+  std::string compression = "zstd";
+  double duration = 0;
+  long chunk_size = 4 << 20;
+  std::vector<std::string> topics;
+  services::ArgParser args("tendril-cli record", kRecordUsage);
+  node_args.AddTo(&args);
+  args.Text("--out", &out);
+  args.Require("--out");
+  args.Number("--duration", &duration, 0.0, 1e7);
+  args.Integer("--chunk-size", &chunk_size, 1024, 1L << 30);
+  args.Choice("--compression", &compression, {"zstd", "lz4", "none"});
+  args.Positionals(&topics);
+  if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
+  RecorderOptions options;
+  options.out = out;
+  options.topics = topics;
+  options.node = node_args.options();
+  options.writer.compression = compression == "none" ? "" : compression;
+  options.writer.chunk_size = static_cast<std::uint64_t>(chunk_size);
+  options.writer.library = "tendril-cli record";
+  try {
+    McapRecorder recorder(options);
+    services::Log("recording to " + out + " (SIGINT or SIGTERM to finish)");
+    const auto start = std::chrono::steady_clock::now();
+    recorder.Run([&] {
+      return services::StopRequested() ||
+             (duration > 0 && std::chrono::duration<double>(
+                                  std::chrono::steady_clock::now() - start)
+                                      .count() >= duration);
+    });
+    std::uint64_t lost_total = 0;
+    for (const RecordedTopic& t : recorder.topics()) {
+      std::printf("%-36s %8llu msgs  %6llu lost  %s%s  [%s]\n", t.topic.c_str(),
+                  static_cast<unsigned long long>(t.messages),
+                  static_cast<unsigned long long>(t.lost),
+                  t.reliable ? "reliable" : "best_effort",
+                  t.transient_local ? " transient_local" : "", t.type.c_str());
+      lost_total += t.lost;
+    }
+    std::printf("wrote %s (%llu bytes), %llu samples lost\n", out.c_str(),
+                static_cast<unsigned long long>(recorder.file_bytes()),
+                static_cast<unsigned long long>(lost_total));
+  } catch (const mcap::McapError& e) {
+    services::Log(std::string("record: ") + e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    services::Log(std::string("record: ") + e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace tendril::cli

@@ -1,0 +1,317 @@
+#include "mcap_recorder.h"
+
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include "raw_payload_type.h"
+#include "ros2msg_schemas.h"
+#include "tendril/services/arg_parser.h"
+
+namespace tendril::cli {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+constexpr const char* kDdsPrefix = "rt/tendril/";
+
+std::string RosTopic(const std::string& dds_topic) {
+  return dds_topic.rfind("rt/", 0) == 0 ? dds_topic.substr(2) : dds_topic;
+}
+
+std::uint64_t NowNs() {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::system_clock::now().time_since_epoch())
+          .count());
+}
+
+std::uint64_t ToNs(const eprosima::fastrtps::rtps::Time_t& t) {
+  const std::int64_t ns = t.to_ns();
+  return ns > 0 ? static_cast<std::uint64_t>(ns) : 0;
+}
+
+void Duration(std::ostringstream& out, const char* name,
+              const eprosima::fastrtps::Duration_t& d) {
+  out << "  " << name << ":\n    sec: " << d.seconds
+      << "\n    nsec: " << d.nanosec << "\n";
+}
+
+// Loads the project's QoS profiles like services::Node does.
+void LoadProfiles() {
+  if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr) return;
+  const char* env = std::getenv("TENDRIL_PROFILES");
+  const std::string path = env != nullptr
+                               ? env
+                               : std::string(TENDRIL_SOURCE_DIR) +
+                                     "/deploy/profiles/tendril_profiles.xml";
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 ||
+      dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(
+          path) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("record: cannot load the QoS profiles " + path);
+  }
+}
+
+int DomainId(int requested) {
+  if (requested >= 0) return requested;
+  if (const char* env = std::getenv("TENDRIL_DOMAIN_ID")) {
+    const std::optional<long> id = services::ParseInteger(env);
+    if (!id || *id < 0 || *id > 232) {
+      throw std::runtime_error(std::string("record: TENDRIL_DOMAIN_ID='") +
+                               env + "' is not a domain id from 0 to 232");
+    }
+    return static_cast<int>(*id);
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::string OfferedQosYaml(const eprosima::fastrtps::WriterQos& qos) {
+  std::ostringstream out;
+  const bool reliable = qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
+  const bool transient = qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
+  int liveliness = 1;  // automatic
+  if (qos.m_liveliness.kind == dds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS)
+    liveliness = 2;
+  if (qos.m_liveliness.kind == dds::MANUAL_BY_TOPIC_LIVELINESS_QOS)
+    liveliness = 3;
+  out << "- history: 3\n  depth: 0\n"
+      << "  reliability: " << (reliable ? 1 : 2) << "\n"
+      << "  durability: " << (transient ? 1 : 2) << "\n";
+  Duration(out, "deadline", qos.m_deadline.period);
+  Duration(out, "lifespan", qos.m_lifespan.duration);
+  out << "  liveliness: " << liveliness << "\n";
+  Duration(out, "liveliness_lease_duration", qos.m_liveliness.lease_duration);
+  out << "  avoid_ros_namespace_conventions: false\n";
+  return out.str();
+}
+
+// One subscription: takes every sample on a DDS thread and queues it.
+class McapRecorder::TopicReader : public dds::DataReaderListener {
+ public:
+  TopicReader(McapRecorder* recorder, std::uint16_t channel, RecordedTopic info)
+      : recorder_(recorder), channel_(channel), info_(std::move(info)) {}
+
+  void on_data_available(dds::DataReader* r) override {
+    RawPayloadType::type data;
+    dds::SampleInfo si;
+    while (r->take_next_sample(&data, &si) == ReturnCode_t::RETCODE_OK) {
+      if (!si.valid_data) continue;
+      const std::uint64_t received = ToNs(si.reception_timestamp);
+      const std::uint64_t log_time = received != 0 ? received : NowNs();
+      const std::uint64_t source = ToNs(si.source_timestamp);
+      recorder_->Enqueue({channel_,
+                          static_cast<std::uint32_t>(
+                              si.sample_identity.sequence_number().to64long()),
+                          log_time, source != 0 ? source : log_time,
+                          std::move(data)});
+      data = RawPayloadType::type();
+    }
+  }
+  void on_sample_lost(dds::DataReader*,
+                      const dds::SampleLostStatus& status) override {
+    lost_.store(static_cast<std::uint64_t>(status.total_count));
+  }
+
+  dds::DataReader* reader = nullptr;
+  std::uint16_t channel() const { return channel_; }
+  RecordedTopic info() const {
+    RecordedTopic t = info_;
+    t.lost = lost_.load();
+    return t;
+  }
+  void CountMessage() { ++info_.messages; }
+
+ private:
+  McapRecorder* recorder_;
+  std::uint16_t channel_;
+  RecordedTopic info_;
+  std::atomic<std::uint64_t> lost_{0};
+};
+
+McapRecorder::McapRecorder(RecorderOptions options)
+    : options_(std::move(options)), writer_(options_.out, options_.writer) {
+  LoadProfiles();
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const int domain = DomainId(options_.node.domain_id);
+  // Only discovery callbacks: StatusMask::none() keeps the participant
+  // listener from taking the readers' data callbacks.
+  participant_ = domain >= 0 ? factory->create_participant_with_profile(
+                                   domain, options_.node.participant_profile,
+                                   this, dds::StatusMask::none())
+                             : factory->create_participant_with_profile(
+                                   options_.node.participant_profile, this,
+                                   dds::StatusMask::none());
+  if (participant_ == nullptr) {
+    throw std::runtime_error(
+        "record: cannot create a participant with profile " +
+        options_.node.participant_profile);
+  }
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (subscriber_ == nullptr)
+    throw std::runtime_error("record: cannot create a subscriber");
+}
+
+McapRecorder::~McapRecorder() {
+  if (participant_ == nullptr) return;
+  for (auto& [name, r] : readers_) {
+    if (r->reader != nullptr) subscriber_->delete_datareader(r->reader);
+  }
+  if (subscriber_ != nullptr) participant_->delete_subscriber(subscriber_);
+  for (auto* t : dds_topics_) participant_->delete_topic(t);
+  participant_->set_listener(nullptr);
+  dds::DomainParticipantFactory::get_instance()->delete_participant(
+      participant_);
+}
+
+bool McapRecorder::Wanted(const std::string& dds_topic) const {
+  if (dds_topic.rfind(kDdsPrefix, 0) != 0) return false;
+  if (options_.topics.empty()) return true;
+  for (const std::string& t : options_.topics) {
+    if (t == dds_topic || t == RosTopic(dds_topic)) return true;
+  }
+  return false;
+}
+
+void McapRecorder::on_publisher_discovery(
+    dds::DomainParticipant*,
+    eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
+  if (info.status !=
+      eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER)
+    return;
+  const std::string topic = info.info.topicName().to_string();
+  if (!Wanted(topic)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  pending_.push_back(
+      {topic, info.info.typeName().to_string(), info.info.m_qos});
+  cv_.notify_all();
+}
+
+void McapRecorder::Subscribe(const Discovered& d) {
+  if (readers_.count(d.dds_topic) != 0) return;  // the first writer's QoS
+  // Schema: the generated ros2msg for our types, none for others.
+  std::uint16_t schema = 0;
+  std::string schema_name;
+  for (const Ros2MsgSchema& s : Ros2MsgSchemas()) {
+    if (d.dds_type == s.dds_type) {
+      schema_name = s.name;
+      auto it = schemas_.find(d.dds_type);
+      schema = it != schemas_.end()
+                   ? it->second
+                   : (schemas_[d.dds_type] = writer_.AddSchema(
+                          s.name, "ros2msg", std::string(s.text)));
+    }
+  }
+  const std::uint16_t channel =
+      writer_.AddChannel(schema, RosTopic(d.dds_topic), "cdr",
+                         {{"offered_qos_profiles", OfferedQosYaml(d.qos)}});
+
+  dds::TypeSupport type(new RawPayloadType(d.dds_type));
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK &&
+      participant_->find_type(d.dds_type).empty()) {
+    throw std::runtime_error("record: cannot register type " + d.dds_type);
+  }
+  dds::Topic* topic = participant_->create_topic(d.dds_topic, d.dds_type,
+                                                 dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr)
+    throw std::runtime_error("record: cannot create topic " + d.dds_topic);
+  dds_topics_.push_back(topic);
+
+  dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
+  const bool reliable =
+      d.qos.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
+  const bool transient =
+      d.qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
+  qos.reliability().kind = reliable ? dds::RELIABLE_RELIABILITY_QOS
+                                    : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = transient ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                    : dds::VOLATILE_DURABILITY_QOS;
+  qos.ownership().kind = d.qos.m_ownership.kind;
+  qos.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+  qos.resource_limits().max_samples = 100000;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = 100000;
+  qos.resource_limits().allocated_samples = 64;
+  qos.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+
+  RecordedTopic info;
+  info.topic = RosTopic(d.dds_topic);
+  info.type = schema_name.empty() ? d.dds_type : schema_name;
+  info.reliable = reliable;
+  info.transient_local = transient;
+  auto listener = std::make_unique<TopicReader>(this, channel, info);
+  listener->reader = subscriber_->create_datareader(
+      topic, qos, listener.get(),
+      dds::StatusMask::data_available() << dds::StatusMask::sample_lost());
+  if (listener->reader == nullptr) {
+    throw std::runtime_error("record: cannot create a reader of " +
+                             d.dds_topic);
+  }
+  readers_[d.dds_topic] = std::move(listener);
+}
+
+void McapRecorder::Enqueue(Sample&& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  queue_.push_back(std::move(s));
+  cv_.notify_all();
+}
+
+void McapRecorder::WriteQueued() {
+  std::vector<Sample> batch;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    batch.swap(queue_);
+  }
+  std::map<std::uint16_t, TopicReader*> by_channel;
+  for (auto& [name, r] : readers_) by_channel[r->channel()] = r.get();
+  for (const Sample& s : batch) {
+    writer_.WriteMessage(s.channel, s.sequence, s.log_time, s.publish_time,
+                         s.data);
+    by_channel.at(s.channel)->CountMessage();
+  }
+}
+
+void McapRecorder::Run(const std::function<bool()>& stop) {
+  while (!stop()) {
+    std::vector<Discovered> discovered;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait_for(lock, std::chrono::milliseconds(100),
+                   [&] { return !pending_.empty() || queue_.size() >= 64; });
+      discovered.swap(pending_);
+    }
+    for (const Discovered& d : discovered) Subscribe(d);
+    WriteQueued();
+  }
+  // Unsubscribe first so nothing is queued after the last write.
+  for (auto& [name, r] : readers_) {
+    subscriber_->delete_datareader(r->reader);
+    r->reader = nullptr;
+  }
+  WriteQueued();
+  mcap::Metadata lost{"tendril_lost_samples", {}};
+  for (const RecordedTopic& t : topics())
+    lost.metadata[t.topic] = std::to_string(t.lost);
+  writer_.WriteMetadata(lost);
+  writer_.Close();
+}
+
+std::vector<RecordedTopic> McapRecorder::topics() const {
+  std::vector<RecordedTopic> out;
+  for (const auto& [name, r] : readers_) out.push_back(r->info());
+  return out;
+}
+
+}  // namespace tendril::cli

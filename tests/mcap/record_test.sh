@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# tendril-cli record on a short live run (simulator, then the executor,
+# which appears after the recorder started): the recording is valid, has
+# arm states, camera frames and the executor's latched status, no sequence
+# gaps on reliable topics, and the recorder finishes the file on SIGINT.
+# With the conformance test's npm packages present, every recorded message
+# also decodes with its generated ros2msg schema in @foxglove's decoder.
+#
+# usage: record_test.sh SOURCE_DIR SIM EXECUTOR CLI RECORD_CHECK JS_DIR
+set -u
+src=$1
+sim_bin=$2 exe_bin=$3 cli_bin=$4 check_bin=$5 js_dir=$6
+source "$src/tests/multiprocess/common.sh"
+out=$work/run.mcap
+
+"$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
+sim=$!; pids+=($sim)
+# Small chunks, so the file grows while recording.
+"$cli_bin" record --out "$out" --local --chunk-size 65536 >"$work/rec.log" 2>&1 &
+rec=$!; pids+=($rec)
+size() { stat -c %s "$out" 2>/dev/null || echo 0; }
+grown() { [ "$(size)" -gt "$1" ]; }
+check "recording grows" wait_for 60 grown 300000
+"$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
+exe=$!; pids+=($exe)
+# The executor's topics are discovered after the recorder started.
+exe_seen() { timeout 10 "$cli_bin" echo rt/tendril/executor/status --local --count 1 >/dev/null; }
+check "executor status published" wait_for 60 exe_seen
+mark=$(size)
+check "recording keeps growing" wait_for 60 grown $((mark + 300000))
+stop_gracefully "$rec"
+kill -INT "$exe" "$sim" 2>/dev/null
+cat "$work/rec.log"
+
+"$check_bin" "$out" >"$work/check.txt"
+check "recording valid, schemas, QoS metadata, no gaps on reliable topics" [ $? -eq 0 ]
+cat "$work/check.txt"
+count() { awk -v t="$1" '$1 == t {print $2}' "$work/check.txt"; }
+for t in /tendril/arm/state /tendril/tip_camera/color /tendril/tip_camera/depth \
+         /tendril/tip_camera/camera_info /tendril/executor/status; do
+  n=$(count "$t")
+  check "$t recorded ($n)" [ "${n:-0}" -gt 0 ]
+done
+grep -q "samples lost" "$work/rec.log"
+check "recorder prints lost samples" [ $? -eq 0 ]
+"$cli_bin" mcap info "$out" >"$work/info.txt"
+check "mcap info reads it" grep -q "/tendril/arm/state" "$work/info.txt"
+
+if [ -d "$js_dir/node_modules/@mcap/core" ] && command -v node >/dev/null; then
+  cp "$src/tests/mcap/conformance.mjs" "$js_dir/"
+  node "$js_dir/conformance.mjs" check "$out"
+  check "@mcap/core validates it and every message decodes" [ $? -eq 0 ]
+else
+  echo "note: $js_dir has no npm packages; the JS decode check is skipped"
+fi
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
