@@ -17,4 +17,8 @@ int McapRecoverCommand(int argc, char** argv);
 /// topics to MCAP until SIGINT/SIGTERM. Exit 0, or 2 on error.
 int RecordCommand(int argc, char** argv);
 
+/// `tendril-cli play FILE.mcap [...]`: republishes a recording on DDS.
+/// Exit 0, 1 if samples were refused or unacknowledged, 2 on error.
+int PlayCommand(int argc, char** argv);
+
 }  // namespace tendril::cli

@@ -56,6 +56,8 @@ commands:
   record --out FILE.mcap [TOPIC...] [--duration S]
                              record rt/tendril/ topics to MCAP until
                              SIGINT/SIGTERM
+  play FILE.mcap [--topics T...] [--rate R] [--wait-for-subscribers N]
+                             republish a recording with its recorded QoS
   mcap info FILE             topics, types, counts, duration and rates
   mcap recover FILE [--out F]
                              rebuild a valid file from every complete chunk
@@ -413,6 +415,7 @@ int main(int argc, char** argv) {
     if (command == "request") return Request(argc, argv);
     if (command == "control") return Control(argc, argv);
     if (command == "record") return cli::RecordCommand(argc, argv);
+    if (command == "play") return cli::PlayCommand(argc, argv);
     if (command == "mcap") {
       const std::string sub = argc >= 3 ? argv[2] : "";
       if (sub == "info") return cli::McapInfoCommand(argc, argv);

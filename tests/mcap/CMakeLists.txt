@@ -23,7 +23,7 @@ if(TENDRIL_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_test.sh
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-cli>
-                   $<TARGET_FILE:mcap_record_check>
+                   $<TARGET_FILE:mcap_record_check> $<TARGET_FILE:mcap_dump>
                    ${CMAKE_CURRENT_BINARY_DIR}/js)
   set_tests_properties(mcap_record PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE
                        LABELS multiprocess)

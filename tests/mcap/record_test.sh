@@ -3,13 +3,15 @@
 # which appears after the recorder started): the recording is valid, has
 # arm states, camera frames and the executor's latched status, no sequence
 # gaps on reliable topics, and the recorder finishes the file on SIGINT.
+# Then tendril-cli play republishes it (live processes stopped) to a second
+# recorder: every sample arrives with the same bytes, in the same order.
 # With the conformance test's npm packages present, every recorded message
 # also decodes with its generated ros2msg schema in @foxglove's decoder.
 #
-# usage: record_test.sh SOURCE_DIR SIM EXECUTOR CLI RECORD_CHECK JS_DIR
+# usage: record_test.sh SOURCE_DIR SIM EXECUTOR CLI RECORD_CHECK MCAP_DUMP JS_DIR
 set -u
 src=$1
-sim_bin=$2 exe_bin=$3 cli_bin=$4 check_bin=$5 js_dir=$6
+sim_bin=$2 exe_bin=$3 cli_bin=$4 check_bin=$5 dump_bin=$6 js_dir=$7
 source "$src/tests/multiprocess/common.sh"
 out=$work/run.mcap
 
@@ -53,5 +55,38 @@ if [ -d "$js_dir/node_modules/@mcap/core" ] && command -v node >/dev/null; then
 else
   echo "note: $js_dir has no npm packages; the JS decode check is skipped"
 fi
+# Play it back into a second recorder (the live processes are gone).
+for p in "$exe" "$sim"; do wait "$p" 2>/dev/null; done
+pids=()
+"$cli_bin" play "$work/bad_does_not_exist.mcap" --local 2>"$work/play_bad.log"
+check "play refuses a missing file" [ $? -eq 2 ]
+head -c 200000 "$out" >"$work/cut.mcap"
+"$cli_bin" play "$work/cut.mcap" --local 2>"$work/play_cut.log"
+check "play refuses a truncated file" [ $? -eq 2 ]
+check "play names the offset" grep -q "offset" "$work/play_cut.log"
+again=$work/again.mcap
+"$cli_bin" record --out "$again" --local >"$work/rec2.log" 2>&1 &
+rec2=$!; pids+=($rec2)
+"$cli_bin" play "$out" --local --rate 4 --wait-for-subscribers 1 \
+  --wait-timeout 60 >"$work/play.log" 2>&1
+check "play exits 0 (all reliable samples acknowledged)" [ $? -eq 0 ]
+cat "$work/play.log"
+stop_gracefully "$rec2"
+"$check_bin" "$again" >"$work/check2.txt"
+check "replayed recording valid" [ $? -eq 0 ]
+# Reliable: the same samples, byte for byte (size and CRC), in the same
+# order (times differ). Best effort: at least 90 %, each one recorded.
+samples() { "$dump_bin" "$1" | awk -v t="$2" '$1 == t {print $5, $6}'; }
+samples "$out" /tendril/executor/status >"$work/a.txt"
+samples "$again" /tendril/executor/status >"$work/b.txt"
+check "reliable topic replayed identically ($(wc -l <"$work/a.txt") samples)" \
+  cmp -s "$work/a.txt" "$work/b.txt"
+for t in /tendril/arm/state /tendril/tip_camera/depth; do
+  samples "$out" "$t" | sort >"$work/a.txt"
+  samples "$again" "$t" | sort >"$work/b.txt"
+  na=$(wc -l <"$work/a.txt") nb=$(wc -l <"$work/b.txt")
+  check "$t replayed ($nb of $na)" [ $((nb * 10)) -ge $((na * 9)) ]
+  check "$t replayed samples are recorded ones" [ -z "$(comm -13 "$work/a.txt" "$work/b.txt")" ]
+done
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]

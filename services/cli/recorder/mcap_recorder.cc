@@ -1,19 +1,15 @@
 #include "mcap_recorder.h"
 
-#include <sys/stat.h>
-
 #include <chrono>
-#include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <optional>
 #include <sstream>
 #include <stdexcept>
 
+#include "dds_participant.h"
 #include "raw_payload_type.h"
 #include "ros2msg_schemas.h"
-#include "tendril/services/arg_parser.h"
 
 namespace tendril::cli {
 
@@ -23,10 +19,6 @@ using eprosima::fastrtps::types::ReturnCode_t;
 namespace {
 
 constexpr const char* kDdsPrefix = "rt/tendril/";
-
-std::string RosTopic(const std::string& dds_topic) {
-  return dds_topic.rfind("rt/", 0) == 0 ? dds_topic.substr(2) : dds_topic;
-}
 
 std::uint64_t NowNs() {
   return static_cast<std::uint64_t>(
@@ -44,35 +36,6 @@ void Duration(std::ostringstream& out, const char* name,
               const eprosima::fastrtps::Duration_t& d) {
   out << "  " << name << ":\n    sec: " << d.seconds
       << "\n    nsec: " << d.nanosec << "\n";
-}
-
-// Loads the project's QoS profiles like services::Node does.
-void LoadProfiles() {
-  if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") != nullptr) return;
-  const char* env = std::getenv("TENDRIL_PROFILES");
-  const std::string path = env != nullptr
-                               ? env
-                               : std::string(TENDRIL_SOURCE_DIR) +
-                                     "/deploy/profiles/tendril_profiles.xml";
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0 ||
-      dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(
-          path) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("record: cannot load the QoS profiles " + path);
-  }
-}
-
-int DomainId(int requested) {
-  if (requested >= 0) return requested;
-  if (const char* env = std::getenv("TENDRIL_DOMAIN_ID")) {
-    const std::optional<long> id = services::ParseInteger(env);
-    if (!id || *id < 0 || *id > 232) {
-      throw std::runtime_error(std::string("record: TENDRIL_DOMAIN_ID='") +
-                               env + "' is not a domain id from 0 to 232");
-    }
-    return static_cast<int>(*id);
-  }
-  return -1;
 }
 
 }  // namespace
@@ -142,22 +105,7 @@ class McapRecorder::TopicReader : public dds::DataReaderListener {
 
 McapRecorder::McapRecorder(RecorderOptions options)
     : options_(std::move(options)), writer_(options_.out, options_.writer) {
-  LoadProfiles();
-  auto* factory = dds::DomainParticipantFactory::get_instance();
-  const int domain = DomainId(options_.node.domain_id);
-  // Only discovery callbacks: StatusMask::none() keeps the participant
-  // listener from taking the readers' data callbacks.
-  participant_ = domain >= 0 ? factory->create_participant_with_profile(
-                                   domain, options_.node.participant_profile,
-                                   this, dds::StatusMask::none())
-                             : factory->create_participant_with_profile(
-                                   options_.node.participant_profile, this,
-                                   dds::StatusMask::none());
-  if (participant_ == nullptr) {
-    throw std::runtime_error(
-        "record: cannot create a participant with profile " +
-        options_.node.participant_profile);
-  }
+  participant_ = CreateRawParticipant(options_.node, this);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber_ == nullptr)
     throw std::runtime_error("record: cannot create a subscriber");
@@ -179,7 +127,7 @@ bool McapRecorder::Wanted(const std::string& dds_topic) const {
   if (dds_topic.rfind(kDdsPrefix, 0) != 0) return false;
   if (options_.topics.empty()) return true;
   for (const std::string& t : options_.topics) {
-    if (t == dds_topic || t == RosTopic(dds_topic)) return true;
+    if (t == dds_topic || t == RosTopicName(dds_topic)) return true;
   }
   return false;
 }
@@ -214,7 +162,7 @@ void McapRecorder::Subscribe(const Discovered& d) {
     }
   }
   const std::uint16_t channel =
-      writer_.AddChannel(schema, RosTopic(d.dds_topic), "cdr",
+      writer_.AddChannel(schema, RosTopicName(d.dds_topic), "cdr",
                          {{"offered_qos_profiles", OfferedQosYaml(d.qos)}});
 
   dds::TypeSupport type(new RawPayloadType(d.dds_type));
@@ -247,7 +195,7 @@ void McapRecorder::Subscribe(const Discovered& d) {
       eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
 
   RecordedTopic info;
-  info.topic = RosTopic(d.dds_topic);
+  info.topic = RosTopicName(d.dds_topic);
   info.type = schema_name.empty() ? d.dds_type : schema_name;
   info.reliable = reliable;
   info.transient_local = transient;

@@ -19,9 +19,12 @@ class RawPayloadType : public eprosima::fastdds::dds::TopicDataType {
  public:
   using type = std::vector<std::uint8_t>;
 
-  explicit RawPayloadType(const std::string& type_name) {
+  /// `max_size`: the largest payload (encapsulation included) a writer of
+  /// this type will send; readers grow their buffers as needed.
+  explicit RawPayloadType(const std::string& type_name,
+                          std::uint32_t max_size = 4096) {
     setName(type_name.c_str());
-    m_typeSize = 4096;  // initial payload size; grows as needed
+    m_typeSize = max_size + 4;
     m_isGetKeyDefined = false;
   }
   bool serialize(
