@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "tendril/mcap/crc32.h"
 #include "tendril/mcap/mcap_writer.h"
 
 namespace {
@@ -142,6 +143,19 @@ BENCHMARK(BM_WriteRgbLz4)
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(1.0)
     ->UseRealTime();
+
+// The CRC-32 alone (every chunk is checksummed before compression and the
+// written bytes again for the data section CRC).
+void BM_Crc32(benchmark::State& state) {
+  std::vector<std::uint8_t> d(1 << 20);
+  std::mt19937 rng(5);
+  for (auto& b : d) b = static_cast<std::uint8_t>(rng());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tendril::mcap::ComputeCrc32(d.data(), d.size()));
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * d.size()));
+}
+BENCHMARK(BM_Crc32)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
