@@ -71,7 +71,14 @@ rec2=$!; pids+=($rec2)
   --wait-timeout 60 >"$work/play.log" 2>&1
 check "play exits 0 (all reliable samples acknowledged)" [ $? -eq 0 ]
 cat "$work/play.log"
-stop_gracefully "$rec2"
+# SIGTERM finishes the file as SIGINT does.
+kill -TERM "$rec2"
+wait "$rec2"
+check "recorder exits 0 on SIGTERM" [ $? -eq 0 ]
+pids=()
+"$cli_bin" record --out /dev/full --local >"$work/full.log" 2>&1
+check "a full disk is a clear error" [ $? -eq 2 ]
+check "naming the cause" grep -q "No space left on device" "$work/full.log"
 "$check_bin" "$again" >"$work/check2.txt"
 check "replayed recording valid" [ $? -eq 0 ]
 # Reliable: the same samples, byte for byte (size and CRC), in the same
