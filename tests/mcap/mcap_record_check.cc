@@ -3,9 +3,9 @@
 // offered_qos_profiles; on reliable channels the writer's sequence numbers
 // have no gaps; the lost-samples Metadata is there. Prints "TOPIC COUNT"
 // per channel (for the calling test to check counts) and exits 1 naming
-// any problem.
+// any problem. --unfinished: the recorder was killed (no end Metadata).
 //
-//   mcap_record_check FILE
+//   mcap_record_check FILE [--unfinished]
 
 #include <cstdio>
 #include <map>
@@ -16,8 +16,9 @@
 #include "tendril/mcap/mcap_reader.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: mcap_record_check FILE\n");
+  const bool unfinished = argc == 3 && std::string(argv[2]) == "--unfinished";
+  if (argc != 2 && !unfinished) {
+    std::fprintf(stderr, "usage: mcap_record_check FILE [--unfinished]\n");
     return 2;
   }
   using namespace tendril::mcap;
@@ -66,7 +67,8 @@ int main(int argc, char** argv) {
     bool lost_metadata = false;
     for (const Metadata& m : r.metadata())
       lost_metadata |= m.name == "tendril_lost_samples";
-    if (!lost_metadata) problem("no tendril_lost_samples metadata");
+    if (!lost_metadata && !unfinished)
+      problem("no tendril_lost_samples metadata");
   } catch (const McapError& e) {
     std::printf("PROBLEM: %s: %s\n", argv[1], e.what());
     return 1;

@@ -67,10 +67,25 @@ check "play names the offset" grep -q "offset" "$work/play_cut.log"
 again=$work/again.mcap
 "$cli_bin" record --out "$again" --local >"$work/rec2.log" 2>&1 &
 rec2=$!; pids+=($rec2)
+# A third recorder, small chunks, that will be killed with SIGKILL.
+killed=$work/killed.mcap
+"$cli_bin" record --out "$killed" --local --chunk-size 16384 >"$work/rec3.log" 2>&1 &
+rec3=$!; pids+=($rec3)
 "$cli_bin" play "$out" --local --rate 4 --wait-for-subscribers 1 \
   --wait-timeout 60 >"$work/play.log" 2>&1
 check "play exits 0 (all reliable samples acknowledged)" [ $? -eq 0 ]
 cat "$work/play.log"
+kill -9 "$rec3"
+wait "$rec3" 2>/dev/null
+"$cli_bin" mcap info "$killed" >/dev/null 2>"$work/killed_info.log"
+check "a SIGKILLed recording is reported unfinished" [ $? -eq 2 ]
+"$cli_bin" mcap recover "$killed" --out "$work/recovered.mcap" >"$work/recover.log" 2>&1
+check "mcap recover rebuilds it" [ $? -eq 0 ]
+cat "$work/recover.log"
+"$check_bin" "$work/recovered.mcap" --unfinished >"$work/check3.txt"
+check "recovered file valid" [ $? -eq 0 ]
+n=$(awk '$1 == "/tendril/arm/state" {print $2}' "$work/check3.txt")
+check "recovered file has arm states ($n)" [ "${n:-0}" -gt 0 ]
 # SIGTERM finishes the file as SIGINT does.
 kill -TERM "$rec2"
 wait "$rec2"
