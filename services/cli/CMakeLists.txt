@@ -12,7 +12,7 @@ add_custom_command(
   COMMENT "ros2msg schemas from idl/")
 
 add_executable(tendril-cli tendril_cli_main.cc mcap_commands.cc
-               record_command.cc recorder/mcap_recorder.cc
+               record_command.cc play_command.cc recorder/mcap_recorder.cc
                recorder/mcap_player.cc recorder/dds_participant.cc ${_schemas_cc})
 target_include_directories(tendril-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_CURRENT_SOURCE_DIR}/recorder)

@@ -7,6 +7,7 @@
 //                             [--wait] [--timeout S]
 //   tendril-cli control hold|resume|abort [--timeout S]
 //   tendril-cli record --out FILE.mcap [TOPIC ...]
+//   tendril-cli play FILE.mcap [--rate R] [--wait-for-subscribers N]
 //   tendril-cli mcap info FILE | mcap recover FILE [--out F]
 //
 // Common options: --local (keep traffic on this machine), --domain N.
