@@ -126,7 +126,7 @@ INSTANTIATE_TEST_SUITE_P(Compressions, RecoverTest,
                                                   : p.param;
                          });
 
-TEST(RecoverTest2, SkipsADamagedChunkAndKeepsTheRest) {
+TEST(RecoverDamageTest, SkipsADamagedChunkAndKeepsTheRest) {
   test::TempDir dir;
   ChunkedFile f = MakeChunkedFile(dir, "");
   const auto ci = McapReader::FromBytes(f.bytes).chunk_indexes();
@@ -141,7 +141,7 @@ TEST(RecoverTest2, SkipsADamagedChunkAndKeepsTheRest) {
   EXPECT_EQ(ReadAllMessages(dir.File("out.mcap")).size(), r.messages);
 }
 
-TEST(RecoverTest2, RefusesNonMcapAndItsOwnInput) {
+TEST(RecoverDamageTest, RefusesNonMcapAndItsOwnInput) {
   test::TempDir dir;
   test::WriteAll(dir.File("junk"), {1, 2, 3, 4, 5, 6, 7, 8, 9, 10});
   EXPECT_THROW(RecoverMcap({dir.File("junk"), dir.File("o.mcap"), {}}),
