@@ -98,3 +98,4 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   set_tests_properties(distributed_discovery_server PROPERTIES TIMEOUT 180
                      RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
 endif()
+add_subdirectory(mcap)
