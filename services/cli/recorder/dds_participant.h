@@ -1,8 +1,9 @@
 #pragma once
 
-// The participant the recorder and the player use: the project's QoS
-// profiles and domain choice (as services::Node), but created here because
-// they need their own readers and writers of raw payloads.
+// The participant the recorder and the player use: made as every service's
+// (services::CreateParticipant: profiles, domain, participant id, DDS
+// Security), bare because they need their own readers and writers of raw
+// payloads.
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -12,13 +13,13 @@
 
 namespace tendril::cli {
 
-/// Creates a participant with `options`' profile and domain (-1: the
-/// TENDRIL_DOMAIN_ID environment variable, else the profile's), after
-/// loading the project's XML profiles like services::Node. `listener` gets
+/// services::CreateParticipant(name, options) whose `listener` gets
 /// discovery callbacks only (StatusMask::none(), so it never takes the
-/// readers' data callbacks). Throws std::runtime_error saying what failed.
+/// readers' data callbacks). `name` also picks the DDS Security identity
+/// ("tendril-recorder" -> recorder) unless options.identity is set. Throws
+/// std::runtime_error saying what failed.
 eprosima::fastdds::dds::DomainParticipant* CreateRawParticipant(
-    const services::NodeOptions& options,
+    const std::string& name, const services::NodeOptions& options,
     eprosima::fastdds::dds::DomainParticipantListener* listener);
 
 /// "rt/tendril/x" -> "/tendril/x".

@@ -62,7 +62,7 @@ McapPlayer::McapPlayer(PlayerOptions options)
     auto& s = max_by_type[DdsTypeName(schema->second.name)];
     s = std::max(s, max_size[id]);
   }
-  participant_ = CreateRawParticipant(options_.node, nullptr);
+  participant_ = CreateRawParticipant("tendril-player", options_.node, nullptr);
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   if (publisher_ == nullptr)
     throw std::runtime_error("play: cannot create a publisher");

@@ -105,7 +105,7 @@ class McapRecorder::TopicReader : public dds::DataReaderListener {
 
 McapRecorder::McapRecorder(RecorderOptions options)
     : options_(std::move(options)), writer_(options_.out, options_.writer) {
-  participant_ = CreateRawParticipant(options_.node, this);
+  participant_ = CreateRawParticipant("tendril-recorder", options_.node, this);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber_ == nullptr)
     throw std::runtime_error("record: cannot create a subscriber");

@@ -56,9 +56,9 @@ void LoadExtraProfiles(const std::string& node, const std::string& list,
 // profile's), with an unused shared-memory participant id and, with a
 // security directory, the DDS Security properties of its identity once the
 // files passed the checks.
-dds::DomainParticipant* CreateParticipant(
+dds::DomainParticipant* CreateFromProfile(
     const std::string& name, const NodeOptions& options, int domain,
-    dds::DomainParticipantFactory* factory) {
+    dds::DomainParticipantFactory* factory, const dds::StatusMask& mask) {
   // Fast DDS reads FASTRTPS_DEFAULT_PROFILES_FILE only when something asks
   // for it; looking a profile up does not.
   factory->load_profiles();
@@ -104,7 +104,7 @@ dds::DomainParticipant* CreateParticipant(
     }
   }
   dds::DomainParticipant* participant =
-      factory->create_participant(domain, qos, options.listener);
+      factory->create_participant(domain, qos, options.listener, mask);
   if (participant == nullptr) {
     throw std::runtime_error(
         name + ": cannot create a participant with profile " +
@@ -120,7 +120,9 @@ dds::DomainParticipant* CreateParticipant(
 
 }  // namespace
 
-Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
+dds::DomainParticipant* CreateParticipant(const std::string& name,
+                                          const NodeOptions& options,
+                                          const dds::StatusMask& mask) {
   dds::DomainParticipantFactory* factory =
       dds::DomainParticipantFactory::get_instance();
   // Fast DDS itself reads FASTRTPS_DEFAULT_PROFILES_FILE; without it, the
@@ -148,7 +150,11 @@ Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
       domain = static_cast<int>(*id);
     }
   }
-  participant_ = CreateParticipant(name, options, domain, factory);
+  return CreateFromProfile(name, options, domain, factory, mask);
+}
+
+Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
+  participant_ = CreateParticipant(name, options);
   domain_id_ = participant_->get_domain_id();
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);

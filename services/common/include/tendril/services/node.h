@@ -47,6 +47,17 @@ struct NodeOptions {
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
 
+/// A participant as every Tendril program makes one: the QoS profiles loaded
+/// (FASTRTPS_DEFAULT_PROFILES_FILE, else TENDRIL_PROFILES or the project's
+/// file, plus TENDRIL_PARTICIPANT_PROFILES), the domain resolved, an unused
+/// shared-memory participant id, and DDS Security when asked for. For
+/// programs that need a bare participant (the recorder); services use Node.
+/// Throws std::runtime_error naming `name` and what failed.
+eprosima::fastdds::dds::DomainParticipant* CreateParticipant(
+    const std::string& name, const NodeOptions& options,
+    const eprosima::fastdds::dds::StatusMask& mask =
+        eprosima::fastdds::dds::StatusMask::all());
+
 /// A typed data writer owned by a Node.
 template <class T>
 class Writer {
