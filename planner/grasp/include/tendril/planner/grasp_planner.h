@@ -63,7 +63,7 @@ struct PlannerOptions {
   /// most max_twist_per_knot radians of φ (the stick itself does not move).
   bool bend_toward_target = true;
   double min_facing_turn = 0.05;
-  double min_facing_gain = 0.25;
+  double min_facing_gain = 0.1;
   double max_twist_per_knot = 0.45;
   /// After wrapping, while the contacts fall short of force closure: up to
   /// squeeze_rounds rounds in which each section, tip first, curls (then
