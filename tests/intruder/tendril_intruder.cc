@@ -9,7 +9,8 @@
 // with, for each writer, "created" (false: refused by its own access
 // control), "written" and "max_matched" (the most readers it ever matched).
 //
-// usage: tendril-intruder --label NAME [--seconds S] [node options]
+// usage: tendril-intruder --label NAME [--seconds S] [--until-through]
+//                         [node options]
 
 #include <algorithm>
 #include <chrono>
@@ -33,10 +34,13 @@ using namespace tendril;
 namespace topics = services::topics;
 
 constexpr const char* kUsage =
-    "usage: tendril-intruder --label NAME [--seconds S] [--local]\n"
-    "         [--profile NAME] [--domain N] [--security DIR] [--identity ID]\n"
+    "usage: tendril-intruder --label NAME [--seconds S] [--until-through]\n"
+    "         [--local] [--profile NAME] [--domain N] [--security DIR]\n"
+    "         [--identity ID]\n"
     "Tries to read knots and to command the arm and the executor for S s\n"
-    "(default 10, or until SIGINT); prints what got through (a test tool).\n";
+    "(default 10, or until SIGINT; with --until-through, until it has read\n"
+    "a knot and its command writer matched a reader); prints what got\n"
+    "through (a test tool).\n";
 
 /// The sequence number and plan id the intruder's samples carry.
 constexpr std::uint64_t kMarker = 7777777777ULL;
@@ -83,7 +87,7 @@ msg::ArmConfiguration Straight() {
   return c;
 }
 
-int Run(const std::string& label, double seconds,
+int Run(const std::string& label, double seconds, bool until_through,
         const services::NodeOptions& options) {
   services::Node node("tendril-intruder", options);
   std::optional<services::Reader<msg::KnotConfiguration>> knots;
@@ -123,6 +127,8 @@ int Run(const std::string& label, double seconds,
     while (knots && knots->Take(&seen)) {
       if (seen.plan_id() != kMarker) ++knots_read;  // not its own knots
     }
+    // A control run ends as soon as both ways got through.
+    if (until_through && knots_read > 0 && command.max_matched > 0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::printf(
@@ -145,11 +151,13 @@ int main(int argc, char** argv) {
   args.Text("--label", &label);
   args.Require("--label");
   args.Number("--seconds", &seconds, 0.1, 3600.0);
+  bool until_through = false;
+  args.Flag("--until-through", &until_through);
   node_args.AddTo(&args);
   if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
   services::InstallStopSignals();
   try {
-    return Run(label, seconds, node_args.options());
+    return Run(label, seconds, until_through, node_args.options());
   } catch (const std::exception& e) {
     services::Log(e.what());
     return 1;

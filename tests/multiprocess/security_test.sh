@@ -108,8 +108,10 @@ check "the executor rejected no knot" eval '! grep -v "\"rejected_knots\":0" "$w
 check "the executor never aborted" eval '! grep -q "\"state\":\"aborted\"" "$work/exe_status.jsonl"'
 
 # Control: the executor's own credentials do reach the simulator and the
-# knots (so the zeros above are not the intruder tool's blindness).
-"$intr_bin" --label control --seconds 3 --identity executor >"$work/intr_control.json" 2>"$work/intr_control.log"
+# knots (so the zeros above are not the intruder tool's blindness): it
+# runs until both got through, 60 s at most (secure discovery under load
+# took longer than the 3 s it once had).
+"$intr_bin" --label control --seconds 60 --until-through --identity executor >"$work/intr_control.json" 2>"$work/intr_control.log"
 check "a writer with the executor's credentials matches the simulator ($(cat "$work/intr_control.json"))" \
   eval '! grep -q "\"command\":{\"created\":true,\"written\":[0-9]*,\"max_matched\":0}" "$work/intr_control.json" && grep -q "\"command\":{\"created\":true" "$work/intr_control.json"'
 check "a reader with the executor's credentials reads the knots" \
