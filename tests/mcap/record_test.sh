@@ -28,6 +28,10 @@ exe=$!; pids+=($exe)
 # The executor's topics are discovered after the recorder started.
 exe_seen() { timeout 10 "$cli_bin" echo rt/tendril/executor/status --local --count 1 >/dev/null; }
 check "executor status published" wait_for 60 exe_seen
+# Its latched status must reach the recorder too before it stops: wait for
+# the recorder to say so (under load, discovery can lag the other reader's).
+exe_recorded() { grep -q "first message on /tendril/executor/status" "$work/rec.log"; }
+check "recorder got the executor's status" wait_for 60 exe_recorded
 mark=$(size)
 check "recording keeps growing" wait_for 60 grown $((mark + 300000))
 stop_gracefully "$rec"

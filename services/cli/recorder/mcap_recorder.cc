@@ -10,6 +10,7 @@
 #include "dds_participant.h"
 #include "raw_payload_type.h"
 #include "ros2msg_schemas.h"
+#include "tendril/services/log.h"
 
 namespace tendril::cli {
 
@@ -94,7 +95,8 @@ class McapRecorder::TopicReader : public dds::DataReaderListener {
     t.lost = lost_.load();
     return t;
   }
-  void CountMessage() { ++info_.messages; }
+  // Counts one written message; true for the topic's first.
+  bool CountMessage() { return ++info_.messages == 1; }
 
  private:
   McapRecorder* recorder_;
@@ -227,7 +229,11 @@ void McapRecorder::WriteQueued() {
   for (const Sample& s : batch) {
     writer_.WriteMessage(s.channel, s.sequence, s.log_time, s.publish_time,
                          s.data);
-    by_channel.at(s.channel)->CountMessage();
+    TopicReader* reader = by_channel.at(s.channel);
+    if (reader->CountMessage()) {
+      // Progress a person (or a test) can wait for, like rosbag2's.
+      services::Logf("first message on %s", reader->info().topic.c_str());
+    }
   }
 }
 
