@@ -6,52 +6,17 @@
 // that every service drops them.
 
 #include <cstdint>
-#include <cstring>
-#include <fastdds/dds/topic/TopicDataType.hpp>
-#include <functional>
 #include <vector>
+
+#include "tendril/services/raw_payload_type.h"
 
 namespace tendril::services {
 
 /// Raw payloads published as if they were samples of Real's type.
 template <class Real>
-class RawSampleType : public eprosima::fastdds::dds::TopicDataType {
+class RawSampleType : public RawPayloadType {
  public:
-  using type = std::vector<std::uint8_t>;
-
-  RawSampleType() {
-    Real real;
-    setName(real.getName());
-    m_typeSize = 4096;
-    m_isGetKeyDefined = false;
-  }
-  bool serialize(
-      void* data,
-      eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
-    const type& bytes = *static_cast<type*>(data);
-    if (bytes.size() > payload->max_size) return false;
-    if (!bytes.empty()) std::memcpy(payload->data, bytes.data(), bytes.size());
-    payload->length = static_cast<std::uint32_t>(bytes.size());
-    return true;
-  }
-  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload,
-                   void* data) override {
-    static_cast<type*>(data)->assign(payload->data,
-                                     payload->data + payload->length);
-    return true;
-  }
-  std::function<std::uint32_t()> getSerializedSizeProvider(
-      void* data) override {
-    return [data] {
-      return static_cast<std::uint32_t>(static_cast<type*>(data)->size());
-    };
-  }
-  void* createData() override { return new type(); }
-  void deleteData(void* data) override { delete static_cast<type*>(data); }
-  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*,
-              bool) override {
-    return false;
-  }
+  RawSampleType() : RawPayloadType(Real().getName(), 4092) {}
 };
 
 /// Payloads no correct writer sends: an unknown encapsulation, a valid

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "dds_participant.h"
-#include "raw_payload_type.h"
+#include "tendril/services/raw_payload_type.h"
 
 namespace tendril::cli {
 
@@ -76,7 +76,7 @@ McapPlayer::McapPlayer(PlayerOptions options)
     const std::string type_name = DdsTypeName(schema->second.name);
     if (participant_->find_type(type_name).empty()) {
       dds::TypeSupport type(
-          new RawPayloadType(type_name, max_by_type[type_name]));
+          new services::RawPayloadType(type_name, max_by_type[type_name]));
       if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
         throw std::runtime_error("play: cannot register type " + type_name);
       }
@@ -180,7 +180,7 @@ PlayResult McapPlayer::Play(const std::function<bool()>& stop) {
       std::this_thread::sleep_until(
           std::min(due, Clock::now() + std::chrono::milliseconds(50)));
     }
-    RawPayloadType::type bytes(m.data.begin(), m.data.end());
+    services::RawPayloadType::type bytes(m.data.begin(), m.data.end());
     if (out->second.writer->write(&bytes)) {
       ++result.published;
       ++result.per_topic[out->second.topic];

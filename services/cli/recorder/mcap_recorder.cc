@@ -8,9 +8,9 @@
 #include <stdexcept>
 
 #include "dds_participant.h"
-#include "raw_payload_type.h"
 #include "ros2msg_schemas.h"
 #include "tendril/services/log.h"
+#include "tendril/services/raw_payload_type.h"
 
 namespace tendril::cli {
 
@@ -68,7 +68,7 @@ class McapRecorder::TopicReader : public dds::DataReaderListener {
       : recorder_(recorder), channel_(channel), info_(std::move(info)) {}
 
   void on_data_available(dds::DataReader* r) override {
-    RawPayloadType::type data;
+    services::RawPayloadType::type data;
     dds::SampleInfo si;
     while (r->take_next_sample(&data, &si) == ReturnCode_t::RETCODE_OK) {
       if (!si.valid_data) continue;
@@ -80,7 +80,7 @@ class McapRecorder::TopicReader : public dds::DataReaderListener {
                               si.sample_identity.sequence_number().to64long()),
                           log_time, source != 0 ? source : log_time,
                           std::move(data)});
-      data = RawPayloadType::type();
+      data = services::RawPayloadType::type();
     }
   }
   void on_sample_lost(dds::DataReader*,
@@ -167,7 +167,7 @@ void McapRecorder::Subscribe(const Discovered& d) {
       writer_.AddChannel(schema, RosTopicName(d.dds_topic), "cdr",
                          {{"offered_qos_profiles", OfferedQosYaml(d.qos)}});
 
-  dds::TypeSupport type(new RawPayloadType(d.dds_type));
+  dds::TypeSupport type(new services::RawPayloadType(d.dds_type));
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK &&
       participant_->find_type(d.dds_type).empty()) {
     throw std::runtime_error("record: cannot register type " + d.dds_type);

@@ -1,8 +1,9 @@
 #pragma once
 
-// A topic type whose samples are the received serialized payloads, copied
-// whole (CDR encapsulation header included), under any type name: lets the
-// recorder subscribe to every discovered topic without its generated type.
+// A topic type whose samples are serialized payloads, copied whole (CDR
+// encapsulation header included), under any type name: lets the recorder
+// and the player carry every topic without its generated type, and the
+// garbage tool publish payloads no correct writer could.
 
 #include <cstdint>
 #include <cstring>
@@ -11,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace tendril::cli {
+namespace tendril::services {
 
 /// Raw payloads of the type named at construction. Never fails to
 /// deserialize: whatever arrived is what gets recorded.
@@ -56,4 +57,4 @@ class RawPayloadType : public eprosima::fastdds::dds::TopicDataType {
   }
 };
 
-}  // namespace tendril::cli
+}  // namespace tendril::services
