@@ -159,148 +159,16 @@ CrossSection CrossSectionMesh::ComputeByScan(const SectionPlane& plane) const {
   CheckPlane(plane);
   const Eigen::Vector3d& n = plane.normal_W;
   const Eigen::Vector3d& o = plane.origin_W;
-  const int nt = num_triangles();
-
-  // Signed distances (scaled by |n|) at the representatives; distance 0
-  // counts as positive (the symbolic perturbation).
-  std::vector<double> d(positions_.size(), 0.0);
-  std::vector<std::uint8_t> positive(positions_.size(), 0);
-  for (int v : welded_) {
-    d[v] = n.dot(positions_[v] - o);
-    positive[v] = d[v] >= 0.0;
-  }
-
-  // The two cut edges of every crossed triangle; each yields one segment.
-  std::vector<Eigen::Vector2i> cut(nt);
-  std::vector<std::uint8_t> used(nt, 1);  // Not crossed counts as used.
+  // Every triangle tested, in increasing id: the tree's reference.
   std::vector<int> crossed;
-  for (int t = 0; t < nt; ++t) {
+  for (int t = 0; t < num_triangles(); ++t) {
     const Eigen::Vector3i& tv = tri_vertices_[t];
-    const bool s0 = positive[tv[0]], s1 = positive[tv[1]], s2 = positive[tv[2]];
-    if (s0 == s1 && s1 == s2) continue;
-    int m = 0;
-    if (s0 != s1) cut[t][m++] = tri_edges_[t][0];
-    if (s1 != s2) cut[t][m++] = tri_edges_[t][1];
-    if (s2 != s0) cut[t][m++] = tri_edges_[t][2];
-    used[t] = 0;
-    crossed.push_back(t);
+    const bool s0 = n.dot(positions_[tv[0]] - o) >= 0.0;
+    const bool s1 = n.dot(positions_[tv[1]] - o) >= 0.0;
+    const bool s2 = n.dot(positions_[tv[2]] - o) >= 0.0;
+    if (s0 != s1 || s1 != s2) crossed.push_back(t);
   }
-
-  auto degree = [&](int e) {
-    return edge_tri_begin_[e + 1] - edge_tri_begin_[e];
-  };
-  auto unused_tri_at = [&](int e) {
-    for (int i = edge_tri_begin_[e]; i < edge_tri_begin_[e + 1]; ++i) {
-      if (!used[edge_tris_[i]]) return edge_tris_[i];
-    }
-    return -1;
-  };
-  // Walks from edge `start` through triangle `t` until a dead end or back at
-  // `start`; returns the cut edges visited (start first) and whether closed.
-  auto walk = [&](int start, int t, std::vector<int>* nodes) {
-    nodes->assign(1, start);
-    int e = start;
-    while (t >= 0) {
-      used[t] = 1;
-      e = cut[t][0] == e ? cut[t][1] : cut[t][0];
-      if (e == start) return true;
-      nodes->push_back(e);
-      t = unused_tri_at(e);
-    }
-    return false;
-  };
-
-  std::vector<std::pair<std::vector<int>, bool>> chains;
-  std::vector<int> forward, backward;
-  auto trace = [&](int start, int t) {
-    if (walk(start, t, &forward)) {
-      chains.emplace_back(forward, true);
-      return;
-    }
-    // Open: extend backwards from the start, where a chain begun mid-way
-    // (or at a non-manifold edge) may continue.
-    for (int tb = unused_tri_at(start); tb >= 0; tb = unused_tri_at(start)) {
-      if (walk(start, tb, &backward)) {
-        chains.emplace_back(backward, true);  // A separate loop.
-        continue;
-      }
-      std::reverse(backward.begin(), backward.end());
-      backward.insert(backward.end(), forward.begin() + 1, forward.end());
-      forward.swap(backward);
-      break;
-    }
-    chains.emplace_back(forward, false);
-  };
-  // Chain ends first (odd degree: open or non-manifold edges), then loops.
-  for (int t : crossed) {
-    for (int k = 0; k < 2; ++k) {
-      if (!used[t] && degree(cut[t][k]) % 2 == 1) trace(cut[t][k], t);
-    }
-  }
-  for (int t : crossed) {
-    if (!used[t]) trace(cut[t][0], t);
-  }
-
-  CrossSection result;
-  const double n_norm = n.norm();
-  for (auto& [nodes, closed_walk] : chains) {
-    CrossSectionPolyline poly;
-    poly.closed = closed_walk;
-    int last_vertex = -1;  // Mesh vertex of the previous cut, if on one.
-    for (int e : nodes) {
-      const int a = edge_vertices_[e][0];
-      const int b = edge_vertices_[e][1];
-      CrossSectionVertex cv;
-      // Only a positive end can be at distance 0, so at most one is.
-      const int on = d[a] == 0.0 ? a : (d[b] == 0.0 ? b : -1);
-      if (on >= 0) {
-        if (on == last_vertex) continue;
-        cv.vertex_a = cv.vertex_b = on;
-        cv.t = 0.0;
-        cv.p_W = positions_[on];
-        cv.visible = rep_visible_[on];
-      } else {
-        cv.vertex_a = a;
-        cv.vertex_b = b;
-        cv.t = d[a] / (d[a] - d[b]);
-        cv.p_W = positions_[a] + cv.t * (positions_[b] - positions_[a]);
-        cv.visible = rep_visible_[a] && rep_visible_[b];
-      }
-      last_vertex = on;
-      const Eigen::Vector3d r = cv.p_W - o;
-      cv.x = r.dot(plane.x_W);
-      cv.z = r.dot(plane.z_W);
-      poly.vertices.push_back(cv);
-    }
-    auto& vs = poly.vertices;
-    if (poly.closed && vs.size() > 1 && vs.front().on_mesh_vertex() &&
-        vs.back().on_mesh_vertex() &&
-        vs.front().vertex_a == vs.back().vertex_a) {
-      vs.pop_back();
-    }
-    if (vs.size() < 2) continue;             // The plane only touches a vertex.
-    if (vs.size() < 3) poly.closed = false;  // A sliver along one edge.
-
-    // Orientation: turning sense about the vertex centroid (for a loop, twice
-    // its signed area) must be positive about normal_W.
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const auto& v : vs) c += v.p_W;
-    c /= static_cast<double>(vs.size());
-    double turning = 0.0;
-    const int m = poly.num_segments();
-    for (int j = 0; j < m; ++j) {
-      const Eigen::Vector3d& p = vs[j].p_W;
-      const Eigen::Vector3d& q = vs[(j + 1) % vs.size()].p_W;
-      turning += ((p - c).cross(q - c)).dot(n) / n_norm;
-    }
-    if (turning < 0.0) {
-      std::reverse(vs.begin(), vs.end());
-      // Keep the loop's start vertex first.
-      if (poly.closed) std::rotate(vs.begin(), vs.end() - 1, vs.end());
-    }
-    result.polylines.push_back(std::move(poly));
-  }
-  return result;
+  return CutCrossed(plane, crossed);
 }
 
 void CrossSectionMesh::BuildTree() {
@@ -393,15 +261,19 @@ std::vector<int> CrossSectionMesh::CrossedTriangles(
 
 CrossSection CrossSectionMesh::Compute(const SectionPlane& plane) const {
   CheckPlane(plane);
+  return CutCrossed(plane, CrossedTriangles(plane.normal_W, plane.origin_W));
+}
+
+CrossSection CrossSectionMesh::CutCrossed(
+    const SectionPlane& plane, const std::vector<int>& crossed) const {
   const Eigen::Vector3d& n = plane.normal_W;
   const Eigen::Vector3d& o = plane.origin_W;
   // Signed distance (scaled by |n|) of a representative; 0 counts as
-  // positive (the symbolic perturbation). The same expression as the scan's.
+  // positive (the symbolic perturbation), as in the crossing tests.
   auto dist = [&](int v) { return n.dot(positions_[v] - o); };
 
-  // The crossed triangles, by increasing id (the scan's order), each known
-  // by its position in `crossed`, with its two cut edges.
-  const std::vector<int> crossed = CrossedTriangles(n, o);
+  // Each crossed triangle is known by its position in `crossed`, with its
+  // two cut edges.
   const int num_crossed = static_cast<int>(crossed.size());
   std::vector<Eigen::Vector2i> cut(num_crossed);
   std::vector<std::uint8_t> used(num_crossed, 0);

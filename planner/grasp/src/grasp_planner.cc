@@ -185,6 +185,7 @@ class GraspRun {
       checker_ =
           std::make_unique<FeasibilityChecker>(scene_, options_.feasibility);
       xmesh_ = std::make_unique<CrossSectionMesh>(scene_.target.mesh_W);
+      TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
       normals_ = std::make_unique<SurfaceNormals>(scene_.target.mesh_W);
     } catch (const std::exception& e) {
       return Fail(std::string("cannot prepare the scene: ") + e.what());
@@ -261,6 +262,7 @@ class GraspRun {
         result_.total_collision_checks += checks;
         checks_at_last_knot_ -= checks;
         xmesh_ = std::make_unique<CrossSectionMesh>(scene_.target.mesh_W);
+        TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
         normals_ = std::make_unique<SurfaceNormals>(scene_.target.mesh_W);
         planning_s_ += Seconds(t0, Clock::now());
       }
@@ -299,12 +301,9 @@ class GraspRun {
     const std::optional<double> facing =
         FacingPhi(arm_, C_, scene_.target.mesh_W, options_.min_facing_turn);
     if (!facing) return std::nullopt;
-    Eigen::Vector3d centroid_W;
-    double radius = 0.0;
-    TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W, &radius);
     const SectionPlane plane = ComputeSectionPlane(ComputeFrames(arm_, C_), 0);
     std::optional<double> side;  // The φ bending toward the target's side.
-    if ((centroid_W - plane.origin_W).dot(plane.x_W) >= 0.0) {
+    if ((centroid_W_ - plane.origin_W).dot(plane.x_W) >= 0.0) {
       side = C_[0].phi;
     } else {
       const SectionLimits& lim = arm_.sections[0];
@@ -427,17 +426,14 @@ class GraspRun {
       return false;
     }
     const Clock::time_point t0 = Clock::now();
-    Eigen::Vector3d centroid_W;
-    double radius = 0.0;
-    TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W, &radius);
     const std::vector<Eigen::Vector3d> tips_W = TipPoints(arm_, C_);
     std::vector<int> order;
     for (int i = 0; i + 1 < n_; ++i) {
       if ((*moves_left)[i] > 0) order.push_back(i);
     }
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-      return (tips_W[a] - centroid_W).squaredNorm() <
-             (tips_W[b] - centroid_W).squaredNorm();
+      return (tips_W[a] - centroid_W_).squaredNorm() <
+             (tips_W[b] - centroid_W_).squaredNorm();
     });
     request.explore_unseen = true;
     for (int i : order) {
@@ -471,7 +467,8 @@ class GraspRun {
     ForceClosureRequest fc;
     fc.friction = scene_.contact.friction;
     fc.cone_edges = options_.cone_edges;
-    TargetCentroidAndRadius(scene_.target.mesh_W, &fc.centroid_W, &fc.radius);
+    fc.centroid_W = centroid_W_;
+    fc.radius = radius_;
     return fc;
   }
 
@@ -577,8 +574,10 @@ class GraspRun {
         return d;
       };
       int nearest = 0;
+      double nearest_d = distance(C_, 0);
       for (int k = 1; k < n_; ++k) {
-        if (distance(C_, k) < distance(C_, nearest)) nearest = k;
+        const double d = distance(C_, k);
+        if (d < nearest_d) nearest = k, nearest_d = d;
       }
       const double reach = scene_.contact.distance;  // d_contact.
       bool moved = false;
@@ -667,6 +666,9 @@ class GraspRun {
   std::unique_ptr<FeasibilityChecker> checker_;
   std::unique_ptr<CrossSectionMesh> xmesh_;
   std::unique_ptr<SurfaceNormals> normals_;
+  // The target's centroid and radius, kept with the models built from it.
+  Eigen::Vector3d centroid_W_ = Eigen::Vector3d::Zero();
+  double radius_ = 0.0;
   FeasibilityRequest full_;
   MotionRequest motion_;
   Configuration C_;

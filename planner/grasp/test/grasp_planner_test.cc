@@ -249,7 +249,9 @@ TEST(GraspPlannerTest, TurnKnotsOnlyTwistTheStraightStick) {
     for (size_t i = 0; i < b.size(); ++i) {
       EXPECT_EQ(b[i].length, a[i].length);
       EXPECT_EQ(b[i].curvature, 0.0);
-      if (i > 0) EXPECT_EQ(b[i].phi, a[i].phi);
+      if (i > 0) {
+        EXPECT_EQ(b[i].phi, a[i].phi);
+      }
     }
   }
   EXPECT_EQ(turns,

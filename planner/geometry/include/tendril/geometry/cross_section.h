@@ -108,8 +108,9 @@ class CrossSectionMesh {
   /// coordinates.
   CrossSection Compute(const SectionPlane& plane) const;
 
-  /// The same cross-section as Compute, found by testing every triangle, in
-  /// O(V + T): the reference Compute is checked against. Throws as Compute.
+  /// The same cross-section as Compute, its crossed triangles found by
+  /// testing every triangle, in O(V + T): the reference the tree's pruning
+  /// is checked against. Throws as Compute.
   CrossSection ComputeByScan(const SectionPlane& plane) const;
 
   /// Vertices of the mesh as given (before welding).
@@ -151,6 +152,10 @@ class CrossSectionMesh {
   // counting as positive), in increasing order.
   std::vector<int> CrossedTriangles(const Eigen::Vector3d& n,
                                     const Eigen::Vector3d& o) const;
+  // The cross-section through the `crossed` triangles (increasing ids): cut
+  // edges chained into polylines, oriented about plane.normal_W.
+  CrossSection CutCrossed(const SectionPlane& plane,
+                          const std::vector<int>& crossed) const;
 };
 
 /// The cross-section of mesh_W by `plane` (builds a CrossSectionMesh; use
