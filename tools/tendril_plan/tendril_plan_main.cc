@@ -165,6 +165,17 @@ int main(int argc, char** argv) {
       m.total_planning_time_s, m.avg_collision_checks_per_knot, m.path_length_m,
       m.epsilon, r.contacts.size(), probing, 1e3 * r.force_closure_time_s,
       1e3 * run.camera_time_s, run.camera_observations);
+  // Why sections moved or paused: the attempts of Algorithm 2 by outcome.
+  std::string outcomes;
+  for (size_t o = 0; o < r.outcome_counts.size(); ++o) {
+    if (r.outcome_counts[o] == 0) continue;
+    outcomes += "  " +
+                std::string(tendril::planner::KnotOutcomeName(
+                    static_cast<tendril::planner::KnotOutcome>(o))) +
+                " " + std::to_string(r.outcome_counts[o]);
+  }
+  if (!outcomes.empty())
+    std::fprintf(stderr, "  attempts:%s\n", outcomes.c_str());
   if (!r.message.empty()) std::fprintf(stderr, "  %s\n", r.message.c_str());
   if (status != 0) return status;
   switch (r.status) {

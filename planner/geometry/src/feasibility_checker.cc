@@ -416,6 +416,29 @@ void FeasibilityChecker::CollectContacts(int section,
   }
 }
 
+double FeasibilityChecker::TargetGap(int section, double range,
+                                     Buffers* ws) const {
+  ArcCover& cover = ws->covers[section];
+  const double w = arm_.sections[section].radius;
+  // Bisection on "some backbone point within w + g": the same early-exit
+  // query as the feasibility test, to 1/64 of the range (a gap to steer by,
+  // so pieces need only 0.25 mm of sagitta).
+  constexpr double kSagitta = 2.5e-4;
+  auto within = [&](double g) {
+    return target_
+        ->FindWithin(&cover, cover.all_tops(), w + g, kSagitta,
+                     &ws->mesh_scratch)
+        .found();
+  };
+  if (!within(range)) return INFINITY;
+  double lo = -contact_.penetration_tolerance, hi = range;
+  for (int it = 0; it < 6; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (within(mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
 bool FeasibilityChecker::CheckImpl(const Configuration& C,
                                    const FeasibilityRequest& request,
                                    FeasibilityResult* result,
@@ -457,6 +480,7 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
     result->first_infeasible_section = -1;
     result->sections.assign(n, SectionFeasibility());
     result->contacts.clear();
+    result->target_gaps.assign(request.gap_range > 0.0 ? n : 0, INFINITY);
   }
   const double leaf = 0.5 * options_.resolution;
   bool feasible = true;
@@ -521,6 +545,9 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
 
     if (request.compute_contacts && result != nullptr) {
       CollectContacts(k, &result->contacts, ws);
+    }
+    if (request.gap_range > 0.0 && result != nullptr) {
+      result->target_gaps[k] = TargetGap(k, request.gap_range, ws);
     }
     if (!sf.feasible()) {
       feasible = false;

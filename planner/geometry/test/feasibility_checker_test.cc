@@ -10,6 +10,7 @@
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/model/kinematics.h"
 #include "tendril/test_support/brute_force_geometry.h"
+#include "tendril/test_support/planner_test_scenes.h"
 #include "tendril/test_support/test_meshes.h"
 
 namespace tendril::planner {
@@ -73,6 +74,36 @@ TEST(FeasibilityCheckerTest, StraightSectionBesideABoxAtKnownDistance) {
       EXPECT_EQ(r.sections[0].obstacle.zone(), SectionZone::kBody);
       EXPECT_FALSE(r.sections[0].penetration.found());
     }
+  }
+}
+
+TEST(FeasibilityCheckerTest, TargetGapsMatchKnownDistances) {
+  // Section 1 straight along z; a box target face at x = w + gap.
+  for (const double gap : {0.02, 0.005, 0.0005}) {
+    Scene scene = BaseScene({kW, kW});
+    const Eigen::Vector3d lo(kW + gap, -0.05, -0.05),
+        hi(kW + gap + 0.1, 0.05, 0.15);
+    scene.target.mesh_W = ObstacleMesh(testing::BoxAt("target", lo, hi));
+    scene.target.mesh_W.SetAllVisible();
+    const FeasibilityChecker checker(scene);
+    // Section 2 turned away (φ = π) and bent: its backbone leaves the face.
+    const Configuration C = {{0.1, 0.0, 0.0}, {0.1, 5.0, M_PI}};
+    FeasibilityRequest request;
+    request.gap_range = 0.03;
+    const FeasibilityResult r = checker.Check(C, request);
+    ASSERT_TRUE(r.feasible);
+    ASSERT_EQ(r.target_gaps.size(), 2u);
+    // Bisection to 1/64 of [−penetration tolerance, range], and twice the
+    // 0.25 mm sagitta allowed to the pieces.
+    const double tolerance =
+        (0.03 + scene.contact.penetration_tolerance) / 64 + 5e-4 + 1e-9;
+    EXPECT_NEAR(r.target_gaps[0], gap, tolerance) << gap;
+    // Section 2 is nearest at its base, where section 1 ends.
+    EXPECT_NEAR(r.target_gaps[1], gap, tolerance) << gap;
+    // Beyond the range: +inf; not asked: none.
+    request.gap_range = 0.5 * gap;
+    EXPECT_TRUE(std::isinf(checker.Check(C, request).target_gaps[0]));
+    EXPECT_TRUE(checker.Check(C).target_gaps.empty());
   }
 }
 

@@ -127,6 +127,7 @@ ForceClosureResult EvaluateForceClosure(
     result.message = error;
     return result;
   }
+  result.margin = margin;
   if (margin > request.epsilon_tolerance) {
     result.force_closure = true;
     result.epsilon = margin;

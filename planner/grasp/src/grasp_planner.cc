@@ -10,6 +10,8 @@
 #include "tendril/geometry/cross_section.h"
 #include "tendril/model/configuration.h"
 #include "tendril/model/kinematics.h"
+#include "tendril/planner/configuration_repair.h"
+#include "tendril/planner/contour_fit.h"
 
 namespace tendril::planner {
 namespace {
@@ -153,7 +155,9 @@ class GraspRun {
     if (!Prepare()) return result_;
     TurnToTargetSide();
     Sweep();
+    Conform();
     Squeeze();
+    Tighten();
     CloseGap();
     result_.total_collision_checks += checker_->num_checks();
     result_.contacts = contacts_;
@@ -616,6 +620,206 @@ class GraspRun {
         }
       }
       if (!moved) break;
+    }
+    planning_s_ += Seconds(last, Clock::now());
+  }
+
+  // Conform (not in the paper; docs/planner.md): Algorithm 2 moves one
+  // section toward one vertex, so a section behind the tip that lies along
+  // the target cannot curl onto it without swinging the wrapped sections
+  // after it into the target, and the sweeps stop short. Conform lays the
+  // whole arm along the seen contour in section 1's plane (FitArmToContour)
+  // and steps every section toward that fit at once, within the step sizes,
+  // refitting after each knot as the view grows. It stops at force closure,
+  // when the fit is reached, or when no step toward it (full, half or
+  // quarter) is feasible.
+  void Conform() {
+    if (stopped_ || options_.conform_steps <= 0) return;
+    const ForceClosureRequest fc = ForceClosureOptions();
+    ContourFitRequest fit_request;
+    // In the plane; the 3-D gap is never larger, and can be smaller where
+    // the surface leans over the plane.
+    fit_request.gap = 0.75 * scene_.contact.distance;
+    fit_request.clearance = 0.5 * scene_.contact.distance;
+    RepairRequest repair;
+    repair.max_tries = options_.repair_tries;
+    repair.step = options_.step;
+    Clock::time_point last = Clock::now();
+    for (int k = 0; k < options_.conform_steps && !stopped_; ++k) {
+      if (!contacts_.empty() &&
+          EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
+        break;
+      }
+      const SectionPlane plane =
+          ComputeSectionPlane(ComputeFrames(arm_, C_), 0);
+      const CrossSection cut = xmesh_->Compute(plane);
+      const std::vector<Eigen::Vector3d> tips_W = TipPoints(arm_, C_);
+      int best = -1;
+      double best_d = INFINITY;
+      for (const Eigen::Vector3d& tip : tips_W) {
+        const PolylineSelection sel = SelectWrappedPolyline(cut, tip);
+        if (sel.index >= 0 && sel.closest.distance < best_d) {
+          best = sel.index, best_d = sel.closest.distance;
+        }
+      }
+      if (best < 0 || cut.polylines[best].num_vertices() < 2) break;
+      const ContourFitResult fit =
+          FitArmToContour(arm_, C_, cut.polylines[best], fit_request);
+      if (fit.sections_on_contour == 0) break;
+      // The largest step toward the fit within the step sizes.
+      double u = 1.0;
+      for (int i = 0; i < n_; ++i) {
+        const SectionConfig& a = C_[i];
+        const SectionConfig& b = fit.C[i];
+        auto limit = [&u](double delta, double step) {
+          if (std::abs(delta) > step) u = std::min(u, step / std::abs(delta));
+        };
+        limit(b.length - a.length, options_.step.length);
+        limit(b.curvature - a.curvature, options_.step.curvature);
+        limit(WrapAngle(b.phi - a.phi), options_.step.phi);
+      }
+      if (ConfigurationDistance(arm_, C_, fit.C) < 1e-4) break;  // Reached.
+      bool moved = false;
+      for (double f : {1.0, 0.5, 0.25}) {
+        Configuration C_new = Interpolate(C_, fit.C, u * f);
+        if (!WithinLimits(arm_, C_new)) continue;
+        FeasibilityResult check = checker_->Check(C_new, full_);
+        if (!check.feasible) {
+          // Algorithm 3 on the sections the step pushed into something.
+          RepairResult repaired =
+              RepairConfiguration(*checker_, C_new, check, repair);
+          if (repaired.repaired && WithinLimits(arm_, repaired.C)) {
+            C_new = std::move(repaired.C);
+            check = checker_->Check(C_new, full_);
+          }
+        }
+        if (ConfigurationDistance(arm_, C_, C_new) < 1e-5) continue;
+        if (!check.feasible ||
+            !checker_->CheckMotion(C_, C_new, motion_).feasible) {
+          continue;
+        }
+        moved = true;
+        int section = 0;  // The section that moves most, for the record.
+        double most = -1.0;
+        for (int i = 0; i < n_; ++i) {
+          const double d =
+              std::abs(C_new[i].length - C_[i].length) / options_.step.length +
+              std::abs(C_new[i].curvature - C_[i].curvature) /
+                  options_.step.curvature;
+          if (d > most) most = d, section = i;
+        }
+        Advance(std::move(C_new), section, std::move(check.contacts), &last);
+        break;
+      }
+      if (!moved) break;
+    }
+    planning_s_ += Seconds(last, Clock::now());
+  }
+
+  // Tighten (not in the paper; docs/planner.md): a wrapped arm often hangs
+  // a few millimetres off the target along most of its length, with its
+  // contacts bunched on one or two sections. A pattern search on the sum of
+  // the sections' gaps to the target presses the whole arm onto it: each
+  // knot takes the best feasible move (one section's curvature, length or
+  // φ, or two neighbours' curvatures in opposite senses, which rolls the
+  // wrap along the contour) that shrinks the sum; the move size halves
+  // when none does. It stops at force closure, when no move helps at the
+  // smallest size, or after tighten_steps knots. Only an arm that touches
+  // a target it has seen tightens on it.
+  void Tighten() {
+    const std::vector<std::uint8_t>& seen = scene_.target.mesh_W.visible;
+    if (stopped_ || options_.tighten_steps <= 0 || contacts_.empty() ||
+        std::find(seen.begin(), seen.end(), 1) == seen.end()) {
+      return;
+    }
+    const ForceClosureRequest fc = ForceClosureOptions();
+    FeasibilityRequest gaps = full_;
+    gaps.gap_range = options_.tighten_range;
+    const double range = options_.tighten_range;
+    // Gaps to close, less twice how near the contacts are to closure: the
+    // hull margin (capped at ±5 cm), or below it a rank short of 6.
+    auto cost = [&](const FeasibilityResult& f, bool* closure) {
+      double sum = 0.0;
+      for (double g : f.target_gaps) sum += std::clamp(g, 0.0, range);
+      double m = -0.12;
+      *closure = false;
+      if (!f.contacts.empty()) {
+        const ForceClosureResult r =
+            EvaluateForceClosure(ToGraspContacts(f.contacts), fc);
+        *closure = r.force_closure;
+        m = r.wrench_rank < 6 ? -0.05 - 0.01 * (6 - r.wrench_rank)
+                              : std::clamp(r.margin, -0.05, 0.05);
+      }
+      return sum - 2.0 * m;
+    };
+    bool closure = false;
+    Clock::time_point last = Clock::now();
+    double J = cost(checker_->Check(C_, gaps), &closure);
+    double scale = options_.tighten_scale_max;
+    const double dk = 0.25 * options_.step.curvature;
+    const double ds = 0.5 * options_.step.length;
+    const double dphi = 0.5 * options_.step.phi;
+    struct Move {
+      int a, b;         // Sections moved (b < 0: one).
+      double kappa, s;  // Section a's changes; b gets −kappa.
+      double phi;
+    };
+    std::vector<Move> moves;
+    for (int i = 0; i < n_; ++i) {
+      for (double sign : {1.0, -1.0}) {
+        moves.push_back({i, -1, sign * dk, 0.0, 0.0});
+        moves.push_back({i, -1, 0.0, sign * ds, 0.0});
+        if (i > 0) moves.push_back({i, -1, 0.0, 0.0, sign * dphi});
+        if (i + 1 < n_) moves.push_back({i, i + 1, sign * dk, 0.0, 0.0});
+      }
+    }
+    int knots = 0;
+    while (knots < options_.tighten_steps && !stopped_) {
+      if (EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
+        break;
+      }
+      struct Better {
+        double J;
+        int section;
+        Configuration C;
+        std::vector<Contact> contacts;
+      };
+      std::vector<Better> better;
+      for (const Move& m : moves) {
+        Configuration C_new = C_;
+        C_new[m.a].curvature += scale * m.kappa;
+        C_new[m.a].length += scale * m.s;
+        C_new[m.a].phi += scale * m.phi;
+        if (m.b >= 0) C_new[m.b].curvature -= scale * m.kappa;
+        if (!WithinLimits(arm_, C_new)) continue;
+        FeasibilityResult f = checker_->Check(C_new, gaps);
+        if (!f.feasible) continue;
+        bool closes = false;
+        double J_new = cost(f, &closes);
+        if (closes) J_new = -1e9;  // Force closure beats any gap.
+        if (J_new < J - 1e-5) {
+          better.push_back(
+              {J_new, m.a, std::move(C_new), std::move(f.contacts)});
+        }
+      }
+      std::vector<int> order(better.size());
+      for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+      std::sort(order.begin(), order.end(),
+                [&](int x, int y) { return better[x].J < better[y].J; });
+      bool moved = false;
+      for (int k : order) {
+        Better& b = better[k];
+        if (!checker_->CheckMotion(C_, b.C, motion_).feasible) continue;
+        J = b.J;
+        ++knots;
+        moved = true;
+        Advance(std::move(b.C), b.section, std::move(b.contacts), &last);
+        break;
+      }
+      if (!moved) {
+        if (scale <= 0.5 + 1e-9) break;
+        scale *= 0.5;
+      }
     }
     planning_s_ += Seconds(last, Clock::now());
   }

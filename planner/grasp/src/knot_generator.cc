@@ -350,8 +350,21 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
       break;  // Bounded work per knot: the strategy's first ones only.
     }
     ++num_tried;
-    const SectionIkResult sol =
+    SectionIkResult sol =
         SolveSectionIk(c.frames.X_WF[section], c.aims[k], limits, ik);
+    if (!sol.reachable && request.aim_along_section) {
+      // Too near the base for the tip: the arc through it, at least as long
+      // as the section's shortest, carries the tip past it.
+      const SectionConfig& u = sol.unconstrained;
+      if (u.length > 0.0 && u.length < limits.length_min &&
+          u.curvature <= limits.curvature_max &&
+          u.curvature * limits.length_min < 2.0 * M_PI &&
+          u.phi >= limits.phi_min && u.phi <= limits.phi_max) {
+        sol.config = u;
+        sol.config.length = limits.length_min;
+        sol.reachable = true;
+      }
+    }
     if (!sol.reachable) continue;
     // Algorithm 2 curls and extends the section in its plane P_i, where
     // poly_i lies; a vertex it could reach only by bending the other way

@@ -56,6 +56,10 @@ TEST(ForceClosureTest, AllContactsOnOneSide) {
   EXPECT_FALSE(r.force_closure);
   EXPECT_EQ(r.epsilon, 0.0);
   EXPECT_EQ(r.wrench_rank, 6);  // Full rank, yet the origin is outside.
+  // How far from closing: negative, and no deeper than a separating
+  // direction shows (some d has every primitive wrench's d·w below zero).
+  EXPECT_LT(r.margin, 0.0);
+  EXPECT_LT(MinSupportOverRandomDirections(contacts, Request(0.5), 20000), 0.0);
 }
 
 TEST(ForceClosureTest, AntipodalPairCannotResistTorqueAboutItsAxis) {
@@ -78,6 +82,7 @@ TEST(ForceClosureTest, ThreeCoplanarContactsWithFriction) {
   const auto with = EvaluateForceClosure(contacts, Request(0.5));
   EXPECT_TRUE(with.force_closure) << with.message;
   EXPECT_GT(with.epsilon, 0.0);
+  EXPECT_EQ(with.margin, with.epsilon);  // Inside, the margin is ε.
   EXPECT_LE(
       with.epsilon,
       MinSupportOverRandomDirections(contacts, Request(0.5), 20000) + 1e-12);

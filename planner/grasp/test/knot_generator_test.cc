@@ -48,6 +48,38 @@ TEST(KnotGeneratorTest, OneSmallFeasibleStepTowardAVertex) {
   EXPECT_TRUE(checker.CheckMotion(scene.initial, a.C_new).feasible);
 }
 
+TEST(KnotGeneratorTest, AVertexNearerThanTheShortestLengthIsAimedAlong) {
+  // A short box beside the section's first 9 cm, the section at its
+  // shortest (10 cm): its tip is past every vertex of the cut.
+  Scene scene = ArmScene(1, 0.01, {0.015, -0.05, -0.05}, {0.1, 0.05, 0.04});
+  scene.arm.sections[0].length_min = 0.1;
+  scene.initial[0].length = 0.1;
+  const FeasibilityChecker checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  request.aim_along_section = false;
+  std::mt19937_64 rng(1);
+  const KnotAttempt tip_only =
+      GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+  EXPECT_EQ(tip_only.outcome, KnotOutcome::kNoReachableVertex)
+      << tip_only.detail;
+  request.aim_along_section = true;
+  const KnotAttempt along =
+      GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+  ASSERT_TRUE(along.moved()) << along.detail;
+  // It curls toward the box at its shortest, one step at most.
+  EXPECT_EQ(along.C_new[0].length, 0.1);
+  EXPECT_GT(along.C_new[0].curvature, 0.0);
+  EXPECT_LE(along.C_new[0].curvature, request.step.curvature + 1e-12);
+  EXPECT_TRUE(checker.IsFeasible(along.C_new));
+  // The aim lies on the arc of the curl it steps toward: within the
+  // section's length of its base, on the bending side, short of the tip.
+  const Eigen::Vector3d aim_local = along.aim_W;  // Base frame is W here.
+  EXPECT_GT(aim_local.x(), 0.0);
+  EXPECT_LT(aim_local.z(), 0.1);
+}
+
 TEST(KnotGeneratorTest, AVertexOnlyReachableByBendingAwayIsNotReachable) {
   // The box lies on the section's −x side: reaching it would turn φ by π.
   const Scene scene =

@@ -217,6 +217,9 @@ class FeasibilityChecker {
                            const std::vector<int>& tops, double radius,
                            Buffers* ws) const;
   bool SectionsCollide(int i, int j, Buffers* ws) const;
+  // The section's gap to the target up to `range` (+∞ beyond), from the
+  // cover Check() built.
+  double TargetGap(int section, double range, Buffers* ws) const;
   void CollectContacts(int section, std::vector<Contact>* contacts,
                        Buffers* ws) const;
 

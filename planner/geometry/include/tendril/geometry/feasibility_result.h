@@ -16,6 +16,9 @@ struct FeasibilityRequest {
   bool stop_at_first_infeasible_section = false;
   /// Also list the contacts with the target of every checked section.
   bool compute_contacts = false;
+  /// When > 0: also measure each checked section's gap to the target, up to
+  /// this far (FeasibilityResult::target_gaps).
+  double gap_range = 0.0;
 };
 
 /// The part of a section where an offending backbone point lies.
@@ -79,6 +82,11 @@ struct FeasibilityResult {
   std::vector<SectionFeasibility> sections;  ///< One per section.
   /// Sorted by section, then arc length.
   std::vector<Contact> contacts;
+  /// With FeasibilityRequest::gap_range > 0, one per section: the smallest
+  /// distance from its backbone to the target minus w_i (negative when
+  /// pressing in), to within the checker's resolution; +∞ when farther than
+  /// gap_range or not checked.
+  std::vector<double> target_gaps;
 };
 
 /// Options of FeasibilityChecker::CheckMotion().

@@ -33,6 +33,10 @@ struct ForceClosureResult {
   double epsilon = 0.0;
   int num_wrenches = 0;
   int wrench_rank = 0;  ///< Rank of the wrench set (6 needed).
+  /// With full rank: the origin's smallest signed distance to the planes of
+  /// the hull's facets (> 0 inside, where it equals epsilon; ≤ 0 outside,
+  /// how far the grasp is from closing); 0 otherwise.
+  double margin = 0.0;
   std::string message;  ///< Why not, when not force closure.
 };
 

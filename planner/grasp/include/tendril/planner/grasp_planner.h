@@ -79,6 +79,18 @@ struct PlannerOptions {
   /// (0 rounds: off).
   int close_gap_rounds = 3;
   int close_gap_steps = 24;
+  /// Then, while short of force closure: up to tighten_steps knots of a
+  /// pattern search that moves the arm to shrink the sum of its sections'
+  /// gaps to the target (each gap counted up to tighten_range metres), one
+  /// feasible move of one or two sections' curvature, length or φ per knot,
+  /// of tighten_scale_max times the quarter steps at most (0 steps: off).
+  /// After the sweeps, before Squeeze: up to conform_steps knots that step
+  /// the whole arm toward FitArmToContour's fit of its contour in section
+  /// 1's plane (seen parts only), refitted at every knot (0 steps: off).
+  int conform_steps = 200;
+  int tighten_steps = 60;
+  double tighten_range = 0.03;
+  double tighten_scale_max = 4.0;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;

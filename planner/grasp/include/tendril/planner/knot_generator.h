@@ -49,6 +49,11 @@ struct KnotRequest {
   /// check): the checks per knot stay bounded whatever the mesh.
   int max_candidates_tried = 24;
   int max_steps_tried = 24;
+  /// A vertex nearer the section's base than its shortest length is still
+  /// a target: the section, at its shortest, curls so that its arc passes
+  /// through the aim point and its tip goes on beyond it (false: only the
+  /// tip aims, as the paper).
+  bool aim_along_section = true;
 };
 
 /// `polyline` with its vertices evened out to the contour's scale: cut
