@@ -29,6 +29,19 @@ std::vector<GraspContact> ToGraspContacts(const std::vector<Contact>& in) {
   return out;
 }
 
+// WithinLimits, then values within its tolerance outside a bound snapped
+// onto it: a sum of steps can leave κ = −1e-17, which the checker refuses.
+bool SnapWithinLimits(const ArmModel& arm, Configuration* C) {
+  if (!WithinLimits(arm, *C)) return false;
+  for (size_t k = 0; k < C->size(); ++k) {
+    const SectionLimits& lim = arm.sections[k];
+    SectionConfig& q = (*C)[k];
+    q.curvature = std::clamp(q.curvature, 0.0, lim.curvature_max);
+    q.length = std::clamp(q.length, lim.length_min, lim.length_max);
+  }
+  return true;
+}
+
 }  // namespace
 
 PlannerOptions PlannerOptions::FromScene(const Scene& scene) {
@@ -516,7 +529,7 @@ class GraspRun {
           } else {
             break;
           }
-          if (!WithinLimits(arm_, C_new)) break;  // E.g. κ·s would reach 2π.
+          if (!SnapWithinLimits(arm_, &C_new)) break;  // E.g. κ·s reaching 2π.
           const FeasibilityResult f = checker_->Check(C_new, full_);
           if (!f.feasible ||
               !checker_->CheckMotion(C_, C_new, motion_).feasible) {
@@ -600,7 +613,7 @@ class GraspRun {
             Configuration C_new = C_;
             C_new[k].curvature += dkappa;
             C_new[k].length += dlength;
-            if (!WithinLimits(arm_, C_new)) continue;
+            if (!SnapWithinLimits(arm_, &C_new)) continue;
             const double d = distance(C_new, nearest);
             if (d >= best_d) continue;
             FeasibilityResult f = checker_->Check(C_new, full_);
@@ -682,13 +695,13 @@ class GraspRun {
       bool moved = false;
       for (double f : {1.0, 0.5, 0.25}) {
         Configuration C_new = Interpolate(C_, fit.C, u * f);
-        if (!WithinLimits(arm_, C_new)) continue;
+        if (!SnapWithinLimits(arm_, &C_new)) continue;
         FeasibilityResult check = checker_->Check(C_new, full_);
         if (!check.feasible) {
           // Algorithm 3 on the sections the step pushed into something.
           RepairResult repaired =
               RepairConfiguration(*checker_, C_new, check, repair);
-          if (repaired.repaired && WithinLimits(arm_, repaired.C)) {
+          if (repaired.repaired && SnapWithinLimits(arm_, &repaired.C)) {
             C_new = std::move(repaired.C);
             check = checker_->Check(C_new, full_);
           }
@@ -791,7 +804,7 @@ class GraspRun {
         C_new[m.a].length += scale * m.s;
         C_new[m.a].phi += scale * m.phi;
         if (m.b >= 0) C_new[m.b].curvature -= scale * m.kappa;
-        if (!WithinLimits(arm_, C_new)) continue;
+        if (!SnapWithinLimits(arm_, &C_new)) continue;
         FeasibilityResult f = checker_->Check(C_new, gaps);
         if (!f.feasible) continue;
         bool closes = false;
