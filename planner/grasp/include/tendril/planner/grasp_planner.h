@@ -86,8 +86,10 @@ struct PlannerOptions {
   /// of tighten_scale_max times the quarter steps at most (0 steps: off).
   /// After the sweeps, before Squeeze: up to conform_steps knots that step
   /// the whole arm toward FitArmToContour's fit of its contour in section
-  /// 1's plane (seen parts only), refitted at every knot (0 steps: off).
-  int conform_steps = 200;
+  /// 1's plane (seen parts only), refitted at every knot (0 steps: off, the
+  /// default: it gained 1 of 60 suite runs, within noise, and on teapot_u
+  /// with the random strategy it crept for 180 knots; docs/planner.md).
+  int conform_steps = 0;
   int tighten_steps = 60;
   double tighten_range = 0.03;
   double tighten_scale_max = 4.0;
