@@ -68,8 +68,12 @@ struct SessionOptions {
   /// until one comes, since every further knot would be planned blind.
   double perception_timeout_s = 5.0;
   /// How long to wait after a knot is reached for a mesh built from a
-  /// camera frame taken since (a few frames at 15 Hz).
-  double fresh_view_wait_s = 0.3;
+  /// camera frame taken since. Perception answers every frame (15 Hz), so
+  /// the wait normally ends within 0.1 s; the deadline is generous because
+  /// a knot planned on a stale view is a different plan: under load the
+  /// view came after 0.4 s (p99), and with 0.3 s a teapot_u grasp over
+  /// three namespaces once ended without force closure.
+  double fresh_view_wait_s = 2.0;
   /// Executor silence before the status says the plan waits for it.
   double executor_silence_s = 1.0;
 };
