@@ -736,8 +736,10 @@ class GraspRun {
   // knot takes the best feasible move (one section's curvature, length or
   // φ, or two neighbours' curvatures in opposite senses, which rolls the
   // wrap along the contour) that shrinks the sum; the move size halves
-  // when none does. It stops at force closure, when no move helps at the
-  // smallest size, or after tighten_steps knots. Only an arm that touches
+  // when none does. It stops at force closure with ε ≥ tighten_epsilon
+  // (a closed grasp with a smaller ε goes on by moves that keep it
+  // closed), when no move helps at the smallest size, or after
+  // tighten_steps knots. Only an arm that touches
   // a target it has seen tightens on it.
   void Tighten() {
     const std::vector<std::uint8_t>& seen = scene_.target.mesh_W.visible;
@@ -750,7 +752,8 @@ class GraspRun {
     gaps.gap_range = options_.tighten_range;
     const double range = options_.tighten_range;
     // Gaps to close, less twice how near the contacts are to closure: the
-    // hull margin (capped at ±5 cm), or below it a rank short of 6.
+    // hull margin (capped at ±5 cm), or below it a rank short of 6; a
+    // closed grasp gets a bonus that no gap outweighs.
     auto cost = [&](const FeasibilityResult& f, bool* closure) {
       double sum = 0.0;
       for (double g : f.target_gaps) sum += std::clamp(g, 0.0, range);
@@ -763,7 +766,7 @@ class GraspRun {
         m = r.wrench_rank < 6 ? -0.05 - 0.01 * (6 - r.wrench_rank)
                               : std::clamp(r.margin, -0.05, 0.05);
       }
-      return sum - 2.0 * m;
+      return sum - 2.0 * m - (*closure ? 1.0 : 0.0);
     };
     bool closure = false;
     Clock::time_point last = Clock::now();
@@ -788,9 +791,10 @@ class GraspRun {
     }
     int knots = 0;
     while (knots < options_.tighten_steps && !stopped_) {
-      if (EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
-        break;
-      }
+      // A closed grasp goes on while its ε is small, by closed knots only.
+      const ForceClosureResult now =
+          EvaluateForceClosure(ToGraspContacts(contacts_), fc);
+      if (now.force_closure && now.epsilon >= options_.tighten_epsilon) break;
       struct Better {
         double J;
         int section;
@@ -808,8 +812,8 @@ class GraspRun {
         FeasibilityResult f = checker_->Check(C_new, gaps);
         if (!f.feasible) continue;
         bool closes = false;
-        double J_new = cost(f, &closes);
-        if (closes) J_new = -1e9;  // Force closure beats any gap.
+        const double J_new = cost(f, &closes);
+        if (now.force_closure && !closes) continue;
         if (J_new < J - 1e-5) {
           better.push_back(
               {J_new, m.a, std::move(C_new), std::move(f.contacts)});

@@ -93,6 +93,10 @@ struct PlannerOptions {
   int tighten_steps = 60;
   double tighten_range = 0.03;
   double tighten_scale_max = 4.0;
+  /// A grasp already closed is tightened on (by moves that keep it closed)
+  /// while its ε is below this: a grasp at the edge of closure is one a
+  /// small error in the model undoes.
+  double tighten_epsilon = 0.01;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
