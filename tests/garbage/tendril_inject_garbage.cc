@@ -44,6 +44,20 @@ void WaitForReaders(const Writers&... writers) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
 }
 
+// Best-effort topics carry each bad sample densely for a while: a keep-last
+// reader that a live publisher refills (the executor streams commands at
+// 500 Hz) keeps a sample only until the next one, so a reader that a loaded
+// machine lets take only now and then must find garbage there when it
+// does. Five writes 20 ms apart were missed by the simulator in 1 of 5
+// runs under load; 100 writes 2 ms apart span 0.2 s.
+template <class Write>
+void RepeatOnBestEffort(Write&& write) {
+  for (int k = 0; k < 100; ++k) {
+    write();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
 // Publishes, from a participant of its own, payloads that do not decode on
 // every input topic under the topic's real type name.
 int InjectUndecodable(const services::NodeOptions& node_options) {
@@ -70,17 +84,18 @@ int InjectUndecodable(const services::NodeOptions& node_options) {
           topics::kExecutorControl);
   WaitForReaders(state_w, cmd_w, knot_w, req_w, depth_w, info_w);
   for (const auto& payload : services::UndecodablePayloads()) {
-    for (int k = 0; k < 3; ++k) {
-      state_w.Write(payload);
-      cmd_w.Write(payload);
+    for (int k = 0; k < 3; ++k) {  // Reliable topics: each sample arrives.
       knot_w.Write(payload);
       req_w.Write(payload);
       mesh_w.Write(payload);
+      control_w.Write(payload);
+    }
+    RepeatOnBestEffort([&] {
+      state_w.Write(payload);
+      cmd_w.Write(payload);
       depth_w.Write(payload);
       info_w.Write(payload);
-      control_w.Write(payload);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    });
   }
   knot_w.WaitForAcknowledgments(5.0);
   req_w.WaitForAcknowledgments(5.0);
@@ -107,14 +122,7 @@ int InjectMalformed(const services::NodeOptions& node_options) {
   auto info_w = node.MakeWriter<sensor_msgs::msg::CameraInfoPubSubType>(
       topics::kTipCameraInfo);
   WaitForReaders(state_w, cmd_w, knot_w, req_w, depth_w, info_w);
-  // Best-effort topics carry each bad sample a few times, apart, so a
-  // keep-last reader that the live publisher refills still takes one.
-  auto repeat = [](auto&& write) {
-    for (int k = 0; k < 5; ++k) {
-      write();
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  };
+  auto repeat = [](auto&& write) { RepeatOnBestEffort(write); };
   msg::SectionConfig bad;
   bad.length(nan);
   bad.curvature(-5.0);
