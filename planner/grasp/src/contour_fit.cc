@@ -84,34 +84,27 @@ class Contour {
   // True when q lies inside the polygon or closer than r to the contour.
   bool TooClose(const Vec2& q, double r) const {
     const int m = size();
-    const int segments = m;  // An open chain is closed up for the test.
-    bool inside = false;
+    const int segments = closed_ ? m : m - 1;
     for (int k = 0; k < segments; ++k) {
       const Vec2& a = points_[k];
       const Vec2& b = points_[(k + 1) % m];
-      const bool open_gap = !closed_ && k == m - 1;
-      if (!open_gap) {
-        // Cheap reject before the exact segment distance.
-        const double lo_x = std::min(a.x(), b.x()) - r,
-                     hi_x = std::max(a.x(), b.x()) + r;
-        const double lo_z = std::min(a.y(), b.y()) - r,
-                     hi_z = std::max(a.y(), b.y()) + r;
-        if (q.x() >= lo_x && q.x() <= hi_x && q.y() >= lo_z && q.y() <= hi_z) {
-          const Vec2 d = b - a;
-          const double len2 = d.squaredNorm();
-          const double u =
-              len2 > 0.0 ? std::clamp((q - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-          if ((a + u * d - q).squaredNorm() < r * r) return true;
-        }
+      // Cheap reject before the exact segment distance.
+      if (q.x() < std::min(a.x(), b.x()) - r ||
+          q.x() > std::max(a.x(), b.x()) + r ||
+          q.y() < std::min(a.y(), b.y()) - r ||
+          q.y() > std::max(a.y(), b.y()) + r) {
+        continue;
       }
-      if ((a.y() > q.y()) != (b.y() > q.y()) &&
-          q.x() < a.x() + (q.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x())) {
-        inside = !inside;
-      }
+      const Vec2 d = b - a;
+      const double len2 = d.squaredNorm();
+      const double u =
+          len2 > 0.0 ? std::clamp((q - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+      if ((a + u * d - q).squaredNorm() < r * r) return true;
     }
-    return inside;
+    return Inside(q);
   }
 
+  // Crossing test; an open chain is closed up by the chord between its ends.
   bool Inside(const Vec2& q) const {
     const int m = size();
     bool inside = false;
