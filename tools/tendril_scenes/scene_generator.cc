@@ -12,9 +12,9 @@
 #include <stdexcept>
 
 #include "tendril/geometry/feasibility_checker.h"
+#include "tendril/geometry/segment_distance.h"
 #include "tendril/model/io/mesh_loader.h"
 #include "tendril/model/io/scene_loader.h"
-#include "tendril/geometry/segment_distance.h"
 #include "tendril_scenes/mesh_shapes.h"
 
 namespace tendril::tools::scenes {
@@ -387,7 +387,14 @@ bool Draw(std::mt19937_64* rng, ClutterFamily family, int sections,
   const double pass = 2.0 * w1;  // Room for the base section to pass.
   auto gap = [rng](double hi = 0.040) { return UniformIn(rng, 0.003, hi); };
 
-  // The base: in front of the object (bin: in front of its low front wall).
+  // The base: in front of the object (bin: in front of its low front wall),
+  // and from there set back by up to as far as leaves the tip, which probes
+  // and carries the camera, just past the object's far half (teapot_u's
+  // start: the paper's stick beside the object, probing with its tip). So
+  // the object lies anywhere from beside the base section to beside the tip.
+  const double L0 = arm.contracted();
+  const double y_tip_min =
+      0.5 * (slice.y_min + slice.y_max) + 0.25 * (slice.y_max - slice.y_min);
   double y_front_inner = 0.0, y_b = 0.0;
   if (family == ClutterFamily::kBin) {
     y_front_inner = oy0 - pass - gap();
@@ -395,9 +402,9 @@ bool Draw(std::mt19937_64* rng, ClutterFamily family, int sections,
   } else {
     y_b = oy0 - UniformIn(rng, 0.0, 0.04);
   }
-  const double L0 = arm.contracted();
-  if (y_b + L0 <
-      0.5 * (slice.y_min + slice.y_max) + 0.25 * (slice.y_max - slice.y_min)) {
+  const double y_b_back = std::min(y_b, y_tip_min - L0);
+  y_b = UniformIn(rng, y_b_back, y_b);
+  if (y_b + L0 < y_tip_min) {
     *why = "C0 does not reach past the object's middle";
     return false;
   }

@@ -657,8 +657,14 @@ class GraspRun {
     RepairRequest repair;
     repair.max_tries = options_.repair_tries;
     repair.step = options_.step;
+    const int patience = options_.conform_patience;
+    FeasibilityRequest gaps = full_;
+    gaps.gap_range = options_.tighten_range;
+    double best_gap_sum = INFINITY;
+    int best_k = 0;
+    bool stalled = false;
     Clock::time_point last = Clock::now();
-    for (int k = 0; k < options_.conform_steps && !stopped_; ++k) {
+    for (int k = 0; k < options_.conform_steps && !stopped_ && !stalled; ++k) {
       if (!contacts_.empty() &&
           EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
         break;
@@ -696,14 +702,14 @@ class GraspRun {
       for (double f : {1.0, 0.5, 0.25}) {
         Configuration C_new = Interpolate(C_, fit.C, u * f);
         if (!SnapWithinLimits(arm_, &C_new)) continue;
-        FeasibilityResult check = checker_->Check(C_new, full_);
+        FeasibilityResult check = checker_->Check(C_new, gaps);
         if (!check.feasible) {
           // Algorithm 3 on the sections the step pushed into something.
           RepairResult repaired =
               RepairConfiguration(*checker_, C_new, check, repair);
           if (repaired.repaired && SnapWithinLimits(arm_, &repaired.C)) {
             C_new = std::move(repaired.C);
-            check = checker_->Check(C_new, full_);
+            check = checker_->Check(C_new, gaps);
           }
         }
         if (ConfigurationDistance(arm_, C_, C_new) < 1e-5) continue;
@@ -721,7 +727,20 @@ class GraspRun {
                   options_.step.curvature;
           if (d > most) most = d, section = i;
         }
+        // The refitted target moves as the arm and its view do, so the
+        // distance to it always shrinks; what must shrink is the arm's gap
+        // to the target. Stop once conform_patience knots close no
+        // millimetre of it.
+        double gap_sum = 0.0;
+        for (double g : check.target_gaps) {
+          gap_sum += std::clamp(g, 0.0, options_.tighten_range);
+        }
         Advance(std::move(C_new), section, std::move(check.contacts), &last);
+        if (gap_sum < best_gap_sum - 1e-3) {
+          best_gap_sum = gap_sum, best_k = k;
+        } else if (k - best_k >= patience) {
+          stalled = true;
+        }
         break;
       }
       if (!moved) break;

@@ -86,10 +86,12 @@ struct PlannerOptions {
   /// of tighten_scale_max times the quarter steps at most (0 steps: off).
   /// After the sweeps, before Squeeze: up to conform_steps knots that step
   /// the whole arm toward FitArmToContour's fit of its contour in section
-  /// 1's plane (seen parts only), refitted at every knot (0 steps: off, the
-  /// default: it gained 1 of 60 suite runs, within noise, and on teapot_u
-  /// with the random strategy it crept for 180 knots; docs/planner.md).
-  int conform_steps = 0;
+  /// 1's plane (seen parts only), refitted at every knot (0 steps: off;
+  /// docs/planner.md has what it gains and costs).
+  int conform_steps = 200;
+  /// Conform stops when this many knots in a row close no millimetre of the
+  /// sum of the sections' gaps to the target (each up to tighten_range).
+  int conform_patience = 40;
   int tighten_steps = 60;
   double tighten_range = 0.03;
   double tighten_scale_max = 4.0;
