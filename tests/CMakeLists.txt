@@ -99,3 +99,13 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                      RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
 endif()
 add_subdirectory(mcap)
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME replay_live_grasp
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay/live_replay_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>)
+  set_tests_properties(replay_live_grasp PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE
+                       LABELS multiprocess)
+endif()

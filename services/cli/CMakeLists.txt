@@ -12,11 +12,13 @@ add_custom_command(
   COMMENT "ros2msg schemas from idl/")
 
 add_executable(tendril-cli tendril_cli_main.cc mcap_commands.cc
-               record_command.cc play_command.cc recorder/mcap_recorder.cc
+               record_command.cc play_command.cc replay_command.cc
+               recorder/mcap_recorder.cc
                recorder/mcap_player.cc recorder/dds_participant.cc ${_schemas_cc})
 target_include_directories(tendril-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${CMAKE_CURRENT_SOURCE_DIR}/recorder)
 target_link_libraries(tendril-cli PRIVATE tendril_service_common tendril_codec
-                      tendril_mcap nlohmann_json::nlohmann_json tendril_options)
+                      tendril_mcap tendril_replay nlohmann_json::nlohmann_json
+                      tendril_options)
 target_compile_definitions(tendril-cli PRIVATE
   TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -21,4 +21,9 @@ int RecordCommand(int argc, char** argv);
 /// Exit 0, 1 if samples were refused or unacknowledged, 2 on error.
 int PlayCommand(int argc, char** argv);
 
+/// `tendril-cli replay FILE.mcap --out RESULT.json [...]`: lockstep replay
+/// of a recorded grasp. Exit 0 when the knots equal the recorded ones, 1
+/// when they differ, 2 on bad input.
+int ReplayCommand(int argc, char** argv);
+
 }  // namespace tendril::cli

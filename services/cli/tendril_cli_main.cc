@@ -8,6 +8,7 @@
 //   tendril-cli control hold|resume|abort [--timeout S]
 //   tendril-cli record --out FILE.mcap [TOPIC ...]
 //   tendril-cli play FILE.mcap [--rate R] [--wait-for-subscribers N]
+//   tendril-cli replay FILE.mcap --out RESULT.json [--world W] [--plugin P]
 //   tendril-cli mcap info FILE | mcap recover FILE [--out F]
 //
 // Common options: --local (keep traffic on this machine), --domain N.
@@ -49,8 +50,11 @@ commands:
   topics [--seconds S]       list topics and types seen through discovery
   echo TOPIC [--count N]     print samples of a Tendril topic as JSON lines
   request SCENE [--strategy S] [--seed N] [--plan-id N] [--wait]
-          [--timeout S]      ask the planner for a grasp; with --wait, exit 0
-                             on force closure, 1 without, 2 on failure
+          [--timeout S] [--readers N]
+                             ask the planner for a grasp (once N readers,
+                             default 1, match: e.g. 2 with a recorder);
+                             with --wait, exit 0 on force closure, 1
+                             without, 2 on failure
   control hold|resume|abort [--timeout S]
                              command the executor (waits S s, default
                              30, for it to match)
@@ -59,6 +63,10 @@ commands:
                              SIGINT/SIGTERM
   play FILE.mcap [--topics T...] [--rate R] [--wait-for-subscribers N]
                              republish a recording with its recorded QoS
+  replay FILE.mcap --out RESULT.json [--world WORLD.obj]
+         [--plugin fusion|model] [--scene SCENE]
+                             plan again, in one process and in lockstep, on
+                             a recorded grasp's camera frames and arm state
   mcap info FILE             topics, types, counts, duration and rates
   mcap recover FILE [--out F]
                              rebuild a valid file from every complete chunk
@@ -131,7 +139,13 @@ json ToJson(const msg::KnotConfiguration& m) {
           {"configuration", Config(m.configuration())},
           {"moved_section", m.moved_section()},
           {"contacts", contacts},
-          {"metrics", Metrics(m.metrics())}};
+          {"metrics", Metrics(m.metrics())},
+          {"view",
+           {{"updated", m.view().updated()},
+            {"frame_stamp",
+             {{"sec", m.view().frame_stamp().sec()},
+              {"nanosec", m.view().frame_stamp().nanosec()}}},
+            {"frames", m.view().frames()}}}};
 }
 const char* PlannerStateName(msg::PlannerState s) {
   switch (s) {
@@ -181,7 +195,8 @@ json ToJson(const msg::PartialMesh& m) {
           {"vertices", m.vertices().size()},
           {"first_triangle", m.first_triangle()},
           {"triangles", m.triangles().size()},
-          {"updates", m.updates().size()}};
+          {"updates", m.updates().size()},
+          {"frames", m.frames()}};
 }
 
 // Images print their layout, not their pixels.
@@ -314,7 +329,7 @@ int EchoCommand(int argc, char** argv) {
 int Request(int argc, char** argv) {
   services::NodeArgs node_args;
   std::string strategy;
-  long seed = 0, plan_id = 1;
+  long seed = 0, plan_id = 1, readers = 1;
   double timeout = 60.0;
   bool wait = false;
   std::vector<std::string> positionals;
@@ -324,6 +339,7 @@ int Request(int argc, char** argv) {
   args.Integer("--plan-id", &plan_id, 1, std::numeric_limits<long>::max());
   args.Number("--timeout", &timeout, 0.0, 86400.0);
   args.Flag("--wait", &wait);
+  args.Integer("--readers", &readers, 1, 1000);
   args.Positionals(&positionals);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   if (positionals.size() != 1) return Fail("request needs one SCENE");
@@ -333,11 +349,17 @@ int Request(int argc, char** argv) {
   auto status =
       node.MakeReader<msg::PlannerStatusPubSubType>(topics::kPlannerStatus);
   const double deadline = services::MonotonicSeconds() + timeout;
-  while (writer.matched() == 0 && services::MonotonicSeconds() < deadline &&
+  // The planner, and with --readers N also a recorder and other listeners.
+  while (writer.matched() < readers &&
+         services::MonotonicSeconds() < deadline &&
          !services::StopRequested()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (writer.matched() == 0) return Fail("no planner answered in time");
+  if (writer.matched() < readers) {
+    return Fail("only " + std::to_string(writer.matched()) + " of " +
+                std::to_string(readers) + " request readers matched in time");
+  }
   msg::GraspRequest req;
   req.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
   req.plan_id(static_cast<std::uint64_t>(plan_id));
@@ -418,6 +440,7 @@ int main(int argc, char** argv) {
     if (command == "control") return Control(argc, argv);
     if (command == "record") return cli::RecordCommand(argc, argv);
     if (command == "play") return cli::PlayCommand(argc, argv);
+    if (command == "replay") return cli::ReplayCommand(argc, argv);
     if (command == "mcap") {
       const std::string sub = argc >= 3 ? argv[2] : "";
       if (sub == "info") return cli::McapInfoCommand(argc, argv);

@@ -14,11 +14,10 @@
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/model/io/scene_loader.h"
-#include "tendril/model/kinematics.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
-#include "tendril/perception/frame_assembler.h"
 #include "tendril/perception/perception_plugin.h"
+#include "tendril/perception_service/frame_feed.h"
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/log.h"
@@ -65,13 +64,15 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   auto mesh_writer =
       node.MakeWriter<msg::PartialMeshPubSubType>(topics::kPartialMesh);
   Log("plugin " + plugin->name() + " on scene " + scene.name);
-  perception::FrameAssembler frames(scene.arm);
+  perception_service::FrameFeed feed(scene, plugin);
   // Stamped with the newest camera frame folded in (publish time before
-  // any frame): a reader learns how fresh the view behind the mesh is.
-  std::int64_t newest_frame_ns = 0;
-  auto publish = [&mesh_writer, &newest_frame_ns](msg::PartialMesh m) {
-    m.header().stamp(services::ToTimeMsg(
-        newest_frame_ns > 0 ? newest_frame_ns : services::NowNanoseconds()));
+  // any frame), with the count of frames folded in: a reader learns how
+  // fresh the view behind the mesh is, and a replay which frames made it.
+  auto publish = [&mesh_writer, &feed](msg::PartialMesh m) {
+    m.header().stamp(services::ToTimeMsg(feed.newest_frame_ns() > 0
+                                             ? feed.newest_frame_ns()
+                                             : services::NowNanoseconds()));
+    m.frames(feed.frames());
     mesh_writer.Write(m);
   };
   std::uint64_t version = 1;
@@ -79,16 +80,14 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   std::uint64_t published_version = version;
   publish(services::ToSnapshotMsg(published, plugin->observations(), version));
   double next_snapshot = services::MonotonicSeconds() + snapshot_period;
-  long taken = 0, dropped = 0, unplaced = 0;
+  long dropped = 0, unplaced = 0;
   services::NotifyReady("fusing depth frames");
   while (!services::StopRequested()) {
     services::NotifyAlive();
     msg::ArmState st;
     while (states.Take(&st)) {
       try {
-        frames.OnArmState(services::FromTimeMsg(st.header().stamp()),
-                          services::FromMsg(st.measured(), scene.arm),
-                          st.insertion());
+        feed.OnArmState(st);
       } catch (const std::exception& e) {  // CodecError or invalid_argument.
         Log(std::string("dropped an arm state: ") + e.what());
       }
@@ -96,9 +95,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
     sensor_msgs::msg::CameraInfo ci;
     while (info.Take(&ci)) {
       try {
-        frames.OnCameraModel({static_cast<int>(ci.width()),
-                              static_cast<int>(ci.height()), ci.k()[0],
-                              ci.k()[4], ci.k()[2], ci.k()[5]});
+        feed.OnCameraInfo(ci);
       } catch (const std::exception& e) {
         Log(std::string("dropped camera info: ") + e.what());
       }
@@ -106,7 +103,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
     sensor_msgs::msg::Image image;
     // Short waits, so arm states are drained often too.
     if (!depth.Take(&image, 0.01)) continue;
-    if (!frames.ready()) {  // Nothing to place the frame with yet.
+    if (!feed.ready()) {  // Nothing to place the frame with yet.
       if (++unplaced == 30) {
         Log("30 depth frames came before any camera info and arm state: "
             "waiting for them");
@@ -114,18 +111,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       continue;
     }
     try {
-      if (image.encoding() != "32FC1" || image.step() != 4 * image.width() ||
-          image.data().size() != size_t(image.step()) * image.height()) {
-        throw std::invalid_argument("depth is not a packed 32FC1 image");
-      }
-      std::vector<float> d(size_t(image.width()) * image.height());
-      if (!d.empty()) std::memcpy(d.data(), image.data().data(), 4 * d.size());
-      const std::int64_t stamp = services::FromTimeMsg(image.header().stamp());
-      const perception::SensorFrame f =
-          frames.Assemble(stamp, image.width(), image.height(), std::move(d));
-      ++taken;
-      plugin->OnFrame(f);
-      newest_frame_ns = std::max(newest_frame_ns, stamp);
+      feed.OnDepth(image);
       // A delta for every frame, empty when nothing changed, so that the
       // planner knows the camera has looked from where the arm now is.
       // Cumulative since the last snapshot: the topic keeps the newest
@@ -147,7 +133,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       published_version = version;
     }
   }
-  Log("stopping after " + std::to_string(taken) + " frames (" +
+  Log("stopping after " + std::to_string(feed.frames()) + " frames (" +
       std::to_string(dropped) + " dropped)");
   return 0;
 }

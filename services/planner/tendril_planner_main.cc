@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "tendril/model/configuration.h"
-#include "tendril/model/io/scene_loader.h"
 #include "tendril/model/io/world_export.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
@@ -98,8 +97,13 @@ class DdsLink : public planner_service::SessionLink {
       : w_(wiring), plan_id_(plan_id) {}
 
   void PublishKnot(const planner::PlannedKnot& knot,
-                   const planner::PlanMetrics& so_far) override {
-    w_.knots.Write(services::ToMsg(knot, plan_id_, so_far));
+                   const planner::PlanMetrics& so_far,
+                   const planner_service::KnotView& view) override {
+    msg::KnotConfiguration m = services::ToMsg(knot, plan_id_, so_far);
+    m.view().updated(view.updated);
+    m.view().frame_stamp(services::ToTimeMsg(view.frame_stamp_ns));
+    m.view().frames(view.frames);
+    w_.knots.Write(m);
   }
   void PublishStatus(planner_service::SessionState state,
                      const std::string& message,
@@ -134,6 +138,7 @@ class DdsLink : public planner_service::SessionLink {
       Log(std::string("dropped a partial mesh: ") + e.what());
       return sample;
     }
+    sample.frames = m.frames();
     try {
       sample.frame_stamp_ns = services::FromTimeMsg(m.header().stamp());
     } catch (const services::CodecError& e) {
@@ -201,30 +206,18 @@ int main(int argc, char** argv) {
       if (!requests.Take(&req, 0.2)) continue;
       Log("request " + std::to_string(req.plan_id()) + ": scene " +
           req.scene());
-      planner::Scene scene;
-      planner::PlannerOptions options;
+      planner_service::PreparedPlan prepared;
       try {
-        scene = planner::LoadScene(req.scene());
-        options = planner::PlannerOptions::FromScene(scene);
-        if (!req.strategy().empty()) {
-          const auto s = planner::ParseVertexStrategy(req.strategy());
-          if (!s)
-            throw std::invalid_argument("unknown strategy " + req.strategy());
-          options.strategy = *s;
-        }
-        if (req.seed() != 0) options.seed = req.seed();
+        prepared = planner_service::PreparePlan(req.scene(), req.strategy(),
+                                                req.seed(), mesh_visibility);
       } catch (const std::exception& e) {
         Log(std::string("request rejected: ") + e.what());
         PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, e.what(),
                              {});
         continue;
       }
-      if (mesh_visibility) {
-        scene.target.mesh_W.visible.assign(scene.target.mesh_W.num_vertices(),
-                                           0);
-      } else {
-        scene.target.mesh_W.SetAllVisible();
-      }
+      const planner::Scene& scene = prepared.scene;
+      const planner::PlannerOptions& options = prepared.options;
       planner_service::SessionOptions session_options;
       session_options.lookahead = static_cast<int>(lookahead);
       session_options.mesh_visibility = mesh_visibility;

@@ -2,9 +2,32 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <stdexcept>
 
+#include "tendril/model/io/scene_loader.h"
 
 namespace tendril::planner_service {
+
+PreparedPlan PreparePlan(const std::string& scene_path,
+                         const std::string& strategy, std::uint64_t seed,
+                         bool mesh_visibility) {
+  PreparedPlan p;
+  p.scene = planner::LoadScene(scene_path);
+  p.options = planner::PlannerOptions::FromScene(p.scene);
+  if (!strategy.empty()) {
+    const auto s = planner::ParseVertexStrategy(strategy);
+    if (!s) throw std::invalid_argument("unknown strategy " + strategy);
+    p.options.strategy = *s;
+  }
+  if (seed != 0) p.options.seed = seed;
+  if (mesh_visibility) {
+    p.scene.target.mesh_W.visible.assign(p.scene.target.mesh_W.num_vertices(),
+                                         0);
+  } else {
+    p.scene.target.mesh_W.SetAllVisible();
+  }
+  return p;
+}
 
 PlanSession::PlanSession(const planner::Scene& scene,
                          const SessionOptions& options, SessionLink* link)
@@ -18,7 +41,8 @@ void PlanSession::OnKnot(const planner::PlannedKnot& knot,
                          planner::TargetUpdate* update) {
   metrics_ = knot.so_far;  // The planner carries them on each knot.
   const double t0 = link_->MonotonicSeconds();
-  link_->PublishKnot(knot, metrics_);
+  link_->PublishKnot(knot, metrics_, view_);
+  view_.updated = false;  // Set again when TakeMesh hands over a new view.
   link_->PublishStatus(SessionState::kProbing, "", metrics_);
   const double t1 = link_->MonotonicSeconds();
   WaitForExecutor(knot.index);
@@ -73,6 +97,7 @@ std::optional<bool> PlanSession::ApplyOne(double timeout_s,
   if (!sample) return std::nullopt;
   if (!sample->applied) return false;
   *stamp = sample->frame_stamp_ns;
+  newest_ = *sample;
   last_mesh_s_ = link_->MonotonicSeconds();
   mesh_changed_ = true;
   return true;
@@ -131,7 +156,10 @@ void PlanSession::TakeMesh(planner::TargetUpdate* update) {
   } else if (mesh->num_triangles() > 0) {
     update->has_mesh = true;
     update->mesh_W = *mesh;
+  } else {
+    return;
   }
+  view_ = {true, newest_.frame_stamp_ns, newest_.frames};
 }
 
 std::string PlanSession::TimingSummary() const {

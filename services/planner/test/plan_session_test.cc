@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-
 namespace tendril::planner_service {
 namespace {
 
@@ -25,8 +24,10 @@ class FakeLink : public SessionLink {
   };
 
   void PublishKnot(const planner::PlannedKnot& knot,
-                   const planner::PlanMetrics& so_far) override {
+                   const planner::PlanMetrics& so_far,
+                   const KnotView& view) override {
     knots.push_back(knot.index);
+    views.push_back(view);
     metrics.push_back(so_far);
     knot_times.push_back(now_s);
   }
@@ -72,6 +73,7 @@ class FakeLink : public SessionLink {
   planner::TriangleMesh current;
   std::vector<int> knots;
   std::vector<planner::PlanMetrics> metrics;
+  std::vector<KnotView> views;
   std::vector<double> knot_times;
   std::vector<std::pair<SessionState, std::string>> statuses;
   std::vector<std::string> log;
@@ -253,6 +255,56 @@ TEST(PlanSessionTest, RefusedSamplesDoNotStopTheDrain) {
   session.OnKnot(Knot(0, 0.1), &update);
   ASSERT_TRUE(update.has_visibility);
   EXPECT_EQ(update.visible, (std::vector<std::uint8_t>{0, 1, 0}));
+}
+
+TEST(PlanSessionTest, EachKnotCarriesTheViewItWasPlannedOn) {
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.lookahead = 0;
+  o.fresh_view_wait_s = 0.5;
+  // A view (frame 7 at 0.1 s, 3 frames) before knot 1 is planned, none
+  // before knot 2, two before knot 3 (the newer one, 5 frames, counts).
+  link.meshes = {{0.0, {true, 100'000'000, 3}, Seen({1, 0, 0})},
+                 {1.5, {true, 1'500'000'000, 4}, Seen({1, 1, 0})},
+                 {1.5, {true, 1'550'000'000, 5}, Seen({1, 1, 1})}};
+  link.executor = {{0.0, {0, 0, ""}},
+                   {0.0, {1, 0, ""}},
+                   {1.5, {2, 0, ""}},
+                   {1.5, {3, 0, ""}}};
+  PlanSession session(scene, o, &link);
+  for (int k = 0; k <= 3; ++k) {
+    planner::TargetUpdate update;
+    session.OnKnot(Knot(k, 0.1 + 0.01 * k), &update);
+  }
+  ASSERT_EQ(link.views.size(), 4u);
+  EXPECT_FALSE(link.views[0].updated);  // C0 is planned on nothing.
+  EXPECT_TRUE(link.views[1].updated);
+  EXPECT_EQ(link.views[1].frame_stamp_ns, 100'000'000);
+  EXPECT_EQ(link.views[1].frames, 3u);
+  EXPECT_FALSE(link.views[2].updated);  // The 0.5 s wait saw no mesh.
+  EXPECT_TRUE(link.views[3].updated);
+  EXPECT_EQ(link.views[3].frame_stamp_ns, 1'550'000'000);
+  EXPECT_EQ(link.views[3].frames, 5u);
+}
+
+TEST(PlanSessionTest, PreparePlanTakesTheRequestsStrategyAndSeed) {
+  const std::string scene_path =
+      std::string(TENDRIL_SOURCE_DIR) + "/deploy/scenes/teapot_u.yaml";
+  const PreparedPlan mesh = PreparePlan(scene_path, "farthest", 42, true);
+  EXPECT_EQ(mesh.options.strategy, planner::VertexStrategy::kFarthest);
+  EXPECT_EQ(mesh.options.seed, 42u);
+  EXPECT_GT(mesh.scene.target.mesh_W.num_vertices(), 0);
+  for (std::uint8_t v : mesh.scene.target.mesh_W.visible) EXPECT_EQ(v, 0);
+  const PreparedPlan all = PreparePlan(scene_path, "", 0, false);
+  const planner::PlannerOptions from_scene =
+      planner::PlannerOptions::FromScene(all.scene);
+  EXPECT_EQ(all.options.strategy, from_scene.strategy);
+  EXPECT_EQ(all.options.seed, from_scene.seed);
+  for (std::uint8_t v : all.scene.target.mesh_W.visible) EXPECT_EQ(v, 1);
+  EXPECT_THROW(PreparePlan(scene_path, "widest", 0, true),
+               std::invalid_argument);
+  EXPECT_ANY_THROW(PreparePlan("/nonexistent/scene.yaml", "", 0, true));
 }
 
 }  // namespace

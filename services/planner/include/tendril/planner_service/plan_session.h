@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "tendril/planner/grasp_planner.h"
 #include "tendril/model/scene.h"
+#include "tendril/planner/grasp_planner.h"
 
 namespace tendril::planner_service {
 
@@ -25,6 +25,17 @@ struct MeshSample {
   bool applied =
       false;  ///< False: refused (bad, or a delta before a snapshot).
   std::int64_t frame_stamp_ns = 0;  ///< The newest camera frame behind it.
+  std::uint32_t frames = 0;  ///< Depth frames perception had folded into it.
+};
+
+/// The view a knot was planned on: whether a new partial mesh was handed to
+/// the planner just before it, and which (its newest frame and frame
+/// count). Published with the knot, so a lockstep replay can hand over the
+/// same view.
+struct KnotView {
+  bool updated = false;
+  std::int64_t frame_stamp_ns = 0;
+  std::uint32_t frames = 0;
 };
 
 /// The outside world of a PlanSession: where knots and status go, where
@@ -33,9 +44,11 @@ struct MeshSample {
 class SessionLink {
  public:
   virtual ~SessionLink() = default;
-  /// Publishes a knot with the plan's metrics so far (knot.so_far).
+  /// Publishes a knot with the plan's metrics so far (knot.so_far) and the
+  /// view it was planned on.
   virtual void PublishKnot(const planner::PlannedKnot& knot,
-                           const planner::PlanMetrics& so_far) = 0;
+                           const planner::PlanMetrics& so_far,
+                           const KnotView& view) = 0;
   /// Publishes the plan's state.
   virtual void PublishStatus(SessionState state, const std::string& message,
                              const planner::PlanMetrics& so_far) = 0;
@@ -57,6 +70,21 @@ class SessionLink {
   /// A line for the service's log.
   virtual void Log(const std::string& line) = 0;
 };
+
+/// A grasp request made ready to plan: the scene (with every target vertex
+/// unseen under mesh visibility, else all visible) and the planner's
+/// options from the scene, the strategy (empty: the scene's) and the seed
+/// (0: the scene's). The planner service and lockstep replay share it.
+struct PreparedPlan {
+  planner::Scene scene;
+  planner::PlannerOptions options;
+};
+
+/// Loads and prepares a request. Throws std::exception (the loader's, or
+/// std::invalid_argument for an unknown strategy) naming what is wrong.
+PreparedPlan PreparePlan(const std::string& scene_path,
+                         const std::string& strategy, std::uint64_t seed,
+                         bool mesh_visibility);
 
 /// Options of PlanSession; every field has a default.
 struct SessionOptions {
@@ -122,6 +150,8 @@ class PlanSession : public planner::KnotObserver {
   double last_heard_s_;
   double last_mesh_s_;
   bool mesh_changed_ = false;  // Applied since the planner last looked.
+  MeshSample newest_;          // The last applied sample.
+  KnotView view_;              // What the next knot is planned on.
   std::vector<std::uint8_t> known_visible_;
   std::vector<double> overhead_s_, camera_wait_s_;
 };

@@ -1,0 +1,110 @@
+// tendril-cli replay: deterministic lockstep replay of a recorded grasp.
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli_commands.h"
+#include "tendril/model/io/world_export.h"
+#include "tendril/planner/plan_result_json.h"
+#include "tendril/replay/lockstep_replay.h"
+#include "tendril/services/arg_parser.h"
+#include "tendril/services/log.h"
+
+namespace tendril::cli {
+
+namespace {
+
+constexpr const char* kReplayUsage = R"(usage:
+  tendril-cli replay FILE.mcap --out RESULT.json [--world WORLD.obj]
+                     [--plugin fusion|model] [--scene SCENE]
+      run perception and the planner in one process, in lockstep, on the
+      recorded camera frames, camera info and arm state of a grasp (no
+      simulator, executor or DDS): each knot is planned on exactly the view
+      the live planner recorded with it. Writes RESULT.json (plan-result.md)
+      and compares the knots with the recorded ones.
+      --plugin   the perception plugin the live service ran (model)
+      --scene    the scene file (default: the one the recorded request names)
+      exit 0: replayed, knots equal to the recorded ones (within 1e-9) or
+      none recorded; 1: they differ; 2: bad input
+)";
+
+double Seconds(std::chrono::steady_clock::time_point a,
+               std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+}  // namespace
+
+int ReplayCommand(int argc, char** argv) {
+  std::vector<std::string> positionals;
+  std::string out_path, world_path, scene_path, plugin = "model";
+  services::ArgParser args("tendril-cli replay", kReplayUsage);
+  args.Text("--out", &out_path);
+  args.Text("--world", &world_path);
+  args.Text("--scene", &scene_path);
+  args.Choice("--plugin", &plugin, {"model", "fusion"});
+  args.Positionals(&positionals);
+  if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
+  if (positionals.size() != 1) {
+    services::Log("replay needs one FILE.mcap (see --help)");
+    return 2;
+  }
+  if (out_path.empty()) {
+    services::Log("replay needs --out RESULT.json (see --help)");
+    return 2;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const replay::RecordedRun run = replay::LoadRecordedRun(positionals[0]);
+    const auto t1 = std::chrono::steady_clock::now();
+    replay::ReplayOptions options;
+    options.scene_path = scene_path;
+    options.plugin = plugin;
+    const replay::ReplayResult r = replay::ReplayLockstep(run, options);
+    const auto t2 = std::chrono::steady_clock::now();
+    planner::WritePlanResultJson(r.scene, r.plan, {r.strategy, r.seed},
+                                 out_path);
+    if (!world_path.empty()) planner::WriteWorldObj(r.scene, world_path);
+    const replay::KnotComparison& c = r.comparison;
+    std::printf("replay: plan %s, %d knots (%d recorded), strategy %s\n",
+                planner::PlanStatusName(r.plan.status), c.replayed, c.recorded,
+                r.strategy.c_str());
+    if (c.recorded == 0) {
+      std::printf("replay: the recording holds no knots to compare with\n");
+    } else if (c.equal) {
+      std::printf(
+          "replay: knots equal to the recorded ones, largest "
+          "difference %.3g\n",
+          c.max_difference);
+    } else {
+      std::printf(
+          "replay: knots DIFFER from the recorded ones from knot %d "
+          "on (largest difference %.3g)\n",
+          c.first_different, c.max_difference);
+    }
+    std::printf(
+        "replay: %u of %u recorded depth frames folded in (%u "
+        "without an arm state of their own stamp)\n",
+        r.frames_folded, r.frames_recorded, r.frames_without_own_state);
+    const double wall = Seconds(t0, t2);
+    std::printf(
+        "replay: %.3f s wall (reading %.3f s, replay %.3f s) for "
+        "%.3f s recorded: %.1fx real time\n",
+        wall, Seconds(t0, t1), Seconds(t1, t2), r.recorded_span_s,
+        wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+    for (const std::string& u : run.undecodable) {
+      std::printf("replay: note: %s\n", u.c_str());
+    }
+    for (const std::string& p : r.problems) {
+      std::printf("replay: problem: %s\n", p.c_str());
+    }
+    return c.recorded == 0 || c.equal ? 0 : 1;
+  } catch (const std::exception& e) {
+    services::Log("replay: " + std::string(e.what()));
+    return 2;
+  }
+}
+
+}  // namespace tendril::cli

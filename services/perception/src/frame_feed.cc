@@ -1,0 +1,48 @@
+#include "tendril/perception_service/frame_feed.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "tendril/services/codec.h"
+
+namespace tendril::perception_service {
+
+FrameFeed::FrameFeed(const planner::Scene& scene,
+                     perception::PerceptionPlugin* plugin,
+                     const perception::FrameAssemblerOptions& options)
+    : scene_(scene), plugin_(plugin), frames_(scene.arm, options) {}
+
+void FrameFeed::OnArmState(const msg::ArmState& m) {
+  frames_.OnArmState(services::FromTimeMsg(m.header().stamp()),
+                     services::FromMsg(m.measured(), scene_.arm),
+                     m.insertion());
+}
+
+void FrameFeed::OnCameraInfo(const sensor_msgs::msg::CameraInfo& m) {
+  frames_.OnCameraModel({static_cast<int>(m.width()),
+                         static_cast<int>(m.height()), m.k()[0], m.k()[4],
+                         m.k()[2], m.k()[5]});
+}
+
+void FrameFeed::OnDepth(const sensor_msgs::msg::Image& image) {
+  if (!frames_.ready()) {
+    throw std::invalid_argument("no camera info and arm state yet");
+  }
+  if (image.encoding() != "32FC1" || image.step() != 4 * image.width() ||
+      image.data().size() != size_t(image.step()) * image.height()) {
+    throw std::invalid_argument("depth is not a packed 32FC1 image");
+  }
+  std::vector<float> d(size_t(image.width()) * image.height());
+  if (!d.empty()) std::memcpy(d.data(), image.data().data(), 4 * d.size());
+  const std::int64_t stamp = services::FromTimeMsg(image.header().stamp());
+  const perception::SensorFrame f =
+      frames_.Assemble(stamp, image.width(), image.height(), std::move(d));
+  plugin_->OnFrame(f);
+  ++folded_;
+  newest_frame_ns_ = std::max(newest_frame_ns_, stamp);
+}
+
+}  // namespace tendril::perception_service

@@ -1,0 +1,75 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tendril/model/scene.h"
+#include "tendril/planner/grasp_planner.h"
+#include "tendril/replay/recorded_run.h"
+
+namespace tendril::replay {
+
+/// Options of ReplayLockstep; every field has a default.
+struct ReplayOptions {
+  /// The scene file; empty: the one the recorded request names.
+  std::string scene_path;
+  /// The perception plugin the live perception service ran.
+  std::string plugin = "model";
+};
+
+/// How the replayed knots compare with the knots the live planner
+/// published.
+struct KnotComparison {
+  int recorded = 0;  ///< Recorded knots of the plan (C0 included).
+  int replayed = 0;  ///< Replayed knots (C0 included).
+  /// Largest |difference| of any section value (length, curvature, φ) over
+  /// the knots both have; 0 when there are none.
+  double max_difference = 0.0;
+  /// The first knot that differs by more than the tolerance, or −1.
+  int first_different = -1;
+  /// Same count and every configuration within the tolerance.
+  bool equal = false;
+};
+
+/// The outcome of a lockstep replay.
+struct ReplayResult {
+  planner::Scene scene;  ///< As planned (the request's scene).
+  std::string strategy;  ///< The strategy's name.
+  std::uint64_t seed = 0;
+  planner::PlanResult plan;
+  KnotComparison comparison;
+  std::uint32_t frames_folded = 0;  ///< Depth frames folded in.
+  std::uint32_t frames_recorded = 0;
+  /// Frames folded with no arm state of their own stamp in the recording
+  /// (their pose came from the nearest state, which the live service may
+  /// not have used).
+  std::uint32_t frames_without_own_state = 0;
+  /// Log time from the request to the last recorded knot, s.
+  double recorded_span_s = 0.0;
+  /// Why the replay may not match the live run (frames the recording
+  /// lacks, knots beyond the recording); empty when none.
+  std::vector<std::string> problems;
+};
+
+/// Runs perception and the planner in one process, in lockstep, on a
+/// recorded grasp: the plugin folds the recorded depth frames (with camera
+/// info and the arm state of each frame's stamp, through the perception
+/// service's FrameFeed), and before each knot the planner service's
+/// PlanSession is handed exactly the view the live planner planned that
+/// knot on (the recorded KnotView: the newest frame and the count of frames
+/// behind it). The executor is taken to reach every knot at once. Frames
+/// the live service folded are told apart from those it never took by the
+/// recorded partial mesh messages (each names its newest frame and frame
+/// count). Deterministic: the same recording gives the same plan. Throws
+/// ReplayError when the scene does not load or the plugin is unknown.
+ReplayResult ReplayLockstep(const RecordedRun& run,
+                            const ReplayOptions& options = {});
+
+/// Compares replayed knots with the recorded ones: same count, and every
+/// section value within `tolerance`.
+KnotComparison CompareKnots(
+    const std::vector<Logged<msg::KnotConfiguration>>& recorded,
+    const std::vector<planner::PlannedKnot>& replayed, double tolerance = 1e-9);
+
+}  // namespace tendril::replay

@@ -1,0 +1,74 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sensor_msgs/msg/CameraInfo.h"
+#include "sensor_msgs/msg/Image.h"
+#include "tendril/msg/Arm.h"
+#include "tendril/msg/PartialMesh.h"
+#include "tendril/msg/Plan.h"
+
+namespace tendril::replay {
+
+/// A recording that cannot be replayed; what() names the file, and the
+/// topic and message (or byte offset) where the problem is.
+class ReplayError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A message with its MCAP log time (receive time, ns).
+template <class T>
+struct Logged {
+  std::uint64_t log_time = 0;
+  T msg;
+};
+
+/// A recorded message kept undecoded (CDR, encapsulation included), with
+/// the header stamp read from its first bytes (every stamped type starts
+/// with std_msgs/Header); stamp_ns is −1 when it cannot be read. Decoding
+/// runs each generated constructor, which registers the type objects again
+/// (costly), so replay decodes only the arm states and partial meshes it
+/// uses.
+struct RawMessage {
+  std::uint64_t log_time = 0;
+  std::int64_t stamp_ns = -1;
+  std::vector<std::uint8_t> cdr;
+};
+
+/// What lockstep replay needs from a recording of one grasp, decoded from
+/// its CDR payloads: the request, the sensor inputs of perception (arm
+/// states, camera info, depth images, each sorted by header stamp, ties in
+/// log-time order) and what the live services published about the plan
+/// (its knots, which carry the view each was planned on, and the partial
+/// mesh messages, which say which frames perception folded in).
+struct RecordedRun {
+  std::string file;
+  Logged<msg::GraspRequest> request;  ///< The first grasp request.
+  std::vector<Logged<msg::KnotConfiguration>> knots;  ///< Of that plan.
+  std::vector<RawMessage> states;                     ///< Sorted by stamp.
+  std::vector<Logged<sensor_msgs::msg::CameraInfo>> camera_info;
+  std::vector<Logged<sensor_msgs::msg::Image>> depth;
+  std::vector<RawMessage> meshes;  ///< Sorted by stamp.
+  /// Messages whose payload did not decode, by topic (skipped, as the
+  /// services drop them).
+  std::vector<std::string> undecodable;
+};
+
+/// Reads and decodes the topics lockstep replay uses (/tendril/planner/
+/// request, /tendril/planner/knots, /tendril/arm/state, /tendril/tip_camera/
+/// camera_info and depth, /tendril/perception/mesh). Throws ReplayError for
+/// an invalid MCAP file (the reader's message, with its offset) or one
+/// without a grasp request or without depth images.
+RecordedRun LoadRecordedRun(const std::string& path);
+
+/// Decodes a recorded arm state; false when it does not decode.
+bool DecodeArmState(const RawMessage& raw, msg::ArmState* out);
+/// Decodes a recorded partial mesh message; false when it does not decode.
+bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out);
+
+}  // namespace tendril::replay

@@ -1,0 +1,221 @@
+#include "tendril/replay/recorded_run.h"
+
+#include <algorithm>
+#include <cstring>
+#include <exception>
+#include <map>
+
+#include "fastdds/rtps/common/SerializedPayload.h"
+#include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
+#include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "tendril/mcap/mcap_error.h"
+#include "tendril/mcap/mcap_reader.h"
+#include "tendril/msg/ArmPubSubTypes.h"
+#include "tendril/msg/PartialMeshPubSubTypes.h"
+#include "tendril/msg/PlanPubSubTypes.h"
+#include "tendril/services/codec.h"
+
+namespace tendril::replay {
+
+namespace {
+
+// Decodes one CDR payload (encapsulation header included) with the type's
+// generated code; false when it does not decode.
+template <class PubSub, class T>
+bool Decode(std::span<const std::uint8_t> data, T* out) {
+  // One per type: constructing one registers its type object (costly).
+  static PubSub type;
+  // The payload borrows the recorded bytes (deserialize only reads them)
+  // and gives them back before its destructor would free them.
+  eprosima::fastrtps::rtps::SerializedPayload_t payload;
+  payload.data = const_cast<std::uint8_t*>(data.data());
+  payload.length = static_cast<std::uint32_t>(data.size());
+  payload.max_size = payload.length;
+  bool ok = false;
+  try {
+    ok = type.deserialize(&payload, out);
+  } catch (...) {  // Fast CDR's exceptions for a malformed payload.
+    ok = false;
+  }
+  payload.data = nullptr;
+  return ok;
+}
+
+// A header stamp as ns, or nullopt for a malformed one.
+std::optional<std::int64_t> Stamp(const std_msgs::msg::Header& h) {
+  try {
+    return services::FromTimeMsg(h.stamp());
+  } catch (const services::CodecError&) {
+    return std::nullopt;
+  }
+}
+
+// The header stamp at the start of a CDR payload (after the 4-byte
+// encapsulation: int32 sec, uint32 nanosec), or −1.
+std::int64_t PeekStamp(std::span<const std::uint8_t> cdr) {
+  if (cdr.size() < 12 || cdr[0] != 0 || cdr[1] > 1) return -1;
+  const bool little = cdr[1] == 1;
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) {
+      const std::uint32_t b = cdr[at + (little ? i : 3 - i)];
+      v |= b << (8 * i);
+    }
+    return v;
+  };
+  const std::int32_t sec = static_cast<std::int32_t>(u32(4));
+  const std::uint32_t nanosec = u32(8);
+  if (nanosec >= 1'000'000'000u) return -1;
+  return std::int64_t{sec} * 1'000'000'000 + nanosec;
+}
+
+RawMessage Raw(const mcap::MessageView& m) {
+  return {m.log_time, PeekStamp(m.data),
+          std::vector<std::uint8_t>(m.data.begin(), m.data.end())};
+}
+
+void SortRaw(std::vector<RawMessage>* v) {
+  std::stable_sort(v->begin(), v->end(),
+                   [](const RawMessage& a, const RawMessage& b) {
+                     return a.stamp_ns < b.stamp_ns;
+                   });
+}
+
+// Sorts by header stamp, ties (and malformed stamps, first) in log order.
+template <class T>
+void SortByStamp(std::vector<Logged<T>>* v) {
+  std::stable_sort(v->begin(), v->end(),
+                   [](const Logged<T>& a, const Logged<T>& b) {
+                     return Stamp(a.msg.header()).value_or(-1) <
+                            Stamp(b.msg.header()).value_or(-1);
+                   });
+}
+
+}  // namespace
+
+RecordedRun LoadRecordedRun(const std::string& path) {
+  RecordedRun run;
+  run.file = path;
+  std::optional<mcap::McapReader> reader;
+  try {
+    reader.emplace(mcap::McapReader::Open(path));
+  } catch (const mcap::McapError& e) {
+    throw ReplayError(path + ": " + e.what());
+  }
+  enum class Topic { kRequest, kKnots, kState, kInfo, kDepth, kMesh };
+  const std::map<std::string, Topic> wanted = {
+      {"/tendril/planner/request", Topic::kRequest},
+      {"/tendril/planner/knots", Topic::kKnots},
+      {"/tendril/arm/state", Topic::kState},
+      {"/tendril/tip_camera/camera_info", Topic::kInfo},
+      {"/tendril/tip_camera/depth", Topic::kDepth},
+      {"/tendril/perception/mesh", Topic::kMesh}};
+  std::map<std::uint16_t, std::pair<Topic, std::string>> by_channel;
+  for (const auto& [id, channel] : reader->channels()) {
+    auto it = wanted.find(channel.topic);
+    if (it == wanted.end()) continue;
+    if (channel.message_encoding != "cdr") {
+      throw ReplayError(path + ": channel " + channel.topic +
+                        " is encoded as '" + channel.message_encoding +
+                        "', not cdr");
+    }
+    by_channel[id] = {it->second, channel.topic};
+  }
+  std::vector<Logged<msg::KnotConfiguration>> all_knots;
+  std::optional<Logged<msg::GraspRequest>> request;
+  std::map<std::string, long> bad;
+  auto keep = [&bad](bool ok, const std::string& topic) {
+    if (!ok) ++bad[topic];
+    return ok;
+  };
+  try {
+    reader->ForEachMessage([&](const mcap::MessageView& m) {
+      auto it = by_channel.find(m.channel_id);
+      if (it == by_channel.end()) return;
+      const std::string& topic = it->second.second;
+      switch (it->second.first) {
+        case Topic::kRequest: {
+          Logged<msg::GraspRequest> r{m.log_time, {}};
+          if (keep(Decode<msg::GraspRequestPubSubType>(m.data, &r.msg),
+                   topic) &&
+              !request) {
+            request = r;
+          }
+          break;
+        }
+        case Topic::kKnots: {
+          Logged<msg::KnotConfiguration> k{m.log_time, {}};
+          if (keep(Decode<msg::KnotConfigurationPubSubType>(m.data, &k.msg),
+                   topic)) {
+            all_knots.push_back(std::move(k));
+          }
+          break;
+        }
+        case Topic::kState:
+          run.states.push_back(Raw(m));
+          break;
+        case Topic::kInfo: {
+          Logged<sensor_msgs::msg::CameraInfo> c{m.log_time, {}};
+          if (keep(Decode<sensor_msgs::msg::CameraInfoPubSubType>(m.data,
+                                                                  &c.msg),
+                   topic)) {
+            run.camera_info.push_back(std::move(c));
+          }
+          break;
+        }
+        case Topic::kDepth: {
+          Logged<sensor_msgs::msg::Image> d{m.log_time, {}};
+          if (keep(Decode<sensor_msgs::msg::ImagePubSubType>(m.data, &d.msg),
+                   topic)) {
+            run.depth.push_back(std::move(d));
+          }
+          break;
+        }
+        case Topic::kMesh:
+          run.meshes.push_back(Raw(m));
+          break;
+      }
+    });
+  } catch (const mcap::McapError& e) {
+    throw ReplayError(path + ": " + e.what());
+  }
+  for (const auto& [topic, n] : bad) {
+    run.undecodable.push_back(topic + ": " + std::to_string(n) +
+                              " messages did not decode");
+  }
+  if (!request) {
+    throw ReplayError(path +
+                      ": no message on /tendril/planner/request that "
+                      "decodes: nothing says which grasp to replay");
+  }
+  if (run.depth.empty()) {
+    throw ReplayError(path +
+                      ": no depth image on /tendril/tip_camera/depth: "
+                      "nothing to perceive");
+  }
+  run.request = *request;
+  for (auto& k : all_knots) {
+    if (k.msg.plan_id() == run.request.msg.plan_id()) {
+      run.knots.push_back(std::move(k));
+    }
+  }
+  std::stable_sort(run.knots.begin(), run.knots.end(),
+                   [](const auto& a, const auto& b) {
+                     return a.msg.index() < b.msg.index();
+                   });
+  SortRaw(&run.states);
+  SortByStamp(&run.camera_info);
+  SortByStamp(&run.depth);
+  SortRaw(&run.meshes);
+  return run;
+}
+
+bool DecodeArmState(const RawMessage& raw, msg::ArmState* out) {
+  return Decode<msg::ArmStatePubSubType>(raw.cdr, out);
+}
+
+bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out) {
+  return Decode<msg::PartialMeshPubSubType>(raw.cdr, out);
+}
+
+}  // namespace tendril::replay
