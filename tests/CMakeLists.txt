@@ -109,3 +109,11 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   set_tests_properties(replay_live_grasp PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE
                        LABELS multiprocess)
 endif()
+
+# The committed recording, replayed on every run (one process, no DDS).
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME replay_recorded
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay/recorded_replay_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-cli>)
+  set_tests_properties(replay_recorded PROPERTIES TIMEOUT 120)
+endif()

@@ -21,11 +21,12 @@ namespace {
 constexpr const char* kRecordUsage = R"(usage:
   tendril-cli record --out FILE.mcap [TOPIC ...] [--duration S]
                      [--chunk-size BYTES] [--compression zstd|lz4|none]
-                     [--local] [--domain N]
+                     [--zstd-level L] [--local] [--domain N]
       record every rt/tendril/ topic (also ones that appear later), or the
       TOPICs named (/tendril/arm/state or rt/tendril/arm/state), until
       SIGINT or SIGTERM (or S seconds); prints per-topic counts and lost
-      samples at the end
+      samples at the end; --zstd-level 1 (fastest, the default) to 19
+      (smallest)
 )";
 
 }  // namespace
@@ -35,7 +36,7 @@ int RecordCommand(int argc, char** argv) {
   std::string out;
   std::string compression = "zstd";
   double duration = 0;
-  long chunk_size = 4 << 20;
+  long chunk_size = 4 << 20, zstd_level = 1;
   std::vector<std::string> topics;
   services::ArgParser args("tendril-cli record", kRecordUsage);
   node_args.AddTo(&args);
@@ -44,6 +45,7 @@ int RecordCommand(int argc, char** argv) {
   args.Number("--duration", &duration, 0.0, 1e7);
   args.Integer("--chunk-size", &chunk_size, 1024, 1L << 30);
   args.Choice("--compression", &compression, {"zstd", "lz4", "none"});
+  args.Integer("--zstd-level", &zstd_level, 1, 19);
   args.Positionals(&topics);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   RecorderOptions options;
@@ -52,6 +54,7 @@ int RecordCommand(int argc, char** argv) {
   options.node = node_args.options();
   options.writer.compression = compression == "none" ? "" : compression;
   options.writer.chunk_size = static_cast<std::uint64_t>(chunk_size);
+  options.writer.zstd_level = static_cast<int>(zstd_level);
   options.writer.library = "tendril-cli record";
   try {
     McapRecorder recorder(options);

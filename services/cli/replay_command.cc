@@ -18,7 +18,7 @@ namespace {
 
 constexpr const char* kReplayUsage = R"(usage:
   tendril-cli replay FILE.mcap --out RESULT.json [--world WORLD.obj]
-                     [--plugin fusion|model] [--scene SCENE]
+                     [--plugin fusion|model] [--scene SCENE] [--trace]
       run perception and the planner in one process, in lockstep, on the
       recorded camera frames, camera info and arm state of a grasp (no
       simulator, executor or DDS): each knot is planned on exactly the view
@@ -26,6 +26,7 @@ constexpr const char* kReplayUsage = R"(usage:
       and compares the knots with the recorded ones.
       --plugin   the perception plugin the live service ran (model)
       --scene    the scene file (default: the one the recorded request names)
+      --trace    print, per knot, the view it was planned on
       exit 0: replayed, knots equal to the recorded ones (within 1e-9) or
       none recorded; 1: they differ; 2: bad input
 )";
@@ -40,11 +41,13 @@ double Seconds(std::chrono::steady_clock::time_point a,
 int ReplayCommand(int argc, char** argv) {
   std::vector<std::string> positionals;
   std::string out_path, world_path, scene_path, plugin = "model";
+  bool trace = false;
   services::ArgParser args("tendril-cli replay", kReplayUsage);
   args.Text("--out", &out_path);
   args.Text("--world", &world_path);
   args.Text("--scene", &scene_path);
   args.Choice("--plugin", &plugin, {"model", "fusion"});
+  args.Flag("--trace", &trace);
   args.Positionals(&positionals);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   if (positionals.size() != 1) {
@@ -62,6 +65,7 @@ int ReplayCommand(int argc, char** argv) {
     replay::ReplayOptions options;
     options.scene_path = scene_path;
     options.plugin = plugin;
+    options.trace = trace;
     const replay::ReplayResult r = replay::ReplayLockstep(run, options);
     const auto t2 = std::chrono::steady_clock::now();
     planner::WritePlanResultJson(r.scene, r.plan, {r.strategy, r.seed},
@@ -94,6 +98,7 @@ int ReplayCommand(int argc, char** argv) {
         "%.3f s recorded: %.1fx real time\n",
         wall, Seconds(t0, t1), Seconds(t1, t2), r.recorded_span_s,
         wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+    for (const std::string& t : r.trace) std::printf("%s\n", t.c_str());
     for (const std::string& u : run.undecodable) {
       std::printf("replay: note: %s\n", u.c_str());
     }

@@ -84,14 +84,19 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   services::NotifyReady("fusing depth frames");
   while (!services::StopRequested()) {
     services::NotifyAlive();
-    msg::ArmState st;
-    while (states.Take(&st)) {
-      try {
-        feed.OnArmState(st);
-      } catch (const std::exception& e) {  // CodecError or invalid_argument.
-        Log(std::string("dropped an arm state: ") + e.what());
+    auto take_states = [&states, &feed](double timeout_s) {
+      msg::ArmState st;
+      bool any = false;
+      while (states.Take(&st, any ? 0.0 : timeout_s)) {
+        any = true;
+        try {
+          feed.OnArmState(st);
+        } catch (const std::exception& e) {  // CodecError or bad values.
+          Log(std::string("dropped an arm state: ") + e.what());
+        }
       }
-    }
+    };
+    take_states(0.0);
     sensor_msgs::msg::CameraInfo ci;
     while (info.Take(&ci)) {
       try {
@@ -109,6 +114,21 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
             "waiting for them");
       }
       continue;
+    }
+    // The simulator stamps a frame with the arm state it rendered, which
+    // comes on another topic and may arrive just after the frame: wait for
+    // it (up to 0.1 s), so the frame is placed with its own state and not
+    // the one before (which lockstep replay could not know).
+    try {
+      const std::int64_t stamp = services::FromTimeMsg(image.header().stamp());
+      const double until = services::MonotonicSeconds() + 0.1;
+      while (feed.newest_state_ns() < stamp &&
+             services::MonotonicSeconds() < until &&
+             !services::StopRequested()) {
+        take_states(0.005);
+      }
+    } catch (const services::CodecError&) {
+      // A bad stamp: OnDepth below refuses the frame.
     }
     try {
       feed.OnDepth(image);

@@ -5,8 +5,9 @@
 add_library(tendril_replay src/recorded_run.cc src/lockstep_replay.cc)
 target_include_directories(tendril_replay PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(tendril_replay PUBLIC tendril_msgs tendril_planner
-                      PRIVATE tendril_mcap tendril_codec tendril_plan_session
+target_link_libraries(tendril_replay PUBLIC tendril_msgs tendril_codec
+                      tendril_planner
+                      PRIVATE tendril_mcap tendril_plan_session
                       tendril_perception_feed tendril_perception
                       tendril_options)
 if(TENDRIL_BUILD_TESTS)

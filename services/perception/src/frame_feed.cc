@@ -16,9 +16,10 @@ FrameFeed::FrameFeed(const planner::Scene& scene,
     : scene_(scene), plugin_(plugin), frames_(scene.arm, options) {}
 
 void FrameFeed::OnArmState(const msg::ArmState& m) {
-  frames_.OnArmState(services::FromTimeMsg(m.header().stamp()),
-                     services::FromMsg(m.measured(), scene_.arm),
+  const std::int64_t stamp = services::FromTimeMsg(m.header().stamp());
+  frames_.OnArmState(stamp, services::FromMsg(m.measured(), scene_.arm),
                      m.insertion());
+  newest_state_ns_ = std::max(newest_state_ns_, stamp);
 }
 
 void FrameFeed::OnCameraInfo(const sensor_msgs::msg::CameraInfo& m) {

@@ -211,8 +211,13 @@ class ReplayLink : public planner_service::SessionLink {
  public:
   ReplayLink(const RecordedRun& run, FrameFolder* folder,
              const perception::PerceptionPlugin* plugin,
-             std::vector<std::string>* problems)
-      : run_(run), folder_(folder), plugin_(plugin), problems_(problems) {}
+             std::vector<std::string>* problems,
+             std::vector<std::string>* trace)
+      : run_(run),
+        folder_(folder),
+        plugin_(plugin),
+        problems_(problems),
+        trace_(trace) {}
 
   void PublishKnot(const planner::PlannedKnot& knot,
                    const planner::PlanMetrics&,
@@ -267,6 +272,7 @@ class ReplayLink : public planner_service::SessionLink {
     pending_.reset();
     served_ns_ = v.frame_stamp_ns;
     folder_->FoldUpTo(v.frame_stamp_ns, v.frames);
+    if (trace_ != nullptr) Trace(v);
     // The plugin's mesh as the live planner rebuilt it from the messages
     // (positions as doubles and flags: the messages lose nothing). Not
     // through the message types: each generated constructor registers its
@@ -291,11 +297,50 @@ class ReplayLink : public planner_service::SessionLink {
     if (problems_->size() < kMaxProblems) problems_->push_back(what);
   }
 
+  // A trace line: the view, and how the replayed mesh compares with the
+  // live one the recorded partial mesh messages rebuild up to that frame.
+  void Trace(const planner_service::KnotView& v) {
+    while (next_mesh_ < run_.meshes.size()) {
+      msg::PartialMesh m;
+      if (DecodePartialMesh(run_.meshes[next_mesh_], &m) &&
+          m.frames() > v.frames) {
+        break;
+      }
+      ++next_mesh_;
+      try {
+        if (m.is_delta() && !recorded_.valid) continue;
+        services::ApplyMeshMsg(m, &recorded_);
+        recorded_frames_ = m.frames();
+      } catch (const services::CodecError&) {
+      }
+    }
+    const planner::TriangleMesh& mine = plugin_->mesh();
+    int seen = 0, differ = 0;
+    for (std::size_t i = 0; i < mine.visible.size(); ++i) {
+      seen += mine.visible[i];
+      if (recorded_.valid && i < recorded_.mesh_W.visible.size() &&
+          recorded_.mesh_W.visible[i] != mine.visible[i]) {
+        ++differ;
+      }
+    }
+    trace_->push_back("before knot " + std::to_string(reached_ + 1) +
+                      ": view of frame " + std::to_string(v.frames) +
+                      " stamped " + std::to_string(v.frame_stamp_ns) + " ns, " +
+                      std::to_string(seen) +
+                      " vertices seen; the recorded mesh of frame " +
+                      std::to_string(recorded_frames_) + " differs in " +
+                      std::to_string(differ));
+  }
+
   const RecordedRun& run_;
   FrameFolder* folder_;
   const perception::PerceptionPlugin* plugin_;
   std::vector<std::string>* problems_;
+  std::vector<std::string>* trace_;
   services::ReceivedMesh received_;
+  services::ReceivedMesh recorded_;  // From the recording, for the trace.
+  std::size_t next_mesh_ = 0;
+  std::uint32_t recorded_frames_ = 0;
   std::optional<planner_service::KnotView> pending_;
   std::int64_t served_ns_ = 0;
   long reached_ = -1;
@@ -355,7 +400,8 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   plugin->Reset(prepared.scene);
   perception_service::FrameFeed feed(prepared.scene, plugin.get());
   FrameFolder folder(run, &feed, &result.problems);
-  ReplayLink link(run, &folder, plugin.get(), &result.problems);
+  ReplayLink link(run, &folder, plugin.get(), &result.problems,
+                  options.trace ? &result.trace : nullptr);
   planner_service::SessionOptions session_options;
   session_options.mesh_visibility = true;
   planner_service::PlanSession session(prepared.scene, session_options, &link);

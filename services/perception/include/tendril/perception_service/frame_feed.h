@@ -41,6 +41,8 @@ class FrameFeed {
   std::uint32_t frames() const { return folded_; }
   /// The newest stamp of a folded frame, ns (0 before the first).
   std::int64_t newest_frame_ns() const { return newest_frame_ns_; }
+  /// The newest stamp of a kept arm state, ns (−1 before the first).
+  std::int64_t newest_state_ns() const { return newest_state_ns_; }
   /// The plugin frames are folded into.
   const perception::PerceptionPlugin& plugin() const { return *plugin_; }
 
@@ -50,6 +52,7 @@ class FrameFeed {
   perception::FrameAssembler frames_;
   std::uint32_t folded_ = 0;
   std::int64_t newest_frame_ns_ = 0;
+  std::int64_t newest_state_ns_ = -1;
 };
 
 }  // namespace tendril::perception_service

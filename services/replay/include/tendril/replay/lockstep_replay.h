@@ -16,6 +16,8 @@ struct ReplayOptions {
   std::string scene_path;
   /// The perception plugin the live perception service ran.
   std::string plugin = "model";
+  /// Keep a line per knot (the view handed over, the frames folded).
+  bool trace = false;
 };
 
 /// How the replayed knots compare with the knots the live planner
@@ -50,6 +52,8 @@ struct ReplayResult {
   /// Why the replay may not match the live run (frames the recording
   /// lacks, knots beyond the recording); empty when none.
   std::vector<std::string> problems;
+  /// With ReplayOptions::trace: per knot, the view it was planned on.
+  std::vector<std::string> trace;
 };
 
 /// Runs perception and the planner in one process, in lockstep, on a

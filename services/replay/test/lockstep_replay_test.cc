@@ -1,0 +1,129 @@
+#include "tendril/replay/lockstep_replay.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "tendril/planner/plan_result_json.h"
+#include "tendril/services/codec.h"
+
+namespace tendril::replay {
+namespace {
+
+const std::string kSource = TENDRIL_SOURCE_DIR;
+const std::string kRecording = kSource + "/tests/data/teapot_u_grasp.mcap";
+const std::string kScene = kSource + "/tests/data/teapot_u_camera80.yaml";
+
+// The committed recording (tests/data/make_replay_recording.sh), read
+// once for every test.
+const RecordedRun& Committed() {
+  static const RecordedRun run = LoadRecordedRun(kRecording);
+  return run;
+}
+
+TEST(LoadRecordedRunTest, DecodesTheInputsAndTheLiveKnots) {
+  const RecordedRun& run = Committed();
+  EXPECT_EQ(run.request.msg.strategy(), "nearest");
+  ASSERT_GT(run.knots.size(), 10u);
+  for (std::size_t k = 0; k < run.knots.size(); ++k) {
+    EXPECT_EQ(run.knots[k].msg.index(), k);  // Every knot, in order.
+    EXPECT_EQ(run.knots[k].msg.plan_id(), run.request.msg.plan_id());
+  }
+  EXPECT_FALSE(run.knots[0].msg.view().updated());  // C0: planned blind.
+  ASSERT_GT(run.depth.size(), 100u);
+  EXPECT_FALSE(run.camera_info.empty());
+  ASSERT_GT(run.states.size(), 1000u);
+  // The stamps read from the payloads' first bytes are the decoded ones.
+  for (std::size_t i = 0; i < run.states.size(); i += 97) {
+    msg::ArmState st;
+    ASSERT_TRUE(DecodeArmState(run.states[i], &st));
+    EXPECT_EQ(run.states[i].stamp_ns,
+              services::FromTimeMsg(st.header().stamp()));
+    if (i > 0) {
+      EXPECT_LE(run.states[i - 1].stamp_ns, run.states[i].stamp_ns);
+    }
+  }
+  EXPECT_TRUE(run.undecodable.empty());
+}
+
+TEST(ReplayLockstepTest, ReproducesTheLiveKnotsAndIsDeterministic) {
+  ReplayOptions options;
+  options.scene_path = kScene;
+  const ReplayResult a = ReplayLockstep(Committed(), options);
+  EXPECT_TRUE(a.problems.empty()) << a.problems.front();
+  EXPECT_TRUE(a.comparison.equal);
+  EXPECT_EQ(a.comparison.replayed, a.comparison.recorded);
+  EXPECT_LE(a.comparison.max_difference, 1e-9);
+  EXPECT_EQ(a.frames_without_own_state, 0u);
+  EXPECT_GT(a.frames_folded, 0u);
+  EXPECT_LE(a.frames_folded, a.frames_recorded);
+  // The live plan's final metrics, as its last knot carries them.
+  EXPECT_EQ(static_cast<std::uint32_t>(a.plan.metrics.knots),
+            Committed().knots.back().msg.metrics().knots());
+  const ReplayResult b = ReplayLockstep(Committed(), options);
+  ASSERT_EQ(a.plan.knots.size(), b.plan.knots.size());
+  for (std::size_t k = 0; k < a.plan.knots.size(); ++k) {
+    EXPECT_EQ(a.plan.knots[k].C, b.plan.knots[k].C) << "knot " << k;
+  }
+  EXPECT_EQ(a.plan.force_closure.epsilon, b.plan.force_closure.epsilon);
+}
+
+TEST(ReplayLockstepTest, AnUnknownPluginOrSceneIsAReplayError) {
+  ReplayOptions options;
+  options.scene_path = kScene;
+  options.plugin = "no_such_plugin";
+  EXPECT_THROW(ReplayLockstep(Committed(), options), ReplayError);
+  options.plugin = "model";
+  options.scene_path = "/nonexistent/scene.yaml";
+  EXPECT_THROW(ReplayLockstep(Committed(), options), ReplayError);
+}
+
+TEST(CompareKnotsTest, FindsTheFirstKnotThatDiffers) {
+  const auto& recorded = Committed().knots;
+  std::vector<planner::PlannedKnot> replayed(recorded.size());
+  for (std::size_t k = 0; k < recorded.size(); ++k) {
+    for (const auto& s : recorded[k].msg.configuration().sections()) {
+      planner::SectionConfig c;
+      c.length = s.length();
+      c.curvature = s.curvature();
+      c.phi = s.phi();
+      replayed[k].C.push_back(c);
+    }
+  }
+  KnotComparison same = CompareKnots(recorded, replayed);
+  EXPECT_TRUE(same.equal);
+  EXPECT_EQ(same.max_difference, 0.0);
+  replayed[7].C[1].curvature += 2e-9;
+  KnotComparison off = CompareKnots(recorded, replayed);
+  EXPECT_FALSE(off.equal);
+  EXPECT_EQ(off.first_different, 7);
+  EXPECT_NEAR(off.max_difference, 2e-9, 1e-12);
+  replayed[7].C[1].curvature -= 2e-9;
+  replayed.pop_back();
+  KnotComparison shorter = CompareKnots(recorded, replayed);
+  EXPECT_FALSE(shorter.equal);
+  EXPECT_EQ(shorter.first_different, static_cast<int>(replayed.size()));
+}
+
+TEST(LoadRecordedRunTest, ABadFileIsAReplayErrorNamingTheOffset) {
+  EXPECT_THROW(LoadRecordedRun("/nonexistent.mcap"), ReplayError);
+  std::ifstream in(kRecording, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string cut = testing::TempDir() + "/replay_cut.mcap";
+  std::ofstream(cut, std::ios::binary).write(bytes.data(), bytes.size() / 2);
+  try {
+    LoadRecordedRun(cut);
+    ADD_FAILURE() << "a truncated file was read";
+  } catch (const ReplayError& e) {
+    EXPECT_NE(std::string(e.what()).find("offset"), std::string::npos)
+        << e.what();
+  }
+  std::remove(cut.c_str());
+}
+
+}  // namespace
+}  // namespace tendril::replay

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# tendril-cli replay of the committed recording (tests/data/teapot_u_grasp.mcap,
+# made by tests/data/make_replay_recording.sh): the replayed knots equal the
+# live ones recorded with it (exit 0), two replays write the same RESULT.json
+# apart from timing fields, and the replay is at least 5x faster than the
+# recorded run (the 10x target is a benchmark figure, quoted in the README,
+# not a test: this only catches a replay that waits in real time).
+#
+# usage: recorded_replay_test.sh SOURCE_DIR CLI
+set -u
+src=$1 cli=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+rec=$src/tests/data/teapot_u_grasp.mcap
+scene=$src/tests/data/teapot_u_camera80.yaml
+"$cli" replay "$rec" --scene "$scene" --out "$work/r1.json" >"$work/1.txt" 2>&1
+code=$?
+cat "$work/1.txt"
+[ "$code" -eq 0 ] || fail "replay exit $code (0: knots equal to the recorded ones)"
+grep -q "knots equal to the recorded ones" "$work/1.txt" || fail "knots not equal"
+! grep -q "problem:" "$work/1.txt" || fail "replay reports problems"
+"$cli" replay "$rec" --scene "$scene" --out "$work/r2.json" >"$work/2.txt" 2>&1 ||
+  fail "second replay exit $?"
+strip() {
+  sed -E 's/"(planning_time_ms|planning_time_per_knot_ms|total_planning_time_s)": *[-+0-9.eE]+/"\1": T/g' "$1"
+}
+cmp -s <(strip "$work/r1.json") <(strip "$work/r2.json") ||
+  fail "two replays differ apart from timing fields"
+grep -q '"planning_time_per_knot_ms"' "$work/r1.json" || fail "RESULT.json lacks metrics"
+speed=$(grep -o '[0-9.]*x real time' "$work/1.txt" | grep -o '^[0-9.]*')
+awk -v s="${speed:-0}" 'BEGIN { exit !(s >= 5) }' || fail "replay only ${speed}x real time"
+"$cli" replay "$rec" >"$work/3.txt" 2>&1
+[ $? -eq 2 ] || fail "replay without --out does not exit 2"
+grep -q -- "--out" "$work/3.txt" || fail "no reason given without --out"
+echo "$failures failed"
+[ "$failures" -eq 0 ]
