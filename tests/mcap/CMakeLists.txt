@@ -28,3 +28,12 @@ if(TENDRIL_BUILD_TESTS)
   set_tests_properties(mcap_record PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE
                        LABELS multiprocess)
 endif()
+
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME mcap_play_options
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/play_options_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-cli>
+                   $<TARGET_FILE:mcap_dump>)
+  set_tests_properties(mcap_play_options PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                       LABELS multiprocess)
+endif()

@@ -3,10 +3,12 @@
 #include <chrono>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
 #include "dds_participant.h"
+#include "tendril/services/log.h"
 #include "tendril/services/raw_payload_type.h"
 
 namespace tendril::cli {
@@ -48,6 +50,8 @@ McapPlayer::McapPlayer(PlayerOptions options)
       reader_(mcap::McapReader::Open(options_.file)) {
   if (!(options_.rate > 0))
     throw std::runtime_error("play: --rate must be > 0");
+  if (!(options_.start_offset_s >= 0))
+    throw std::runtime_error("play: --start-offset must be >= 0");
   // The largest payload per channel sizes its writer's buffers.
   std::map<std::uint16_t, std::uint32_t> max_size;
   reader_.ForEachMessage([&](const mcap::MessageView& m) {
@@ -81,7 +85,8 @@ McapPlayer::McapPlayer(PlayerOptions options)
         throw std::runtime_error("play: cannot register type " + type_name);
       }
     }
-    const std::string dds_topic = DdsTopicName(channel.topic);
+    const std::string ros_topic = RemappedTopic(options_.remaps, channel.topic);
+    const std::string dds_topic = DdsTopicName(ros_topic);
     dds::Topic* topic = nullptr;
     for (dds::Topic* t : topics_) {
       if (t->get_name() == dds_topic) topic = t;
@@ -115,7 +120,7 @@ McapPlayer::McapPlayer(PlayerOptions options)
     dds::DataWriter* w = publisher_->create_datawriter(topic, qos);
     if (w == nullptr)
       throw std::runtime_error("play: cannot create a writer of " + dds_topic);
-    outputs_[id] = {channel.topic, w, reliable};
+    outputs_[id] = {ros_topic, w, reliable};
   }
   if (outputs_.empty())
     throw std::runtime_error("play: no cdr channel to play in " +
@@ -131,7 +136,8 @@ McapPlayer::~McapPlayer() {
       participant_);
 }
 
-PlayResult McapPlayer::Play(const std::function<bool()>& stop) {
+PlayResult McapPlayer::Play(const std::function<bool()>& stop,
+                            const std::function<bool()>& resume) {
   using Clock = std::chrono::steady_clock;
   if (options_.wait_for_subscribers > 0) {
     const auto deadline =
@@ -154,40 +160,59 @@ PlayResult McapPlayer::Play(const std::function<bool()>& stop) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
+  if (options_.start_paused) {
+    while (!(resume && resume())) {
+      if (stop()) return {};
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
   PlayResult result;
-  const auto start = Clock::now();
-  bool first = true;
-  std::uint64_t t0 = 0;
-  bool stopped = false;
+  // The first played message's log time: the offset counts from it.
+  std::optional<std::uint64_t> first_log_time;
   reader_.ForEachMessage([&](const mcap::MessageView& m) {
-    if (stopped) return;
-    auto out = outputs_.find(m.channel_id);
-    if (out == outputs_.end()) return;
-    if (first) {
-      t0 = m.log_time;
-      first = false;
-    }
-    const auto due =
-        start +
-        std::chrono::duration_cast<Clock::duration>(
-            std::chrono::duration<double>(static_cast<double>(m.log_time - t0) *
-                                          1e-9 / options_.rate));
-    while (Clock::now() < due) {
-      if (stop()) {
-        stopped = true;
-        return;
-      }
-      std::this_thread::sleep_until(
-          std::min(due, Clock::now() + std::chrono::milliseconds(50)));
-    }
-    services::RawPayloadType::type bytes(m.data.begin(), m.data.end());
-    if (out->second.writer->write(&bytes)) {
-      ++result.published;
-      ++result.per_topic[out->second.topic];
-    } else {
-      ++result.refused;
+    if (!first_log_time && outputs_.count(m.channel_id) > 0) {
+      first_log_time = m.log_time;
     }
   });
+  bool stopped = false;
+  bool any_due = false;
+  do {
+    const auto start = Clock::now();
+    reader_.ForEachMessage([&](const mcap::MessageView& m) {
+      if (stopped) return;
+      auto out = outputs_.find(m.channel_id);
+      if (out == outputs_.end()) return;
+      const std::optional<double> due_s = DueSeconds(
+          *first_log_time, m.log_time, options_.start_offset_s, options_.rate);
+      if (!due_s) return;
+      any_due = true;
+      const auto due = start + std::chrono::duration_cast<Clock::duration>(
+                                   std::chrono::duration<double>(*due_s));
+      while (Clock::now() < due) {
+        if (stop()) {
+          stopped = true;
+          return;
+        }
+        std::this_thread::sleep_until(
+            std::min(due, Clock::now() + std::chrono::milliseconds(50)));
+      }
+      services::RawPayloadType::type bytes(m.data.begin(), m.data.end());
+      if (out->second.writer->write(&bytes)) {
+        ++result.published;
+        ++result.per_topic[out->second.topic];
+      } else {
+        ++result.refused;
+      }
+    });
+    if (!stopped) {
+      ++result.passes;
+      if (options_.loop) {
+        services::Log("pass " + std::to_string(result.passes) + " done");
+      }
+    }
+    stopped = stopped || stop();
+    // An offset past the end plays nothing: do not spin on it.
+  } while (options_.loop && !stopped && any_due);
   for (const auto& [id, o] : outputs_) {
     if (o.reliable &&
         o.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(

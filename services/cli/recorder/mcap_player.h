@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "playback_schedule.h"
 #include "tendril/mcap/mcap_reader.h"
 #include "tendril/services/node.h"
 
@@ -21,6 +22,16 @@ struct PlayerOptions {
   /// Topics to play (ROS 2 or DDS names); empty plays every cdr channel.
   std::vector<std::string> topics;
   double rate = 1.0;  ///< Time scale: 2 plays twice as fast.
+  /// Each FROM topic is published under TO instead (ROS 2 names).
+  std::vector<TopicRemap> remaps;
+  /// Start this many seconds into the recording (earlier messages are
+  /// skipped; in every pass with `loop`).
+  double start_offset_s = 0.0;
+  /// Play again from the offset after the end, until stopped.
+  bool loop = false;
+  /// Before the first sample (and after the subscriber wait), wait until
+  /// `resume()` returns true.
+  bool start_paused = false;
   /// Before the first sample, wait until every played topic has at least
   /// this many matched readers (0: do not wait).
   int wait_for_subscribers = 0;
@@ -32,6 +43,7 @@ struct PlayerOptions {
 /// What McapPlayer published.
 struct PlayResult {
   std::uint64_t published = 0;
+  std::uint64_t passes = 0;   ///< Complete passes over the recording.
   std::uint64_t refused = 0;  ///< Samples DDS would not take.
   bool all_acknowledged = true;
   std::map<std::string, std::uint64_t> per_topic;  ///< ROS 2 topic -> count
@@ -53,13 +65,16 @@ class McapPlayer {
   McapPlayer(const McapPlayer&) = delete;
   McapPlayer& operator=(const McapPlayer&) = delete;
 
-  /// Plays until the end or until `stop()` returns true. Throws
-  /// std::runtime_error if subscribers were required and did not come.
-  PlayResult Play(const std::function<bool()>& stop);
+  /// Plays until the end (with `loop`, forever) or until `stop()` returns
+  /// true; with `start_paused`, first polls `resume()` (every 50 ms) until
+  /// it returns true. Throws std::runtime_error if subscribers were
+  /// required and did not come.
+  PlayResult Play(const std::function<bool()>& stop,
+                  const std::function<bool()>& resume = {});
 
  private:
   struct Output {
-    std::string topic;  // ROS 2 name
+    std::string topic;  // ROS 2 name, as published (remapped)
     eprosima::fastdds::dds::DataWriter* writer = nullptr;
     bool reliable = false;
   };
