@@ -14,6 +14,10 @@
 # usage: deploy/demo.sh [SCENE]                 both parts
 #        deploy/demo.sh --offline [SCENE]       part 1 only
 #        deploy/demo.sh --distributed [SCENE]   part 2 only
+#        deploy/demo.sh [--distributed] --record FILE.mcap [SCENE]
+#            also records the distributed run (every rt/tendril/ topic,
+#            from before perception starts), which `tendril-cli replay
+#            FILE.mcap --out RESULT.json` plans again
 # Environment: TENDRIL_OUT (default <repo>/out), TENDRIL_BUILD_DIR.
 set -euo pipefail
 
@@ -22,10 +26,22 @@ BUILD_DIR=${TENDRIL_BUILD_DIR:-$ROOT/build}
 OUT=${TENDRIL_OUT:-$ROOT/out}
 OFFLINE=1
 DISTRIBUTED=1
-case "${1:-}" in
-  --offline) DISTRIBUTED=0; shift ;;
-  --distributed) OFFLINE=0; shift ;;
-esac
+RECORD=
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --offline) DISTRIBUTED=0; shift ;;
+    --distributed) OFFLINE=0; shift ;;
+    --record)
+      [ $# -ge 2 ] || { echo "demo.sh: --record needs FILE.mcap" >&2; exit 2; }
+      RECORD=$(realpath -m "$2"); shift 2 ;;
+    -*) echo "demo.sh: unknown option $1" >&2; exit 2 ;;
+    *) break ;;
+  esac
+done
+if [ -n "$RECORD" ] && [ "$DISTRIBUTED" -eq 0 ]; then
+  echo "demo.sh: --record records the distributed run; not with --offline" >&2
+  exit 2
+fi
 SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
 
 "$ROOT/deploy/setup.sh"
@@ -72,6 +88,20 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
   echo
   echo "== $name over DDS: sim, perception, executor, planner (logs in $OUT/*.log)"
   "$S/sim/tendril-sim" --scene "$SCENE" --local 2>"$OUT/sim.log" & pids+=($!)
+  readers=1
+  if [ -n "$RECORD" ]; then
+    # Before perception, so the recording holds every frame it folds.
+    "$S/cli/tendril-cli" record --out "$RECORD" --local >"$OUT/record.log" 2>&1 &
+    pids+=($!)
+    for _ in $(seq 600); do
+      grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" && break
+      sleep 0.1
+    done
+    grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" ||
+      { echo "demo.sh: the recorder got no camera frame (see $OUT/record.log)" >&2; exit 1; }
+    echo "   recording to $RECORD"
+    readers=2  # The planner and the recorder.
+  fi
   "$S/perception/tendril-perception" --scene "$SCENE" --local 2>"$OUT/perception.log" & pids+=($!)
   "$S/executor/tendril-executor" --scene "$SCENE" --local 2>"$OUT/executor.log" & pids+=($!)
   "$S/planner/tendril-planner" --local --out "$OUT/$name-distributed.json" \
@@ -83,7 +113,7 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
         awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
   pids+=($!)
   "$S/cli/tendril-cli" request "$SCENE" --local --wait --timeout 600 \
-    >"$OUT/$name-distributed-status.json" || status=$?
+    --readers "$readers" >"$OUT/$name-distributed-status.json" || status=$?
   sleep 0.3
   stop_all
   trap - EXIT INT TERM
@@ -103,6 +133,9 @@ if [ "$OFFLINE" -eq 1 ]; then
 fi
 if [ "$DISTRIBUTED" -eq 1 ]; then
   echo "  $OUT/$name-distributed.json  $OUT/$name-distributed.png"
+fi
+if [ -n "$RECORD" ]; then
+  echo "  $RECORD (replay: $BUILD_DIR/services/cli/tendril-cli replay $RECORD --out RESULT.json)"
 fi
 echo "  $OUT/$name-world.obj"
 exit "$status"

@@ -37,12 +37,14 @@ class FrameFolder {
     MarkFolded();
   }
 
-  // Folds every frame the live service folded with a stamp up to
-  // `stamp_ns`; notes a problem when the count then differs from the
-  // `frames` the live view had.
+  // Folds, in stamp order, the frames the live service folded until as
+  // many are in as the live view had (`frames`); notes a problem when the
+  // recording runs out of them first, or when the newest one is not the
+  // view's frame (`stamp_ns`). By count, not by stamp: a view of no frame
+  // is stamped with its publish time, and frames stamped before it were
+  // still folded after it.
   void FoldUpTo(std::int64_t stamp_ns, std::uint32_t frames) {
-    while (next_ < run_.depth.size() &&
-           StampOf(run_.depth[next_].msg.header()) <= stamp_ns) {
+    while (feed_->frames() < frames && next_ < run_.depth.size()) {
       const std::size_t i = next_++;
       if (!take_[i]) continue;
       const std::int64_t t = StampOf(run_.depth[i].msg.header());
@@ -60,8 +62,12 @@ class FrameFolder {
       Problem("the view stamped " + std::to_string(stamp_ns) + " ns had " +
               std::to_string(frames) + " frames live, " +
               std::to_string(feed_->frames()) +
-              " here (the recording lacks frames, or has some the live "
-              "service never took)");
+              " here (the recording lacks frames the live service folded)");
+    } else if (frames > 0 && feed_->newest_frame_ns() != stamp_ns) {
+      Problem("the view of " + std::to_string(frames) +
+              " frames ends with the frame stamped " +
+              std::to_string(stamp_ns) + " ns live, " +
+              std::to_string(feed_->newest_frame_ns()) + " ns here");
     }
   }
 
