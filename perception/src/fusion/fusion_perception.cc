@@ -122,6 +122,8 @@ void FusionPerception::Reset(const planner::Scene& scene) {
   auto tsdf = std::make_unique<fusion::TsdfVolume>(region, options_.tsdf);
   auto obstacles = std::make_unique<fusion::ObstacleMap>(options_.obstacles);
   auto mesher = std::make_unique<fusion::IncrementalMesher>(*tsdf);
+  auto known = std::make_unique<fusion::KnownObstacleFilter>(
+      scene.obstacles, options_.known_obstacle_margin);
   arm_ = scene.arm;
   self_filter_ = std::move(self_filter);
   segmenter_ = std::move(segmenter);
@@ -129,6 +131,7 @@ void FusionPerception::Reset(const planner::Scene& scene) {
   tsdf_ = std::move(tsdf);
   mesher_ = std::move(mesher);
   obstacles_ = std::move(obstacles);
+  known_obstacles_ = std::move(known);
   last_changed_blocks_.clear();
   last_labels_.clear();
 }
@@ -229,7 +232,7 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
       cam, frame.depth, labels, weights.empty() ? nullptr : &weights);
   last_changed_blocks_ = mesher_->Update(changed);
 
-  // 5. Clutter into the octree.
+  // 5. Clutter into the octree, but for what the known obstacles explain.
   // Images wider than 160 pixels are sampled every width/160 pixels: a
   // 640-pixel tip camera's pixels are far finer than the octree's cells.
   std::vector<Eigen::Vector3f> clutter;
@@ -238,8 +241,10 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
     for (int u = 0; u < frame.width; u += step) {
       const size_t i = size_t(v) * frame.width + u;
       if (labels[i] != PixelLabel::kOther) continue;
-      clutter.push_back(
-          (frame.X_WC * cam.BackProject(u, v, frame.depth[i])).cast<float>());
+      const Eigen::Vector3d p_W =
+          frame.X_WC * cam.BackProject(u, v, frame.depth[i]);
+      if (known_obstacles_->Explains(p_W)) continue;
+      clutter.push_back(p_W.cast<float>());
     }
   }
   obstacles_->Insert(clutter, frame.X_WC.translation());

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "fusion_test_util.h"
-#include "tendril/perception/tip_camera_renderer.h"
 #include "tendril/model/io/scene_loader.h"
+#include "tendril/perception/tip_camera_renderer.h"
 
 namespace tendril::perception {
 namespace {
@@ -284,6 +284,12 @@ TEST(FusionPerceptionTest, ClutterGoesToTheMapNotTheMesh) {
   std::printf("obstacle map: %zu occupied cells, %d on the unmodelled can\n",
               occupied.size(), near_can);
   EXPECT_GT(near_can, 0) << "the unmodelled can is not in the map";
+  // The task scene's known fixtures (walls, table, shelf) explain their own
+  // points, so no occupied cell lies on one of them but for the can's.
+  const fusion::KnownObstacleFilter known(task.obstacles, 0.0);
+  int on_known = 0;
+  for (const auto& c : occupied) on_known += known.Explains(c);
+  EXPECT_EQ(on_known, 0) << "cells of known obstacles are in the map";
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "tendril/perception/fusion/arm_self_filter.h"
 #include "tendril/perception/fusion/incremental_mesher.h"
+#include "tendril/perception/fusion/known_obstacle_filter.h"
 #include "tendril/perception/fusion/obstacle_map.h"
 #include "tendril/perception/fusion/target_segmenter.h"
 #include "tendril/perception/fusion/tsdf_volume.h"
@@ -25,12 +26,19 @@ struct FusionPerceptionOptions {
   /// For a scene whose target has a mesh (a world scene), the region is the
   /// mesh's bounding box grown by this margin on every side.
   double known_target_margin = 0.01;
+  /// Clutter points within this distance of one of the scene's obstacles
+  /// (the task scene's known fixtures) are explained by it and stay out of
+  /// the obstacle map, which then holds only unmodelled clutter
+  /// (KnownObstacleFilter); with 0 only points on or inside them stay out.
+  /// 1 cm is about 4 sigma of the depth noise at 0.5 m (1 mm + 0.3 %).
+  double known_obstacle_margin = 0.01;
 };
 
 /// The `fusion` plugin: the target is unknown but for its region (and maybe
 /// colour). Each frame is self-filtered (the arm's pixels removed),
 /// segmented, fused into a TSDF over the region and meshed incrementally;
-/// the remaining clutter goes into an OctoMap. mesh() is the merged partial
+/// the remaining clutter, but for what the scene's known obstacles explain,
+/// goes into an OctoMap. mesh() is the merged partial
 /// mesh: unseen space counts as inside, so it is closed, and its vertices
 /// on the unseen frontier have 0 observations and are not visible.
 ///
@@ -83,6 +91,7 @@ class FusionPerception : public PerceptionPlugin {
   std::unique_ptr<fusion::TsdfVolume> tsdf_;
   std::unique_ptr<fusion::IncrementalMesher> mesher_;
   std::unique_ptr<fusion::ObstacleMap> obstacles_;
+  std::unique_ptr<fusion::KnownObstacleFilter> known_obstacles_;
   std::vector<int> last_changed_blocks_;
   std::vector<fusion::PixelLabel> last_labels_;
   planner::TriangleMesh empty_mesh_;
