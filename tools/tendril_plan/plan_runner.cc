@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "tendril/model/kinematics.h"
 #include "tendril_plan/tip_camera_observer.h"
 
 namespace tendril::tools {
@@ -43,8 +44,81 @@ class ProgressObserver : public planner::KnotObserver {
 }  // namespace
 
 const char* VisibilityModeName(VisibilityMode mode) {
-  return mode == VisibilityMode::kAll ? "all" : "tip-camera";
+  switch (mode) {
+    case VisibilityMode::kAll:
+      return "all";
+    case VisibilityMode::kTipCamera:
+      return "tip-camera";
+    case VisibilityMode::kFusion:
+      return "fusion";
+  }
+  return "unknown";
 }
+
+namespace {
+
+// The fusion run: the planner gets the task scene with the fused mesh as its
+// target (after the slide-in frames) and the fused map as an obstacle.
+PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
+                 planner::PlannerOptions options, PlanRun run) {
+#if !TENDRIL_HAVE_FUSION
+  (void)task;
+  (void)options;
+  (void)run;
+  throw std::invalid_argument(
+      "this build has no fusion perception (needs PCL, OctoMap, OpenCV)");
+#else
+  if (request.world == nullptr) {
+    throw std::invalid_argument("fusion needs a world scene to simulate");
+  }
+  FusionObserver observer(task, *request.world, request.fusion);
+  // The slide-in starts with the tip at least kClear outside the region (if
+  // the request's distance does not already): unseen space is inside the
+  // fused mesh, and the camera, which looks ahead of the tip, must have seen
+  // the space the arm then occupies at C0 for C0 to be free of it.
+  constexpr double kClear = 0.06;
+  double distance = request.insertion_distance;
+  if (distance > 0.0 && request.insertion_step > 0.0) {
+    const Eigen::Vector3d p_tip = planner::TipPoints(task.arm, task.initial)
+                                      .back();
+    const Eigen::Vector3d axis_W = task.arm.X_WBase.linear().col(2);
+    Eigen::AlignedBox3d grown = task.target.unknown->region_W;
+    grown.min().array() -= kClear;
+    grown.max().array() += kClear;
+    while (grown.contains(p_tip - distance * axis_W) && distance < 2.0) {
+      distance += request.insertion_step;
+    }
+    observer.ObserveInsertion(task.initial, distance, request.insertion_step);
+  }
+  planner::GraspProblem problem{task};
+  problem.scene.target.mesh_W = observer.TakeMesh();
+  if (problem.scene.target.mesh_W.triangles.empty()) {
+    throw std::invalid_argument("fusion saw nothing of '" + task.name +
+                                "' before planning");
+  }
+  // A contact counts only on an observed surface.
+  options.feasibility.contacts_on_visible_only = true;
+  ProgressObserver progress(&observer, request.progress);
+  run.result = planner::PlanGrasp(problem, options, &progress);
+  if (request.progress) std::fprintf(stderr, "\n");
+  run.fused_mesh = observer.PlannerMesh();
+  run.fused_observations = observer.PlannerObservations();
+  run.occupied_cells_W = observer.fusion().obstacle_map().OccupiedCenters();
+  run.render_time_s = observer.render_time_s();
+  run.fusion_time_s = observer.fusion_time_s();
+  run.camera_time_s = run.render_time_s + run.fusion_time_s;
+  run.camera_observations = observer.num_frames();
+  run.mesh_updates = observer.num_mesh_updates();
+  run.map_updates = observer.num_map_updates();
+  run.target_vertices = run.fused_mesh.num_vertices();
+  run.visible = run.fused_mesh.visible;
+  run.visible_vertices = 0;
+  for (std::uint8_t v : run.visible) run.visible_vertices += v != 0;
+  return run;
+#endif
+}
+
+}  // namespace
 
 PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   planner::GraspProblem problem{scene};
@@ -62,7 +136,18 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   run.strategy = planner::VertexStrategyName(options.strategy);
   run.seed = options.seed;
   run.visibility = request.visibility.value_or(
-      scene.camera.present ? VisibilityMode::kTipCamera : VisibilityMode::kAll);
+      request.world != nullptr ? VisibilityMode::kFusion
+      : scene.camera.present   ? VisibilityMode::kTipCamera
+                               : VisibilityMode::kAll);
+  if (run.visibility == VisibilityMode::kFusion) {
+    return RunFused(scene, request, options, std::move(run));
+  }
+  if (scene.target.unknown) {
+    throw std::invalid_argument(
+        "scene '" + scene.name +
+        "' is a task scene (its target is unknown): plan it with a world to "
+        "simulate (--simulate WORLD.yaml)");
+  }
   run.target_vertices = scene.target.mesh_W.num_vertices();
 
   std::unique_ptr<TipCameraObserver> camera;

@@ -7,6 +7,9 @@
 
 #include "tendril/model/scene.h"
 #include "tendril/planner/grasp_planner.h"
+#if TENDRIL_HAVE_FUSION
+#include "tendril_plan/fusion_observer.h"
+#endif
 
 namespace tendril::tools {
 
@@ -14,6 +17,10 @@ namespace tendril::tools {
 enum class VisibilityMode {
   kAll,        ///< Every vertex visible from the start.
   kTipCamera,  ///< Seen by the simulated tip camera at some knot so far.
+  /// The target is unknown (a task scene): the tip camera is simulated from
+  /// a world scene and fused (FusionObserver); the planner plans from the
+  /// fused mesh and map. Visible = observed.
+  kFusion,
 };
 
 /// One offline planning run of a loaded scene.
@@ -28,6 +35,12 @@ struct PlanRunRequest {
   /// every insertion_step on the way; 0 starts blind at C0.
   double insertion_distance = 0.3;
   double insertion_step = 0.01;
+  /// Fusion only: the world the camera is simulated from (the scene given
+  /// to RunPlan is then the task scene), and the observer's options.
+  const planner::Scene* world = nullptr;
+#if TENDRIL_HAVE_FUSION
+  FusionObserverOptions fusion;
+#endif
 };
 
 /// The plan and what the run measured around it.
@@ -41,13 +54,25 @@ struct PlanRun {
   int visible_vertices = 0;           ///< At the end.
   std::vector<std::uint8_t> visible;  ///< Per target vertex, at the end.
   int target_vertices = 0;
+  /// Fusion only: the fused mesh at the end (as the planner had it, visible
+  /// = observed), its per-vertex observation counts, the obstacle map's
+  /// occupied leaves, and where the perception time went.
+  planner::TriangleMesh fused_mesh;
+  std::vector<std::uint32_t> fused_observations;
+  std::vector<Eigen::Vector3d> occupied_cells_W;
+  double render_time_s = 0.0;
+  double fusion_time_s = 0.0;
+  int mesh_updates = 0;
+  int map_updates = 0;
 };
 
 /// Plans `scene` as `request` says. Throws std::invalid_argument on an
-/// unknown strategy or a tip-camera request for a scene without a camera.
+/// unknown strategy, a tip-camera request for a scene without a camera, or
+/// a fusion request without a world, with a scene that is not a task scene
+/// or a world that is not a world scene.
 PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request);
 
-/// "all" or "tip-camera".
+/// "all", "tip-camera" or "fusion".
 const char* VisibilityModeName(VisibilityMode mode);
 
 }  // namespace tendril::tools

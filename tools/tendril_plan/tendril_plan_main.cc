@@ -4,7 +4,9 @@
 // Exit status: 0 force closure, 1 no force closure, 2 bad input or a failed
 // plan (the message says why).
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -16,14 +18,19 @@
 #include "tendril/model/io/world_export.h"
 #include "tendril/planner/plan_result_json.h"
 #include "tendril/viz/plan_image.h"
+#include "tendril_plan/fused_mesh_ply.h"
 #include "tendril_plan/plan_runner.h"
 
 namespace {
 
 constexpr const char* kUsage = R"(usage: tendril-plan SCENE [options]
+       tendril-plan TASK.yaml --simulate WORLD.yaml [options]
 
 Plans a whole-arm force-closure grasp of the scene's target (Li and Xiao's
-Algorithms 1-3) and reports the paper's metrics.
+Algorithms 1-3) and reports the paper's metrics. With --simulate the target
+is unknown (TASK is a task scene): the tip camera is simulated from the
+WORLD scene with depth noise, fused into a partial mesh and an obstacle map
+(the fusion perception plugin), and the planner plans from those alone.
 
 options:
   --strategy farthest|nearest|random   target vertex strategy (scene default)
@@ -31,9 +38,18 @@ options:
   --visibility all|tip-camera          where vertex visibility comes from
                                        (default: tip-camera when the scene
                                        has a camera block)
+  --simulate WORLD.yaml                simulate the camera from this world
+                                       scene and plan from the fused mesh
+  --depth-noise A,B                    with --simulate: depth sigma A metres
+                                       + B times the depth (0.001,0.003)
+  --noise-seed N                       with --simulate: seed of the noise
+  --mesh-out PARTIAL.ply               with --simulate: write the fused mesh
+                                       (vertex property `observations`)
   --out RESULT.json                    write the plan (plan-result.md)
   --world WORLD.obj                    write the scene geometry in W
   --png FILE                           draw the grasp from two viewpoints
+                                       (--simulate: the fused mesh, observed
+                                       and unseen, beside the true world)
   --quiet                              no progress on stderr
   -h, --help                           this text
 
@@ -55,11 +71,28 @@ bool ParseSeed(const char* text, std::uint64_t* seed) {
   return true;
 }
 
+// "A,B": two non-negative finite numbers.
+bool ParseNoise(const char* text, double* a, double* b) {
+  if (text == nullptr) return false;
+  char* end = nullptr;
+  errno = 0;
+  *a = std::strtod(text, &end);
+  if (errno != 0 || end == text || *end != ',') return false;
+  const char* second = end + 1;
+  *b = std::strtod(second, &end);
+  if (errno != 0 || end == second || *end != '\0') return false;
+  return std::isfinite(*a) && std::isfinite(*b) && *a >= 0 && *b >= 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using tendril::tools::VisibilityMode;
-  std::string scene_path, out_path, world_path, png_path;
+  std::string scene_path, out_path, world_path, png_path, simulate_path,
+      mesh_out_path;
+  bool have_noise = false, have_noise_seed = false;
+  double noise_a = 0.001, noise_b = 0.003;
+  std::uint64_t noise_seed = 1;
   tendril::tools::PlanRunRequest request;
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {
@@ -91,12 +124,27 @@ int main(int argc, char** argv) {
       } else {
         return BadInput("--visibility takes all or tip-camera");
       }
-    } else if (arg == "--out" || arg == "--world" || arg == "--png") {
+    } else if (arg == "--out" || arg == "--world" || arg == "--png" ||
+               arg == "--simulate" || arg == "--mesh-out") {
       const char* v = value(arg.c_str());
       if (v == nullptr || *v == '\0') return BadInput(arg + " needs a path");
-      (arg == "--out"     ? out_path
-       : arg == "--world" ? world_path
-                          : png_path) = v;
+      (arg == "--out"        ? out_path
+       : arg == "--world"    ? world_path
+       : arg == "--png"      ? png_path
+       : arg == "--simulate" ? simulate_path
+                             : mesh_out_path) = v;
+    } else if (arg == "--depth-noise") {
+      if (!ParseNoise(value("--depth-noise"), &noise_a, &noise_b)) {
+        return BadInput(
+            "--depth-noise needs A,B: two non-negative numbers (metres, "
+            "fraction of the depth)");
+      }
+      have_noise = true;
+    } else if (arg == "--noise-seed") {
+      if (!ParseSeed(value("--noise-seed"), &noise_seed)) {
+        return BadInput("--noise-seed needs a non-negative integer");
+      }
+      have_noise_seed = true;
     } else if (arg == "--quiet") {
       quiet = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -113,16 +161,50 @@ int main(int argc, char** argv) {
   }
   request.progress = !quiet;
 
-  tendril::planner::Scene scene;
+  const bool simulate = !simulate_path.empty();
+  if (!simulate && (!mesh_out_path.empty() || have_noise || have_noise_seed)) {
+    return BadInput(
+        "--mesh-out, --depth-noise and --noise-seed need --simulate WORLD");
+  }
+  if (simulate && request.visibility) {
+    return BadInput(
+        "--visibility does not apply with --simulate (visibility is what "
+        "fusion observed)");
+  }
+
+  tendril::planner::Scene scene, world;
   try {
     scene = tendril::planner::LoadScene(scene_path);
   } catch (const std::exception& e) {
     return BadInput(e.what());
   }
-  if (scene.target.unknown) {
+  if (simulate) {
+    try {
+      world = tendril::planner::LoadScene(simulate_path);
+    } catch (const std::exception& e) {
+      return BadInput(std::string("--simulate: ") + e.what());
+    }
+    if (!scene.target.unknown) {
+      return BadInput(scene_path +
+                      ": --simulate needs a task scene as TASK (its target "
+                      "unknown), but this one's target has a mesh (a world "
+                      "scene?)");
+    }
+    if (world.target.unknown) {
+      return BadInput(simulate_path +
+                      ": --simulate needs a world scene (its target with a "
+                      "mesh), but this one's target is unknown (a task "
+                      "scene?)");
+    }
+    request.world = &world;
+    request.fusion.noise.depth_sigma = noise_a;
+    request.fusion.noise.depth_sigma_per_metre = noise_b;
+    request.fusion.noise.seed = noise_seed;
+  } else if (scene.target.unknown) {
     return BadInput(scene_path +
                     ": the target is unknown (a task scene); it cannot be "
-                    "planned with a model of the target");
+                    "planned with a model of the target (give the world to "
+                    "simulate: --simulate WORLD.yaml)");
   }
 
   tendril::tools::PlanRun run;
@@ -137,11 +219,24 @@ int main(int argc, char** argv) {
   int status = 0;
   try {
     if (!out_path.empty()) {
-      tendril::planner::WritePlanResultJson(scene, r, {run.strategy, run.seed},
-                                            out_path);
+      // A plan from a simulated run is judged against the true world.
+      tendril::planner::WritePlanResultJson(simulate ? world : scene, r,
+                                            {run.strategy, run.seed}, out_path);
     }
-    if (!world_path.empty()) tendril::planner::WriteWorldObj(scene, world_path);
-    if (!png_path.empty()) tendril::viz::WritePlanImage(scene, r, png_path);
+    if (!world_path.empty()) {
+      tendril::planner::WriteWorldObj(simulate ? world : scene, world_path);
+    }
+    if (!png_path.empty()) {
+      if (simulate) {
+        tendril::viz::WriteFusedPlanImage(world, run.fused_mesh, r, png_path);
+      } else {
+        tendril::viz::WritePlanImage(scene, r, png_path);
+      }
+    }
+    if (!mesh_out_path.empty()) {
+      tendril::tools::WriteFusedMeshPly(run.fused_mesh, run.fused_observations,
+                                        mesh_out_path);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tendril-plan: %s\n", e.what());
     status = 2;
@@ -165,6 +260,16 @@ int main(int argc, char** argv) {
       m.total_planning_time_s, m.avg_collision_checks_per_knot, m.path_length_m,
       m.epsilon, r.contacts.size(), probing, 1e3 * r.force_closure_time_s,
       1e3 * run.camera_time_s, run.camera_observations);
+  if (simulate) {
+    const int frames = std::max(1, run.camera_observations);
+    std::fprintf(stderr,
+                 "  fusion: %d frames, render %.2f ms/frame, fusion %.2f "
+                 "ms/frame (not in planning); %d mesh and %d map updates to "
+                 "the planner; %zu occupied map cells\n",
+                 run.camera_observations, 1e3 * run.render_time_s / frames,
+                 1e3 * run.fusion_time_s / frames, run.mesh_updates,
+                 run.map_updates, run.occupied_cells_W.size());
+  }
   // Why sections moved or paused: the attempts of Algorithm 2 by outcome.
   std::string outcomes;
   for (size_t o = 0; o < r.outcome_counts.size(); ++o) {

@@ -154,6 +154,17 @@ FeasibilityChecker::FeasibilityChecker(const Scene& scene,
     }
   }
   target_ = std::make_shared<const MeshBvh>(scene.target.mesh_W);
+  const TriangleMesh& target = scene.target.mesh_W;
+  if (options_.contacts_on_visible_only &&
+      target.visible.size() == target.vertices.size()) {
+    auto observed = std::make_shared<std::vector<std::uint8_t>>();
+    observed->reserve(target.triangles.size());
+    for (const Eigen::Vector3i& t : target.triangles) {
+      observed->push_back(target.visible[t[0]] && target.visible[t[1]] &&
+                          target.visible[t[2]]);
+    }
+    contact_triangles_ = std::move(observed);
+  }
   for (const Obstacle& o : scene.obstacles) {
     ObstacleEntry e;
     e.name = o.name;
@@ -204,6 +215,7 @@ FeasibilityChecker::FeasibilityChecker(const Scene& scene,
     if (e.geometry != nullptr) e.geometry->computeLocalAABB();
     obstacles_.push_back(std::move(e));
   }
+  num_scene_obstacles_ = static_cast<int>(obstacles_.size());
 }
 
 int FeasibilityChecker::AddObstacle(
@@ -224,6 +236,26 @@ int FeasibilityChecker::AddObstacle(
   e.geometry = std::move(geometry);
   obstacles_.push_back(std::move(e));
   return static_cast<int>(obstacles_.size()) - 1;
+}
+
+void FeasibilityChecker::ReplaceObstacle(
+    int index, std::shared_ptr<fcl::CollisionGeometryd> geometry,
+    const Eigen::Isometry3d& X_WO) {
+  ObstacleEntry& e = obstacles_.at(index);
+  if (geometry == nullptr) {
+    throw std::invalid_argument("FeasibilityChecker::ReplaceObstacle: '" +
+                                e.name + "' needs a geometry");
+  }
+  if (e.kind != ObstacleEntry::Kind::kFcl || index < num_scene_obstacles_) {
+    throw std::invalid_argument("FeasibilityChecker::ReplaceObstacle: '" +
+                                e.name + "' is one of the scene's obstacles");
+  }
+  geometry->computeLocalAABB();
+  e.X_WO = X_WO;
+  e.X_OW = X_WO.inverse();
+  e.bounds_W = TransformedBox(X_WO, geometry->aabb_local.min_,
+                              geometry->aabb_local.max_);
+  e.geometry = std::move(geometry);
 }
 
 double FeasibilityChecker::TipZoneLength(int section, double length) const {
@@ -360,6 +392,14 @@ void FeasibilityChecker::CollectContacts(int section,
   target_->CollectNear(&cover, cover.all_tops(), w + contact_.distance,
                        0.5 * options_.resolution, options_.contact_piece_length,
                        &ws->mesh_scratch, &records);
+  if (contact_triangles_ != nullptr) {
+    const std::vector<std::uint8_t>& ok = *contact_triangles_;
+    records.erase(std::remove_if(records.begin(), records.end(),
+                                 [&](const MeshBvh::NearRecord& r) {
+                                   return !ok[r.triangle];
+                                 }),
+                  records.end());
+  }
   if (records.empty()) return;
   std::sort(records.begin(), records.end(),
             [&](const MeshBvh::NearRecord& x, const MeshBvh::NearRecord& y) {

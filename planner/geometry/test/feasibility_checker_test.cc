@@ -189,6 +189,75 @@ TEST(FeasibilityCheckerTest, LongTouchingStretchGivesAFewContacts) {
   }
 }
 
+TEST(FeasibilityCheckerTest, ContactsOnlyOnVisibleTrianglesWhenAsked) {
+  // The sheet of LongTouchingStretchGivesAFewContacts, seen only up to
+  // z = 0.1 (its vertices above are unseen): with contacts_on_visible_only
+  // every contact lies on the seen half, and with nothing seen there is
+  // none; feasibility does not change.
+  Scene scene = BaseScene({kW});
+  Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
+  X_WM.linear() =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).matrix();
+  X_WM.translation() = Eigen::Vector3d(kW + 2e-3, 0, 0);
+  scene.target.mesh_W = test::FlatGrid(-0.25, 0.05, -0.05, 0.05, 30, 10, X_WM);
+  TriangleMesh& mesh = scene.target.mesh_W;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    mesh.visible[v] = mesh.vertices[v].z() <= 0.1 + 1e-9;
+  }
+  FeasibilityOptions options;
+  options.contacts_on_visible_only = true;
+  FeasibilityRequest request;
+  request.compute_contacts = true;
+  const Configuration C = {{kS, 0.0, 0.0}};
+  const FeasibilityResult all = FeasibilityChecker(scene).Check(C, request);
+  const FeasibilityResult seen =
+      FeasibilityChecker(scene, options).Check(C, request);
+  EXPECT_EQ(all.contacts.size(), 4u);
+  ASSERT_FALSE(seen.contacts.empty());
+  EXPECT_LT(seen.contacts.size(), all.contacts.size());
+  for (const Contact& c : seen.contacts) {
+    EXPECT_LE(c.point_W.z(), 0.1 + 1e-9);
+    EXPECT_NEAR(c.gap, 2e-3, 1e-12);
+  }
+  EXPECT_EQ(seen.feasible, all.feasible);
+  std::fill(mesh.visible.begin(), mesh.visible.end(), 0);
+  const FeasibilityResult none =
+      FeasibilityChecker(scene, options).Check(C, request);
+  EXPECT_TRUE(none.contacts.empty());
+  EXPECT_EQ(none.feasible, all.feasible);
+}
+
+TEST(FeasibilityCheckerTest, ReplaceObstacleSwapsAnAddedGeometry) {
+  // A generic obstacle added far away, then replaced by one over the
+  // section: the verdict follows the replacement; a copy taken before keeps
+  // the old geometry; the scene's own obstacles cannot be replaced.
+  Scene scene = BaseScene({kW});
+  scene.obstacles.push_back(Box("far_wall", {5, 0, 0}, {0.1, 0.1, 0.1}));
+  FeasibilityChecker checker(scene);
+  const Configuration C = {{kS, 0.0, 0.0}};
+  const Eigen::Isometry3d far(Eigen::Translation3d(1, 0, 0));
+  const Eigen::Isometry3d over(Eigen::Translation3d(0, 0, 0.1));
+  const int index = checker.AddObstacle(
+      "map", std::make_shared<fcl::Boxd>(0.05, 0.05, 0.05), far);
+  EXPECT_TRUE(checker.IsFeasible(C));
+  const FeasibilityChecker before = checker;
+  checker.ReplaceObstacle(index, std::make_shared<fcl::Boxd>(0.05, 0.05, 0.05),
+                          over);
+  EXPECT_FALSE(checker.IsFeasible(C));
+  EXPECT_TRUE(before.IsFeasible(C));
+  checker.ReplaceObstacle(index, std::make_shared<fcl::Boxd>(0.01, 0.01, 0.01),
+                          far);
+  EXPECT_TRUE(checker.IsFeasible(C));
+  EXPECT_THROW(
+      checker.ReplaceObstacle(0, std::make_shared<fcl::Boxd>(1, 1, 1), far),
+      std::invalid_argument);
+  EXPECT_THROW(checker.ReplaceObstacle(index, nullptr, far),
+               std::invalid_argument);
+  EXPECT_THROW(
+      checker.ReplaceObstacle(7, std::make_shared<fcl::Boxd>(1, 1, 1), far),
+      std::out_of_range);
+}
+
 TEST(FeasibilityCheckerTest, OpenMeshWorksFromBothSides) {
   // One big triangle, no inside: the section may come from either side.
   for (const double side : {1.0, -1.0}) {

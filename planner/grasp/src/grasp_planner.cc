@@ -281,7 +281,20 @@ class GraspRun {
         xmesh_ = std::make_unique<CrossSectionMesh>(scene_.target.mesh_W);
         TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
         normals_ = std::make_unique<SurfaceNormals>(scene_.target.mesh_W);
+        perceived_index_ = -1;  // The new checker has only the scene's.
         planning_s_ += Seconds(t0, Clock::now());
+      }
+      // Perceived obstacles: the newest geometry, in the current checker.
+      const bool new_obstacles = update->obstacles != nullptr;
+      if (new_obstacles) {
+        perceived_ = std::move(update->obstacles);
+        X_WPerceived_ = update->X_WObstacles;
+      }
+      if (perceived_ != nullptr && perceived_index_ < 0) {
+        perceived_index_ =
+            checker_->AddObstacle("perceived", perceived_, X_WPerceived_);
+      } else if (new_obstacles) {
+        checker_->ReplaceObstacle(perceived_index_, perceived_, X_WPerceived_);
       }
       if (update->has_visibility) {
         scene_.target.mesh_W.visible = update->visible;
@@ -885,6 +898,11 @@ class GraspRun {
   KnotObserver* observer_;
   PlanResult result_;
   std::unique_ptr<FeasibilityChecker> checker_;
+  // Perceived obstacles from the observer (TargetUpdate::obstacles) and
+  // their index in checker_ (-1: not in it yet).
+  std::shared_ptr<fcl::CollisionGeometryd> perceived_;
+  Eigen::Isometry3d X_WPerceived_ = Eigen::Isometry3d::Identity();
+  int perceived_index_ = -1;
   std::unique_ptr<CrossSectionMesh> xmesh_;
   std::unique_ptr<SurfaceNormals> normals_;
   // The target's centroid and radius, kept with the models built from it.

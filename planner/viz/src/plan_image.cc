@@ -171,6 +171,103 @@ class Raster {
   cv::Mat_<double> depth_;
 };
 
+// The final grasp, a colour per section.
+void AddFinalArm(const planner::ArmModel& arm, const planner::PlanResult& r,
+                 std::vector<Colored>* items) {
+  if (r.knots.empty()) return;
+  const cv::Vec3d section_colors[] = {
+      {0.2, 0.6, 0.1}, {0.7, 0.6, 0.1}, {0.8, 0.3, 0.5}, {0.1, 0.7, 0.9}};
+  for (int k = 0; k < arm.num_sections(); ++k) {
+    items->push_back(
+        {ArmMesh(arm, r.knots.back().C, k), section_colors[k % 4]});
+  }
+}
+
+Eigen::AlignedBox3d BoundsOf(const std::vector<Colored>& items) {
+  Eigen::AlignedBox3d box;
+  for (const Colored& item : items) {
+    for (const auto& v : item.mesh.vertices) box.extend(v);
+  }
+  box.extend(box.min() - Eigen::Vector3d::Constant(0.02));
+  box.extend(box.max() + Eigen::Vector3d::Constant(0.02));
+  return box;
+}
+
+// Draws one panel: the items z-buffered (opaque first), the obstacles as
+// outline edges, the contacts as dots, and the title.
+void DrawPanel(cv::Mat* image, const cv::Rect& panel, const View& view,
+               const Eigen::AlignedBox3d& box,
+               const std::vector<Colored>& items,
+               const std::vector<planner::Obstacle>& obstacles,
+               const std::vector<planner::Contact>& contacts,
+               const char* title) {
+  Raster raster(image, panel);
+  double dmin = INFINITY, dmax = -INFINITY;
+  for (int corner = 0; corner < 8; ++corner) {
+    const double d =
+        view.Project(box.corner(
+                         static_cast<Eigen::AlignedBox3d::CornerType>(corner)))
+            .z();
+    dmin = std::min(dmin, d);
+    dmax = std::max(dmax, d);
+  }
+  // Opaque first so that translucent arms blend over them.
+  for (const Colored& item : items) {
+    if (item.alpha >= 1.0) raster.Fill(view, item, dmin, dmax);
+  }
+  for (const Colored& item : items) {
+    if (item.alpha < 1.0) raster.Fill(view, item, dmin, dmax);
+  }
+  // Obstacles as their outline edges (no triangle diagonals), so they never
+  // hide the grasp; drawn into this panel only.
+  cv::Mat roi = (*image)(panel);
+  for (const planner::Obstacle& obstacle : obstacles) {
+    const TriangleMesh m = planner::ObstacleMesh(obstacle);
+    for (const Eigen::Vector3i& t : m.triangles) {
+      for (int e = 0; e < 3; ++e) {
+        const Eigen::Vector3d& a = m.vertices[t[e]];
+        const Eigen::Vector3d& b = m.vertices[t[(e + 1) % 3]];
+        // An edge is an outline edge unless it splits a planar quad: skip
+        // edges not parallel to a box axis (box diagonals).
+        if (obstacle.shape == planner::Obstacle::Shape::kBox) {
+          const Eigen::Vector3d d_O =
+              obstacle.X_WO.linear().transpose() * (b - a).normalized();
+          if (d_O.cwiseAbs().maxCoeff() < 0.999) continue;
+        }
+        const Eigen::Vector3d pa = view.Project(a);
+        const Eigen::Vector3d pb = view.Project(b);
+        cv::line(roi, cv::Point2d(pa.x(), pa.y()), cv::Point2d(pb.x(), pb.y()),
+                 cv::Scalar(150, 120, 90), 1, cv::LINE_AA);
+      }
+    }
+  }
+  for (const planner::Contact& c : contacts) {
+    const Eigen::Vector3d p = view.Project(c.point_W);
+    cv::circle(*image, cv::Point2d(panel.x + p.x(), p.y()), 4,
+               cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_AA);
+  }
+  cv::putText(*image, title, cv::Point(panel.x + 10, 22),
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(40, 40, 40), 1,
+              cv::LINE_AA);
+}
+
+void WriteCaptioned(cv::Mat* image, const std::string& name,
+                    const planner::PlanResult& result,
+                    const std::string& path) {
+  char caption[256];
+  std::snprintf(caption, sizeof(caption),
+                "%s: %s, %d knots, path %.3f m, epsilon %.4f, %zu contacts",
+                name.c_str(), planner::PlanStatusName(result.status),
+                result.metrics.knots, result.metrics.path_length_m,
+                result.metrics.epsilon, result.contacts.size());
+  cv::putText(*image, caption, cv::Point(10, kPanel + 28),
+              cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
+  if (!cv::imwrite(path, *image)) {
+    throw std::runtime_error(path + ": cannot write the PNG");
+  }
+}
+
 }  // namespace
 
 void WritePlanImage(const planner::Scene& scene,
@@ -189,93 +286,51 @@ void WritePlanImage(const planner::Scene& scene,
       const size_t k = s * (knots.size() - 1) / (shown + 1);
       items.push_back({ArmMesh(scene.arm, knots[k].C), {0.7, 0.55, 0.3}, 0.3});
     }
-    const cv::Vec3d section_colors[] = {
-        {0.2, 0.6, 0.1}, {0.7, 0.6, 0.1}, {0.8, 0.3, 0.5}, {0.1, 0.7, 0.9}};
-    for (int k = 0; k < scene.arm.num_sections(); ++k) {
-      items.push_back(
-          {ArmMesh(scene.arm, knots.back().C, k), section_colors[k % 4]});
-    }
+    AddFinalArm(scene.arm, result, &items);
   }
-
-  Eigen::AlignedBox3d box;
-  for (const Colored& item : items) {
-    for (const auto& v : item.mesh.vertices) box.extend(v);
-  }
-  box.extend(box.min() - Eigen::Vector3d::Constant(0.02));
-  box.extend(box.max() + Eigen::Vector3d::Constant(0.02));
-
+  const Eigen::AlignedBox3d box = BoundsOf(items);
   const char* titles[] = {"from above", "from the open front"};
   const View views[] = {
       MakeView(-M_PI / 2, M_PI / 2 - 1e-3, box, {kPanel / 2.0, kPanel / 2.0}),
       MakeView(-M_PI / 2 - 0.6, 0.55, box, {kPanel / 2.0, kPanel / 2.0})};
   for (int v = 0; v < 2; ++v) {
-    const cv::Rect panel(v * kPanel, 0, kPanel, kPanel);
-    Raster raster(&image, panel);
-    double dmin = INFINITY, dmax = -INFINITY;
-    for (const auto& c : {box.min(), box.max()}) {
-      for (int corner = 0; corner < 8; ++corner) {
-        const double d =
-            views[v]
-                .Project(box.corner(
-                    static_cast<Eigen::AlignedBox3d::CornerType>(corner)))
-                .z();
-        dmin = std::min(dmin, d);
-        dmax = std::max(dmax, d);
-      }
-      (void)c;
-    }
-    // Opaque first so that translucent arms blend over them.
-    for (const Colored& item : items) {
-      if (item.alpha >= 1.0) raster.Fill(views[v], item, dmin, dmax);
-    }
-    for (const Colored& item : items) {
-      if (item.alpha < 1.0) raster.Fill(views[v], item, dmin, dmax);
-    }
-    // Obstacles as their outline edges (no triangle diagonals), so they never
-    // hide the grasp; drawn into this panel only.
-    cv::Mat roi = image(panel);
-    for (const planner::Obstacle& obstacle : scene.obstacles) {
-      const TriangleMesh m = planner::ObstacleMesh(obstacle);
-      for (const Eigen::Vector3i& t : m.triangles) {
-        for (int e = 0; e < 3; ++e) {
-          const Eigen::Vector3d& a = m.vertices[t[e]];
-          const Eigen::Vector3d& b = m.vertices[t[(e + 1) % 3]];
-          // An edge is an outline edge unless it splits a planar quad: skip
-          // edges not parallel to a box axis (box diagonals).
-          if (obstacle.shape == planner::Obstacle::Shape::kBox) {
-            const Eigen::Vector3d d_O =
-                obstacle.X_WO.linear().transpose() * (b - a).normalized();
-            if (d_O.cwiseAbs().maxCoeff() < 0.999) continue;
-          }
-          const Eigen::Vector3d pa = views[v].Project(a);
-          const Eigen::Vector3d pb = views[v].Project(b);
-          cv::line(roi, cv::Point2d(pa.x(), pa.y()),
-                   cv::Point2d(pb.x(), pb.y()), cv::Scalar(150, 120, 90), 1,
-                   cv::LINE_AA);
-        }
-      }
-    }
-    for (const planner::Contact& c : result.contacts) {
-      const Eigen::Vector3d p = views[v].Project(c.point_W);
-      cv::circle(image, cv::Point2d(panel.x + p.x(), p.y()), 4,
-                 cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_AA);
-    }
-    cv::putText(image, titles[v], cv::Point(panel.x + 10, 22),
-                cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(40, 40, 40), 1,
-                cv::LINE_AA);
+    DrawPanel(&image, cv::Rect(v * kPanel, 0, kPanel, kPanel), views[v], box,
+              items, scene.obstacles, result.contacts, titles[v]);
   }
-  char caption[256];
-  std::snprintf(caption, sizeof(caption),
-                "%s: %s, %d knots, path %.3f m, epsilon %.4f, %zu contacts",
-                scene.name.c_str(), planner::PlanStatusName(result.status),
-                result.metrics.knots, result.metrics.path_length_m,
-                result.metrics.epsilon, result.contacts.size());
-  cv::putText(image, caption, cv::Point(10, kPanel + 28),
-              cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(20, 20, 20), 1,
-              cv::LINE_AA);
-  if (!cv::imwrite(path, image)) {
-    throw std::runtime_error(path + ": cannot write the PNG");
+  WriteCaptioned(&image, scene.name, result, path);
+}
+
+void WriteFusedPlanImage(const planner::Scene& world,
+                         const planner::TriangleMesh& fused_W,
+                         const planner::PlanResult& result,
+                         const std::string& path) {
+  cv::Mat image(kPanel + 40, 2 * kPanel, CV_8UC3, cv::Scalar(250, 250, 250));
+  // The fused mesh split by what was observed: a triangle is observed when
+  // its three vertices are (the planner's contact rule).
+  Colored observed{TriangleMesh(), {0.25, 0.35, 0.85}};  // Target colour.
+  Colored unseen{TriangleMesh(), {0.85, 0.6, 0.35}};     // Light blue.
+  observed.mesh.vertices = unseen.mesh.vertices = fused_W.vertices;
+  for (const Eigen::Vector3i& t : fused_W.triangles) {
+    const bool seen = fused_W.visible.size() == fused_W.vertices.size() &&
+                      fused_W.visible[t[0]] && fused_W.visible[t[1]] &&
+                      fused_W.visible[t[2]];
+    (seen ? observed : unseen).mesh.triangles.push_back(t);
   }
+  std::vector<Colored> left = {observed, unseen};
+  std::vector<Colored> right = {{world.target.mesh_W, {0.25, 0.35, 0.85}}};
+  AddFinalArm(world.arm, result, &left);
+  AddFinalArm(world.arm, result, &right);
+  std::vector<Colored> all = left;
+  all.insert(all.end(), right.begin(), right.end());
+  const Eigen::AlignedBox3d box = BoundsOf(all);
+  const View view =
+      MakeView(-M_PI / 2 - 0.6, 0.55, box, {kPanel / 2.0, kPanel / 2.0});
+  DrawPanel(&image, cv::Rect(0, 0, kPanel, kPanel), view, box, left,
+            world.obstacles, result.contacts,
+            "fused: observed (red), unseen (blue)");
+  DrawPanel(&image, cv::Rect(kPanel, 0, kPanel, kPanel), view, box, right,
+            world.obstacles, result.contacts, "true world");
+  WriteCaptioned(&image, world.name, result, path);
 }
 
 }  // namespace tendril::viz

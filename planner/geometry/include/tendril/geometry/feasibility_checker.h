@@ -37,6 +37,13 @@ struct FeasibilityOptions {
   /// fcl::Cylinder instead of the exact built-in segment tests. Slower; for
   /// cross-checks.
   bool use_fcl_for_primitives = false;
+  /// Contacts only on an observed surface: a contact is reported only where
+  /// the target triangle nearest to the backbone has all three vertices
+  /// visible (scene.target.mesh_W.visible). For a perceived target, whose
+  /// mesh closes over what was not seen yet, a contact on the unseen
+  /// frontier is no contact. Feasibility (penetration included) still uses
+  /// every triangle. Off: contacts on any triangle.
+  bool contacts_on_visible_only = false;
 };
 
 /// The buffers one FeasibilityChecker query writes (chord covers, traversal
@@ -113,6 +120,14 @@ class FeasibilityChecker {
   int AddObstacle(const std::string& name,
                   std::shared_ptr<fcl::CollisionGeometryd> geometry,
                   const Eigen::Isometry3d& X_WO);
+
+  /// Replaces the geometry and pose of obstacle `index`, one added by
+  /// AddObstacle (e.g. a grown fcl::OcTree); copies made before keep the
+  /// old one. Throws std::out_of_range on a bad index, std::invalid_argument
+  /// on a null geometry or an obstacle that came from the scene.
+  void ReplaceObstacle(int index,
+                       std::shared_ptr<fcl::CollisionGeometryd> geometry,
+                       const Eigen::Isometry3d& X_WO);
 
   /// Checks configuration C as the request asks (one "collision check").
   ///
@@ -227,7 +242,10 @@ class FeasibilityChecker {
   ContactParams contact_;
   FeasibilityOptions options_;
   std::shared_ptr<const MeshBvh> target_;
+  // Per target triangle, 1 when contacts may lie on it; empty: all may.
+  std::shared_ptr<const std::vector<std::uint8_t>> contact_triangles_;
   std::vector<ObstacleEntry> obstacles_;
+  int num_scene_obstacles_ = 0;  // The first ones, from the scene.
 
   mutable CheckCounter num_checks_;
   // Used by the overloads without a workspace.

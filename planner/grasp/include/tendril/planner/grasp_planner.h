@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -143,6 +144,12 @@ struct TargetUpdate {
   TriangleMesh mesh_W;  ///< New geometry (its own visible flags are used).
   bool has_visibility = false;
   std::vector<std::uint8_t> visible;  ///< New flags for the current mesh.
+  /// Perceived obstacles (e.g. perception's fcl::OcTree of the clutter),
+  /// posed at X_WObstacles, checked beside the scene's own obstacles. Each
+  /// non-null one replaces the last and is kept across mesh updates; null
+  /// leaves the last as it is.
+  std::shared_ptr<fcl::CollisionGeometryd> obstacles;
+  Eigen::Isometry3d X_WObstacles = Eigen::Isometry3d::Identity();
 };
 
 /// Receives each knot as it is generated (the planner service streams them).

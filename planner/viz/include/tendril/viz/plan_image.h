@@ -18,4 +18,15 @@ namespace tendril::viz {
 void WritePlanImage(const planner::Scene& scene,
                     const planner::PlanResult& result, const std::string& path);
 
+/// Draws a plan made from a perceived target: on the left the fused mesh the
+/// planner had at the end, observed triangles (all three vertices observed)
+/// in the target's colour and unseen ones in light blue, on the right the
+/// true world's target; both from the open front with the final grasp, the
+/// world's obstacles as edges and the contacts. Throws std::runtime_error
+/// naming the file when it cannot be written.
+void WriteFusedPlanImage(const planner::Scene& world,
+                         const planner::TriangleMesh& fused_W,
+                         const planner::PlanResult& result,
+                         const std::string& path);
+
 }  // namespace tendril::viz
