@@ -54,6 +54,8 @@ if(TENDRIL_BUILD_TESTS)
 
   tendril_add_tests(tendril_scenegen ${CMAKE_CURRENT_SOURCE_DIR}/tendril_scenes/test)
   tendril_add_tests(tendril_suite_lib ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test)
+  # The --simulate plans are judged by the suite's brute-force check.
+  target_link_libraries(simulate_plan_test PRIVATE tendril_suite_lib)
   # 24 scenes, nearest strategy, tip camera: 100% valid and a force-closure
   # rate of at least the last argument (percent; the rate measured when the
   # test was set, rounded down; raise it as the planner improves).

@@ -21,6 +21,12 @@ struct FusionObserverOptions {
   /// many knots have passed since (the planner rebuilds its models of the
   /// whole mesh on each; see docs/perception.md).
   double min_observed_growth = 0.05;
+  /// The planner's mesh is the fused one grown outward by this much (each
+  /// vertex along its area-weighted normal; triangles face the free side):
+  /// fused surfaces lie up to a millimetre or two inside the true one
+  /// (noise, grazing views), and the brute-force check against the true
+  /// world found a 2.1 mm penetration on teapot_u without it.
+  double surface_margin = 0.002;
   int max_knots_between_meshes = 20;
 };
 
@@ -54,13 +60,15 @@ class FusionObserver : public planner::KnotObserver {
   int ObserveInsertion(const planner::Configuration& C0, double distance,
                        double step);
 
-  /// The fused mesh as the planner gets it: only vertices some triangle
-  /// uses, visible = observed (count >= 1). Empty before any frame.
+  /// The fused mesh: only vertices some triangle uses, visible = observed
+  /// (count >= 1). Empty before any frame.
+  planner::TriangleMesh FusedMesh() const;
+  /// FusedMesh() grown by options.surface_margin: what the planner gets.
   planner::TriangleMesh PlannerMesh() const;
   /// PlannerMesh(), and the mesh counts as handed over (the next OnKnot
   /// sends one only when a later frame changes it).
   planner::TriangleMesh TakeMesh();
-  /// Per vertex of PlannerMesh(): the observation count.
+  /// Per vertex of FusedMesh() (and PlannerMesh()): the observation count.
   std::vector<std::uint32_t> PlannerObservations() const;
   /// The fused obstacle map as an FCL geometry (a copy of the tree, in W).
   std::shared_ptr<fcl::OcTreed> ObstacleGeometry() const;

@@ -79,8 +79,8 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
   constexpr double kClear = 0.06;
   double distance = request.insertion_distance;
   if (distance > 0.0 && request.insertion_step > 0.0) {
-    const Eigen::Vector3d p_tip = planner::TipPoints(task.arm, task.initial)
-                                      .back();
+    const Eigen::Vector3d p_tip =
+        planner::TipPoints(task.arm, task.initial).back();
     const Eigen::Vector3d axis_W = task.arm.X_WBase.linear().col(2);
     Eigen::AlignedBox3d grown = task.target.unknown->region_W;
     grown.min().array() -= kClear;
@@ -101,7 +101,8 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
   ProgressObserver progress(&observer, request.progress);
   run.result = planner::PlanGrasp(problem, options, &progress);
   if (request.progress) std::fprintf(stderr, "\n");
-  run.fused_mesh = observer.PlannerMesh();
+  run.fused_mesh = observer.FusedMesh();
+  run.planner_mesh = observer.PlannerMesh();
   run.fused_observations = observer.PlannerObservations();
   run.occupied_cells_W = observer.fusion().obstacle_map().OccupiedCenters();
   run.render_time_s = observer.render_time_s();

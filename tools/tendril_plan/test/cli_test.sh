@@ -52,6 +52,20 @@ for f in r.json w.obj p.png; do
 done
 grep -q '^o target' "$work/w.obj" || { echo "FAIL: world OBJ has no target"; failures=$((failures + 1)); }
 head -c 8 "$work/p.png" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "FAIL: not a PNG"; failures=$((failures + 1)); }
+# --simulate: the wrong kind of scene on either side, missing files, options
+# that need --simulate.
+pairs=$src/deploy/scenes/pairs
+expect 2 "simulate: world as TASK" -- "$plan" "$pairs/teapot_u.world.yaml" --simulate "$pairs/teapot_u.world.yaml" --quiet
+grep -q "needs a task scene" "$work/err" || { echo "FAIL: world-as-task message: $(cat "$work/err")"; failures=$((failures + 1)); }
+expect 2 "simulate: task as WORLD" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.task.yaml" --quiet
+grep -q "needs a world scene" "$work/err" || { echo "FAIL: task-as-world message: $(cat "$work/err")"; failures=$((failures + 1)); }
+expect 2 "simulate: missing world" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$work/nowhere.yaml" --quiet
+grep -q "nowhere.yaml" "$work/err" || { echo "FAIL: missing world not named: $(cat "$work/err")"; failures=$((failures + 1)); }
+expect 2 "simulate: no path" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate
+expect 2 "mesh-out without simulate" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --mesh-out "$work/m.ply" --quiet
+expect 2 "visibility with simulate" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --visibility all --quiet
+expect 2 "bad depth noise" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --depth-noise 0.001 --quiet
+expect 2 "negative depth noise" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --depth-noise -1,0 --quiet
 expect 2 "unwritable output" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility all --quiet --out /nonexistent/dir/r.json
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
