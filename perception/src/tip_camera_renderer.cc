@@ -13,6 +13,8 @@ struct TipCameraRenderer::Impl {
   planner::ArmModel arm;
   planner::CameraParams camera;
   std::unique_ptr<internal::EmbreeWorld> embree;
+  // Render colour per static geometry id: the target (0), obstacle k (k+1).
+  std::vector<Eigen::Vector3d> colors;
 };
 
 TipCameraRenderer::TipCameraRenderer(const planner::Scene& scene)
@@ -25,6 +27,10 @@ TipCameraRenderer::TipCameraRenderer(const planner::Scene& scene)
   }
   impl_->arm = scene.arm;
   impl_->camera = cam;
+  impl_->colors.push_back(scene.target.color);
+  for (const planner::Obstacle& o : scene.obstacles) {
+    impl_->colors.push_back(o.color);
+  }
   impl_->embree = std::make_unique<internal::EmbreeWorld>(scene);
   intrinsics_.fy = 0.5 * cam.height / std::tan(0.5 * cam.fov_y);
   intrinsics_.fx = intrinsics_.fy;
@@ -103,12 +109,15 @@ CameraFrame TipCameraRenderer::Render(const planner::Configuration& C,
       const double shade =
           ng.norm() > 0 ? 0.35 + 0.65 * std::abs(ng.normalized().dot(ray))
                         : 1.0;
-      double r = 0.5, g = 0.5, b = 0.5;  // Obstacles.
-      if (arm_hit) {
-        r = 0.2, g = 0.7, b = 0.25;
-      } else if (h.hit.geomID == internal::kTargetGeometry) {
-        r = 0.85, g = 0.25, b = 0.15;
-        frame.is_target[i] = 1;
+      // The scene's colours (scene-format.md, "Colours"); the arm green.
+      double r = 0.2, g = 0.7, b = 0.25;
+      if (!arm_hit) {
+        const unsigned id = h.hit.geomID;
+        const Eigen::Vector3d c = id < m.colors.size()
+                                      ? m.colors[id]
+                                      : Eigen::Vector3d(0.6, 0.6, 0.6);
+        r = c.x(), g = c.y(), b = c.z();
+        if (id == internal::kTargetGeometry) frame.is_target[i] = 1;
       }
       frame.rgb[3 * i + 0] = std::uint8_t(255.0 * r * shade);
       frame.rgb[3 * i + 1] = std::uint8_t(255.0 * g * shade);

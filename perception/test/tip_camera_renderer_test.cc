@@ -36,6 +36,30 @@ planner::Scene PlateScene() {
   return scene;
 }
 
+TEST(TipCameraRendererTest, ObjectsAreDrawnInTheirSceneColours) {
+  // scene-format.md: renderers draw each object in its `color`. The plate
+  // seen head-on (shade 1 at the centre) in blue, the post in yellow.
+  planner::Scene scene = PlateScene();
+  scene.target.color = Eigen::Vector3d(0.1, 0.2, 0.9);
+  scene.obstacles[0].color = Eigen::Vector3d(0.9, 0.8, 0.1);
+  scene.obstacles[0].X_WO.translation() = Eigen::Vector3d(0.0, 0.0, 0.7);
+  scene.obstacles[0].box_size = Eigen::Vector3d(3.0, 3.0, 0.02);  // Behind.
+  TipCameraRenderer renderer(scene);
+  const CameraFrame f = renderer.Render(scene.initial);
+  const size_t centre = size_t(24) * 64 + 32;
+  ASSERT_EQ(f.is_target[centre], 1);
+  EXPECT_NEAR(f.rgb[3 * centre + 0], 255 * 0.1, 1.5);
+  EXPECT_NEAR(f.rgb[3 * centre + 1], 255 * 0.2, 1.5);
+  EXPECT_NEAR(f.rgb[3 * centre + 2], 255 * 0.9, 1.5);
+  // A corner pixel misses the plate and sees the board behind it, yellow
+  // (shaded: red and green well above blue).
+  const size_t corner = 0;
+  ASSERT_EQ(f.is_target[corner], 0);
+  ASSERT_FALSE(std::isnan(f.depth[corner]));
+  EXPECT_GT(f.rgb[3 * corner + 0], 3 * f.rgb[3 * corner + 2]);
+  EXPECT_GT(f.rgb[3 * corner + 1], 3 * f.rgb[3 * corner + 2]);
+}
+
 TEST(TipCameraRendererTest, DepthAndColourOfAKnownView) {
   const planner::Scene scene = PlateScene();
   TipCameraRenderer renderer(scene);

@@ -2,6 +2,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -114,8 +115,10 @@ void FusionObserver::OnKnot(const planner::PlannedKnot& knot,
     // more than a knot, so a changed mesh goes out when its observed part
     // grew enough, or after enough knots.
     const int observed = NumObserved();
-    const bool grew = observed >= (1.0 + options_.min_observed_growth) *
-                                      observed_at_last_mesh_;
+    const bool grew =
+        observed >=
+        std::max((1.0 + options_.min_observed_growth) * observed_at_last_mesh_,
+                 observed_at_last_mesh_ + 50.0);
     if (grew || knots_since_mesh_ >= options_.max_knots_between_meshes) {
       update->has_mesh = true;
       update->mesh_W = TakeMesh();

@@ -17,7 +17,8 @@ struct FusionObserverOptions {
   perception::DepthNoiseOptions noise;  ///< Default: 1 mm + 0.3 %, seed 1.
   perception::FusionPerceptionOptions fusion;
   /// A changed mesh is handed to the planner when its observed vertices
-  /// grew by this fraction since the last one handed over, or when this
+  /// grew by this fraction (and by at least 50) since the last one handed
+  /// over, or when this
   /// many knots have passed since (the planner rebuilds its models of the
   /// whole mesh on each; see docs/perception.md).
   double min_observed_growth = 0.05;

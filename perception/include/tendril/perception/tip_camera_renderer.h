@@ -14,9 +14,9 @@ namespace tendril::perception {
 struct CameraFrame {
   int width = 0;
   int height = 0;
-  /// rgb8, row-major, 3 bytes a pixel: the target in a distinct red, the
-  /// obstacles grey, the arm green, shaded by the surface's slope to the ray;
-  /// black where nothing is hit within range.
+  /// rgb8, row-major, 3 bytes a pixel: the target and each obstacle in its
+  /// scene colour (scene-format.md, "Colours"), the arm green, shaded by the
+  /// surface's slope to the ray; black where nothing is hit within range.
   std::vector<std::uint8_t> rgb;
   /// 32FC1 depth in metres along the optical axis; NaN where nothing is hit
   /// within range.
