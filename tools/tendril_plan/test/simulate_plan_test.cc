@@ -33,8 +33,9 @@ Pair Load(const std::string& name) {
           planner::LoadScene(kPairs + name + ".world.yaml")};
 }
 
-PlanRun Simulate(const Pair& pair) {
+PlanRun Simulate(const Pair& pair, const char* strategy = nullptr) {
   PlanRunRequest request;
+  if (strategy != nullptr) request.strategy = strategy;
   request.world = &pair.world;
   return RunPlan(pair.task, request);
 }
@@ -80,7 +81,8 @@ void Report(const char* name, const PlanRun& run) {
       1e3 * run.camera_time_s / std::max(1, run.camera_observations),
       run.camera_observations, run.visible_vertices, run.target_vertices,
       r.contacts.size());
-  ::testing::Test::RecordProperty("plan_status", planner::PlanStatusName(r.status));
+  ::testing::Test::RecordProperty("plan_status",
+                                  planner::PlanStatusName(r.status));
   ::testing::Test::RecordProperty("knots", r.metrics.knots);
 }
 
@@ -99,8 +101,25 @@ TEST(SimulatePlanTest, TeapotUFromTheTaskSceneIsValidInTheTrueWorld) {
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
   EXPECT_GT(judged, run.result.metrics.knots);
   ExpectContactsOnObservedSurface(run);
-  // Force closure is not asserted: with the target unknown the planner
-  // reaches it on none of the strategies yet (docs/perception.md).
+  // Force closure is not asserted for nearest: from the fused mesh it ends
+  // short of it (docs/perception.md); random with seed 1 reaches it (next).
+}
+
+TEST(SimulatePlanTest, TeapotURandomReachesForceClosureFromTheTaskScene) {
+#if !TENDRIL_HAVE_FUSION
+  GTEST_SKIP() << "built without the fusion plugin";
+#endif
+  // Deterministic: seeded noise and strategy, knot-count-based mesh
+  // updates; measured 366 knots, epsilon 0.0138, 7 contacts.
+  const Pair pair = Load("teapot_u");
+  const PlanRun run = Simulate(pair, "random");
+  Report("teapot_u random", run);
+  EXPECT_EQ(run.result.status, PlanResult::Status::kForceClosure)
+      << run.result.message;
+  EXPECT_GT(run.result.force_closure.epsilon, 0.0);
+  int judged = 0;
+  EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+  ExpectContactsOnObservedSurface(run);
 }
 
 TEST(SimulatePlanTest, UnmodelledCanIsMappedAndNeverHit) {
