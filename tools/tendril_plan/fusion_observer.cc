@@ -179,7 +179,8 @@ planner::TriangleMesh FusionObserver::TakeMesh() {
   mesh_dirty_ = false;
   knots_since_mesh_ = 0;
   observed_at_last_mesh_ = NumObserved();
-  return PlannerMesh();
+  delivered_ = PlannerMesh();
+  return delivered_;
 }
 
 int FusionObserver::NumObserved() const {

@@ -69,6 +69,8 @@ class FusionObserver : public planner::KnotObserver {
   /// PlannerMesh(), and the mesh counts as handed over (the next OnKnot
   /// sends one only when a later frame changes it).
   planner::TriangleMesh TakeMesh();
+  /// The last mesh TakeMesh handed over (what the planner has).
+  const planner::TriangleMesh& delivered_mesh() const { return delivered_; }
   /// Per vertex of FusedMesh() (and PlannerMesh()): the observation count.
   std::vector<std::uint32_t> PlannerObservations() const;
   /// The fused obstacle map as an FCL geometry (a copy of the tree, in W).
@@ -94,6 +96,7 @@ class FusionObserver : public planner::KnotObserver {
   perception::FusionPerception fusion_;
   FusionObserverOptions options_;
   int observed_at_last_mesh_ = 0;
+  planner::TriangleMesh delivered_;
   int knots_since_mesh_ = 0;
   std::uint64_t map_signature_ = 0;
   bool mesh_dirty_ = false;

@@ -102,7 +102,7 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
   run.result = planner::PlanGrasp(problem, options, &progress);
   if (request.progress) std::fprintf(stderr, "\n");
   run.fused_mesh = observer.FusedMesh();
-  run.planner_mesh = observer.PlannerMesh();
+  run.planner_mesh = observer.delivered_mesh();
   run.fused_observations = observer.PlannerObservations();
   run.occupied_cells_W = observer.fusion().obstacle_map().OccupiedCenters();
   run.render_time_s = observer.render_time_s();

@@ -58,7 +58,8 @@ struct PlanRun {
   /// = observed), its per-vertex observation counts, the obstacle map's
   /// occupied leaves, and where the perception time went.
   planner::TriangleMesh fused_mesh;
-  planner::TriangleMesh planner_mesh;  ///< fused_mesh grown by the margin.
+  /// The last mesh the planner was given (grown by the margin).
+  planner::TriangleMesh planner_mesh;
   std::vector<std::uint32_t> fused_observations;
   std::vector<Eigen::Vector3d> occupied_cells_W;
   double render_time_s = 0.0;

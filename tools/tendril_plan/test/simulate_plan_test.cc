@@ -48,25 +48,23 @@ double Distance(const planner::TriangleMesh& m, const Eigen::Vector3i& t,
       p, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
 }
 
-// Every contact lies on an observed part of the fused mesh: the fused
-// triangle nearest to its point (brute force over all) has its three
-// vertices observed.
+// Every contact lies on an observed part of the mesh the planner had: some
+// triangle with its three vertices observed passes through the contact
+// point (brute force over all triangles).
 void ExpectContactsOnObservedSurface(const PlanRun& run) {
   const planner::TriangleMesh& m = run.planner_mesh;
+  ASSERT_FALSE(m.triangles.empty());
   for (const planner::Contact& c : run.result.contacts) {
-    double best = 1e300;
-    int nearest = -1;
-    for (size_t t = 0; t < m.triangles.size(); ++t) {
-      const double d = Distance(m, m.triangles[t], c.point_W);
-      if (d < best) {
-        best = d;
-        nearest = int(t);
+    double nearest = 1e300, nearest_observed = 1e300;
+    for (const Eigen::Vector3i& t : m.triangles) {
+      const double d = Distance(m, t, c.point_W);
+      nearest = std::min(nearest, d);
+      if (m.visible[t[0]] && m.visible[t[1]] && m.visible[t[2]]) {
+        nearest_observed = std::min(nearest_observed, d);
       }
     }
-    ASSERT_GE(nearest, 0);
-    EXPECT_LT(best, 1e-6) << "contact not on the fused mesh";
-    const Eigen::Vector3i& t = m.triangles[nearest];
-    EXPECT_TRUE(m.visible[t[0]] && m.visible[t[1]] && m.visible[t[2]])
+    EXPECT_LT(nearest, 1e-6) << "contact not on the planner's mesh";
+    EXPECT_LT(nearest_observed, 1e-6)
         << "contact of section " << c.section + 1 << " on an unseen part";
   }
 }
