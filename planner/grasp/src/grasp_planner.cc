@@ -168,10 +168,18 @@ class GraspRun {
     if (!Prepare()) return result_;
     TurnToTargetSide();
     Sweep();
-    Conform();
     Squeeze();
     Tighten();
     CloseGap();
+    // Conform only when the phases above leave the grasp open: the arm it
+    // lays along the contour is then tightened and closed again.
+    if (!stopped_ && options_.conform_steps > 0 && !contacts_.empty() &&
+        !EvaluateForceClosure(ToGraspContacts(contacts_), ForceClosureOptions())
+             .force_closure) {
+      Conform();
+      Tighten();
+      CloseGap();
+    }
     result_.total_collision_checks += checker_->num_checks();
     result_.contacts = contacts_;
     EvaluateFinalGrasp();

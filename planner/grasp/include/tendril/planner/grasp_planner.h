@@ -85,13 +85,12 @@ struct PlannerOptions {
   /// gaps to the target (each gap counted up to tighten_range metres), one
   /// feasible move of one or two sections' curvature, length or φ per knot,
   /// of tighten_scale_max times the quarter steps at most (0 steps: off).
-  /// After the sweeps, before Squeeze: up to conform_steps knots that step
-  /// the whole arm toward FitArmToContour's fit of its contour in section
-  /// 1's plane (seen parts only), refitted at every knot (0 steps: off,
-  /// the default: it gains on the suite, but with it on the distributed
-  /// teapot_u grasp, planned on the perception service's view, ended
-  /// without force closure; docs/planner.md).
-  int conform_steps = 0;
+  /// When Squeeze, Tighten and CloseGap leave the grasp open: up to
+  /// conform_steps knots that step the whole arm toward FitArmToContour's
+  /// fit of its contour in section 1's plane (seen parts only), refitted at
+  /// every knot, then Tighten and CloseGap again (0 steps: off;
+  /// docs/planner.md).
+  int conform_steps = 200;
   /// Conform stops when this many knots in a row close no millimetre of the
   /// sum of the sections' gaps to the target (each up to tighten_range).
   int conform_patience = 40;
