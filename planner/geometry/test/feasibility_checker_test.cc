@@ -162,14 +162,20 @@ TEST(FeasibilityCheckerTest, TipAndBodyPenetrationsAreTold) {
   }
 }
 
-TEST(FeasibilityCheckerTest, LongTouchingStretchGivesAFewContacts) {
-  // The sheet x = w + 2 mm along the whole straight section.
+// The sheet x = w + 2 mm along the whole straight one-section arm.
+Scene TouchingSheetScene() {
   Scene scene = BaseScene({kW});
   Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
   X_WM.linear() =
       Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).matrix();
   X_WM.translation() = Eigen::Vector3d(kW + 2e-3, 0, 0);
   scene.target.mesh_W = test::FlatGrid(-0.25, 0.05, -0.05, 0.05, 30, 10, X_WM);
+  return scene;
+}
+
+TEST(FeasibilityCheckerTest, LongTouchingStretchGivesAFewContacts) {
+  // The sheet x = w + 2 mm along the whole straight section.
+  Scene scene = TouchingSheetScene();
   const FeasibilityChecker checker(scene);
   FeasibilityRequest request;
   request.compute_contacts = true;
@@ -194,12 +200,7 @@ TEST(FeasibilityCheckerTest, ContactsOnlyOnVisibleTrianglesWhenAsked) {
   // z = 0.1 (its vertices above are unseen): with contacts_on_visible_only
   // every contact lies on the seen half, and with nothing seen there is
   // none; feasibility does not change.
-  Scene scene = BaseScene({kW});
-  Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
-  X_WM.linear() =
-      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).matrix();
-  X_WM.translation() = Eigen::Vector3d(kW + 2e-3, 0, 0);
-  scene.target.mesh_W = test::FlatGrid(-0.25, 0.05, -0.05, 0.05, 30, 10, X_WM);
+  Scene scene = TouchingSheetScene();
   TriangleMesh& mesh = scene.target.mesh_W;
   for (size_t v = 0; v < mesh.vertices.size(); ++v) {
     mesh.visible[v] = mesh.vertices[v].z() <= 0.1 + 1e-9;

@@ -174,8 +174,7 @@ class GraspRun {
     // Conform only when the phases above leave the grasp open: the arm it
     // lays along the contour is then tightened and closed again.
     if (!stopped_ && options_.conform_steps > 0 && !contacts_.empty() &&
-        !EvaluateForceClosure(ToGraspContacts(contacts_), ForceClosureOptions())
-             .force_closure) {
+        !Closed()) {
       Conform();
       Tighten();
       CloseGap();
@@ -501,6 +500,14 @@ class GraspRun {
     return static_cast<int>(result_.knots.size()) > options_.max_knots;
   }
 
+  // True when the current knot's contacts are in force closure.
+  bool Closed() const {
+    return !contacts_.empty() &&
+           EvaluateForceClosure(ToGraspContacts(contacts_),
+                                ForceClosureOptions())
+               .force_closure;
+  }
+
   ForceClosureRequest ForceClosureOptions() const {
     ForceClosureRequest fc;
     fc.friction = scene_.contact.friction;
@@ -523,16 +530,13 @@ class GraspRun {
         std::find(seen.begin(), seen.end(), 1) == seen.end()) {
       return;
     }
-    const ForceClosureRequest fc = ForceClosureOptions();
     auto on_section = [](const std::vector<Contact>& cs, int i) {
       return std::count_if(cs.begin(), cs.end(),
                            [i](const Contact& c) { return c.section == i; });
     };
     Clock::time_point last = Clock::now();
     for (int round = 0; round < options_.squeeze_rounds && !stopped_; ++round) {
-      if (EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
-        break;
-      }
+      if (Closed()) break;
       bool moved_any = false;
       for (int k = 0; k < n_ && !stopped_; ++k) {
         const int i = n_ - 1 - k;
@@ -582,9 +586,7 @@ class GraspRun {
     Clock::time_point last = Clock::now();
     for (int round = 0; round < options_.close_gap_rounds && !stopped_;
          ++round) {
-      if (EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
-        break;
-      }
+      if (Closed()) break;
       Eigen::Vector3d push = Eigen::Vector3d::Zero();
       for (const Contact& c : contacts_) push -= c.normal_W;
       // Balanced contacts (e.g. a ring in one plane): no side to close.
@@ -669,7 +671,6 @@ class GraspRun {
   // quarter) is feasible.
   void Conform() {
     if (stopped_ || options_.conform_steps <= 0) return;
-    const ForceClosureRequest fc = ForceClosureOptions();
     ContourFitRequest fit_request;
     // In the plane; the 3-D gap is never larger, and can be smaller where
     // the surface leans over the plane.
@@ -686,10 +687,7 @@ class GraspRun {
     bool stalled = false;
     Clock::time_point last = Clock::now();
     for (int k = 0; k < options_.conform_steps && !stopped_ && !stalled; ++k) {
-      if (!contacts_.empty() &&
-          EvaluateForceClosure(ToGraspContacts(contacts_), fc).force_closure) {
-        break;
-      }
+      if (Closed()) break;
       const SectionPlane plane =
           ComputeSectionPlane(ComputeFrames(arm_, C_), 0);
       const CrossSection cut = xmesh_->Compute(plane);
