@@ -167,17 +167,19 @@ class GraspRun {
   PlanResult Run() {
     if (!Prepare()) return result_;
     TurnToTargetSide();
-    Sweep();
-    Squeeze();
-    Tighten();
-    CloseGap();
-    // Conform only when the phases above leave the grasp open: the arm it
-    // lays along the contour is then tightened and closed again.
-    if (!stopped_ && options_.conform_steps > 0 && !contacts_.empty() &&
-        !Closed()) {
-      Conform();
-      Tighten();
-      CloseGap();
+    // The straight stick facing the target: where a regrasp starts again.
+    const int start = static_cast<int>(result_.knots.size()) - 1;
+    const double phi_start = C_[0].phi;
+    Grasp();
+    for (double offset : options_.regrasp_phi_offsets) {
+      // Only an arm that touches a target it has seen tries again: with no
+      // contact it has found nothing to grasp in this plane.
+      if (stopped_ || TooManyKnots() || !TouchesSeenTarget() || Closed()) {
+        break;
+      }
+      if (!Retrace(start)) break;
+      if (!TwistTo(phi_start + offset)) continue;
+      Grasp();
     }
     result_.total_collision_checks += checker_->num_checks();
     result_.contacts = contacts_;
@@ -327,6 +329,89 @@ class GraspRun {
     return !stopped_;
   }
 
+  // One attempt from the straight stick: the sweeps (Algorithms 2 and 3)
+  // and the phases that close the grasp after them.
+  void Grasp() {
+    std::fill(paused_.begin(), paused_.end(), false);
+    Sweep();
+    Squeeze();
+    Tighten();
+    CloseGap();
+    // Conform only when the phases above leave the grasp open: the arm it
+    // lays along the contour is then tightened and closed again.
+    if (!stopped_ && options_.conform_steps > 0 && !contacts_.empty() &&
+        !Closed()) {
+      Conform();
+      Tighten();
+      CloseGap();
+    }
+  }
+
+  // True when no variable moves more than one step from A to B (φ by at
+  // most max_twist_per_knot): a jump the executor takes as one knot.
+  bool WithinOneStep(const Configuration& A, const Configuration& B) const {
+    for (int i = 0; i < n_; ++i) {
+      if (std::abs(B[i].length - A[i].length) > options_.step.length ||
+          std::abs(B[i].curvature - A[i].curvature) >
+              options_.step.curvature ||
+          std::abs(WrapAngle(B[i].phi - A[i].phi)) >
+              options_.max_twist_per_knot) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // The arm goes back along its own path to knot `start`: every knot of the
+  // way back is an earlier knot, the farthest back that stays within one
+  // step of the last (so runs of small moves merge), each checked again
+  // with its motion (the target or the perceived obstacles may have
+  // changed). False, with the arm where it stopped, when a step back is
+  // not feasible.
+  bool Retrace(int start) {
+    std::vector<Configuration> path;
+    for (size_t k = start; k < result_.knots.size(); ++k) {
+      path.push_back(result_.knots[k].C);
+    }
+    Clock::time_point last = Clock::now();
+    int k = static_cast<int>(path.size()) - 1;
+    bool ok = true;
+    while (k > 0 && !stopped_) {
+      int j = k - 1;
+      while (j > 0 && WithinOneStep(C_, path[j - 1])) --j;
+      bool moved = false;
+      for (int to : {j, k - 1}) {
+        FeasibilityResult f = checker_->Check(path[to], full_);
+        if (!f.feasible ||
+            !checker_->CheckMotion(C_, path[to], motion_).feasible) {
+          continue;
+        }
+        int section = 0;  // The section that moves most, for the record.
+        double most = -1.0;
+        for (int i = 0; i < n_; ++i) {
+          const double d =
+              std::abs(path[to][i].length - C_[i].length) /
+                  options_.step.length +
+              std::abs(path[to][i].curvature - C_[i].curvature) /
+                  options_.step.curvature +
+              std::abs(WrapAngle(path[to][i].phi - C_[i].phi)) /
+                  options_.max_twist_per_knot;
+          if (d > most) most = d, section = i;
+        }
+        Advance(path[to], section, std::move(f.contacts), &last);
+        k = to;
+        moved = true;
+        break;
+      }
+      if (!moved) {
+        ok = false;
+        break;
+      }
+    }
+    planning_s_ += Seconds(last, Clock::now());
+    return ok && !stopped_;
+  }
+
   // A section curls toward its frame's x (φ = 0). Before wrapping, the
   // straight stick C0 turns about its own axis (section 1's φ; the stick
   // does not move, only every section's bending plane turns) so that its
@@ -382,20 +467,30 @@ class GraspRun {
   void TurnToTargetSide() {
     if (!options_.bend_toward_target) return;
     const std::optional<double> phi = TargetSidePhi();
-    if (!phi) return;
+    if (phi) TwistTo(*phi);
+  }
+
+  // Turns section 1's φ to `phi` in knots of at most max_twist_per_knot (a
+  // straight stick does not move, only its bending planes turn). False when
+  // `phi` is outside section 1's limits or a knot of the turn is not
+  // feasible (it stops at the last feasible one).
+  bool TwistTo(double phi) {
+    const SectionLimits& lim = arm_.sections[0];
+    if (phi < lim.phi_min || phi > lim.phi_max) return false;
     Clock::time_point last = Clock::now();
     const double from = C_[0].phi;
     const int steps = static_cast<int>(
-        std::ceil(std::abs(*phi - from) / options_.max_twist_per_knot));
+        std::ceil(std::abs(phi - from) / options_.max_twist_per_knot));
     for (int k = 1; k <= steps; ++k) {
       Configuration C_new = C_;
-      C_new[0].phi = from + (*phi - from) * k / steps;
+      C_new[0].phi = from + (phi - from) * k / steps;
       const FeasibilityResult f = checker_->Check(C_new, full_);
       if (!f.feasible || !checker_->CheckMotion(C_, C_new, motion_).feasible) {
-        return;  // Cannot happen for a straight stick; keep what is safe.
+        return false;
       }
-      if (!Advance(std::move(C_new), 0, f.contacts, &last)) return;
+      if (!Advance(std::move(C_new), 0, f.contacts, &last)) return false;
     }
+    return true;
   }
 
   // Algorithm 1: sweeps of Algorithm 2 (repaired by Algorithm 3) over the
@@ -498,6 +593,13 @@ class GraspRun {
 
   bool TooManyKnots() const {
     return static_cast<int>(result_.knots.size()) > options_.max_knots;
+  }
+
+  // True when the arm touches the target and some of the target was seen.
+  bool TouchesSeenTarget() const {
+    const std::vector<std::uint8_t>& seen = scene_.target.mesh_W.visible;
+    return !contacts_.empty() &&
+           std::find(seen.begin(), seen.end(), 1) != seen.end();
   }
 
   // True when the current knot's contacts are in force closure.

@@ -277,6 +277,83 @@ TEST(GraspPlannerTest, StopsWhenEverySectionPaused) {
             3 + 2);
 }
 
+TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
+  // Nearly frictionless contacts: no attempt closes, so the planner makes
+  // every attempt. Each one after the first starts with the arm retracing
+  // earlier knots (each within one step of the last) back to the straight
+  // stick the first attempt started from, then turns section 1's plane by
+  // the next offset.
+  Scene scene = TeapotU();
+  scene.target.mesh_W.SetAllVisible();
+  scene.contact.friction = 1e-3;
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  // Only the sweeps: the phases after them would spend their whole budgets.
+  options.squeeze_rounds = 0;
+  options.tighten_steps = 0;
+  options.close_gap_rounds = 0;
+  options.conform_steps = 0;
+  options.regrasp_phi_offsets = {0.4};
+  const PlanResult two = PlanGrasp({scene}, options);
+  options.regrasp_phi_offsets.clear();
+  const PlanResult one = PlanGrasp({scene}, options);
+  ASSERT_EQ(one.status, PlanResult::Status::kNoForceClosure) << one.message;
+  ASSERT_FALSE(one.contacts.empty());
+  // The first attempt is the single-attempt plan, knot for knot.
+  ASSERT_GT(two.knots.size(), one.knots.size());
+  for (size_t k = 0; k < one.knots.size(); ++k) {
+    ASSERT_EQ(ConfigurationDistance(scene.arm, one.knots[k].C, two.knots[k].C),
+              0.0)
+        << k;
+  }
+  // The stick facing the target: the last knot before any section curls.
+  size_t start = 0;
+  while (start + 1 < one.knots.size() &&
+         one.knots[start + 1].C[0].curvature == 0.0 &&
+         one.knots[start + 1].C[0].length == one.knots[0].C[0].length &&
+         one.knots[start + 1].moved_section == 0) {
+    ++start;
+  }
+  // Retracing: every knot an earlier one, farther back each time; a jump
+  // over several earlier knots stays within one step (a single one back
+  // is the reverse of a move already made).
+  size_t k = one.knots.size();
+  size_t at = one.knots.size() - 1;  // Where on the first path the arm is.
+  for (; k < two.knots.size(); ++k) {
+    size_t j = at;
+    while (j > start && ConfigurationDistance(scene.arm, two.knots[k].C,
+                                              one.knots[j - 1].C) != 0.0) {
+      --j;
+    }
+    ASSERT_GT(at, start);
+    ASSERT_EQ(ConfigurationDistance(scene.arm, two.knots[k].C,
+                                    one.knots[j - 1].C),
+              0.0)
+        << "knot " << k << " is not an earlier knot of the first path";
+    if (at - (j - 1) > 1) {
+      const Configuration& a = two.knots[k - 1].C;
+      const Configuration& b = two.knots[k].C;
+      for (int i = 0; i < scene.arm.num_sections(); ++i) {
+        EXPECT_LE(std::abs(b[i].length - a[i].length),
+                  options.step.length + 1e-12);
+        EXPECT_LE(std::abs(b[i].curvature - a[i].curvature),
+                  options.step.curvature + 1e-12);
+      }
+    }
+    at = j - 1;
+    if (at == start) break;
+  }
+  ASSERT_LT(k + 1, two.knots.size()) << "the arm never got back to the stick";
+  // Then the plane turns by the offset, the stick unchanged otherwise.
+  const double phi = one.knots[start].C[0].phi + 0.4;
+  bool turned = false;
+  for (size_t j = k + 1; j < two.knots.size() && !turned; ++j) {
+    turned = std::abs(two.knots[j].C[0].phi - phi) < 1e-12;
+  }
+  EXPECT_TRUE(turned);
+  ExpectWholePathFeasible(scene, two);
+  ExpectMetricsConsistent(scene, two);
+}
+
 // An observer that reveals the target only after the first knot, and can
 // stop planning.
 class RevealingObserver : public KnotObserver {

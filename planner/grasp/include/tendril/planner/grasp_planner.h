@@ -101,6 +101,12 @@ struct PlannerOptions {
   /// while its ε is below this: a grasp at the edge of closure is one a
   /// small error in the model undoes.
   double tighten_epsilon = 0.01;
+  /// When an attempt ends short of force closure, the arm goes back along
+  /// its own path to the straight stick facing the target (every step
+  /// checked again) and tries again with section 1's bending plane turned by
+  /// the next of these offsets (radians) from the first attempt's; it stops
+  /// at the first closed grasp (empty: one attempt, as the paper).
+  std::vector<double> regrasp_phi_offsets = {0.5, -0.5};
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
