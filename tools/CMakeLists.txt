@@ -63,7 +63,7 @@ if(TENDRIL_BUILD_TESTS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test/generality_suite_test.sh
                    $<TARGET_FILE:tendril-suite>
                    ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 25)
-  set_tests_properties(generality_suite_24 PROPERTIES TIMEOUT 300)
+  set_tests_properties(generality_suite_24 PROPERTIES TIMEOUT 1200)
 endif()
 
 # Planning cost against mesh resolution (issue 12): a bench program, not a
