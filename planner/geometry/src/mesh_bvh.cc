@@ -221,23 +221,30 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
     const double r_out = radius + h;
     const Node& node = nodes_[ni];
     const bool leaf = h <= leaf_sagitta && piece.length() <= leaf_length;
-    // A leaf piece keeps only its nearest triangle, so a node farther than
-    // the nearest found so far holds nothing it would keep (branch and
-    // bound: the same record, without visiting every triangle in reach).
-    double reach = r_out;
-    if (branch_and_bound && leaf &&
-        pi < static_cast<int>(record_of_piece.size()) &&
-        record_of_piece[pi] >= 0) {
-      // A relative margin far above rounding keeps exact ties in reach.
-      reach = std::min(reach,
-                       (*records)[record_of_piece[pi]].distance * (1.0 + 1e-9));
+    if (branch_and_bound && leaf) {
+      // The first visit of a leaf piece settles it: one search from the
+      // root over every triangle (any node it meets later adds nothing).
+      if (static_cast<int>(record_of_piece.size()) <= pi) {
+        record_of_piece.resize(cover->num_pieces(), -1);
+      }
+      if (record_of_piece[pi] != -1) continue;
+      NearRecord near;
+      if (NearestTriangle(piece.p0_W, piece.p1_W, r_out, scratch, &near)) {
+        near.piece = pi;
+        record_of_piece[pi] = static_cast<int>(records->size());
+        records->push_back(near);
+      } else {
+        record_of_piece[pi] = -2;
+      }
+      continue;
     }
+    // Without branch and bound (the reference), every node in reach.
+    const double reach = r_out;
     if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
     if (branch_and_bound && node.child >= 0) {
       // The exact chord–OBB distance bounds every triangle below the node;
-      // on a smooth surface it prunes the many nodes beside the nearest
-      // point (or, before any is found, just out of reach) that the
-      // separating axes cannot. A piece that may still split must keep
+      // on a smooth surface it prunes the many nodes just out of reach that
+      // the separating axes cannot. A piece that may still split must keep
       // every node where a piece of its sub-arc could find a triangle: such
       // a piece (sagitta h_c ≤ h) records only triangles within r + h_c of
       // its chord, so within r + 2h_c of the arc and r + 3h of this chord.
@@ -245,10 +252,8 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
           node.R_WB.transpose() * (piece.p0_W - node.center_W);
       const Eigen::Vector3d b =
           node.R_WB.transpose() * (piece.p1_W - node.center_W);
-      const double beyond = !leaf           ? (radius + 3.0 * h) * (1.0 + 1e-9)
-                            : reach < r_out ? reach
-                                            : r_out * (1.0 + 1e-9);
-      if (SegmentBoxClosest(a, b, node.half_extents).distance > beyond) {
+      if (SegmentBoxClosest(a, b, node.half_extents).distance >
+          (radius + 3.0 * h) * (1.0 + 1e-9)) {
         continue;
       }
     }
@@ -300,6 +305,68 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
       stack.emplace_back(pi, node.child);
     }
   }
+}
+
+bool MeshBvh::NearestTriangle(const Eigen::Vector3d& p0_W,
+                              const Eigen::Vector3d& p1_W, double reach,
+                              MeshBvhScratch* scratch,
+                              NearRecord* nearest) const {
+  // Lower bound of every triangle below node `ni`: the exact chord–OBB
+  // distance (after the cheaper separating-axis test, both conservative).
+  auto bound = [&](int ni, double limit) {
+    const Node& node = nodes_[ni];
+    if (!CapsuleMayOverlap(node, p0_W, p1_W, limit)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    const Eigen::Vector3d a = node.R_WB.transpose() * (p0_W - node.center_W);
+    const Eigen::Vector3d b = node.R_WB.transpose() * (p1_W - node.center_W);
+    return SegmentBoxClosest(a, b, node.half_extents).distance;
+  };
+  auto& heap = scratch->heap;
+  heap.clear();
+  const auto later = [](const std::pair<double, int>& x,
+                        const std::pair<double, int>& y) {
+    return x.first > y.first;
+  };
+  // Nodes and triangles up to `limit` may hold the answer: reach (with a
+  // relative margin far above rounding) until one is found, then the
+  // nearest distance so far, so that exact ties stay in and go to the
+  // lowest rank. The absolute margin keeps ties at distance 0 (a chord
+  // through the surface) in too, where the tests' "≥ limit" would not be
+  // conservative.
+  constexpr double kTieMargin = 1e-12;
+  double limit = reach * (1.0 + 1e-9);
+  bool found = false;
+  const double root = bound(0, limit);
+  if (root <= limit) heap.emplace_back(root, 0);
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), later);
+    const auto [lower, ni] = heap.back();
+    heap.pop_back();
+    if (lower > limit) break;  // Every node left is farther still.
+    const Node& node = nodes_[ni];
+    if (node.child >= 0) {
+      for (int c = node.child; c <= node.child + 1; ++c) {
+        const double lc = bound(c, limit);
+        if (lc <= limit) {
+          heap.emplace_back(lc, c);
+          std::push_heap(heap.begin(), heap.end(), later);
+        }
+      }
+      continue;
+    }
+    const int tri = -node.child - 1;
+    Eigen::Vector3d p, q;
+    const double d = TriangleDistance(tri, p0_W, p1_W, limit, &p, &q);
+    if (d >= reach) continue;
+    if (!found || d < nearest->distance ||
+        (d == nearest->distance && node.rank < nearest->rank)) {
+      *nearest = {-1, tri, d, p, q, node.rank};
+      found = true;
+      limit = std::min(limit, d * (1.0 + 1e-9) + kTieMargin);
+    }
+  }
+  return found;
 }
 
 Eigen::Vector3d MeshBvh::ClosestPointOnTriangle(

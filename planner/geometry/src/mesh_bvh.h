@@ -17,7 +17,11 @@ namespace tendril::planner {
 /// Reusable work space of MeshBvh queries (one per thread).
 struct MeshBvhScratch {
   std::vector<std::pair<int, int>> stack;  ///< (piece, node) pairs to visit.
-  std::vector<int> record_of_piece;        ///< CollectNear: piece → record.
+  /// CollectNear: piece → record (≥ 0), not searched yet (−1), or searched
+  /// with nothing in reach (−2).
+  std::vector<int> record_of_piece;
+  /// NearestTriangle: (lower bound, node) pairs, a min-heap.
+  std::vector<std::pair<double, int>> heap;
 };
 
 /// A triangle mesh in W with FCL's OBBRSS hierarchy, queried against the
@@ -77,10 +81,12 @@ class MeshBvh {
   /// distance − sagitta < radius), with its nearest triangle.
   ///
   /// Complete: a leaf piece with a backbone point closer than radius is
-  /// always listed. Records are appended to `records` in no order. A leaf
-  /// piece visits the hierarchy nearest child first and skips nodes farther
-  /// than its nearest triangle so far (branch and bound), so its cost grows
-  /// with the tree's depth, not with the triangles in reach.
+  /// always listed. Records are appended to `records` in no order. Pieces
+  /// are split down to leaves along the nodes in reach; a leaf piece, once
+  /// reached, finds its nearest triangle in one best-first search from the
+  /// root (nodes in order of their exact distance to the chord, stopping at
+  /// the first farther than the nearest triangle so far), so its cost grows
+  /// with the tree's depth, not with the triangles or nodes in reach.
   /// branch_and_bound = false visits every node in reach, in the
   /// hierarchy's order (the reference the bounded search is tested against;
   /// same records).
@@ -119,6 +125,12 @@ class MeshBvh {
   // Whether the capsule [p0, p1] ⊕ radius may overlap the node's OBB.
   static bool CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
                                 const Eigen::Vector3d& p1_W, double radius);
+  // The triangle nearest to the chord [p0, p1] among those closer than
+  // `reach` (ties to the lowest rank), found best-first from the root with
+  // the exact chord–OBB distance as the bound; false when none is closer.
+  bool NearestTriangle(const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W,
+                       double reach, MeshBvhScratch* scratch,
+                       NearRecord* nearest) const;
   // Exact chord–triangle distance, or +∞ early when it is ≥ `beyond`.
   double TriangleDistance(int index, const Eigen::Vector3d& p0_W,
                           const Eigen::Vector3d& p1_W, double beyond,

@@ -1,15 +1,19 @@
 #include "tendril/model/io/mesh_loader.h"
 
+#include <assimp/fast_atof.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <sys/stat.h>
 
 #include <array>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <unordered_map>
 
@@ -81,6 +85,100 @@ void CollectNode(const aiScene* scene, const aiNode* node,
   }
 }
 
+// What Assimp's number parser throws here (DeadlyImportError's base is
+// not exported by the library): a number it cannot read.
+struct ObjNumberError {
+  template <typename... Args>
+  explicit ObjNumberError(Args&&...) {}
+};
+
+// Reads a plain OBJ file's triangles into `soup`, mapped by X_WF, exactly
+// as Assimp's OBJ importer followed by AppendMesh would (the same number
+// parser, the same corners in the same order). Plain: lines are comments,
+// `v` with 3 coordinates, `vn`, `vt`, `s`, `mtllib`, at most one `o`
+// before the first face, and `f` with 3 positive vertex indices (optionally
+// `i/t`, `i//n`, `i/t/n`) in range. Returns false, with `soup` untouched,
+// for anything else (quads, groups, materials, lines, negative indices...),
+// which then goes through Assimp.
+bool ReadPlainObj(const std::string& file, const Eigen::Matrix4d& X_WF,
+                  Soup* soup) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return false;
+  const std::string text((std::istreambuf_iterator<char>(in)),
+                         std::istreambuf_iterator<char>());
+  std::vector<Eigen::Vector3d> positions;  // In the file's frame, as floats.
+  std::vector<int> corners;                // 3 vertex indices per triangle.
+  bool named = false;
+  const char* c = text.c_str();
+  const char* const end = c + text.size();
+  auto blank = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\r'; };
+  try {
+    while (c < end) {
+      const char* eol = static_cast<const char*>(std::memchr(c, '\n', end - c));
+      if (eol == nullptr) eol = end;
+      while (c < eol && blank(*c)) ++c;
+      if (c == eol || *c == '#') {
+        c = eol + 1;
+        continue;
+      }
+      const char* word = c;
+      while (c < eol && !blank(*c)) ++c;
+      const std::string key(word, c);
+      auto next = [&]() {
+        while (c < eol && blank(*c)) ++c;
+        return c < eol;
+      };
+      if (key == "v") {
+        Eigen::Vector3d p;
+        for (int k = 0; k < 3; ++k) {
+          if (!next()) return false;
+          ai_real x = 0;
+          c = Assimp::fast_atoreal_move<ai_real, ObjNumberError>(c, x);
+          if (c < eol && !blank(*c)) return false;
+          p[k] = x;
+        }
+        if (next()) return false;  // w or colours: Assimp reads those apart.
+        positions.push_back(p);
+      } else if (key == "f") {
+        for (int k = 0; k < 3; ++k) {
+          if (!next() || *c < '0' || *c > '9') return false;
+          long index = 0;
+          while (c < eol && *c >= '0' && *c <= '9') {
+            index = 10 * index + (*c - '0');
+            if (index > (1L << 30)) return false;
+            ++c;
+          }
+          if (index < 1 || index > static_cast<long>(positions.size())) {
+            return false;
+          }
+          // Texture and normal indices are not needed.
+          while (c < eol && (*c == '/' || (*c >= '0' && *c <= '9'))) ++c;
+          if (c < eol && !blank(*c)) return false;
+          corners.push_back(static_cast<int>(index - 1));
+        }
+        if (next()) return false;  // A polygon: Assimp triangulates it.
+      } else if (key == "o") {
+        if (named || !corners.empty()) return false;
+        named = true;
+      } else if (key != "vn" && key != "vt" && key != "s" && key != "mtllib") {
+        return false;
+      }
+      c = eol + 1;
+    }
+  } catch (const ObjNumberError&) {
+    return false;
+  }
+  if (corners.empty()) return false;  // Assimp has the messages for that.
+  soup->corners.reserve(soup->corners.size() + corners.size());
+  for (const int i : corners) {
+    // The very expression AppendMesh evaluates, for the same bits.
+    const Eigen::Vector4d p(positions[i].x(), positions[i].y(),
+                            positions[i].z(), 1.0);
+    soup->corners.push_back((X_WF * p).head<3>());
+  }
+  return true;
+}
+
 // Welds near-identical corners and drops degenerate triangles.
 TriangleMesh Weld(const Soup& soup) {
   TriangleMesh out;
@@ -134,6 +232,31 @@ TriangleMesh Weld(const Soup& soup) {
   out.triangles = std::move(tris);
   out.SetAllVisible();
   return out;
+}
+
+// Whether the file name ends in ".obj" (any case).
+bool HasObjExtension(const std::string& file) {
+  if (file.size() < 4) return false;
+  std::string ext = file.substr(file.size() - 4);
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(ch));
+  return ext == ".obj";
+}
+
+// The loaded mesh, or MeshError when no triangle is left.
+TriangleMesh Finish(TriangleMesh mesh, const MeshRequest& request,
+                    const std::string& named, const std::string& file,
+                    std::string* resolved_path) {
+  if (mesh.triangles.empty()) {
+    throw MeshError(MeshError::Reason::kNoTriangles,
+                    "mesh file " + named +
+                        (request.mesh_index.has_value()
+                             ? ": mesh " + std::to_string(*request.mesh_index) +
+                                   " holds no triangles"
+                             : std::string(" holds no triangles")) +
+                        " (lines and points are ignored)");
+  }
+  if (resolved_path != nullptr) *resolved_path = file;
+  return mesh;
 }
 
 }  // namespace
@@ -202,6 +325,18 @@ TriangleMesh LoadMesh(const MeshRequest& request, std::string* resolved_path) {
     }
   }
 
+  Eigen::Matrix4d X_WF = request.X_WO.matrix();  // File frame in W, scaled.
+  X_WF = X_WF * Eigen::Vector4d(request.scale.x(), request.scale.y(),
+                                request.scale.z(), 1.0)
+                    .asDiagonal();
+
+  Soup soup;
+  if (request.fast_obj && HasObjExtension(file) &&
+      (!request.mesh_index.has_value() || *request.mesh_index == 1) &&
+      ReadPlainObj(file, X_WF, &soup)) {
+    return Finish(Weld(soup), request, named, file, resolved_path);
+  }
+
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
       file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
@@ -213,12 +348,6 @@ TriangleMesh LoadMesh(const MeshRequest& request, std::string* resolved_path) {
   }
 
   const Eigen::Matrix4d X_root = ToEigen(scene->mRootNode->mTransformation);
-  Eigen::Matrix4d X_WF = request.X_WO.matrix();  // File frame in W, scaled.
-  X_WF = X_WF * Eigen::Vector4d(request.scale.x(), request.scale.y(),
-                                request.scale.z(), 1.0)
-                    .asDiagonal();
-
-  Soup soup;
   if (request.mesh_index.has_value()) {
     const int index = *request.mesh_index;
     if (index < 1 || index > static_cast<int>(scene->mNumMeshes)) {
@@ -242,18 +371,7 @@ TriangleMesh LoadMesh(const MeshRequest& request, std::string* resolved_path) {
     }
   }
 
-  TriangleMesh mesh = Weld(soup);
-  if (mesh.triangles.empty()) {
-    throw MeshError(MeshError::Reason::kNoTriangles,
-                    "mesh file " + named +
-                        (request.mesh_index.has_value()
-                             ? ": mesh " + std::to_string(*request.mesh_index) +
-                                   " holds no triangles"
-                             : std::string(" holds no triangles")) +
-                        " (lines and points are ignored)");
-  }
-  if (resolved_path != nullptr) *resolved_path = file;
-  return mesh;
+  return Finish(Weld(soup), request, named, file, resolved_path);
 }
 
 }  // namespace tendril::planner

@@ -56,6 +56,11 @@ struct MeshRequest {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   /// The pose of the mesh's frame in W.
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  /// Read plain OBJ files (triangles, one object, no groups or materials)
+  /// with the loader's own reader instead of Assimp: the same mesh, bit for
+  /// bit, several times faster. false: always Assimp (the reference the
+  /// fast reader is tested against).
+  bool fast_obj = true;
 };
 
 /// The folders searched after base_dir: the colon-separated environment
@@ -74,12 +79,13 @@ std::string ResolveMeshPath(const std::string& path,
 /// Loads the triangles a request asks for, scaled and posed into W.
 ///
 /// Reads with aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-/// aiProcess_SortByPType and keeps triangles only (lines and points are
-/// ignored). The result is welded: vertices whose positions in W agree to
-/// within 1e-7 of the mesh's bounding-box diagonal (float precision) become
-/// one, since Collada keeps a vertex per corner, and triangles that are then
-/// degenerate (a repeated vertex or zero area) are dropped. Every vertex is
-/// marked visible. When resolved_path is given it receives the file actually
+/// aiProcess_SortByPType (a plain OBJ file, see fast_obj, with the loader's
+/// own reader, which gives the same triangles) and keeps triangles only (lines
+/// and points are ignored). The result is welded: vertices whose positions in W
+/// agree to within 1e-7 of the mesh's bounding-box diagonal (float precision)
+/// become one, since Collada keeps a vertex per corner, and triangles that are
+/// then degenerate (a repeated vertex or zero area) are dropped. Every vertex
+/// is marked visible. When resolved_path is given it receives the file actually
 /// read.
 ///
 /// Throws MeshError (naming the file) when the file is missing or unreadable,
