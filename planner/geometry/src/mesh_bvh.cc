@@ -116,9 +116,14 @@ bool MeshBvh::CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
                                 const Eigen::Vector3d& p1_W, double radius) {
   const Eigen::Vector3d a = node.R_WB.transpose() * (p0_W - node.center_W);
   const Eigen::Vector3d b = node.R_WB.transpose() * (p1_W - node.center_W);
+  return CapsuleMayOverlapBox(a, b, node.half_extents, radius);
+}
+
+bool MeshBvh::CapsuleMayOverlapBox(const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b,
+                                   const Eigen::Vector3d& e, double radius) {
   const Eigen::Vector3d m = 0.5 * (a + b);
   const Eigen::Vector3d u = 0.5 * (b - a);
-  const Eigen::Vector3d& e = node.half_extents;
   // The capsule's projection on any axis is the segment's widened by r.
   for (int k = 0; k < 3; ++k) {
     if (std::abs(m[k]) > e[k] + std::abs(u[k]) + radius) return false;
@@ -210,6 +215,26 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
   auto& record_of_piece = scratch->record_of_piece;
   stack.clear();
   record_of_piece.assign(cover->num_pieces(), -1);
+  // A non-leaf piece this traversal split into two leaves (its slot in
+  // record_of_piece, which only leaves use otherwise).
+  constexpr int kSplitIntoLeaves = -3;
+  auto is_leaf = [&](const ArcCover::Piece& p) {
+    return p.sagitta <= leaf_sagitta && p.length() <= leaf_length;
+  };
+  // Splits piece `pi`, pushes its children with node `ni`, and marks it
+  // when both are leaves.
+  auto split = [&](int pi, int ni) {
+    const int c = cover->Split(pi);
+    stack.emplace_back(c + 1, ni);
+    stack.emplace_back(c, ni);
+    if (branch_and_bound && is_leaf(cover->piece(c)) &&
+        is_leaf(cover->piece(c + 1))) {
+      if (static_cast<int>(record_of_piece.size()) <= pi) {
+        record_of_piece.resize(cover->num_pieces(), -1);
+      }
+      record_of_piece[pi] = kSplitIntoLeaves;
+    }
+  };
   for (auto it = tops.rbegin(); it != tops.rend(); ++it) {
     stack.emplace_back(*it, 0);
   }
@@ -220,7 +245,14 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
     const double h = piece.sagitta;
     const double r_out = radius + h;
     const Node& node = nodes_[ni];
-    const bool leaf = h <= leaf_sagitta && piece.length() <= leaf_length;
+    const bool leaf = is_leaf(piece);
+    if (branch_and_bound && !leaf &&
+        pi < static_cast<int>(record_of_piece.size()) &&
+        record_of_piece[pi] == kSplitIntoLeaves) {
+      // Split here into two leaf pieces, whose first visit settled them: the
+      // piece's other nodes can add nothing.
+      continue;
+    }
     if (branch_and_bound && leaf) {
       // The first visit of a leaf piece settles it: one search from the
       // root over every triangle (any node it meets later adds nothing).
@@ -240,7 +272,12 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
     }
     // Without branch and bound (the reference), every node in reach.
     const double reach = r_out;
-    if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, reach)) continue;
+    // The chord in the node's box frame, for both tests.
+    const Eigen::Vector3d a =
+        node.R_WB.transpose() * (piece.p0_W - node.center_W);
+    const Eigen::Vector3d b =
+        node.R_WB.transpose() * (piece.p1_W - node.center_W);
+    if (!CapsuleMayOverlapBox(a, b, node.half_extents, reach)) continue;
     if (branch_and_bound && node.child >= 0) {
       // The exact chord–OBB distance bounds every triangle below the node;
       // on a smooth surface it prunes the many nodes just out of reach that
@@ -248,10 +285,6 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
       // every node where a piece of its sub-arc could find a triangle: such
       // a piece (sagitta h_c ≤ h) records only triangles within r + h_c of
       // its chord, so within r + 2h_c of the arc and r + 3h of this chord.
-      const Eigen::Vector3d a =
-          node.R_WB.transpose() * (piece.p0_W - node.center_W);
-      const Eigen::Vector3d b =
-          node.R_WB.transpose() * (piece.p1_W - node.center_W);
       if (SegmentBoxClosest(a, b, node.half_extents).distance >
           (radius + 3.0 * h) * (1.0 + 1e-9)) {
         continue;
@@ -264,9 +297,7 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
           TriangleDistance(tri, piece.p0_W, piece.p1_W, reach, &p, &q);
       if (d >= r_out) continue;
       if (!leaf) {
-        const int c = cover->Split(pi);
-        stack.emplace_back(c + 1, ni);
-        stack.emplace_back(c, ni);
+        split(pi, ni);
         continue;
       }
       if (static_cast<int>(record_of_piece.size()) <= pi) {
@@ -286,20 +317,7 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
         }
       }
     } else if (!leaf && piece.bounding_radius > node.radius) {
-      const int c = cover->Split(pi);
-      stack.emplace_back(c + 1, ni);
-      stack.emplace_back(c, ni);
-    } else if (branch_and_bound && leaf) {
-      // Nearer child (by centre distance less radius) first, so the bound
-      // tightens early.
-      const Eigen::Vector3d mid = 0.5 * (piece.p0_W + piece.p1_W);
-      const Node& a = nodes_[node.child];
-      const Node& b = nodes_[node.child + 1];
-      const double da = (mid - a.center_W).norm() - a.radius;
-      const double db = (mid - b.center_W).norm() - b.radius;
-      const int first = da <= db ? node.child : node.child + 1;
-      stack.emplace_back(pi, first == node.child ? node.child + 1 : node.child);
-      stack.emplace_back(pi, first);
+      split(pi, ni);
     } else {
       stack.emplace_back(pi, node.child + 1);
       stack.emplace_back(pi, node.child);
@@ -315,11 +333,11 @@ bool MeshBvh::NearestTriangle(const Eigen::Vector3d& p0_W,
   // distance (after the cheaper separating-axis test, both conservative).
   auto bound = [&](int ni, double limit) {
     const Node& node = nodes_[ni];
-    if (!CapsuleMayOverlap(node, p0_W, p1_W, limit)) {
-      return std::numeric_limits<double>::infinity();
-    }
     const Eigen::Vector3d a = node.R_WB.transpose() * (p0_W - node.center_W);
     const Eigen::Vector3d b = node.R_WB.transpose() * (p1_W - node.center_W);
+    if (!CapsuleMayOverlapBox(a, b, node.half_extents, limit)) {
+      return std::numeric_limits<double>::infinity();
+    }
     return SegmentBoxClosest(a, b, node.half_extents).distance;
   };
   auto& heap = scratch->heap;

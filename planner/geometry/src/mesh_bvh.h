@@ -131,6 +131,11 @@ class MeshBvh {
   bool NearestTriangle(const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W,
                        double reach, MeshBvhScratch* scratch,
                        NearRecord* nearest) const;
+  // The same test with the chord [a, b] given in the box frame of a box of
+  // half extents e.
+  static bool CapsuleMayOverlapBox(const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b,
+                                   const Eigen::Vector3d& e, double radius);
   // Exact chord–triangle distance, or +∞ early when it is ≥ `beyond`.
   double TriangleDistance(int index, const Eigen::Vector3d& p0_W,
                           const Eigen::Vector3d& p1_W, double beyond,

@@ -11,6 +11,7 @@
 // usage: resolution_bench SOURCE_DIR OUT_DIR [MAX_TRIANGLES]
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -37,6 +38,14 @@ double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// CPU time of the calling thread, seconds (what the machine's load does not
+// inflate, unlike wall time).
+double ThreadCpuS() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
 double PeakRssMb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -47,8 +56,9 @@ double PeakRssMb() {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: resolution_bench SOURCE_DIR OUT_DIR "
-                         "[MAX_TRIANGLES]\n");
+    std::fprintf(stderr,
+                 "usage: resolution_bench SOURCE_DIR OUT_DIR "
+                 "[MAX_TRIANGLES]\n");
     return 2;
   }
   const std::filesystem::path src = argv[1], out = argv[2];
@@ -62,16 +72,23 @@ int main(int argc, char** argv) {
   }
   std::stringstream text;
   text << in.rdbuf();
-  std::printf("%10s %8s %8s %9s %9s %10s %7s %9s %8s\n", "triangles", "load_s",
-              "knots", "ms/knot", "total_s", "checks/kn", "fc", "epsilon",
-              "rss_MB");
+  // load_s: wall; cpu columns: this thread's CPU time of loading the scene
+  // (parse), building the checker, the cutter and the normals, the whole
+  // load + build, and the plan (ms/knot and s/plan, the planner's own build
+  // included, as its metrics have it).
+  std::printf(
+      "%10s %8s %8s %9s %9s %10s %7s %9s %8s %7s %7s %7s %7s %8s %9s %9s\n",
+      "triangles", "load_s", "knots", "ms/knot", "total_s", "checks/kn", "fc",
+      "epsilon", "rss_MB", "parse", "checker", "cut", "normals", "load_cpu",
+      "ms/kn_cpu", "plan_cpu");
   // Bands round x bands along: about 2 x sides x rings triangles each.
   const int grid[][2] = {{12, 14}, {24, 28}, {64, 73}, {180, 207}, {360, 411}};
   for (const auto& g : grid) {
     const planner::TriangleMesh bottle =
         tools::scenes::MakeBottle(0.11, 0.22, g[0], g[1]);
     if (bottle.num_triangles() > max_triangles) break;
-    const std::string stem = "bottle_u_" + std::to_string(bottle.num_triangles());
+    const std::string stem =
+        "bottle_u_" + std::to_string(bottle.num_triangles());
     const std::filesystem::path obj = out / (stem + ".obj");
     std::ofstream(obj) << tools::scenes::MeshObjText(bottle, "bottle");
     // teapot_u with its target replaced by the bottle, upright at the origin.
@@ -81,30 +98,41 @@ int main(int argc, char** argv) {
         yaml,
         std::regex("mesh: Collada/teapot_instancenodes.DAE\\n\\s*mesh_index: 1"
                    "\\n\\s*scale: 0.1\\n\\s*pose: \\{[^}]*\\}"),
-        "mesh: " + obj.string() + "\n  pose: {position: [0, 0, 0], rpy: [0, 0, 0]}");
+        "mesh: " + obj.string() +
+            "\n  pose: {position: [0, 0, 0], rpy: [0, 0, 0]}");
     const std::filesystem::path scene_path = out / (stem + ".yaml");
     std::ofstream(scene_path) << yaml;
 
     const Clock::time_point t0 = Clock::now();
+    double cpu[5];
+    cpu[0] = ThreadCpuS();
     planner::Scene scene = planner::LoadScene(scene_path.string());
     scene.target.mesh_W.SetAllVisible();
+    cpu[1] = ThreadCpuS();
     {
       const planner::FeasibilityChecker checker(scene);
+      cpu[2] = ThreadCpuS();
       const planner::CrossSectionMesh cut(scene.target.mesh_W);
+      cpu[3] = ThreadCpuS();
       const planner::SurfaceNormals normals(scene.target.mesh_W);
+      cpu[4] = ThreadCpuS();
     }
     const double load_s = Since(t0);
     planner::PlannerOptions options = planner::PlannerOptions::FromScene(scene);
     options.strategy = planner::VertexStrategy::kNearest;
+    const double plan_cpu0 = ThreadCpuS();
     const planner::PlanResult r = planner::PlanGrasp({scene}, options);
-    std::printf("%10d %8.3f %8d %9.3f %9.3f %10.1f %7s %9.4f %8.1f\n",
-                bottle.num_triangles(), load_s, r.metrics.knots,
-                r.metrics.planning_time_per_knot_ms,
-                r.metrics.total_planning_time_s,
-                r.metrics.avg_collision_checks_per_knot,
-                r.status == planner::PlanResult::Status::kForceClosure ? "yes"
-                                                                       : "no",
-                r.metrics.epsilon, PeakRssMb());
+    const double plan_cpu = ThreadCpuS() - plan_cpu0;
+    std::printf(
+        "%10d %8.3f %8d %9.3f %9.3f %10.1f %7s %9.4f %8.1f %7.3f %7.3f %7.3f "
+        "%7.3f %8.3f %9.3f %9.3f\n",
+        bottle.num_triangles(), load_s, r.metrics.knots,
+        r.metrics.planning_time_per_knot_ms, r.metrics.total_planning_time_s,
+        r.metrics.avg_collision_checks_per_knot,
+        r.status == planner::PlanResult::Status::kForceClosure ? "yes" : "no",
+        r.metrics.epsilon, PeakRssMb(), cpu[1] - cpu[0], cpu[2] - cpu[1],
+        cpu[3] - cpu[2], cpu[4] - cpu[3], cpu[4] - cpu[0],
+        r.metrics.knots > 0 ? 1e3 * plan_cpu / r.metrics.knots : 0.0, plan_cpu);
     std::fflush(stdout);
   }
   return 0;
