@@ -72,6 +72,7 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
     }
   }
   // Leaf ranks: the order a left-first depth-first traversal meets them.
+  rank_of_triangle_.assign(triangles_.size(), -1);
   std::vector<int> pending = {0};
   int rank = 0;
   while (!pending.empty()) {
@@ -79,6 +80,7 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
     pending.pop_back();
     if (node.child < 0) {
       node.rank = rank++;
+      rank_of_triangle_[-node.child - 1] = node.rank;
     } else {
       pending.push_back(node.child + 1);
       pending.push_back(node.child);
@@ -218,6 +220,10 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
   // A non-leaf piece this traversal split into two leaves (its slot in
   // record_of_piece, which only leaves use otherwise).
   constexpr int kSplitIntoLeaves = -3;
+  // The nearest triangle of the last leaf piece settled: pieces are settled
+  // in order along the arc, so it is near the next one's and bounds its
+  // search from the start.
+  int hint = -1;
   auto is_leaf = [&](const ArcCover::Piece& p) {
     return p.sagitta <= leaf_sagitta && p.length() <= leaf_length;
   };
@@ -261,8 +267,10 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
       }
       if (record_of_piece[pi] != -1) continue;
       NearRecord near;
-      if (NearestTriangle(piece.p0_W, piece.p1_W, r_out, scratch, &near)) {
+      if (NearestTriangle(piece.p0_W, piece.p1_W, r_out, hint, scratch,
+                          &near)) {
         near.piece = pi;
+        hint = near.triangle;
         record_of_piece[pi] = static_cast<int>(records->size());
         records->push_back(near);
       } else {
@@ -327,7 +335,7 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
 
 bool MeshBvh::NearestTriangle(const Eigen::Vector3d& p0_W,
                               const Eigen::Vector3d& p1_W, double reach,
-                              MeshBvhScratch* scratch,
+                              int hint, MeshBvhScratch* scratch,
                               NearRecord* nearest) const {
   // Lower bound of every triangle below node `ni`: the exact chord–OBB
   // distance (after the cheaper separating-axis test, both conservative).
@@ -355,6 +363,20 @@ bool MeshBvh::NearestTriangle(const Eigen::Vector3d& p0_W,
   constexpr double kTieMargin = 1e-12;
   double limit = reach * (1.0 + 1e-9);
   bool found = false;
+  auto consider = [&](int tri, int rank) {
+    Eigen::Vector3d p, q;
+    const double d = TriangleDistance(tri, p0_W, p1_W, limit, &p, &q);
+    if (d >= reach) return;
+    if (!found || d < nearest->distance ||
+        (d == nearest->distance && rank < nearest->rank)) {
+      *nearest = {-1, tri, d, p, q, rank};
+      found = true;
+      limit = std::min(limit, d * (1.0 + 1e-9) + kTieMargin);
+    }
+  };
+  // A candidate known beforehand only tightens the bound: the search below
+  // still meets every triangle as near, and ties still go by rank.
+  if (hint >= 0) consider(hint, rank_of_triangle_[hint]);
   const double root = bound(0, limit);
   if (root <= limit) heap.emplace_back(root, 0);
   while (!heap.empty()) {
@@ -374,15 +396,7 @@ bool MeshBvh::NearestTriangle(const Eigen::Vector3d& p0_W,
       continue;
     }
     const int tri = -node.child - 1;
-    Eigen::Vector3d p, q;
-    const double d = TriangleDistance(tri, p0_W, p1_W, limit, &p, &q);
-    if (d >= reach) continue;
-    if (!found || d < nearest->distance ||
-        (d == nearest->distance && node.rank < nearest->rank)) {
-      *nearest = {-1, tri, d, p, q, node.rank};
-      found = true;
-      limit = std::min(limit, d * (1.0 + 1e-9) + kTieMargin);
-    }
+    if (tri != hint) consider(tri, node.rank);
   }
   return found;
 }

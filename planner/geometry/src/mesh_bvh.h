@@ -128,8 +128,10 @@ class MeshBvh {
   // The triangle nearest to the chord [p0, p1] among those closer than
   // `reach` (ties to the lowest rank), found best-first from the root with
   // the exact chord–OBB distance as the bound; false when none is closer.
+  // Triangle `hint` (≥ 0), measured first, gives the search a bound from
+  // the start (any hint gives the same answer).
   bool NearestTriangle(const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W,
-                       double reach, MeshBvhScratch* scratch,
+                       double reach, int hint, MeshBvhScratch* scratch,
                        NearRecord* nearest) const;
   // The same test with the chord [a, b] given in the box frame of a box of
   // half extents e.
@@ -145,6 +147,7 @@ class MeshBvh {
   mutable std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
   std::vector<Node> nodes_;
   std::vector<Triangle> triangles_;
+  std::vector<int> rank_of_triangle_;  // The rank of its leaf.
   Eigen::AlignedBox3d bounds_W_;
 };
 
