@@ -2,6 +2,7 @@
 
 #include <fcl/math/bv/OBB.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,48 +13,118 @@
 
 namespace tendril::planner {
 
-MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
+namespace {
+
+// Triangles' vertex moments, for the OBB fit of a set of them.
+struct Moments {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();    // Σ v.
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();  // Σ v vᵀ.
+  double count = 0.0;
+};
+
+// Orthonormal OBB axes (columns) of the vertices with these moments: the
+// eigenvectors of their covariance, largest variance first; any orthonormal
+// frame is valid (the extents are measured in it), so degenerate sets get
+// the identity.
+Eigen::Matrix3d FitAxes(const Moments& m) {
+  const Eigen::Vector3d mean = m.sum / m.count;
+  const Eigen::Matrix3d cov = m.outer / m.count - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (eig.info() == Eigen::Success && eig.eigenvectors().allFinite()) {
+    // Eigen sorts eigenvalues in increasing order.
+    Eigen::Vector3d x = eig.eigenvectors().col(2);
+    Eigen::Vector3d y = eig.eigenvectors().col(1);
+    if (x.norm() > 0.5) {
+      x.normalize();
+      y -= y.dot(x) * x;
+      if (y.norm() > 0.5) {
+        y.normalize();
+        R.col(0) = x;
+        R.col(1) = y;
+        R.col(2) = x.cross(y);
+      }
+    }
+  }
+  return R;
+}
+
+}  // namespace
+
+MeshBvh::MeshBvh(const TriangleMesh& mesh_W, Hierarchy hierarchy) {
   if (mesh_W.triangles.empty()) {
     throw std::invalid_argument("MeshBvh: the mesh has no triangles");
   }
   const int nv = mesh_W.num_vertices();
-  std::vector<fcl::Vector3d> vertices(mesh_W.vertices.begin(),
-                                      mesh_W.vertices.end());
-  std::vector<fcl::Triangle> triangles;
-  triangles.reserve(mesh_W.triangles.size());
-  for (const Eigen::Vector3i& t : mesh_W.triangles) {
+  const int nt = mesh_W.num_triangles();
+  triangles_.resize(nt);
+  for (int i = 0; i < nt; ++i) {
+    const Eigen::Vector3i& t = mesh_W.triangles[i];
     for (int k = 0; k < 3; ++k) {
       if (t[k] < 0 || t[k] >= nv) {
         throw std::invalid_argument("MeshBvh: triangle vertex index " +
                                     std::to_string(t[k]) + " out of range");
       }
     }
-    triangles.emplace_back(t[0], t[1], t[2]);
-  }
-  fcl::BVHModel<fcl::OBBd> model;
-  if (model.beginModel(static_cast<int>(triangles.size()), nv) != fcl::BVH_OK ||
-      model.addSubModel(vertices, triangles) != fcl::BVH_OK ||
-      model.endModel() != fcl::BVH_OK) {
-    throw std::invalid_argument("MeshBvh: FCL could not build the hierarchy");
-  }
-  vertices.clear();
-  vertices.shrink_to_fit();
-  triangles.clear();
-  triangles.shrink_to_fit();
-
-  // Leaves name the triangle by its index in tri_indices, which FCL keeps in
-  // input order.
-  triangles_.resize(model.num_tris);
-  for (int i = 0; i < model.num_tris; ++i) {
-    const fcl::Triangle& t = model.tri_indices[i];
     Triangle& tri = triangles_[i];
-    tri.a = model.vertices[t[0]];
-    tri.b = model.vertices[t[1]];
-    tri.c = model.vertices[t[2]];
+    tri.a = mesh_W.vertices[t[0]];
+    tri.b = mesh_W.vertices[t[1]];
+    tri.c = mesh_W.vertices[t[2]];
     const Eigen::Vector3d n = (tri.b - tri.a).cross(tri.c - tri.a);
     const double len = n.norm();
     tri.n = len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
   }
+  order_.clear();
+  if (hierarchy == Hierarchy::kFclObb) {
+    BuildFclTree(mesh_W);
+  } else {
+    BuildMedianTree();
+  }
+  // Leaves renumbered in left-first depth-first order, their triangles
+  // listed in that order in order_: a triangle's rank is its place there.
+  std::vector<int> leaf_triangles;  // As the build left them.
+  leaf_triangles.swap(order_);
+  order_.reserve(triangles_.size());
+  rank_of_triangle_.assign(triangles_.size(), -1);
+  std::vector<int> pending = {0};
+  while (!pending.empty()) {
+    Node& node = nodes_[pending.back()];
+    pending.pop_back();
+    if (node.child < 0) {
+      const int begin = -node.child - 1;
+      node.child = -static_cast<int>(order_.size()) - 1;
+      for (int k = begin; k < begin + node.count; ++k) {
+        rank_of_triangle_[leaf_triangles[k]] = static_cast<int>(order_.size());
+        order_.push_back(leaf_triangles[k]);
+      }
+    } else {
+      pending.push_back(node.child + 1);
+      pending.push_back(node.child);
+    }
+  }
+  bounds_W_.setEmpty();
+  for (const Eigen::Vector3d& v : mesh_W.vertices) bounds_W_.extend(v);
+}
+
+void MeshBvh::BuildFclTree(const TriangleMesh& mesh_W) {
+  std::vector<fcl::Vector3d> vertices(mesh_W.vertices.begin(),
+                                      mesh_W.vertices.end());
+  std::vector<fcl::Triangle> triangles;
+  triangles.reserve(mesh_W.triangles.size());
+  for (const Eigen::Vector3i& t : mesh_W.triangles) {
+    triangles.emplace_back(t[0], t[1], t[2]);
+  }
+  fcl::BVHModel<fcl::OBBd> model;
+  if (model.beginModel(static_cast<int>(triangles.size()),
+                       mesh_W.num_vertices()) != fcl::BVH_OK ||
+      model.addSubModel(vertices, triangles) != fcl::BVH_OK ||
+      model.endModel() != fcl::BVH_OK) {
+    throw std::invalid_argument("MeshBvh: FCL could not build the hierarchy");
+  }
+  // Leaves name the triangle by its index in tri_indices, which FCL keeps in
+  // input order.
+  order_.clear();
   nodes_.resize(model.getNumBVs());
   for (int i = 0; i < model.getNumBVs(); ++i) {
     const fcl::BVNode<fcl::OBBd>& bv = model.getBV(i);
@@ -63,7 +134,9 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
     node.half_extents = bv.bv.extent;
     node.radius = node.half_extents.norm();
     if (bv.isLeaf()) {
-      node.child = -(bv.primitiveId() + 1);
+      node.child = -static_cast<int>(order_.size()) - 1;
+      node.count = 1;
+      order_.push_back(bv.primitiveId());
     } else {
       node.child = bv.leftChild();
       if (bv.rightChild() != node.child + 1) {
@@ -71,23 +144,104 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W) {
       }
     }
   }
-  // Leaf ranks: the order a left-first depth-first traversal meets them.
-  rank_of_triangle_.assign(triangles_.size(), -1);
-  std::vector<int> pending = {0};
-  int rank = 0;
-  while (!pending.empty()) {
-    Node& node = nodes_[pending.back()];
-    pending.pop_back();
-    if (node.child < 0) {
-      node.rank = rank++;
-      rank_of_triangle_[-node.child - 1] = node.rank;
-    } else {
-      pending.push_back(node.child + 1);
-      pending.push_back(node.child);
-    }
+}
+
+void MeshBvh::BuildMedianTree() {
+  const int nt = num_triangles();
+  // Per triangle, in one contiguous record that the split moves (so that
+  // every pass over a node's triangles reads memory in order): its corners,
+  // its centroid's key on the current split axis.
+  struct Item {
+    Eigen::Vector3d v[3];
+    double key;
+    int triangle;
+  };
+  std::vector<Item> items(nt);
+  for (int i = 0; i < nt; ++i) {
+    const Triangle& t = triangles_[i];
+    items[i].v[0] = t.a;
+    items[i].v[1] = t.b;
+    items[i].v[2] = t.c;
+    items[i].triangle = i;
   }
-  bounds_W_.setEmpty();
-  for (const Eigen::Vector3d& v : mesh_W.vertices) bounds_W_.extend(v);
+  nodes_.clear();
+  nodes_.reserve(2 * static_cast<std::size_t>(nt / kLeafTriangles + 1));
+  nodes_.emplace_back();
+  // (node, begin, end): the node holds items[begin, end).
+  struct Range {
+    int node, begin, end;
+  };
+  std::vector<Range> pending = {{0, 0, nt}};
+  while (!pending.empty()) {
+    const Range r = pending.back();
+    pending.pop_back();
+    double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0,
+           szz = 0;
+    for (int i = r.begin; i < r.end; ++i) {
+      for (const Eigen::Vector3d& v : items[i].v) {
+        sx += v.x();
+        sy += v.y();
+        sz += v.z();
+        sxx += v.x() * v.x();
+        sxy += v.x() * v.y();
+        sxz += v.x() * v.z();
+        syy += v.y() * v.y();
+        syz += v.y() * v.z();
+        szz += v.z() * v.z();
+      }
+    }
+    Moments m;
+    m.sum << sx, sy, sz;
+    m.outer << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
+    m.count = 3.0 * (r.end - r.begin);
+    const Eigen::Matrix3d R = FitAxes(m);
+    // Extents: every vertex projected on the axes.
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY);
+    Eigen::Vector3d hi = Eigen::Vector3d::Constant(-INFINITY);
+    double scale = 0.0;
+    const Eigen::Matrix3d R_BW = R.transpose();
+    for (int i = r.begin; i < r.end; ++i) {
+      for (const Eigen::Vector3d& v : items[i].v) {
+        const Eigen::Vector3d p = R_BW * v;
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+        scale = std::max(scale, v.cwiseAbs().maxCoeff());
+      }
+    }
+    Node& node = nodes_[r.node];
+    node.R_WB = R;
+    node.center_W = R * (0.5 * (lo + hi));
+    // Widened far above the rounding of the projections and of the centre's
+    // round trip, so that the box surely holds every vertex.
+    node.half_extents = (0.5 * (hi - lo)).array() + 1e-12 * (1.0 + scale);
+    node.radius = node.half_extents.norm();
+    if (r.end - r.begin <= kLeafTriangles) {
+      node.child = -static_cast<int>(order_.size()) - 1;
+      node.count = r.end - r.begin;
+      for (int i = r.begin; i < r.end; ++i) {
+        order_.push_back(items[i].triangle);
+      }
+      continue;
+    }
+    // Split at the median of the centroids along the axis of largest
+    // variance (balanced: depth about log2(T / leaf size), O(T log T)).
+    const Eigen::Vector3d axis = R.col(0);
+    for (int i = r.begin; i < r.end; ++i) {
+      items[i].key = axis.dot(items[i].v[0] + items[i].v[1] + items[i].v[2]);
+    }
+    const int mid = r.begin + (r.end - r.begin) / 2;
+    std::nth_element(items.begin() + r.begin, items.begin() + mid,
+                     items.begin() + r.end, [](const Item& x, const Item& y) {
+                       return x.key != y.key ? x.key < y.key
+                                             : x.triangle < y.triangle;
+                     });
+    const int child = static_cast<int>(nodes_.size());
+    node.child = child;  // `node` is not used after the next line.
+    nodes_.emplace_back();
+    nodes_.emplace_back();
+    pending.push_back({child + 1, mid, r.end});
+    pending.push_back({child, r.begin, mid});
+  }
 }
 
 const std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>& MeshBvh::model() const {
@@ -186,16 +340,21 @@ PieceHit MeshBvh::FindWithin(ArcCover* cover, const std::vector<int>& tops,
     const Node& node = nodes_[ni];
     if (!CapsuleMayOverlap(node, piece.p0_W, piece.p1_W, r_out)) continue;
     if (node.child < 0) {
-      Eigen::Vector3d p;
-      const double d = TriangleDistance(-node.child - 1, piece.p0_W, piece.p1_W,
-                                        r_out, &p, nullptr);
-      if (d >= r_out) continue;
-      if (d < radius - h || h <= leaf_sagitta) {
-        return {pi, piece.ChordFraction(p)};
+      const int begin = -node.child - 1;
+      for (int k = begin; k < begin + node.count; ++k) {
+        Eigen::Vector3d p;
+        const double d = TriangleDistance(order_[k], piece.p0_W, piece.p1_W,
+                                          r_out, &p, nullptr);
+        if (d >= r_out) continue;
+        if (d < radius - h || h <= leaf_sagitta) {
+          return {pi, piece.ChordFraction(p)};
+        }
+        // Undecided: the halves test the whole leaf again.
+        const int c = cover->Split(pi);  // Invalidates `piece`.
+        stack.emplace_back(c + 1, ni);
+        stack.emplace_back(c, ni);
+        break;
       }
-      const int c = cover->Split(pi);  // Invalidates `piece`.
-      stack.emplace_back(c + 1, ni);
-      stack.emplace_back(c, ni);
     } else if (piece.bounding_radius > node.radius && piece.length() > 1e-6) {
       const int c = cover->Split(pi);
       stack.emplace_back(c + 1, ni);
@@ -299,29 +458,31 @@ void MeshBvh::CollectNear(ArcCover* cover, const std::vector<int>& tops,
       }
     }
     if (node.child < 0) {
-      const int tri = -node.child - 1;
-      Eigen::Vector3d p, q;
-      const double d =
-          TriangleDistance(tri, piece.p0_W, piece.p1_W, reach, &p, &q);
-      if (d >= r_out) continue;
-      if (!leaf) {
-        split(pi, ni);
-        continue;
-      }
-      if (static_cast<int>(record_of_piece.size()) <= pi) {
-        record_of_piece.resize(cover->num_pieces(), -1);
-      }
-      int& slot = record_of_piece[pi];
-      if (slot < 0) {
-        slot = static_cast<int>(records->size());
-        records->push_back({pi, tri, d, p, q, node.rank});
-      } else {
-        NearRecord& best = (*records)[slot];
-        // Ties go to the earlier leaf in depth-first order, whatever order
-        // the traversal met them in.
-        if (d < best.distance ||
-            (d == best.distance && node.rank < best.rank)) {
-          best = {pi, tri, d, p, q, node.rank};
+      const int begin = -node.child - 1;
+      for (int k = begin; k < begin + node.count; ++k) {
+        const int tri = order_[k];
+        Eigen::Vector3d p, q;
+        const double d =
+            TriangleDistance(tri, piece.p0_W, piece.p1_W, reach, &p, &q);
+        if (d >= r_out) continue;
+        if (!leaf) {
+          split(pi, ni);  // The halves test the whole leaf again.
+          break;
+        }
+        if (static_cast<int>(record_of_piece.size()) <= pi) {
+          record_of_piece.resize(cover->num_pieces(), -1);
+        }
+        int& slot = record_of_piece[pi];
+        if (slot < 0) {
+          slot = static_cast<int>(records->size());
+          records->push_back({pi, tri, d, p, q, k});
+        } else {
+          NearRecord& best = (*records)[slot];
+          // Ties go to the lower rank, whatever order the traversal met
+          // them in.
+          if (d < best.distance || (d == best.distance && k < best.rank)) {
+            best = {pi, tri, d, p, q, k};
+          }
         }
       }
     } else if (!leaf && piece.bounding_radius > node.radius) {
@@ -395,8 +556,10 @@ bool MeshBvh::NearestTriangle(const Eigen::Vector3d& p0_W,
       }
       continue;
     }
-    const int tri = -node.child - 1;
-    if (tri != hint) consider(tri, node.rank);
+    const int begin = -node.child - 1;
+    for (int k = begin; k < begin + node.count; ++k) {
+      if (order_[k] != hint) consider(order_[k], k);
+    }
   }
   return found;
 }

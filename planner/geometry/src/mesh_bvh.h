@@ -39,11 +39,23 @@ struct MeshBvhScratch {
 /// d ≥ r + h is a miss, d < r − h a hit, anything between splits the piece.
 class MeshBvh {
  public:
+  /// How the hierarchy is built.
+  enum class Hierarchy {
+    /// Median split along the axis of largest variance, each node an OBB
+    /// fitted to the covariance of its vertices (extents from every vertex),
+    /// one triangle per leaf: O(T log T).
+    kMedianObb,
+    /// FCL's own OBB tree (the one its OBBRSS model builds): several times
+    /// slower to build; kept as the reference the default is tested against.
+    kFclObb,
+  };
+
   /// Builds the hierarchy of `mesh_W`.
   ///
   /// Throws std::invalid_argument when the mesh has no triangles or a
   /// triangle indexes a missing vertex.
-  explicit MeshBvh(const TriangleMesh& mesh_W);
+  explicit MeshBvh(const TriangleMesh& mesh_W,
+                   Hierarchy hierarchy = Hierarchy::kMedianObb);
 
   /// FCL's OBBRSS model of the mesh's triangles (for fcl::collide /
   /// fcl::distance callers such as the benchmarks' baselines), built on the
@@ -71,8 +83,9 @@ class MeshBvh {
     double distance = 0.0;  ///< Chord-to-triangle distance.
     Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< On the chord.
     Eigen::Vector3d q_W = Eigen::Vector3d::Zero();  ///< On the triangle.
-    /// The triangle's leaf in left-first depth-first order of the hierarchy:
-    /// of equally near triangles the first in that order is kept.
+    /// The triangle's place in the hierarchy's left-first depth-first order
+    /// (leaf by leaf): of equally near triangles the first in that order is
+    /// kept.
     int rank = -1;
   };
 
@@ -114,14 +127,20 @@ class MeshBvh {
     Eigen::Vector3d center_W;  // OBB centre.
     Eigen::Vector3d half_extents;
     double radius = 0.0;  // |half_extents|.
-    int child = 0;        // ≥ 0: first child; < 0: −(triangle + 1).
-    int rank = -1;        // A leaf's place in left-first depth-first order.
+    // ≥ 0: first child (the second is child + 1); < 0: a leaf holding the
+    // `count` triangles order_[−child − 1, ...).
+    int child = 0;
+    int count = 0;
   };
+  // Triangles per leaf of the median tree.
+  static constexpr int kLeafTriangles = 4;
   struct Triangle {
     Eigen::Vector3d a, b, c;
     Eigen::Vector3d n;  // Unit normal, zero when degenerate.
   };
 
+  void BuildFclTree(const TriangleMesh& mesh_W);
+  void BuildMedianTree();
   // Whether the capsule [p0, p1] ⊕ radius may overlap the node's OBB.
   static bool CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
                                 const Eigen::Vector3d& p1_W, double radius);
@@ -147,7 +166,10 @@ class MeshBvh {
   mutable std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
   std::vector<Node> nodes_;
   std::vector<Triangle> triangles_;
-  std::vector<int> rank_of_triangle_;  // The rank of its leaf.
+  // Triangle ids, leaf by leaf in left-first depth-first order: a
+  // triangle's place here is its rank (ties go to the lower one).
+  std::vector<int> order_;
+  std::vector<int> rank_of_triangle_;
   Eigen::AlignedBox3d bounds_W_;
 };
 
