@@ -24,14 +24,13 @@ struct MeshBvhScratch {
   std::vector<std::pair<double, int>> heap;
 };
 
-/// A triangle mesh in W with FCL's OBBRSS hierarchy, queried against the
-/// chord capsules of an ArcCover without going through fcl::collide.
+/// A triangle mesh in W with an OBB hierarchy, queried against the chord
+/// capsules of an ArcCover without going through fcl::collide.
 ///
-/// The hierarchy is FCL's own (an fcl::BVHModel<OBB>, built once: the same
-/// tree and OBBs as FCL's OBBRSS model, without fitting the RSS volumes
-/// nothing here reads); its OBBs and the triangles are copied into compact
-/// arrays so that the traversal touches little memory, and FCL's model is
-/// not kept. A (piece, node) pair is pruned when the capsule of
+/// The hierarchy is built here in O(T log T) (see Hierarchy::kMedianObb;
+/// FCL's OBB tree, several times slower to build, stays available as the
+/// reference), into compact arrays so that the traversal touches little
+/// memory. A (piece, node) pair is pruned when the capsule of
 /// radius r + h around the piece's chord misses the node's OBB (a separating
 /// axis test on the OBB's 3 axes and the 3 axes chord × OBB axis: exact for
 /// "disjoint", conservative otherwise); at a triangle the exact

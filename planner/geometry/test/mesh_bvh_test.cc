@@ -44,6 +44,41 @@ TriangleMesh MakeRevolved(int sides, int rings) {
   return mesh;
 }
 
+// An arc near the surfaces of MakeRevolved: a start point just outside
+// their radius range, a tangent mostly around or along the axis, a curl of
+// up to 25 /m, and a section radius.
+struct RandomArc {
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  double curvature = 0.0;
+  double length = 0.0;
+  double radius = 0.0;
+};
+
+RandomArc MakeRandomArc(std::mt19937_64* rng_ptr) {
+  std::mt19937_64& rng = *rng_ptr;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);  // Test data only.
+  RandomArc arc;
+  const double angle = M_PI * u(rng);
+  const double height = 0.1 + 0.12 * u(rng);
+  const double out = 0.07 + 0.03 * u(rng);
+  const Eigen::Vector3d p(out * std::cos(angle), out * std::sin(angle), height);
+  Eigen::Vector3d z = Eigen::Vector3d(-std::sin(angle), std::cos(angle), 0.0) +
+                      0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+  z.normalize();
+  // x (the curl direction) points roughly toward the axis.
+  Eigen::Vector3d x = -p;
+  x.z() = 0.0;
+  x = (x - x.dot(z) * z).normalized();
+  arc.X_WS.linear().col(0) = x;
+  arc.X_WS.linear().col(1) = z.cross(x);
+  arc.X_WS.linear().col(2) = z;
+  arc.X_WS.translation() = p;
+  arc.curvature = 12.5 * (1.0 + u(rng));
+  arc.length = 0.15 + 0.1 * u(rng);
+  arc.radius = 0.01 + 0.008 * u(rng);
+  return arc;
+}
+
 // Records keyed by their piece's arc-length interval (piece ids depend on
 // the order pieces were split in).
 std::vector<
@@ -71,7 +106,6 @@ Keyed(const ArcCover& cover, const std::vector<MeshBvh::NearRecord>& records) {
 // flat end fans and along shared edges, exactly as near).
 TEST(MeshBvhTest, BoundedContactSearchEqualsTheExhaustiveOne) {
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);  // Test data only.
   int records = 0, arcs_with_records = 0;
   for (const auto& [sides, rings] : {std::pair{160, 120}, std::pair{12, 8}}) {
     const MeshBvh bvh(MakeRevolved(sides, rings));
@@ -79,30 +113,11 @@ TEST(MeshBvhTest, BoundedContactSearchEqualsTheExhaustiveOne) {
     for (int trial = 0; trial < 150; ++trial) {
       SCOPED_TRACE("mesh " + std::to_string(sides) + "x" +
                    std::to_string(rings) + ", trial " + std::to_string(trial));
-      // A start point just outside the surface's radius range, a tangent
-      // mostly around or along it, a curl of up to 25 /m.
-      const double angle = M_PI * u(rng);
-      const double height = 0.1 + 0.12 * u(rng);
-      const double out = 0.07 + 0.03 * u(rng);
-      Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
-      const Eigen::Vector3d p(out * std::cos(angle), out * std::sin(angle),
-                              height);
-      Eigen::Vector3d z =
-          Eigen::Vector3d(-std::sin(angle), std::cos(angle), 0.0) +
-          0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
-      z.normalize();
-      // x (the curl direction) points roughly toward the axis.
-      Eigen::Vector3d x = -p;
-      x.z() = 0.0;
-      x = (x - x.dot(z) * z).normalized();
-      X_WS.linear().col(0) = x;
-      X_WS.linear().col(1) = z.cross(x);
-      X_WS.linear().col(2) = z;
-      X_WS.translation() = p;
-      const double curvature = 12.5 * (1.0 + u(rng));
-      const double length = 0.15 + 0.1 * u(rng);
-      const double radius = 0.01 + 0.008 * u(rng);
-
+      const RandomArc arc = MakeRandomArc(&rng);
+      const Eigen::Isometry3d& X_WS = arc.X_WS;
+      const double curvature = arc.curvature;
+      const double length = arc.length;
+      const double radius = arc.radius;
       ArcCover bounded, exhaustive;
       bounded.Reset(X_WS, curvature, length, 0.3 * length);
       exhaustive.Reset(X_WS, curvature, length, 0.3 * length);
@@ -129,6 +144,74 @@ TEST(MeshBvhTest, BoundedContactSearchEqualsTheExhaustiveOne) {
   // The arcs do come near the surfaces, over many leaf pieces.
   EXPECT_GT(arcs_with_records, 100);
   EXPECT_GT(records, 2000);
+}
+
+// The median tree (the default) answers as FCL's OBB tree: the same
+// verdict of FindWithin, and the same contact records, piece for piece and
+// distance for distance (the triangle too, unless another one is exactly as
+// near, since each tree breaks ties by its own order). Random arcs around a
+// fine and a coarse surface of revolution, and around a soup of random
+// triangles.
+TEST(MeshBvhTest, MedianTreeAnswersAsFclTree) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);  // Test data only.
+  TriangleMesh soup;
+  for (int t = 0; t < 3000; ++t) {
+    const Eigen::Vector3d c(0.08 * u(rng), 0.08 * u(rng), 0.1 + 0.1 * u(rng));
+    for (int k = 0; k < 3; ++k) {
+      soup.vertices.push_back(c +
+                              0.01 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    }
+    soup.triangles.emplace_back(3 * t, 3 * t + 1, 3 * t + 2);
+  }
+  soup.SetAllVisible();
+  int hits = 0, misses = 0, records = 0, ties = 0;
+  for (const TriangleMesh& mesh :
+       {MakeRevolved(160, 120), MakeRevolved(12, 8), soup}) {
+    const MeshBvh median(mesh);
+    const MeshBvh fcl(mesh, MeshBvh::Hierarchy::kFclObb);
+    MeshBvhScratch scratch;
+    for (int trial = 0; trial < 100; ++trial) {
+      SCOPED_TRACE("mesh of " + std::to_string(mesh.num_triangles()) +
+                   " triangles, trial " + std::to_string(trial));
+      const RandomArc arc = MakeRandomArc(&rng);
+      ArcCover a, b;
+      a.Reset(arc.X_WS, arc.curvature, arc.length, 0.3 * arc.length);
+      b.Reset(arc.X_WS, arc.curvature, arc.length, 0.3 * arc.length);
+      for (const double r : {0.5 * arc.radius, arc.radius}) {
+        const bool found_a =
+            median.FindWithin(&a, a.all_tops(), r, 5e-5, &scratch).found();
+        const bool found_b =
+            fcl.FindWithin(&b, b.all_tops(), r, 5e-5, &scratch).found();
+        EXPECT_EQ(found_a, found_b) << "radius " << r;
+        (found_a ? hits : misses) += 1;
+      }
+      std::vector<MeshBvh::NearRecord> ra, rb;
+      median.CollectNear(&a, a.all_tops(), arc.radius, 5e-5, 0.005, &scratch,
+                         &ra);
+      fcl.CollectNear(&b, b.all_tops(), arc.radius, 5e-5, 0.005, &scratch, &rb);
+      const auto ka = Keyed(a, ra);
+      const auto kb = Keyed(b, rb);
+      ASSERT_EQ(ka.size(), kb.size());
+      for (std::size_t i = 0; i < ka.size(); ++i) {
+        EXPECT_EQ(std::get<0>(ka[i]), std::get<0>(kb[i]));
+        EXPECT_EQ(std::get<1>(ka[i]), std::get<1>(kb[i]));
+        EXPECT_EQ(std::get<3>(ka[i]), std::get<3>(kb[i])) << "record " << i;
+        if (std::get<2>(ka[i]) != std::get<2>(kb[i])) {
+          ++ties;
+        } else {
+          EXPECT_EQ(std::get<4>(ka[i]), std::get<4>(kb[i]));
+          EXPECT_EQ(std::get<5>(ka[i]), std::get<5>(kb[i]));
+        }
+      }
+      records += static_cast<int>(ka.size());
+    }
+  }
+  // Both verdicts occur, over many records; ties are the exception.
+  EXPECT_GT(hits, 50);
+  EXPECT_GT(misses, 50);
+  EXPECT_GT(records, 2000);
+  EXPECT_LT(ties, records / 10);
 }
 
 }  // namespace

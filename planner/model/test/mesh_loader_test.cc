@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <string>
 
 namespace tendril::planner {
@@ -208,6 +209,91 @@ TEST(MeshLoaderTest, TeapotMeshIndexIsOneMeshInFileCoordinates) {
   // Both instances carry the first node's offset; the second 117 inches more.
   EXPECT_NEAR(box2.max().x(), (74.6225 - 3.80132) * in, 1e-5);
   EXPECT_NEAR(box2.min().x(), (-65.3032 - 3.80132 - 120.801) * in, 1e-5);
+}
+
+// The loader's own reader of plain OBJ files gives exactly Assimp's mesh:
+// the same vertices bit for bit, the same triangles, in the same order,
+// scaled and posed. Numbers written every way OBJ files write them (the
+// shortest round trip, fixed, scientific, signs, integers), with
+// normals, texture coordinates, i/t/n faces, CRLF ends, repeated corners
+// and a degenerate triangle for the welder; then files the reader must
+// hand to Assimp (a quad, a number without a leading digit, groups and
+// materials, a negative index), which load as before.
+TEST(MeshLoaderTest, PlainObjReaderGivesAssimpsMesh) {
+  const TempDir dir;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);  // Test data only.
+  std::string text = "# random soup\r\nmtllib none.mtl\no soup\n";
+  const int nv = 400;
+  for (int i = 0; i < nv; ++i) {
+    char line[200];
+    const double x = u(rng), y = 1e-3 * u(rng), z = 50.0 * u(rng);
+    switch (i % 4) {
+      case 0:
+        std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", x, y, z);
+        break;
+      case 1:
+        std::snprintf(line, sizeof line, "v  %.6f\t%.3e %+.9g\r\n", x, y, z);
+        break;
+      case 2:
+        std::snprintf(line, sizeof line, "v %.4E %.12g %.2f\n", x, y, z);
+        break;
+      default:
+        std::snprintf(line, sizeof line, "v %d %.8g %.8g\n",
+                      static_cast<int>(10 * x), 1e-6 * y, z);
+    }
+    text += line;
+  }
+  text += "vn 0 0 1\nvt 0.5 0.5\ns off\n";
+  std::uniform_int_distribution<int> pick(1, nv);
+  for (int t = 0; t < 600; ++t) {
+    const int a = pick(rng), b = pick(rng), c = t % 50 == 0 ? a : pick(rng);
+    if (t % 3 == 0) {
+      text += "f " + std::to_string(a) + "/1/1 " + std::to_string(b) + "/1/1 " +
+              std::to_string(c) + "/1/1\n";
+    } else if (t % 3 == 1) {
+      text += "f " + std::to_string(a) + "//1 " + std::to_string(b) + "//1 " +
+              std::to_string(c) + "//1 \r\n";
+    } else {
+      text += "f " + std::to_string(a) + " " + std::to_string(b) + " " +
+              std::to_string(c) + "\n";
+    }
+  }
+  MeshRequest request;
+  request.scale = Eigen::Vector3d(0.5, 2.0, 0.01);
+  request.X_WO = Eigen::Translation3d(0.1, -0.2, 0.3) *
+                 Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+  auto expect_same = [&](const std::string& name,
+                         const std::string& body) -> int {
+    SCOPED_TRACE(name);
+    request.path = dir.path() + "/" + name;
+    WriteFile(request.path, body);
+    request.fast_obj = true;
+    const TriangleMesh fast = LoadMesh(request);
+    request.fast_obj = false;
+    const TriangleMesh assimp = LoadMesh(request);
+    EXPECT_EQ(fast.vertices.size(), assimp.vertices.size());
+    EXPECT_EQ(fast.triangles.size(), assimp.triangles.size());
+    if (fast.vertices.size() != assimp.vertices.size() ||
+        fast.triangles.size() != assimp.triangles.size()) {
+      return 0;
+    }
+    for (std::size_t i = 0; i < fast.vertices.size(); ++i) {
+      EXPECT_EQ(fast.vertices[i], assimp.vertices[i]) << "vertex " << i;
+    }
+    for (std::size_t i = 0; i < fast.triangles.size(); ++i) {
+      EXPECT_EQ(fast.triangles[i], assimp.triangles[i]) << "triangle " << i;
+    }
+    EXPECT_EQ(fast.visible, assimp.visible);
+    return static_cast<int>(fast.triangles.size());
+  };
+  // Most triangles survive (the repeated-corner ones are dropped).
+  EXPECT_GT(expect_same("plain.obj", text), 550);
+  // Through Assimp.
+  expect_same("quad.obj", text + "f 1 2 3 4\n");
+  expect_same("leading_dot.obj", "v .5 0 0\n" + text);
+  expect_same("groups.obj", text + "g second\nusemtl red\nf 4 5 6\n");
+  expect_same("negative.obj", text + "f -1 -2 -3\n");
 }
 
 TEST(MeshLoaderTest, LinesAndPointsOnlyFilesHaveNoTriangles) {

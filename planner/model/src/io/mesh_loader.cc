@@ -95,11 +95,11 @@ struct ObjNumberError {
 // Reads a plain OBJ file's triangles into `soup`, mapped by X_WF, exactly
 // as Assimp's OBJ importer followed by AppendMesh would (the same number
 // parser, the same corners in the same order). Plain: lines are comments,
-// `v` with 3 coordinates, `vn`, `vt`, `s`, `mtllib`, at most one `o`
-// before the first face, and `f` with 3 positive vertex indices (optionally
-// `i/t`, `i//n`, `i/t/n`) in range. Returns false, with `soup` untouched,
-// for anything else (quads, groups, materials, lines, negative indices...),
-// which then goes through Assimp.
+// `v` with 3 coordinates (each starting with a digit after any sign), `vn`,
+// `vt`, `s`, `mtllib`, at most one `o` before the first face, and `f` with 3
+// positive vertex indices (optionally `i/t`, `i//n`, `i/t/n`) in range. Returns
+// false, with `soup` untouched, for anything else (quads, groups, materials,
+// lines, negative indices...), which then goes through Assimp.
 bool ReadPlainObj(const std::string& file, const Eigen::Matrix4d& X_WF,
                   Soup* soup) {
   std::ifstream in(file, std::ios::binary);
@@ -132,6 +132,10 @@ bool ReadPlainObj(const std::string& file, const Eigen::Matrix4d& X_WF,
         Eigen::Vector3d p;
         for (int k = 0; k < 3; ++k) {
           if (!next()) return false;
+          // A digit first, after any sign: Assimp's OBJ parser does not
+          // read ".5" as a number.
+          const char* digit = (*c == '-' || *c == '+') ? c + 1 : c;
+          if (digit >= eol || *digit < '0' || *digit > '9') return false;
           ai_real x = 0;
           c = Assimp::fast_atoreal_move<ai_real, ObjNumberError>(c, x);
           if (c < eol && !blank(*c)) return false;

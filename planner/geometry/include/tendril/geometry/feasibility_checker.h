@@ -86,8 +86,8 @@ class FeasibilityWorkspace {
 ///  * contact gaps are realised by a real pair of points, so they are never
 ///    below the true gap, and exceed it by at most ε.
 ///
-/// The target and mesh obstacles are FCL BVHModel<OBBRSS> hierarchies
-/// traversed directly (MeshBvh); boxes and cylinders are fcl::Box and
+/// The target and mesh obstacles are OBB hierarchies (MeshBvh, built in
+/// O(T log T)) traversed directly; boxes and cylinders are fcl::Box and
 /// fcl::Cylinder, tested with exact segment–box / segment–cylinder distances
 /// (or fcl::collide, see FeasibilityOptions); any other fcl geometry (e.g. an
 /// fcl::OcTree from perception) goes through fcl::collide with capsules of
