@@ -74,6 +74,13 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W, Hierarchy hierarchy) {
     const Eigen::Vector3d n = (tri.b - tri.a).cross(tri.c - tri.a);
     const double len = n.norm();
     tri.n = len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+    tri.center = (tri.a + tri.b + tri.c) / 3.0;
+    const double rho = std::sqrt(std::max(
+        {(tri.a - tri.center).squaredNorm(), (tri.b - tri.center).squaredNorm(),
+         (tri.c - tri.center).squaredNorm()}));
+    // Widened far above rounding, so that the ball surely holds the corners.
+    tri.ball_radius =
+        rho * (1.0 + 1e-9) + 1e-12 * (1.0 + tri.center.cwiseAbs().maxCoeff());
   }
   order_.clear();
   if (hierarchy == Hierarchy::kFclObb) {
@@ -309,6 +316,14 @@ double MeshBvh::TriangleDistance(int index, const Eigen::Vector3d& p0_W,
                                  Eigen::Vector3d* p_W,
                                  Eigen::Vector3d* q_W) const {
   const Triangle& t = triangles_[index];
+  // The chord far from the triangle's ball.
+  const Eigen::Vector3d d = p1_W - p0_W;
+  const double dd = d.squaredNorm();
+  const double s =
+      dd > 0.0 ? std::clamp((t.center - p0_W).dot(d) / dd, 0.0, 1.0) : 0.0;
+  if ((p0_W + s * d - t.center).norm() - t.ball_radius >= beyond) {
+    return std::numeric_limits<double>::infinity();
+  }
   // Both ends far on one side of the plane: the plane distance bounds it.
   const double da = t.n.dot(p0_W - t.a);
   const double db = t.n.dot(p1_W - t.a);

@@ -136,6 +136,10 @@ class MeshBvh {
   struct Triangle {
     Eigen::Vector3d a, b, c;
     Eigen::Vector3d n;  // Unit normal, zero when degenerate.
+    // A ball holding the triangle (centroid, widened radius): a lower bound
+    // far cheaper than the exact distance.
+    Eigen::Vector3d center;
+    double ball_radius = 0.0;
   };
 
   void BuildFclTree(const TriangleMesh& mesh_W);
