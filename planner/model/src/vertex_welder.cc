@@ -5,7 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <unordered_map>
+#include <utility>
+#include <vector>
 
 namespace tendril::planner {
 namespace {
@@ -25,6 +26,60 @@ struct CellKeyHash {
     }
     return static_cast<std::size_t>(h);
   }
+};
+
+// A set of vertex ids keyed by a CellKey that each id determines
+// (key_of(id)), with open addressing (linear probing) in one flat array of
+// ids: 4 bytes per slot and no allocation per entry, unlike
+// std::unordered_map, whose node per insertion dominated welding large
+// meshes. Sized once for `capacity` entries.
+template <typename KeyOf>
+class IdMap {
+ public:
+  IdMap(int capacity, KeyOf key_of) : key_of_(key_of) {
+    std::size_t size = 16;
+    while (size < 2 * static_cast<std::size_t>(capacity) + 1) size *= 2;
+    slots_.assign(size, -1);
+    mask_ = size - 1;
+  }
+
+  // The first slot to probe: the key's hash, its bits mixed (a 64-bit
+  // finaliser) so that masking keeps well-spread low bits.
+  std::size_t Start(const CellKey& key) const {
+    std::uint64_t h = CellKeyHash()(key);
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53ull;
+    h ^= h >> 33;
+    return static_cast<std::size_t>(h) & mask_;
+  }
+
+  // The slot holding the id with this key, or nullptr.
+  int* Find(const CellKey& key) {
+    for (std::size_t i = Start(key);; i = (i + 1) & mask_) {
+      if (slots_[i] < 0) return nullptr;
+      if (key_of_(slots_[i]) == key) return &slots_[i];
+    }
+  }
+
+  // Inserts `id` (whose key is `key`) unless an id with that key is there;
+  // returns the slot and whether it was inserted. The slot may be given
+  // another id of the same key.
+  std::pair<int*, bool> Emplace(const CellKey& key, int id) {
+    for (std::size_t i = Start(key);; i = (i + 1) & mask_) {
+      if (slots_[i] < 0) {
+        slots_[i] = id;
+        return {&slots_[i], true};
+      }
+      if (key_of_(slots_[i]) == key) return {&slots_[i], false};
+    }
+  }
+
+ private:
+  KeyOf key_of_;
+  std::vector<int> slots_;
+  std::size_t mask_ = 0;
 };
 
 CellKey ExactKey(const Eigen::Vector3d& p) {
@@ -51,19 +106,26 @@ std::vector<int> WeldVertices(const std::vector<Eigen::Vector3d>& p,
   // A position seen before has that vertex's representative: the
   // representatives within reach can only have grown since by ones with
   // larger ids. So repeated corners (unindexed files) cost one look-up.
-  std::unordered_map<CellKey, int, CellKeyHash> first_at;
-  first_at.reserve(n);
-  std::unordered_map<CellKey, int, CellKeyHash> head;
-  if (!exact) head.reserve(n);
+  auto exact_key = [&](int id) { return ExactKey(p[id]); };
+  IdMap<decltype(exact_key)> first_at(n, exact_key);
   std::vector<int> next(exact ? 0 : n, -1);  // Representatives per cell.
   // Cells of size 2·tolerance: a point within tolerance of p lies, along
   // each axis, in p's cell or the one on the side of p's nearer face (both
   // when p sits near the cell's middle, against rounding): at most 8 cells.
   const double cell_size = 2.0 * tolerance;
+  auto cell_of = [&](const Eigen::Vector3d& v) {
+    CellKey key;
+    for (int k = 0; k < 3; ++k) {
+      key.c[k] = static_cast<std::int64_t>(std::floor(v[k] / cell_size));
+    }
+    return key;
+  };
+  auto cell_key = [&](int id) { return cell_of(p[id]); };
+  IdMap<decltype(cell_key)> head(exact ? 0 : n, cell_key);
   for (int i = 0; i < n; ++i) {
-    const auto [seen, inserted] = first_at.emplace(ExactKey(p[i]), i);
+    const auto [seen, inserted] = first_at.Emplace(ExactKey(p[i]), i);
     if (!inserted) {
-      rep[i] = rep[seen->second];
+      rep[i] = rep[*seen];
       continue;
     }
     if (exact) {
@@ -85,10 +147,10 @@ std::vector<int> WeldVertices(const std::vector<Eigen::Vector3d>& p,
     for (int dx = lo[0]; dx <= hi[0]; ++dx) {
       for (int dy = lo[1]; dy <= hi[1]; ++dy) {
         for (int dz = lo[2]; dz <= hi[2]; ++dz) {
-          const auto it =
-              head.find(CellKey{{cell[0] + dx, cell[1] + dy, cell[2] + dz}});
-          if (it == head.end()) continue;
-          for (int j = it->second; j >= 0; j = next[j]) {
+          const int* first =
+              head.Find(CellKey{{cell[0] + dx, cell[1] + dy, cell[2] + dz}});
+          if (first == nullptr) continue;
+          for (int j = *first; j >= 0; j = next[j]) {
             if ((found < 0 || j < found) && (p[j] - p[i]).norm() <= tolerance) {
               found = j;
             }
@@ -100,10 +162,10 @@ std::vector<int> WeldVertices(const std::vector<Eigen::Vector3d>& p,
       rep[i] = found;
     } else {
       rep[i] = i;
-      auto [it, fresh] = head.emplace(CellKey{cell}, i);
+      auto [first, fresh] = head.Emplace(CellKey{cell}, i);
       if (!fresh) {
-        next[i] = it->second;
-        it->second = i;
+        next[i] = *first;
+        *first = i;
       }
     }
   }
