@@ -17,17 +17,20 @@ namespace tendril::planner {
 /// Reusable work space of MeshBvh queries (one per thread).
 struct MeshBvhScratch {
   std::vector<std::pair<int, int>> stack;  ///< (piece, node) pairs to visit.
-  std::vector<int> record_of_piece;        ///< CollectNear: piece → record.
+  /// CollectNear: piece → record (≥ 0), not searched yet (−1), or searched
+  /// with nothing in reach (−2).
+  std::vector<int> record_of_piece;
+  /// NearestTriangle: (lower bound, node) pairs, a min-heap.
+  std::vector<std::pair<double, int>> heap;
 };
 
-/// A triangle mesh in W with FCL's OBBRSS hierarchy, queried against the
-/// chord capsules of an ArcCover without going through fcl::collide.
+/// A triangle mesh in W with an OBB hierarchy, queried against the chord
+/// capsules of an ArcCover without going through fcl::collide.
 ///
-/// The hierarchy is FCL's own (an fcl::BVHModel<OBB>, built once: the same
-/// tree and OBBs as FCL's OBBRSS model, without fitting the RSS volumes
-/// nothing here reads); its OBBs and the triangles are copied into compact
-/// arrays so that the traversal touches little memory, and FCL's model is
-/// not kept. A (piece, node) pair is pruned when the capsule of
+/// The hierarchy is built here in O(T log T) (see Hierarchy::kMedianObb;
+/// FCL's OBB tree, several times slower to build, stays available as the
+/// reference), into compact arrays so that the traversal touches little
+/// memory. A (piece, node) pair is pruned when the capsule of
 /// radius r + h around the piece's chord misses the node's OBB (a separating
 /// axis test on the OBB's 3 axes and the 3 axes chord × OBB axis: exact for
 /// "disjoint", conservative otherwise); at a triangle the exact
@@ -35,11 +38,23 @@ struct MeshBvhScratch {
 /// d ≥ r + h is a miss, d < r − h a hit, anything between splits the piece.
 class MeshBvh {
  public:
+  /// How the hierarchy is built.
+  enum class Hierarchy {
+    /// Median split along the axis of largest variance, each node an OBB
+    /// fitted to the covariance of its vertices (extents from every vertex),
+    /// one triangle per leaf: O(T log T).
+    kMedianObb,
+    /// FCL's own OBB tree (the one its OBBRSS model builds): several times
+    /// slower to build; kept as the reference the default is tested against.
+    kFclObb,
+  };
+
   /// Builds the hierarchy of `mesh_W`.
   ///
   /// Throws std::invalid_argument when the mesh has no triangles or a
   /// triangle indexes a missing vertex.
-  explicit MeshBvh(const TriangleMesh& mesh_W);
+  explicit MeshBvh(const TriangleMesh& mesh_W,
+                   Hierarchy hierarchy = Hierarchy::kMedianObb);
 
   /// FCL's OBBRSS model of the mesh's triangles (for fcl::collide /
   /// fcl::distance callers such as the benchmarks' baselines), built on the
@@ -67,8 +82,9 @@ class MeshBvh {
     double distance = 0.0;  ///< Chord-to-triangle distance.
     Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< On the chord.
     Eigen::Vector3d q_W = Eigen::Vector3d::Zero();  ///< On the triangle.
-    /// The triangle's leaf in left-first depth-first order of the hierarchy:
-    /// of equally near triangles the first in that order is kept.
+    /// The triangle's place in the hierarchy's left-first depth-first order
+    /// (leaf by leaf): of equally near triangles the first in that order is
+    /// kept.
     int rank = -1;
   };
 
@@ -77,10 +93,12 @@ class MeshBvh {
   /// distance − sagitta < radius), with its nearest triangle.
   ///
   /// Complete: a leaf piece with a backbone point closer than radius is
-  /// always listed. Records are appended to `records` in no order. A leaf
-  /// piece visits the hierarchy nearest child first and skips nodes farther
-  /// than its nearest triangle so far (branch and bound), so its cost grows
-  /// with the tree's depth, not with the triangles in reach.
+  /// always listed. Records are appended to `records` in no order. Pieces
+  /// are split down to leaves along the nodes in reach; a leaf piece, once
+  /// reached, finds its nearest triangle in one best-first search from the
+  /// root (nodes in order of their exact distance to the chord, stopping at
+  /// the first farther than the nearest triangle so far), so its cost grows
+  /// with the tree's depth, not with the triangles or nodes in reach.
   /// branch_and_bound = false visits every node in reach, in the
   /// hierarchy's order (the reference the bounded search is tested against;
   /// same records).
@@ -108,17 +126,40 @@ class MeshBvh {
     Eigen::Vector3d center_W;  // OBB centre.
     Eigen::Vector3d half_extents;
     double radius = 0.0;  // |half_extents|.
-    int child = 0;        // ≥ 0: first child; < 0: −(triangle + 1).
-    int rank = -1;        // A leaf's place in left-first depth-first order.
+    // ≥ 0: first child (the second is child + 1); < 0: a leaf holding the
+    // `count` triangles order_[−child − 1, ...).
+    int child = 0;
+    int count = 0;
   };
+  // Triangles per leaf of the median tree.
+  static constexpr int kLeafTriangles = 4;
   struct Triangle {
     Eigen::Vector3d a, b, c;
     Eigen::Vector3d n;  // Unit normal, zero when degenerate.
+    // A ball holding the triangle (centroid, widened radius): a lower bound
+    // far cheaper than the exact distance.
+    Eigen::Vector3d center;
+    double ball_radius = 0.0;
   };
 
+  void BuildFclTree(const TriangleMesh& mesh_W);
+  void BuildMedianTree();
   // Whether the capsule [p0, p1] ⊕ radius may overlap the node's OBB.
   static bool CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
                                 const Eigen::Vector3d& p1_W, double radius);
+  // The triangle nearest to the chord [p0, p1] among those closer than
+  // `reach` (ties to the lowest rank), found best-first from the root with
+  // the exact chord–OBB distance as the bound; false when none is closer.
+  // Triangle `hint` (≥ 0), measured first, gives the search a bound from
+  // the start (any hint gives the same answer).
+  bool NearestTriangle(const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W,
+                       double reach, int hint, MeshBvhScratch* scratch,
+                       NearRecord* nearest) const;
+  // The same test with the chord [a, b] given in the box frame of a box of
+  // half extents e.
+  static bool CapsuleMayOverlapBox(const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b,
+                                   const Eigen::Vector3d& e, double radius);
   // Exact chord–triangle distance, or +∞ early when it is ≥ `beyond`.
   double TriangleDistance(int index, const Eigen::Vector3d& p0_W,
                           const Eigen::Vector3d& p1_W, double beyond,
@@ -128,6 +169,10 @@ class MeshBvh {
   mutable std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
   std::vector<Node> nodes_;
   std::vector<Triangle> triangles_;
+  // Triangle ids, leaf by leaf in left-first depth-first order: a
+  // triangle's place here is its rank (ties go to the lower one).
+  std::vector<int> order_;
+  std::vector<int> rank_of_triangle_;
   Eigen::AlignedBox3d bounds_W_;
 };
 
