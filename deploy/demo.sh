@@ -18,6 +18,12 @@
 #            also records the distributed run (every rt/tendril/ topic,
 #            from before perception starts), which `tendril-cli replay
 #            FILE.mcap --out RESULT.json` plans again
+#        deploy/demo.sh [--distributed] --fusion [SCENE]
+#            the distributed run of the scene's task/world pair
+#            (deploy/scenes/pairs/NAME.{task,world}.yaml): the simulator
+#            renders the world, perception fuses a partial mesh and an
+#            OctoMap (--plugin fusion) from the task scene, which is all the
+#            planner sees (strategy random, seed 1)
 # Environment: TENDRIL_OUT (default <repo>/out), TENDRIL_BUILD_DIR.
 set -euo pipefail
 
@@ -27,10 +33,12 @@ OUT=${TENDRIL_OUT:-$ROOT/out}
 OFFLINE=1
 DISTRIBUTED=1
 RECORD=
+FUSION=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --offline) DISTRIBUTED=0; shift ;;
     --distributed) OFFLINE=0; shift ;;
+    --fusion) FUSION=1; shift ;;
     --record)
       [ $# -ge 2 ] || { echo "demo.sh: --record needs FILE.mcap" >&2; exit 2; }
       RECORD=$(realpath -m "$2"); shift 2 ;;
@@ -42,7 +50,17 @@ if [ -n "$RECORD" ] && [ "$DISTRIBUTED" -eq 0 ]; then
   echo "demo.sh: --record records the distributed run; not with --offline" >&2
   exit 2
 fi
+if [ -n "$RECORD" ] && [ "$FUSION" -eq 1 ]; then
+  echo "demo.sh: --record is for the known-target run; not with --fusion" >&2
+  exit 2
+fi
 SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
+TASK=$ROOT/deploy/scenes/pairs/$(basename "$SCENE" .yaml).task.yaml
+WORLD=$ROOT/deploy/scenes/pairs/$(basename "$SCENE" .yaml).world.yaml
+if [ "$FUSION" -eq 1 ] && { [ ! -f "$TASK" ] || [ ! -f "$WORLD" ]; }; then
+  echo "demo.sh: --fusion needs $TASK and $WORLD" >&2
+  exit 2
+fi
 
 "$ROOT/deploy/setup.sh"
 mkdir -p "$OUT"
@@ -86,6 +104,31 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
   }
   trap stop_all EXIT INT TERM
   echo
+  if [ "$FUSION" -eq 1 ]; then
+    echo "== $name over DDS from its task scene: perception fuses what the simulated camera sees of the world (logs in $OUT/*.log)"
+    # Perception first, so that it fuses the whole slide-in.
+    "$S/perception/tendril-perception" --plugin fusion --scene "$TASK" --local \
+      2>"$OUT/perception.log" & pids+=($!)
+    for _ in $(seq 600); do grep -q "per block" "$OUT/perception.log" && break; sleep 0.1; done
+    "$S/executor/tendril-executor" --scene "$TASK" --local 2>"$OUT/executor.log" & pids+=($!)
+    "$S/planner/tendril-planner" --local --out "$OUT/$name-fusion.json" \
+      --png "$OUT/$name-fusion.png" 2>"$OUT/planner.log" & pids+=($!)
+    # The slide-in starts with the tip well outside the target's region.
+    "$S/sim/tendril-sim" --scene "$WORLD" --insertion 0.55 --local 2>"$OUT/sim.log" & pids+=($!)
+    for _ in $(seq 60); do
+      timeout 5 "$S/cli/tendril-cli" echo rt/tendril/sim/contacts --local --count 1 2>/dev/null |
+        grep -q '"arm_in":true' && break
+    done
+    "$S/cli/tendril-cli" echo rt/tendril/planner/status --local 2>/dev/null \
+      > >(sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
+          awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
+    pids+=($!)
+    "$S/cli/tendril-cli" request "$TASK" --local --wait --timeout 1200 \
+      --strategy random --seed 1 >"$OUT/$name-fusion-status.json" || status=$?
+    sleep 0.3
+    stop_all
+    trap - EXIT INT TERM
+  else
   echo "== $name over DDS: sim, perception, executor, planner (logs in $OUT/*.log)"
   "$S/sim/tendril-sim" --scene "$SCENE" --local 2>"$OUT/sim.log" & pids+=($!)
   readers=1
@@ -117,6 +160,7 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
   sleep 0.3
   stop_all
   trap - EXIT INT TERM
+  fi
   case $status in
     0) echo "   force closure over DDS" ;;
     1) echo "   no force closure over DDS" ;;
@@ -131,7 +175,9 @@ if [ "$OFFLINE" -eq 1 ]; then
     echo "  $OUT/$name-$strategy.json  $OUT/$name-$strategy.png"
   done
 fi
-if [ "$DISTRIBUTED" -eq 1 ]; then
+if [ "$DISTRIBUTED" -eq 1 ] && [ "$FUSION" -eq 1 ]; then
+  echo "  $OUT/$name-fusion.json  $OUT/$name-fusion.png"
+elif [ "$DISTRIBUTED" -eq 1 ]; then
   echo "  $OUT/$name-distributed.json  $OUT/$name-distributed.png"
 fi
 if [ -n "$RECORD" ]; then

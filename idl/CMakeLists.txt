@@ -11,6 +11,8 @@ set(TENDRIL_IDL_FILES
   tendril/msg/Arm.idl
   tendril/msg/Plan.idl
   tendril/msg/PartialMesh.idl
+  tendril/msg/MeshBlocks.idl
+  octomap_msgs/msg/Octomap.idl
   tendril/msg/Executor.idl
   tendril/msg/Sim.idl)
 

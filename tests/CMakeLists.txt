@@ -40,6 +40,19 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
 endif()
 add_subdirectory(interop)
 
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS AND TENDRIL_HAVE_FUSION)
+  # The grasp of teapot_u's task scene over DDS, perception fusing the
+  # simulated camera of its world scene (multiprocess/fusion_grasp_test.sh).
+  add_test(NAME distributed_fusion_grasp
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/fusion_grasp_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:check_setpoints>
+                   $<TARGET_FILE:tendril-perception>)
+  set_tests_properties(distributed_fusion_grasp PROPERTIES TIMEOUT 1200
+                       RUN_SERIAL TRUE LABELS multiprocess)
+endif()
+
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   add_test(NAME distributed_perception_fault
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/perception_fault_test.sh

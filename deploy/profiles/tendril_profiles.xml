@@ -186,6 +186,29 @@
       </qos>
     </data_reader>
 
+    <!-- The fused mesh per block: a delta per camera frame and a snapshot
+         in parts every couple of seconds. The writer keeps enough for a late
+         joiner to get the newest whole snapshot and the deltas after it; the
+         reader keeps them all until the planner takes them between knots. -->
+    <data_writer profile_name="blocks_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="blocks_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+
     <data_writer profile_name="command_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>

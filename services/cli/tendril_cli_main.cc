@@ -30,6 +30,8 @@
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
+#include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
 #include "tendril/msg/SimPubSubTypes.h"
@@ -198,6 +200,34 @@ json ToJson(const msg::PartialMesh& m) {
           {"updates", m.updates().size()},
           {"frames", m.frames()}};
 }
+// Blocks print their ids and sizes, not their vertices.
+json ToJson(const msg::MeshBlocks& m) {
+  std::size_t vertices = 0, triangles = 0;
+  json ids = json::array();
+  for (const msg::MeshBlock& b : m.blocks()) {
+    vertices += b.vertices().size();
+    triangles += b.triangles().size();
+    ids.push_back(b.block_id());
+  }
+  return {{"header", Header(m.header())},
+          {"sequence_number", m.sequence_number()},
+          {"is_snapshot", m.is_snapshot()},
+          {"snapshot_id", m.snapshot_id()},
+          {"part", m.part()},
+          {"parts", m.parts()},
+          {"num_blocks", m.num_blocks()},
+          {"block_ids", ids},
+          {"vertices", vertices},
+          {"triangles", triangles},
+          {"frames", m.frames()}};
+}
+json ToJson(const octomap_msgs::msg::Octomap& m) {
+  return {{"header", Header(m.header())},
+          {"binary", m.binary()},
+          {"id", m.id()},
+          {"resolution", m.resolution()},
+          {"data_bytes", m.data().size()}};
+}
 
 // Images print their layout, not their pixels.
 json ToJson(const sensor_msgs::msg::Image& m) {
@@ -323,6 +353,10 @@ int EchoCommand(int argc, char** argv) {
     return Echo<sensor_msgs::msg::CameraInfoPubSubType>(node, *t, count);
   if (name == topics::kPartialMesh.name)
     return Echo<msg::PartialMeshPubSubType>(node, *t, count);
+  if (name == topics::kMeshBlocks.name)
+    return Echo<msg::MeshBlocksPubSubType>(node, *t, count);
+  if (name == topics::kOctomap.name)
+    return Echo<octomap_msgs::msg::OctomapPubSubType>(node, *t, count);
   return Fail("echo cannot print topic " + name);
 }
 

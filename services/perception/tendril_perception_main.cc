@@ -15,12 +15,18 @@
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/msg/ArmPubSubTypes.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
+#include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/perception/perception_plugin.h"
+#if TENDRIL_HAVE_FUSION
+#include "tendril/perception/fusion_perception.h"
+#endif
 #include "tendril/perception_service/frame_feed.h"
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/log.h"
+#include "tendril/services/mesh_blocks.h"
 #include "tendril/services/node.h"
 #include "tendril/services/scene_file.h"
 #include "tendril/services/supervision.h"
@@ -35,13 +41,19 @@ constexpr const char* kUsage =
     R"(usage: tendril-perception --scene SCENE [options]
 
 Fuses rt/tendril/tip_camera/depth (+ camera_info) and rt/tendril/arm/state
-into the target's partial mesh on rt/tendril/perception/mesh.
+into the target's partial mesh on rt/tendril/perception/mesh. With
+--plugin fusion (a task scene: the target unknown but for its region) the
+fused mesh goes per block on rt/tendril/perception/mesh_blocks (a delta per
+frame, a snapshot in parts every --snapshot-period) and the obstacle map as
+octomap_msgs/Octomap on rt/tendril/perception/octomap.
 
 options:
   --scene FILE          the scene (arm, and the target for model plugins)
   --plugin NAME         perception plugin (default model)
   --list-plugins        print the plugins' names and exit
   --snapshot-period S   publish a whole snapshot every S seconds (2)
+  --octomap-period S    fusion: publish the obstacle map at most every S
+                        seconds, when it changed (0.25)
   --local               keep DDS traffic on this machine
   --domain N            DDS domain id
   --profile NAME        participant profile (default TENDRIL_PARTICIPANT)
@@ -52,8 +64,96 @@ options:
 
 // The DDS side of perception: depth, camera info and arm state in;
 // FrameAssembler and the plugin; the partial mesh out.
+#if TENDRIL_HAVE_FUSION
+// The fusion plugin's side of the service: its mesh per block (a delta per
+// frame, a snapshot in parts) and its obstacle map as an octomap.
+class FusionPublisher {
+ public:
+  FusionPublisher(services::Node* node,
+                  const perception::FusionPerception* fusion)
+      : fusion_(fusion),
+        blocks_(node->MakeWriter<msg::MeshBlocksPubSubType>(
+            topics::kMeshBlocks)),
+        octomap_(node->MakeWriter<octomap_msgs::msg::OctomapPubSubType>(
+            topics::kOctomap)) {}
+
+  // The blocks the last frame changed (none: still a message, so that the
+  // planner knows the camera has looked from where the arm now is).
+  void PublishDelta(std::int64_t stamp_ns, std::uint32_t frames) {
+    std::vector<services::MeshBlockData> changed;
+    for (int id : fusion_->last_changed_blocks()) changed.push_back(Block(id));
+    msg::MeshBlocks m = services::ToMeshBlocksDelta(
+        changed, NumBlocks(), ++sequence_);
+    Stamp(&m, stamp_ns, frames);
+    blocks_.Write(m);
+  }
+  // Every non-empty block, in parts.
+  void PublishSnapshot(std::int64_t stamp_ns, std::uint32_t frames) {
+    std::vector<services::MeshBlockData> all;
+    const perception::fusion::IncrementalMesher& mesher = fusion_->mesher();
+    for (int id = 0; id < mesher.num_blocks(); ++id) {
+      if (!mesher.block(id).empty()) all.push_back(Block(id));
+    }
+    std::vector<msg::MeshBlocks> parts = services::ToMeshBlocksSnapshot(
+        all, NumBlocks(), ++snapshot_id_, sequence_ + 1, kVerticesPerPart);
+    sequence_ += parts.size();
+    for (msg::MeshBlocks& m : parts) {
+      Stamp(&m, stamp_ns, frames);
+      blocks_.Write(m);
+    }
+  }
+  // The map, when it changed since the last one published (or never was).
+  void PublishOctomap(std::int64_t stamp_ns) {
+    std::string data = fusion_->obstacle_map().BinaryData();
+    if (published_octomap_ && data == octomap_data_) return;
+    octomap_.Write(services::ToOctomapMsg(
+        data, fusion_->obstacle_map().options().resolution, stamp_ns));
+    octomap_data_ = std::move(data);
+    published_octomap_ = true;
+  }
+
+ private:
+  // About 130 kB of CDR a part.
+  static constexpr int kVerticesPerPart = 2000;
+
+  std::uint32_t NumBlocks() const {
+    return static_cast<std::uint32_t>(fusion_->mesher().num_blocks());
+  }
+  services::MeshBlockData Block(int id) const {
+    const perception::fusion::IncrementalMesher& mesher = fusion_->mesher();
+    const perception::fusion::MeshBlock& b = mesher.block(id);
+    services::MeshBlockData d;
+    d.block_id = static_cast<std::uint32_t>(id);
+    d.vertices_W = b.vertices_W;
+    d.observations = b.observations;
+    for (std::uint32_t local : b.vertex_ids) {
+      d.edge_ids.push_back(mesher.EdgeId(id, local));
+    }
+    for (const auto& t : b.triangles) d.triangles.emplace_back(t[0], t[1], t[2]);
+    return d;
+  }
+  static void Stamp(msg::MeshBlocks* m, std::int64_t stamp_ns,
+                    std::uint32_t frames) {
+    m->header().stamp(services::ToTimeMsg(stamp_ns));
+    m->header().frame_id("world");
+    m->frames(frames);
+  }
+
+  const perception::FusionPerception* fusion_;
+  services::Writer<msg::MeshBlocks> blocks_;
+  services::Writer<octomap_msgs::msg::Octomap> octomap_;
+  std::uint64_t sequence_ = 0;
+  std::uint64_t snapshot_id_ = 0;
+  std::string octomap_data_;
+  bool published_octomap_ = false;
+};
+#else
+class FusionPublisher {};
+#endif
+
 int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
-        double snapshot_period, const services::NodeOptions& node_options) {
+        double snapshot_period, double octomap_period,
+        const services::NodeOptions& node_options) {
   services::Node node("tendril-perception", node_options);
   auto depth =
       node.MakeReader<sensor_msgs::msg::ImagePubSubType>(topics::kTipDepth);
@@ -65,6 +165,21 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       node.MakeWriter<msg::PartialMeshPubSubType>(topics::kPartialMesh);
   Log("plugin " + plugin->name() + " on scene " + scene.name);
   perception_service::FrameFeed feed(scene, plugin);
+  // The fused mesh is large (10^5 vertices over the region) and changes a
+  // few blocks a frame: it goes per block, not on the vertex-indexed topic.
+  std::unique_ptr<FusionPublisher> fused;
+#if TENDRIL_HAVE_FUSION
+  if (auto* f = dynamic_cast<perception::FusionPerception*>(plugin)) {
+    fused = std::make_unique<FusionPublisher>(&node, f);
+    Log("publishing the fused mesh per block and the obstacle map");
+  }
+#else
+  (void)octomap_period;
+#endif
+  auto stamp_now = [&feed] {
+    return feed.newest_frame_ns() > 0 ? feed.newest_frame_ns()
+                                      : services::NowNanoseconds();
+  };
   // Stamped with the newest camera frame folded in (publish time before
   // any frame), with the count of frames folded in: a reader learns how
   // fresh the view behind the mesh is, and a replay which frames made it.
@@ -78,7 +193,16 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   std::uint64_t version = 1;
   planner::TriangleMesh published = plugin->mesh();  // Last snapshot.
   std::uint64_t published_version = version;
-  publish(services::ToSnapshotMsg(published, plugin->observations(), version));
+  double next_octomap = services::MonotonicSeconds();
+  if (fused) {
+#if TENDRIL_HAVE_FUSION
+    fused->PublishSnapshot(stamp_now(), feed.frames());
+    fused->PublishOctomap(stamp_now());
+#endif
+  } else {
+    publish(
+        services::ToSnapshotMsg(published, plugin->observations(), version));
+  }
   double next_snapshot = services::MonotonicSeconds() + snapshot_period;
   long dropped = 0, unplaced = 0;
   services::NotifyReady("fusing depth frames");
@@ -136,14 +260,31 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       // planner knows the camera has looked from where the arm now is.
       // Cumulative since the last snapshot: the topic keeps the newest
       // sample only, so a delta must not depend on the one before.
-      ++version;
-      publish(services::ToDeltaMsg(published, plugin->mesh(),
-                                   plugin->observations(), published_version,
-                                   version));
+      if (fused) {
+#if TENDRIL_HAVE_FUSION
+        fused->PublishDelta(stamp_now(), feed.frames());
+#endif
+      } else {
+        ++version;
+        publish(services::ToDeltaMsg(published, plugin->mesh(),
+                                     plugin->observations(), published_version,
+                                     version));
+      }
     } catch (const std::exception& e) {
       ++dropped;
       Log(std::string("dropped a depth frame: ") + e.what());
     }
+#if TENDRIL_HAVE_FUSION
+    if (fused && services::MonotonicSeconds() >= next_octomap) {
+      next_octomap = services::MonotonicSeconds() + octomap_period;
+      fused->PublishOctomap(stamp_now());
+    }
+    if (fused && services::MonotonicSeconds() >= next_snapshot) {
+      next_snapshot += snapshot_period;
+      fused->PublishSnapshot(stamp_now(), feed.frames());
+      continue;
+    }
+#endif
     if (services::MonotonicSeconds() >= next_snapshot) {
       next_snapshot += snapshot_period;
       ++version;
@@ -163,13 +304,14 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
 int main(int argc, char** argv) {
   services::SetLogProgram("tendril-perception");
   std::string scene_path, plugin_name = "model";
-  double snapshot_period = 2.0;
+  double snapshot_period = 2.0, octomap_period = 0.25;
   bool list_plugins = false;
   services::NodeArgs node_args;
   services::ArgParser args("tendril-perception", kUsage);
   args.Text("--scene", &scene_path);
   args.Text("--plugin", &plugin_name);
   args.Number("--snapshot-period", &snapshot_period, 0.01, 3600.0);
+  args.Number("--octomap-period", &octomap_period, 0.01, 3600.0);
   args.Flag("--list-plugins", &list_plugins);
   node_args.AddTo(&args);
   if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
@@ -196,7 +338,8 @@ int main(int argc, char** argv) {
   plugin->Reset(*scene);
   services::InstallStopSignals();
   try {
-    return Run(*scene, plugin.get(), snapshot_period, node_args.options());
+    return Run(*scene, plugin.get(), snapshot_period, octomap_period,
+               node_args.options());
   } catch (const std::exception& e) {
     Log(e.what());
     return 1;

@@ -5,7 +5,7 @@
 add_library(tendril_plan_session src/plan_session.cc)
 target_include_directories(tendril_plan_session PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(tendril_plan_session PUBLIC tendril_planner
+target_link_libraries(tendril_plan_session PUBLIC tendril_planner tendril_perception
                       PRIVATE tendril_options)
 if(TENDRIL_BUILD_TESTS)
   tendril_add_tests(tendril_plan_session ${CMAKE_CURRENT_SOURCE_DIR}/test)

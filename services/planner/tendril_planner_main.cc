@@ -9,12 +9,21 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#if TENDRIL_HAVE_FUSION
+#include <fcl/geometry/octree/octree.h>
+#include <octomap/OcTree.h>
+#endif
+
 #include "tendril/model/configuration.h"
 #include "tendril/model/io/world_export.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
+#include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
 #include "tendril/planner/grasp_planner.h"
@@ -23,6 +32,7 @@
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/log.h"
+#include "tendril/services/mesh_blocks.h"
 #include "tendril/services/node.h"
 #include "tendril/services/supervision.h"
 #include "tendril/viz/plan_image.h"
@@ -34,7 +44,11 @@ using namespace tendril;
 constexpr const char* kUsage = R"(usage: tendril-planner [options]
 
 Waits for grasp requests on rt/tendril/planner/request and plans them,
-publishing rt/tendril/planner/knots and rt/tendril/planner/status.
+publishing rt/tendril/planner/knots and rt/tendril/planner/status. A task
+scene (the target unknown but for its region) is planned from the fused
+mesh on rt/tendril/perception/mesh_blocks and the obstacle map on
+rt/tendril/perception/octomap (tendril-perception --plugin fusion); a
+contact then counts only on an observed surface.
 
 options:
   --out RESULT.json     write each finished plan (plan-result.md)
@@ -64,6 +78,8 @@ struct Wiring {
   services::Writer<msg::PlannerStatus> status;
   services::Reader<msg::ExecutorStatus> executor;
   services::Reader<msg::PartialMesh> mesh;
+  services::Reader<msg::MeshBlocks> blocks;
+  services::Reader<octomap_msgs::msg::Octomap> octomap;
 };
 
 void PublishPlannerStatus(const Wiring& w, std::uint64_t plan_id,
@@ -93,8 +109,11 @@ msg::PlannerState ToMsg(planner_service::SessionState s) {
 // The plan session's outside world over DDS.
 class DdsLink : public planner_service::SessionLink {
  public:
-  DdsLink(const Wiring& wiring, std::uint64_t plan_id)
-      : w_(wiring), plan_id_(plan_id) {}
+  // `fused`: the target is unknown; meshes come per block into `blocks`
+  // (kept across plans, as the topic's history is).
+  DdsLink(const Wiring& wiring, std::uint64_t plan_id,
+          services::MeshBlockAssembler* fused)
+      : w_(wiring), plan_id_(plan_id), fused_(fused) {}
 
   void PublishKnot(const planner::PlannedKnot& knot,
                    const planner::PlanMetrics& so_far,
@@ -119,6 +138,7 @@ class DdsLink : public planner_service::SessionLink {
   }
   std::optional<planner_service::MeshSample> TakeMesh(
       double timeout_s) override {
+    if (fused_ != nullptr) return TakeBlocks(timeout_s);
     msg::PartialMesh m;
     if (!(timeout_s > 0.0 ? w_.mesh.Take(&m, timeout_s) : w_.mesh.Take(&m))) {
       return std::nullopt;
@@ -147,7 +167,38 @@ class DdsLink : public planner_service::SessionLink {
     return sample;
   }
   const planner::TriangleMesh* mesh() const override {
+    if (fused_ != nullptr) {
+      return fused_->complete() ? &fused_->mesh() : nullptr;
+    }
     return received_.valid ? &received_.mesh_W : nullptr;
+  }
+  std::uint64_t NumObserved() const override {
+    return fused_ != nullptr ? fused_->num_observed()
+                             : SessionLink::NumObserved();
+  }
+  std::shared_ptr<fcl::CollisionGeometryd> TakeObstacles() override {
+    octomap_msgs::msg::Octomap m;
+    bool any = false;
+    while (w_.octomap.Take(&m)) any = true;
+    if (!any || fused_ == nullptr) return nullptr;
+#if TENDRIL_HAVE_FUSION
+    try {
+      std::istringstream data(services::FromOctomapMsg(m));
+      auto tree = std::make_shared<octomap::OcTree>(m.resolution());
+      if (!tree->readBinaryData(data)) {
+        Log("dropped an octomap: its binary data does not read");
+        return nullptr;
+      }
+      return std::make_shared<fcl::OcTreed>(
+          std::shared_ptr<const octomap::OcTree>(tree));
+    } catch (const services::CodecError& e) {
+      Log(std::string("dropped an octomap: ") + e.what());
+    }
+#else
+    if (!octomap_logged_) Log("this build has no OctoMap: maps are ignored");
+    octomap_logged_ = true;
+#endif
+    return nullptr;
   }
   double MonotonicSeconds() override { return services::MonotonicSeconds(); }
   std::int64_t NowNanoseconds() override { return services::NowNanoseconds(); }
@@ -158,10 +209,41 @@ class DdsLink : public planner_service::SessionLink {
   void Log(const std::string& line) override { services::Log(line); }
 
  private:
+  std::optional<planner_service::MeshSample> TakeBlocks(double timeout_s) {
+    msg::MeshBlocks m;
+    if (!(timeout_s > 0.0 ? w_.blocks.Take(&m, timeout_s)
+                          : w_.blocks.Take(&m))) {
+      return std::nullopt;
+    }
+    planner_service::MeshSample sample;
+    const std::uint64_t version = fused_->version();
+    try {
+      sample.applied = fused_->Apply(m);
+    } catch (const services::CodecError& e) {
+      Log(std::string("dropped mesh blocks: ") + e.what());
+      return sample;
+    }
+    if (!sample.applied) return sample;
+    if (!fused_->complete() && !waiting_logged_) {
+      Log("waiting for a whole snapshot of the fused mesh");
+      waiting_logged_ = true;
+    }
+    sample.changed = fused_->version() != version;
+    sample.frames = m.frames();
+    try {
+      sample.frame_stamp_ns = services::FromTimeMsg(m.header().stamp());
+    } catch (const services::CodecError& e) {
+      Log(std::string("mesh blocks with a bad stamp: ") + e.what());
+    }
+    return sample;
+  }
+
   const Wiring& w_;
   std::uint64_t plan_id_;
+  services::MeshBlockAssembler* fused_;
   services::ReceivedMesh received_;
   bool waiting_logged_ = false;
+  bool octomap_logged_ = false;
 };
 
 }  // namespace
@@ -193,7 +275,11 @@ int main(int argc, char** argv) {
         node.MakeWriter<msg::KnotConfigurationPubSubType>(topics::kKnots),
         node.MakeWriter<msg::PlannerStatusPubSubType>(topics::kPlannerStatus),
         node.MakeReader<msg::ExecutorStatusPubSubType>(topics::kExecutorStatus),
-        node.MakeReader<msg::PartialMeshPubSubType>(topics::kPartialMesh)};
+        node.MakeReader<msg::PartialMeshPubSubType>(topics::kPartialMesh),
+        node.MakeReader<msg::MeshBlocksPubSubType>(topics::kMeshBlocks),
+        node.MakeReader<octomap_msgs::msg::OctomapPubSubType>(
+            topics::kOctomap)};
+    services::MeshBlockAssembler fused_mesh;
     auto requests =
         node.MakeReader<msg::GraspRequestPubSubType>(topics::kGraspRequest);
     PublishPlannerStatus(w, 0, msg::PLANNER_IDLE, "waiting for a grasp request",
@@ -216,16 +302,49 @@ int main(int argc, char** argv) {
                              {});
         continue;
       }
-      const planner::Scene& scene = prepared.scene;
+      planner::Scene& scene = prepared.scene;
       const planner::PlannerOptions& options = prepared.options;
+      const bool fused = scene.target.unknown.has_value();
+      if (fused && !mesh_visibility) {
+        const std::string why =
+            "a task scene (target unknown) needs --visibility mesh";
+        Log("request rejected: " + why);
+        PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, why, {});
+        continue;
+      }
       planner_service::SessionOptions session_options;
       session_options.lookahead = static_cast<int>(lookahead);
       session_options.mesh_visibility = mesh_visibility;
       session_options.perception_timeout_s = perception_timeout_s;
-      DdsLink link(w, req.plan_id());
+      session_options.fused_target = fused;
+      DdsLink link(w, req.plan_id(), fused ? &fused_mesh : nullptr);
       planner_service::PlanSession observer(scene, session_options, &link);
+      if (fused) {
+        // The planner starts from what perception has fused so far, from a
+        // frame taken after the request (the arm's place at C0 seen).
+        Log("waiting for the fused mesh of " + scene.name);
+        std::optional<planner::TriangleMesh> first =
+            observer.WaitForFirstFusedMesh(
+                std::max(30.0, perception_timeout_s));
+        if (!first) {
+          const std::string why =
+              "no fused mesh came (is tendril-perception --plugin fusion "
+              "running on the task scene?)";
+          Log("request failed: " + why);
+          PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, why,
+                               {});
+          if (once) break;
+          continue;
+        }
+        scene.target.mesh_W = std::move(*first);
+        Log("fused mesh: " + std::to_string(scene.target.mesh_W.num_vertices()) +
+            " vertices, " + std::to_string(fused_mesh.num_observed()) +
+            " observed");
+      }
       const planner::PlanResult r =
           planner::PlanGrasp({scene}, options, &observer);
+      // Files show the target as the planner last had it.
+      if (fused) scene.target.mesh_W = observer.delivered_mesh();
       const msg::PlannerState state =
           r.status == planner::PlanResult::Status::kForceClosure
               ? msg::PLANNER_FORCE_CLOSURE
@@ -254,6 +373,12 @@ int main(int argc, char** argv) {
           std::to_string(r.metrics.knots) + " knots, planning " +
           std::to_string(r.metrics.planning_time_per_knot_ms) + " ms/knot");
       Log(observer.TimingSummary());
+      if (fused) {
+        Log("fused target: " + std::to_string(observer.num_mesh_updates()) +
+            " meshes and " + std::to_string(observer.num_map_updates()) +
+            " obstacle maps handed over; " + std::to_string(fused_mesh.lost()) +
+            " mesh-block messages lost");
+      }
       if (once) break;
     }
     Log("stopping");

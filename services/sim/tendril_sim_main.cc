@@ -9,11 +9,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/SimPubSubTypes.h"
+#include "tendril/perception/depth_noise_model.h"
 #include "tendril/perception/tip_camera_renderer.h"
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
@@ -44,6 +46,11 @@ options:
   --speed-scale S  the arm's rate limits relative to the executor's (1.5)
   --insertion M    slide in over M metres before C0, 0 for none (0.3)
   --insertion-speed V  metres per second of the slide         (0.2)
+  --depth-noise A,B  Gaussian depth noise, sigma A metres + B x depth
+                   (0.001,0.003; 0,0 for none)
+  --pose-noise L,A on the reported arm state, per section: sigma L metres
+                   on the length, A radians on the bend (0,0)
+  --noise-seed N   seed of both noises                        (1)
   --local          keep DDS traffic on this machine
   --domain N       DDS domain id
   --profile NAME   participant profile (default TENDRIL_PARTICIPANT)
@@ -94,9 +101,23 @@ void PublishFrame(const perception::CameraFrame& f,
 
 // The DDS side of the simulator: commands in; SimCore; arm state, camera
 // frames and contacts out.
+// Two numbers "A,B", each finite and >= 0; nullopt otherwise.
+std::optional<std::pair<double, double>> ParsePair(const std::string& text) {
+  const size_t comma = text.find(',');
+  if (comma == std::string::npos) return std::nullopt;
+  const auto a = services::ParseNumber(text.substr(0, comma));
+  const auto b = services::ParseNumber(text.substr(comma + 1));
+  if (!a || !b || *a < 0.0 || *b < 0.0) return std::nullopt;
+  return std::make_pair(*a, *b);
+}
+
 int Run(const planner::Scene& scene, const sim::SimCoreOptions& options,
-        double camera_rate, const services::NodeOptions& node_options) {
+        double camera_rate, const perception::DepthNoiseOptions& depth_noise,
+        const sim::ArmStateNoiseOptions& state_noise,
+        const services::NodeOptions& node_options) {
   sim::SimCore arm(scene, options);
+  perception::DepthNoiseModel noise(depth_noise);
+  sim::ArmStateNoise reported(scene.arm, state_noise);
   services::Node node("tendril-sim", node_options);
   auto commands =
       node.MakeReader<msg::ArmCommandPubSubType>(topics::kArmCommand);
@@ -135,7 +156,7 @@ int Run(const planner::Scene& scene, const sim::SimCoreOptions& options,
     msg::ArmState state;
     state.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
     state.header().frame_id("arm");
-    state.measured(services::ToMsg(arm.measured()));
+    state.measured(services::ToMsg(reported.Apply(arm.measured())));
     state.insertion(arm.insertion());
     states.Write(state);
     const double now = services::MonotonicSeconds();
@@ -157,8 +178,11 @@ int Run(const planner::Scene& scene, const sim::SimCoreOptions& options,
     }
     if (renderer && now >= next_frame) {
       next_frame += 1.0 / camera_rate;
-      PublishFrame(renderer->Render(arm.measured(), arm.insertion()),
-                   renderer->intrinsics(), state.header(), color, depth, info);
+      perception::CameraFrame frame =
+          renderer->Render(arm.measured(), arm.insertion());
+      noise.Apply(&frame.depth);
+      PublishFrame(frame, renderer->intrinsics(), state.header(), color, depth,
+                   info);
     }
   } while (loop.Sleep());
   services::Log("stopping");
@@ -172,6 +196,8 @@ int main(int argc, char** argv) {
   std::string scene_path;
   sim::SimCoreOptions o;
   double camera_rate = 15.0;
+  std::string depth_noise_text = "0.001,0.003", pose_noise_text = "0,0";
+  long noise_seed = 1;
   services::NodeArgs node_args;
   services::ArgParser args("tendril-sim", kUsage);
   args.Text("--scene", &scene_path);
@@ -181,14 +207,39 @@ int main(int argc, char** argv) {
   args.Number("--speed-scale", &o.speed_scale, 1e-3, 1000.0);
   args.Number("--insertion", &o.insertion_m, 0.0, 10.0);
   args.Number("--insertion-speed", &o.insertion_speed_mps, 1e-4, 100.0);
+  args.Text("--depth-noise", &depth_noise_text);
+  args.Text("--pose-noise", &pose_noise_text);
+  args.Integer("--noise-seed", &noise_seed, 0, 1L << 62);
   node_args.AddTo(&args);
   if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
+  const auto depth_pair = ParsePair(depth_noise_text);
+  if (!depth_pair) {
+    services::Log("--depth-noise needs A,B: two numbers >= 0 (metres, and a "
+                  "fraction of depth), got '" + depth_noise_text + "'");
+    return 2;
+  }
+  const auto pose_pair = ParsePair(pose_noise_text);
+  if (!pose_pair) {
+    services::Log("--pose-noise needs L,A: two numbers >= 0 (metres on each "
+                  "section's length, radians on its bend), got '" +
+                  pose_noise_text + "'");
+    return 2;
+  }
+  perception::DepthNoiseOptions depth_noise;
+  depth_noise.depth_sigma = depth_pair->first;
+  depth_noise.depth_sigma_per_metre = depth_pair->second;
+  depth_noise.seed = static_cast<std::uint64_t>(noise_seed);
+  sim::ArmStateNoiseOptions state_noise;
+  state_noise.length_sigma = pose_pair->first;
+  state_noise.bend_sigma = pose_pair->second;
+  state_noise.seed = static_cast<std::uint64_t>(noise_seed) + 1;
   const std::optional<planner::Scene> scene =
       services::LoadSceneOrLog(scene_path);
   if (!scene) return 2;
   services::InstallStopSignals();
   try {
-    return Run(*scene, o, camera_rate, node_args.options());
+    return Run(*scene, o, camera_rate, depth_noise, state_noise,
+               node_args.options());
   } catch (const std::exception& e) {
     services::Log(e.what());
     return 1;

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tendril/perception/mesh_offset.h"
+
 namespace tendril::tools {
 namespace {
 
@@ -135,23 +137,8 @@ void FusionObserver::OnKnot(const planner::PlannedKnot& knot,
 }
 
 planner::TriangleMesh FusionObserver::PlannerMesh() const {
-  planner::TriangleMesh mesh = FusedMesh();
-  if (options_.surface_margin == 0.0) return mesh;
-  std::vector<Eigen::Vector3d> normals(mesh.vertices.size(),
-                                       Eigen::Vector3d::Zero());
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3d n =
-        (mesh.vertices[t[1]] - mesh.vertices[t[0]])
-            .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);  // 2 x area.
-    for (int j = 0; j < 3; ++j) normals[t[j]] += n;
-  }
-  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
-    const double len = normals[v].norm();
-    if (len > 0.0) {
-      mesh.vertices[v] += options_.surface_margin / len * normals[v];
-    }
-  }
-  return mesh;
+  return perception::OffsetAlongVertexNormals(FusedMesh(),
+                                              options_.surface_margin);
 }
 
 planner::TriangleMesh FusionObserver::FusedMesh() const {

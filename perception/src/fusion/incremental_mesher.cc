@@ -172,22 +172,25 @@ std::vector<int> IncrementalMesher::Update(
   return remeshed;
 }
 
-void IncrementalMesher::Merge(const std::vector<int>& remeshed) {
+std::uint64_t IncrementalMesher::EdgeId(int block_id,
+                                       std::uint32_t local_id) const {
   const Eigen::Vector3i dims = volume_.dims();
+  const Eigen::Vector3i g0 = B * volume_.BlockCoords(block_id);
+  const int code = int(local_id % 7) + 1;
+  const int cell = int(local_id / 7);
+  const Eigen::Vector3i g =
+      g0 + Eigen::Vector3i(cell % kSide, (cell / kSide) % kSide,
+                           cell / (kSide * kSide));
+  return ((std::uint64_t(g.z()) * dims.y() + g.y()) * dims.x() + g.x()) * 8 +
+         code;
+}
+
+void IncrementalMesher::Merge(const std::vector<int>& remeshed) {
   for (int id : remeshed) {
     const MeshBlock& block = blocks_[id];
-    const Eigen::Vector3i g0 = B * volume_.BlockCoords(id);
     std::vector<int> index(block.vertices_W.size());
     for (size_t v = 0; v < block.vertices_W.size(); ++v) {
-      const std::uint32_t local = block.vertex_ids[v];
-      const int code = int(local % 7) + 1;
-      const int cell = int(local / 7);
-      const Eigen::Vector3i g =
-          g0 + Eigen::Vector3i(cell % kSide, (cell / kSide) % kSide,
-                               cell / (kSide * kSide));
-      const std::uint64_t key =
-          ((std::uint64_t(g.z()) * dims.y() + g.y()) * dims.x() + g.x()) * 8 +
-          code;
+      const std::uint64_t key = EdgeId(id, block.vertex_ids[v]);
       auto [it, added] = global_index_.emplace(key, int(mesh_.vertices.size()));
       if (added) {
         mesh_.vertices.push_back(block.vertices_W[v]);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "tendril/model/io/scene_loader.h"
+#include "tendril/perception/mesh_offset.h"
 
 namespace tendril::planner_service {
 
@@ -20,6 +21,10 @@ PreparedPlan PreparePlan(const std::string& scene_path,
     p.options.strategy = *s;
   }
   if (seed != 0) p.options.seed = seed;
+  // A contact counts only on an observed surface of the fused mesh.
+  if (p.scene.target.unknown) {
+    p.options.feasibility.contacts_on_visible_only = true;
+  }
   if (mesh_visibility) {
     p.scene.target.mesh_W.visible.assign(p.scene.target.mesh_W.num_vertices(),
                                          0);
@@ -27,6 +32,15 @@ PreparedPlan PreparePlan(const std::string& scene_path,
     p.scene.target.mesh_W.SetAllVisible();
   }
   return p;
+}
+
+std::uint64_t SessionLink::NumObserved() const {
+  const planner::TriangleMesh* m = mesh();
+  std::uint64_t n = 0;
+  if (m != nullptr) {
+    for (std::uint8_t v : m->visible) n += v != 0;
+  }
+  return n;
 }
 
 PlanSession::PlanSession(const planner::Scene& scene,
@@ -100,6 +114,7 @@ std::optional<bool> PlanSession::ApplyOne(double timeout_s,
   newest_ = *sample;
   last_mesh_s_ = link_->MonotonicSeconds();
   mesh_changed_ = true;
+  fused_dirty_ |= sample->changed;
   return true;
 }
 
@@ -136,9 +151,64 @@ void PlanSession::WaitForPerception(planner::TargetUpdate* update) {
   link_->PublishStatus(SessionState::kProbing, "", metrics_);
 }
 
+std::optional<planner::TriangleMesh> PlanSession::WaitForFirstFusedMesh(
+    double timeout_s) {
+  const std::int64_t asked_ns = link_->NowNanoseconds();
+  const double give_up = link_->MonotonicSeconds() + timeout_s;
+  bool fresh = false;
+  while (!link_->StopRequested() && link_->MonotonicSeconds() < give_up) {
+    std::int64_t stamp = 0;
+    if (ApplyOne(0.05, &stamp).value_or(false) && stamp >= asked_ns) {
+      fresh = true;
+    }
+    const planner::TriangleMesh* mesh = link_->mesh();
+    if (fresh && mesh != nullptr && mesh->num_triangles() > 0) {
+      mesh_changed_ = false;
+      view_ = {true, newest_.frame_stamp_ns, newest_.frames};
+      return Deliver();
+    }
+  }
+  return std::nullopt;
+}
+
+planner::TriangleMesh PlanSession::Deliver() {
+  fused_dirty_ = false;
+  knots_since_mesh_ = 0;
+  observed_at_last_mesh_ = link_->NumObserved();
+  delivered_ = perception::OffsetAlongVertexNormals(*link_->mesh(),
+                                                    options_.surface_margin);
+  ++num_mesh_updates_;
+  return delivered_;
+}
+
+void PlanSession::TakeFusedMesh(planner::TargetUpdate* update) {
+  ++knots_since_mesh_;
+  if (std::shared_ptr<fcl::CollisionGeometryd> map = link_->TakeObstacles()) {
+    update->obstacles = std::move(map);
+    ++num_map_updates_;
+  }
+  const planner::TriangleMesh* mesh = link_->mesh();
+  if (!fused_dirty_ || mesh == nullptr) return;
+  const double observed = double(link_->NumObserved());
+  const double before = double(observed_at_last_mesh_);
+  const bool grew =
+      observed >=
+      std::max((1.0 + options_.min_observed_growth) * before, before + 50.0);
+  if (!grew && knots_since_mesh_ < options_.max_knots_between_meshes) return;
+  if (mesh->num_triangles() == 0) return;
+  update->has_mesh = true;
+  update->mesh_W = Deliver();
+  view_ = {true, newest_.frame_stamp_ns, newest_.frames};
+}
+
 void PlanSession::TakeMesh(planner::TargetUpdate* update) {
   std::int64_t stamp = 0;
   while (ApplyOne(0.0, &stamp).has_value()) {
+  }
+  if (options_.fused_target) {
+    mesh_changed_ = false;
+    if (options_.mesh_visibility) TakeFusedMesh(update);
+    return;
   }
   const bool changed = mesh_changed_;
   mesh_changed_ = false;

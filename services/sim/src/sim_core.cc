@@ -74,4 +74,40 @@ std::vector<std::string> SimCore::TakeLog() {
   return out;
 }
 
+namespace {
+
+perception::DepthNoiseOptions SeedOnly(const ArmStateNoiseOptions& o) {
+  if (!(o.length_sigma >= 0.0) || !(o.bend_sigma >= 0.0) ||
+      !std::isfinite(o.length_sigma) || !std::isfinite(o.bend_sigma)) {
+    throw std::invalid_argument(
+        "arm state noise: sigmas must be finite and >= 0");
+  }
+  perception::DepthNoiseOptions d;
+  d.seed = o.seed;
+  return d;
+}
+
+}  // namespace
+
+ArmStateNoise::ArmStateNoise(const planner::ArmModel& arm,
+                             const ArmStateNoiseOptions& options)
+    : arm_(arm), options_(options), rng_(SeedOnly(options)) {}
+
+planner::Configuration ArmStateNoise::Apply(const planner::Configuration& C) {
+  if (options_.length_sigma == 0.0 && options_.bend_sigma == 0.0) return C;
+  planner::Configuration out = C;
+  for (size_t i = 0; i < out.size() && i < arm_.sections.size(); ++i) {
+    const planner::SectionLimits& lim = arm_.sections[i];
+    planner::SectionConfig& c = out[i];
+    const double bend = c.curvature * c.length;
+    c.length = std::clamp(c.length + options_.length_sigma * rng_.Gaussian(),
+                          lim.length_min, lim.length_max);
+    const double noisy_bend = bend + options_.bend_sigma * rng_.Gaussian();
+    c.curvature = c.length > 0.0 ? std::clamp(noisy_bend / c.length, 0.0,
+                                              lim.curvature_max)
+                                 : c.curvature;
+  }
+  return out;
+}
+
 }  // namespace tendril::sim

@@ -46,6 +46,11 @@ class IncrementalMesher {
   /// The mesh of block `id` (empty when it holds no surface).
   const MeshBlock& block(int id) const { return blocks_[id]; }
   int num_blocks() const { return int(blocks_.size()); }
+  /// The volume-wide id of vertex `local_id` (a MeshBlock::vertex_ids entry)
+  /// of block `block_id`: its grid edge, the same in every block that holds
+  /// the edge and stable for the volume's life (for welding blocks that
+  /// travel apart, e.g. per-block DDS deltas).
+  std::uint64_t EdgeId(int block_id, std::uint32_t local_id) const;
 
   /// The merged mesh in W, vertices welded across blocks. Vertex indices are
   /// stable for the mesher's life: a vertex is the surface's crossing of one

@@ -38,6 +38,14 @@ inline constexpr TopicSpec kTipCameraInfo{"rt/tendril/tip_camera/camera_info",
 /// snapshot is not pushed out by the deltas behind it.
 inline constexpr TopicSpec kPartialMesh{"rt/tendril/perception/mesh",
                                         "latched_writer", "mesh_reader"};
+/// The fused mesh of an unknown target per block (the `fusion` plugin): a
+/// delta per frame and snapshots in parts; the reader keeps a deep history
+/// so that a whole snapshot and the deltas behind it wait to be taken.
+inline constexpr TopicSpec kMeshBlocks{"rt/tendril/perception/mesh_blocks",
+                                       "blocks_writer", "blocks_reader"};
+/// The fused obstacle map (octomap_msgs/Octomap, binary): the newest only.
+inline constexpr TopicSpec kOctomap{"rt/tendril/perception/octomap",
+                                    "latched_writer", "latched_reader"};
 inline constexpr TopicSpec kGraspRequest{"rt/tendril/planner/request",
                                          "request_writer", "request_reader"};
 inline constexpr TopicSpec kKnots{"rt/tendril/planner/knots", "knot_writer",
@@ -52,10 +60,11 @@ inline constexpr TopicSpec kSimContacts{"rt/tendril/sim/contacts",
                                         "sensor_writer", "sensor_reader"};
 
 /// Every topic above.
-inline constexpr std::array<TopicSpec, 12> kAll = {
-    kArmState,      kArmCommand,      kTipColor,       kTipDepth,
-    kTipCameraInfo, kPartialMesh,     kGraspRequest,   kKnots,
-    kPlannerStatus, kExecutorControl, kExecutorStatus, kSimContacts};
+inline constexpr std::array<TopicSpec, 14> kAll = {
+    kArmState,      kArmCommand,    kTipColor,     kTipDepth,
+    kTipCameraInfo, kPartialMesh,   kMeshBlocks,   kOctomap,
+    kGraspRequest,  kKnots,         kPlannerStatus, kExecutorControl,
+    kExecutorStatus, kSimContacts};
 
 /// The entry of kAll named `name`, or nullptr.
 inline const TopicSpec* Find(std::string_view name) {

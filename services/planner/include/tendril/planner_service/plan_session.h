@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +27,8 @@ struct MeshSample {
       false;  ///< False: refused (bad, or a delta before a snapshot).
   std::int64_t frame_stamp_ns = 0;  ///< The newest camera frame behind it.
   std::uint32_t frames = 0;  ///< Depth frames perception had folded into it.
+  /// False when it left the mesh as it was (a frame that changed nothing).
+  bool changed = true;
 };
 
 /// The view a knot was planned on: whether a new partial mesh was handed to
@@ -61,6 +64,14 @@ class SessionLink {
   /// The newest applied partial mesh (visible flags: observed), or nullptr
   /// before the first snapshot.
   virtual const planner::TriangleMesh* mesh() const = 0;
+  /// Observed vertices of the newest mesh; links whose mesh() is costly to
+  /// assemble may count them more cheaply (approximately).
+  virtual std::uint64_t NumObserved() const;
+  /// A perceived obstacle map that came since the last call (as FCL
+  /// geometry in W), or nullptr when none came. Default: none ever.
+  virtual std::shared_ptr<fcl::CollisionGeometryd> TakeObstacles() {
+    return nullptr;
+  }
   /// Seconds on a monotonic clock.
   virtual double MonotonicSeconds() = 0;
   /// Nanoseconds on the clock of message stamps.
@@ -80,6 +91,11 @@ struct PreparedPlan {
   planner::PlannerOptions options;
 };
 
+/// A task scene (its target unknown) is planned from the fused mesh: the
+/// target mesh stays empty until PlanSession::WaitForFirstFusedMesh, and a
+/// contact counts only on an observed surface
+/// (FeasibilityOptions::contacts_on_visible_only).
+///
 /// Loads and prepares a request. Throws std::exception (the loader's, or
 /// std::invalid_argument for an unknown strategy) naming what is wrong.
 PreparedPlan PreparePlan(const std::string& scene_path,
@@ -104,6 +120,19 @@ struct SessionOptions {
   double fresh_view_wait_s = 2.0;
   /// Executor silence before the status says the plan waits for it.
   double executor_silence_s = 1.0;
+  /// The target is unknown (a task scene): the partial mesh is perception's
+  /// fused mesh, which replaces the planner's target whenever it is handed
+  /// over. The planner rebuilds its models of the whole mesh (about 10^5
+  /// triangles over the region) on each, so a changed mesh goes over only
+  /// when its observed vertices grew by min_observed_growth (and by 50)
+  /// or max_knots_between_meshes knots passed, grown outward by
+  /// surface_margin (a fused surface lies a millimetre or two inside the
+  /// true one); the same rules as tendril-plan --simulate
+  /// (docs/perception.md).
+  bool fused_target = false;
+  double surface_margin = 0.002;
+  double min_observed_growth = 0.05;
+  int max_knots_between_meshes = 20;
 };
 
 /// The planner service's pacing of one plan, with no middleware: a
@@ -124,6 +153,18 @@ class PlanSession : public planner::KnotObserver {
               planner::TargetUpdate* update) override;
   bool StopRequested() override;
 
+  /// With a fused target: waits up to timeout_s for a whole partial mesh
+  /// with triangles built from a camera frame taken after this call, and
+  /// returns it as the planner's first target (grown by surface_margin);
+  /// nullopt when none came in time or stop was requested.
+  std::optional<planner::TriangleMesh> WaitForFirstFusedMesh(
+      double timeout_s);
+  /// With a fused target: the last mesh handed to the planner.
+  const planner::TriangleMesh& delivered_mesh() const { return delivered_; }
+  /// With a fused target: meshes and obstacle maps handed to the planner.
+  int num_mesh_updates() const { return num_mesh_updates_; }
+  int num_map_updates() const { return num_map_updates_; }
+
   /// Why the plan was ended early; empty when it was not.
   const std::string& failure() const { return failure_; }
   /// The plan's metrics so far.
@@ -139,6 +180,8 @@ class PlanSession : public planner::KnotObserver {
   // Takes one sample: nullopt when none came, else whether it applied.
   std::optional<bool> ApplyOne(double timeout_s, std::int64_t* stamp);
   void TakeMesh(planner::TargetUpdate* update);
+  void TakeFusedMesh(planner::TargetUpdate* update);
+  planner::TriangleMesh Deliver();
 
   const planner::Scene& scene_;
   SessionOptions options_;
@@ -154,6 +197,13 @@ class PlanSession : public planner::KnotObserver {
   KnotView view_;              // What the next knot is planned on.
   std::vector<std::uint8_t> known_visible_;
   std::vector<double> overhead_s_, camera_wait_s_;
+  // Fused target.
+  bool fused_dirty_ = false;  // The mesh changed since the last handover.
+  std::uint64_t observed_at_last_mesh_ = 0;
+  int knots_since_mesh_ = 0;
+  planner::TriangleMesh delivered_;
+  int num_mesh_updates_ = 0;
+  int num_map_updates_ = 0;
 };
 
 }  // namespace tendril::planner_service

@@ -7,6 +7,7 @@
 #include "tendril/executor/setpoint_streamer.h"
 #include "tendril/geometry/feasibility_checker.h"
 #include "tendril/model/scene.h"
+#include "tendril/perception/depth_noise_model.h"
 
 namespace tendril::sim {
 
@@ -60,6 +61,32 @@ class SimCore {
   bool any_command_ = false;
   std::uint64_t last_sequence_ = 0;
   std::vector<std::string> log_;
+};
+
+/// Options of ArmStateNoise; every field has a default (no noise).
+struct ArmStateNoiseOptions {
+  double length_sigma = 0.0;  ///< Per section, on s_i, metres.
+  double bend_sigma = 0.0;    ///< Per section, on the bend κ_i·s_i, radians.
+  std::uint64_t seed = 2;
+};
+
+/// Noise on the arm state the simulator reports (a real arm's sensing is
+/// not exact); the simulated arm itself is unchanged. Gaussian per section
+/// on the length and on the bending angle, the result clamped to the
+/// section's limits (so the state stays valid); φ is left as it is. Seeded:
+/// the same calls give the same noise.
+class ArmStateNoise {
+ public:
+  /// Throws std::invalid_argument when a sigma is negative or not finite.
+  ArmStateNoise(const planner::ArmModel& arm,
+                const ArmStateNoiseOptions& options);
+  /// C as reported: C itself when both sigmas are 0.
+  planner::Configuration Apply(const planner::Configuration& C);
+
+ private:
+  planner::ArmModel arm_;
+  ArmStateNoiseOptions options_;
+  perception::DepthNoiseModel rng_;  // Its seeded Gaussian draws.
 };
 
 }  // namespace tendril::sim

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# The grasp of an unknown target over DDS, as separate processes on this
+# machine: the simulator renders the TRUE world (teapot_u.world.yaml, with
+# its default depth noise, 1 mm + 0.3 %); perception fuses the frames into
+# a partial mesh and an OctoMap (--plugin fusion on the TASK scene, which
+# knows only the target's region and colour) and publishes them per block
+# and as octomap_msgs/Octomap; the planner plans the task scene from them.
+# Checks: force closure (random, seed 1: the strategy that closes offline
+# with tendril-plan --simulate on this pair); every recorded setpoint is
+# feasible against the true world by the independent brute force; the
+# simulator observed no collision; a late joiner of the mesh-block topic
+# gets a whole snapshot; the octomap topic carries a binary OcTree; every
+# service exits 0 on SIGINT.
+#
+# usage: fusion_grasp_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI
+#                             CHECK_SETPOINTS PERCEPTION
+set -u
+src=$1
+sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6 perc_bin=$7
+source "$(dirname "$0")/common.sh"
+task=$src/deploy/scenes/pairs/teapot_u.task.yaml
+world=$src/deploy/scenes/pairs/teapot_u.world.yaml
+
+# Perception first: the camera must see the way in, where the arm will be.
+"$perc_bin" --plugin fusion --scene "$task" --local >"$work/perc.log" 2>&1 &
+perc=$!; pids+=($perc)
+wait_for 60 grep -q "per block" "$work/perc.log" ||
+  fail "perception did not start: $(cat "$work/perc.log")"
+"$exe_bin" --scene "$task" --local >"$work/exe.log" 2>&1 &
+exe=$!; pids+=($exe)
+"$plan_bin" --local --out "$work/result.json" >"$work/plan.log" 2>&1 &
+plan=$!; pids+=($plan)
+"$cli_bin" echo rt/tendril/arm/command --local >"$work/commands.jsonl" 2>"$work/echo.log" &
+echo_pid=$!; pids+=($echo_pid)
+"$cli_bin" echo rt/tendril/sim/contacts --local >"$work/contacts.jsonl" 2>/dev/null &
+contacts_pid=$!; pids+=($contacts_pid)
+# The slide-in starts with the tip well outside the target's region (as
+# tendril-plan --simulate does), so the camera has seen where C0 puts the arm.
+"$sim_bin" --scene "$world" --insertion ${FUSION_INSERTION:-0.55} --local >"$work/sim.log" 2>&1 &
+sim=$!; pids+=($sim)
+arm_in() { grep -q '"arm_in":true' "$work/contacts.jsonl"; }
+wait_for 60 arm_in || fail "the simulated arm never got in"
+
+"$cli_bin" request "$task" --local --strategy random --seed 1 --wait \
+  --timeout ${GRASP_TIMEOUT:-900} >"$work/status.json" 2>"$work/request.log"
+code=$?
+check "request exits 0 ($code)" [ "$code" -eq 0 ]
+check "force closure ($(cat "$work/status.json"))" grep -q '"state":"force_closure"' "$work/status.json"
+
+# A late joiner of the mesh blocks: the topic's history holds a whole
+# snapshot (every part of one snapshot_id).
+timeout 60 "$cli_bin" echo rt/tendril/perception/mesh_blocks --local --count 200 \
+  >"$work/blocks.jsonl" 2>/dev/null
+whole_snapshot() {
+  awk '/"is_snapshot":true/ {
+         match($0, /"snapshot_id":[0-9]+/); id = substr($0, RSTART + 14, RLENGTH - 14)
+         match($0, /"parts":[0-9]+/); n = substr($0, RSTART + 8, RLENGTH - 8)
+         seen[id]++; if (seen[id] == n) ok = 1 }
+       END { exit ok ? 0 : 1 }' "$work/blocks.jsonl"
+}
+check "a late joiner gets a whole snapshot of the mesh blocks" whole_snapshot
+timeout 30 "$cli_bin" echo rt/tendril/perception/octomap --local --count 1 >"$work/octomap.json" 2>/dev/null
+check "the octomap topic carries a binary OcTree" grep -q '"binary":true.*"id":"OcTree"' "$work/octomap.json"
+check "the planner planned from the fused mesh" grep -q "fused mesh:" "$work/plan.log"
+
+sleep 0.5
+for p in $contacts_pid $echo_pid $plan $exe $perc $sim; do stop_gracefully "$p"; done
+pids=()
+check "the planner wrote RESULT.json" [ -s "$work/result.json" ]
+n=$(wc -l <"$work/commands.jsonl")
+check "arm commands recorded ($n)" [ "$n" -gt 100 ]
+check "every setpoint is feasible against the TRUE world" "$check_bin" "$world" "$work/commands.jsonl"
+no_collision_seen() {
+  ! grep '"arm_in":true' "$work/contacts.jsonl" | grep -v '"collisions":\[\]' | grep -q .
+}
+check "the simulator observed no collision" no_collision_seen
+grep "fused target:\|plan 1:" "$work/plan.log"
+if [ "$failures" -ne 0 ]; then
+  for f in sim perc exe plan request; do echo "--- $f.log"; tail -8 "$work/$f.log"; done
+fi
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
