@@ -205,8 +205,8 @@ json ToJson(const msg::MeshBlocks& m) {
   std::size_t vertices = 0, triangles = 0;
   json ids = json::array();
   for (const msg::MeshBlock& b : m.blocks()) {
-    vertices += b.vertices().size();
-    triangles += b.triangles().size();
+    vertices += b.edge_ids().size();
+    triangles += b.triangles().size() / 3;
     ids.push_back(b.block_id());
   }
   return {{"header", Header(m.header())},

@@ -62,6 +62,9 @@ options:
   -h, --help
 )";
 
+// Snapshot parts of the fused mesh sent per turn of the loop.
+constexpr size_t kPartsAtOnce = 4;
+
 // The DDS side of perception: depth, camera info and arm state in;
 // FrameAssembler and the plugin; the partial mesh out.
 #if TENDRIL_HAVE_FUSION
@@ -87,21 +90,49 @@ class FusionPublisher {
     Stamp(&m, stamp_ns, frames);
     blocks_.Write(m);
   }
-  // Every non-empty block, in parts.
-  void PublishSnapshot(std::int64_t stamp_ns, std::uint32_t frames) {
-    std::vector<services::MeshBlockData> all;
+  // Starts a snapshot of every block that holds a surface now, in parts
+  // of at most kVerticesPerPart vertices; SendSnapshotParts sends them.
+  // False (nothing started) while the last one is still going out.
+  bool StartSnapshot() {
+    if (next_part_ < parts_.size()) return false;
+    parts_.assign(1, {});
+    int in_part = 0;
     const perception::fusion::IncrementalMesher& mesher = fusion_->mesher();
     for (int id = 0; id < mesher.num_blocks(); ++id) {
-      if (!mesher.block(id).empty()) all.push_back(Block(id));
+      const int n = int(mesher.block(id).vertices_W.size());
+      if (mesher.block(id).empty()) continue;
+      if (in_part > 0 && in_part + n > kVerticesPerPart) {
+        parts_.emplace_back();
+        in_part = 0;
+      }
+      parts_.back().push_back(id);
+      in_part += n;
     }
-    std::vector<msg::MeshBlocks> parts = services::ToMeshBlocksSnapshot(
-        all, NumBlocks(), ++snapshot_id_, sequence_ + 1, kVerticesPerPart);
-    sequence_ += parts.size();
-    for (msg::MeshBlocks& m : parts) {
+    next_part_ = 0;
+    ++snapshot_id_;
+    return true;
+  }
+  // Sends up to max_parts parts of the snapshot under way, each block as
+  // it is now (a delta between two parts is never undone by a later one).
+  void SendSnapshotParts(std::int64_t stamp_ns, std::uint32_t frames,
+                         size_t max_parts) {
+    for (size_t sent = 0; sent < max_parts && next_part_ < parts_.size();
+         ++sent, ++next_part_) {
+      msg::MeshBlocks m;
+      m.sequence_number(++sequence_);
+      m.is_snapshot(true);
+      m.snapshot_id(snapshot_id_);
+      m.part(static_cast<std::uint32_t>(next_part_));
+      m.parts(static_cast<std::uint32_t>(parts_.size()));
+      m.num_blocks(NumBlocks());
+      for (int id : parts_[next_part_]) {
+        m.blocks().push_back(services::ToMsg(Block(id)));
+      }
       Stamp(&m, stamp_ns, frames);
       blocks_.Write(m);
     }
   }
+
   // The map, when it changed since the last one published (or never was).
   void PublishOctomap(std::int64_t stamp_ns) {
     std::string data = fusion_->obstacle_map().BinaryData();
@@ -144,6 +175,8 @@ class FusionPublisher {
   services::Writer<octomap_msgs::msg::Octomap> octomap_;
   std::uint64_t sequence_ = 0;
   std::uint64_t snapshot_id_ = 0;
+  std::vector<std::vector<int>> parts_;  // Block ids of each part.
+  size_t next_part_ = 0;
   std::string octomap_data_;
   bool published_octomap_ = false;
 };
@@ -196,7 +229,8 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   double next_octomap = services::MonotonicSeconds();
   if (fused) {
 #if TENDRIL_HAVE_FUSION
-    fused->PublishSnapshot(stamp_now(), feed.frames());
+    fused->StartSnapshot();
+    fused->SendSnapshotParts(stamp_now(), feed.frames(), kPartsAtOnce);
     fused->PublishOctomap(stamp_now());
 #endif
   } else {
@@ -205,6 +239,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   }
   double next_snapshot = services::MonotonicSeconds() + snapshot_period;
   long dropped = 0, unplaced = 0;
+  double fold_s = 0.0, publish_s = 0.0;  // Time folding and publishing.
   services::NotifyReady("fusing depth frames");
   while (!services::StopRequested()) {
     services::NotifyAlive();
@@ -229,6 +264,24 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
         Log(std::string("dropped camera info: ") + e.what());
       }
     }
+#if TENDRIL_HAVE_FUSION
+    if (fused && services::MonotonicSeconds() >= next_octomap) {
+      next_octomap = services::MonotonicSeconds() + octomap_period;
+      fused->PublishOctomap(stamp_now());
+    }
+    if (fused && services::MonotonicSeconds() >= next_snapshot &&
+        fused->StartSnapshot()) {
+      next_snapshot = services::MonotonicSeconds() + snapshot_period;
+    }
+    if (fused) {
+      // A few parts between frames, so a snapshot (10^5 vertices over the
+      // region, mostly the surface closing over unseen space) never holds
+      // up the fusion of frames.
+      const double t_pub = services::MonotonicSeconds();
+      fused->SendSnapshotParts(stamp_now(), feed.frames(), kPartsAtOnce);
+      publish_s += services::MonotonicSeconds() - t_pub;
+    }
+#endif
     sensor_msgs::msg::Image image;
     // Short waits, so arm states are drained often too.
     if (!depth.Take(&image, 0.01)) continue;
@@ -255,14 +308,18 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       // A bad stamp: OnDepth below refuses the frame.
     }
     try {
+      const double t_fold = services::MonotonicSeconds();
       feed.OnDepth(image);
+      fold_s += services::MonotonicSeconds() - t_fold;
       // A delta for every frame, empty when nothing changed, so that the
       // planner knows the camera has looked from where the arm now is.
       // Cumulative since the last snapshot: the topic keeps the newest
       // sample only, so a delta must not depend on the one before.
       if (fused) {
 #if TENDRIL_HAVE_FUSION
+        const double t_pub = services::MonotonicSeconds();
         fused->PublishDelta(stamp_now(), feed.frames());
+        publish_s += services::MonotonicSeconds() - t_pub;
 #endif
       } else {
         ++version;
@@ -274,18 +331,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       ++dropped;
       Log(std::string("dropped a depth frame: ") + e.what());
     }
-#if TENDRIL_HAVE_FUSION
-    if (fused && services::MonotonicSeconds() >= next_octomap) {
-      next_octomap = services::MonotonicSeconds() + octomap_period;
-      fused->PublishOctomap(stamp_now());
-    }
-    if (fused && services::MonotonicSeconds() >= next_snapshot) {
-      next_snapshot += snapshot_period;
-      fused->PublishSnapshot(stamp_now(), feed.frames());
-      continue;
-    }
-#endif
-    if (services::MonotonicSeconds() >= next_snapshot) {
+    if (!fused && services::MonotonicSeconds() >= next_snapshot) {
       next_snapshot += snapshot_period;
       ++version;
       publish(services::ToSnapshotMsg(plugin->mesh(), plugin->observations(),
@@ -295,7 +341,8 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
     }
   }
   Log("stopping after " + std::to_string(feed.frames()) + " frames (" +
-      std::to_string(dropped) + " dropped)");
+      std::to_string(dropped) + " dropped); " + std::to_string(fold_s) +
+      " s folding frames, " + std::to_string(publish_s) + " s publishing");
   return 0;
 }
 

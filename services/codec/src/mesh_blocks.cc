@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_set>
 #include <utility>
 
 #include "tendril/services/codec.h"
@@ -12,14 +11,6 @@ namespace {
 
 [[noreturn]] void Fail(const std::string& what) { throw CodecError(what); }
 
-msg::Vector3 ToVector3(const Eigen::Vector3d& v) {
-  msg::Vector3 m;
-  m.x(v.x());
-  m.y(v.y());
-  m.z(v.z());
-  return m;
-}
-
 // A block message as MeshBlockData, every field checked.
 MeshBlockData FromMsg(const msg::MeshBlock& m, std::uint32_t num_blocks) {
   const std::string where = "block " + std::to_string(m.block_id());
@@ -27,32 +18,45 @@ MeshBlockData FromMsg(const msg::MeshBlock& m, std::uint32_t num_blocks) {
     Fail(where + ": id out of range (the volume has " +
          std::to_string(num_blocks) + " blocks)");
   }
+  const size_t nv = m.edge_ids().size();
+  if (m.positions().size() != 3 * nv || m.observations().size() != nv) {
+    Fail(where + ": " + std::to_string(nv) + " edge ids but " +
+         std::to_string(m.positions().size()) + " position values and " +
+         std::to_string(m.observations().size()) + " observation counts");
+  }
+  if (m.triangles().size() % 3 != 0) {
+    Fail(where + ": " + std::to_string(m.triangles().size()) +
+         " triangle indices, not a multiple of 3");
+  }
   MeshBlockData b;
   b.block_id = m.block_id();
-  std::unordered_set<std::uint64_t> ids;
-  for (size_t k = 0; k < m.vertices().size(); ++k) {
-    const msg::BlockVertex& v = m.vertices()[k];
-    const Eigen::Vector3d p(v.position().x(), v.position().y(),
-                            v.position().z());
-    if (!p.allFinite()) {
-      Fail(where + ": vertices[" + std::to_string(k) +
-           "].position is not finite");
-    }
-    if (!ids.insert(v.edge_id()).second) {
-      Fail(where + ": edge id " + std::to_string(v.edge_id()) + " twice");
-    }
-    b.edge_ids.push_back(v.edge_id());
-    b.vertices_W.push_back(p);
-    b.observations.push_back(v.observations());
+  b.edge_ids = m.edge_ids();
+  b.observations = m.observations();
+  std::vector<std::uint64_t> sorted = b.edge_ids;
+  std::sort(sorted.begin(), sorted.end());
+  const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+  if (twice != sorted.end()) {
+    Fail(where + ": edge id " + std::to_string(*twice) + " twice");
   }
-  const std::uint32_t nv = static_cast<std::uint32_t>(b.vertices_W.size());
-  for (size_t k = 0; k < m.triangles().size(); ++k) {
-    const msg::MeshTriangle& t = m.triangles()[k];
-    if (t.a() >= nv || t.b() >= nv || t.c() >= nv) {
-      Fail(where + ": triangles[" + std::to_string(k) +
-           "] indexes past its " + std::to_string(nv) + " vertices");
+  b.vertices_W.reserve(nv);
+  for (size_t k = 0; k < nv; ++k) {
+    const Eigen::Vector3d p(m.positions()[3 * k], m.positions()[3 * k + 1],
+                            m.positions()[3 * k + 2]);
+    if (!p.allFinite()) {
+      Fail(where + ": vertex " + std::to_string(k) +
+           "'s position is not finite");
     }
-    b.triangles.emplace_back(int(t.a()), int(t.b()), int(t.c()));
+    b.vertices_W.push_back(p);
+  }
+  b.triangles.reserve(m.triangles().size() / 3);
+  for (size_t k = 0; k < m.triangles().size(); k += 3) {
+    const std::uint32_t a = m.triangles()[k], c = m.triangles()[k + 1],
+                        d = m.triangles()[k + 2];
+    if (a >= nv || c >= nv || d >= nv) {
+      Fail(where + ": triangle " + std::to_string(k / 3) +
+           " indexes past its " + std::to_string(nv) + " vertices");
+    }
+    b.triangles.emplace_back(int(a), int(c), int(d));
   }
   return b;
 }
@@ -68,22 +72,22 @@ std::uint64_t NumObserved(const MeshBlockData& b) {
 msg::MeshBlock ToMsg(const MeshBlockData& block) {
   msg::MeshBlock m;
   m.block_id(block.block_id);
-  m.vertices().reserve(block.vertices_W.size());
-  for (size_t v = 0; v < block.vertices_W.size(); ++v) {
-    msg::BlockVertex bv;
-    bv.edge_id(block.edge_ids[v]);
-    bv.position(ToVector3(block.vertices_W[v]));
-    bv.observations(block.observations[v]);
-    m.vertices().push_back(bv);
+  m.edge_ids(block.edge_ids);
+  m.observations(block.observations);
+  std::vector<float> positions;
+  positions.reserve(3 * block.vertices_W.size());
+  for (const Eigen::Vector3d& p : block.vertices_W) {
+    positions.push_back(static_cast<float>(p.x()));
+    positions.push_back(static_cast<float>(p.y()));
+    positions.push_back(static_cast<float>(p.z()));
   }
-  m.triangles().reserve(block.triangles.size());
+  m.positions(std::move(positions));
+  std::vector<std::uint32_t> triangles;
+  triangles.reserve(3 * block.triangles.size());
   for (const Eigen::Vector3i& t : block.triangles) {
-    msg::MeshTriangle mt;
-    mt.a(std::uint32_t(t[0]));
-    mt.b(std::uint32_t(t[1]));
-    mt.c(std::uint32_t(t[2]));
-    m.triangles().push_back(mt);
+    for (int j = 0; j < 3; ++j) triangles.push_back(std::uint32_t(t[j]));
   }
+  m.triangles(std::move(triangles));
   return m;
 }
 
@@ -157,7 +161,9 @@ bool MeshBlockAssembler::Apply(const msg::MeshBlocks& m) {
   }
   for (MeshBlockData& b : incoming) {
     const std::uint32_t id = b.block_id;
-    if (m.is_snapshot()) snapshot_blocks_.push_back(id);
+    // While a snapshot is collected, blocks a delta brings are as current
+    // as its parts: the completion keeps them too.
+    if (m.is_snapshot() || collecting_) snapshot_blocks_.push_back(id);
     auto it = blocks_.find(id);
     if (it != blocks_.end()) {
       num_observed_ -= NumObserved(it->second);

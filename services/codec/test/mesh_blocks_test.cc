@@ -30,9 +30,11 @@ MeshBlockData Fan(std::uint32_t block_id, int n, std::uint32_t observations,
   for (int k = 0; k <= n; ++k) {
     const bool shared = k == 0 && shared_edge != 0;
     b.edge_ids.push_back(shared ? shared_edge : 1000 * block_id + k);
-    b.vertices_W.push_back(shared ? Eigen::Vector3d(0.5, 0.5, 0.5)
-                                  : Eigen::Vector3d(block_id + std::cos(k),
-                                                    std::sin(k), block_id));
+    // Positions travel as float: keep them exact in float.
+    b.vertices_W.push_back(
+        shared ? Eigen::Vector3d(0.5, 0.5, 0.5)
+               : Eigen::Vector3d(float(block_id + std::cos(k)),
+                                 float(std::sin(k)), float(block_id)));
     b.observations.push_back(k % 2 == 0 ? observations : 0);
   }
   for (int k = 0; k < n; ++k) b.triangles.emplace_back(0, k + 1, k + 2);
@@ -189,6 +191,32 @@ TEST(MeshBlockAssemblerTest, TheNextSnapshotRepairsADroppedDelta) {
   EXPECT_EQ(a.block(2)->triangles.size(), 5u);
 }
 
+TEST(MeshBlockAssemblerTest, DeltasBetweenSnapshotPartsSurviveItsCompletion) {
+  Publisher p;
+  MeshBlockAssembler a;
+  a.Apply(p.Delta({Fan(1, 3, 1), Fan(2, 3, 1), Fan(3, 3, 1)}));
+  std::vector<msg::MeshBlocks> snapshot = p.Snapshot(5);
+  ASSERT_EQ(snapshot.size(), 3u);
+  a.Apply(snapshot[0]);
+  // Between parts: block 6 appears (after the snapshot's block list was
+  // made) and block 2 (in a later part) is deleted.
+  p.sequence = snapshot[0].sequence_number();
+  a.Apply(p.Delta({Fan(6, 2, 1), Deleted(2)}));
+  // Part 1 holds block 2; it is sent as block 2 is when it goes: empty.
+  ASSERT_EQ(snapshot[1].blocks().size(), 1u);
+  ASSERT_EQ(snapshot[1].blocks()[0].block_id(), 2u);
+  snapshot[1].blocks()[0] = ToMsg(Deleted(2));
+  // Sequence numbers are given as parts go out.
+  snapshot[1].sequence_number(++p.sequence);
+  snapshot[2].sequence_number(++p.sequence);
+  a.Apply(snapshot[1]);
+  a.Apply(snapshot[2]);
+  EXPECT_TRUE(a.complete());
+  EXPECT_NE(a.block(6), nullptr);
+  EXPECT_EQ(a.block(2), nullptr);
+  EXPECT_EQ(TriangleSet(a.mesh()), TriangleSet(p.All()));
+}
+
 TEST(MeshBlockAssemblerTest, OldDeltasAreIgnoredAndARestartStartsOver) {
   Publisher p;
   MeshBlockAssembler a;
@@ -228,17 +256,22 @@ TEST(MeshBlockAssemblerTest, BadMessagesAreRefusedAndChangeNothing) {
     EXPECT_EQ(a.version(), version);
   };
   msg::MeshBlocks m = ToMeshBlocksDelta({Fan(2, 3, 1)}, kNumBlocks, 10);
-  m.blocks()[0].triangles()[1].c(99);
+  m.blocks()[0].triangles()[5] = 99;
   expect_refused(m, "indexes past");
   m = ToMeshBlocksDelta({Fan(2, 3, 1)}, kNumBlocks, 10);
-  m.blocks()[0].vertices()[2].position().y(
-      std::numeric_limits<double>::quiet_NaN());
+  m.blocks()[0].positions()[7] = std::numeric_limits<float>::quiet_NaN();
   expect_refused(m, "not finite");
   m = ToMeshBlocksDelta({Fan(9, 3, 1)}, kNumBlocks, 10);
   expect_refused(m, "out of range");
   m = ToMeshBlocksDelta({Fan(2, 3, 1)}, kNumBlocks, 10);
-  m.blocks()[0].vertices()[2].edge_id(m.blocks()[0].vertices()[1].edge_id());
+  m.blocks()[0].edge_ids()[2] = m.blocks()[0].edge_ids()[1];
   expect_refused(m, "twice");
+  m = ToMeshBlocksDelta({Fan(2, 3, 1)}, kNumBlocks, 10);
+  m.blocks()[0].observations().pop_back();
+  expect_refused(m, "observation counts");
+  m = ToMeshBlocksDelta({Fan(2, 3, 1)}, kNumBlocks, 10);
+  m.blocks()[0].triangles().pop_back();
+  expect_refused(m, "not a multiple of 3");
   m = ToMeshBlocksDelta({Fan(2, 3, 1)}, kNumBlocks, 10);
   m.part(1);
   expect_refused(m, "part 1 of 1");
