@@ -9,6 +9,10 @@
     knots:                                         reliable, keep all
     partial mesh, planner/executor status:         reliable, transient local,
                                                    keep last 1
+    fused mesh blocks (snapshots in parts, deltas): reliable, transient
+                                                   local, keep last 256
+                                                   (reader 512)
+    fused obstacle map (octomap):                  as status: keep last 1
     arm commands:                                  best effort, keep last 1,
                                                    20 ms deadline (10 periods
                                                    at 500 Hz: a silent

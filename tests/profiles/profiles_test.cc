@@ -102,6 +102,17 @@ TEST_F(ProfilesTest, MeshAndStatusAreLatched) {
   EXPECT_EQ(m.qos.m_durability.kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_EQ(m.topic.historyQos.kind, dds::KEEP_LAST_HISTORY_QOS);
   EXPECT_GT(m.topic.historyQos.depth, 1);
+  // The fused mesh per block: a late joiner gets the newest whole snapshot
+  // (up to ~70 parts) and the deltas after it from the writer's history.
+  const auto bw = Writer("blocks_writer");
+  const auto br = Reader("blocks_reader");
+  for (const auto* q : {&bw.qos.m_reliability, &br.qos.m_reliability}) {
+    EXPECT_EQ(q->kind, dds::RELIABLE_RELIABILITY_QOS);
+  }
+  EXPECT_EQ(bw.qos.m_durability.kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(br.qos.m_durability.kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_GE(bw.topic.historyQos.depth, 128);
+  EXPECT_GE(br.topic.historyQos.depth, bw.topic.historyQos.depth);
 }
 
 TEST_F(ProfilesTest, CommandsHaveADeadline) {

@@ -187,15 +187,16 @@ void PlanSession::TakeFusedMesh(planner::TargetUpdate* update) {
     update->obstacles = std::move(map);
     ++num_map_updates_;
   }
-  const planner::TriangleMesh* mesh = link_->mesh();
-  if (!fused_dirty_ || mesh == nullptr) return;
+  // mesh() may assemble the whole mesh: only when it is to be handed over.
+  if (!fused_dirty_) return;
   const double observed = double(link_->NumObserved());
   const double before = double(observed_at_last_mesh_);
   const bool grew =
       observed >=
       std::max((1.0 + options_.min_observed_growth) * before, before + 50.0);
   if (!grew && knots_since_mesh_ < options_.max_knots_between_meshes) return;
-  if (mesh->num_triangles() == 0) return;
+  const planner::TriangleMesh* mesh = link_->mesh();
+  if (mesh == nullptr || mesh->num_triangles() == 0) return;
   update->has_mesh = true;
   update->mesh_W = Deliver();
   view_ = {true, newest_.frame_stamp_ns, newest_.frames};
