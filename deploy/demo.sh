@@ -129,37 +129,37 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
     stop_all
     trap - EXIT INT TERM
   else
-  echo "== $name over DDS: sim, perception, executor, planner (logs in $OUT/*.log)"
-  "$S/sim/tendril-sim" --scene "$SCENE" --local 2>"$OUT/sim.log" & pids+=($!)
-  readers=1
-  if [ -n "$RECORD" ]; then
-    # Before perception, so the recording holds every frame it folds.
-    "$S/cli/tendril-cli" record --out "$RECORD" --local >"$OUT/record.log" 2>&1 &
+    echo "== $name over DDS: sim, perception, executor, planner (logs in $OUT/*.log)"
+    "$S/sim/tendril-sim" --scene "$SCENE" --local 2>"$OUT/sim.log" & pids+=($!)
+    readers=1
+    if [ -n "$RECORD" ]; then
+      # Before perception, so the recording holds every frame it folds.
+      "$S/cli/tendril-cli" record --out "$RECORD" --local >"$OUT/record.log" 2>&1 &
+      pids+=($!)
+      for _ in $(seq 600); do
+        grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" && break
+        sleep 0.1
+      done
+      grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" ||
+        { echo "demo.sh: the recorder got no camera frame (see $OUT/record.log)" >&2; exit 1; }
+      echo "   recording to $RECORD"
+      readers=2  # The planner and the recorder.
+    fi
+    "$S/perception/tendril-perception" --scene "$SCENE" --local 2>"$OUT/perception.log" & pids+=($!)
+    "$S/executor/tendril-executor" --scene "$SCENE" --local 2>"$OUT/executor.log" & pids+=($!)
+    "$S/planner/tendril-planner" --local --out "$OUT/$name-distributed.json" \
+      --world "$OUT/$name-world.obj" --png "$OUT/$name-distributed.png" \
+      2>"$OUT/planner.log" & pids+=($!)
+    # Progress: the planner's status as it changes.
+    "$S/cli/tendril-cli" echo rt/tendril/planner/status --local 2>/dev/null \
+      > >(sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
+          awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
     pids+=($!)
-    for _ in $(seq 600); do
-      grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" && break
-      sleep 0.1
-    done
-    grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" ||
-      { echo "demo.sh: the recorder got no camera frame (see $OUT/record.log)" >&2; exit 1; }
-    echo "   recording to $RECORD"
-    readers=2  # The planner and the recorder.
-  fi
-  "$S/perception/tendril-perception" --scene "$SCENE" --local 2>"$OUT/perception.log" & pids+=($!)
-  "$S/executor/tendril-executor" --scene "$SCENE" --local 2>"$OUT/executor.log" & pids+=($!)
-  "$S/planner/tendril-planner" --local --out "$OUT/$name-distributed.json" \
-    --world "$OUT/$name-world.obj" --png "$OUT/$name-distributed.png" \
-    2>"$OUT/planner.log" & pids+=($!)
-  # Progress: the planner's status as it changes.
-  "$S/cli/tendril-cli" echo rt/tendril/planner/status --local 2>/dev/null \
-    > >(sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
-        awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
-  pids+=($!)
-  "$S/cli/tendril-cli" request "$SCENE" --local --wait --timeout 600 \
-    --readers "$readers" >"$OUT/$name-distributed-status.json" || status=$?
-  sleep 0.3
-  stop_all
-  trap - EXIT INT TERM
+    "$S/cli/tendril-cli" request "$SCENE" --local --wait --timeout 600 \
+      --readers "$readers" >"$OUT/$name-distributed-status.json" || status=$?
+    sleep 0.3
+    stop_all
+    trap - EXIT INT TERM
   fi
   case $status in
     0) echo "   force closure over DDS" ;;
