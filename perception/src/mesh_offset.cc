@@ -4,8 +4,8 @@
 
 namespace tendril::perception {
 
-planner::TriangleMesh OffsetAlongVertexNormals(const planner::TriangleMesh& mesh,
-                                               double margin) {
+planner::TriangleMesh OffsetAlongVertexNormals(
+    const planner::TriangleMesh& mesh, double margin) {
   planner::TriangleMesh out = mesh;
   if (margin == 0.0) return out;
   std::vector<Eigen::Vector3d> normals(out.vertices.size(),

@@ -26,11 +26,11 @@
 #include <vector>
 
 #include "cli_commands.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
-#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"

@@ -11,11 +11,11 @@
 #include <optional>
 #include <string>
 
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/msg/ArmPubSubTypes.h"
-#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/perception/perception_plugin.h"
@@ -75,8 +75,8 @@ class FusionPublisher {
   FusionPublisher(services::Node* node,
                   const perception::FusionPerception* fusion)
       : fusion_(fusion),
-        blocks_(node->MakeWriter<msg::MeshBlocksPubSubType>(
-            topics::kMeshBlocks)),
+        blocks_(
+            node->MakeWriter<msg::MeshBlocksPubSubType>(topics::kMeshBlocks)),
         octomap_(node->MakeWriter<octomap_msgs::msg::OctomapPubSubType>(
             topics::kOctomap)) {}
 
@@ -85,8 +85,8 @@ class FusionPublisher {
   void PublishDelta(std::int64_t stamp_ns, std::uint32_t frames) {
     std::vector<services::MeshBlockData> changed;
     for (int id : fusion_->last_changed_blocks()) changed.push_back(Block(id));
-    msg::MeshBlocks m = services::ToMeshBlocksDelta(
-        changed, NumBlocks(), ++sequence_);
+    msg::MeshBlocks m =
+        services::ToMeshBlocksDelta(changed, NumBlocks(), ++sequence_);
     Stamp(&m, stamp_ns, frames);
     blocks_.Write(m);
   }
@@ -160,7 +160,8 @@ class FusionPublisher {
     for (std::uint32_t local : b.vertex_ids) {
       d.edge_ids.push_back(mesher.EdgeId(id, local));
     }
-    for (const auto& t : b.triangles) d.triangles.emplace_back(t[0], t[1], t[2]);
+    for (const auto& t : b.triangles)
+      d.triangles.emplace_back(t[0], t[1], t[2]);
     return d;
   }
   static void Stamp(msg::MeshBlocks* m, std::int64_t stamp_ns,

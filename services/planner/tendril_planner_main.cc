@@ -19,9 +19,9 @@
 #include <octomap/OcTree.h>
 #endif
 
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "tendril/model/configuration.h"
 #include "tendril/model/io/world_export.h"
-#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "tendril/msg/ExecutorPubSubTypes.h"
 #include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
@@ -331,15 +331,14 @@ int main(int argc, char** argv) {
               "no fused mesh came (is tendril-perception --plugin fusion "
               "running on the task scene?)";
           Log("request failed: " + why);
-          PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, why,
-                               {});
+          PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, why, {});
           if (once) break;
           continue;
         }
         scene.target.mesh_W = std::move(*first);
-        Log("fused mesh: " + std::to_string(scene.target.mesh_W.num_vertices()) +
-            " vertices, " + std::to_string(fused_mesh.num_observed()) +
-            " observed");
+        Log("fused mesh: " +
+            std::to_string(scene.target.mesh_W.num_vertices()) + " vertices, " +
+            std::to_string(fused_mesh.num_observed()) + " observed");
       }
       const planner::PlanResult r =
           planner::PlanGrasp({scene}, options, &observer);

@@ -214,15 +214,18 @@ int main(int argc, char** argv) {
   if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
   const auto depth_pair = ParsePair(depth_noise_text);
   if (!depth_pair) {
-    services::Log("--depth-noise needs A,B: two numbers >= 0 (metres, and a "
-                  "fraction of depth), got '" + depth_noise_text + "'");
+    services::Log(
+        "--depth-noise needs A,B: two numbers >= 0 (metres, and a "
+        "fraction of depth), got '" +
+        depth_noise_text + "'");
     return 2;
   }
   const auto pose_pair = ParsePair(pose_noise_text);
   if (!pose_pair) {
-    services::Log("--pose-noise needs L,A: two numbers >= 0 (metres on each "
-                  "section's length, radians on its bend), got '" +
-                  pose_noise_text + "'");
+    services::Log(
+        "--pose-noise needs L,A: two numbers >= 0 (metres on each "
+        "section's length, radians on its bend), got '" +
+        pose_noise_text + "'");
     return 2;
   }
   perception::DepthNoiseOptions depth_noise;

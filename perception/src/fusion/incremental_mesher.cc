@@ -173,7 +173,7 @@ std::vector<int> IncrementalMesher::Update(
 }
 
 std::uint64_t IncrementalMesher::EdgeId(int block_id,
-                                       std::uint32_t local_id) const {
+                                        std::uint32_t local_id) const {
   const Eigen::Vector3i dims = volume_.dims();
   const Eigen::Vector3i g0 = B * volume_.BlockCoords(block_id);
   const int code = int(local_id % 7) + 1;

@@ -183,8 +183,8 @@ bool MeshBlockAssembler::Apply(const msg::MeshBlocks& m) {
       // Whole: what it did not carry is gone (a lost delta's deletion).
       std::sort(snapshot_blocks_.begin(), snapshot_blocks_.end());
       for (auto it = blocks_.begin(); it != blocks_.end();) {
-        if (std::binary_search(snapshot_blocks_.begin(),
-                               snapshot_blocks_.end(), it->first)) {
+        if (std::binary_search(snapshot_blocks_.begin(), snapshot_blocks_.end(),
+                               it->first)) {
           ++it;
           continue;
         }
@@ -233,9 +233,8 @@ void MeshBlockAssembler::Rebuild() const {
       if (used[v]) refs.push_back({b.edge_ids[v], &b, int(v)});
     }
   }
-  std::stable_sort(refs.begin(), refs.end(), [](const Ref& a, const Ref& b) {
-    return a.edge < b.edge;
-  });
+  std::stable_sort(refs.begin(), refs.end(),
+                   [](const Ref& a, const Ref& b) { return a.edge < b.edge; });
   mesh_ = {};
   observations_.clear();
   std::vector<std::uint64_t> edges;
@@ -254,9 +253,9 @@ void MeshBlockAssembler::Rebuild() const {
       for (int j = 0; j < 3; ++j) {
         int& i = index[t[j]];
         if (i < 0) {
-          i = int(std::lower_bound(edges.begin(), edges.end(),
-                                   b.edge_ids[t[j]]) -
-                  edges.begin());
+          i = int(
+              std::lower_bound(edges.begin(), edges.end(), b.edge_ids[t[j]]) -
+              edges.begin());
         }
         u[j] = i;
       }

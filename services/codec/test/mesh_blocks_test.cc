@@ -91,9 +91,8 @@ struct Publisher {
     return ToMeshBlocksDelta(changed, kNumBlocks, ++sequence);
   }
   std::vector<msg::MeshBlocks> Snapshot(int max_vertices_per_part) {
-    std::vector<msg::MeshBlocks> parts =
-        ToMeshBlocksSnapshot(All(), kNumBlocks, ++snapshot_id, sequence + 1,
-                             max_vertices_per_part);
+    std::vector<msg::MeshBlocks> parts = ToMeshBlocksSnapshot(
+        All(), kNumBlocks, ++snapshot_id, sequence + 1, max_vertices_per_part);
     sequence += parts.size();
     return parts;
   }

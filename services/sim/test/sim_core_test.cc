@@ -87,5 +87,53 @@ TEST(SimCoreTest, RefusesBadOptions) {
   EXPECT_THROW(SimCore(scene, o), std::invalid_argument);
 }
 
+TEST(ArmStateNoiseTest, NoSigmasReportTheArmAsItIs) {
+  const planner::Scene scene = TeapotU();
+  ArmStateNoise noise(scene.arm, {});
+  const planner::Configuration C = noise.Apply(scene.initial);
+  for (size_t k = 0; k < C.size(); ++k) EXPECT_EQ(C[k], scene.initial[k]);
+}
+
+TEST(ArmStateNoiseTest, NoisyLengthsAndBendsStayInLimitsWithTheirSigma) {
+  const planner::Scene scene = TeapotU();
+  // A configuration away from the limits, so clamping is rare.
+  planner::Configuration C0 = scene.initial;
+  for (size_t k = 0; k < C0.size(); ++k) {
+    const planner::SectionLimits& lim = scene.arm.sections[k];
+    C0[k].length = 0.5 * (lim.length_min + lim.length_max);
+    C0[k].curvature = 0.5 * lim.curvature_max;
+  }
+  ArmStateNoiseOptions o;
+  o.length_sigma = 0.001;
+  o.bend_sigma = 0.01;
+  ArmStateNoise noise(scene.arm, o), same(scene.arm, o);
+  const int n = 4000;
+  double sum_dl2 = 0.0, sum_db2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const planner::Configuration C = noise.Apply(C0);
+    const planner::Configuration D = same.Apply(C0);
+    const planner::SectionLimits& lim = scene.arm.sections[0];
+    ASSERT_GE(C[0].length, lim.length_min);
+    ASSERT_LE(C[0].length, lim.length_max);
+    ASSERT_GE(C[0].curvature, 0.0);
+    ASSERT_LE(C[0].curvature, lim.curvature_max);
+    ASSERT_EQ(C[0].phi, C0[0].phi);
+    ASSERT_EQ(C[0], D[0]);  // Seeded: the same draws.
+    sum_dl2 += std::pow(C[0].length - C0[0].length, 2);
+    sum_db2 += std::pow(
+        C[0].curvature * C[0].length - C0[0].curvature * C0[0].length, 2);
+  }
+  // Sample standard deviations within 5 % of the sigmas (n = 4000: the
+  // standard error of a sample sigma is about 1.1 %).
+  EXPECT_NEAR(std::sqrt(sum_dl2 / n), o.length_sigma, 0.05 * o.length_sigma);
+  EXPECT_NEAR(std::sqrt(sum_db2 / n), o.bend_sigma, 0.05 * o.bend_sigma);
+}
+
+TEST(ArmStateNoiseTest, RefusesNegativeSigmas) {
+  ArmStateNoiseOptions o;
+  o.length_sigma = -1e-3;
+  EXPECT_THROW(ArmStateNoise(TeapotU().arm, o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace tendril::sim

@@ -9,7 +9,7 @@ namespace tendril::perception {
 /// triangles face outward, so a positive margin grows the mesh). Vertices
 /// no triangle uses stay where they are. A fused surface lies up to a
 /// millimetre or two inside the true one, so a planner grows it by a margin.
-planner::TriangleMesh OffsetAlongVertexNormals(const planner::TriangleMesh& mesh,
-                                               double margin);
+planner::TriangleMesh OffsetAlongVertexNormals(
+    const planner::TriangleMesh& mesh, double margin);
 
 }  // namespace tendril::perception

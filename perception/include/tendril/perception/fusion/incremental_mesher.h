@@ -6,8 +6,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "tendril/perception/fusion/tsdf_volume.h"
 #include "tendril/model/triangle_mesh.h"
+#include "tendril/perception/fusion/tsdf_volume.h"
 
 namespace tendril::perception::fusion {
 

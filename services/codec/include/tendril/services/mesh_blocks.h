@@ -48,10 +48,10 @@ std::vector<msg::MeshBlocks> ToMeshBlocksSnapshot(
 /// snapshot's parts replace their blocks as they come; when every part of a
 /// snapshot has come, the blocks neither it nor a delta since its first
 /// part carried are deleted, so a lost delta is repaired by the next
-/// snapshot (parts are sent a few at a time, deltas between them). A late joiner applies deltas at
-/// once and is complete() after its first whole snapshot. A snapshot with
-/// a sequence number not above the newest one (the publisher restarted)
-/// starts over; an older delta is ignored.
+/// snapshot (parts are sent a few at a time, deltas between them). A late
+/// joiner applies deltas at once and is complete() after its first whole
+/// snapshot. A snapshot with a sequence number not above the newest one (the
+/// publisher restarted) starts over; an older delta is ignored.
 class MeshBlockAssembler {
  public:
   /// Applies one message. Throws CodecError naming what is wrong (a block

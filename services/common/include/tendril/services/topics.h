@@ -61,9 +61,9 @@ inline constexpr TopicSpec kSimContacts{"rt/tendril/sim/contacts",
 
 /// Every topic above.
 inline constexpr std::array<TopicSpec, 14> kAll = {
-    kArmState,      kArmCommand,    kTipColor,     kTipDepth,
-    kTipCameraInfo, kPartialMesh,   kMeshBlocks,   kOctomap,
-    kGraspRequest,  kKnots,         kPlannerStatus, kExecutorControl,
+    kArmState,       kArmCommand,  kTipColor,      kTipDepth,
+    kTipCameraInfo,  kPartialMesh, kMeshBlocks,    kOctomap,
+    kGraspRequest,   kKnots,       kPlannerStatus, kExecutorControl,
     kExecutorStatus, kSimContacts};
 
 /// The entry of kAll named `name`, or nullptr.

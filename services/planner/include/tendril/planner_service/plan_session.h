@@ -157,8 +157,7 @@ class PlanSession : public planner::KnotObserver {
   /// with triangles built from a camera frame taken after this call, and
   /// returns it as the planner's first target (grown by surface_margin);
   /// nullopt when none came in time or stop was requested.
-  std::optional<planner::TriangleMesh> WaitForFirstFusedMesh(
-      double timeout_s);
+  std::optional<planner::TriangleMesh> WaitForFirstFusedMesh(double timeout_s);
   /// With a fused target: the last mesh handed to the planner.
   const planner::TriangleMesh& delivered_mesh() const { return delivered_; }
   /// With a fused target: meshes and obstacle maps handed to the planner.
