@@ -54,22 +54,24 @@ t_color=rt/tendril/tip_camera/color
 t_depth=rt/tendril/tip_camera/depth
 t_info=rt/tendril/tip_camera/camera_info
 t_mesh=rt/tendril/perception/mesh
+t_blocks=rt/tendril/perception/mesh_blocks
+t_octomap=rt/tendril/perception/octomap
 t_request=rt/tendril/planner/request
 t_knots=rt/tendril/planner/knots
 t_pstatus=rt/tendril/planner/status
 t_control=rt/tendril/executor/control
 t_estatus=rt/tendril/executor/status
 t_contacts=rt/tendril/sim/contacts
-all_topics="$t_state $t_command $t_color $t_depth $t_info $t_mesh $t_request $t_knots $t_pstatus $t_control $t_estatus $t_contacts"
+all_topics="$t_state $t_command $t_color $t_depth $t_info $t_mesh $t_blocks $t_octomap $t_request $t_knots $t_pstatus $t_control $t_estatus $t_contacts"
 
 # Who publishes and who subscribes to what (the services' main programs).
 declare -A publish subscribe
 publish[sim]="$t_state $t_color $t_depth $t_info $t_contacts"
 subscribe[sim]="$t_command"
-publish[perception]="$t_mesh"
+publish[perception]="$t_mesh $t_blocks $t_octomap"
 subscribe[perception]="$t_state $t_depth $t_info"
 publish[planner]="$t_knots $t_pstatus"
-subscribe[planner]="$t_request $t_mesh $t_estatus"
+subscribe[planner]="$t_request $t_mesh $t_blocks $t_octomap $t_estatus"
 publish[executor]="$t_command $t_estatus"
 subscribe[executor]="$t_knots $t_state $t_control"
 publish[cli]="$t_request $t_control"
