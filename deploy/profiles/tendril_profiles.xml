@@ -9,6 +9,10 @@
     knots:                                         reliable, keep all
     partial mesh, planner/executor status:         reliable, transient local,
                                                    keep last 1
+    fused mesh blocks (snapshots in parts, deltas): reliable, transient
+                                                   local, keep last 256
+                                                   (reader 512)
+    fused obstacle map (octomap):                  as status: keep last 1
     arm commands:                                  best effort, keep last 1,
                                                    20 ms deadline (10 periods
                                                    at 500 Hz: a silent
@@ -179,6 +183,29 @@
     <data_reader profile_name="mesh_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+
+    <!-- The fused mesh per block: a delta per camera frame and a snapshot
+         in parts every couple of seconds. The writer keeps enough for a late
+         joiner to get the newest whole snapshot and the deltas after it; the
+         reader keeps them all until the planner takes them between knots. -->
+    <data_writer profile_name="blocks_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="blocks_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
