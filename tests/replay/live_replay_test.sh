@@ -41,25 +41,37 @@ knots_live=$(grep -o '"knots": *[0-9][0-9]*' "$work/live.json" | head -1 | grep 
 stop_gracefully "$rec"
 for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
-tail -3 "$work/rec.log"
+grep -E "msgs|lost" "$work/rec.log"
 
+# Replay can equal the live plan only when the recording holds every
+# sensor sample perception folded: under heavy load the recorder can lose
+# best-effort arm states (a frame then has no arm state of its own stamp in
+# the file). Then the replay is checked for determinism only, and says so.
+lost_inputs=$(awk '$1 ~ /^\/tendril\/(arm\/state|tip_camera\/(depth|color|camera_info))$/ && $3 == "msgs" && $4 > 0 {printf "%s %s lost; ", $1, $4}' "$work/rec.log")
 "$cli_bin" replay "$out" --out "$work/r1.json" --world "$work/w.obj" \
   >"$work/replay1.txt" 2>&1
 code1=$?
 cat "$work/replay1.txt"
-check "replay exits 0: knots equal to the live ones (exit $code1)" [ "$code1" -eq 0 ]
-check "replay says the knots are equal" grep -q "knots equal to the recorded ones" "$work/replay1.txt"
-check "replay reports no problem" bash -c "! grep -q 'problem:' '$work/replay1.txt'"
 "$cli_bin" replay "$out" --out "$work/r2.json" >"$work/replay2.txt" 2>&1
-check "second replay exits 0" [ $? -eq 0 ]
+code2=$?
 strip() {
   sed -E 's/"(planning_time_ms|planning_time_per_knot_ms|total_planning_time_s)": *[-+0-9.eE]+/"\1": T/g' "$1"
 }
+if [ -z "$lost_inputs" ]; then
+  check "replay exits 0: knots equal to the live ones (exit $code1)" [ "$code1" -eq 0 ]
+  check "replay says the knots are equal" grep -q "knots equal to the recorded ones" "$work/replay1.txt"
+  check "replay reports no problem" bash -c "! grep -q 'problem:' '$work/replay1.txt'"
+  check "second replay exits 0" [ "$code2" -eq 0 ]
+  knots_replayed=$(grep -o '"knots": *[0-9][0-9]*' "$work/r1.json" | head -1 | grep -o '[0-9]*$')
+  check "replayed plan has the live plan's knot count ($knots_replayed vs $knots_live)" \
+    [ -n "$knots_live" ] && [ "$knots_replayed" = "$knots_live" ]
+else
+  echo "NOTE: the recorder lost sensor samples ($lost_inputs): equality with the live plan not checked, determinism only"
+  check "replay runs to a plan (exit $code1: 0 equal, 1 different)" [ "$code1" -le 1 ]
+  check "second replay ends the same way" [ "$code2" -eq "$code1" ]
+fi
 check "two replays give the same RESULT.json, timing aside" \
   cmp -s <(strip "$work/r1.json") <(strip "$work/r2.json")
-knots_replayed=$(grep -o '"knots": *[0-9][0-9]*' "$work/r1.json" | head -1 | grep -o '[0-9]*$')
-check "replayed plan has the live plan's knot count ($knots_replayed vs $knots_live)" \
-  [ -n "$knots_live" ] && [ "$knots_replayed" = "$knots_live" ]
 check "replay wrote the world" [ -s "$work/w.obj" ]
 speed=$(grep -o '[0-9.]*x real time' "$work/replay1.txt" | grep -o '^[0-9.]*')
 echo "replay speed: ${speed}x real time"
