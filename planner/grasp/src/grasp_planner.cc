@@ -352,8 +352,7 @@ class GraspRun {
   bool WithinOneStep(const Configuration& A, const Configuration& B) const {
     for (int i = 0; i < n_; ++i) {
       if (std::abs(B[i].length - A[i].length) > options_.step.length ||
-          std::abs(B[i].curvature - A[i].curvature) >
-              options_.step.curvature ||
+          std::abs(B[i].curvature - A[i].curvature) > options_.step.curvature ||
           std::abs(WrapAngle(B[i].phi - A[i].phi)) >
               options_.max_twist_per_knot) {
         return false;
@@ -389,13 +388,12 @@ class GraspRun {
         int section = 0;  // The section that moves most, for the record.
         double most = -1.0;
         for (int i = 0; i < n_; ++i) {
-          const double d =
-              std::abs(path[to][i].length - C_[i].length) /
-                  options_.step.length +
-              std::abs(path[to][i].curvature - C_[i].curvature) /
-                  options_.step.curvature +
-              std::abs(WrapAngle(path[to][i].phi - C_[i].phi)) /
-                  options_.max_twist_per_knot;
+          const double d = std::abs(path[to][i].length - C_[i].length) /
+                               options_.step.length +
+                           std::abs(path[to][i].curvature - C_[i].curvature) /
+                               options_.step.curvature +
+                           std::abs(WrapAngle(path[to][i].phi - C_[i].phi)) /
+                               options_.max_twist_per_knot;
           if (d > most) most = d, section = i;
         }
         Advance(path[to], section, std::move(f.contacts), &last);

@@ -325,9 +325,9 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
       --j;
     }
     ASSERT_GT(at, start);
-    ASSERT_EQ(ConfigurationDistance(scene.arm, two.knots[k].C,
-                                    one.knots[j - 1].C),
-              0.0)
+    ASSERT_EQ(
+        ConfigurationDistance(scene.arm, two.knots[k].C, one.knots[j - 1].C),
+        0.0)
         << "knot " << k << " is not an earlier knot of the first path";
     if (at - (j - 1) > 1) {
       const Configuration& a = two.knots[k - 1].C;
