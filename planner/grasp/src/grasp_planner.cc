@@ -361,6 +361,25 @@ class GraspRun {
     return true;
   }
 
+  // The section whose variables move most from A to B in step units (φ
+  // counted in max_twist_per_knot when `with_phi`), for the knot's record.
+  int MostMovedSection(const Configuration& A, const Configuration& B,
+                       bool with_phi) const {
+    int section = 0;
+    double most = -1.0;
+    for (int i = 0; i < n_; ++i) {
+      double d =
+          std::abs(B[i].length - A[i].length) / options_.step.length +
+          std::abs(B[i].curvature - A[i].curvature) / options_.step.curvature;
+      if (with_phi) {
+        d += std::abs(WrapAngle(B[i].phi - A[i].phi)) /
+             options_.max_twist_per_knot;
+      }
+      if (d > most) most = d, section = i;
+    }
+    return section;
+  }
+
   // The arm goes back along its own path to knot `start`: every knot of the
   // way back is an earlier knot, the farthest back that stays within one
   // step of the last (so runs of small moves merge), each checked again
@@ -379,24 +398,17 @@ class GraspRun {
       int j = k - 1;
       while (j > 0 && WithinOneStep(C_, path[j - 1])) --j;
       bool moved = false;
-      for (int to : {j, k - 1}) {
+      // The jump, then (when it is one) the single knot back.
+      const std::vector<int> tries =
+          j < k - 1 ? std::vector<int>{j, k - 1} : std::vector<int>{k - 1};
+      for (int to : tries) {
         FeasibilityResult f = checker_->Check(path[to], full_);
         if (!f.feasible ||
             !checker_->CheckMotion(C_, path[to], motion_).feasible) {
           continue;
         }
-        int section = 0;  // The section that moves most, for the record.
-        double most = -1.0;
-        for (int i = 0; i < n_; ++i) {
-          const double d = std::abs(path[to][i].length - C_[i].length) /
-                               options_.step.length +
-                           std::abs(path[to][i].curvature - C_[i].curvature) /
-                               options_.step.curvature +
-                           std::abs(WrapAngle(path[to][i].phi - C_[i].phi)) /
-                               options_.max_twist_per_knot;
-          if (d > most) most = d, section = i;
-        }
-        Advance(path[to], section, std::move(f.contacts), &last);
+        Advance(path[to], MostMovedSection(C_, path[to], true),
+                std::move(f.contacts), &last);
         k = to;
         moved = true;
         break;
@@ -625,9 +637,7 @@ class GraspRun {
   // it has seen closes on it: with no contact it has not wrapped anything,
   // and curling blind is no grasp.
   void Squeeze() {
-    const std::vector<std::uint8_t>& seen = scene_.target.mesh_W.visible;
-    if (stopped_ || options_.squeeze_rounds <= 0 || contacts_.empty() ||
-        std::find(seen.begin(), seen.end(), 1) == seen.end()) {
+    if (stopped_ || options_.squeeze_rounds <= 0 || !TouchesSeenTarget()) {
       return;
     }
     auto on_section = [](const std::vector<Contact>& cs, int i) {
@@ -837,15 +847,7 @@ class GraspRun {
           continue;
         }
         moved = true;
-        int section = 0;  // The section that moves most, for the record.
-        double most = -1.0;
-        for (int i = 0; i < n_; ++i) {
-          const double d =
-              std::abs(C_new[i].length - C_[i].length) / options_.step.length +
-              std::abs(C_new[i].curvature - C_[i].curvature) /
-                  options_.step.curvature;
-          if (d > most) most = d, section = i;
-        }
+        const int section = MostMovedSection(C_, C_new, false);
         // The refitted target moves as the arm and its view do, so the
         // distance to it always shrinks; what must shrink is the arm's gap
         // to the target. Stop once conform_patience knots close no
@@ -880,9 +882,7 @@ class GraspRun {
   // tighten_steps knots. Only an arm that touches
   // a target it has seen tightens on it.
   void Tighten() {
-    const std::vector<std::uint8_t>& seen = scene_.target.mesh_W.visible;
-    if (stopped_ || options_.tighten_steps <= 0 || contacts_.empty() ||
-        std::find(seen.begin(), seen.end(), 1) == seen.end()) {
+    if (stopped_ || options_.tighten_steps <= 0 || !TouchesSeenTarget()) {
       return;
     }
     const ForceClosureRequest fc = ForceClosureOptions();
