@@ -174,7 +174,7 @@ class GraspRun {
     for (double offset : options_.regrasp_phi_offsets) {
       // Only an arm that touches a target it has seen tries again: with no
       // contact it has found nothing to grasp in this plane.
-      if (stopped_ || TooManyKnots() || !TouchesSeenTarget() || Closed()) {
+      if (stopped_ || TooManyKnots() || !NearSeenTarget() || Closed()) {
         break;
       }
       if (!Retrace(start)) break;
@@ -339,7 +339,7 @@ class GraspRun {
     CloseGap();
     // Conform only when the phases above leave the grasp open: the arm it
     // lays along the contour is then tightened and closed again.
-    if (!stopped_ && options_.conform_steps > 0 && !contacts_.empty() &&
+    if (!stopped_ && options_.conform_steps > 0 && NearSeenTarget() &&
         !Closed()) {
       Conform();
       Tighten();
@@ -578,6 +578,7 @@ class GraspRun {
              (tips_W[b] - centroid_W_).squaredNorm();
     });
     request.explore_unseen = true;
+    request.probe_when_unreachable = options_.probe_when_unreachable;
     for (int i : order) {
       KnotAttempt attempt =
           GenerateKnot(*checker_, *xmesh_, *normals_, C_, i, request, rng);
@@ -612,6 +613,26 @@ class GraspRun {
            std::find(seen.begin(), seen.end(), 1) != seen.end();
   }
 
+  // True when the arm touches a target it has seen, or (with
+  // options_.close_when_near) lies within tighten_range of it: a loop
+  // that passed round the target a few centimetres off has something to
+  // close on even before it touches.
+  bool NearSeenTarget() const {
+    if (TouchesSeenTarget()) return true;
+    const std::vector<std::uint8_t>& seen = scene_.target.mesh_W.visible;
+    if (!options_.close_when_near ||
+        std::find(seen.begin(), seen.end(), 1) == seen.end()) {
+      return false;
+    }
+    FeasibilityRequest gaps = full_;
+    gaps.gap_range = options_.tighten_range;
+    const FeasibilityResult f = checker_->Check(C_, gaps);
+    for (double g : f.target_gaps) {
+      if (g < options_.tighten_range) return true;
+    }
+    return false;
+  }
+
   // True when the current knot's contacts are in force closure.
   bool Closed() const {
     return !contacts_.empty() &&
@@ -637,7 +658,7 @@ class GraspRun {
   // it has seen closes on it: with no contact it has not wrapped anything,
   // and curling blind is no grasp.
   void Squeeze() {
-    if (stopped_ || options_.squeeze_rounds <= 0 || !TouchesSeenTarget()) {
+    if (stopped_ || options_.squeeze_rounds <= 0 || !NearSeenTarget()) {
       return;
     }
     auto on_section = [](const std::vector<Contact>& cs, int i) {
@@ -869,6 +890,29 @@ class GraspRun {
     planning_s_ += Seconds(last, Clock::now());
   }
 
+  // The cost Tighten minimises: the sections' gaps to the
+  // target (each up to tighten_range), less twice how near the contacts
+  // are to closure (the hull margin capped at ±5 cm, or below it a rank
+  // short of 6); a closed grasp gets a bonus that no gap outweighs.
+  // `*closure` says whether the contacts are in force closure.
+  double GraspCost(const FeasibilityResult& f, const ForceClosureRequest& fc,
+                   bool* closure) const {
+    double sum = 0.0;
+    for (double g : f.target_gaps) {
+      sum += std::clamp(g, 0.0, options_.tighten_range);
+    }
+    double m = -0.12;
+    *closure = false;
+    if (!f.contacts.empty()) {
+      const ForceClosureResult r =
+          EvaluateForceClosure(ToGraspContacts(f.contacts), fc);
+      *closure = r.force_closure;
+      m = r.wrench_rank < 6 ? -0.05 - 0.01 * (6 - r.wrench_rank)
+                            : std::clamp(r.margin, -0.05, 0.05);
+    }
+    return sum - 2.0 * m - (*closure ? 1.0 : 0.0);
+  }
+
   // Tighten (not in the paper; docs/planner.md): a wrapped arm often hangs
   // a few millimetres off the target along most of its length, with its
   // contacts bunched on one or two sections. A pattern search on the sum of
@@ -882,29 +926,14 @@ class GraspRun {
   // tighten_steps knots. Only an arm that touches
   // a target it has seen tightens on it.
   void Tighten() {
-    if (stopped_ || options_.tighten_steps <= 0 || !TouchesSeenTarget()) {
+    if (stopped_ || options_.tighten_steps <= 0 || !NearSeenTarget()) {
       return;
     }
     const ForceClosureRequest fc = ForceClosureOptions();
     FeasibilityRequest gaps = full_;
     gaps.gap_range = options_.tighten_range;
-    const double range = options_.tighten_range;
-    // Gaps to close, less twice how near the contacts are to closure: the
-    // hull margin (capped at ±5 cm), or below it a rank short of 6; a
-    // closed grasp gets a bonus that no gap outweighs.
     auto cost = [&](const FeasibilityResult& f, bool* closure) {
-      double sum = 0.0;
-      for (double g : f.target_gaps) sum += std::clamp(g, 0.0, range);
-      double m = -0.12;
-      *closure = false;
-      if (!f.contacts.empty()) {
-        const ForceClosureResult r =
-            EvaluateForceClosure(ToGraspContacts(f.contacts), fc);
-        *closure = r.force_closure;
-        m = r.wrench_rank < 6 ? -0.05 - 0.01 * (6 - r.wrench_rank)
-                              : std::clamp(r.margin, -0.05, 0.05);
-      }
-      return sum - 2.0 * m - (*closure ? 1.0 : 0.0);
+      return GraspCost(f, fc, closure);
     };
     bool closure = false;
     Clock::time_point last = Clock::now();

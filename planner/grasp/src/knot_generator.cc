@@ -317,7 +317,7 @@ KnotAttempt Probe(const ArmModel& arm, const Candidates& c,
     attempt.explored = true;
     attempt.aim_W = TipPoints(arm, attempt.C_new)[section];
     attempt.detail = "probing: " + std::to_string(c.num_unseen) +
-                     " unseen vertices ahead, none seen";
+                     " unseen vertices ahead, none seen and reachable";
     return attempt;
   }
   attempt.detail =
@@ -415,7 +415,16 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   if (c.V.empty()) {
     return Probe(checker.arm(), c, C_current, section, request, &stepper);
   }
-  return TryCandidates(checker, c, C_current, section, request, &stepper, rng);
+  KnotAttempt attempt =
+      TryCandidates(checker, c, C_current, section, request, &stepper, rng);
+  if (!attempt.moved() && request.probe_when_unreachable &&
+      attempt.outcome == KnotOutcome::kNoReachableVertex) {
+    // What it has seen is out of its reach; the contour may go on unseen.
+    KnotAttempt probe =
+        Probe(checker.arm(), c, C_current, section, request, &stepper);
+    if (probe.moved()) return probe;
+  }
+  return attempt;
 }
 
 }  // namespace tendril::planner

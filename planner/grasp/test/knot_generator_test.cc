@@ -80,6 +80,50 @@ TEST(KnotGeneratorTest, AVertexNearerThanTheShortestLengthIsAimedAlong) {
   EXPECT_LT(aim_local.z(), 0.1);
 }
 
+TEST(KnotGeneratorTest, ProbesWhenWhatItHasSeenIsOutOfReach) {
+  // The short box beside the section's first 9 cm (above): the tip is past
+  // every vertex of the cut, and its far side (x > 5 cm) was never seen.
+  Scene scene = ArmScene(1, 0.01, {0.015, -0.05, -0.05}, {0.1, 0.05, 0.04});
+  scene.arm.sections[0].length_min = 0.1;
+  scene.initial[0].length = 0.1;
+  TriangleMesh& mesh = scene.target.mesh_W;
+  int unseen = 0;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    mesh.visible[v] = mesh.vertices[v].x() < 0.05 ? 1 : 0;
+    unseen += mesh.visible[v] == 0;
+  }
+  ASSERT_EQ(unseen, 4);
+  const FeasibilityChecker checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  request.aim_along_section = false;
+  request.explore_unseen = true;
+  std::mt19937_64 rng(1);
+  const KnotAttempt pauses =
+      GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+  EXPECT_EQ(pauses.outcome, KnotOutcome::kNoReachableVertex) << pauses.detail;
+  EXPECT_GT(pauses.num_candidates, 0);  // It has seen vertices ahead.
+  request.probe_when_unreachable = true;
+  const KnotAttempt probes =
+      GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+  ASSERT_TRUE(probes.moved()) << probes.detail;
+  EXPECT_TRUE(probes.explored);
+  // One step of curl toward the box (+x), in its plane, feasible.
+  EXPECT_DOUBLE_EQ(probes.C_new[0].curvature, request.step.curvature);
+  EXPECT_EQ(probes.C_new[0].length, 0.1);
+  EXPECT_EQ(probes.C_new[0].phi, scene.initial[0].phi);
+  EXPECT_GT(TipPoints(scene.arm, probes.C_new)[0].x(), 0.0);
+  EXPECT_TRUE(checker.IsFeasible(probes.C_new));
+  // With every vertex seen there is nothing unseen to probe for.
+  scene.target.mesh_W.SetAllVisible();
+  const CrossSectionMesh all(scene.target.mesh_W);
+  const FeasibilityChecker all_checker(scene);
+  const KnotAttempt none =
+      GenerateKnot(all_checker, all, normals, scene.initial, 0, request, &rng);
+  EXPECT_EQ(none.outcome, KnotOutcome::kNoReachableVertex) << none.detail;
+}
+
 TEST(KnotGeneratorTest, AVertexOnlyReachableByBendingAwayIsNotReachable) {
   // The box lies on the section's −x side: reaching it would turn φ by π.
   const Scene scene =

@@ -57,6 +57,10 @@ struct PlannerOptions {
   /// long arm's tip often reaches past the target, which then lies unseen
   /// beside the sections behind it.
   bool probe_with_any_section = true;
+  /// Those sections probe also when what they have seen ahead is out of
+  /// their reach (KnotRequest::probe_when_unreachable), not only when they
+  /// have seen nothing ahead.
+  bool probe_when_unreachable = true;
   /// Before wrapping, turn the straight stick's bending planes to the
   /// target's side, and on to face its centroid (FacingPhi) when they miss
   /// it by more than min_facing_turn radians and the facing plane cuts a
@@ -70,6 +74,10 @@ struct PlannerOptions {
   /// squeeze_rounds rounds in which each section, tip first, curls (then
   /// extends) by up to squeeze_steps quarter steps until it gains a contact
   /// (0 rounds: the paper's Algorithm 1 alone).
+  /// Squeeze, Tighten, Conform and Regrasp need an arm that touches a
+  /// target it has seen; with close_when_near, one whose sections come
+  /// within tighten_range of it is enough.
+  bool close_when_near = false;
   int squeeze_rounds = 3;
   int squeeze_steps = 12;
   /// Then, while short of force closure with contacts that all push the

@@ -39,6 +39,9 @@ struct KnotRequest {
   /// curls the section further (and extends it at the curl limit) toward
   /// the contour, so a camera it carries turns along the object.
   bool explore_unseen = false;
+  /// With explore_unseen: probe too when V has vertices but none of those
+  /// tried is reachable (what was seen lies out of the section's reach).
+  bool probe_when_unreachable = false;
   /// The cut contour's vertices are evened out to about this spacing
   /// (ResamplePolyline) before candidates are taken, so their number does
   /// not grow with the mesh's resolution (0: every cut vertex, as the
