@@ -13,12 +13,19 @@
 # Ctrl-C. It uses only addresses inside the namespaces it creates (nothing
 # is added to this machine's own network).
 #
-# usage: sudo deploy/hosts.sh [--no-security | --discovery-server] [SCENE]
+# usage: sudo deploy/hosts.sh [--no-security | --discovery-server]
+#                             [--fault FAULT] [SCENE]
 #   --no-security       the same without DDS Security
 #   --discovery-server  discovery through a main and a backup Fast DDS
 #                       discovery server on the planner computer instead of
 #                       unicast peers (ROS_DISCOVERY_SERVER), without DDS
 #                       Security: Fast DDS 2.9.1 cannot combine the two
+#   --fault FAULT       a network fault during the grasp, with nftables in
+#                       the namespaces (deploy/hosts_faults.sh): loss10 (10 %
+#                       of the planner computer's incoming UDP dropped),
+#                       partition2 (the planner computer cut off for 2 s
+#                       mid-grasp), ds-restart (with --discovery-server: both
+#                       servers killed and restarted mid-grasp)
 # Environment: TENDRIL_BUILD_DIR (default <repo>/build; build it first with
 # deploy/setup.sh), TENDRIL_OUT (default <repo>/out: logs and result),
 # TENDRIL_HOSTS_SUBNET (the /24's first three octets, default 10.213.<n>).
@@ -30,15 +37,24 @@ BUILD_DIR=${TENDRIL_BUILD_DIR:-$ROOT/build}
 OUT=${TENDRIL_OUT:-$ROOT/out}
 security=1
 discovery=unicast
-case "${1:-}" in
-  --no-security) security=0; shift ;;
-  --discovery-server) security=0; discovery=server; shift ;;
-esac
+fault=
+die() { echo "hosts.sh: $*" >&2; exit 2; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --no-security) security=0; shift ;;
+    --discovery-server) security=0; discovery=server; shift ;;
+    --fault) [ $# -ge 2 ] || die "--fault needs a fault (loss10, partition2, ds-restart)"
+      fault=$2; shift 2 ;;
+    --fault=*) fault=${1#--fault=}; shift ;;
+    -*) die "unknown option $1 (see the usage at the top of $0)" ;;
+    *) break ;;
+  esac
+done
 SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
 name=$(basename "$SCENE" .yaml)
 S=$BUILD_DIR/services
-
-die() { echo "hosts.sh: $*" >&2; exit 2; }
+source "$ROOT/deploy/hosts_faults.sh"
+[ -z "$fault" ] || fault_check "$fault"
 [ "$(id -u)" -eq 0 ] || die "needs root (network namespaces): sudo $0"
 command -v ip >/dev/null || die "needs ip (Debian package iproute2)"
 for b in sim/tendril-sim executor/tendril-executor perception/tendril-perception \
@@ -141,13 +157,22 @@ on() {
     ${ds_list:+ROS_DISCOVERY_SERVER=$ds_list} "$@"
 }
 
-if [ "$discovery" = server ]; then
-  # The servers' own profile: UDP on the planner computer's address only.
+# start_discovery_servers [LABEL]: the main and the backup server on the
+# planner computer (their pids in ds_pids), UDP on its address only.
+ds_pids=()
+start_discovery_servers() {
+  local i
+  ds_pids=()
   for i in 0 1; do
     ip netns exec "$(ns_of planner)" fast-discovery-server -i $i \
-      -l "${addr[planner]}" -p $((11811 + i)) >"$OUT/hosts-discovery-$i.log" 2>&1 &
+      -l "${addr[planner]}" -p $((11811 + i)) >>"$OUT/hosts-discovery-$i${1:+-$1}.log" 2>&1 &
     pids+=($!)
+    ds_pids+=($!)
   done
+}
+
+if [ "$discovery" = server ]; then
+  start_discovery_servers
   mode="discovery servers ${addr[planner]}:11811 and :11812, no security"
 elif [ "$security" -eq 1 ]; then
   mode="unicast discovery, DDS Security"
@@ -158,6 +183,12 @@ echo
 echo "== $name over DDS on three computers (network namespaces, $mode;"
 echo "   arm ${addr[arm]}: sim + executor, perception ${addr[perception]}, planner ${addr[planner]}: planner + cli;"
 echo "   logs in $OUT/hosts-*.log)"
+if [ -n "$fault" ]; then
+  echo "   fault: $fault"
+  rm -f "$OUT/hosts-late-echo.json" "$OUT/hosts-executor-status.jsonl" \
+    "$OUT/hosts-planner-status.jsonl"
+  fault_before_start
+fi
 on arm "$S/sim/tendril-sim" --scene "$SCENE" 2>"$OUT/hosts-sim.log" & pids+=($!)
 on arm "$S/executor/tendril-executor" --scene "$SCENE" 2>"$OUT/hosts-executor.log" & pids+=($!)
 on perception "$S/perception/tendril-perception" --scene "$SCENE" \
@@ -165,10 +196,17 @@ on perception "$S/perception/tendril-perception" --scene "$SCENE" \
 on planner "$S/planner/tendril-planner" --visibility mesh \
   --out "$OUT/$name-hosts.json" 2>"$OUT/hosts-planner.log" & pids+=($!)
 # Progress: the planner's status as it changes (as demo.sh prints it).
+# Also kept in hosts-planner-status.jsonl (faults are timed from it).
 on planner "$S/cli/tendril-cli" echo rt/tendril/planner/status 2>/dev/null \
-  > >(sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
+  > >(tee "$OUT/hosts-planner-status.jsonl" | sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
       awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
 pids+=($!)
+if [ -n "$fault" ]; then
+  # What the executor does around the fault, as the arm computer sees it.
+  on arm "$S/cli/tendril-cli" echo rt/tendril/executor/status \
+    >"$OUT/hosts-executor-status.jsonl" 2>/dev/null &
+  pids+=($!)
+fi
 status=0
 # In the background and waited for, so that Ctrl-C (or a SIGINT to this
 # script alone) is handled at once.
@@ -176,7 +214,9 @@ on planner "$S/cli/tendril-cli" request "$SCENE" --wait --timeout 600 \
   >"$OUT/$name-hosts-status.json" 2>"$OUT/hosts-request.log" &
 request=$!
 pids+=($request)
+[ -z "$fault" ] || fault_mid_grasp "$request"
 wait "$request" || status=$?
+[ -z "$fault" ] || fault_after_grasp
 sleep 0.3
 case $status in
   0) echo "   force closure over DDS" ;;

@@ -130,3 +130,16 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-cli>)
   set_tests_properties(replay_recorded PROPERTIES TIMEOUT 120)
 endif()
+
+# Network faults, startup time (issue 11): deploy/hosts.sh's three computers
+# with nftables faults, the discovery servers restarted mid-grasp.
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  foreach(fault loss partition ds-restart)
+    string(REPLACE "-" "_" fault_name ${fault})
+    add_test(NAME distributed_net_${fault_name}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/net_fault_test.sh
+                     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${fault})
+    set_tests_properties(distributed_net_${fault_name} PROPERTIES TIMEOUT 240
+                         RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
+  endforeach()
+endif()

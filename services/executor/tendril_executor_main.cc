@@ -5,6 +5,7 @@
 // the last setpoint; when arm state goes stale it stops streaming and says
 // so; rt/tendril/executor/control holds, resumes or aborts.
 
+#include <cstdint>
 #include <exception>
 #include <string>
 
@@ -74,6 +75,48 @@ executor::ControlCommand FromMsg(msg::ExecutorCommandKind c) {
   return executor::ControlCommand::kAbort;  // Anything else stops: safe.
 }
 
+// Counts the knots that arrive from DDS, per plan, and notes any that does
+// not follow the one before it (index + 1): what a test or an operator
+// reads to see that every knot came, in order, over a lossy network.
+class KnotArrivals {
+ public:
+  // Records the arrival of knot `index` of plan `plan_id`.
+  void Note(std::uint64_t plan_id, std::uint32_t index) {
+    if (count_ == 0 || plan_id != plan_id_) {
+      if (count_ != 0) LogSummary();
+      plan_id_ = plan_id;
+      first_ = index;
+      count_ = 0;
+      out_of_sequence_ = 0;
+    } else if (index != last_ + 1) {
+      ++out_of_sequence_;
+      services::Logf(
+          "knot %u of plan %llu arrived after knot %u: out of sequence", index,
+          static_cast<unsigned long long>(plan_id), last_);
+    }
+    last_ = index;
+    ++count_;
+  }
+
+  // Logs the current plan's counts, if any knot came.
+  void LogSummary() const {
+    if (count_ == 0) return;
+    services::Logf(
+        "knots received for plan %llu: %llu, indices %u to %u, %llu out of "
+        "sequence",
+        static_cast<unsigned long long>(plan_id_),
+        static_cast<unsigned long long>(count_), first_, last_,
+        static_cast<unsigned long long>(out_of_sequence_));
+  }
+
+ private:
+  std::uint64_t plan_id_ = 0;
+  std::uint32_t first_ = 0;
+  std::uint32_t last_ = 0;
+  std::uint64_t count_ = 0;
+  std::uint64_t out_of_sequence_ = 0;
+};
+
 // The DDS side of the executor: samples in, ExecutorCore, samples out.
 int Run(const planner::ArmModel& arm, const executor::ExecutorCoreOptions& o,
         const services::NodeOptions& node_options) {
@@ -91,6 +134,7 @@ int Run(const planner::ArmModel& arm, const executor::ExecutorCoreOptions& o,
   services::Logf("streaming at %g Hz; waiting for arm state and knots",
                  o.rate_hz);
   std::uint64_t sequence = 0;
+  KnotArrivals arrivals;
   services::RateLoop loop(o.rate_hz);
   services::RateLoop::TightenTimerSlack();  // This thread's wake-ups only.
   services::NotifyReady("streaming");
@@ -108,6 +152,7 @@ int Run(const planner::ArmModel& arm, const executor::ExecutorCoreOptions& o,
     }
     msg::KnotConfiguration knot;
     while (knots.Take(&knot)) {
+      arrivals.Note(knot.plan_id(), knot.index());
       try {
         core.OnKnot(
             {knot.plan_id(), knot.index(), services::FromMsg(knot, arm).C});
@@ -140,6 +185,7 @@ int Run(const planner::ArmModel& arm, const executor::ExecutorCoreOptions& o,
       status.Write(st);
     }
   } while (loop.Sleep());
+  arrivals.LogSummary();
   services::Log("stopping");
   return 0;
 }

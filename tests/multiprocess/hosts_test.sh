@@ -74,7 +74,7 @@ check "discovery_server: the grasp ran to a result (exit $code): $(tail -5 "$wor
 check "discovery_server: it reports the result" \
   grep -qE '^   (no )?force closure over DDS$' "$work/discovery_server.log"
 check "discovery goes through the servers" grep -q 'discovery servers .*:11811 and :11812' "$work/discovery_server.log"
-check "no discovery server is left" eval '! pgrep -x fast-discovery-server >/dev/null'
+check "no discovery server is left" eval "! pgrep -f '(^|/)fast-discovery-server ' >/dev/null"
 
 # 2. Interrupted mid-grasp. A background job of a script starts with SIGINT
 # ignored; reset it, as a terminal's Ctrl-C would find it.
