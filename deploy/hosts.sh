@@ -26,6 +26,10 @@
 #                       partition2 (the planner computer cut off for 2 s
 #                       mid-grasp), ds-restart (with --discovery-server: both
 #                       servers killed and restarted mid-grasp)
+#   --until-matched     no grasp: start the services, wait until every
+#                       reader of the grasp is matched with its writers
+#                       (TENDRIL_LOG_MATCHES), print the time that took
+#                       from the first service's start, and stop
 # Environment: TENDRIL_BUILD_DIR (default <repo>/build; build it first with
 # deploy/setup.sh), TENDRIL_OUT (default <repo>/out: logs and result),
 # TENDRIL_HOSTS_SUBNET (the /24's first three octets, default 10.213.<n>).
@@ -38,6 +42,7 @@ OUT=${TENDRIL_OUT:-$ROOT/out}
 security=1
 discovery=unicast
 fault=
+until_matched=0
 die() { echo "hosts.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -46,6 +51,7 @@ while [ $# -gt 0 ]; do
     --fault) [ $# -ge 2 ] || die "--fault needs a fault (loss10, partition2, ds-restart)"
       fault=$2; shift 2 ;;
     --fault=*) fault=${1#--fault=}; shift ;;
+    --until-matched) until_matched=1; shift ;;
     -*) die "unknown option $1 (see the usage at the top of $0)" ;;
     *) break ;;
   esac
@@ -189,6 +195,12 @@ if [ -n "$fault" ]; then
     "$OUT/hosts-planner-status.jsonl"
   fault_before_start
 fi
+# With --until-matched every service logs its match changes (stamped with
+# the wall clock) and the time counts from here.
+if [ "$until_matched" -eq 1 ]; then
+  export TENDRIL_LOG_MATCHES=1
+  started=$(date +%s.%N)
+fi
 on arm "$S/sim/tendril-sim" --scene "$SCENE" 2>"$OUT/hosts-sim.log" & pids+=($!)
 on arm "$S/executor/tendril-executor" --scene "$SCENE" 2>"$OUT/hosts-executor.log" & pids+=($!)
 on perception "$S/perception/tendril-perception" --scene "$SCENE" \
@@ -197,7 +209,7 @@ on planner "$S/planner/tendril-planner" --visibility mesh \
   --out "$OUT/$name-hosts.json" 2>"$OUT/hosts-planner.log" & pids+=($!)
 # Progress: the planner's status as it changes (as demo.sh prints it).
 # Also kept in hosts-planner-status.jsonl (faults are timed from it).
-on planner "$S/cli/tendril-cli" echo rt/tendril/planner/status 2>/dev/null \
+on planner "$S/cli/tendril-cli" echo rt/tendril/planner/status 2>"$OUT/hosts-progress.log" \
   > >(tee "$OUT/hosts-planner-status.jsonl" | sed -un 's/.*"knots":\([0-9]*\).*"path_length_m":\([0-9.]*\).*"state":"\([a-z_]*\)".*/\3 \1 \2/p' |
       awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
 pids+=($!)
@@ -206,6 +218,59 @@ if [ -n "$fault" ]; then
   on arm "$S/cli/tendril-cli" echo rt/tendril/executor/status \
     >"$OUT/hosts-executor-status.jsonl" 2>/dev/null &
   pids+=($!)
+fi
+# first_match LOG TOPIC: when the reader of TOPIC logged in LOG first had
+# a writer (nothing yet: empty).
+first_match() {
+  [ -f "$1" ] || return 0
+  awk -v topic="$2" '$2 == "match" && $5 == "reader" && $6 == topic && $9 > 0 {
+    sub(/:$/, "", $4); print $4; exit }' "$1"
+}
+# The readers of a grasp and the log of the program that has each (the
+# executor's control and the planner's request wait for a cli command; the
+# planner's mesh-block and octomap readers for perception's fusion plugin).
+matches_needed=(
+  "sim rt/tendril/arm/command"
+  "executor rt/tendril/arm/state" "executor rt/tendril/planner/knots"
+  "perception rt/tendril/arm/state" "perception rt/tendril/tip_camera/depth"
+  "perception rt/tendril/tip_camera/camera_info"
+  "planner rt/tendril/perception/mesh"
+  "planner rt/tendril/executor/status"
+  "progress rt/tendril/planner/status"
+)
+# all_matched: true once every reader needed has a writer; the latest
+# first match in $last_match.
+all_matched() {
+  local m t
+  last_match=0
+  for m in "${matches_needed[@]}"; do
+    t=$(first_match "$OUT/hosts-${m%% *}.log" "${m#* }")
+    [ -n "$t" ] || return 1
+    last_match=$(awk -v a="$last_match" -v b="$t" 'BEGIN { print (b > a ? b : a) }')
+  done
+}
+if [ "$until_matched" -eq 1 ]; then
+  deadline=$((SECONDS + ${TENDRIL_MATCH_TIMEOUT:-120}))
+  while ! all_matched; do
+    if [ "$SECONDS" -ge "$deadline" ]; then
+      echo "   not all services matched in ${TENDRIL_MATCH_TIMEOUT:-120} s; missing:"
+      for m in "${matches_needed[@]}"; do
+        [ -n "$(first_match "$OUT/hosts-${m%% *}.log" "${m#* }")" ] || echo "     ${m%% *}: reader ${m#* }"
+      done
+      exit 3
+    fi
+    sleep 0.1
+  done
+  # The last participant of the grasp to exist: from then on it is
+  # discovery alone.
+  created=$(for m in "${matches_needed[@]}"; do
+    sed -n 's/.*: participant created at \([0-9.]*\)$/\1/p' "$OUT/hosts-${m%% *}.log"
+  done | sort -n | tail -1)
+  awk -v a="$started" -v b="$last_match" -v c="${created:-0}" -v n="${#matches_needed[@]}" \
+    'BEGIN { printf "   all services matched after %.2f s (%d readers, each with its writers;" \
+             " the last participant was created after %.2f s, %.2f s before the last match)\n",
+             b - a, n, c - a, b - c }'
+  exit 0
 fi
 status=0
 # In the background and waited for, so that Ctrl-C (or a SIGINT to this

@@ -142,4 +142,9 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
     set_tests_properties(distributed_net_${fault_name} PROPERTIES TIMEOUT 240
                          RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
   endforeach()
+  add_test(NAME distributed_startup
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/startup_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(distributed_startup PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE
+                       SKIP_RETURN_CODE 77 LABELS multiprocess)
 endif()

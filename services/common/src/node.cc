@@ -10,10 +10,17 @@
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/PublisherListener.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/SubscriberListener.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "tendril/services/arg_parser.h"
+#include "tendril/services/log.h"
 #include "tendril/services/security_files.h"
 #include "tendril/services/shm_participant_id.h"
 
@@ -31,6 +38,44 @@ bool Exists(const std::string& path) {
 std::string Env(const char* name) {
   const char* v = std::getenv(name);
   return v != nullptr ? v : "";
+}
+
+// With TENDRIL_LOG_MATCHES set, logs every change in the number of peers a
+// writer or reader of a Node is matched with, stamped with the wall clock
+// (seconds since the epoch, as message stamps): how startup time is
+// measured from outside (tests/multiprocess/startup_test.sh).
+class MatchLog : public dds::PublisherListener, public dds::SubscriberListener {
+ public:
+  void on_publication_matched(
+      dds::DataWriter* writer,
+      const dds::PublicationMatchedStatus& status) override {
+    Logf("match at %.6f: writer %s now has %d reader(s)", WallSeconds(),
+         writer->get_topic()->get_name().c_str(), status.current_count);
+  }
+  void on_subscription_matched(
+      dds::DataReader* reader,
+      const dds::SubscriptionMatchedStatus& status) override {
+    Logf("match at %.6f: reader %s now has %d writer(s)", WallSeconds(),
+         reader->get_topicdescription()->get_name().c_str(),
+         status.current_count);
+  }
+
+  // Logs that the node's participant exists, with the same clock.
+  void LogCreated() { Logf("participant created at %.6f", WallSeconds()); }
+
+ private:
+  static double WallSeconds() {
+    return std::chrono::duration<double>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+};
+
+// The match log when TENDRIL_LOG_MATCHES is set (not to 0), else nullptr.
+MatchLog* MatchLogIfAsked() {
+  static MatchLog log;
+  const char* v = std::getenv("TENDRIL_LOG_MATCHES");
+  return v != nullptr && *v != '\0' && std::string(v) != "0" ? &log : nullptr;
 }
 
 // Loads every file of a ':'-separated list; throws naming the one that fails.
@@ -156,8 +201,16 @@ dds::DomainParticipant* CreateParticipant(const std::string& name,
 Node::Node(const std::string& name, const NodeOptions& options) : name_(name) {
   participant_ = CreateParticipant(name, options);
   domain_id_ = participant_->get_domain_id();
-  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  // Readers listen for data only, writers not at all: their match changes
+  // reach these listeners.
+  MatchLog* match_log = MatchLogIfAsked();
+  if (match_log != nullptr) match_log->LogCreated();
+  publisher_ =
+      participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT, match_log,
+                                     dds::StatusMask::publication_matched());
+  subscriber_ =
+      participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT, match_log,
+                                      dds::StatusMask::subscription_matched());
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     throw std::runtime_error(name + ": cannot create publisher/subscriber");
   }
