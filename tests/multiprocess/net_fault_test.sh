@@ -137,11 +137,13 @@ elif mode == "partition":
     print(f"FIGURE {stale} executor statuses said stale_state after the partition began")
     during = [(t, j) for t, j in exe if on + 0.5 <= t <= off]
     ok("statuses kept coming from the executor during the partition", len(during) > 5, f"{len(during)}")
+    # It may still be on its way to the last knot it got when the
+    # partition begins; then it holds there.
     held = {j["knot_index"] for t, j in during}
-    ok("the executor held one knot while the planner was cut off",
-       during != [] and all(j["state"] in ("holding", "stale_state") for t, j in during)
-       and any(j["state"] == "holding" for t, j in during) and len(held) == 1,
-       f"states {sorted({j['state'] for t, j in during})}, knots {sorted(held)}")
+    ok("the executor stayed at one knot and held it while the planner was cut off",
+       during != [] and all(j["state"] in ("moving", "holding", "stale_state") for t, j in during)
+       and during[-1][1]["state"] in ("holding", "stale_state") and len(held) == 1,
+       f"states {[j['state'] for t, j in during][-3:]}, knots {sorted(held)}")
     k = max(held) if held else -1
     # Hold: from the first status holding that knot to the first moving on.
     t_hold = min((t for t, j in exe if j["state"] == "holding" and j["knot_index"] == k), default=None)
