@@ -18,3 +18,8 @@ target_link_libraries(executor_jitter_bench PRIVATE tendril_service_common
                       tendril_codec tendril_planner tendril_options)
 target_compile_definitions(executor_jitter_bench PRIVATE
   TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A 640x480 image stream across processes (DDS Security's cost on images).
+add_executable(image_stream_bench image_stream_bench.cc)
+target_link_libraries(image_stream_bench PRIVATE tendril_service_common
+                      tendril_codec tendril_options)

@@ -5,6 +5,11 @@
 //
 //   knot_latency_bench sub [--count N] [--local] &
 //   knot_latency_bench pub [--count N] [--period-us P] [--local]
+//
+// --topic NAME (default rt/tendril/bench/knots; with --security, a topic
+// the identities may use, e.g. rt/tendril/planner/knots with --identity
+// planner / executor), --writer-profile and --reader-profile (default
+// knot_writer / knot_reader) pick other QoS profiles of the XML files.
 
 #include <algorithm>
 #include <chrono>
@@ -15,8 +20,8 @@
 #include <vector>
 
 #include "tendril/msg/PlanPubSubTypes.h"
-#include "tendril/services/codec.h"
 #include "tendril/services/arg_parser.h"
+#include "tendril/services/codec.h"
 #include "tendril/services/node.h"
 
 namespace {
@@ -41,12 +46,19 @@ int main(int argc, char** argv) {
   }
   const std::string mode = argv[1];
   long count = 2000, period_us = 2000;
+  std::string topic = kTopic;
+  std::string writer_profile = "knot_writer", reader_profile = "knot_reader";
   services::NodeArgs node_args;
-  services::ArgParser args("knot_latency_bench",
-                           "usage: knot_latency_bench pub|sub [--count N] "
-                           "[--period-us P] [--local] [--domain N]\n");
+  services::ArgParser args(
+      "knot_latency_bench",
+      "usage: knot_latency_bench pub|sub [--count N] [--period-us P] "
+      "[--topic NAME] [--writer-profile P] [--reader-profile P] [--local] "
+      "[--domain N] [--security DIR --identity NAME]\n");
   args.Integer("--count", &count, 1, 100000000);
   args.Integer("--period-us", &period_us, 1, 10000000);
+  args.Text("--topic", &topic);
+  args.Text("--writer-profile", &writer_profile);
+  args.Text("--reader-profile", &reader_profile);
   node_args.AddTo(&args);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   const services::NodeOptions options = node_args.options();
@@ -54,7 +66,7 @@ int main(int argc, char** argv) {
   services::Node node("knot_latency_bench", options);
   if (mode == "pub") {
     auto writer = node.MakeWriter<msg::KnotConfigurationPubSubType>(
-        kTopic, "knot_writer");
+        topic, writer_profile);
     while (writer.matched() == 0 && !services::StopRequested()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -76,7 +88,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   auto reader =
-      node.MakeReader<msg::KnotConfigurationPubSubType>(kTopic, "knot_reader");
+      node.MakeReader<msg::KnotConfigurationPubSubType>(topic, reader_profile);
   std::vector<double> us;
   msg::KnotConfiguration m;
   while (static_cast<int>(us.size()) < count && !services::StopRequested()) {
