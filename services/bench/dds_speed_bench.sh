@@ -4,6 +4,8 @@
 #                local profile: shared memory), 2,000 knots at 500 Hz
 #   knot secure  the same with DDS Security (deploy/pki.sh, made for the
 #                run; identities planner -> executor; knots are encrypted)
+#   raw knot     plain Fast DDS (raw_knot_latency_bench, the sample taken
+#                in the listener), the same type, topic and profiles
 #   ddsperf      Cyclone DDS's ddsperf ping/pong, 1 KB at 500 Hz for 4 s
 #                (its figures are half the round trip), the peer figure
 #   image        image_stream_bench: 640x480 rgb8 on rt/tendril/tip_camera/
@@ -12,7 +14,8 @@
 #                are authenticated, not encrypted, by the governance)
 # Prints each round, then the medians over the rounds and the ratios:
 # secure / plain for knots and images (latency p50 and p99, subscriber and
-# publisher CPU per frame), and Tendril's knot p50 / ddsperf's p50.
+# publisher CPU per frame), and Tendril's and plain Fast DDS's knot p50 /
+# ddsperf's p50.
 #
 #   services/bench/dds_speed_bench.sh BUILD_DIR [RUNS]
 #
@@ -28,7 +31,7 @@ root=$(cd "$here/../.." && pwd)
 export FASTRTPS_DEFAULT_PROFILES_FILE=${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/profiles/tendril_profiles.xml}
 domain=${TENDRIL_DOMAIN_ID:-92}
 bench=$build/services/bench
-for b in knot_latency_bench image_stream_bench; do
+for b in knot_latency_bench raw_knot_latency_bench image_stream_bench; do
   [ -x "$bench/$b" ] || { echo "dds_speed_bench: $bench/$b is missing: build it first" >&2; exit 2; }
 done
 have_ddsperf=1
@@ -52,6 +55,15 @@ knot_pair() {
     "${sec_pub[@]}" >"$out/pub"
   wait "$sub"
   sed -n 's/.*p50 \([0-9.]*\) us.*p99 \([0-9.]*\) us.*/\1 \2/p' "$out/sub"
+}
+
+# raw_pair: prints "p50 p99" of plain Fast DDS's subscriber.
+raw_pair() {
+  "$bench/raw_knot_latency_bench" sub --local --domain "$domain" --wait listener >"$out/rsub" &
+  local sub=$!
+  "$bench/raw_knot_latency_bench" pub --local --domain "$domain" >"$out/rpub"
+  wait "$sub"
+  sed -n 's/.*p50 \([0-9.]*\) us.*p99 \([0-9.]*\) us.*/\1 \2/p' "$out/rsub"
 }
 
 # image_pair [SECURE]: prints "p50 p99 sub_cpu_us pub_cpu_us frames".
@@ -89,20 +101,22 @@ median() { sort -g | awk '{a[NR]=$1} END {if (NR) print (NR%2 ? a[(NR+1)/2] : (a
 col() { cut -d' ' -f"$2" "$out/$1" | median; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "?" }'; }
 
-: >"$out/knot"; : >"$out/knot_s"; : >"$out/ddsperf"; : >"$out/image"; : >"$out/image_s"
+: >"$out/knot"; : >"$out/knot_s"; : >"$out/raw"; : >"$out/ddsperf"; : >"$out/image"; : >"$out/image_s"
 for ((i = 1; i <= runs; ++i)); do
   k=$(knot_pair)
   ks=$(knot_pair secure)
+  r=$(raw_pair)
   d="- -"
   [ "$have_ddsperf" -eq 0 ] || d=$(ddsperf_pair)
   im=$(image_pair)
   ims=$(image_pair secure)
-  echo "round $i (load $(cut -d' ' -f1 /proc/loadavg)): knot p50/p99 $k us, secure $ks us;" \
+  echo "round $i (load $(cut -d' ' -f1 /proc/loadavg)): knot p50/p99 $k us, secure $ks us, raw $r us;" \
     "ddsperf $d us; image p50/p99/sub CPU/pub CPU/frames $im, secure $ims"
-  echo "$k" >>"$out/knot"; echo "$ks" >>"$out/knot_s"; echo "$d" >>"$out/ddsperf"
+  echo "$k" >>"$out/knot"; echo "$ks" >>"$out/knot_s"; echo "$r" >>"$out/raw"; echo "$d" >>"$out/ddsperf"
   echo "$im" >>"$out/image"; echo "$ims" >>"$out/image_s"
 done
 k50=$(col knot 1) k99=$(col knot 2) ks50=$(col knot_s 1) ks99=$(col knot_s 2)
+r50=$(col raw 1) r99=$(col raw 2)
 i50=$(col image 1) i99=$(col image 2) ic=$(col image 3) ip=$(col image 4)
 is50=$(col image_s 1) is99=$(col image_s 2) isc=$(col image_s 3) isp=$(col image_s 4)
 echo "medians over $runs rounds:"
@@ -115,5 +129,6 @@ echo "  image 640x480 rgb8 at 30 Hz: p50 $i50 us, p99 $i99 us, CPU sub $ic / pub
 if [ "$have_ddsperf" -eq 1 ]; then
   d50=$(col ddsperf 1) d99=$(col ddsperf 2)
   echo "  ddsperf 1 KB at 500 Hz (half round trip): p50 $d50 us, p99 $d99 us;" \
-    "Tendril knot p50 / ddsperf p50 $(ratio "$k50" "$d50"), p99 $(ratio "$k99" "$d99")"
+    "Tendril knot p50 / ddsperf p50 $(ratio "$k50" "$d50"), p99 $(ratio "$k99" "$d99");" \
+    "plain Fast DDS (p50 $r50 us, p99 $r99 us) / ddsperf p50 $(ratio "$r50" "$d50"), p99 $(ratio "$r99" "$d99")"
 fi
