@@ -14,7 +14,7 @@
 # is added to this machine's own network).
 #
 # usage: sudo deploy/hosts.sh [--no-security | --discovery-server]
-#                             [--fault FAULT] [SCENE]
+#                             [--fault FAULT | --until-matched] [SCENE]
 #   --no-security       the same without DDS Security
 #   --discovery-server  discovery through a main and a backup Fast DDS
 #                       discovery server on the planner computer instead of
@@ -33,7 +33,9 @@
 # Environment: TENDRIL_BUILD_DIR (default <repo>/build; build it first with
 # deploy/setup.sh), TENDRIL_OUT (default <repo>/out: logs and result),
 # TENDRIL_HOSTS_SUBNET (the /24's first three octets, default 10.213.<n>).
-# Exit: 0 force closure, 1 no force closure, 2 cannot run, 3 the grasp failed.
+# Exit: 0 force closure, 1 no force closure, 2 cannot run, 3 the grasp failed
+# (--until-matched: 0 all matched, 3 not in TENDRIL_MATCH_TIMEOUT, default
+# 120 s).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
