@@ -28,6 +28,14 @@
         <builtin>
           <discovery_config>
             <discoveryProtocol>SIMPLE</discoveryProtocol>
+            <!-- Services start within a few seconds of each other: keep
+                 announcing every 250 ms for 5 s, so that a peer that was
+                 not up for Fast DDS's default 5 x 100 ms need not wait for
+                 the next periodic announcement (3 s). -->
+            <initialAnnouncements>
+              <count>20</count>
+              <period><sec>0</sec><nanosec>250000000</nanosec></period>
+            </initialAnnouncements>
           </discovery_config>
           <!-- A unicast metatraffic locator and no multicast one: Fast DDS
                then opens no multicast discovery socket. -->
