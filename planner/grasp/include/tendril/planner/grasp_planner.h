@@ -77,7 +77,7 @@ struct PlannerOptions {
   /// Squeeze, Tighten, Conform and Regrasp need an arm that touches a
   /// target it has seen; with close_when_near, one whose sections come
   /// within tighten_range of it is enough.
-  bool close_when_near = false;
+  bool close_when_near = true;
   int squeeze_rounds = 3;
   int squeeze_steps = 12;
   /// Then, while short of force closure with contacts that all push the
