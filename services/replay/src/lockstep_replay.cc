@@ -138,7 +138,8 @@ class FrameFolder {
   // first; where the recorded frames between two of them do not fit their
   // count, the partial mesh messages (each names its newest frame and the
   // frame count) add anchors. Between two anchors the recorded frames fill
-  // the gap when their number fits; before the first, the latest ones do
+  // the gap when their number fits, and none do between consecutive counts
+  // (frames the live service lost); before the first, the latest ones do
   // (frames before perception was ready were never taken); after the last,
   // every one.
   void MarkFolded() {
@@ -182,6 +183,9 @@ class FrameFolder {
       const std::size_t needed = count - prev_count - 1;
       if (between == needed) {
         for (std::size_t i = from; i < j; ++i) take_[i] = true;
+      } else if (needed == 0) {
+        // Consecutive folds: the frames recorded between them never reached
+        // the live service (best-effort frames it lost, the recorder not).
       } else if (prev_count == 0 && between > needed) {
         for (std::size_t i = j - needed; i < j; ++i) take_[i] = true;
       } else {
