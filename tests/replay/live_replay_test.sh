@@ -4,10 +4,10 @@
 # perception folds), then perception, executor and planner; one grasp is
 # requested once the recorder is subscribed to the request too. Then
 # `tendril-cli replay` plans again from the recording alone (no DDS).
-# Checks: the replay runs to a plan, and when it says its knots equal the
-# recorded live knots (configurations within 1e-9, exit 0) the count matches
-# the live RESULT.json (equality itself is reported, not required, while
-# the divergence below is open); two replays end alike and write
+# Checks: the replayed knots equal the recorded live knots (same count,
+# configurations within 1e-9, exit 0) with no problem reported; before every
+# knot the replayed partial mesh equals the live one (rebuilt from the
+# recorded partial mesh messages, `--trace`); two replays write
 # byte-identical RESULT.json apart from timing fields; the replayed plan has
 # the live RESULT.json's knot count; bad input gives exit 2 with a reason.
 #
@@ -45,36 +45,34 @@ for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
 grep -E "msgs|lost" "$work/rec.log"
 
-# Known issue (issue 10): in about a third of the runs since 2026-12-18 the
-# replay diverges from the live plan at about knot 80, also with no sample
-# lost by the recorder; the cause is not found yet. Until it is, equality
-# with the live plan is reported, not required; the replay must still run
-# to a plan, be deterministic, and equal the live plan's knot count when
-# it says the knots are equal.
+# Perception loses a best-effort depth frame now and then that the recorder
+# has: the replay folds only the frames the live service folded (issue 10,
+# the divergence at about knot 80 in a third of the runs).
 "$cli_bin" replay "$out" --out "$work/r1.json" --world "$work/w.obj" \
-  >"$work/replay1.txt" 2>&1
+  --trace >"$work/replay1.txt" 2>&1
 code1=$?
-cat "$work/replay1.txt"
 "$cli_bin" replay "$out" --out "$work/r2.json" >"$work/replay2.txt" 2>&1
 code2=$?
 strip() {
   sed -E 's/"(planning_time_ms|planning_time_per_knot_ms|total_planning_time_s)": *[-+0-9.eE]+/"\1": T/g' "$1"
 }
-check "replay runs to a plan (exit $code1: 0 equal, 1 different)" [ "$code1" -le 1 ]
-check "second replay ends the same way" [ "$code2" -eq "$code1" ]
+grep -v "^before knot" "$work/replay1.txt"
+check "replay exits 0: knots equal to the live ones (exit $code1)" [ "$code1" -eq 0 ]
+check "second replay exits 0" [ "$code2" -eq 0 ]
+check "replay says the knots are equal" grep -q "knots equal to the recorded ones" "$work/replay1.txt"
 check "replay reports no problem" bash -c "! grep -q 'problem:' '$work/replay1.txt'"
-if [ "$code1" -eq 0 ]; then
-  check "replay says the knots are equal" grep -q "knots equal to the recorded ones" "$work/replay1.txt"
-  knots_replayed=$(grep -o '"knots": *[0-9][0-9]*' "$work/r1.json" | head -1 | grep -o '[0-9]*$')
-  check "replayed plan has the live plan's knot count ($knots_replayed vs $knots_live)" \
-    [ -n "$knots_live" ] && [ "$knots_replayed" = "$knots_live" ]
-else
-  echo "KNOWN ISSUE (issue 10): the replay diverged from the live plan: $(grep -o 'from knot [0-9]* on' "$work/replay1.txt")"
-fi
+views=$(grep -c "^before knot" "$work/replay1.txt")
+differing=$(grep "^before knot" "$work/replay1.txt" | grep -vc "differs in 0$")
+grep "^before knot" "$work/replay1.txt" | grep -v "differs in 0$" | head -5
+check "the replayed mesh equals the live one before every knot ($differing of $views views differ)" \
+  [ "$views" -gt 0 ] && [ "$differing" -eq 0 ]
+knots_replayed=$(grep -o '"knots": *[0-9][0-9]*' "$work/r1.json" | head -1 | grep -o '[0-9]*$')
+check "replayed plan has the live plan's knot count ($knots_replayed vs $knots_live)" \
+  [ -n "$knots_live" ] && [ "$knots_replayed" = "$knots_live" ]
 check "two replays give the same RESULT.json, timing aside" \
   cmp -s <(strip "$work/r1.json") <(strip "$work/r2.json")
 check "replay wrote the world" [ -s "$work/w.obj" ]
-speed=$(grep -o '[0-9.]*x real time' "$work/replay1.txt" | grep -o '^[0-9.]*')
+speed=$(grep -o '[0-9.]*x real time' "$work/replay2.txt" | grep -o '^[0-9.]*')
 echo "replay speed: ${speed}x real time"
 
 "$cli_bin" replay "$work/missing.mcap" --out "$work/x.json" 2>"$work/bad.txt"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -70,6 +71,43 @@ TEST(ReplayLockstepTest, ReproducesTheLiveKnotsAndIsDeterministic) {
     EXPECT_EQ(a.plan.knots[k].C, b.plan.knots[k].C) << "knot " << k;
   }
   EXPECT_EQ(a.plan.force_closure.epsilon, b.plan.force_closure.epsilon);
+}
+
+// The live perception service loses a best-effort depth frame now and then
+// that the recorder has: the frames recorded between two consecutive fold
+// counts are passed over, not folded (folding them shifted every later
+// view: the divergence of issue 10).
+TEST(ReplayLockstepTest, FramesTheLiveServiceLostAreNotFolded) {
+  ReplayOptions options;
+  options.scene_path = kScene;
+  const ReplayResult plain = ReplayLockstep(Committed(), options);
+  ASSERT_TRUE(plain.comparison.equal);
+  RecordedRun run = Committed();
+  // Right after the frame of a knot in the middle of the plan, a frame the
+  // live service never had: a copy seeing everything at half the depth.
+  const msg::KnotView& view = run.knots[run.knots.size() / 2].msg.view();
+  ASSERT_TRUE(view.updated());
+  const std::int64_t at = services::FromTimeMsg(view.frame_stamp());
+  std::size_t i = 0;
+  while (i < run.depth.size() &&
+         services::FromTimeMsg(run.depth[i].msg.header().stamp()) != at) {
+    ++i;
+  }
+  ASSERT_LT(i + 1, run.depth.size());
+  const std::int64_t next =
+      services::FromTimeMsg(run.depth[i + 1].msg.header().stamp());
+  Logged<sensor_msgs::msg::Image> lost = run.depth[i];
+  lost.msg.header().stamp(services::ToTimeMsg(at + (next - at) / 2));
+  std::vector<float> depth(lost.msg.data().size() / 4);
+  std::memcpy(depth.data(), lost.msg.data().data(), 4 * depth.size());
+  for (float& d : depth) d *= 0.5f;
+  std::memcpy(lost.msg.data().data(), depth.data(), 4 * depth.size());
+  run.depth.insert(run.depth.begin() + i + 1, lost);
+  const ReplayResult r = ReplayLockstep(run, options);
+  EXPECT_TRUE(r.problems.empty()) << r.problems.front();
+  EXPECT_TRUE(r.comparison.equal);
+  EXPECT_EQ(r.frames_folded, plain.frames_folded);
+  EXPECT_EQ(r.frames_recorded, plain.frames_recorded + 1);
 }
 
 TEST(ReplayLockstepTest, AnUnknownPluginOrSceneIsAReplayError) {
