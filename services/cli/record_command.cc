@@ -21,12 +21,17 @@ namespace {
 constexpr const char* kRecordUsage = R"(usage:
   tendril-cli record --out FILE.mcap [TOPIC ...] [--duration S]
                      [--chunk-size BYTES] [--compression zstd|lz4|none]
-                     [--zstd-level L] [--local] [--domain N]
+                     [--zstd-level L] [--max-size BYTES]
+                     [--max-duration S] [--local] [--domain N]
       record every rt/tendril/ topic (also ones that appear later), or the
       TOPICs named (/tendril/arm/state or rt/tendril/arm/state), until
       SIGINT or SIGTERM (or S seconds); prints per-topic counts and lost
       samples at the end; --zstd-level 1 (fastest, the default) to 19
-      (smallest)
+      (smallest); --max-size or --max-duration split the recording into
+      self-contained files FILE_0.mcap, FILE_1.mcap, ... (a file ends before
+      a message that would take it past BYTES, or S seconds of log time
+      after its first message), each with every schema and channel and the
+      latest message of every transient-local topic
 )";
 
 }  // namespace
@@ -36,7 +41,8 @@ int RecordCommand(int argc, char** argv) {
   std::string out;
   std::string compression = "zstd";
   double duration = 0;
-  long chunk_size = 4 << 20, zstd_level = 1;
+  long chunk_size = 4 << 20, zstd_level = 1, max_size = 0;
+  double max_duration = 0;
   std::vector<std::string> topics;
   services::ArgParser args("tendril-cli record", kRecordUsage);
   node_args.AddTo(&args);
@@ -46,6 +52,8 @@ int RecordCommand(int argc, char** argv) {
   args.Integer("--chunk-size", &chunk_size, 1024, 1L << 30);
   args.Choice("--compression", &compression, {"zstd", "lz4", "none"});
   args.Integer("--zstd-level", &zstd_level, 1, 19);
+  args.Integer("--max-size", &max_size, 4096, 1L << 50);
+  args.Number("--max-duration", &max_duration, 0.001, 1e7);
   args.Positionals(&topics);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   RecorderOptions options;
@@ -56,9 +64,12 @@ int RecordCommand(int argc, char** argv) {
   options.writer.chunk_size = static_cast<std::uint64_t>(chunk_size);
   options.writer.zstd_level = static_cast<int>(zstd_level);
   options.writer.library = "tendril-cli record";
+  options.max_file_bytes = static_cast<std::uint64_t>(max_size);
+  options.max_file_duration_s = max_duration;
   try {
     McapRecorder recorder(options);
-    services::Log("recording to " + out + " (SIGINT or SIGTERM to finish)");
+    services::Log("recording to " + recorder.files().front() +
+                  " (SIGINT or SIGTERM to finish)");
     const auto start = std::chrono::steady_clock::now();
     recorder.Run([&] {
       return services::StopRequested() ||
@@ -75,7 +86,12 @@ int RecordCommand(int argc, char** argv) {
                   t.transient_local ? " transient_local" : "", t.type.c_str());
       lost_total += t.lost;
     }
-    std::printf("wrote %s (%llu bytes), %llu samples lost\n", out.c_str(),
+    const std::vector<std::string>& files = recorder.files();
+    const std::string written = files.size() == 1
+                                    ? files.front()
+                                    : std::to_string(files.size()) + " files " +
+                                          files.front() + " .. " + files.back();
+    std::printf("wrote %s (%llu bytes), %llu samples lost\n", written.c_str(),
                 static_cast<unsigned long long>(recorder.file_bytes()),
                 static_cast<unsigned long long>(lost_total));
   } catch (const mcap::McapError& e) {

@@ -37,3 +37,14 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   set_tests_properties(mcap_play_options PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
                        LABELS multiprocess)
 endif()
+
+# record --max-duration / --max-size: split files, each self-contained.
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME mcap_record_split
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/split_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-planner> $<TARGET_FILE:tendril-cli>
+                   $<TARGET_FILE:mcap_dump> ${CMAKE_CURRENT_BINARY_DIR}/js)
+  set_tests_properties(mcap_record_split PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                       LABELS multiprocess)
+endif()

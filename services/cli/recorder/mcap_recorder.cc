@@ -105,8 +105,21 @@ class McapRecorder::TopicReader : public dds::DataReaderListener {
   std::atomic<std::uint64_t> lost_{0};
 };
 
+std::string SplitFileName(const std::string& out, int index) {
+  const std::string ext = ".mcap";
+  const bool has_ext =
+      out.size() > ext.size() &&
+      out.compare(out.size() - ext.size(), ext.size(), ext) == 0;
+  return (has_ext ? out.substr(0, out.size() - ext.size()) : out) + "_" +
+         std::to_string(index) + ext;
+}
+
 McapRecorder::McapRecorder(RecorderOptions options)
-    : options_(std::move(options)), writer_(options_.out, options_.writer) {
+    : options_(std::move(options)) {
+  const bool split =
+      options_.max_file_bytes > 0 || options_.max_file_duration_s > 0.0;
+  files_.push_back(split ? SplitFileName(options_.out, 0) : options_.out);
+  writer_ = std::make_unique<mcap::McapWriter>(files_.back(), options_.writer);
   participant_ = CreateRawParticipant("tendril-recorder", options_.node, this);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber_ == nullptr)
@@ -157,15 +170,17 @@ void McapRecorder::Subscribe(const Discovered& d) {
     if (d.dds_type == s.dds_type) {
       schema_name = s.name;
       auto it = schemas_.find(d.dds_type);
-      schema = it != schemas_.end()
-                   ? it->second
-                   : (schemas_[d.dds_type] = writer_.AddSchema(
-                          s.name, "ros2msg", std::string(s.text)));
+      schema =
+          it != schemas_.end()
+              ? it->second
+              : (schemas_[d.dds_type] = AddSchema(s.name, std::string(s.text)));
     }
   }
   const std::uint16_t channel =
-      writer_.AddChannel(schema, RosTopicName(d.dds_topic), "cdr",
-                         {{"offered_qos_profiles", OfferedQosYaml(d.qos)}});
+      AddChannel(schema, RosTopicName(d.dds_topic),
+                 {{"offered_qos_profiles", OfferedQosYaml(d.qos)}});
+  channel_latched_[channel] =
+      d.qos.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
 
   dds::TypeSupport type(new services::RawPayloadType(d.dds_type));
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK &&
@@ -227,8 +242,7 @@ void McapRecorder::WriteQueued() {
   std::map<std::uint16_t, TopicReader*> by_channel;
   for (auto& [name, r] : readers_) by_channel[r->channel()] = r.get();
   for (const Sample& s : batch) {
-    writer_.WriteMessage(s.channel, s.sequence, s.log_time, s.publish_time,
-                         s.data);
+    Write(s);
     TopicReader* reader = by_channel.at(s.channel);
     if (reader->CountMessage()) {
       // Progress a person (or a test) can wait for, like rosbag2's.
@@ -255,11 +269,72 @@ void McapRecorder::Run(const std::function<bool()>& stop) {
     r->reader = nullptr;
   }
   WriteQueued();
+  FinishFile();
+}
+
+std::uint16_t McapRecorder::AddSchema(const std::string& name,
+                                      const std::string& text) {
+  schema_defs_.push_back({name, text});
+  return writer_->AddSchema(name, "ros2msg", text);
+}
+
+std::uint16_t McapRecorder::AddChannel(
+    std::uint16_t schema, const std::string& topic,
+    const std::map<std::string, std::string>& meta) {
+  channel_defs_.push_back({schema, topic, meta});
+  return writer_->AddChannel(schema, topic, "cdr", meta);
+}
+
+void McapRecorder::Write(const Sample& s) {
+  if (file_has_messages_) {
+    const bool too_big =
+        options_.max_file_bytes > 0 &&
+        writer_->stats().file_bytes + writer_->pending_bytes() + s.data.size() >
+            options_.max_file_bytes;
+    const bool too_long =
+        options_.max_file_duration_s > 0.0 &&
+        s.log_time >= file_first_log_time_ &&
+        1e-9 * static_cast<double>(s.log_time - file_first_log_time_) >=
+            options_.max_file_duration_s;
+    if (too_big || too_long) StartNextFile();
+  }
+  if (!file_has_messages_) {
+    file_has_messages_ = true;
+    file_first_log_time_ = s.log_time;
+  }
+  writer_->WriteMessage(s.channel, s.sequence, s.log_time, s.publish_time,
+                        s.data);
+  if (channel_latched_[s.channel]) latched_[s.channel] = s;
+}
+
+void McapRecorder::FinishFile() {
   mcap::Metadata lost{"tendril_lost_samples", {}};
   for (const RecordedTopic& t : topics())
     lost.metadata[t.topic] = std::to_string(t.lost);
-  writer_.WriteMetadata(lost);
-  writer_.Close();
+  writer_->WriteMetadata(lost);
+  writer_->Close();
+}
+
+void McapRecorder::StartNextFile() {
+  FinishFile();
+  closed_bytes_ += writer_->stats().file_bytes;
+  files_.push_back(
+      SplitFileName(options_.out, static_cast<int>(files_.size())));
+  writer_ = std::make_unique<mcap::McapWriter>(files_.back(), options_.writer);
+  services::Log("continuing in " + files_.back());
+  for (const SchemaDef& d : schema_defs_) {
+    writer_->AddSchema(d.name, "ros2msg", d.text);
+  }
+  for (const ChannelDef& c : channel_defs_) {
+    writer_->AddChannel(c.schema, c.topic, "cdr", c.metadata);
+  }
+  // The latched state first, as a late joiner would get it; its log time is
+  // when it was received, before the file's other messages.
+  for (const auto& [channel, s] : latched_) {
+    writer_->WriteMessage(s.channel, s.sequence, s.log_time, s.publish_time,
+                          s.data);
+  }
+  file_has_messages_ = false;
 }
 
 std::vector<RecordedTopic> McapRecorder::topics() const {

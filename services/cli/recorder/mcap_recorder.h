@@ -25,13 +25,25 @@ namespace tendril::cli {
 
 /// What to record and where.
 struct RecorderOptions {
-  std::string out;  ///< The MCAP file to write.
+  /// The MCAP file to write; with a split limit, the stem of the files
+  /// (run.mcap: run_0.mcap, run_1.mcap, ...; see SplitFileName).
+  std::string out;
   /// Topics to record, as ROS 2 names (/tendril/arm/state) or DDS names
   /// (rt/tendril/arm/state); empty records every rt/tendril/ topic.
   std::vector<std::string> topics;
   services::NodeOptions node;  ///< Profile and domain of the participant.
   mcap::McapWriterOptions writer;
+  /// Split limits (0: none). A file is finished and the next begun before
+  /// a message that would take it past max_file_bytes (its written bytes,
+  /// the open chunk uncompressed and the message), or whose log time is
+  /// max_file_duration_s or more after the file's first message.
+  std::uint64_t max_file_bytes = 0;
+  double max_file_duration_s = 0.0;
 };
+
+/// The name of split file `index` of `out`: "run.mcap" gives "run_0.mcap",
+/// "run_1.mcap", ...; a name without the .mcap extension gets "_N.mcap".
+std::string SplitFileName(const std::string& out, int index);
 
 /// What was recorded on one topic.
 struct RecordedTopic {
@@ -51,6 +63,10 @@ struct RecordedTopic {
 /// the payload as received, encapsulation included, with log_time = receive
 /// time, publish_time = source timestamp, sequence = the writer's sequence
 /// number (low 32 bits). Channels carry rosbag2's offered_qos_profiles.
+/// With a split limit the recording goes into a series of files, each
+/// self-contained: every schema and channel known so far, then the latest
+/// message of every transient-local topic (as a late joiner would get it),
+/// then what comes, and the lost-sample counts so far at its end.
 /// Throws std::runtime_error / McapError when the participant or the file
 /// cannot be created.
 class McapRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
@@ -69,8 +85,12 @@ class McapRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
 
   /// Per-topic counts (valid after Run).
   std::vector<RecordedTopic> topics() const;
-  /// Bytes written to the file.
-  std::uint64_t file_bytes() const { return writer_.stats().file_bytes; }
+  /// Bytes written to the files.
+  std::uint64_t file_bytes() const {
+    return closed_bytes_ + writer_->stats().file_bytes;
+  }
+  /// The files written, in order (one without a split limit).
+  const std::vector<std::string>& files() const { return files_; }
 
   void on_publisher_discovery(
       eprosima::fastdds::dds::DomainParticipant*,
@@ -95,9 +115,38 @@ class McapRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
   void Subscribe(const Discovered& d);
   void Enqueue(Sample&& s);
   void WriteQueued();
+  // Writes one sample, first starting the next file when it would pass a
+  // split limit.
+  void Write(const Sample& s);
+  // Finishes the current file (lost-sample metadata, summary).
+  void FinishFile();
+  // Opens the next split file and writes every schema, channel and latched
+  // sample into it.
+  void StartNextFile();
+  std::uint16_t AddSchema(const std::string& name, const std::string& text);
+  std::uint16_t AddChannel(std::uint16_t schema, const std::string& topic,
+                           const std::map<std::string, std::string>& meta);
 
   RecorderOptions options_;
-  mcap::McapWriter writer_;
+  std::unique_ptr<mcap::McapWriter> writer_;
+  std::vector<std::string> files_;
+  std::uint64_t closed_bytes_ = 0;  // Bytes of the finished files.
+  std::uint64_t file_first_log_time_ = 0;
+  bool file_has_messages_ = false;
+  // Every schema and channel added so far, to repeat in each split file
+  // (added in the same order, so their ids stay the same).
+  struct SchemaDef {
+    std::string name, text;
+  };
+  struct ChannelDef {
+    std::uint16_t schema;
+    std::string topic;
+    std::map<std::string, std::string> metadata;
+  };
+  std::vector<SchemaDef> schema_defs_;
+  std::vector<ChannelDef> channel_defs_;
+  std::map<std::uint16_t, bool> channel_latched_;  // by channel
+  std::map<std::uint16_t, Sample> latched_;        // The latest, by channel
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
 

@@ -93,6 +93,10 @@ class McapWriter {
 
   /// What has been written so far.
   const McapWriterStats& stats() const { return stats_; }
+  /// Bytes of records not yet handed to the file (the open chunk,
+  /// uncompressed): stats().file_bytes plus these bound the file's size
+  /// before Close() adds the summary.
+  std::uint64_t pending_bytes() const { return chunk_.size(); }
   /// Whether a write has failed (the writer then refuses further calls).
   bool failed() const { return failed_; }
 
