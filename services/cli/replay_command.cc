@@ -2,12 +2,14 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "cli_commands.h"
 #include "tendril/model/io/world_export.h"
 #include "tendril/planner/plan_result_json.h"
+#include "tendril/replay/foxglove_scene.h"
 #include "tendril/replay/lockstep_replay.h"
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/log.h"
@@ -19,6 +21,7 @@ namespace {
 constexpr const char* kReplayUsage = R"(usage:
   tendril-cli replay FILE.mcap --out RESULT.json [--world WORLD.obj]
                      [--plugin fusion|model] [--scene SCENE] [--trace]
+                     [--view VIEW.mcap]
       run perception and the planner in one process, in lockstep, on the
       recorded camera frames, camera info and arm state of a grasp (no
       simulator, executor or DDS): each knot is planned on exactly the view
@@ -27,6 +30,10 @@ constexpr const char* kReplayUsage = R"(usage:
       --plugin   the perception plugin the live service ran (model)
       --scene    the scene file (default: the one the recorded request names)
       --trace    print, per knot, the view it was planned on
+      --view     write the 3D view of the replayed plan, one
+                 foxglove.SceneUpdate (JSON) per knot on /tendril/scene
+                 at the recorded knot's log time: open it in Foxglove
+                 Studio beside the recording
       exit 0: replayed, knots equal to the recorded ones (within 1e-9) or
       none recorded; 1: they differ; 2: bad input
 )";
@@ -40,7 +47,7 @@ double Seconds(std::chrono::steady_clock::time_point a,
 
 int ReplayCommand(int argc, char** argv) {
   std::vector<std::string> positionals;
-  std::string out_path, world_path, scene_path, plugin = "model";
+  std::string out_path, world_path, scene_path, view_path, plugin = "model";
   bool trace = false;
   services::ArgParser args("tendril-cli replay", kReplayUsage);
   args.Text("--out", &out_path);
@@ -48,6 +55,7 @@ int ReplayCommand(int argc, char** argv) {
   args.Text("--scene", &scene_path);
   args.Choice("--plugin", &plugin, {"model", "fusion"});
   args.Flag("--trace", &trace);
+  args.Text("--view", &view_path);
   args.Positionals(&positionals);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   if (positionals.size() != 1) {
@@ -66,7 +74,21 @@ int ReplayCommand(int argc, char** argv) {
     options.scene_path = scene_path;
     options.plugin = plugin;
     options.trace = trace;
+    // The view starts at the first knot, on the scene the replay plans.
+    std::unique_ptr<replay::SceneMcapWriter> view;
+    if (!view_path.empty()) {
+      options.on_knot = [&view, &view_path](const planner::Scene& scene,
+                                            const planner::PlannedKnot& knot,
+                                            const planner::TriangleMesh* mesh,
+                                            std::uint64_t log_time) {
+        if (!view) {
+          view = std::make_unique<replay::SceneMcapWriter>(view_path, scene);
+        }
+        view->Write(knot, mesh, log_time);
+      };
+    }
     const replay::ReplayResult r = replay::ReplayLockstep(run, options);
+    if (view) view->Close();
     const auto t2 = std::chrono::steady_clock::now();
     planner::WritePlanResultJson(r.scene, r.plan, {r.strategy, r.seed},
                                  out_path);
@@ -98,6 +120,10 @@ int ReplayCommand(int argc, char** argv) {
         "%.3f s recorded: %.1fx real time\n",
         wall, Seconds(t0, t1), Seconds(t1, t2), r.recorded_span_s,
         wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+    if (view) {
+      std::printf("replay: wrote the 3D view of %u knots to %s\n",
+                  view->messages(), view_path.c_str());
+    }
     for (const std::string& t : r.trace) std::printf("%s\n", t.c_str());
     for (const std::string& u : run.undecodable) {
       std::printf("replay: note: %s\n", u.c_str());

@@ -26,6 +26,41 @@ function fail(msg) {
   process.exit(1);
 }
 
+// A JSON message (the 3D view): a jsonschema schema, the message parses, and
+// a foxglove.SceneUpdate has the shape Foxglove's SceneUpdate definition
+// gives (entities with every primitive list; line strips with points;
+// triangle lists whose indices name points and whose colours, if any, are
+// one per point).
+function checkJson(path, channel, schema, rec) {
+  const where = `${path}: ${channel.topic} message ${rec.sequence}`;
+  if (!schema || schema.encoding !== "jsonschema") fail(`${where}: no jsonschema schema`);
+  JSON.parse(new TextDecoder().decode(schema.data));
+  let m;
+  try {
+    m = JSON.parse(new TextDecoder().decode(rec.data));
+  } catch (e) {
+    fail(`${where}: not JSON: ${e}`);
+  }
+  if (schema.name !== "foxglove.SceneUpdate") return;
+  if (!Array.isArray(m.deletions) || !Array.isArray(m.entities)) fail(`${where}: no deletions/entities`);
+  for (const e of m.entities) {
+    if (typeof e.id !== "string" || typeof e.frame_id !== "string") fail(`${where}: entity without id/frame_id`);
+    if (typeof e.timestamp?.sec !== "number" || typeof e.timestamp?.nsec !== "number") fail(`${where}: entity ${e.id}: bad timestamp`);
+    for (const k of ["arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models"]) {
+      if (!Array.isArray(e[k])) fail(`${where}: entity ${e.id} has no ${k} list`);
+    }
+    for (const l of e.lines) {
+      if (l.points.length < 2 || !(l.thickness > 0)) fail(`${where}: entity ${e.id}: a line without points or thickness`);
+    }
+    for (const t of e.triangles) {
+      if (t.indices.length % 3 !== 0 || t.indices.some((i) => i < 0 || i >= t.points.length)) {
+        fail(`${where}: entity ${e.id}: triangle indices do not name points`);
+      }
+      if (t.colors.length !== 0 && t.colors.length !== t.points.length) fail(`${where}: entity ${e.id}: colours per point`);
+    }
+  }
+}
+
 async function check(path, handlers) {
   const bytes = new Uint8Array(await readFile(path));
   // 1. Stream every record, validating chunk CRCs.
@@ -58,6 +93,10 @@ async function check(path, handlers) {
         if (end === undefined || rec.logTime > end) end = rec.logTime;
         const channel = channels.get(rec.channelId);
         if (!channel) fail(`${path}: message on unknown channel ${rec.channelId}`);
+        if (channel.messageEncoding === "json") {
+          checkJson(path, channel, schemas.get(channel.schemaId), rec);
+          break;
+        }
         if (channel.messageEncoding !== "cdr") fail(`${path}: ${channel.topic} is not cdr`);
         let codec = decoders.get(rec.channelId);
         if (!codec) {

@@ -4,7 +4,8 @@
 # live ones recorded with it (exit 0), two replays write the same RESULT.json
 # apart from timing fields, and the replay is at least 5x faster than the
 # recorded run (the 10x target is a benchmark figure, quoted in the README,
-# not a test: this only catches a replay that waits in real time).
+# not a test: this only catches a replay that waits in real time); --view
+# writes one foxglove.SceneUpdate per knot.
 #
 # usage: recorded_replay_test.sh SOURCE_DIR CLI
 set -u
@@ -31,6 +32,14 @@ cmp -s <(strip "$work/r1.json") <(strip "$work/r2.json") ||
 grep -q '"planning_time_per_knot_ms"' "$work/r1.json" || fail "RESULT.json lacks metrics"
 speed=$(grep -o '[0-9.]*x real time' "$work/1.txt" | grep -o '^[0-9.]*')
 awk -v s="${speed:-0}" 'BEGIN { exit !(s >= 5) }' || fail "replay only ${speed}x real time"
+# The 3D view (--view): one foxglove.SceneUpdate per replayed knot, JSON.
+"$cli" replay "$rec" --scene "$scene" --out "$work/r3.json" --view "$work/view.mcap" \
+  >"$work/view.txt" 2>&1 || fail "replay --view exit $?"
+knots=$(grep -o 'plan [a-z_]*, [0-9]* knots' "$work/view.txt" | grep -o '[0-9]*')  # C0 included
+"$cli" mcap info "$work/view.mcap" >"$work/view-info.txt" 2>&1 || fail "mcap info of the view fails"
+cat "$work/view-info.txt"
+grep -Eq "/tendril/scene +${knots:-x} msgs .*foxglove.SceneUpdate \[json\]" "$work/view-info.txt" ||
+  fail "the view does not hold one foxglove.SceneUpdate per knot ($knots)"
 "$cli" replay "$rec" >"$work/3.txt" 2>&1
 [ $? -eq 2 ] || fail "replay without --out does not exit 2"
 grep -q -- "--out" "$work/3.txt" || fail "no reason given without --out"

@@ -222,16 +222,30 @@ class ReplayLink : public planner_service::SessionLink {
   ReplayLink(const RecordedRun& run, FrameFolder* folder,
              const perception::PerceptionPlugin* plugin,
              std::vector<std::string>* problems,
-             std::vector<std::string>* trace)
+             std::vector<std::string>* trace, const ReplayOptions& options,
+             const planner::Scene* scene)
       : run_(run),
+        scene_(scene),
         folder_(folder),
         plugin_(plugin),
         problems_(problems),
-        trace_(trace) {}
+        trace_(trace),
+        options_(options) {}
 
   void PublishKnot(const planner::PlannedKnot& knot,
                    const planner::PlanMetrics&,
                    const planner_service::KnotView&) override {
+    if (options_.on_knot) {
+      const std::size_t k = static_cast<std::size_t>(knot.index);
+      const std::uint64_t log_time =
+          run_.knots.empty()
+              ? 0
+              : run_.knots[std::min(k, run_.knots.size() - 1)].log_time;
+      options_.on_knot(*scene_, knot,
+                       served_since_knot_ ? &received_.mesh_W : nullptr,
+                       log_time);
+    }
+    served_since_knot_ = false;
     reached_ = knot.index;
     pending_.reset();
     waited_s_ = 0.0;
@@ -290,6 +304,7 @@ class ReplayLink : public planner_service::SessionLink {
     received_.mesh_W = plugin_->mesh();
     received_.observations = plugin_->observations();
     received_.valid = true;
+    served_since_knot_ = true;
     return planner_service::MeshSample{true, v.frame_stamp_ns, v.frames};
   }
   const planner::TriangleMesh* mesh() const override {
@@ -343,11 +358,14 @@ class ReplayLink : public planner_service::SessionLink {
   }
 
   const RecordedRun& run_;
+  const planner::Scene* scene_;
   FrameFolder* folder_;
   const perception::PerceptionPlugin* plugin_;
   std::vector<std::string>* problems_;
   std::vector<std::string>* trace_;
+  const ReplayOptions& options_;
   services::ReceivedMesh received_;
+  bool served_since_knot_ = false;   // A view was handed over since a knot.
   services::ReceivedMesh recorded_;  // From the recording, for the trace.
   std::size_t next_mesh_ = 0;
   std::uint32_t recorded_frames_ = 0;
@@ -411,7 +429,8 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   perception_service::FrameFeed feed(prepared.scene, plugin.get());
   FrameFolder folder(run, &feed, &result.problems);
   ReplayLink link(run, &folder, plugin.get(), &result.problems,
-                  options.trace ? &result.trace : nullptr);
+                  options.trace ? &result.trace : nullptr, options,
+                  &prepared.scene);
   planner_service::SessionOptions session_options;
   session_options.mesh_visibility = true;
   planner_service::PlanSession session(prepared.scene, session_options, &link);

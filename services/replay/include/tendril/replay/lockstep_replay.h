@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,15 @@ struct ReplayOptions {
   std::string plugin = "model";
   /// Keep a line per knot (the view handed over, the frames folded).
   bool trace = false;
+  /// Called with each replayed knot as it is planned: the scene as planned,
+  /// the knot, the partial mesh it
+  /// was planned on when that changed since the knot before (else nullptr;
+  /// valid during the call) and the recorded knot's log time (ns; past the
+  /// recorded knots, the last one's). Empty: not called.
+  std::function<void(
+      const planner::Scene& scene, const planner::PlannedKnot& knot,
+      const planner::TriangleMesh* mesh, std::uint64_t log_time_ns)>
+      on_knot;
 };
 
 /// How the replayed knots compare with the knots the live planner
