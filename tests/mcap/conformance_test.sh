@@ -5,7 +5,9 @@
 #     pass conformance.mjs check (CRCs, Statistics, every message decodes);
 #  2. files @mcap/core writes (the same four kinds) read with tendril_mcap
 #     give exactly the messages written, in log-time order;
-#  3. tendril-cli mcap info and recover accept them.
+#  3. tendril-cli mcap info and recover accept them;
+#  4. the 3D view tendril-cli replay --view writes passes check too (JSON
+#     foxglove.SceneUpdate messages with the shape Foxglove reads).
 # Skips (exit 77) when node or the npm packages are unavailable.
 #
 #   conformance_test.sh BUILD_TESTS_DIR SOURCE_DIR TENDRIL_CLI
@@ -33,6 +35,11 @@ trap 'rm -rf "$WORK"' EXIT
 
 "$BIN/mcap_conformance_writer" "$WORK"
 node "$JS/conformance.mjs" check "$WORK"/ours_*.mcap
+# The 3D view of a replayed plan (JSON foxglove.SceneUpdate messages).
+"$CLI" replay "$SRC/tests/data/teapot_u_grasp.mcap" \
+  --scene "$SRC/tests/data/teapot_u_camera80.yaml" --out "$WORK/plan.json" \
+  --view "$WORK/view.mcap" > "$WORK/view.txt"
+node "$JS/conformance.mjs" check "$WORK/view.mcap"
 
 node "$JS/conformance.mjs" write "$WORK"
 for f in js_zstd js_lz4 js_none js_unchunked; do
