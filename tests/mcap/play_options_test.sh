@@ -56,7 +56,7 @@ record_into offset "$moved"
 check "play --start-offset exits 0" [ $? -eq 0 ]
 finish_recording offset
 check "--start-offset 5 plays the $expected knots after 5 s ($(count offset $moved))" \
-  [ "$(count offset $moved)" -eq "$expected" ] && [ "$expected" -lt "$total" ]
+  [ "$(count offset $moved)" -eq "$expected" -a "$expected" -lt "$total" ]
 
 # --loop: two passes or more before SIGINT.
 "$cli_bin" play "$rec_file" --local --topics $knots --remap "$knots:=$moved" \

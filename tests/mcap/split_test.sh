@@ -67,7 +67,7 @@ check_files() {
     first=$(awk '$1 == "/tendril/arm/state" {print $2}' "$f.dump" | sort -n | head -1)
     last=$(awk '$1 == "/tendril/arm/state" {print $2}' "$f.dump" | sort -n | tail -1)
     check "$(basename "$f"): arm states $first..$last follow the file before (which ended at $prev_last)" \
-      [ -n "$first" ] && [ "$first" -gt "$prev_last" ]
+      [ -n "$first" -a "$first" -gt "$prev_last" ]
     prev_last=${last:--1}
   done
   check "$name: at least 3 files ($n)" [ "$n" -ge 3 ]

@@ -65,10 +65,10 @@ views=$(grep -c "^before knot" "$work/replay1.txt")
 differing=$(grep "^before knot" "$work/replay1.txt" | grep -vc "differs in 0$")
 grep "^before knot" "$work/replay1.txt" | grep -v "differs in 0$" | head -5
 check "the replayed mesh equals the live one before every knot ($differing of $views views differ)" \
-  [ "$views" -gt 0 ] && [ "$differing" -eq 0 ]
+  [ "$views" -gt 0 -a "$differing" -eq 0 ]
 knots_replayed=$(grep -o '"knots": *[0-9][0-9]*' "$work/r1.json" | head -1 | grep -o '[0-9]*$')
 check "replayed plan has the live plan's knot count ($knots_replayed vs $knots_live)" \
-  [ -n "$knots_live" ] && [ "$knots_replayed" = "$knots_live" ]
+  [ -n "$knots_live" -a "$knots_replayed" = "$knots_live" ]
 check "two replays give the same RESULT.json, timing aside" \
   cmp -s <(strip "$work/r1.json") <(strip "$work/r2.json")
 check "replay wrote the world" [ -s "$work/w.obj" ]

@@ -325,9 +325,22 @@ class ReplayLink : public planner_service::SessionLink {
   // A trace line: the view, and how the replayed mesh compares with the
   // live one the recorded partial mesh messages rebuild up to that frame.
   void Trace(const planner_service::KnotView& v) {
-    while (next_mesh_ < run_.meshes.size()) {
+    if (mesh_order_.empty()) {
+      // In the order perception published them (log time): by stamp, the
+      // first snapshot (stamped with its publish time, before any frame)
+      // can come after the deltas of frames folded just after it.
+      for (std::size_t i = 0; i < run_.meshes.size(); ++i) {
+        mesh_order_.push_back(i);
+      }
+      std::stable_sort(mesh_order_.begin(), mesh_order_.end(),
+                       [this](std::size_t a, std::size_t b) {
+                         return run_.meshes[a].log_time <
+                                run_.meshes[b].log_time;
+                       });
+    }
+    while (next_mesh_ < mesh_order_.size()) {
       msg::PartialMesh m;
-      if (DecodePartialMesh(run_.meshes[next_mesh_], &m) &&
+      if (DecodePartialMesh(run_.meshes[mesh_order_[next_mesh_]], &m) &&
           m.frames() > v.frames) {
         break;
       }
@@ -365,8 +378,9 @@ class ReplayLink : public planner_service::SessionLink {
   std::vector<std::string>* trace_;
   const ReplayOptions& options_;
   services::ReceivedMesh received_;
-  bool served_since_knot_ = false;   // A view was handed over since a knot.
-  services::ReceivedMesh recorded_;  // From the recording, for the trace.
+  bool served_since_knot_ = false;       // A view was handed over since a knot.
+  services::ReceivedMesh recorded_;      // From the recording, for the trace.
+  std::vector<std::size_t> mesh_order_;  // Of run_.meshes, by log time.
   std::size_t next_mesh_ = 0;
   std::uint32_t recorded_frames_ = 0;
   std::optional<planner_service::KnotView> pending_;
