@@ -32,8 +32,13 @@ std::int64_t StampOf(const std_msgs::msg::Header& h) {
 class FrameFolder {
  public:
   FrameFolder(const RecordedRun& run, perception_service::FrameFeed* feed,
+              const planner::Scene& scene, const std::string& plugin,
               std::vector<std::string>* problems)
-      : run_(run), feed_(feed), problems_(problems) {
+      : run_(run),
+        feed_(feed),
+        scene_(scene),
+        plugin_name_(plugin),
+        problems_(problems) {
     MarkFolded();
   }
 
@@ -48,7 +53,11 @@ class FrameFolder {
       const std::size_t i = next_++;
       if (!take_[i]) continue;
       const std::int64_t t = StampOf(run_.depth[i].msg.header());
-      FeedInputsUpTo(t);
+      if (feed_->frames() == 0) {
+        FeedFirstState(i, t);
+      } else {
+        FeedInputsUpTo(t);
+      }
       try {
         feed_->OnDepth(run_.depth[i].msg);
         if (!HasStateAt(t)) ++without_own_state_;
@@ -92,6 +101,10 @@ class FrameFolder {
   // one need be decoded. A state that does not decode or fit is passed
   // over for the one before, as the live service drops it.
   void FeedInputsUpTo(std::int64_t t) {
+    FeedCameraInfoUpTo(t);
+    FeedStateUpTo(t);
+  }
+  void FeedCameraInfoUpTo(std::int64_t t) {
     while (next_info_ < run_.camera_info.size() &&
            StampOf(run_.camera_info[next_info_].msg.header()) <= t) {
       try {
@@ -101,6 +114,8 @@ class FrameFolder {
       }
       ++next_info_;
     }
+  }
+  void FeedStateUpTo(std::int64_t t) {
     auto it = std::upper_bound(
         run_.states.begin(), run_.states.end(), t,
         [](std::int64_t v, const RawMessage& s) { return v < s.stamp_ns; });
@@ -119,6 +134,95 @@ class FrameFolder {
     }
   }
 
+  // The arm state the live service placed its first frame with. Its state
+  // reader may match the simulator after its depth reader does: the
+  // frame's own state (published before) never reached it, and it placed
+  // the frame with the first state it got, a few later ones (a frame may
+  // be 0.1 s from its state). The recorded partial mesh of frame 1 tells
+  // which: each candidate (the own state, then the later ones) folds the
+  // frame into a fresh plugin until one gives that mesh; the own state
+  // when none does or frame 1's mesh was not recorded.
+  void FeedFirstState(std::size_t frame, std::int64_t t) {
+    FeedCameraInfoUpTo(t);
+    // Frame 1's mesh: perception's first snapshot (before any frame), then
+    // the delta of frame 1 on it; the recorder may log them in either order.
+    const RawMessage* snapshot = nullptr;
+    const RawMessage* first = nullptr;
+    for (const RawMessage& raw : run_.meshes) {
+      msg::PartialMesh m;
+      if (!DecodePartialMesh(raw, &m)) continue;
+      if (m.frames() == 0 && !m.is_delta() && snapshot == nullptr) {
+        snapshot = &raw;
+      }
+      if (m.frames() == 1 && first == nullptr) first = &raw;
+    }
+    services::ReceivedMesh live;
+    bool have = false;
+    try {
+      msg::PartialMesh m;
+      if (first != nullptr && DecodePartialMesh(*first, &m)) {
+        if (m.is_delta() && snapshot != nullptr) {
+          msg::PartialMesh s0;
+          DecodePartialMesh(*snapshot, &s0);
+          services::ApplyMeshMsg(s0, &live);
+        }
+        services::ApplyMeshMsg(m, &live);
+        have = true;
+      }
+    } catch (const services::CodecError&) {
+      have = false;
+    }
+    if (!have) {
+      FeedStateUpTo(t);
+      return;
+    }
+    auto after = std::upper_bound(
+        run_.states.begin(), run_.states.end(), t,
+        [](std::int64_t v, const RawMessage& s) { return v < s.stamp_ns; });
+    std::vector<std::size_t> candidates;
+    if (after != run_.states.begin()) {
+      candidates.push_back(after - run_.states.begin() - 1);  // Its own.
+    }
+    for (auto it = after; it != run_.states.end() &&
+                          it->stamp_ns - t <= std::int64_t{100'000'000};
+         ++it) {
+      candidates.push_back(it - run_.states.begin());
+    }
+    for (std::size_t c : candidates) {
+      msg::ArmState st;
+      if (!DecodeArmState(run_.states[c], &st)) continue;
+      std::unique_ptr<perception::PerceptionPlugin> plugin =
+          perception::PerceptionPluginRegistry::Create(plugin_name_);
+      plugin->Reset(scene_);
+      perception_service::FrameFeed trial(scene_, plugin.get());
+      try {
+        for (std::size_t k = 0; k < next_info_; ++k) {
+          trial.OnCameraInfo(run_.camera_info[k].msg);
+        }
+        trial.OnArmState(st);
+        trial.OnDepth(run_.depth[frame].msg);
+      } catch (const std::exception&) {
+        continue;
+      }
+      if (plugin->mesh().visible != live.mesh_W.visible ||
+          plugin->observations() != live.observations) {
+        continue;
+      }
+      feed_->OnArmState(st);
+      fed_state_ = c;
+      first_state_later_ns_ =
+          std::max<std::int64_t>(0, run_.states[c].stamp_ns - t);
+      return;
+    }
+    FeedStateUpTo(t);  // None gave the live mesh: the own state.
+  }
+
+ public:
+  /// How much later than its frame the state the first frame was placed
+  /// with is, ns (0: its own).
+  std::int64_t first_state_later_ns() const { return first_state_later_ns_; }
+
+ private:
   // The anchors the knots' views give: "the m-th folded frame is stamped
   // s".
   std::map<std::uint32_t, std::int64_t> KnotAnchors() const {
@@ -206,7 +310,10 @@ class FrameFolder {
 
   const RecordedRun& run_;
   perception_service::FrameFeed* feed_;
+  const planner::Scene& scene_;
+  std::string plugin_name_;
   std::vector<std::string>* problems_;
+  std::int64_t first_state_later_ns_ = 0;
   std::vector<bool> take_;
   std::size_t next_ = 0, next_info_ = 0;
   std::optional<std::size_t> fed_state_;
@@ -441,7 +548,8 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   // As tendril-perception: nothing is seen before the camera has looked.
   plugin->Reset(prepared.scene);
   perception_service::FrameFeed feed(prepared.scene, plugin.get());
-  FrameFolder folder(run, &feed, &result.problems);
+  FrameFolder folder(run, &feed, prepared.scene, options.plugin,
+                     &result.problems);
   ReplayLink link(run, &folder, plugin.get(), &result.problems,
                   options.trace ? &result.trace : nullptr, options,
                   &prepared.scene);
@@ -457,6 +565,7 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   result.frames_folded = feed.frames();
   result.frames_recorded = static_cast<std::uint32_t>(run.depth.size());
   result.frames_without_own_state = folder.without_own_state();
+  result.first_frame_state_later_ns = folder.first_state_later_ns();
   if (!run.knots.empty() && run.knots.back().log_time > run.request.log_time) {
     result.recorded_span_s =
         1e-9 *

@@ -57,6 +57,11 @@ struct ReplayResult {
   /// (their pose came from the nearest state, which the live service may
   /// not have used).
   std::uint32_t frames_without_own_state = 0;
+  /// How much later than the first folded frame the arm state it was placed
+  /// with is, ns: 0 for its own; more when the live service's state reader
+  /// matched after its depth reader and its first state came later (told
+  /// by the recorded partial mesh of frame 1).
+  std::int64_t first_frame_state_later_ns = 0;
   /// Log time from the request to the last recorded knot, s.
   double recorded_span_s = 0.0;
   /// Why the replay may not match the live run (frames the recording
