@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,15 @@ struct ReplayOptions {
   std::string plugin = "model";
   /// Keep a line per knot (the view handed over, the frames folded).
   bool trace = false;
+  /// Called with each replayed knot as it is planned: the scene as planned,
+  /// the knot, the partial mesh it
+  /// was planned on when that changed since the knot before (else nullptr;
+  /// valid during the call) and the recorded knot's log time (ns; past the
+  /// recorded knots, the last one's). Empty: not called.
+  std::function<void(
+      const planner::Scene& scene, const planner::PlannedKnot& knot,
+      const planner::TriangleMesh* mesh, std::uint64_t log_time_ns)>
+      on_knot;
 };
 
 /// How the replayed knots compare with the knots the live planner
@@ -47,6 +57,11 @@ struct ReplayResult {
   /// (their pose came from the nearest state, which the live service may
   /// not have used).
   std::uint32_t frames_without_own_state = 0;
+  /// How much later than the first folded frame the arm state it was placed
+  /// with is, ns: 0 for its own; more when the live service's state reader
+  /// matched after its depth reader and its first state came later (told
+  /// by the recorded partial mesh of frame 1).
+  std::int64_t first_frame_state_later_ns = 0;
   /// Log time from the request to the last recorded knot, s.
   double recorded_span_s = 0.0;
   /// Why the replay may not match the live run (frames the recording
