@@ -4,7 +4,8 @@
 # tests/data/teapot_u_camera80.yaml (teapot_u with an 80x60 tip camera) on
 # this machine, recorded from before perception starts, with only the
 # topics lockstep replay reads (arm state, depth, camera info, the request,
-# the knots, the partial mesh) at zstd level 19, so the file stays small.
+# the knots, the partial mesh) at zstd level 19 and without depth noise,
+# so the file stays small.
 # Run it again (and commit the file) when the planner or perception change
 # what they compute on purpose: the test then tells that replay still
 # reproduces a live run.
@@ -23,7 +24,9 @@ source "$src/tests/multiprocess/common.sh"
 scene=$src/tests/data/teapot_u_camera80.yaml
 export FASTRTPS_DEFAULT_PROFILES_FILE=$src/deploy/profiles/tendril_profiles.xml
 cli=$build/services/cli/tendril-cli
-"$build/services/sim/tendril-sim" --scene "$scene" --local >"$work/sim.log" 2>&1 &
+# No depth noise: noisy depth compresses three times worse (4.6 MB).
+"$build/services/sim/tendril-sim" --scene "$scene" --local --depth-noise 0,0 \
+  >"$work/sim.log" 2>&1 &
 pids+=($!)
 "$cli" record --out "$work/grasp.mcap" --local --zstd-level 19 \
   /tendril/arm/state /tendril/tip_camera/depth /tendril/tip_camera/camera_info \
