@@ -172,8 +172,15 @@ start_discovery_servers() {
   local i
   ds_pids=()
   for i in 0 1; do
-    ip netns exec "$(ns_of planner)" fast-discovery-server -i $i \
-      -l "${addr[planner]}" -p $((11811 + i)) >>"$OUT/hosts-discovery-$i${1:+-$1}.log" 2>&1 &
+    # -b: each server keeps its discovery database in a file of its own
+    # folder and restores it when started again, so a participant that
+    # joins after a restart finds the ones matched before it (without it a
+    # late joiner found nobody within 90 s in 1 of 5 restarts).
+    mkdir -p "$OUT/hosts-discovery-$i.state"
+    (cd "$OUT/hosts-discovery-$i.state" &&
+      exec ip netns exec "$(ns_of planner)" fast-discovery-server -i $i -b \
+        -l "${addr[planner]}" -p $((11811 + i))) \
+      >>"$OUT/hosts-discovery-$i${1:+-$1}.log" 2>&1 &
     pids+=($!)
     ds_pids+=($!)
   done

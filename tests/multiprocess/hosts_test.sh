@@ -11,34 +11,9 @@
 # usage: hosts_test.sh SOURCE_DIR BUILD_DIR
 set -u
 src=$1 build=$2
-if [ "$(id -u)" -ne 0 ]; then
-  echo "SKIP: hosts.sh needs root (network namespaces); run as root to test it"
-  exit 77
-fi
-probe=tendril-probe-$$
-if ! ip netns add "$probe" 2>/dev/null; then
-  echo "SKIP: cannot create network namespaces here (ip netns add failed)"
-  exit 77
-fi
+needs_root="hosts.sh needs root (network namespaces)"
+source "$src/tests/multiprocess/netns_common.sh"
 ip netns delete "$probe"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0 passed=0
-check() {  # check DESCRIPTION COMMAND...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
-wait_for() {  # wait_for SECONDS COMMAND...: polls every 0.1 s
-  local deadline=$((SECONDS + $1))
-  shift
-  while ! "$@"; do
-    [ "$SECONDS" -lt "$deadline" ] || return 1
-    sleep 0.1
-  done
-}
-namespaces() { ip netns list | grep -c '^tendril[0-9]*-' || true; }
-programs() { pgrep -fc "^$build/services/" || true; }
 ns_before=$(namespaces)
 programs_before=$(programs)
 export TENDRIL_BUILD_DIR=$build

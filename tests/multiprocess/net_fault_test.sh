@@ -22,40 +22,20 @@
 # usage: net_fault_test.sh SOURCE_DIR BUILD_DIR loss|partition|ds-restart
 set -u
 src=$1 build=$2 mode=$3
-skip() { echo "SKIP: $*"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "network faults need root (network namespaces, nftables); run as root to test them"
-probe=tendril-probe-$$
-ip netns add "$probe" 2>/dev/null || skip "cannot create network namespaces here (ip netns add failed)"
+needs_root="network faults need root (network namespaces, nftables)"
+source "$src/tests/multiprocess/netns_common.sh"
 case "$mode" in
   loss | partition)
-    if ! command -v nft >/dev/null; then
-      ip netns delete "$probe"
-      skip "nft is missing (Debian package nftables)"
-    fi
-    if ! ip netns exec "$probe" nft add table inet tendril_probe 2>/dev/null; then
-      ip netns delete "$probe"
-      skip "nftables does not work in a network namespace here (nft add table failed)"
-    fi ;;
+    command -v nft >/dev/null || skip "nft is missing (Debian package nftables)"
+    ip netns exec "$probe" nft add table inet tendril_probe 2>/dev/null ||
+      skip "nftables does not work in a network namespace here (nft add table failed)" ;;
   ds-restart)
     command -v fast-discovery-server >/dev/null ||
-      { ip netns delete "$probe"; skip "fast-discovery-server missing (Debian package fastdds-tools)"; } ;;
+      skip "fast-discovery-server missing (Debian package fastdds-tools)" ;;
   *) ip netns delete "$probe"; echo "usage: $0 SOURCE_DIR BUILD_DIR loss|partition|ds-restart"; exit 2 ;;
 esac
 ip netns delete "$probe"
 command -v python3 >/dev/null || skip "python3 is missing (it reads the recorded statuses)"
-
-work=$(mktemp -d)
-trap 'if [ -n "${KEEP_WORK:-}" ]; then echo "work dir $work"; else rm -rf "$work"; fi' EXIT
-failures=0 passed=0
-check() {  # check DESCRIPTION COMMAND...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
-namespaces() { ip netns list | grep -c '^tendril[0-9]*-' || true; }
-programs() { pgrep -fc "^$build/services/" || true; }
-# (pgrep -x would compare only the first 15 characters of the name.)
-servers() { pgrep -fc '(^|/)fast-discovery-server ' || true; }
 ns_before=$(namespaces) programs_before=$(programs) servers_before=$(servers)
 
 out=$work/out

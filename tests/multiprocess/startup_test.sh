@@ -16,24 +16,11 @@
 set -u
 src=$1 build=$2 runs=${3:-3}
 bound=60
-skip() { echo "SKIP: $*"; exit 77; }
-[ "$(id -u)" -eq 0 ] || skip "the startup test needs root (network namespaces); run as root to test it"
-probe=tendril-probe-$$
-ip netns add "$probe" 2>/dev/null || skip "cannot create network namespaces here (ip netns add failed)"
+needs_root="the startup test needs root (network namespaces)"
+source "$src/tests/multiprocess/netns_common.sh"
 ip netns delete "$probe"
 command -v fast-discovery-server >/dev/null ||
   skip "fast-discovery-server missing (Debian package fastdds-tools)"
-
-work=$(mktemp -d)
-trap 'if [ -n "${KEEP_WORK:-}" ]; then echo "work dir $work"; else rm -rf "$work"; fi' EXIT
-failures=0 passed=0
-check() {  # check DESCRIPTION COMMAND...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
-namespaces() { ip netns list | grep -c '^tendril[0-9]*-' || true; }
-programs() { pgrep -fc "^$build/services/" || true; }
 ns_before=$(namespaces) programs_before=$(programs)
 median() { sort -n | awk '{ v[NR] = $1 } END { if (NR) print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
 
