@@ -13,30 +13,12 @@ for d in $(shuf -i 40-189); do
 done
 [ -n "${TENDRIL_DOMAIN_ID:-}" ] || { echo "FAIL: no free DDS domain"; exit 1; }
 pids=()
-failures=0
-passed=0
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 cleanup() {
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
   if [ -n "${KEEP_WORK:-}" ]; then echo "work dir $work"; else rm -rf "$work"; fi
 }
 trap cleanup EXIT
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-check() {  # check DESCRIPTION COMMAND...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else fail "$what"; fi
-}
-# wait_for SECONDS COMMAND...: polls COMMAND every 0.1 s until it succeeds
-# (0) or SECONDS pass (1). For events seen in logs or on topics, so that no
-# check rests on a fixed sleep being long enough.
-wait_for() {
-  local deadline=$((SECONDS + $1))
-  shift
-  while ! "$@"; do
-    [ "$SECONDS" -lt "$deadline" ] || return 1
-    sleep 0.1
-  done
-}
 # SIGINT a process, give it 10 s, and check that it exits with status 0.
 stop_gracefully() {
   local p=$1

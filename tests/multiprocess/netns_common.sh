@@ -3,8 +3,8 @@
 # root is needed): skips (exit 77, with the reason) without root or network
 # namespaces, leaving the namespace `$probe` for more checks of the caller
 # (skip deletes it; delete it once done); then a work folder (kept with
-# KEEP_WORK=1), check, wait_for, and counters of the namespaces, services
-# and discovery servers that a run must not leave behind.
+# KEEP_WORK=1), checks.sh's check and wait_for, and counters of the
+# namespaces, services and discovery servers a run must not leave behind.
 skip() {
   [ -n "${probe:-}" ] && ip netns delete "$probe" 2>/dev/null
   echo "SKIP: $*"
@@ -18,20 +18,7 @@ if ! ip netns add "$probe" 2>/dev/null; then
 fi
 work=$(mktemp -d)
 trap 'if [ -n "${KEEP_WORK:-}" ]; then echo "work dir $work"; else rm -rf "$work"; fi' EXIT
-failures=0 passed=0
-check() {  # check DESCRIPTION COMMAND...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
-wait_for() {  # wait_for SECONDS COMMAND...: polls every 0.1 s
-  local deadline=$((SECONDS + $1))
-  shift
-  while ! "$@"; do
-    [ "$SECONDS" -lt "$deadline" ] || return 1
-    sleep 0.1
-  done
-}
+source "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 namespaces() { ip netns list | grep -c '^tendril[0-9]*-' || true; }
 programs() { pgrep -fc "^$build/services/" || true; }
 # (pgrep -x would compare only the first 15 characters of the name.)
