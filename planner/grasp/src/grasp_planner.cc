@@ -172,8 +172,8 @@ class GraspRun {
     const double phi_start = C_[0].phi;
     Grasp();
     for (double offset : options_.regrasp_phi_offsets) {
-      // Only an arm that touches a target it has seen tries again: with no
-      // contact it has found nothing to grasp in this plane.
+      // Only an arm on (or, with close_when_near, near) a target it has
+      // seen tries again: otherwise it found nothing to grasp in this plane.
       if (stopped_ || TooManyKnots() || !NearSeenTarget() || Closed()) {
         break;
       }
