@@ -10,6 +10,7 @@
 #include "tendril/geometry/cross_section.h"
 #include "tendril/model/configuration.h"
 #include "tendril/model/kinematics.h"
+#include "tendril/planner/configuration_path.h"
 #include "tendril/planner/configuration_repair.h"
 #include "tendril/planner/contour_fit.h"
 
@@ -162,6 +163,7 @@ class GraspRun {
     result_.outcome_counts.assign(6, 0);
     full_.compute_contacts = true;
     motion_.max_displacement = options.motion_resolution;
+    approach_rng_.seed(options.seed ^ 0x5eed0f17a1ULL);
   }
 
   PlanResult Run() {
@@ -171,14 +173,37 @@ class GraspRun {
     const int start = static_cast<int>(result_.knots.size()) - 1;
     const double phi_start = C_[0].phi;
     Grasp();
-    for (double offset : options_.regrasp_phi_offsets) {
+    // The planes of the regrasps: first the one whose fit of what has been
+    // seen promises most (RankedRegraspPhi), then the fixed offsets.
+    std::vector<double> tried = {phi_start};
+    const int ranked = options_.regrasp_ranked_plane ? 1 : 0;
+    const int attempts =
+        ranked + static_cast<int>(options_.regrasp_phi_offsets.size());
+    for (int a = 0; a < attempts; ++a) {
       // Only an arm on (or, with close_when_near, near) a target it has
       // seen tries again: otherwise it found nothing to grasp in this plane.
       if (stopped_ || TooManyKnots() || !NearSeenTarget() || Closed()) {
         break;
       }
+      double phi = 0.0;
+      if (a < ranked) {
+        const std::optional<double> best =
+            RankedRegraspPhi(result_.knots[start].C, tried);
+        if (!best) continue;
+        phi = *best;
+      } else {
+        phi = phi_start + options_.regrasp_phi_offsets[a - ranked];
+        // The ranked plane may already have been this one.
+        if (std::any_of(tried.begin(), tried.end(), [phi](double t) {
+              return std::abs(WrapAngle(phi - t)) < kSamePlane;
+            })) {
+          continue;
+        }
+      }
+      tried.push_back(phi);
       if (!Retrace(start)) break;
-      if (!TwistTo(phi_start + offset)) continue;
+      if (!TwistTo(phi)) continue;
+      if (options_.approach_fit) ApproachFit();
       Grasp();
     }
     result_.total_collision_checks += checker_->num_checks();
@@ -337,6 +362,11 @@ class GraspRun {
     Squeeze();
     Tighten();
     CloseGap();
+    if (options_.approach_fit && !stopped_ && NearSeenTarget() && !Closed()) {
+      ApproachFit();
+      Tighten();
+      CloseGap();
+    }
     // Conform only when the phases above leave the grasp open: the arm it
     // lays along the contour is then tightened and closed again.
     if (!stopped_ && options_.conform_steps > 0 && NearSeenTarget() &&
@@ -819,19 +849,9 @@ class GraspRun {
     Clock::time_point last = Clock::now();
     for (int k = 0; k < options_.conform_steps && !stopped_ && !stalled; ++k) {
       if (Closed()) break;
-      const SectionPlane plane =
-          ComputeSectionPlane(ComputeFrames(arm_, C_), 0);
-      const CrossSection cut = xmesh_->Compute(plane);
-      const std::vector<Eigen::Vector3d> tips_W = TipPoints(arm_, C_);
-      int best = -1;
-      double best_d = INFINITY;
-      for (const Eigen::Vector3d& tip : tips_W) {
-        const PolylineSelection sel = SelectWrappedPolyline(cut, tip);
-        if (sel.index >= 0 && sel.closest.distance < best_d) {
-          best = sel.index, best_d = sel.closest.distance;
-        }
-      }
-      if (best < 0 || cut.polylines[best].num_vertices() < 2) break;
+      const CrossSection cut = CutInFirstPlane(C_);
+      const int best = WrappedPolyline(cut, C_);
+      if (best < 0) break;
       const ContourFitResult fit =
           FitArmToContour(arm_, C_, cut.polylines[best], fit_request);
       if (fit.sections_on_contour == 0) break;
@@ -888,6 +908,133 @@ class GraspRun {
       if (!moved) break;
     }
     planning_s_ += Seconds(last, Clock::now());
+  }
+
+  // Planes of section 1 closer than this (radians) count as the same one.
+  static constexpr double kSamePlane = 0.15;
+
+  // The target's cut by section 1's plane at C.
+  CrossSection CutInFirstPlane(const Configuration& C) const {
+    return xmesh_->Compute(ComputeSectionPlane(ComputeFrames(arm_, C), 0));
+  }
+
+  // The polyline of `cut` nearest a section tip at C (the one the arm
+  // wraps), or −1 when there is none with two vertices.
+  int WrappedPolyline(const CrossSection& cut, const Configuration& C) const {
+    int best = -1;
+    double best_d = INFINITY;
+    for (const Eigen::Vector3d& tip : TipPoints(arm_, C)) {
+      const PolylineSelection sel = SelectWrappedPolyline(cut, tip);
+      if (sel.index >= 0 && sel.closest.distance < best_d) {
+        best = sel.index, best_d = sel.closest.distance;
+      }
+    }
+    if (best < 0 || cut.polylines[best].num_vertices() < 2) return -1;
+    return best;
+  }
+
+  // FitArmToContour's fit of the seen contour in section 1's plane at C,
+  // with its sections `gap_factor` × d_contact off the contour, within the
+  // limits; nullopt when nothing seen is fitted.
+  std::optional<ContourFitResult> FitSeenContour(const Configuration& C,
+                                                 double gap_factor) const {
+    const CrossSection cut = CutInFirstPlane(C);
+    const int best = WrappedPolyline(cut, C);
+    if (best < 0) return std::nullopt;
+    ContourFitRequest request;
+    request.gap = gap_factor * scene_.contact.distance;
+    request.clearance = (gap_factor - 0.25) * scene_.contact.distance;
+    ContourFitResult fit =
+        FitArmToContour(arm_, C, cut.polylines[best], request);
+    if (fit.sections_on_contour == 0 || !SnapWithinLimits(arm_, &fit.C)) {
+      return std::nullopt;
+    }
+    return fit;
+  }
+
+  // ApproachFit (not in the paper; docs/planner.md): the fit of the seen
+  // contour in section 1's plane, at the smallest of approach_gap_factors
+  // whose fit is feasible in 3-D (the planar fit often presses into a
+  // surface that leans over the plane), is reached along a path planned in
+  // configuration space (PlanConfigurationPath): Conform's straight steps
+  // toward a fit are blocked when the tip must first swing round the
+  // target or away from the clutter beyond it.
+  void ApproachFit() {
+    if (stopped_) return;
+    Clock::time_point last = Clock::now();
+    std::optional<Configuration> goal;
+    for (double factor : options_.approach_gap_factors) {
+      std::optional<ContourFitResult> fit = FitSeenContour(C_, factor);
+      if (fit && checker_->IsFeasible(fit->C)) {
+        goal = std::move(fit->C);
+        break;
+      }
+    }
+    if (!goal) {
+      planning_s_ += Seconds(last, Clock::now());
+      return;
+    }
+    ConfigurationPathRequest request;
+    request.step = options_.step;
+    request.max_samples = options_.approach_samples;
+    request.motion_resolution = options_.motion_resolution;
+    const ConfigurationPathResult path =
+        PlanConfigurationPath(*checker_, C_, *goal, request, &approach_rng_);
+    for (size_t k = 1; path.found && k < path.path.size() && !stopped_; ++k) {
+      FeasibilityResult f = checker_->Check(path.path[k], full_);
+      if (!f.feasible) break;  // Cannot happen: the path's knots are checked.
+      const int section = MostMovedSection(C_, path.path[k], true);
+      if (!Advance(path.path[k], section, std::move(f.contacts), &last)) break;
+    }
+    planning_s_ += Seconds(last, Clock::now());
+  }
+
+  // How much the fit from the stick C_stick turned to `phi` promises: 2
+  // when its contacts are in force closure, 1 when it is feasible, and
+  // 0.1 per metre of contour it follows; −1 when nothing seen is fitted.
+  double FitPromise(const Configuration& C_stick, double phi) const {
+    Configuration C = C_stick;
+    C[0].phi = phi;
+    const double factor = options_.approach_gap_factors.empty()
+                              ? 0.75
+                              : options_.approach_gap_factors.front();
+    const std::optional<ContourFitResult> fit = FitSeenContour(C, factor);
+    if (!fit) return -1.0;
+    const FeasibilityResult f = checker_->Check(fit->C, full_);
+    const bool closes =
+        !f.contacts.empty() &&
+        EvaluateForceClosure(ToGraspContacts(f.contacts), ForceClosureOptions())
+            .force_closure;
+    return 0.1 * fit->contour_followed + (closes ? 2.0 : 0.0) +
+           (f.feasible ? 1.0 : 0.0);
+  }
+
+  // The plane of section 1, among regrasp_planes around its axis within
+  // its limits and at least regrasp_plane_separation from those `tried`,
+  // whose fit of the seen contour promises most (FitPromise); nullopt when
+  // none is feasible or closed (a promise below 1).
+  std::optional<double> RankedRegraspPhi(const Configuration& C_stick,
+                                         const std::vector<double>& tried) {
+    const Clock::time_point t0 = Clock::now();
+    const SectionLimits& lim = arm_.sections[0];
+    std::optional<double> best;
+    double best_promise = 1.0 - 1e-9;
+    const int planes = std::max(1, options_.regrasp_planes);
+    for (int k = 0; k < planes; ++k) {
+      const double phi =
+          C_stick[0].phi + 2.0 * M_PI * (k - planes / 2) / planes;
+      if (phi < lim.phi_min || phi > lim.phi_max) continue;
+      if (std::any_of(tried.begin(), tried.end(), [&](double t) {
+            return std::abs(WrapAngle(phi - t)) <
+                   options_.regrasp_plane_separation;
+          })) {
+        continue;
+      }
+      const double promise = FitPromise(C_stick, phi);
+      if (promise > best_promise) best_promise = promise, best = phi;
+    }
+    planning_s_ += Seconds(t0, Clock::now());
+    return best;
   }
 
   // The cost Tighten minimises: the sections' gaps to the
@@ -1052,6 +1199,9 @@ class GraspRun {
   KnotObserver* observer_;
   PlanResult result_;
   std::unique_ptr<FeasibilityChecker> checker_;
+  // ApproachFit's path search: seeded by the plan's seed, so a plan is a
+  // function of its inputs.
+  std::mt19937_64 approach_rng_;
   // Perceived obstacles from the observer (TargetUpdate::obstacles) and
   // their index in checker_ (-1: not in it yet).
   std::shared_ptr<fcl::CollisionGeometryd> perceived_;

@@ -9,6 +9,7 @@
 #include "tendril/model/configuration.h"
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/model/kinematics.h"
+#include "tendril/planner/configuration_path.h"
 #include "tendril/test_support/brute_force_path_check.h"
 #include "tendril/test_support/planner_test_scenes.h"
 
@@ -292,6 +293,8 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   options.tighten_steps = 0;
   options.close_gap_rounds = 0;
   options.conform_steps = 0;
+  options.approach_fit = false;
+  options.regrasp_ranked_plane = false;
   options.regrasp_phi_offsets = {0.4};
   const PlanResult two = PlanGrasp({scene}, options);
   options.regrasp_phi_offsets.clear();
@@ -352,6 +355,50 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   EXPECT_TRUE(turned);
   ExpectWholePathFeasible(scene, two);
   ExpectMetricsConsistent(scene, two);
+}
+
+// The sum over sections of the gap to the target (each up to 3 cm).
+double GapSum(const Scene& scene, const Configuration& C) {
+  FeasibilityChecker checker(scene);
+  FeasibilityRequest request;
+  request.gap_range = 0.03;
+  const FeasibilityResult f = checker.Check(C, request);
+  double sum = 0.0;
+  for (double g : f.target_gaps) sum += std::min(g, 0.03);
+  return sum;
+}
+
+TEST(GraspPlannerTest, ApproachFitClosesWhatTheSweepsLeaveOpen) {
+  // A generated scene (tendril-scenes seed 8, s0024: a lying 12-sided
+  // cylinder between posts, 4-section arm) where the sweeps and the closing
+  // phases leave the grasp open: the arm reaches the fit of the contour on a
+  // planned path (knots one step apart at most, within the limits, every
+  // knot and straight line between them feasible by the brute force), and
+  // it closes there.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/planner/grasp/test/data/posts_cylinder.yaml");
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.approach_fit = false;
+  options.regrasp_ranked_plane = false;
+  const PlanResult without = PlanGrasp({scene}, options);
+  options.approach_fit = true;
+  options.regrasp_ranked_plane = true;
+  const PlanResult with = PlanGrasp({scene}, options);
+  EXPECT_EQ(without.status, PlanResult::Status::kNoForceClosure);
+  EXPECT_EQ(with.status, PlanResult::Status::kForceClosure) << with.message;
+  // Every knot within one step of the last: φ by the twist bound, and the
+  // length by Tighten's largest move (tighten_scale_max half steps).
+  StepSizes knot_step = options.step;
+  knot_step.phi = options.max_twist_per_knot;
+  knot_step.length *= 0.5 * options.tighten_scale_max;
+  for (size_t k = 1; k < with.knots.size(); ++k) {
+    EXPECT_TRUE(WithinLimits(scene.arm, with.knots[k].C)) << "knot " << k;
+    EXPECT_LE(StepDistance(with.knots[k - 1].C, with.knots[k].C, knot_step),
+              1.0 + 1e-9)
+        << "knot " << k;
+  }
+  ExpectWholePathFeasible(scene, with);
+  ExpectMetricsConsistent(scene, with);
 }
 
 // An observer that reveals the target only after the first knot, and can

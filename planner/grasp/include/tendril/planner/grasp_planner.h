@@ -115,6 +115,24 @@ struct PlannerOptions {
   /// the next of these offsets (radians) from the first attempt's; it stops
   /// at the first closed grasp (empty: one attempt, as the paper).
   std::vector<double> regrasp_phi_offsets = {0.5, -0.5};
+  /// Before those offsets, one regrasp in the plane, of regrasp_planes
+  /// around section 1's axis (at least regrasp_plane_separation radians
+  /// from the planes tried), whose fit of the seen contour from the stick
+  /// promises most: its contacts in force closure, then feasible, then the
+  /// contour it follows; none when no fit is feasible or closed.
+  bool regrasp_ranked_plane = true;
+  int regrasp_planes = 36;
+  double regrasp_plane_separation = 0.3;
+  /// When Squeeze, Tighten and CloseGap leave an attempt open, and after
+  /// each regrasp's turn: the arm moves along a path planned in
+  /// configuration space (PlanConfigurationPath, up to approach_samples
+  /// samples) to FitArmToContour's fit of the seen contour in section 1's
+  /// plane, at the smallest of approach_gap_factors × d_contact off the
+  /// contour whose fit is feasible; then Tighten and CloseGap again (false:
+  /// off; docs/planner.md).
+  bool approach_fit = true;
+  int approach_samples = 600;
+  std::vector<double> approach_gap_factors = {0.75, 1.5, 2.5, 4.0};
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
