@@ -357,17 +357,6 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   ExpectMetricsConsistent(scene, two);
 }
 
-// The sum over sections of the gap to the target (each up to 3 cm).
-double GapSum(const Scene& scene, const Configuration& C) {
-  FeasibilityChecker checker(scene);
-  FeasibilityRequest request;
-  request.gap_range = 0.03;
-  const FeasibilityResult f = checker.Check(C, request);
-  double sum = 0.0;
-  for (double g : f.target_gaps) sum += std::min(g, 0.03);
-  return sum;
-}
-
 TEST(GraspPlannerTest, ApproachFitClosesWhatTheSweepsLeaveOpen) {
   // A generated scene (tendril-scenes seed 8, s0024: a lying 12-sided
   // cylinder between posts, 4-section arm) where the sweeps and the closing
