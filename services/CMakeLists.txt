@@ -1,6 +1,5 @@
 add_subdirectory(codec)
 add_subdirectory(common)
-add_subdirectory(mcap)
 add_subdirectory(cli)
 add_subdirectory(executor)
 add_subdirectory(perception)

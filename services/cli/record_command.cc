@@ -22,7 +22,8 @@ constexpr const char* kRecordUsage = R"(usage:
   tendril-cli record --out FILE.mcap [TOPIC ...] [--duration S]
                      [--chunk-size BYTES] [--compression zstd|lz4|none]
                      [--zstd-level L] [--max-size BYTES]
-                     [--max-duration S] [--local] [--domain N]
+                     [--max-duration S] [--no-scene] [--scene SCENE]
+                     [--local] [--domain N]
       record every rt/tendril/ topic (also ones that appear later), or the
       TOPICs named (/tendril/arm/state or rt/tendril/arm/state), until
       SIGINT or SIGTERM (or S seconds); prints per-topic counts and lost
@@ -31,7 +32,10 @@ constexpr const char* kRecordUsage = R"(usage:
       self-contained files FILE_0.mcap, FILE_1.mcap, ... (a file ends before
       a message that would take it past BYTES, or S seconds of log time
       after its first message), each with every schema and channel and the
-      latest message of every transient-local topic
+      latest message of every transient-local topic; unless --no-scene,
+      the recording also carries the 3D view on /tendril/scene: one
+      foxglove.SceneUpdate (JSON) per knot of a requested plan, drawn in
+      the scene the request names (or SCENE) with the recorded partial mesh
 )";
 
 }  // namespace
@@ -44,6 +48,8 @@ int RecordCommand(int argc, char** argv) {
   long chunk_size = 4 << 20, zstd_level = 1, max_size = 0;
   double max_duration = 0;
   std::vector<std::string> topics;
+  bool no_scene = false;
+  std::string scene_path;
   services::ArgParser args("tendril-cli record", kRecordUsage);
   node_args.AddTo(&args);
   args.Text("--out", &out);
@@ -54,6 +60,8 @@ int RecordCommand(int argc, char** argv) {
   args.Integer("--zstd-level", &zstd_level, 1, 19);
   args.Integer("--max-size", &max_size, 4096, 1L << 50);
   args.Number("--max-duration", &max_duration, 0.001, 1e7);
+  args.Flag("--no-scene", &no_scene);
+  args.Text("--scene", &scene_path);
   args.Positionals(&topics);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   RecorderOptions options;
@@ -66,6 +74,8 @@ int RecordCommand(int argc, char** argv) {
   options.writer.library = "tendril-cli record";
   options.max_file_bytes = static_cast<std::uint64_t>(max_size);
   options.max_file_duration_s = max_duration;
+  options.scene_view = !no_scene;
+  options.scene_path = scene_path;
   try {
     McapRecorder recorder(options);
     services::Log("recording to " + recorder.files().front() +
@@ -85,6 +95,13 @@ int RecordCommand(int argc, char** argv) {
                   t.reliable ? "reliable" : "best_effort",
                   t.transient_local ? " transient_local" : "", t.type.c_str());
       lost_total += t.lost;
+    }
+    if (!no_scene) {
+      std::printf("%-36s %8u msgs  (the 3D view, foxglove.SceneUpdate)\n",
+                  "/tendril/scene", recorder.scene_messages());
+      for (const std::string& n : recorder.scene_notes()) {
+        std::printf("3D view: %s\n", n.c_str());
+      }
     }
     const std::vector<std::string>& files = recorder.files();
     const std::string written = files.size() == 1

@@ -9,8 +9,8 @@
 #include "cli_commands.h"
 #include "tendril/model/io/world_export.h"
 #include "tendril/planner/plan_result_json.h"
-#include "tendril/replay/foxglove_scene.h"
 #include "tendril/replay/lockstep_replay.h"
+#include "tendril/scene_view/foxglove_scene.h"
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/log.h"
 
@@ -75,14 +75,15 @@ int ReplayCommand(int argc, char** argv) {
     options.plugin = plugin;
     options.trace = trace;
     // The view starts at the first knot, on the scene the replay plans.
-    std::unique_ptr<replay::SceneMcapWriter> view;
+    std::unique_ptr<scene_view::SceneMcapWriter> view;
     if (!view_path.empty()) {
       options.on_knot = [&view, &view_path](const planner::Scene& scene,
                                             const planner::PlannedKnot& knot,
                                             const planner::TriangleMesh* mesh,
                                             std::uint64_t log_time) {
         if (!view) {
-          view = std::make_unique<replay::SceneMcapWriter>(view_path, scene);
+          view = std::make_unique<scene_view::SceneMcapWriter>(
+              view_path, scene, "tendril-cli replay");
         }
         view->Write(knot, mesh, log_time);
       };

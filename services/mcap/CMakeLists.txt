@@ -14,6 +14,10 @@ target_link_libraries(tendril_mcap PRIVATE PkgConfig::TENDRIL_ZSTD
 
 if(TENDRIL_BUILD_TESTS)
   tendril_add_tests(tendril_mcap ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  # Every message of a file as our reader reads it, a line each (for the
+  # conformance, record and tendril-plan tests).
+  add_executable(mcap_dump test/mcap_dump.cc)
+  target_link_libraries(mcap_dump PRIVATE tendril_mcap tendril_options)
 endif()
 if(TENDRIL_BUILD_BENCHMARKS)
   tendril_add_benchmarks(tendril_mcap ${CMAKE_CURRENT_SOURCE_DIR}/bench)

@@ -1,11 +1,10 @@
 # MCAP conformance: our files read by the MCAP project's own JS reader, and
 # files its JS writer made read by ours. npm installs the pinned packages
 # (package-lock.json) into the build tree on first run; without node/npm
-# the test is skipped.
+# the test is skipped. mcap_dump is built in services/mcap (tools' tests use
+# it too).
 add_executable(mcap_conformance_writer mcap_conformance_writer.cc)
 target_link_libraries(mcap_conformance_writer PRIVATE tendril_mcap tendril_options)
-add_executable(mcap_dump mcap_dump.cc)
-target_link_libraries(mcap_dump PRIVATE tendril_mcap tendril_options)
 
 if(TENDRIL_BUILD_TESTS)
   add_test(NAME mcap_conformance
@@ -46,5 +45,17 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                    $<TARGET_FILE:tendril-planner> $<TARGET_FILE:tendril-cli>
                    $<TARGET_FILE:mcap_dump> ${CMAKE_CURRENT_BINARY_DIR}/js)
   set_tests_properties(mcap_record_split PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                       LABELS multiprocess)
+endif()
+
+# The 3D view inside a recording: tendril-cli record writes /tendril/scene
+# from the grasp topics the committed recording plays into it.
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME mcap_record_scene
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_scene_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-cli>
+                   $<TARGET_FILE:mcap_record_check> $<TARGET_FILE:mcap_dump>
+                   ${CMAKE_CURRENT_BINARY_DIR}/js)
+  set_tests_properties(mcap_record_scene PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE
                        LABELS multiprocess)
 endif()

@@ -8,7 +8,12 @@
 // check: every chunk CRC (McapStreamReader), the summary CRC
 // (McapIndexedReader), the data section CRC (computed here), Statistics
 // equal to what is read, and every message decodes with its channel's
-// ros2msg schema (rosmsg2-serialization) and re-encodes to the same bytes.
+// ros2msg schema (rosmsg2-serialization) and re-encodes to the same bytes
+// (or, where Fast CDR left padding bytes unset, to bytes of the same length
+// that decode to the same value);
+// a JSON message validates (ajv) against its channel's jsonschema and, for
+// foxglove.SceneUpdate, against the schema Foxglove publishes
+// (@foxglove/schemas).
 // Exit 0 on success, 1 with a message naming file and problem.
 
 import { crc32 } from "@foxglove/crc";
@@ -18,6 +23,9 @@ import { loadDecompressHandlers } from "@mcap/support";
 import { parse as parseMsg } from "@foxglove/rosmsg";
 import { MessageReader, MessageWriter } from "@foxglove/rosmsg2-serialization";
 import zstd from "@foxglove/wasm-zstd";
+import foxgloveSchemas from "@foxglove/schemas/jsonschema.js";
+import Ajv from "ajv";
+import { isDeepStrictEqual } from "node:util";
 import lz4js from "lz4js";
 import { open, readFile, writeFile } from "node:fs/promises";
 
@@ -31,17 +39,30 @@ function fail(msg) {
 // gives (entities with every primitive list; line strips with points;
 // triangle lists whose indices name points and whose colours, if any, are
 // one per point).
+const ajv = new Ajv({ strict: false, allErrors: true });
+const publishedSceneUpdate = ajv.compile(foxgloveSchemas.SceneUpdate);
+const fileSchemas = new Map();  // compiled, by schema text
+function validateWith(validate, m, where, what) {
+  if (!validate(m)) {
+    fail(`${where}: does not validate against ${what}: ` +
+         JSON.stringify(validate.errors.slice(0, 3)));
+  }
+}
+
 function checkJson(path, channel, schema, rec) {
   const where = `${path}: ${channel.topic} message ${rec.sequence}`;
   if (!schema || schema.encoding !== "jsonschema") fail(`${where}: no jsonschema schema`);
-  JSON.parse(new TextDecoder().decode(schema.data));
+  const text = new TextDecoder().decode(schema.data);
+  if (!fileSchemas.has(text)) fileSchemas.set(text, ajv.compile(JSON.parse(text)));
   let m;
   try {
     m = JSON.parse(new TextDecoder().decode(rec.data));
   } catch (e) {
     fail(`${where}: not JSON: ${e}`);
   }
+  validateWith(fileSchemas.get(text), m, where, "the file's jsonschema");
   if (schema.name !== "foxglove.SceneUpdate") return;
+  validateWith(publishedSceneUpdate, m, where, "Foxglove's published foxglove.SceneUpdate");
   if (!Array.isArray(m.deletions) || !Array.isArray(m.entities)) fail(`${where}: no deletions/entities`);
   for (const e of m.entities) {
     if (typeof e.id !== "string" || typeof e.frame_id !== "string") fail(`${where}: entity without id/frame_id`);
@@ -75,6 +96,7 @@ async function check(path, handlers) {
   let metadata = 0;
   let statistics;
   let inSummary = false;
+  let paddingDiffers = 0;  // Messages equal to their re-encoding but for padding.
   let rec;
   const decoders = new Map();
   while ((rec = stream.nextRecord())) {
@@ -115,14 +137,26 @@ async function check(path, handlers) {
         } catch (e) {
           fail(`${path}: ${channel.topic} message ${rec.sequence} does not decode as ${codec.name}: ${e}`);
         }
-        // Re-encoding may differ only by trailing alignment padding.
-        const same = again.length <= rec.data.length &&
-          again.every((b, i) => b === rec.data[i]) &&
+        // Re-encoding may differ only by trailing alignment padding, or in
+        // padding between fields: Fast CDR leaves those bytes as they were
+        // in its buffer, the JS writer zeroes them. Then the re-encoded
+        // bytes must decode to the same value and be as long.
+        const sameLength = again.length <= rec.data.length &&
           rec.data.subarray(again.length).every((b) => b === 0) &&
           rec.data.length - again.length < 8;
-        if (!same) {
-          fail(`${path}: ${channel.topic} message ${rec.sequence} (${codec.name}) re-encodes ` +
-               `to ${again.length} bytes, recorded ${rec.data.length}`);
+        const sameBytes = sameLength && again.every((b, i) => b === rec.data[i]);
+        if (!sameBytes) {
+          let sameValue = false;
+          try {
+            sameValue = sameLength && isDeepStrictEqual(codec.reader.readMessage(again), decoded);
+          } catch (e) {
+            sameValue = false;
+          }
+          if (!sameValue) {
+            fail(`${path}: ${channel.topic} message ${rec.sequence} (${codec.name}) re-encodes ` +
+                 `to ${again.length} bytes of another value, recorded ${rec.data.length}`);
+          }
+          paddingDiffers++;
         }
         break;
       }
@@ -170,7 +204,8 @@ async function check(path, handlers) {
   }
   if (indexed.chunkIndexes.length !== chunks) fail(`${path}: chunk index count mismatch`);
   console.log(`conformance: ${path}: ok (${messages} messages, ${chunks} chunks, ` +
-              `${channels.size} channels, all CRCs valid, all messages decode)`);
+              `${channels.size} channels, all CRCs valid, all messages decode` +
+              (paddingDiffers ? `; ${paddingDiffers} differ from their re-encoding in padding only` : "") + ")");
 }
 
 class MemoryWritable {

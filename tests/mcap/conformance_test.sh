@@ -7,7 +7,8 @@
 #     give exactly the messages written, in log-time order;
 #  3. tendril-cli mcap info and recover accept them;
 #  4. the 3D view tendril-cli replay --view writes passes check too (JSON
-#     foxglove.SceneUpdate messages with the shape Foxglove reads).
+#     foxglove.SceneUpdate messages that validate against the file's
+#     jsonschema and Foxglove's published one, @foxglove/schemas).
 # Skips (exit 77) when node or the npm packages are unavailable.
 #
 #   conformance_test.sh BUILD_TESTS_DIR SOURCE_DIR TENDRIL_CLI
@@ -19,7 +20,9 @@ JS=$BIN/js
 if ! command -v node >/dev/null; then
   echo "SKIP: node is not installed (apt-get install nodejs npm)"; exit 77
 fi
-if [ ! -d "$JS/node_modules/@mcap/core" ]; then
+# (Again when the pinned packages changed.)
+if [ ! -d "$JS/node_modules/@mcap/core" ] ||
+   ! cmp -s "$SRC/tests/mcap/package-lock.json" "$JS/package-lock.json"; then
   if ! command -v npm >/dev/null; then
     echo "SKIP: npm is not installed and $JS/node_modules is missing"; exit 77
   fi

@@ -1,9 +1,10 @@
 // Checks a recording made by tendril-cli record with tendril_mcap's reader:
 // profile ros2; every channel has a ros2msg schema, cdr encoding and
 // offered_qos_profiles; on reliable channels the writer's sequence numbers
-// have no gaps; the lost-samples Metadata is there. Prints "TOPIC COUNT"
-// per channel (for the calling test to check counts) and exits 1 naming
-// any problem. --unfinished: the recorder was killed (no end Metadata).
+// have no gaps; the lost-samples Metadata is there. The recorder's own
+// /tendril/scene (the 3D view) is JSON with a jsonschema schema instead. Prints
+// "TOPIC COUNT" per channel (for the calling test to check counts) and exits 1
+// naming any problem. --unfinished: the recorder was killed (no end Metadata).
 //
 //   mcap_record_check FILE [--unfinished]
 
@@ -34,13 +35,33 @@ int main(int argc, char** argv) {
     std::map<std::uint16_t, std::vector<std::uint32_t>> sequences;
     r.ForEachMessage([&](const MessageView& m) {
       sequences[m.channel_id].push_back(m.sequence);
-      if (m.data.size() < 4 || m.data[0] != 0x00 || m.data[1] > 0x01) {
+      const bool json =
+          r.channels().at(m.channel_id).message_encoding == "json";
+      if (!json &&
+          (m.data.size() < 4 || m.data[0] != 0x00 || m.data[1] > 0x01)) {
         problem("message on channel " + std::to_string(m.channel_id) +
                 " lacks a CDR encapsulation header");
       }
     });
     for (const auto& [id, c] : r.channels()) {
       auto s = r.schemas().find(c.schema_id);
+      if (c.topic == "/tendril/scene") {
+        if (s == r.schemas().end() || s->second.encoding != "jsonschema" ||
+            s->second.name != "foxglove.SceneUpdate" ||
+            c.message_encoding != "json") {
+          problem("/tendril/scene is not JSON foxglove.SceneUpdate");
+        }
+        const std::vector<std::uint32_t>& seq = sequences[id];
+        std::printf("%s %zu\n", c.topic.c_str(), seq.size());
+        for (std::size_t i = 0; i < seq.size(); ++i) {
+          if (seq[i] != i + 1) {
+            problem("/tendril/scene: sequence " + std::to_string(seq[i]) +
+                    " at message " + std::to_string(i + 1));
+            break;
+          }
+        }
+        continue;
+      }
       if (s == r.schemas().end() || s->second.encoding != "ros2msg" ||
           s->second.data.empty()) {
         problem(c.topic + " has no ros2msg schema");

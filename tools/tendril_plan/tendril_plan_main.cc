@@ -17,6 +17,7 @@
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/model/io/world_export.h"
 #include "tendril/planner/plan_result_json.h"
+#include "tendril/scene_view/foxglove_scene.h"
 #include "tendril/viz/plan_image.h"
 #include "tendril_plan/fused_mesh_ply.h"
 #include "tendril_plan/plan_runner.h"
@@ -50,6 +51,13 @@ options:
   --png FILE                           draw the grasp from two viewpoints
                                        (--simulate: the fused mesh, observed
                                        and unseen, beside the true world)
+  --mcap VIEW.mcap                     write the 3D view for Foxglove: one
+                                       foxglove.SceneUpdate (JSON) per knot
+                                       on /tendril/scene, knot k at k x 0.1
+                                       s; the first also draws the
+                                       obstacles and the target's mesh as
+                                       the plan ended (seen and unseen;
+                                       --simulate: the fused mesh)
   --quiet                              no progress on stderr
   -h, --help                           this text
 
@@ -89,7 +97,7 @@ bool ParseNoise(const char* text, double* a, double* b) {
 int main(int argc, char** argv) {
   using tendril::tools::VisibilityMode;
   std::string scene_path, out_path, world_path, png_path, simulate_path,
-      mesh_out_path;
+      mesh_out_path, mcap_path;
   bool have_noise = false, have_noise_seed = false;
   double noise_a = 0.001, noise_b = 0.003;
   std::uint64_t noise_seed = 1;
@@ -125,13 +133,14 @@ int main(int argc, char** argv) {
         return BadInput("--visibility takes all or tip-camera");
       }
     } else if (arg == "--out" || arg == "--world" || arg == "--png" ||
-               arg == "--simulate" || arg == "--mesh-out") {
+               arg == "--simulate" || arg == "--mesh-out" || arg == "--mcap") {
       const char* v = value(arg.c_str());
       if (v == nullptr || *v == '\0') return BadInput(arg + " needs a path");
       (arg == "--out"        ? out_path
        : arg == "--world"    ? world_path
        : arg == "--png"      ? png_path
        : arg == "--simulate" ? simulate_path
+       : arg == "--mcap"     ? mcap_path
                              : mesh_out_path) = v;
     } else if (arg == "--depth-noise") {
       if (!ParseNoise(value("--depth-noise"), &noise_a, &noise_b)) {
@@ -232,6 +241,22 @@ int main(int argc, char** argv) {
       } else {
         tendril::viz::WritePlanImage(scene, r, png_path);
       }
+    }
+    if (!mcap_path.empty()) {
+      // The mesh as the plan ended: the fused one, or the target's with
+      // what the camera saw.
+      tendril::planner::TriangleMesh mesh =
+          simulate ? run.fused_mesh : scene.target.mesh_W;
+      if (!simulate && run.visible.size() == mesh.vertices.size()) {
+        mesh.visible = run.visible;
+      }
+      tendril::scene_view::SceneMcapWriter view(mcap_path, scene,
+                                                "tendril-plan");
+      for (std::size_t k = 0; k < r.knots.size(); ++k) {
+        view.Write(r.knots[k], k == 0 ? &mesh : nullptr,
+                   static_cast<std::uint64_t>(k) * 100'000'000u);
+      }
+      view.Close();
     }
     if (!mesh_out_path.empty()) {
       tendril::tools::WriteFusedMeshPly(run.fused_mesh, run.fused_observations,

@@ -9,6 +9,7 @@
 
 #include "dds_participant.h"
 #include "ros2msg_schemas.h"
+#include "tendril/scene_view/foxglove_scene.h"
 #include "tendril/services/log.h"
 #include "tendril/services/raw_payload_type.h"
 
@@ -120,6 +121,10 @@ McapRecorder::McapRecorder(RecorderOptions options)
       options_.max_file_bytes > 0 || options_.max_file_duration_s > 0.0;
   files_.push_back(split ? SplitFileName(options_.out, 0) : options_.out);
   writer_ = std::make_unique<mcap::McapWriter>(files_.back(), options_.writer);
+  if (options_.scene_view) {
+    scene_view_ =
+        std::make_unique<replay::RecordedSceneView>(options_.scene_path);
+  }
   participant_ = CreateRawParticipant("tendril-recorder", options_.node, this);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (subscriber_ == nullptr)
@@ -243,6 +248,7 @@ void McapRecorder::WriteQueued() {
   for (auto& [name, r] : readers_) by_channel[r->channel()] = r.get();
   for (const Sample& s : batch) {
     Write(s);
+    WriteSceneView(s);
     TopicReader* reader = by_channel.at(s.channel);
     if (reader->CountMessage()) {
       // Progress a person (or a test) can wait for, like rosbag2's.
@@ -272,17 +278,41 @@ void McapRecorder::Run(const std::function<bool()>& stop) {
   FinishFile();
 }
 
+void McapRecorder::WriteSceneView(const Sample& s) {
+  if (!scene_view_) return;
+  const std::optional<std::string> update =
+      scene_view_->Take(channel_topics_[s.channel], s.data, s.log_time);
+  if (!update) return;
+  if (!scene_channel_) {
+    const std::uint16_t schema =
+        AddSchema(scene_view::kSceneSchemaName,
+                  scene_view::SceneUpdateJsonSchema(), "jsonschema");
+    scene_channel_ = AddChannel(schema, scene_view::kSceneTopic, {}, "json");
+  }
+  Sample view{*scene_channel_, ++scene_sequence_, s.log_time, s.log_time,
+              std::vector<std::uint8_t>(update->begin(), update->end())};
+  Write(view);
+}
+
+std::vector<std::string> McapRecorder::scene_notes() const {
+  return scene_view_ ? scene_view_->notes() : std::vector<std::string>{};
+}
+
 std::uint16_t McapRecorder::AddSchema(const std::string& name,
-                                      const std::string& text) {
-  schema_defs_.push_back({name, text});
-  return writer_->AddSchema(name, "ros2msg", text);
+                                      const std::string& text,
+                                      const std::string& encoding) {
+  schema_defs_.push_back({name, text, encoding});
+  return writer_->AddSchema(name, encoding, text);
 }
 
 std::uint16_t McapRecorder::AddChannel(
     std::uint16_t schema, const std::string& topic,
-    const std::map<std::string, std::string>& meta) {
-  channel_defs_.push_back({schema, topic, meta});
-  return writer_->AddChannel(schema, topic, "cdr", meta);
+    const std::map<std::string, std::string>& meta,
+    const std::string& encoding) {
+  channel_defs_.push_back({schema, topic, meta, encoding});
+  const std::uint16_t id = writer_->AddChannel(schema, topic, encoding, meta);
+  channel_topics_[id] = topic;
+  return id;
 }
 
 void McapRecorder::Write(const Sample& s) {
@@ -323,10 +353,10 @@ void McapRecorder::StartNextFile() {
   writer_ = std::make_unique<mcap::McapWriter>(files_.back(), options_.writer);
   services::Log("continuing in " + files_.back());
   for (const SchemaDef& d : schema_defs_) {
-    writer_->AddSchema(d.name, "ros2msg", d.text);
+    writer_->AddSchema(d.name, d.encoding, d.text);
   }
   for (const ChannelDef& c : channel_defs_) {
-    writer_->AddChannel(c.schema, c.topic, "cdr", c.metadata);
+    writer_->AddChannel(c.schema, c.topic, c.encoding, c.metadata);
   }
   // The latched state first, as a late joiner would get it; its log time is
   // when it was received, before the file's other messages.

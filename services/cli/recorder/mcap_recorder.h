@@ -15,10 +15,12 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tendril/mcap/mcap_writer.h"
+#include "tendril/replay/recorded_scene_view.h"
 #include "tendril/services/node.h"
 
 namespace tendril::cli {
@@ -39,6 +41,11 @@ struct RecorderOptions {
   /// max_file_duration_s or more after the file's first message.
   std::uint64_t max_file_bytes = 0;
   double max_file_duration_s = 0.0;
+  /// Also write the 3D view: one foxglove.SceneUpdate (JSON) on
+  /// /tendril/scene per recorded knot (replay::RecordedSceneView).
+  bool scene_view = true;
+  /// The scene the view draws; empty: the one each grasp request names.
+  std::string scene_path;
 };
 
 /// The name of split file `index` of `out`: "run.mcap" gives "run_0.mcap",
@@ -67,6 +74,11 @@ struct RecordedTopic {
 /// self-contained: every schema and channel known so far, then the latest
 /// message of every transient-local topic (as a late joiner would get it),
 /// then what comes, and the lost-sample counts so far at its end.
+/// Unless RecorderOptions::scene_view is off, the recording also carries
+/// /tendril/scene: one foxglove.SceneUpdate (JSON, schema "jsonschema") per
+/// knot of a requested plan, logged at the knot's receive time and built
+/// from the request's scene, the partial mesh and the knot topics recorded
+/// (replay::RecordedSceneView).
 /// Throws std::runtime_error / McapError when the participant or the file
 /// cannot be created.
 class McapRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
@@ -91,6 +103,10 @@ class McapRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
   }
   /// The files written, in order (one without a split limit).
   const std::vector<std::string>& files() const { return files_; }
+  /// SceneUpdate messages written on /tendril/scene.
+  std::uint32_t scene_messages() const { return scene_sequence_; }
+  /// Why knots were not drawn in the 3D view (empty: none, or no view).
+  std::vector<std::string> scene_notes() const;
 
   void on_publisher_discovery(
       eprosima::fastdds::dds::DomainParticipant*,
@@ -123,9 +139,14 @@ class McapRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
   // Opens the next split file and writes every schema, channel and latched
   // sample into it.
   void StartNextFile();
-  std::uint16_t AddSchema(const std::string& name, const std::string& text);
+  // Feeds a written sample to the 3D view and writes the SceneUpdate it
+  // gives, if any.
+  void WriteSceneView(const Sample& s);
+  std::uint16_t AddSchema(const std::string& name, const std::string& text,
+                          const std::string& encoding = "ros2msg");
   std::uint16_t AddChannel(std::uint16_t schema, const std::string& topic,
-                           const std::map<std::string, std::string>& meta);
+                           const std::map<std::string, std::string>& meta,
+                           const std::string& encoding = "cdr");
 
   RecorderOptions options_;
   std::unique_ptr<mcap::McapWriter> writer_;
@@ -136,17 +157,22 @@ class McapRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
   // Every schema and channel added so far, to repeat in each split file
   // (added in the same order, so their ids stay the same).
   struct SchemaDef {
-    std::string name, text;
+    std::string name, text, encoding;
   };
   struct ChannelDef {
     std::uint16_t schema;
     std::string topic;
     std::map<std::string, std::string> metadata;
+    std::string encoding;
   };
   std::vector<SchemaDef> schema_defs_;
   std::vector<ChannelDef> channel_defs_;
   std::map<std::uint16_t, bool> channel_latched_;  // by channel
   std::map<std::uint16_t, Sample> latched_;        // The latest, by channel
+  std::map<std::uint16_t, std::string> channel_topics_;    // ROS 2 names
+  std::unique_ptr<replay::RecordedSceneView> scene_view_;  // Or none.
+  std::optional<std::uint16_t> scene_channel_;  // At the first SceneUpdate.
+  std::uint32_t scene_sequence_ = 0;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
 

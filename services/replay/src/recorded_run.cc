@@ -218,4 +218,19 @@ bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out) {
   return Decode<msg::PartialMeshPubSubType>(raw.cdr, out);
 }
 
+bool DecodePartialMesh(std::span<const std::uint8_t> cdr,
+                       msg::PartialMesh* out) {
+  return Decode<msg::PartialMeshPubSubType>(cdr, out);
+}
+
+bool DecodeGraspRequest(std::span<const std::uint8_t> cdr,
+                        msg::GraspRequest* out) {
+  return Decode<msg::GraspRequestPubSubType>(cdr, out);
+}
+
+bool DecodeKnot(std::span<const std::uint8_t> cdr,
+                msg::KnotConfiguration* out) {
+  return Decode<msg::KnotConfigurationPubSubType>(cdr, out);
+}
+
 }  // namespace tendril::replay

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Exit codes and files of tendril-plan, run as a user would.
-# usage: cli_test.sh TENDRIL_PLAN SOURCE_DIR
+# usage: cli_test.sh TENDRIL_PLAN SOURCE_DIR [MCAP_DUMP]
 set -u
 plan=$1
 src=$2
+dump=${3:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0
@@ -43,10 +44,35 @@ sed -i "s|mesh: Collada/|mesh: Collada/|" "$work/blocked.yaml"
 expect 2 "infeasible C0" -- "$plan" "$work/blocked.yaml" --quiet --out "$work/blocked.json"
 grep -q '"status": "failed"' "$work/blocked.json" || { echo "FAIL: failed plan not written"; failures=$((failures + 1)); }
 # A plan with every output; status 0 or 1 are both honest answers here.
+mcap_args=()
+[ -n "$dump" ] && mcap_args=(--mcap "$work/view.mcap")
 "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility all --quiet \
-  --out "$work/r.json" --world "$work/w.obj" --png "$work/p.png" 2>"$work/err"
+  --out "$work/r.json" --world "$work/w.obj" --png "$work/p.png" "${mcap_args[@]}" 2>"$work/err"
 code=$?
 if [ "$code" -gt 1 ]; then echo "FAIL: plan exit $code"; cat "$work/err"; failures=$((failures + 1)); fi
+if [ -n "$dump" ]; then
+  # --mcap: our reader reads it; /tendril/scene only, one message per knot
+  # of RESULT.json (C0 included), sequences 1.. and log times k x 0.1 s.
+  if "$dump" "$work/view.mcap" >"$work/view.txt" 2>"$work/err"; then
+    knots=$(grep -o '"moved_section"' "$work/r.json" | wc -l)
+    scene=$(grep -c '^/tendril/scene ' "$work/view.txt")
+    others=$(grep -vc '^/tendril/scene ' "$work/view.txt")
+    if [ "$knots" -lt 2 ] || [ "$scene" -ne "$knots" ] || [ "$others" -ne 0 ]; then
+      echo "FAIL: --mcap: $scene scene messages and $others others for $knots knots"
+      failures=$((failures + 1))
+    fi
+    last=$(tail -n 1 "$work/view.txt" | cut -d' ' -f2,3)
+    if [ "$last" != "$knots $(( (knots - 1) * 100000000 ))" ]; then
+      echo "FAIL: --mcap: last message (sequence, log time) $last"
+      failures=$((failures + 1))
+    fi
+  else
+    echo "FAIL: --mcap file does not read: $(cat "$work/err")"; failures=$((failures + 1))
+  fi
+  expect 2 "--mcap without a path" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --mcap
+  expect 2 "--mcap unwritable" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility all --quiet --mcap /nonexistent/dir/v.mcap
+  grep -q "/nonexistent/dir/v.mcap" "$work/err" || { echo "FAIL: --mcap error does not name the file: $(cat "$work/err")"; failures=$((failures + 1)); }
+fi
 for f in r.json w.obj p.png; do
   [ -s "$work/$f" ] || { echo "FAIL: $f not written"; failures=$((failures + 1)); }
 done

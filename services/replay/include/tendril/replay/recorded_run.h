@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,5 +71,14 @@ RecordedRun LoadRecordedRun(const std::string& path);
 bool DecodeArmState(const RawMessage& raw, msg::ArmState* out);
 /// Decodes a recorded partial mesh message; false when it does not decode.
 bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out);
+/// Decodes a partial mesh payload (CDR, encapsulation included); false when
+/// it does not decode.
+bool DecodePartialMesh(std::span<const std::uint8_t> cdr,
+                       msg::PartialMesh* out);
+/// Decodes a grasp request payload; false when it does not decode.
+bool DecodeGraspRequest(std::span<const std::uint8_t> cdr,
+                        msg::GraspRequest* out);
+/// Decodes a knot payload; false when it does not decode.
+bool DecodeKnot(std::span<const std::uint8_t> cdr, msg::KnotConfiguration* out);
 
 }  // namespace tendril::replay

@@ -1,4 +1,4 @@
-#include "tendril/replay/foxglove_scene.h"
+#include "tendril/scene_view/foxglove_scene.h"
 
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -7,7 +7,7 @@
 #include "tendril/model/io/world_export.h"
 #include "tendril/model/kinematics.h"
 
-namespace tendril::replay {
+namespace tendril::scene_view {
 
 namespace {
 
@@ -197,11 +197,12 @@ std::string SceneUpdateJson(const planner::Scene& scene,
 }
 
 SceneMcapWriter::SceneMcapWriter(const std::string& path,
-                                 const planner::Scene& scene)
+                                 const planner::Scene& scene,
+                                 const std::string& library)
     : scene_(scene) {
   mcap::McapWriterOptions options;
   options.profile = "";
-  options.library = "tendril-cli replay";
+  options.library = library;
   writer_ = std::make_unique<mcap::McapWriter>(path, options);
   const std::uint16_t schema = writer_->AddSchema(
       kSceneSchemaName, "jsonschema", SceneUpdateJsonSchema());
@@ -222,4 +223,4 @@ void SceneMcapWriter::Write(const planner::PlannedKnot& knot,
 
 void SceneMcapWriter::Close() { writer_->Close(); }
 
-}  // namespace tendril::replay
+}  // namespace tendril::scene_view

@@ -11,7 +11,7 @@ namespace tendril::mcap {
 class McapWriter;
 }
 
-namespace tendril::replay {
+namespace tendril::scene_view {
 
 /// The topic and schema of the 3D view.
 inline constexpr const char* kSceneTopic = "/tendril/scene";
@@ -40,8 +40,10 @@ std::string SceneUpdateJson(const planner::Scene& scene,
 /// the file cannot be written.
 class SceneMcapWriter {
  public:
-  /// Creates (truncates) `path`; keeps a copy of `scene`.
-  SceneMcapWriter(const std::string& path, const planner::Scene& scene);
+  /// Creates (truncates) `path`, naming `library` as its writer; keeps a
+  /// copy of `scene`.
+  SceneMcapWriter(const std::string& path, const planner::Scene& scene,
+                  const std::string& library = "tendril");
   ~SceneMcapWriter();
   SceneMcapWriter(const SceneMcapWriter&) = delete;
   SceneMcapWriter& operator=(const SceneMcapWriter&) = delete;
@@ -63,4 +65,4 @@ class SceneMcapWriter {
   std::uint32_t sequence_ = 0;
 };
 
-}  // namespace tendril::replay
+}  // namespace tendril::scene_view

@@ -1,4 +1,4 @@
-#include "tendril/replay/foxglove_scene.h"
+#include "tendril/scene_view/foxglove_scene.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include "tendril/model/io/world_export.h"
 #include "tendril/model/kinematics.h"
 
-namespace tendril::replay {
+namespace tendril::scene_view {
 namespace {
 
 using nlohmann::json;
@@ -149,4 +149,4 @@ TEST(SceneMcapWriterTest, WritesOneSceneUpdatePerKnotWithItsSchema) {
 }
 
 }  // namespace
-}  // namespace tendril::replay
+}  // namespace tendril::scene_view

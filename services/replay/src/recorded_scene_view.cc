@@ -1,0 +1,81 @@
+#include "tendril/replay/recorded_scene_view.h"
+
+#include <algorithm>
+#include <exception>
+
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/replay/recorded_run.h"
+#include "tendril/scene_view/foxglove_scene.h"
+
+namespace tendril::replay {
+
+RecordedSceneView::RecordedSceneView(std::string scene_path)
+    : scene_path_(std::move(scene_path)) {}
+
+void RecordedSceneView::Note(const std::string& what) {
+  if (std::find(notes_.begin(), notes_.end(), what) == notes_.end()) {
+    notes_.push_back(what);
+  }
+}
+
+std::optional<std::string> RecordedSceneView::Take(
+    const std::string& topic, std::span<const std::uint8_t> cdr,
+    std::uint64_t log_time_ns) {
+  if (topic == "/tendril/planner/request") {
+    msg::GraspRequest request;
+    if (!DecodeGraspRequest(cdr, &request)) {
+      Note("a grasp request did not decode");
+      return std::nullopt;
+    }
+    const std::string path =
+        scene_path_.empty() ? request.scene() : scene_path_;
+    plan_id_ = request.plan_id();
+    first_knot_ = true;
+    mesh_changed_ = true;  // The plan's first knot draws the mesh there is.
+    scene_.reset();
+    try {
+      scene_ = planner::LoadScene(path);
+    } catch (const std::exception& e) {
+      Note("scene " + path + " of plan " + std::to_string(plan_id_) +
+           " did not load, its knots are not drawn: " + e.what());
+    }
+  } else if (topic == "/tendril/perception/mesh") {
+    msg::PartialMesh m;
+    if (!DecodePartialMesh(cdr, &m)) {
+      Note("a partial mesh message did not decode");
+      return std::nullopt;
+    }
+    try {
+      services::ApplyMeshMsg(m, &mesh_);
+      mesh_changed_ = true;
+    } catch (const services::CodecError& e) {
+      Note(std::string("a partial mesh message did not apply: ") + e.what());
+    }
+  } else if (topic == "/tendril/planner/knots") {
+    msg::KnotConfiguration k;
+    if (!DecodeKnot(cdr, &k)) {
+      Note("a knot did not decode");
+      return std::nullopt;
+    }
+    if (!scene_ || k.plan_id() != plan_id_) return std::nullopt;
+    planner::PlannedKnot knot;
+    try {
+      knot = services::FromMsg(k, scene_->arm);
+    } catch (const services::CodecError& e) {
+      Note("knot " + std::to_string(k.index()) + " of plan " +
+           std::to_string(plan_id_) +
+           " does not fit the scene's arm: " + e.what());
+      return std::nullopt;
+    }
+    const bool with_mesh = mesh_changed_ && mesh_.valid;
+    std::string json = scene_view::SceneUpdateJson(
+        *scene_, knot, with_mesh ? &mesh_.mesh_W : nullptr, first_knot_,
+        log_time_ns);
+    if (with_mesh) mesh_changed_ = false;
+    first_knot_ = false;
+    return json;
+  }
+  return std::nullopt;
+}
+
+}  // namespace tendril::replay
