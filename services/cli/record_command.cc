@@ -1,6 +1,8 @@
 // tendril-cli record: every rt/tendril/ topic (or the ones named) into an
 // MCAP file until SIGINT or SIGTERM.
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -37,6 +39,20 @@ constexpr const char* kRecordUsage = R"(usage:
       foxglove.SceneUpdate (JSON) per knot of a requested plan, drawn in
       the scene the request names (or SCENE) with the recorded partial mesh
 )";
+
+// This process's CPU time (user, system) in seconds and peak RSS in MB.
+void PrintResourceUse(double wall_s) {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const double user = u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec;
+  const double system = u.ru_stime.tv_sec + 1e-6 * u.ru_stime.tv_usec;
+  std::printf(
+      "recorder: CPU %.2f s (user %.2f, system %.2f) over %.2f s wall: %.0f "
+      "%% of a core; peak RSS %.1f MB\n",
+      user + system, user, system, wall_s,
+      wall_s > 0 ? 100.0 * (user + system) / wall_s : 0.0,
+      static_cast<double>(u.ru_maxrss) / 1024.0);
+}
 
 }  // namespace
 
@@ -96,7 +112,8 @@ int RecordCommand(int argc, char** argv) {
                   t.transient_local ? " transient_local" : "", t.type.c_str());
       lost_total += t.lost;
     }
-    if (!no_scene) {
+    if (!no_scene &&
+        (recorder.scene_messages() > 0 || !recorder.scene_notes().empty())) {
       std::printf("%-36s %8u msgs  (the 3D view, foxglove.SceneUpdate)\n",
                   "/tendril/scene", recorder.scene_messages());
       for (const std::string& n : recorder.scene_notes()) {
@@ -111,6 +128,9 @@ int RecordCommand(int argc, char** argv) {
     std::printf("wrote %s (%llu bytes), %llu samples lost\n", written.c_str(),
                 static_cast<unsigned long long>(recorder.file_bytes()),
                 static_cast<unsigned long long>(lost_total));
+    PrintResourceUse(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count());
   } catch (const mcap::McapError& e) {
     services::Log(std::string("record: ") + e.what());
     return 2;

@@ -59,3 +59,20 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   set_tests_properties(mcap_record_scene PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE
                        LABELS multiprocess)
 endif()
+
+# The recorder under load (200 Hz arm state, 30 Hz 640x480 rgb8 and 32FC1,
+# reliable keep-all): 5 s here, 60 s in services/bench/record_load_bench.sh.
+if(TENDRIL_BUILD_DDS)
+  add_executable(record_load_pub record_load_pub.cc)
+  target_link_libraries(record_load_pub PRIVATE tendril_service_common
+                        tendril_codec tendril_options)
+endif()
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
+  add_test(NAME mcap_record_load
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_load_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-cli>
+                   $<TARGET_FILE:record_load_pub>
+                   $<TARGET_FILE:mcap_record_check> $<TARGET_FILE:mcap_dump> 5)
+  set_tests_properties(mcap_record_load PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE
+                       LABELS multiprocess)
+endif()
