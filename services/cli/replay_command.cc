@@ -113,14 +113,8 @@ int ReplayCommand(int argc, char** argv) {
     }
     std::printf(
         "replay: %u of %u recorded depth frames folded in (%u "
-        "without an arm state of their own stamp)\n",
+        "without their arm state in the recording)\n",
         r.frames_folded, r.frames_recorded, r.frames_without_own_state);
-    if (r.first_frame_state_later_ns > 0) {
-      std::printf(
-          "replay: the first frame was placed, as live, with the arm state "
-          "%.1f ms after it (the first the live service had)\n",
-          1e-6 * static_cast<double>(r.first_frame_state_later_ns));
-    }
     const double wall = Seconds(t0, t2);
     std::printf(
         "replay: %.3f s wall (reading %.3f s, replay %.3f s) for "

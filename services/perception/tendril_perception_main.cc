@@ -239,7 +239,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
         services::ToSnapshotMsg(published, plugin->observations(), version));
   }
   double next_snapshot = services::MonotonicSeconds() + snapshot_period;
-  long dropped = 0, unplaced = 0;
+  long dropped = 0, unplaced = 0, without_state = 0;
   double fold_s = 0.0, publish_s = 0.0;  // Time folding and publishing.
   services::NotifyReady("fusing depth frames");
   while (!services::StopRequested()) {
@@ -293,17 +293,37 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       }
       continue;
     }
-    // The simulator stamps a frame with the arm state it rendered, which
-    // comes on another topic and may arrive just after the frame: wait for
-    // it (up to 0.1 s), so the frame is placed with its own state and not
-    // the one before (which lockstep replay could not know).
+    // Fold a frame only once its arm state is final (FrameFeed::Decide): a
+    // state stamped at or after it has come and the nearest is within the
+    // tolerance. The simulator stamps a frame with the state it rendered,
+    // which comes on another topic and may arrive just after the frame:
+    // wait for it (up to 0.1 s). A frame whose own state never came (the
+    // state reader matched after the depth reader, or the state was lost)
+    // is not folded, so lockstep replay, which has every state, places
+    // each frame it folds with the same state as here.
     try {
       const std::int64_t stamp = services::FromTimeMsg(image.header().stamp());
       const double until = services::MonotonicSeconds() + 0.1;
-      while (feed.newest_state_ns() < stamp &&
+      auto decision = feed.Decide(stamp);
+      while (decision == perception_service::FrameFeed::Decision::kWait &&
              services::MonotonicSeconds() < until &&
              !services::StopRequested()) {
         take_states(0.005);
+        decision = feed.Decide(stamp);
+      }
+      if (decision != perception_service::FrameFeed::Decision::kFold) {
+        if (++without_state <= 5) {
+          Log("not folding the frame stamped " + std::to_string(stamp) +
+              " ns: " +
+              (decision == perception_service::FrameFeed::Decision::kWait
+                   ? "no arm state stamped at or after it within 0.1 s"
+                   : "no arm state within " +
+                         std::to_string(
+                             perception_service::FrameFeed::kStateToleranceNs /
+                             1'000'000) +
+                         " ms of its stamp (its own never came)"));
+        }
+        continue;
       }
     } catch (const services::CodecError&) {
       // A bad stamp: OnDepth below refuses the frame.
@@ -342,7 +362,8 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
     }
   }
   Log("stopping after " + std::to_string(feed.frames()) + " frames (" +
-      std::to_string(dropped) + " dropped); " + std::to_string(fold_s) +
+      std::to_string(dropped) + " dropped, " + std::to_string(without_state) +
+      " not folded for want of their arm state); " + std::to_string(fold_s) +
       " s folding frames, " + std::to_string(publish_s) + " s publishing");
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -12,14 +13,37 @@ namespace tendril::perception_service {
 
 FrameFeed::FrameFeed(const planner::Scene& scene,
                      perception::PerceptionPlugin* plugin,
-                     const perception::FrameAssemblerOptions& options)
-    : scene_(scene), plugin_(plugin), frames_(scene.arm, options) {}
+                     const perception::FrameAssemblerOptions& options,
+                     std::int64_t state_tolerance_ns)
+    : scene_(scene),
+      plugin_(plugin),
+      frames_(scene.arm, options),
+      state_tolerance_ns_(state_tolerance_ns),
+      history_(static_cast<std::size_t>(std::max(1, options.history))) {
+  if (state_tolerance_ns < 0) {
+    throw std::invalid_argument("the arm state tolerance is negative");
+  }
+}
 
 void FrameFeed::OnArmState(const msg::ArmState& m) {
   const std::int64_t stamp = services::FromTimeMsg(m.header().stamp());
   frames_.OnArmState(stamp, services::FromMsg(m.measured(), scene_.arm),
                      m.insertion());
   newest_state_ns_ = std::max(newest_state_ns_, stamp);
+  state_stamps_.insert(stamp);
+  while (state_stamps_.size() > history_) {
+    state_stamps_.erase(state_stamps_.begin());
+  }
+}
+
+FrameFeed::Decision FrameFeed::Decide(std::int64_t stamp_ns) const {
+  const auto after = state_stamps_.lower_bound(stamp_ns);
+  if (after == state_stamps_.end()) return Decision::kWait;
+  std::int64_t nearest = *after - stamp_ns;
+  if (after != state_stamps_.begin()) {
+    nearest = std::min(nearest, stamp_ns - *std::prev(after));
+  }
+  return nearest <= state_tolerance_ns_ ? Decision::kFold : Decision::kDrop;
 }
 
 void FrameFeed::OnCameraInfo(const sensor_msgs::msg::CameraInfo& m) {

@@ -117,5 +117,75 @@ TEST(FrameFeedTest, FoldsFramesAsThePluginDoesDirectly) {
   EXPECT_ANY_THROW(feed.OnArmState(bad));
 }
 
+// The folding rule (FrameFeed::Decide): a frame waits until an arm state
+// stamped at or after it has come, then folds when the nearest state is
+// within the tolerance and is dropped when it is not (its own state never
+// came). Times in ms from an origin; tolerance 3 ms.
+TEST(FrameFeedTest, DecidesToFoldOnlyWithTheFramesOwnArmStateFinal) {
+  using Decision = FrameFeed::Decision;
+  constexpr std::int64_t kMs = 1'000'000;
+  const std::int64_t t0 = 1'000'000'000'000;  // Any origin.
+  const planner::Scene scene = Teapot();
+  auto plugin = perception::PerceptionPluginRegistry::Create("model");
+  plugin->Reset(scene);
+  FrameFeed feed(scene, plugin.get());
+  auto at = [&](double ms) { return t0 + static_cast<std::int64_t>(ms * kMs); };
+  auto state = [&](double ms) {
+    feed.OnArmState(State(at(ms), scene.initial));
+  };
+
+  EXPECT_EQ(feed.Decide(at(100)), Decision::kWait);  // No state at all.
+  // The state reader matched late: the first states come 30 ms after the
+  // first frame. That frame never gets its own state: dropped, not placed
+  // with a later one.
+  state(130);
+  EXPECT_EQ(feed.Decide(at(100)), Decision::kDrop);
+  // A frame with its own state (the simulator's stamps): folded.
+  EXPECT_EQ(feed.Decide(at(130)), Decision::kFold);
+  // A frame newer than every state waits, even with one 1 ms before it: a
+  // nearer one may still come.
+  state(134);
+  EXPECT_EQ(feed.Decide(at(135)), Decision::kWait);
+  state(135);
+  EXPECT_EQ(feed.Decide(at(135)), Decision::kFold);
+  // States around the frame, none its own: the nearest decides.
+  state(140);  // 137.5: 2.5 ms to 135 and to 140, within 3 ms.
+  EXPECT_EQ(feed.Decide(at(137.5)), Decision::kFold);
+  state(150);  // 145: 5 ms from 140 and 150.
+  EXPECT_EQ(feed.Decide(at(145)), Decision::kDrop);
+  EXPECT_EQ(feed.Decide(at(147)), Decision::kFold);  // 3 ms to 150.
+  EXPECT_EQ(feed.Decide(at(146.9)), Decision::kDrop);
+
+  // A tolerance of 0 asks for the frame's own stamp exactly.
+  FrameFeed exact(scene, plugin.get(), {}, 0);
+  exact.OnArmState(State(at(10), scene.initial));
+  exact.OnArmState(State(at(15), scene.initial));
+  EXPECT_EQ(exact.Decide(at(10)), Decision::kFold);
+  EXPECT_EQ(exact.Decide(at(10.001)), Decision::kDrop);
+  EXPECT_THROW(FrameFeed(scene, plugin.get(), {}, -1), std::invalid_argument);
+}
+
+// Only the states the feed keeps count: a frame older than its history
+// cannot find its own state.
+TEST(FrameFeedTest, DecidesOnTheKeptStatesOnly) {
+  using Decision = FrameFeed::Decision;
+  const planner::Scene scene = Teapot();
+  auto plugin = perception::PerceptionPluginRegistry::Create("model");
+  plugin->Reset(scene);
+  perception::FrameAssemblerOptions options;
+  options.history = 2;
+  FrameFeed feed(scene, plugin.get(), options);
+  for (std::int64_t ms : {10, 20, 30}) {
+    feed.OnArmState(State(ms * 1'000'000, scene.initial));
+  }
+  EXPECT_EQ(feed.Decide(10'000'000), Decision::kDrop);  // 10 ms: forgotten.
+  EXPECT_EQ(feed.Decide(20'000'000), Decision::kFold);
+  // A bad state is not kept for the rule either.
+  msg::ArmState bad = State(40'000'000, scene.initial);
+  bad.measured().sections().pop_back();
+  EXPECT_ANY_THROW(feed.OnArmState(bad));
+  EXPECT_EQ(feed.Decide(40'000'000), Decision::kWait);
+}
+
 }  // namespace
 }  // namespace tendril::perception_service

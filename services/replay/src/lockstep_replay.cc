@@ -32,13 +32,8 @@ std::int64_t StampOf(const std_msgs::msg::Header& h) {
 class FrameFolder {
  public:
   FrameFolder(const RecordedRun& run, perception_service::FrameFeed* feed,
-              const planner::Scene& scene, const std::string& plugin,
               std::vector<std::string>* problems)
-      : run_(run),
-        feed_(feed),
-        scene_(scene),
-        plugin_name_(plugin),
-        problems_(problems) {
+      : run_(run), feed_(feed), problems_(problems) {
     MarkFolded();
   }
 
@@ -53,14 +48,15 @@ class FrameFolder {
       const std::size_t i = next_++;
       if (!take_[i]) continue;
       const std::int64_t t = StampOf(run_.depth[i].msg.header());
-      if (feed_->frames() == 0) {
-        FeedFirstState(i, t);
-      } else {
-        FeedInputsUpTo(t);
-      }
+      FeedInputsUpTo(t);
+      // Live, the frame was folded only with its arm state final
+      // (FrameFeed::Decide); the same rule here says whether the recording
+      // has that state.
+      const bool own =
+          feed_->Decide(t) == perception_service::FrameFeed::Decision::kFold;
       try {
         feed_->OnDepth(run_.depth[i].msg);
-        if (!HasStateAt(t)) ++without_own_state_;
+        if (!own) ++without_own_state_;
       } catch (const std::exception& e) {
         Problem("frame stamped " + std::to_string(t) +
                 " ns, which the live service folded, does not fold here: " +
@@ -87,19 +83,12 @@ class FrameFolder {
     if (problems_->size() < kMaxProblems) problems_->push_back(what);
   }
 
-  bool HasStateAt(std::int64_t t) const {
-    auto it = std::lower_bound(
-        run_.states.begin(), run_.states.end(), t,
-        [](const RawMessage& s, std::int64_t v) { return s.stamp_ns < v; });
-    return it != run_.states.end() && it->stamp_ns == t;
-  }
-
-  // Hands the feed every camera info stamped up to t, and the newest arm
-  // state stamped up to t: of the states the live service had, the one
-  // nearest the frame is its own-stamp state when it was recorded (the
-  // simulator stamps a frame with the state it rendered), so only that
-  // one need be decoded. A state that does not decode or fit is passed
-  // over for the one before, as the live service drops it.
+  // Hands the feed every camera info stamped up to t and the arm states
+  // that can be nearest t: the newest stamped up to t and the first after
+  // it (of the states the live service had when it folded the frame, the
+  // nearest is one of these two; with the simulator's stamps, the frame's
+  // own). A state that does not decode or fit is passed over for the next
+  // one out, as the live service drops it.
   void FeedInputsUpTo(std::int64_t t) {
     FeedCameraInfoUpTo(t);
     FeedStateUpTo(t);
@@ -116,111 +105,34 @@ class FrameFolder {
     }
   }
   void FeedStateUpTo(std::int64_t t) {
-    auto it = std::upper_bound(
-        run_.states.begin(), run_.states.end(), t,
-        [](std::int64_t v, const RawMessage& s) { return v < s.stamp_ns; });
-    for (int tries = 0; tries < 20 && it != run_.states.begin(); ++tries) {
-      --it;
-      const std::size_t i = it - run_.states.begin();
-      if (fed_state_ && *fed_state_ >= i) return;  // Already in the history.
-      msg::ArmState st;
-      if (!DecodeArmState(*it, &st)) continue;
-      try {
-        feed_->OnArmState(st);
-        fed_state_ = i;
-        return;
-      } catch (const std::exception&) {
-      }
-    }
-  }
-
-  // The arm state the live service placed its first frame with. Its state
-  // reader may match the simulator after its depth reader does: the
-  // frame's own state (published before) never reached it, and it placed
-  // the frame with the first state it got, a few later ones (a frame may
-  // be 0.1 s from its state). The recorded partial mesh of frame 1 tells
-  // which: each candidate (the own state, then the later ones) folds the
-  // frame into a fresh plugin until one gives that mesh; the own state
-  // when none does or frame 1's mesh was not recorded.
-  void FeedFirstState(std::size_t frame, std::int64_t t) {
-    FeedCameraInfoUpTo(t);
-    // Frame 1's mesh: perception's first snapshot (before any frame), then
-    // the delta of frame 1 on it; the recorder may log them in either order.
-    const RawMessage* snapshot = nullptr;
-    const RawMessage* first = nullptr;
-    for (const RawMessage& raw : run_.meshes) {
-      msg::PartialMesh m;
-      if (!DecodePartialMesh(raw, &m)) continue;
-      if (m.frames() == 0 && !m.is_delta() && snapshot == nullptr) {
-        snapshot = &raw;
-      }
-      if (m.frames() == 1 && first == nullptr) first = &raw;
-    }
-    services::ReceivedMesh live;
-    bool have = false;
-    try {
-      msg::PartialMesh m;
-      if (first != nullptr && DecodePartialMesh(*first, &m)) {
-        if (m.is_delta() && snapshot != nullptr) {
-          msg::PartialMesh s0;
-          DecodePartialMesh(*snapshot, &s0);
-          services::ApplyMeshMsg(s0, &live);
-        }
-        services::ApplyMeshMsg(m, &live);
-        have = true;
-      }
-    } catch (const services::CodecError&) {
-      have = false;
-    }
-    if (!have) {
-      FeedStateUpTo(t);
-      return;
-    }
     auto after = std::upper_bound(
         run_.states.begin(), run_.states.end(), t,
         [](std::int64_t v, const RawMessage& s) { return v < s.stamp_ns; });
-    std::vector<std::size_t> candidates;
-    if (after != run_.states.begin()) {
-      candidates.push_back(after - run_.states.begin() - 1);  // Its own.
+    // The newest state stamped up to t.
+    for (auto it = after; it != run_.states.begin();) {
+      --it;
+      if (Feed(it - run_.states.begin()) != Fed::kRefused) break;
+      if (after - it >= 20) break;
     }
-    for (auto it = after; it != run_.states.end() &&
-                          it->stamp_ns - t <= std::int64_t{100'000'000};
-         ++it) {
-      candidates.push_back(it - run_.states.begin());
+    // The first one after t.
+    for (auto it = after; it != run_.states.end() && it - after < 20; ++it) {
+      if (Feed(it - run_.states.begin()) != Fed::kRefused) break;
     }
-    for (std::size_t c : candidates) {
-      msg::ArmState st;
-      if (!DecodeArmState(run_.states[c], &st)) continue;
-      std::unique_ptr<perception::PerceptionPlugin> plugin =
-          perception::PerceptionPluginRegistry::Create(plugin_name_);
-      plugin->Reset(scene_);
-      perception_service::FrameFeed trial(scene_, plugin.get());
-      try {
-        for (std::size_t k = 0; k < next_info_; ++k) {
-          trial.OnCameraInfo(run_.camera_info[k].msg);
-        }
-        trial.OnArmState(st);
-        trial.OnDepth(run_.depth[frame].msg);
-      } catch (const std::exception&) {
-        continue;
-      }
-      if (plugin->mesh().visible != live.mesh_W.visible ||
-          plugin->observations() != live.observations) {
-        continue;
-      }
-      feed_->OnArmState(st);
-      fed_state_ = c;
-      first_state_later_ns_ =
-          std::max<std::int64_t>(0, run_.states[c].stamp_ns - t);
-      return;
-    }
-    FeedStateUpTo(t);  // None gave the live mesh: the own state.
   }
-
- public:
-  /// How much later than its frame the state the first frame was placed
-  /// with is, ns (0: its own).
-  std::int64_t first_state_later_ns() const { return first_state_later_ns_; }
+  enum class Fed { kFed, kAlready, kRefused };
+  // Hands the feed recorded state i unless it (or a later one) is in.
+  Fed Feed(std::size_t i) {
+    if (fed_state_ && *fed_state_ >= i) return Fed::kAlready;
+    msg::ArmState st;
+    if (!DecodeArmState(run_.states[i], &st)) return Fed::kRefused;
+    try {
+      feed_->OnArmState(st);
+    } catch (const std::exception&) {
+      return Fed::kRefused;
+    }
+    fed_state_ = i;
+    return Fed::kFed;
+  }
 
  private:
   // The anchors the knots' views give: "the m-th folded frame is stamped
@@ -310,10 +222,7 @@ class FrameFolder {
 
   const RecordedRun& run_;
   perception_service::FrameFeed* feed_;
-  const planner::Scene& scene_;
-  std::string plugin_name_;
   std::vector<std::string>* problems_;
-  std::int64_t first_state_later_ns_ = 0;
   std::vector<bool> take_;
   std::size_t next_ = 0, next_info_ = 0;
   std::optional<std::size_t> fed_state_;
@@ -548,8 +457,7 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   // As tendril-perception: nothing is seen before the camera has looked.
   plugin->Reset(prepared.scene);
   perception_service::FrameFeed feed(prepared.scene, plugin.get());
-  FrameFolder folder(run, &feed, prepared.scene, options.plugin,
-                     &result.problems);
+  FrameFolder folder(run, &feed, &result.problems);
   ReplayLink link(run, &folder, plugin.get(), &result.problems,
                   options.trace ? &result.trace : nullptr, options,
                   &prepared.scene);
@@ -565,7 +473,6 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   result.frames_folded = feed.frames();
   result.frames_recorded = static_cast<std::uint32_t>(run.depth.size());
   result.frames_without_own_state = folder.without_own_state();
-  result.first_frame_state_later_ns = folder.first_state_later_ns();
   if (!run.knots.empty() && run.knots.back().log_time > run.request.log_time) {
     result.recorded_span_s =
         1e-9 *

@@ -110,6 +110,63 @@ TEST(ReplayLockstepTest, FramesTheLiveServiceLostAreNotFolded) {
   EXPECT_EQ(r.frames_recorded, plain.frames_recorded + 1);
 }
 
+// The stamp of the frame a knot in the middle of the plan was planned on
+// (one the live service folded).
+std::int64_t MiddleFrameStamp(const RecordedRun& run) {
+  const msg::KnotView& view = run.knots[run.knots.size() / 2].msg.view();
+  EXPECT_TRUE(view.updated());
+  return services::FromTimeMsg(view.frame_stamp());
+}
+
+// Moves a recorded arm state's stamp (RawMessage and CDR header, little
+// endian) by `delta_ns`.
+void Restamp(RawMessage* raw, std::int64_t delta_ns) {
+  ASSERT_EQ(raw->cdr[1], 1);  // Little-endian encapsulation.
+  const std::int64_t t = raw->stamp_ns + delta_ns;
+  const std::uint32_t sec = static_cast<std::uint32_t>(t / 1'000'000'000);
+  const std::uint32_t nsec = static_cast<std::uint32_t>(t % 1'000'000'000);
+  std::memcpy(raw->cdr.data() + 4, &sec, 4);
+  std::memcpy(raw->cdr.data() + 8, &nsec, 4);
+  raw->stamp_ns = t;
+}
+
+std::size_t StateAt(const RecordedRun& run, std::int64_t t) {
+  for (std::size_t i = 0; i < run.states.size(); ++i) {
+    if (run.states[i].stamp_ns == t) return i;
+  }
+  ADD_FAILURE() << "no arm state stamped " << t;
+  return 0;
+}
+
+// Replay places a frame as the live service's rule does
+// (FrameFeed::Decide): with the nearest arm state, which may come after
+// the frame. A frame's own state moved 2 ms later (within the tolerance)
+// is still the nearest and still places the frame: the same plan.
+TEST(ReplayLockstepTest, AFramesStateJustAfterItPlacesIt) {
+  ReplayOptions options;
+  options.scene_path = kScene;
+  RecordedRun run = Committed();
+  const std::int64_t t = MiddleFrameStamp(run);
+  Restamp(&run.states[StateAt(run, t)], 2'000'000);
+  const ReplayResult r = ReplayLockstep(run, options);
+  EXPECT_TRUE(r.problems.empty()) << r.problems.front();
+  EXPECT_TRUE(r.comparison.equal);
+  EXPECT_EQ(r.frames_without_own_state, 0u);
+}
+
+// A folded frame whose arm state the recording lacks (none within the
+// tolerance: the live service, which folds only with one, had it) is
+// counted: its replayed pose may differ from the live one.
+TEST(ReplayLockstepTest, AFoldedFrameWithoutItsStateInTheRecordingIsCounted) {
+  ReplayOptions options;
+  options.scene_path = kScene;
+  RecordedRun run = Committed();
+  const std::int64_t t = MiddleFrameStamp(run);
+  run.states.erase(run.states.begin() + StateAt(run, t));
+  const ReplayResult r = ReplayLockstep(run, options);
+  EXPECT_EQ(r.frames_without_own_state, 1u);
+}
+
 TEST(ReplayLockstepTest, AnUnknownPluginOrSceneIsAReplayError) {
   ReplayOptions options;
   options.scene_path = kScene;

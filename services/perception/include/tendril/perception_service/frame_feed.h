@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <set>
 
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/Image.h"
@@ -18,10 +19,32 @@ namespace tendril::perception_service {
 /// a recording, so both fold frames the same way.
 class FrameFeed {
  public:
+  /// How far from a frame's stamp the arm state it is placed with may be:
+  /// 3 ms, over half the period of the 200 Hz arm state (the simulator
+  /// stamps a frame with the very state it rendered: 0).
+  static constexpr std::int64_t kStateToleranceNs = 3'000'000;
+
   /// `scene` (its arm) and `plugin` must outlive the feed; the plugin is
   /// expected to be Reset on the scene already.
   FrameFeed(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
-            const perception::FrameAssemblerOptions& options = {});
+            const perception::FrameAssemblerOptions& options = {},
+            std::int64_t state_tolerance_ns = kStateToleranceNs);
+
+  /// What to do now with a depth frame stamped `stamp_ns`.
+  enum class Decision {
+    kFold,  ///< Its arm state is final: fold it (OnDepth).
+    kWait,  ///< No arm state stamped at or after it yet: a nearer one may
+            ///< still come.
+    kDrop,  ///< A state at or after it came, but none within the
+            ///< tolerance: its own state never came, and never will.
+  };
+  /// The rule that makes live perception and replay place every frame with
+  /// the same arm state: a frame is folded only once a state stamped at or
+  /// after it has arrived (states come in stamp order, so the nearest one
+  /// of the whole stream is then among the kept ones) and the nearest kept
+  /// state is within the tolerance of its stamp. Replay, which has every
+  /// state, then picks the same one.
+  Decision Decide(std::int64_t stamp_ns) const;
 
   /// Keeps an arm state for pairing with frames. Throws std::exception
   /// (services::CodecError or std::invalid_argument) naming what is wrong,
@@ -53,6 +76,10 @@ class FrameFeed {
   std::uint32_t folded_ = 0;
   std::int64_t newest_frame_ns_ = 0;
   std::int64_t newest_state_ns_ = -1;
+  std::int64_t state_tolerance_ns_;
+  std::size_t history_;
+  std::set<std::int64_t>
+      state_stamps_;  // Of the kept states, at most history_.
 };
 
 }  // namespace tendril::perception_service

@@ -53,15 +53,11 @@ struct ReplayResult {
   KnotComparison comparison;
   std::uint32_t frames_folded = 0;  ///< Depth frames folded in.
   std::uint32_t frames_recorded = 0;
-  /// Frames folded with no arm state of their own stamp in the recording
-  /// (their pose came from the nearest state, which the live service may
-  /// not have used).
+  /// Frames folded whose arm state the recording lacks (no state within
+  /// FrameFeed's tolerance of their stamp, though the live service, which
+  /// folds a frame only with one, had it): their pose came from the
+  /// nearest recorded state, which may not be the live one.
   std::uint32_t frames_without_own_state = 0;
-  /// How much later than the first folded frame the arm state it was placed
-  /// with is, ns: 0 for its own; more when the live service's state reader
-  /// matched after its depth reader and its first state came later (told
-  /// by the recorded partial mesh of frame 1).
-  std::int64_t first_frame_state_later_ns = 0;
   /// Log time from the request to the last recorded knot, s.
   double recorded_span_s = 0.0;
   /// Why the replay may not match the live run (frames the recording
