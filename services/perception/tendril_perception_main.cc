@@ -312,17 +312,17 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
         decision = feed.Decide(stamp);
       }
       if (decision != perception_service::FrameFeed::Decision::kFold) {
-        if (++without_state <= 5) {
-          Log("not folding the frame stamped " + std::to_string(stamp) +
-              " ns: " +
-              (decision == perception_service::FrameFeed::Decision::kWait
-                   ? "no arm state stamped at or after it within 0.1 s"
-                   : "no arm state within " +
-                         std::to_string(
-                             perception_service::FrameFeed::kStateToleranceNs /
-                             1'000'000) +
-                         " ms of its stamp (its own never came)"));
-        }
+        ++without_state;
+        Log("dropped a depth frame stamped " + std::to_string(stamp) +
+            " ns, not folded: " +
+            (decision == perception_service::FrameFeed::Decision::kWait
+                 ? std::string("no arm state stamped at or after it within "
+                               "0.1 s")
+                 : "no arm state within " +
+                       std::to_string(
+                           perception_service::FrameFeed::kStateToleranceNs /
+                           1'000'000) +
+                       " ms of its stamp (its own never came)"));
         continue;
       }
     } catch (const services::CodecError&) {

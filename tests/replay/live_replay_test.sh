@@ -9,7 +9,9 @@
 # knot the replayed partial mesh equals the live one (rebuilt from the
 # recorded partial mesh messages, `--trace`); two replays write
 # byte-identical RESULT.json apart from timing fields; the replayed plan has
-# the live RESULT.json's knot count; bad input gives exit 2 with a reason.
+# the live RESULT.json's knot count; the recording carries the 3D view
+# (one /tendril/scene SceneUpdate per knot); bad input gives exit 2 with a
+# reason.
 #
 # usage: live_replay_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI PERCEPTION
 set -u
@@ -44,6 +46,11 @@ stop_gracefully "$rec"
 for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
 grep -E "msgs|lost" "$work/rec.log"
+# The recording carries the 3D view too: one SceneUpdate per knot.
+knots_rec=$(awk '$1 == "/tendril/planner/knots" {print $2}' "$work/rec.log")
+scene_rec=$(awk '$1 == "/tendril/scene" {print $2}' "$work/rec.log")
+check "the recording has a SceneUpdate per knot (${scene_rec:-0} for ${knots_rec:-0})" \
+  [ -n "$knots_rec" -a "${scene_rec:-0}" = "$knots_rec" ]
 
 # Perception loses a best-effort depth frame now and then that the recorder
 # has: the replay folds only the frames the live service folded (issue 10,
