@@ -54,7 +54,10 @@ cmake --build "$BUILD_DIR" -j"$JOBS"
 # The MCAP conformance test's npm packages (pinned by package-lock.json) go
 # into the build tree; without npm or a registry the test skips.
 JS_DIR=$BUILD_DIR/tests/mcap/js
-if command -v npm >/dev/null && [ ! -d "$JS_DIR/node_modules/@mcap/core" ]; then
+# (Again when the pinned packages changed.)
+if command -v npm >/dev/null &&
+   { [ ! -d "$JS_DIR/node_modules/@mcap/core" ] ||
+     ! cmp -s "$ROOT/tests/mcap/package-lock.json" "$JS_DIR/package-lock.json"; }; then
   mkdir -p "$JS_DIR"
   cp "$ROOT/tests/mcap/package.json" "$ROOT/tests/mcap/package-lock.json" "$JS_DIR/"
   (cd "$JS_DIR" && npm ci --no-audit --no-fund --loglevel=error) ||

@@ -52,7 +52,8 @@ check "recorder prints lost samples" [ $? -eq 0 ]
 "$cli_bin" mcap info "$out" >"$work/info.txt"
 check "mcap info reads it" grep -q "/tendril/arm/state" "$work/info.txt"
 
-if [ -d "$js_dir/node_modules/@mcap/core" ] && command -v node >/dev/null; then
+if [ -d "$js_dir/node_modules/@mcap/core" ] && [ -d "$js_dir/node_modules/ajv" ] &&
+   command -v node >/dev/null; then
   cp "$src/tests/mcap/conformance.mjs" "$js_dir/"
   node "$js_dir/conformance.mjs" check "$out"
   check "@mcap/core validates it and every message decodes" [ $? -eq 0 ]

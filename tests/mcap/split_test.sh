@@ -89,7 +89,8 @@ for f in "$work"/bysize_*.mcap; do
     [ "$size" -ge $((limit / 4)) ]
 done
 
-if [ -d "$js_dir/node_modules/@mcap/core" ] && command -v node >/dev/null; then
+if [ -d "$js_dir/node_modules/@mcap/core" ] && [ -d "$js_dir/node_modules/ajv" ] &&
+   command -v node >/dev/null; then
   cp "$src/tests/mcap/conformance.mjs" "$js_dir/"
   node "$js_dir/conformance.mjs" check "$work"/bytime_*.mcap "$work"/bysize_*.mcap
   check "@mcap/core validates every split file and every message decodes" [ $? -eq 0 ]
