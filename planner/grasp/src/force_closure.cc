@@ -4,7 +4,8 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
-#include <memory>
+#include <cstring>
+#include <utility>
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
@@ -23,24 +24,25 @@ void Tangents(const Eigen::Vector3d& n, Eigen::Vector3d* u,
   *v = n.cross(*u);
 }
 
-struct FileCloser {
-  void operator()(FILE* f) const {
-    if (f != nullptr) std::fclose(f);
-  }
-};
+// Where Qhull writes its messages: /dev/null, opened once for the process
+// (stdio locks it, so threads may share it; Qhull only writes on errors).
+FILE* QhullSink() {
+  static FILE* const sink = std::fopen("/dev/null", "w");
+  return sink;
+}
 
 // Runs Qhull on the columns of W; returns the smallest facet distance from
 // the origin (negative when the origin is outside), or nullopt on failure.
 bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
                 const char* options, double* margin, std::string* error) {
   std::vector<coordT> points(W.data(), W.data() + W.size());
-  std::unique_ptr<FILE, FileCloser> sink(std::fopen("/dev/null", "w"));
+  FILE* const sink = QhullSink();
   qhT qh_storage;
   qhT* qh = &qh_storage;
-  qh_zero(qh, sink.get());
+  qh_zero(qh, sink);
   const int exit_code =
       qh_new_qhull(qh, 6, static_cast<int>(W.cols()), points.data(), False,
-                   const_cast<char*>(options), nullptr, sink.get());
+                   const_cast<char*>(options), nullptr, sink);
   bool ok = exit_code == 0;
   if (ok) {
     double worst = INFINITY;
@@ -59,6 +61,63 @@ bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
   qh_memfreeshort(qh, &curlong, &totlong);
   return ok;
 }
+
+// The last few tests of this thread, keyed by the exact bits of their input
+// (contacts and request): the planner weighs the same contacts again and
+// again (the knot it moved to, the grasp it tests for closure after a
+// round), and a test costs a 6-D hull of 8 wrenches per contact (about 3 ms
+// for 4 contacts). Bitwise keys make a hit return exactly what the test
+// would compute (it is deterministic), so the cache changes no answer.
+class ResultCache {
+ public:
+  // The key of a test: every double of its input, in order.
+  static std::vector<double> Key(const std::vector<GraspContact>& contacts,
+                                 const ForceClosureRequest& request) {
+    std::vector<double> key;
+    key.reserve(6 * contacts.size() + 7);
+    key.push_back(request.friction);
+    key.push_back(static_cast<double>(request.cone_edges));
+    for (int k = 0; k < 3; ++k) key.push_back(request.centroid_W[k]);
+    key.push_back(request.radius);
+    key.push_back(request.epsilon_tolerance);
+    for (const GraspContact& c : contacts) {
+      for (int k = 0; k < 3; ++k) key.push_back(c.p_W[k]);
+      for (int k = 0; k < 3; ++k) key.push_back(c.n_W[k]);
+    }
+    return key;
+  }
+
+  // The stored result of `key`, or nullptr.
+  const ForceClosureResult* Find(const std::vector<double>& key) const {
+    for (const Entry& e : entries_) {
+      if (e.key.size() == key.size() &&
+          std::memcmp(e.key.data(), key.data(), key.size() * sizeof(double)) ==
+              0) {
+        return &e.result;
+      }
+    }
+    return nullptr;
+  }
+
+  // Stores `result` under `key`, replacing the oldest entry when full.
+  void Insert(std::vector<double> key, const ForceClosureResult& result) {
+    if (entries_.size() < kCapacity) {
+      entries_.push_back({std::move(key), result});
+      return;
+    }
+    entries_[next_] = {std::move(key), result};
+    next_ = (next_ + 1) % kCapacity;
+  }
+
+ private:
+  static constexpr std::size_t kCapacity = 32;
+  struct Entry {
+    std::vector<double> key;
+    ForceClosureResult result;
+  };
+  std::vector<Entry> entries_;
+  std::size_t next_ = 0;
+};
 
 }  // namespace
 
@@ -87,6 +146,18 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> PrimitiveWrenches(
 }
 
 ForceClosureResult EvaluateForceClosure(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request) {
+  if (contacts.empty()) return EvaluateForceClosureUncached(contacts, request);
+  thread_local ResultCache cache;
+  std::vector<double> key = ResultCache::Key(contacts, request);
+  if (const ForceClosureResult* hit = cache.Find(key)) return *hit;
+  ForceClosureResult result = EvaluateForceClosureUncached(contacts, request);
+  cache.Insert(std::move(key), result);
+  return result;
+}
+
+ForceClosureResult EvaluateForceClosureUncached(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request) {
   ForceClosureResult result;

@@ -135,5 +135,53 @@ TEST(ForceClosureTest, BadInputIsRejectedNotCrashed) {
                    .force_closure);
 }
 
+// Field for field, bit for bit.
+void ExpectSameResult(const ForceClosureResult& a,
+                      const ForceClosureResult& b) {
+  EXPECT_EQ(a.force_closure, b.force_closure);
+  EXPECT_EQ(a.epsilon, b.epsilon);
+  EXPECT_EQ(a.num_wrenches, b.num_wrenches);
+  EXPECT_EQ(a.wrench_rank, b.wrench_rank);
+  EXPECT_EQ(a.margin, b.margin);
+  EXPECT_EQ(a.message, b.message);
+}
+
+TEST(ForceClosureTest, StoredResultsEqualTheTestItself) {
+  // Random grasps of 1-5 contacts, each asked several times in a shuffled
+  // order, with a request that changes now and then and sets that differ
+  // from a stored one in one bit of one coordinate: every answer is the
+  // uncached test's, field for field.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> count(1, 5);
+  std::vector<std::vector<GraspContact>> sets;
+  for (int s = 0; s < 24; ++s) {
+    std::vector<GraspContact> contacts;
+    const int n = count(rng);
+    for (int k = 0; k < n; ++k) {
+      contacts.push_back(OnSphere({g(rng), g(rng), g(rng)}));
+    }
+    sets.push_back(contacts);
+    // The same set with one coordinate moved by one ulp.
+    contacts[0].p_W.x() = std::nextafter(contacts[0].p_W.x(), INFINITY);
+    sets.push_back(contacts);
+  }
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(sets.size()) - 1);
+  int closed = 0;
+  for (int q = 0; q < 200; ++q) {
+    const std::vector<GraspContact>& contacts = sets[pick(rng)];
+    const ForceClosureRequest request = Request(q % 7 == 0 ? 0.3 : 0.5);
+    const ForceClosureResult cached = EvaluateForceClosure(contacts, request);
+    const ForceClosureResult direct =
+        EvaluateForceClosureUncached(contacts, request);
+    SCOPED_TRACE("query " + std::to_string(q));
+    ExpectSameResult(cached, direct);
+    closed += cached.force_closure ? 1 : 0;
+  }
+  // The sets include both answers.
+  EXPECT_GT(closed, 10);
+  EXPECT_LT(closed, 190);
+}
+
 }  // namespace
 }  // namespace tendril::planner

@@ -49,7 +49,19 @@ struct ForceClosureResult {
 /// Qhull in 6-D); ε is the smallest distance from the origin to a hull facet.
 /// Never throws: degenerate inputs (no contacts, rank < 6, Qhull precision
 /// failures) give force_closure = false with a message.
+///
+/// Each thread keeps the results of its last 32 tests, keyed by the exact
+/// bits of the contacts and the request, and returns a stored result for
+/// the same input again (the test is deterministic, so a stored result is
+/// what the test would compute): the planner weighs the same contacts many
+/// times, and a test costs milliseconds from 4 contacts up.
 ForceClosureResult EvaluateForceClosure(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request = {});
+
+/// EvaluateForceClosure without the stored results: the test itself (the
+/// reference the cached one is tested against).
+ForceClosureResult EvaluateForceClosureUncached(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request = {});
 
