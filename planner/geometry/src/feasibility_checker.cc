@@ -583,11 +583,8 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
       }
     }
 
-    if (request.compute_contacts && result != nullptr) {
-      CollectContacts(k, &result->contacts, ws);
-    }
-    if (request.gap_range > 0.0 && result != nullptr) {
-      result->target_gaps[k] = TargetGap(k, request.gap_range, ws);
+    if (!request.details_only_when_feasible) {
+      SectionDetails(k, request, result, ws);
     }
     if (!sf.feasible()) {
       feasible = false;
@@ -600,7 +597,24 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
       if (request.stop_at_first_infeasible_section) break;
     }
   }
+  if (request.details_only_when_feasible && feasible) {
+    // Section k's cover is not touched after its own turn above (its pairs
+    // with every other section were settled then), so its contacts and gap
+    // are those the turn would have found.
+    for (int k = 0; k < n; ++k) SectionDetails(k, request, result, ws);
+  }
   return feasible;
+}
+
+void FeasibilityChecker::SectionDetails(int k,
+                                        const FeasibilityRequest& request,
+                                        FeasibilityResult* result,
+                                        Buffers* ws) const {
+  if (result == nullptr) return;
+  if (request.compute_contacts) CollectContacts(k, &result->contacts, ws);
+  if (request.gap_range > 0.0) {
+    result->target_gaps[k] = TargetGap(k, request.gap_range, ws);
+  }
 }
 
 double FeasibilityChecker::MotionSpeedBound(const Configuration& A,

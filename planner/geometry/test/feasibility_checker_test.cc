@@ -3,6 +3,7 @@
 #include <fcl/geometry/shape/box.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -606,6 +607,77 @@ TEST(FeasibilityCheckerTest, TeapotInitialConfigurationAgreesWithSampling) {
     tight.obstacles[wall].box_size.x() += 2.0 * (wall_gap + extra);
     EXPECT_EQ(FeasibilityChecker(tight).IsFeasible(C0), extra < 0) << extra;
   }
+}
+
+TEST(FeasibilityCheckerTest, DetailsOnlyWhenFeasibleChangeNoFeasibleAnswer) {
+  // Random configurations of teapot_u's arm near C0 (many touching or
+  // pressing into the teapot, some into the walls or themselves): with
+  // details_only_when_feasible a feasible answer is the one without it, bit
+  // for bit (contacts, gaps, every section's details); an infeasible one
+  // has the same verdict and details but no contacts and every gap +∞.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/deploy/scenes/teapot_u.yaml");
+  const FeasibilityChecker checker(scene);
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  full.gap_range = 0.03;
+  FeasibilityRequest lazy = full;
+  lazy.details_only_when_feasible = true;
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const int n = scene.arm.num_sections();
+  int feasible = 0, infeasible = 0, with_contacts = 0;
+  for (int q = 0; q < 300; ++q) {
+    Configuration C = scene.initial;
+    for (int k = 0; k < n; ++k) {
+      const SectionLimits& lim = scene.arm.sections[k];
+      C[k].length = std::clamp(C[k].length + 0.1 * (unit(rng) - 0.5),
+                               lim.length_min, lim.length_max);
+      C[k].curvature = unit(rng) * unit(rng) * 0.5 * lim.curvature_max;
+      C[k].phi += 0.6 * (unit(rng) - 0.5);
+    }
+    const FeasibilityResult a = checker.Check(C, full);
+    const FeasibilityResult b = checker.Check(C, lazy);
+    SCOPED_TRACE("configuration " + std::to_string(q));
+    ASSERT_EQ(a.feasible, b.feasible);
+    EXPECT_EQ(a.first_infeasible_section, b.first_infeasible_section);
+    ASSERT_EQ(a.sections.size(), b.sections.size());
+    for (size_t k = 0; k < a.sections.size(); ++k) {
+      const SectionFeasibility& x = a.sections[k];
+      const SectionFeasibility& y = b.sections[k];
+      EXPECT_EQ(x.checked, y.checked);
+      EXPECT_EQ(x.obstacles, y.obstacles);
+      EXPECT_EQ(x.self_collisions, y.self_collisions);
+      EXPECT_EQ(x.penetration.at_tip, y.penetration.at_tip);
+      EXPECT_EQ(x.penetration.at_body, y.penetration.at_body);
+      EXPECT_EQ(x.penetration.arc_length, y.penetration.arc_length);
+      EXPECT_EQ(x.obstacle.arc_length, y.obstacle.arc_length);
+    }
+    if (!a.feasible) {
+      ++infeasible;
+      EXPECT_TRUE(b.contacts.empty());
+      for (double g : b.target_gaps) EXPECT_EQ(g, INFINITY);
+      continue;
+    }
+    ++feasible;
+    with_contacts += a.contacts.empty() ? 0 : 1;
+    EXPECT_EQ(a.target_gaps, b.target_gaps);
+    ASSERT_EQ(a.contacts.size(), b.contacts.size());
+    for (size_t i = 0; i < a.contacts.size(); ++i) {
+      const Contact& x = a.contacts[i];
+      const Contact& y = b.contacts[i];
+      EXPECT_EQ(x.section, y.section);
+      EXPECT_EQ(x.arc_length, y.arc_length);
+      EXPECT_EQ(x.point_W, y.point_W);
+      EXPECT_EQ(x.normal_W, y.normal_W);
+      EXPECT_EQ(x.backbone_point_W, y.backbone_point_W);
+      EXPECT_EQ(x.gap, y.gap);
+    }
+  }
+  // Both kinds, and feasible ones that touch.
+  EXPECT_GT(feasible, 20);
+  EXPECT_GT(infeasible, 20);
+  EXPECT_GT(with_contacts, 5);
 }
 
 TEST(FeasibilityCheckerTest, MotionSpeedBoundHolds) {

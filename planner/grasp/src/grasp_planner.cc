@@ -932,6 +932,9 @@ class GraspRun {
     const ForceClosureRequest fc = ForceClosureOptions();
     FeasibilityRequest gaps = full_;
     gaps.gap_range = options_.tighten_range;
+    // A move's contacts and gaps matter only when it is feasible.
+    FeasibilityRequest move_gaps = gaps;
+    move_gaps.details_only_when_feasible = true;
     auto cost = [&](const FeasibilityResult& f, bool* closure) {
       return GraspCost(f, fc, closure);
     };
@@ -976,7 +979,7 @@ class GraspRun {
         C_new[m.a].phi += scale * m.phi;
         if (m.b >= 0) C_new[m.b].curvature -= scale * m.kappa;
         if (!SnapWithinLimits(arm_, &C_new)) continue;
-        FeasibilityResult f = checker_->Check(C_new, gaps);
+        FeasibilityResult f = checker_->Check(C_new, move_gaps);
         if (!f.feasible) continue;
         bool closes = false;
         const double J_new = cost(f, &closes);

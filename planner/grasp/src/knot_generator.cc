@@ -212,6 +212,9 @@ class Stepper {
         section_(section),
         request_(request) {
     full_.compute_contacts = true;
+    // The step's own check: its contacts matter only when it is feasible.
+    first_ = full_;
+    first_.details_only_when_feasible = true;
     repair_.max_tries = request.repair_tries;
     repair_.step = request.step;
     motion_.max_displacement = request.motion_resolution;
@@ -230,7 +233,7 @@ class Stepper {
     limit_step(WrapAngle(to.phi - from.phi), request_.step.phi);
     Configuration C_new = Interpolate(C_current_, C_r, u);
 
-    FeasibilityResult check = checker_.Check(C_new, full_);
+    FeasibilityResult check = checker_.Check(C_new, first_);
     std::vector<RepairAction> repairs;
     if (!check.feasible) {
       RepairResult repaired =
@@ -281,6 +284,7 @@ class Stepper {
   int section_;
   const KnotRequest& request_;
   FeasibilityRequest full_;
+  FeasibilityRequest first_;
   RepairRequest repair_;
   MotionRequest motion_;
   KnotOutcome failure_ = KnotOutcome::kNoReachableVertex;

@@ -237,6 +237,9 @@ class FeasibilityChecker {
   double TargetGap(int section, double range, Buffers* ws) const;
   void CollectContacts(int section, std::vector<Contact>* contacts,
                        Buffers* ws) const;
+  // Section k's contacts and gap, as `request` asks, into `result`.
+  void SectionDetails(int k, const FeasibilityRequest& request,
+                      FeasibilityResult* result, Buffers* ws) const;
 
   ArmModel arm_;
   ContactParams contact_;

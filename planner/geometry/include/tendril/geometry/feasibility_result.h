@@ -19,6 +19,12 @@ struct FeasibilityRequest {
   /// When > 0: also measure each checked section's gap to the target, up to
   /// this far (FeasibilityResult::target_gaps).
   double gap_range = 0.0;
+  /// Contacts and gaps (above) only when the whole configuration is
+  /// feasible: an infeasible result has none (no contacts, every gap +∞),
+  /// a feasible one exactly those computed without this flag. For callers
+  /// that drop an infeasible configuration's contacts: on fine meshes most
+  /// of a check's cost is its contacts.
+  bool details_only_when_feasible = false;
 };
 
 /// The part of a section where an offending backbone point lies.
