@@ -177,37 +177,39 @@ void CrossSectionMesh::BuildTree() {
   tree_order_.resize(nt);
   for (int t = 0; t < nt; ++t) tree_order_[t] = t;
   if (nt == 0) return;
-  std::vector<Eigen::Vector3f> centroid(nt);
+  // Each triangle's centroid beside its id, in one record that the splits
+  // move (so that a node's pass reads memory in order, not through ids).
+  struct Item {
+    Eigen::Vector3f centroid;
+    int t;
+  };
+  std::vector<Item> items(nt);
   for (int t = 0; t < nt; ++t) {
     const Eigen::Vector3i& tv = tri_vertices_[t];
-    centroid[t] =
+    items[t].centroid =
         ((positions_[tv[0]] + positions_[tv[1]] + positions_[tv[2]]) / 3.0)
             .cast<float>();
+    items[t].t = t;
   }
   tree_.reserve(2 * (nt / kTreeLeafSize + 1));
   tree_.push_back(
       {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, nt, -1});
+  // Top down: each node splits at the median of its centroids along the
+  // axis of their largest spread.
   std::vector<int> pending = {0};
   while (!pending.empty()) {
     const int ni = pending.back();
     pending.pop_back();
     const int begin = tree_[ni].begin, end = tree_[ni].end;
-    Eigen::AlignedBox3d box;
-    Eigen::AlignedBox3f centres;
-    for (int i = begin; i < end; ++i) {
-      const int t = tree_order_[i];
-      for (int k = 0; k < 3; ++k) box.extend(positions_[tri_vertices_[t][k]]);
-      centres.extend(centroid[t]);
-    }
-    tree_[ni].center = box.center();
-    tree_[ni].half = 0.5 * box.sizes();
     if (end - begin <= kTreeLeafSize) continue;
+    Eigen::AlignedBox3f centres;
+    for (int i = begin; i < end; ++i) centres.extend(items[i].centroid);
     int axis = 0;
     centres.sizes().maxCoeff(&axis);
     const int mid = begin + (end - begin) / 2;
-    std::nth_element(tree_order_.begin() + begin, tree_order_.begin() + mid,
-                     tree_order_.begin() + end, [&](int a, int b) {
-                       return centroid[a][axis] < centroid[b][axis];
+    std::nth_element(items.begin() + begin, items.begin() + mid,
+                     items.begin() + end, [&](const Item& a, const Item& b) {
+                       return a.centroid[axis] < b.centroid[axis];
                      });
     const int left = static_cast<int>(tree_.size());
     tree_[ni].left = left;
@@ -217,6 +219,26 @@ void CrossSectionMesh::BuildTree() {
         {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), mid, end, -1});
     pending.push_back(left + 1);
     pending.push_back(left);
+  }
+  for (int i = 0; i < nt; ++i) tree_order_[i] = items[i].t;
+  // Bottom up (children come after their parent): a leaf's box holds its
+  // triangles' vertices, a node's the union of its children's, which is
+  // the box of all its vertices (min and max are exact).
+  std::vector<Eigen::AlignedBox3d> boxes(tree_.size());
+  for (int ni = static_cast<int>(tree_.size()) - 1; ni >= 0; --ni) {
+    TreeNode& node = tree_[ni];
+    Eigen::AlignedBox3d& box = boxes[ni];
+    if (node.left < 0) {
+      for (int i = node.begin; i < node.end; ++i) {
+        const Eigen::Vector3i& tv = tri_vertices_[tree_order_[i]];
+        for (int k = 0; k < 3; ++k) box.extend(positions_[tv[k]]);
+      }
+    } else {
+      box = boxes[node.left];
+      box.extend(boxes[node.left + 1]);
+    }
+    node.center = box.center();
+    node.half = 0.5 * box.sizes();
   }
 }
 

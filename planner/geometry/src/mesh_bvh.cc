@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -58,7 +59,8 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W, Hierarchy hierarchy) {
   }
   const int nv = mesh_W.num_vertices();
   const int nt = mesh_W.num_triangles();
-  triangles_.resize(nt);
+  // Filled one by one (resize() would first zero the whole array).
+  triangles_.reserve(nt);
   for (int i = 0; i < nt; ++i) {
     const Eigen::Vector3i& t = mesh_W.triangles[i];
     for (int k = 0; k < 3; ++k) {
@@ -67,7 +69,7 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W, Hierarchy hierarchy) {
                                     std::to_string(t[k]) + " out of range");
       }
     }
-    Triangle& tri = triangles_[i];
+    Triangle& tri = triangles_.emplace_back();
     tri.a = mesh_W.vertices[t[0]];
     tri.b = mesh_W.vertices[t[1]];
     tri.c = mesh_W.vertices[t[2]];
@@ -163,7 +165,8 @@ void MeshBvh::BuildMedianTree() {
     double key;
     int triangle;
   };
-  std::vector<Item> items(nt);
+  // Default-initialised (not zeroed): every field is written before use.
+  const std::unique_ptr<Item[]> items(new Item[nt]);
   for (int i = 0; i < nt; ++i) {
     const Triangle& t = triangles_[i];
     items[i].v[0] = t.a;
@@ -203,17 +206,22 @@ void MeshBvh::BuildMedianTree() {
     m.count = 3.0 * (r.end - r.begin);
     const Eigen::Matrix3d R = FitAxes(m);
     // Extents: every vertex projected on the axes.
+    // In the same pass, the split key of every triangle: its centroid (×3)
+    // on the axis of largest variance (unused at a leaf).
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY);
     Eigen::Vector3d hi = Eigen::Vector3d::Constant(-INFINITY);
     double scale = 0.0;
     const Eigen::Matrix3d R_BW = R.transpose();
+    const Eigen::Vector3d axis = R.col(0);
     for (int i = r.begin; i < r.end; ++i) {
-      for (const Eigen::Vector3d& v : items[i].v) {
+      Item& item = items[i];
+      for (const Eigen::Vector3d& v : item.v) {
         const Eigen::Vector3d p = R_BW * v;
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
         scale = std::max(scale, v.cwiseAbs().maxCoeff());
       }
+      item.key = axis.dot(item.v[0] + item.v[1] + item.v[2]);
     }
     Node& node = nodes_[r.node];
     node.R_WB = R;
@@ -232,13 +240,9 @@ void MeshBvh::BuildMedianTree() {
     }
     // Split at the median of the centroids along the axis of largest
     // variance (balanced: depth about log2(T / leaf size), O(T log T)).
-    const Eigen::Vector3d axis = R.col(0);
-    for (int i = r.begin; i < r.end; ++i) {
-      items[i].key = axis.dot(items[i].v[0] + items[i].v[1] + items[i].v[2]);
-    }
     const int mid = r.begin + (r.end - r.begin) / 2;
-    std::nth_element(items.begin() + r.begin, items.begin() + mid,
-                     items.begin() + r.end, [](const Item& x, const Item& y) {
+    std::nth_element(items.get() + r.begin, items.get() + mid,
+                     items.get() + r.end, [](const Item& x, const Item& y) {
                        return x.key != y.key ? x.key < y.key
                                              : x.triangle < y.triangle;
                      });

@@ -122,6 +122,8 @@ class MeshBvh {
 
  private:
   struct Node {
+    // Not zeroed (the build writes every field): nodes are many.
+    Node() {}
     Eigen::Matrix3d R_WB;      // OBB axes (columns) in W.
     Eigen::Vector3d center_W;  // OBB centre.
     Eigen::Vector3d half_extents;
