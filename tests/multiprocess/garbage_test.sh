@@ -13,6 +13,18 @@ source "$(dirname "$0")/common.sh"
 sim=$!; pids+=($sim)
 "$perc_bin" --scene "$scene" --local >"$work/perc.log" 2>&1 &
 perc=$!; pids+=($perc)
+# The fusion plugin on the task scene, beside the model one: the same bad
+# frames and camera info reach it (it publishes only the mesh blocks and
+# the obstacle map, which nothing else here reads).
+fusion=
+if "$perc_bin" --list-plugins 2>/dev/null | grep -qx fusion; then
+  "$perc_bin" --plugin fusion \
+    --scene "$src/deploy/scenes/pairs/teapot_u.task.yaml" --local \
+    >"$work/fusion.log" 2>&1 &
+  fusion=$!; pids+=($fusion)
+else
+  echo "NOTE: this build has no fusion plugin; its part is skipped"
+fi
 "$exe_bin" --scene "$scene" --local >"$work/exe.log" 2>&1 &
 exe=$!; pids+=($exe)
 "$plan_bin" --local --visibility all >"$work/plan.log" 2>&1 &
@@ -33,9 +45,15 @@ expected=(
   "planner rejected the bad request|plan|request rejected"
   "perception dropped the bad depth frame or camera info|perc|dropped"
 )
+if [ -n "$fusion" ]; then
+  expected+=(
+    "fusion perception dropped the bad camera info|fusion|dropped camera info"
+    "fusion perception dropped the bad depth frame|fusion|dropped a depth frame"
+  )
+fi
 # Payloads that do not decode at all (bad encapsulation, cut short, a
 # sequence claiming 2^31 elements): dropped by every reader, never fatal.
-for f in sim exe plan perc; do
+for f in sim exe plan perc ${fusion:+fusion}; do
   expected+=("$f dropped undecodable samples|$f|does not decode")
 done
 all_seen() {
@@ -59,13 +77,13 @@ for e in "${expected[@]}"; do
   IFS='|' read -r what log pattern <<<"$e"
   check "$what" grep -q "$pattern" "$work/$log.log"
 done
-for p in $plan $exe $perc $sim; do
+for p in $plan $exe $perc $fusion $sim; do
   check "process $p still running" kill -0 "$p"
 done
-for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
+for p in $plan $exe $perc $fusion $sim; do stop_gracefully "$p"; done
 pids=()
 if [ "$failures" -ne 0 ]; then
-  for f in sim perc exe plan; do echo "--- $f.log"; cat "$work/$f.log"; done
+  for f in sim perc fusion exe plan; do echo "--- $f.log"; cat "$work/$f.log"; done
 fi
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
