@@ -10,7 +10,7 @@ if(TENDRIL_BUILD_TESTS)
   add_test(NAME mcap_conformance
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/conformance_test.sh
                    ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                   $<TARGET_FILE:tendril-cli>)
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:mcap_dump>)
   set_tests_properties(mcap_conformance PROPERTIES SKIP_RETURN_CODE 77
                        TIMEOUT 300 LABELS "conformance")
 endif()

@@ -11,11 +11,12 @@
 #     jsonschema and Foxglove's published one, @foxglove/schemas).
 # Skips (exit 77) when node or the npm packages are unavailable.
 #
-#   conformance_test.sh BUILD_TESTS_DIR SOURCE_DIR TENDRIL_CLI
+#   conformance_test.sh BUILD_TESTS_DIR SOURCE_DIR TENDRIL_CLI MCAP_DUMP
 set -euo pipefail
 BIN=$1
 SRC=$2
 CLI=$3
+DUMP=$4
 JS=$BIN/js
 if ! command -v node >/dev/null; then
   echo "SKIP: node is not installed (apt-get install nodejs npm)"; exit 77
@@ -46,7 +47,7 @@ node "$JS/conformance.mjs" check "$WORK/view.mcap"
 
 node "$JS/conformance.mjs" write "$WORK"
 for f in js_zstd js_lz4 js_none js_unchunked; do
-  "$BIN/mcap_dump" "$WORK/$f.mcap" > "$WORK/$f.got"
+  "$DUMP" "$WORK/$f.mcap" > "$WORK/$f.got"
   if ! diff -q "$WORK/$f.txt" "$WORK/$f.got" >/dev/null; then
     echo "FAIL: tendril_mcap reads $f.mcap differently from what @mcap/core wrote"
     diff "$WORK/$f.txt" "$WORK/$f.got" | head -20
