@@ -11,6 +11,7 @@
 set -u
 src=$1 cli_bin=$2 check_bin=$3 dump_bin=$4 js_dir=$5
 source "$src/tests/multiprocess/common.sh"
+source "$src/tests/mcap/js_check.sh"
 rec_file=$src/tests/data/teapot_u_grasp.mcap
 out=$work/view.mcap
 topics="/tendril/planner/request /tendril/perception/mesh /tendril/planner/knots"
@@ -51,13 +52,6 @@ check "no 3D view notes" bash -c "! grep -q '^3D view:' '$work/rec.log'"
 "$cli_bin" mcap info "$out" >"$work/info.txt"
 check "mcap info lists /tendril/scene" grep -q "/tendril/scene.*foxglove.SceneUpdate \[json\]" "$work/info.txt"
 
-if [ -d "$js_dir/node_modules/ajv" ] && [ -d "$js_dir/node_modules/@foxglove/schemas" ] &&
-   command -v node >/dev/null; then
-  cp "$src/tests/mcap/conformance.mjs" "$js_dir/"
-  node "$js_dir/conformance.mjs" check "$out"
-  check "@mcap/core reads it; every SceneUpdate validates against Foxglove's schema" [ $? -eq 0 ]
-else
-  echo "note: $js_dir has no npm packages (the conformance test installs them); the JS check is skipped"
-fi
+js_check "@mcap/core reads it; every SceneUpdate validates against Foxglove's schema" "$out"
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]

@@ -13,6 +13,7 @@ set -u
 src=$1
 sim_bin=$2 exe_bin=$3 cli_bin=$4 check_bin=$5 dump_bin=$6 js_dir=$7
 source "$src/tests/multiprocess/common.sh"
+source "$src/tests/mcap/js_check.sh"
 out=$work/run.mcap
 
 "$sim_bin" --scene "$scene" --local >"$work/sim.log" 2>&1 &
@@ -52,14 +53,7 @@ check "recorder prints lost samples" [ $? -eq 0 ]
 "$cli_bin" mcap info "$out" >"$work/info.txt"
 check "mcap info reads it" grep -q "/tendril/arm/state" "$work/info.txt"
 
-if [ -d "$js_dir/node_modules/@mcap/core" ] && [ -d "$js_dir/node_modules/ajv" ] &&
-   command -v node >/dev/null; then
-  cp "$src/tests/mcap/conformance.mjs" "$js_dir/"
-  node "$js_dir/conformance.mjs" check "$out"
-  check "@mcap/core validates it and every message decodes" [ $? -eq 0 ]
-else
-  echo "note: $js_dir has no npm packages; the JS decode check is skipped"
-fi
+js_check "@mcap/core validates it and every message decodes" "$out"
 # Play it back into a second recorder (the live processes are gone).
 for p in "$exe" "$sim"; do wait "$p" 2>/dev/null; done
 pids=()

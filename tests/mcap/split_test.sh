@@ -18,6 +18,7 @@ set -u
 src=$1
 sim_bin=$2 plan_bin=$3 cli_bin=$4 dump_bin=$5 js_dir=$6
 source "$src/tests/multiprocess/common.sh"
+source "$src/tests/mcap/js_check.sh"
 
 "$plan_bin" --local >"$work/plan.log" 2>&1 &
 plan=$!; pids+=($plan)
@@ -89,14 +90,8 @@ for f in "$work"/bysize_*.mcap; do
     [ "$size" -ge $((limit / 4)) ]
 done
 
-if [ -d "$js_dir/node_modules/@mcap/core" ] && [ -d "$js_dir/node_modules/ajv" ] &&
-   command -v node >/dev/null; then
-  cp "$src/tests/mcap/conformance.mjs" "$js_dir/"
-  node "$js_dir/conformance.mjs" check "$work"/bytime_*.mcap "$work"/bysize_*.mcap
-  check "@mcap/core validates every split file and every message decodes" [ $? -eq 0 ]
-else
-  echo "note: $js_dir has no npm packages; the JS check is skipped"
-fi
+js_check "@mcap/core validates every split file and every message decodes" \
+  "$work"/bytime_*.mcap "$work"/bysize_*.mcap
 
 stop_gracefully "$plan"
 pids=()

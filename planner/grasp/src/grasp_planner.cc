@@ -194,11 +194,7 @@ class GraspRun {
       } else {
         phi = phi_start + options_.regrasp_phi_offsets[a - ranked];
         // The ranked plane may already have been this one.
-        if (std::any_of(tried.begin(), tried.end(), [phi](double t) {
-              return std::abs(WrapAngle(phi - t)) < kSamePlane;
-            })) {
-          continue;
-        }
+        if (NearAny(phi, tried, kSamePlane)) continue;
       }
       tried.push_back(phi);
       if (!Retrace(start)) break;
@@ -489,8 +485,7 @@ class GraspRun {
   double CutPerimeter(double phi) const {
     Configuration C = C_;
     C[0].phi = phi;
-    const CrossSection cut =
-        xmesh_->Compute(ComputeSectionPlane(ComputeFrames(arm_, C), 0));
+    const CrossSection cut = CutInFirstPlane(C);
     double longest = 0.0;
     for (const CrossSectionPolyline& poly : cut.polylines) {
       double length = 0.0;
@@ -913,6 +908,15 @@ class GraspRun {
   // Planes of section 1 closer than this (radians) count as the same one.
   static constexpr double kSamePlane = 0.15;
 
+  // True when the plane of section 1 at `phi` is within `tolerance`
+  // radians of one of `planes`.
+  static bool NearAny(double phi, const std::vector<double>& planes,
+                      double tolerance) {
+    return std::any_of(planes.begin(), planes.end(), [&](double t) {
+      return std::abs(WrapAngle(phi - t)) < tolerance;
+    });
+  }
+
   // The target's cut by section 1's plane at C.
   CrossSection CutInFirstPlane(const Configuration& C) const {
     return xmesh_->Compute(ComputeSectionPlane(ComputeFrames(arm_, C), 0));
@@ -1024,12 +1028,7 @@ class GraspRun {
       const double phi =
           C_stick[0].phi + 2.0 * M_PI * (k - planes / 2) / planes;
       if (phi < lim.phi_min || phi > lim.phi_max) continue;
-      if (std::any_of(tried.begin(), tried.end(), [&](double t) {
-            return std::abs(WrapAngle(phi - t)) <
-                   options_.regrasp_plane_separation;
-          })) {
-        continue;
-      }
+      if (NearAny(phi, tried, options_.regrasp_plane_separation)) continue;
       const double promise = FitPromise(C_stick, phi);
       if (promise > best_promise) best_promise = promise, best = phi;
     }

@@ -9,7 +9,6 @@
 #include "tendril/model/configuration.h"
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/model/kinematics.h"
-#include "tendril/planner/configuration_path.h"
 #include "tendril/test_support/brute_force_path_check.h"
 #include "tendril/test_support/planner_test_scenes.h"
 

@@ -52,9 +52,4 @@ ConfigurationPathResult PlanConfigurationPath(
     const Configuration& goal, const ConfigurationPathRequest& request,
     std::mt19937_64* rng);
 
-/// The largest change of any variable from A to B in step units (φ the
-/// shorter way round): 1 means "one knot apart".
-double StepDistance(const Configuration& A, const Configuration& B,
-                    const StepSizes& step);
-
 }  // namespace tendril::planner

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "tendril/model/arm_model.h"
+#include "tendril/model/step_sizes.h"
 
 namespace tendril::planner {
 
@@ -31,6 +32,12 @@ Configuration Interpolate(const Configuration& A, const Configuration& B,
 /// l(A, B) = Σ_i |p_i(B) − p_i(A)|, the paper's path metric.
 double ConfigurationDistance(const ArmModel& arm, const Configuration& A,
                              const Configuration& B);
+
+/// The largest change of any variable from A to B in step units (φ the
+/// shorter way round): 1 means "one knot apart". Throws
+/// std::invalid_argument when A and B differ in size.
+double StepDistance(const Configuration& A, const Configuration& B,
+                    const StepSizes& step);
 
 /// The sum of ConfigurationDistance over successive configurations.
 double PathLength(const ArmModel& arm, const std::vector<Configuration>& path);
