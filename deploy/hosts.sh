@@ -84,7 +84,12 @@ pids=()
 made=()
 
 cleanup() {
-  trap - EXIT INT TERM
+  # Further signals are ignored until everything is removed: `timeout`
+  # sends SIGTERM twice (to this script, then to its process group), and a
+  # second one with the default action would end the script half-way,
+  # leaving the namespaces behind.
+  trap - EXIT
+  trap '' INT TERM
   for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
   for _ in $(seq 50); do
     alive=0
@@ -122,6 +127,19 @@ for c in "${computers[@]}"; do
   ip -n "$ns" addr add "${addr[$c]}/24" dev eth0
   ip -n "$ns" link set eth0 multicast off up
   i=$((i + 1))
+done
+# The kernel marks a veth running (carrier on) a moment after both its ends
+# are up, later under load. Fast DDS 2.9 skips interfaces that are not
+# running when it applies a whitelist, and a participant started before
+# then binds to no address at all; the services wait for their whitelisted
+# addresses themselves (TENDRIL_NETWORK_WAIT), this spares them the wait.
+for c in "${computers[@]}"; do
+  for _ in $(seq 400); do
+    ip -n "$(ns_of "$c")" -o link show eth0 | grep -q 'state UP' && break
+    sleep 0.05
+  done
+  ip -n "$(ns_of "$c")" -o link show eth0 | grep -q 'state UP' ||
+    die "the link of the $c computer is not up after 20 s: $(ip -n "$(ns_of "$c")" -o link show eth0)"
 done
 
 security_dir=

@@ -142,6 +142,11 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
     set_tests_properties(distributed_net_${fault_name} PROPERTIES TIMEOUT 240
                          RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
   endforeach()
+  add_test(NAME distributed_network_wait
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/network_wait_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(distributed_network_wait PROPERTIES TIMEOUT 300
+                       RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS multiprocess)
   add_test(NAME distributed_startup
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/startup_test.sh
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})

@@ -6,7 +6,7 @@ find_package(OpenSSL REQUIRED)
 add_library(tendril_service_util src/arg_parser.cc src/log.cc src/rate_loop.cc
             src/stop_signal.cc src/clock.cc src/scene_file.cc
             src/shm_participant_id.cc src/security_files.cc
-            src/supervision.cc)
+            src/supervision.cc src/network_interfaces.cc)
 # systemd supervision (sd_notify READY and WATCHDOG) when libsystemd is
 # there; without it the notify calls do nothing.
 option(TENDRIL_WITH_SYSTEMD "Notify systemd (libsystemd) when found" ON)

@@ -5,7 +5,7 @@
 # print demo.sh's progress and result lines and leave no namespace or
 # process behind; a
 # run interrupted by SIGINT (as Ctrl-C sends it) mid-grasp also cleans up
-# everything. Needs root (skipped, exit 77, without it or when
+# everything, and so does one ended by `timeout`. Needs root (skipped, exit 77, without it or when
 # network namespaces cannot be made).
 #
 # usage: hosts_test.sh SOURCE_DIR BUILD_DIR
@@ -68,6 +68,21 @@ check "it exits 130 after SIGINT (exit $code)" [ "$code" -eq 130 ]
 check "it says it cleans up" grep -q 'interrupted, cleaning up' "$work/run2.log"
 check "no namespace is left after SIGINT" [ "$(namespaces)" -eq "$ns_before" ]
 check "no service is left after SIGINT" [ "$(programs)" -eq "$programs_before" ]
+# 3. Ended by `timeout` mid-grasp, as the tests' own deadlines end a hung
+# run: timeout sends SIGTERM to the script and again to its process group;
+# the second one must not cut the cleanup short (it did: four namespaces
+# were left).
+TENDRIL_OUT=$work/out3 timeout 600 "$src/deploy/hosts.sh" --no-security >"$work/run3.log" 2>&1 &
+run=$!
+check "the third run gets to planning" wait_for 240 grep -q '^   planner: probing' "$work/run3.log"
+kill -TERM "$run"
+check "hosts.sh exits within 20 s of timeout's SIGTERM" wait_for 20 eval '! kill -0 $run 2>/dev/null'
+wait "$run"
+code=$?
+check "it exits 130, passed on by timeout (exit $code)" [ "$code" -eq 130 ]
+check "it says it cleans up after SIGTERM" grep -q 'interrupted, cleaning up' "$work/run3.log"
+check "no namespace is left after timeout's SIGTERM" [ "$(namespaces)" -eq "$ns_before" ]
+check "no service is left after timeout's SIGTERM" [ "$(programs)" -eq "$programs_before" ]
 if [ "$failures" -ne 0 ]; then
   for f in "$work"/secure/hosts-*.log "$work"/discovery_server/hosts-*.log; do
     echo "--- $f"; tail -n 3 "$f"

@@ -1,5 +1,6 @@
 #include "tendril/services/node.h"
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/attributes/ParticipantAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <sys/stat.h>
@@ -21,6 +22,7 @@
 
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/log.h"
+#include "tendril/services/network_interfaces.h"
 #include "tendril/services/security_files.h"
 #include "tendril/services/shm_participant_id.h"
 
@@ -97,6 +99,45 @@ void LoadExtraProfiles(const std::string& node, const std::string& list,
   }
 }
 
+// Waits for the interfaces the participant's UDPv4 whitelists name to be
+// running (TENDRIL_NETWORK_WAIT seconds, default 30); throws naming the
+// addresses still missing then. Without this, Fast DDS 2.9 binds such a
+// transport to no address at all and the service waits forever, matched
+// with nobody.
+void WaitForWhitelistedInterfaces(const std::string& name,
+                                  const std::string& profile,
+                                  const dds::DomainParticipantQos& qos) {
+  std::vector<std::string> whitelist;
+  for (const auto& transport : qos.transport().user_transports) {
+    const auto udp = std::dynamic_pointer_cast<
+        eprosima::fastdds::rtps::UDPv4TransportDescriptor>(transport);
+    if (udp == nullptr) continue;
+    whitelist.insert(whitelist.end(), udp->interfaceWhiteList.begin(),
+                     udp->interfaceWhiteList.end());
+  }
+  if (whitelist.empty()) return;
+  double wait_s = 30;
+  if (const char* env = std::getenv("TENDRIL_NETWORK_WAIT")) {
+    char* end = nullptr;
+    wait_s = std::strtod(env, &end);
+    if (end == env || *end != '\0' || !(wait_s >= 0) || wait_s > 86400) {
+      throw std::runtime_error(name + ": TENDRIL_NETWORK_WAIT='" + env +
+                               "' is not a number of seconds from 0 to 86400");
+    }
+  }
+  const std::vector<std::string> missing = WaitForRunningInterfaces(
+      whitelist, std::chrono::milliseconds(static_cast<long>(wait_s * 1000)));
+  if (missing.empty()) return;
+  std::string names;
+  for (const std::string& a : missing) names += (names.empty() ? "" : ", ") + a;
+  throw std::runtime_error(
+      name + ": no running network interface has the address " + names +
+      " that the UDPv4 interfaceWhiteList of profile " + profile +
+      " names (waited " + std::to_string(static_cast<long>(wait_s)) +
+      " s, TENDRIL_NETWORK_WAIT): with it the participant could reach "
+      "nobody");
+}
+
 // A participant of `options.participant_profile` on `domain` (−1: the
 // profile's), with an unused shared-memory participant id and, with a
 // security directory, the DDS Security properties of its identity once the
@@ -148,6 +189,7 @@ dds::DomainParticipant* CreateFromProfile(
       qos.properties().properties().emplace_back(key, value);
     }
   }
+  WaitForWhitelistedInterfaces(name, options.participant_profile, qos);
   dds::DomainParticipant* participant =
       factory->create_participant(domain, qos, options.listener, mask);
   if (participant == nullptr) {
