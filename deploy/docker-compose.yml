@@ -26,7 +26,12 @@ services:
     command: tendril-sim --scene /opt/tendril/deploy/scenes/teapot_u.yaml
   executor:
     <<: *tendril
-    command: tendril-executor --scene /opt/tendril/deploy/scenes/teapot_u.yaml
+    # Streams from a SCHED_FIFO thread with memory locked (--realtime).
+    command: tendril-executor --scene /opt/tendril/deploy/scenes/teapot_u.yaml --realtime 80
+    cap_add: [SYS_NICE, IPC_LOCK]
+    ulimits:
+      rtprio: 90
+      memlock: -1
   perception:
     <<: *tendril
     command: tendril-perception --scene /opt/tendril/deploy/scenes/teapot_u.yaml

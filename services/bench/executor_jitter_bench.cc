@@ -8,15 +8,24 @@
 // listener, so no worker-thread wake-up adds to the figures.
 //
 //   executor_jitter_bench --executor PATH --scene FILE [--count N]
-//       [--rate HZ] [--local] [--domain D] [--baseline]
+//       [--rate HZ] [--local] [--domain D] [--baseline] [--beside]
+//       [--realtime PRIO]
 //
 // Without --executor it listens to an executor that is already running.
 // --baseline first runs, in this process, a bare loop that sleeps to the
 // same absolute deadlines and does nothing else, the old way (sleep_until,
 // default timer slack) and the executor's way (clock_nanosleep
 // TIMER_ABSTIME, 1 ns slack): the floor the machine sets under any
-// executor, and how late each wake-up comes.
+// executor, and how late each wake-up comes. --realtime PRIO runs the
+// executor with --realtime PRIO and the second bare loop under the same
+// SCHED_FIFO priority (root or an RLIMIT_RTPRIO needed), and this
+// process's own DDS threads (the subscriber) as well. --beside runs
+// the executor's kind of bare loop (with --realtime, under its policy) in
+// this process during the executor's measured window and prints the ratio
+// of the two p99 deviations: the same load on both, at the same time.
 
+#include <pthread.h>
+#include <sched.h>
 #include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -47,6 +56,7 @@
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/msg/ArmPubSubTypes.h"
 #include "tendril/services/codec.h"
+#include "tendril/services/rate_loop.h"
 #include "tendril/services/topics.h"
 
 extern char** environ;
@@ -130,8 +140,12 @@ struct TimerFigures {
 /// deadlines and does nothing else, either as the executor did before
 /// (std::this_thread::sleep_until, default 50 us timer slack) or as it does
 /// now (clock_nanosleep TIMER_ABSTIME, 1 ns slack).
-TimerFigures TimerFloor(int count, double rate, bool tuned) {
+TimerFigures TimerFloor(int count, double rate, bool tuned, int fifo_priority) {
   if (tuned) prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  if (fifo_priority > 0) {
+    // The executor's --realtime: the same policy, in this thread only.
+    services::RateLoop::UseRealtimeScheduling(fifo_priority);
+  }
   const std::int64_t period_ns = static_cast<std::int64_t>(1e9 / rate);
   TimerFigures f;
   std::int64_t deadline = SteadyNs() + period_ns, last = -1;
@@ -155,6 +169,10 @@ TimerFigures TimerFloor(int count, double rate, bool tuned) {
     deadline += period_ns;
   }
   if (tuned) prctl(PR_SET_TIMERSLACK, 0UL, 0UL, 0UL, 0UL);  // The default.
+  if (fifo_priority > 0) {
+    const sched_param normal{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  }
   return f;
 }
 
@@ -164,7 +182,8 @@ int main(int argc, char** argv) {
   std::string executor_path, scene_path, domain_arg;
   int count = 5000;
   double rate = 500.0;
-  bool local = false, baseline = false;
+  bool local = false, baseline = false, beside = false;
+  int realtime = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--executor" && i + 1 < argc) {
@@ -181,11 +200,15 @@ int main(int argc, char** argv) {
       local = true;
     } else if (a == "--baseline") {
       baseline = true;
+    } else if (a == "--beside") {
+      beside = true;
+    } else if (a == "--realtime" && i + 1 < argc) {
+      realtime = std::atoi(argv[++i]);
     } else {
       std::fprintf(stderr,
                    "usage: executor_jitter_bench --executor PATH --scene "
                    "FILE [--count N] [--rate HZ] [--local] [--domain D] "
-                   "[--baseline]\n");
+                   "[--baseline] [--beside] [--realtime PRIO]\n");
       return 2;
     }
   }
@@ -207,16 +230,35 @@ int main(int argc, char** argv) {
         "bare absolute-deadline loop in this process (nominal %.0f us)\n",
         1e6 / rate);
     for (bool tuned : {false, true}) {
-      const TimerFigures f = TimerFloor(count, rate, tuned);
+      TimerFigures f;
+      try {
+        f = TimerFloor(count, rate, tuned, tuned ? realtime : 0);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "executor_jitter_bench: %s\n", e.what());
+        return 2;
+      }
       const std::string what =
-          tuned ? "  clock_nanosleep TIMER_ABSTIME, 1 ns slack"
-                : "  sleep_until, default 50 us slack";
+          !tuned         ? "  sleep_until, default 50 us slack"
+          : realtime > 0 ? "  clock_nanosleep TIMER_ABSTIME, 1 ns slack, "
+                           "SCHED_FIFO " +
+                               std::to_string(realtime)
+                         : "  clock_nanosleep TIMER_ABSTIME, 1 ns slack";
       Report(what, "|deviation|", f.deviation_us);
       Report(what, "lateness", f.lateness_us);
     }
     std::fflush(stdout);
   }
 
+  if (realtime > 0) {
+    // The subscriber too, as an arm driver would run: its DDS threads
+    // (started below) inherit the policy.
+    try {
+      services::RateLoop::UseRealtimeScheduling(realtime);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "executor_jitter_bench: %s\n", e.what());
+      return 2;
+    }
+  }
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   if (std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") == nullptr &&
       factory->load_XML_profiles_file(
@@ -286,6 +328,10 @@ int main(int argc, char** argv) {
     std::vector<std::string> args = {executor_path, "--scene", scene_path,
                                      "--rate", std::to_string(rate)};
     if (local) args.push_back("--local");
+    if (realtime > 0) {
+      args.push_back("--realtime");
+      args.push_back(std::to_string(realtime));
+    }
     if (domain >= 0) {
       args.push_back("--domain");
       args.push_back(std::to_string(domain));
@@ -305,10 +351,26 @@ int main(int argc, char** argv) {
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::seconds(30) +
                         std::chrono::duration<double>(wanted / rate);
+  // --beside: the bare loop runs in this process while the executor's
+  // commands are counted, so both see the same load at the same time.
+  TimerFigures beside_figures;
+  std::string beside_error;
+  std::thread beside_loop;
   while (!g_stop.load() && log.size() < wanted &&
          std::chrono::steady_clock::now() < deadline) {
+    if (beside && !beside_loop.joinable() &&
+        log.size() > static_cast<size_t>(warmup)) {
+      beside_loop = std::thread([&] {
+        try {
+          beside_figures = TimerFloor(count, rate, true, realtime);
+        } catch (const std::exception& e) {
+          beside_error = e.what();
+        }
+      });
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  if (beside_loop.joinable()) beside_loop.join();
   command_reader->set_listener(nullptr);
   feeding.store(false);
   feeder.join();
@@ -346,6 +408,25 @@ int main(int argc, char** argv) {
         nominal_us, all.size() - warmup, (unsigned long long)gaps);
     Report("  as received by a subscriber", "|deviation|", received_dev);
     Report("  by the executor's own stamps", "|deviation|", stamped_dev);
+    if (beside) {
+      if (!beside_error.empty() || beside_figures.deviation_us.size() < 2) {
+        std::fprintf(stderr, "executor_jitter_bench: no bare loop beside: %s\n",
+                     beside_error.c_str());
+        rc = 1;
+      } else {
+        Report(realtime > 0 ? "  bare loop beside it, SCHED_FIFO " +
+                                  std::to_string(realtime)
+                            : std::string("  bare loop beside it"),
+               "|deviation|", beside_figures.deviation_us);
+        auto p99 = [](std::vector<double> v) {
+          std::sort(v.begin(), v.end());
+          return v[std::min(v.size() - 1, size_t(0.99 * v.size()))];
+        };
+        std::printf(
+            "  p99 ratio, executor's own stamps / bare loop beside it: %.2f\n",
+            p99(stamped_dev) / p99(beside_figures.deviation_us));
+      }
+    }
   }
   subscriber->delete_datareader(command_reader);
   publisher->delete_datawriter(state_writer);

@@ -39,6 +39,9 @@ options:
   --length-rate R     per-section rate limits: m/s              (0.05)
   --curvature-rate R  (1/m)/s                                   (5)
   --phi-rate R        rad/s                                     (1)
+  --realtime PRIO     stream from a SCHED_FIFO thread of priority PRIO
+                      (1-99) with memory locked; an error if the kernel
+                      refuses (needs CAP_SYS_NICE / LimitRTPRIO=)  (off)
   --local             keep DDS traffic on this machine
   --domain N          DDS domain id (default: profile / TENDRIL_DOMAIN_ID)
   --profile NAME      participant profile (default TENDRIL_PARTICIPANT)
@@ -119,8 +122,18 @@ class KnotArrivals {
 
 // The DDS side of the executor: samples in, ExecutorCore, samples out.
 int Run(const planner::ArmModel& arm, const executor::ExecutorCoreOptions& o,
-        const services::NodeOptions& node_options) {
+        const services::NodeOptions& node_options, int realtime_priority) {
   executor::ExecutorCore core(arm, o);
+  if (realtime_priority > 0) {
+    // Before the Node: the DDS threads it starts inherit the policy, so a
+    // receive thread holding a reader's lock the loop needs is not
+    // preempted by ordinary work (priority inversion).
+    services::RateLoop::UseRealtimeScheduling(realtime_priority);
+    services::Logf(
+        "streaming and DDS threads under SCHED_FIFO priority %d, memory "
+        "locked",
+        realtime_priority);
+  }
   services::Node node("tendril-executor", node_options);
   auto knots =
       node.MakeReader<msg::KnotConfigurationPubSubType>(topics::kKnots);
@@ -206,6 +219,8 @@ int main(int argc, char** argv) {
   args.Number("--length-rate", &o.rate_limit.length, 1e-6, 10.0);
   args.Number("--curvature-rate", &o.rate_limit.curvature, 1e-6, 1000.0);
   args.Number("--phi-rate", &o.rate_limit.phi, 1e-6, 100.0);
+  long realtime_priority = 0;
+  args.Integer("--realtime", &realtime_priority, 1, 99);
   node_args.AddTo(&args);
   if (auto code = args.ParseOrExitCode(argc, argv)) return *code;
   o.stale_after_s = stale_ms / 1e3;
@@ -214,7 +229,8 @@ int main(int argc, char** argv) {
   if (!scene) return 2;
   services::InstallStopSignals();
   try {
-    return Run(scene->arm, o, node_args.options());
+    return Run(scene->arm, o, node_args.options(),
+               static_cast<int>(realtime_priority));
   } catch (const std::exception& e) {
     services::Log(e.what());
     return 1;

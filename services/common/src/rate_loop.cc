@@ -1,11 +1,16 @@
 #include "tendril/services/rate_loop.h"
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <time.h>
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "tendril/services/stop_signal.h"
 
@@ -42,6 +47,36 @@ bool RateLoop::Sleep() {
 
 void RateLoop::TightenTimerSlack() {
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+}
+
+void RateLoop::UseRealtimeScheduling(int priority) {
+  if (priority < 1 || priority > 99) {
+    throw std::invalid_argument(
+        "a SCHED_FIFO priority must be from 1 to 99, not " +
+        std::to_string(priority));
+  }
+  sched_param param{};
+  param.sched_priority = priority;
+  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (err != 0) {
+    throw std::runtime_error(
+        "cannot run the loop under SCHED_FIFO priority " +
+        std::to_string(priority) + ": " + std::strerror(err) +
+        (err == EPERM ? " (needs CAP_SYS_NICE or an RLIMIT_RTPRIO of at "
+                        "least the priority: ulimit -r, systemd's "
+                        "LimitRTPRIO=)"
+                      : ""));
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    const int e = errno;
+    throw std::runtime_error(
+        std::string("cannot lock the executor's memory (mlockall): ") +
+        std::strerror(e) +
+        (e == ENOMEM || e == EPERM
+             ? " (needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK: ulimit -l, "
+               "systemd's LimitMEMLOCK=)"
+             : ""));
+  }
 }
 
 }  // namespace tendril::services
