@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # deploy/hosts.sh, the grasp across three network namespaces with no
-# multicast: with DDS Security over unicast peers it reaches force closure;
-# through a main and a backup discovery server it runs to a result; both
+# multicast: with DDS Security over unicast peers it reaches force closure,
+# and again through a main and a backup discovery server; both
 # print demo.sh's progress and result lines and leave no namespace or
 # process behind; a
 # run interrupted by SIGINT (as Ctrl-C sends it) mid-grasp also cleans up
@@ -40,14 +40,13 @@ check "secure: it reports force closure" grep -q '^   force closure over DDS$' "
 check "secure: security and unicast discovery are on" grep -q 'unicast discovery, DDS Security' "$work/secure.log"
 
 # Through the discovery servers: every service is discovered and the grasp
-# runs to a result (exit 0 force closure, 1 not). Force closure is not
-# required: this run missed it in 4 of 6 tries on this machine under load,
-# always with the same 152-154-knot plan (docs/deployment.md).
+# reaches force closure (it missed it in 4 of 6 runs with the planner of
+# 2026-12-15, 6 of 6 with that of 2026-12-18: docs/deployment.md).
 grasp_run discovery_server --discovery-server
-check "discovery_server: the grasp ran to a result (exit $code): $(tail -5 "$work/discovery_server.log")" \
-  [ "$code" -eq 0 -o "$code" -eq 1 ]
-check "discovery_server: it reports the result" \
-  grep -qE '^   (no )?force closure over DDS$' "$work/discovery_server.log"
+check "discovery_server: hosts.sh exits 0 (exit $code): $(tail -5 "$work/discovery_server.log")" \
+  [ "$code" -eq 0 ]
+check "discovery_server: it reports force closure" \
+  grep -q '^   force closure over DDS$' "$work/discovery_server.log"
 check "discovery goes through the servers" grep -q 'discovery servers .*:11811 and :11812' "$work/discovery_server.log"
 check "no discovery server is left" eval "! pgrep -f '(^|/)fast-discovery-server ' >/dev/null"
 
