@@ -6,6 +6,10 @@
 #                run; identities planner -> executor; knots are encrypted)
 #   raw knot     plain Fast DDS (raw_knot_latency_bench, the sample taken
 #                in the listener), the same type, topic and profiles
+#   plain share  plain Fast DDS with a bounded 1 KB struct instead
+#                (raw_knot_latency_bench --plain on): data sharing, the
+#                writer's history in shared memory, no transport
+#   plain copy   the same struct with data sharing off (--plain off)
 #   ddsperf      Cyclone DDS's ddsperf ping/pong, 1 KB at 500 Hz for 4 s
 #                (its figures are half the round trip), the peer figure
 #   image        image_stream_bench: 640x480 rgb8 on rt/tendril/tip_camera/
@@ -57,11 +61,11 @@ knot_pair() {
   sed -n 's/.*p50 \([0-9.]*\) us.*p99 \([0-9.]*\) us.*/\1 \2/p' "$out/sub"
 }
 
-# raw_pair: prints "p50 p99" of plain Fast DDS's subscriber.
+# raw_pair [ARGS...]: prints "p50 p99" of plain Fast DDS's subscriber.
 raw_pair() {
-  "$bench/raw_knot_latency_bench" sub --local --domain "$domain" --wait listener >"$out/rsub" &
+  "$bench/raw_knot_latency_bench" sub --local --domain "$domain" --wait listener "$@" >"$out/rsub" &
   local sub=$!
-  "$bench/raw_knot_latency_bench" pub --local --domain "$domain" >"$out/rpub"
+  "$bench/raw_knot_latency_bench" pub --local --domain "$domain" "$@" >"$out/rpub"
   wait "$sub"
   sed -n 's/.*p50 \([0-9.]*\) us.*p99 \([0-9.]*\) us.*/\1 \2/p' "$out/rsub"
 }
@@ -102,21 +106,27 @@ col() { cut -d' ' -f"$2" "$out/$1" | median; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "?" }'; }
 
 : >"$out/knot"; : >"$out/knot_s"; : >"$out/raw"; : >"$out/ddsperf"; : >"$out/image"; : >"$out/image_s"
+: >"$out/plain_on"; : >"$out/plain_off"
 for ((i = 1; i <= runs; ++i)); do
   k=$(knot_pair)
   ks=$(knot_pair secure)
   r=$(raw_pair)
+  pon=$(raw_pair --plain on)
+  poff=$(raw_pair --plain off)
   d="- -"
   [ "$have_ddsperf" -eq 0 ] || d=$(ddsperf_pair)
   im=$(image_pair)
   ims=$(image_pair secure)
-  echo "round $i (load $(cut -d' ' -f1 /proc/loadavg)): knot p50/p99 $k us, secure $ks us, raw $r us;" \
+  echo "round $i (load $(cut -d' ' -f1 /proc/loadavg)): knot p50/p99 $k us, secure $ks us, raw $r us," \
+    "plain struct shared $pon us, copied $poff us;" \
     "ddsperf $d us; image p50/p99/sub CPU/pub CPU/frames $im, secure $ims"
   echo "$k" >>"$out/knot"; echo "$ks" >>"$out/knot_s"; echo "$r" >>"$out/raw"; echo "$d" >>"$out/ddsperf"
+  echo "$pon" >>"$out/plain_on"; echo "$poff" >>"$out/plain_off"
   echo "$im" >>"$out/image"; echo "$ims" >>"$out/image_s"
 done
 k50=$(col knot 1) k99=$(col knot 2) ks50=$(col knot_s 1) ks99=$(col knot_s 2)
 r50=$(col raw 1) r99=$(col raw 2)
+pn50=$(col plain_on 1) pn99=$(col plain_on 2) pf50=$(col plain_off 1) pf99=$(col plain_off 2)
 i50=$(col image 1) i99=$(col image 2) ic=$(col image 3) ip=$(col image 4)
 is50=$(col image_s 1) is99=$(col image_s 2) isc=$(col image_s 3) isp=$(col image_s 4)
 echo "medians over $runs rounds:"
@@ -130,5 +140,7 @@ if [ "$have_ddsperf" -eq 1 ]; then
   d50=$(col ddsperf 1) d99=$(col ddsperf 2)
   echo "  ddsperf 1 KB at 500 Hz (half round trip): p50 $d50 us, p99 $d99 us;" \
     "Tendril knot p50 / ddsperf p50 $(ratio "$k50" "$d50"), p99 $(ratio "$k99" "$d99");" \
-    "plain Fast DDS (p50 $r50 us, p99 $r99 us) / ddsperf p50 $(ratio "$r50" "$d50"), p99 $(ratio "$r99" "$d99")"
+    "plain Fast DDS (p50 $r50 us, p99 $r99 us) / ddsperf p50 $(ratio "$r50" "$d50"), p99 $(ratio "$r99" "$d99");" \
+    "bounded struct, data sharing (p50 $pn50 us, p99 $pn99 us) / ddsperf p50 $(ratio "$pn50" "$d50"), p99 $(ratio "$pn99" "$d99");" \
+    "bounded struct, copied (p50 $pf50 us, p99 $pf99 us) / ddsperf p50 $(ratio "$pf50" "$d50"), p99 $(ratio "$pf99" "$d99")"
 fi

@@ -18,6 +18,13 @@
 // moment the transport's thread has stored it.
 //
 // The publisher also prints how long write() took (p50/p99).
+//
+// --plain on|off (both sides) sends a bounded, plain 1 KB struct of the
+// bench's own instead of KnotConfiguration, with Fast DDS data sharing on
+// (the writer's history in shared memory, no transport; needs a bounded
+// type and a preallocated history, which KnotConfiguration's sequences and
+// the profile's DYNAMIC_REUSABLE rule out) or off: what the knot path
+// would gain from a bounded knot type.
 
 #include <sched.h>
 
@@ -27,6 +34,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -37,6 +45,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -53,6 +62,51 @@ namespace msg = tendril::msg;
 namespace planner = tendril::planner;
 namespace services = tendril::services;
 constexpr const char* kTopic = "rt/tendril/bench/knots";
+constexpr const char* kPlainTopic = "rt/tendril/bench/plain_knots";
+
+/// The --plain sample: fixed size, no pointers, the stamp first.
+struct PlainKnot {
+  std::int64_t stamp_ns = 0;
+  std::int32_t index = 0;
+  std::uint8_t body[1012] = {};
+};
+
+/// PlainKnot as a bounded, plain, unkeyed type (CDR little endian: the
+/// encapsulation header, then the struct's bytes).
+class PlainKnotType : public fdds::TopicDataType {
+ public:
+  PlainKnotType() {
+    setName("tendril::bench::PlainKnot");
+    m_typeSize = sizeof(PlainKnot) + 4;
+    m_isGetKeyDefined = false;
+  }
+  bool serialize(void* data,
+                 eprosima::fastrtps::rtps::SerializedPayload_t* p) override {
+    p->data[0] = 0x00;
+    p->data[1] = 0x01;  // CDR_LE
+    p->data[2] = p->data[3] = 0;
+    std::memcpy(p->data + 4, data, sizeof(PlainKnot));
+    p->length = sizeof(PlainKnot) + 4;
+    return true;
+  }
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* p,
+                   void* data) override {
+    if (p->length < sizeof(PlainKnot) + 4) return false;
+    std::memcpy(data, p->data + 4, sizeof(PlainKnot));
+    return true;
+  }
+  std::function<std::uint32_t()> getSerializedSizeProvider(void*) override {
+    return [] { return static_cast<std::uint32_t>(sizeof(PlainKnot) + 4); };
+  }
+  void* createData() override { return new PlainKnot(); }
+  void deleteData(void* data) override { delete static_cast<PlainKnot*>(data); }
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*,
+              bool) override {
+    return false;
+  }
+  bool is_bounded() const override { return true; }
+  bool is_plain() const override { return true; }
+};
 
 std::int64_t SteadyNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -92,15 +146,20 @@ class Receiver : public fdds::DataReaderListener {
   /// Takes every waiting sample; records receive − send for each.
   void TakeAll(fdds::DataReader* reader) {
     fdds::SampleInfo info;
-    while (reader->take_next_sample(&sample_, &info) ==
+    void* sample = plain_ ? static_cast<void*>(&plain_sample_)
+                          : static_cast<void*>(&sample_);
+    while (reader->take_next_sample(sample, &info) ==
            ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       const std::int64_t now = SteadyNs();
-      us_.push_back(
-          1e-3 * double(now - services::FromTimeMsg(sample_.header().stamp())));
+      const std::int64_t sent =
+          plain_ ? plain_sample_.stamp_ns
+                 : services::FromTimeMsg(sample_.header().stamp());
+      us_.push_back(1e-3 * double(now - sent));
       received_.fetch_add(1);
     }
   }
+  void set_plain(bool plain) { plain_ = plain; }
 
   /// Runs the worker loop of mode cv, waitset or spin until count samples.
   void Work(fdds::DataReader* reader, const std::atomic<bool>& stop) {
@@ -141,6 +200,8 @@ class Receiver : public fdds::DataReaderListener {
   std::uint64_t generation_ = 0;
   std::atomic<int> received_{0};
   msg::KnotConfiguration sample_;
+  bool plain_ = false;
+  PlainKnot plain_sample_;
   std::vector<double> us_;
 };
 
@@ -152,12 +213,13 @@ int main(int argc, char** argv) {
                  "usage: raw_knot_latency_bench pub|sub [--wait "
                  "listener|cv|waitset|spin] [--count N] [--period-us P] "
                  "[--local] [--domain D] [--participant PROFILE] "
-                 "[--pin-worker CPU]\n");
+                 "[--pin-worker CPU] [--plain on|off]\n");
     return 2;
   }
   const std::string mode = argv[1];
   std::string wait = "listener", participant_profile = "tendril_participant";
   int count = 2000, period_us = 2000, domain = 0, worker_cpu = -1;
+  std::string plain;  // "", "on" or "off"
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--count" && i + 1 < argc) {
@@ -174,10 +236,16 @@ int main(int argc, char** argv) {
       participant_profile = argv[++i];
     } else if (a == "--pin-worker" && i + 1 < argc) {
       worker_cpu = std::atoi(argv[++i]);
+    } else if (a == "--plain" && i + 1 < argc) {
+      plain = argv[++i];
     } else {
       std::fprintf(stderr, "bad argument %s\n", a.c_str());
       return 2;
     }
+  }
+  if (!plain.empty() && plain != "on" && plain != "off") {
+    std::fprintf(stderr, "--plain takes on or off, not %s\n", plain.c_str());
+    return 2;
   }
   if (wait != "listener" && wait != "cv" && wait != "waitset" &&
       wait != "spin") {
@@ -192,16 +260,45 @@ int main(int argc, char** argv) {
   fdds::DomainParticipant* participant =
       factory->create_participant_with_profile(domain, participant_profile);
   if (participant == nullptr) return 1;
-  fdds::TypeSupport type(new msg::KnotConfigurationPubSubType());
+  fdds::TypeSupport type(plain.empty()
+                             ? static_cast<fdds::TopicDataType*>(
+                                   new msg::KnotConfigurationPubSubType())
+                             : new PlainKnotType());
   type.register_type(participant);
-  fdds::Topic* topic = participant->create_topic(kTopic, type.get_type_name(),
-                                                 fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* topic =
+      participant->create_topic(plain.empty() ? kTopic : kPlainTopic,
+                                type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  // --plain: the knot profiles' QoS with a preallocated history, data
+  // sharing on or off (ON fails the writer's creation if it cannot be).
+  auto plain_qos = [&](auto qos) {
+    qos.endpoint().history_memory_policy =
+        eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    qos.resource_limits().max_samples = count + 16;
+    qos.resource_limits().max_samples_per_instance = count + 16;
+    qos.resource_limits().allocated_samples = count + 16;
+    if (plain == "on") {
+      qos.data_sharing().on("");
+    } else {
+      qos.data_sharing().off();
+    }
+    return qos;
+  };
   int rc = 0;
   if (mode == "pub") {
     fdds::Publisher* publisher =
         participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    fdds::DataWriter* writer =
-        publisher->create_datawriter_with_profile(topic, "knot_writer");
+    fdds::DataWriter* writer = nullptr;
+    if (plain.empty()) {
+      writer = publisher->create_datawriter_with_profile(topic, "knot_writer");
+    } else {
+      fdds::DataWriterQos qos;
+      publisher->get_datawriter_qos_from_profile("knot_writer", qos);
+      writer = publisher->create_datawriter(topic, plain_qos(qos));
+    }
+    if (writer == nullptr) {
+      std::fprintf(stderr, "cannot create the writer\n");
+      return 1;
+    }
     fdds::PublicationMatchedStatus matched;
     do {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -215,14 +312,20 @@ int main(int argc, char** argv) {
           {k % 4, 0.05, {0.1, 0.2, 0.3}, {0, 0, 1}, {0.1, 0.2, 0.31}, 0.002});
     }
     msg::KnotConfiguration m = services::ToMsg(knot, 1, {});
+    PlainKnot pm;
     std::printf("serialized size %zu bytes\n",
-                msg::KnotConfiguration::getCdrSerializedSize(m) + 4);
+                plain.empty()
+                    ? msg::KnotConfiguration::getCdrSerializedSize(m) + 4
+                    : sizeof(PlainKnot) + 4);
     std::vector<double> write_us;
     for (int i = 0; i < count; ++i) {
       m.index(i);
+      pm.index = i;
       const std::int64_t t0 = SteadyNs();
       m.header().stamp(services::ToTimeMsg(t0));
-      writer->write(&m);
+      pm.stamp_ns = t0;
+      writer->write(plain.empty() ? static_cast<void*>(&m)
+                                  : static_cast<void*>(&pm));
       write_us.push_back(1e-3 * double(SteadyNs() - t0));
       std::this_thread::sleep_for(std::chrono::microseconds(period_us));
     }
@@ -235,11 +338,26 @@ int main(int argc, char** argv) {
     fdds::Subscriber* subscriber =
         participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     Receiver receiver(wait, count);
+    receiver.set_plain(!plain.empty());
     const bool listens = wait == "listener" || wait == "cv";
-    fdds::DataReader* reader = subscriber->create_datareader_with_profile(
-        topic, "knot_reader", listens ? &receiver : nullptr,
-        listens ? fdds::StatusMask::data_available()
-                : fdds::StatusMask::none());
+    fdds::DataReader* reader = nullptr;
+    if (plain.empty()) {
+      reader = subscriber->create_datareader_with_profile(
+          topic, "knot_reader", listens ? &receiver : nullptr,
+          listens ? fdds::StatusMask::data_available()
+                  : fdds::StatusMask::none());
+    } else {
+      fdds::DataReaderQos qos;
+      subscriber->get_datareader_qos_from_profile("knot_reader", qos);
+      reader = subscriber->create_datareader(
+          topic, plain_qos(qos), listens ? &receiver : nullptr,
+          listens ? fdds::StatusMask::data_available()
+                  : fdds::StatusMask::none());
+    }
+    if (reader == nullptr) {
+      std::fprintf(stderr, "cannot create the reader\n");
+      return 1;
+    }
     std::atomic<bool> stop{false};
     const auto deadline = std::chrono::steady_clock::now() +
                           std::chrono::milliseconds(count * 2 + 30000);
@@ -267,7 +385,10 @@ int main(int argc, char** argv) {
     }
     // The listener may still run: detach it before reading the figures.
     reader->set_listener(nullptr);
-    Report(("raw knot latency (" + wait + ")").c_str(), receiver.us());
+    Report(("raw knot latency (" + wait +
+            (plain.empty() ? "" : ", plain, data sharing " + plain) + ")")
+               .c_str(),
+           receiver.us());
     rc = receiver.received() > 0 ? 0 : 1;
     subscriber->delete_datareader(reader);
     participant->delete_subscriber(subscriber);
