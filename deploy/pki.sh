@@ -17,7 +17,7 @@
 #   OUT_DIR/ca/                   the CAs' keys and the unsigned XML: keep
 #                                 them off the robot
 #
-# for SERVICE in sim perception planner executor cli recorder, and for every
+# for SERVICE in sim perception planner executor cli recorder player, and for every
 # EXTRA name given after OUT_DIR: an identity whose permissions allow it to
 # join the domain and publish its own Fast DDS statistics, nothing else (tests use it as a valid identity without
 # permission). Every .p7s file is `openssl smime -sign -text`, as Fast DDS
@@ -78,7 +78,11 @@ publish[cli]="$t_request $t_control"
 subscribe[cli]="$all_topics"
 publish[recorder]=""
 subscribe[recorder]="$all_topics"
-services=(sim perception planner executor cli recorder)
+# The player (tendril-cli play --identity player) replays what sensors and
+# perception publish, never what moves the arm or asks for a grasp.
+publish[player]="$t_state $t_color $t_depth $t_info $t_contacts $t_mesh $t_blocks $t_octomap"
+subscribe[player]=""
+services=(sim perception planner executor cli recorder player)
 
 # make_ca NAME CN: a self-signed CA.
 make_ca() {

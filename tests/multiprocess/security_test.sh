@@ -18,7 +18,9 @@
 #    id, rejected no knot and never aborted; no recorded arm command
 #    carries the intruders' sequence number;
 #  - a control run with the executor's own credentials does match the
-#    simulator and read knots (the checks above can fail).
+#    simulator and read knots (the checks above can fail);
+#  - the player identity replays a recording's arm state to a permitted
+#    reader and skips its knots and request, each with a line.
 #
 # usage: security_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI PERCEPTION
 #                         INTRUDER
@@ -119,8 +121,29 @@ check "a reader with the executor's credentials reads the knots" \
 
 for p in $status_pid $echo_pid $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
+
+# The player identity replays the committed recording's arm state onto the
+# secure domain, and its knots and request not at all: its permissions
+# leave them out, so those channels are skipped, each with a line.
+"$cli_bin" echo rt/tendril/arm/state --count 1 >"$work/played_state.jsonl" 2>"$work/played_state.log" &
+played_state=$!; pids+=($played_state)
+"$cli_bin" echo rt/tendril/planner/knots >"$work/played_knots.jsonl" 2>"$work/played_knots.log" &
+played_knots=$!; pids+=($played_knots)
+"$cli_bin" play "$src/tests/data/teapot_u_grasp.mcap" --identity player --rate 4 \
+  --topics /tendril/arm/state --topics /tendril/planner/knots --topics /tendril/planner/request \
+  >"$work/play.out" 2>"$work/play.log"
+code=$?
+check "the player plays what it may (exit $code): $(tail -3 "$work/play.log")" [ "$code" -eq 0 ]
+check "it skips the knots, naming the reason" \
+  grep -q "play: not playing /tendril/planner/knots: DDS Security does not let identity player publish it" "$work/play.log"
+check "it skips the grasp request" grep -q "play: not playing /tendril/planner/request" "$work/play.log"
+check "a reader allowed to read arm state got a replayed one" wait_for 30 grep -q '"measured"' "$work/played_state.jsonl"
+stop_gracefully "$played_knots"
+check "no knot was replayed ($(wc -l <"$work/played_knots.jsonl") read)" [ ! -s "$work/played_knots.jsonl" ]
+stop_gracefully "$played_state"
+pids=()
 if [ "$failures" -ne 0 ]; then
-  for f in sim perc exe plan request intr_none intr_other intr_guest intr_control; do
+  for f in sim perc exe plan request intr_none intr_other intr_guest intr_control play played_state; do
     echo "--- $f.log"; tail -5 "$work/$f.log"
   done
 fi

@@ -118,10 +118,23 @@ McapPlayer::McapPlayer(PlayerOptions options)
     qos.endpoint().history_memory_policy =
         eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     dds::DataWriter* w = publisher_->create_datawriter(topic, qos);
+    if (w == nullptr && !options_.node.security_dir.empty()) {
+      // Access control refused the writer: this identity may not publish
+      // the topic (the player's permissions leave out what moves the arm).
+      services::Log("play: not playing " + channel.topic +
+                    ": DDS Security does not let identity " +
+                    SecurityIdentity() + " publish it");
+      skipped_.push_back(channel.topic);
+      continue;
+    }
     if (w == nullptr)
       throw std::runtime_error("play: cannot create a writer of " + dds_topic);
     outputs_[id] = {ros_topic, w, reliable};
   }
+  if (outputs_.empty() && !skipped_.empty())
+    throw std::runtime_error("play: identity " + SecurityIdentity() +
+                             " may publish none of the channels of " +
+                             options_.file);
   if (outputs_.empty())
     throw std::runtime_error("play: no cdr channel to play in " +
                              options_.file);

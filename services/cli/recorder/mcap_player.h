@@ -79,12 +79,18 @@ class McapPlayer {
     bool reliable = false;
   };
 
+  /// The DDS Security identity the player uses (its default: player).
+  std::string SecurityIdentity() const {
+    return options_.node.identity.empty() ? "player" : options_.node.identity;
+  }
+
   PlayerOptions options_;
   mcap::McapReader reader_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   std::vector<eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::uint16_t, Output> outputs_;  // by channel id
+  std::vector<std::string> skipped_;  // channels security did not allow
 };
 
 }  // namespace tendril::cli

@@ -81,7 +81,7 @@ std::string SecurityFilesTest::root_;
 
 TEST_F(SecurityFilesTest, EveryIdentityOfPkiShPasses) {
   for (const char* id : {"sim", "perception", "planner", "executor", "cli",
-                         "recorder", "guest"}) {
+                         "recorder", "player", "guest"}) {
     EXPECT_NO_THROW(CheckSecurityFiles(Files(id))) << id;
     EXPECT_NO_THROW(CheckSecurityFiles(SecurityFiles::InDirectory(Other(), id)))
         << id;
