@@ -90,7 +90,7 @@ class McapPlayer {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   std::vector<eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::uint16_t, Output> outputs_;  // by channel id
-  std::vector<std::string> skipped_;  // channels security did not allow
+  std::vector<std::string> skipped_;         // channels security did not allow
 };
 
 }  // namespace tendril::cli

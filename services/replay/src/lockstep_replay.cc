@@ -449,6 +449,15 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   } catch (const std::exception& e) {
     throw ReplayError("scene " + scene_path + ": " + e.what());
   }
+  if (prepared.scene.target.unknown.has_value()) {
+    // The live planner plans a task scene from the fused mesh it assembles
+    // from perception's mesh blocks (PlanSession's fused target); lockstep
+    // replay does not rebuild that path yet, and would plan on no target.
+    throw ReplayError("scene " + scene_path +
+                      " is a task scene (target unknown): lockstep replay "
+                      "of a plan from a fused mesh is not supported yet; "
+                      "replay recordings of world scenes");
+  }
   std::unique_ptr<perception::PerceptionPlugin> plugin =
       perception::PerceptionPluginRegistry::Create(options.plugin);
   if (!plugin) {

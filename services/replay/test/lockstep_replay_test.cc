@@ -177,6 +177,22 @@ TEST(ReplayLockstepTest, AnUnknownPluginOrSceneIsAReplayError) {
   EXPECT_THROW(ReplayLockstep(Committed(), options), ReplayError);
 }
 
+TEST(ReplayLockstepTest, ATaskSceneIsRefusedNamingWhy) {
+  // A plan from a fused mesh is not replayed (yet): refused with the
+  // reason, not planned on an empty target.
+  ReplayOptions options;
+  options.scene_path = kSource + "/deploy/scenes/pairs/teapot_u.task.yaml";
+  options.plugin = "fusion";
+  try {
+    ReplayLockstep(Committed(), options);
+    ADD_FAILURE() << "a task scene was replayed";
+  } catch (const ReplayError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a task scene (target unknown)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(CompareKnotsTest, FindsTheFirstKnotThatDiffers) {
   const auto& recorded = Committed().knots;
   std::vector<planner::PlannedKnot> replayed(recorded.size());
