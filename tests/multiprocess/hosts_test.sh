@@ -50,38 +50,38 @@ check "discovery_server: it reports force closure" \
 check "discovery goes through the servers" grep -q 'discovery servers .*:11811 and :11812' "$work/discovery_server.log"
 check "no discovery server is left" eval "! pgrep -f '(^|/)fast-discovery-server ' >/dev/null"
 
+# interrupted_run LABEL SIGNAL WHAT COMMAND...: runs COMMAND (a hosts.sh
+# run, its output in $work/LABEL.log) until it is planning, sends SIGNAL to
+# it, and checks that it ends within 20 s with exit 130, saying it cleans
+# up, and leaves no namespace and no service behind.
+interrupted_run() {
+  local label=$1 signal=$2 what=$3 run
+  shift 3
+  TENDRIL_OUT=$work/$label "$@" >"$work/$label.log" 2>&1 &
+  run=$!
+  check "$label: the run gets to planning" wait_for 240 grep -q '^   planner: probing' "$work/$label.log"
+  check "$label: its namespaces exist meanwhile" [ "$(namespaces)" -gt "$ns_before" ]
+  kill -"$signal" "$run"
+  check "$label: hosts.sh exits within 20 s of $what" wait_for 20 eval "! kill -0 $run 2>/dev/null"
+  wait "$run"
+  code=$?
+  check "$label: it exits 130 after $what (exit $code)" [ "$code" -eq 130 ]
+  check "$label: it says it cleans up" grep -q 'interrupted, cleaning up' "$work/$label.log"
+  check "$label: no namespace is left after $what" [ "$(namespaces)" -eq "$ns_before" ]
+  check "$label: no service is left after $what" [ "$(programs)" -eq "$programs_before" ]
+}
+
 # 2. Interrupted mid-grasp. A background job of a script starts with SIGINT
 # ignored; reset it, as a terminal's Ctrl-C would find it.
-TENDRIL_OUT=$work/out2 python3 -c '
+interrupted_run sigint INT SIGINT python3 -c '
 import os, signal, sys
 signal.signal(signal.SIGINT, signal.SIG_DFL)
-os.execv(sys.argv[1], sys.argv[1:])' "$src/deploy/hosts.sh" >"$work/run2.log" 2>&1 &
-run=$!
-check "the second run gets to planning" wait_for 240 grep -q '^   planner: probing' "$work/run2.log"
-check "its namespaces exist meanwhile" [ "$(namespaces)" -gt "$ns_before" ]
-kill -INT "$run"
-check "hosts.sh exits within 20 s of SIGINT" wait_for 20 eval '! kill -0 $run 2>/dev/null'
-wait "$run"
-code=$?
-check "it exits 130 after SIGINT (exit $code)" [ "$code" -eq 130 ]
-check "it says it cleans up" grep -q 'interrupted, cleaning up' "$work/run2.log"
-check "no namespace is left after SIGINT" [ "$(namespaces)" -eq "$ns_before" ]
-check "no service is left after SIGINT" [ "$(programs)" -eq "$programs_before" ]
+os.execv(sys.argv[1], sys.argv[1:])' "$src/deploy/hosts.sh"
 # 3. Ended by `timeout` mid-grasp, as the tests' own deadlines end a hung
 # run: timeout sends SIGTERM to the script and again to its process group;
 # the second one must not cut the cleanup short (it did: four namespaces
-# were left).
-TENDRIL_OUT=$work/out3 timeout 600 "$src/deploy/hosts.sh" --no-security >"$work/run3.log" 2>&1 &
-run=$!
-check "the third run gets to planning" wait_for 240 grep -q '^   planner: probing' "$work/run3.log"
-kill -TERM "$run"
-check "hosts.sh exits within 20 s of timeout's SIGTERM" wait_for 20 eval '! kill -0 $run 2>/dev/null'
-wait "$run"
-code=$?
-check "it exits 130, passed on by timeout (exit $code)" [ "$code" -eq 130 ]
-check "it says it cleans up after SIGTERM" grep -q 'interrupted, cleaning up' "$work/run3.log"
-check "no namespace is left after timeout's SIGTERM" [ "$(namespaces)" -eq "$ns_before" ]
-check "no service is left after timeout's SIGTERM" [ "$(programs)" -eq "$programs_before" ]
+# were left). timeout passes the script's exit status on.
+interrupted_run timeout TERM "timeout's SIGTERM" timeout 600 "$src/deploy/hosts.sh" --no-security
 if [ "$failures" -ne 0 ]; then
   for f in "$work"/secure/hosts-*.log "$work"/discovery_server/hosts-*.log; do
     echo "--- $f"; tail -n 3 "$f"
