@@ -125,6 +125,10 @@ FeasibilityWorkspace::FeasibilityWorkspace(FeasibilityWorkspace&&) noexcept =
 FeasibilityWorkspace& FeasibilityWorkspace::operator=(
     FeasibilityWorkspace&&) noexcept = default;
 
+int FeasibilityChecker::num_target_triangles() const {
+  return target_->num_triangles();
+}
+
 FeasibilityChecker::FeasibilityChecker(const Scene& scene,
                                        const FeasibilityOptions& options)
     : arm_(scene.arm), contact_(scene.contact), options_(options) {

@@ -159,6 +159,7 @@ class GraspRun {
         n_(arm_.num_sections()),
         options_(options),
         observer_(observer),
+        prepared_(problem.prepared),
         paused_(n_, false) {
     result_.outcome_counts.assign(6, 0);
     full_.compute_contacts = true;
@@ -216,7 +217,47 @@ class GraspRun {
     return false;
   }
 
-  // Checks C0 and builds the checker, the cutter and the normals.
+  // False, with the plan failed, when a handed-in structure cannot be the
+  // one built from this scene with these options.
+  bool CheckPrepared() {
+    const TriangleMesh& mesh = scene_.target.mesh_W;
+    const std::string bad = "GraspProblem::prepared does not match the scene: ";
+    if (const auto& c = prepared_.checker) {
+      if (c->arm().num_sections() != n_) {
+        return Fail(bad + "its checker's arm has " +
+                    std::to_string(c->arm().num_sections()) +
+                    " sections, the scene's " + std::to_string(n_));
+      }
+      if (c->num_target_triangles() != mesh.num_triangles()) {
+        return Fail(bad + "its checker's target has " +
+                    std::to_string(c->num_target_triangles()) +
+                    " triangles, the scene's " +
+                    std::to_string(mesh.num_triangles()));
+      }
+      if (c->num_obstacles() != static_cast<int>(scene_.obstacles.size())) {
+        return Fail(
+            bad + "its checker has " + std::to_string(c->num_obstacles()) +
+            " obstacles, the scene " + std::to_string(scene_.obstacles.size()));
+      }
+      if (!SameFeasibilityOptions(c->options(), options_.feasibility)) {
+        return Fail(bad +
+                    "its checker was built with other FeasibilityOptions "
+                    "than PlannerOptions::feasibility");
+      }
+    }
+    if (const auto& x = prepared_.cross_sections) {
+      if (x->num_vertices() != static_cast<int>(mesh.vertices.size())) {
+        return Fail(bad + "its cross-section mesh has " +
+                    std::to_string(x->num_vertices()) +
+                    " vertices, the scene's target " +
+                    std::to_string(mesh.vertices.size()));
+      }
+    }
+    return true;
+  }
+
+  // Checks C0 and builds the checker, the cutter and the normals, or takes
+  // those the problem hands in (GraspProblem::prepared).
   bool Prepare() {
     if (n_ == 0) return Fail("the arm has no sections");
     std::string why;
@@ -228,12 +269,26 @@ class GraspRun {
       scene_.target.mesh_W.SetAllVisible();
     }
     const Clock::time_point start = Clock::now();
+    if (!CheckPrepared()) return false;
     try {
-      checker_ =
-          std::make_unique<FeasibilityChecker>(scene_, options_.feasibility);
-      xmesh_ = std::make_unique<CrossSectionMesh>(scene_.target.mesh_W);
+      if (prepared_.checker != nullptr) {
+        // A copy shares the hierarchies; its count starts at 0 for this plan.
+        checker_ = std::make_unique<FeasibilityChecker>(*prepared_.checker);
+        checker_->ResetCheckCount();
+      } else {
+        checker_ =
+            std::make_unique<FeasibilityChecker>(scene_, options_.feasibility);
+      }
+      xmesh_ =
+          prepared_.cross_sections != nullptr
+              ? prepared_.cross_sections
+              : std::make_shared<const CrossSectionMesh>(scene_.target.mesh_W);
+      xmesh_own_ = nullptr;
       TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
-      normals_ = std::make_unique<SurfaceNormals>(scene_.target.mesh_W);
+      normals_ =
+          prepared_.normals != nullptr
+              ? prepared_.normals
+              : std::make_shared<const SurfaceNormals>(scene_.target.mesh_W);
     } catch (const std::exception& e) {
       return Fail(std::string("cannot prepare the scene: ") + e.what());
     }
@@ -308,9 +363,10 @@ class GraspRun {
         // Keep counting across the rebuilt checker.
         result_.total_collision_checks += checks;
         checks_at_last_knot_ -= checks;
-        xmesh_ = std::make_unique<CrossSectionMesh>(scene_.target.mesh_W);
+        xmesh_own_ = std::make_shared<CrossSectionMesh>(scene_.target.mesh_W);
+        xmesh_ = xmesh_own_;
         TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
-        normals_ = std::make_unique<SurfaceNormals>(scene_.target.mesh_W);
+        normals_ = std::make_shared<const SurfaceNormals>(scene_.target.mesh_W);
         perceived_index_ = -1;  // The new checker has only the scene's.
         planning_s_ += Seconds(t0, Clock::now());
       }
@@ -328,7 +384,12 @@ class GraspRun {
       }
       if (update->has_visibility) {
         scene_.target.mesh_W.visible = update->visible;
-        xmesh_->UpdateVisibility(update->visible);
+        // A shared cross-section mesh is copied before its flags change.
+        if (xmesh_own_ == nullptr) {
+          xmesh_own_ = std::make_shared<CrossSectionMesh>(*xmesh_);
+          xmesh_ = xmesh_own_;
+        }
+        xmesh_own_->UpdateVisibility(update->visible);
       }
     } catch (const std::exception& e) {
       result_.message = std::string("target update rejected: ") + e.what();
@@ -1209,8 +1270,13 @@ class GraspRun {
   std::shared_ptr<fcl::CollisionGeometryd> perceived_;
   Eigen::Isometry3d X_WPerceived_ = Eigen::Isometry3d::Identity();
   int perceived_index_ = -1;
-  std::unique_ptr<CrossSectionMesh> xmesh_;
-  std::unique_ptr<SurfaceNormals> normals_;
+  // What the problem handed in (GraspProblem::prepared).
+  PreparedScene prepared_;
+  // The cutter in use; xmesh_own_ is the same one when this plan owns it
+  // (built here, or copied to change its visibility flags), else null.
+  std::shared_ptr<const CrossSectionMesh> xmesh_;
+  std::shared_ptr<CrossSectionMesh> xmesh_own_;
+  std::shared_ptr<const SurfaceNormals> normals_;
   // The target's centroid and radius, kept with the models built from it.
   Eigen::Vector3d centroid_W_ = Eigen::Vector3d::Zero();
   double radius_ = 0.0;

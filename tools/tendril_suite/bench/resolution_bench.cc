@@ -4,8 +4,9 @@
 // arm and C0; the same bottle at several mesh resolutions, generated here.
 // For each it prints the time to load the scene and build what planning
 // needs (BVH, cross-section mesh, normals), and one whole plan (nearest,
-// every vertex visible): knots, ms/knot, total s, checks/knot, force
-// closure and epsilon, and the process's peak RSS so far (resolutions run
+// every vertex visible; the plan is handed what was built, so it builds
+// nothing again): knots, ms/knot, total s, checks/knot, force closure and
+// epsilon, and the process's peak RSS so far (resolutions run
 // from coarse to fine, so it is each one's peak).
 //
 // usage: resolution_bench SOURCE_DIR OUT_DIR [MAX_TRIANGLES]
@@ -74,8 +75,8 @@ int main(int argc, char** argv) {
   text << in.rdbuf();
   // load_s: wall; cpu columns: this thread's CPU time of loading the scene
   // (parse), building the checker, the cutter and the normals, the whole
-  // load + build, and the plan (ms/knot and s/plan, the planner's own build
-  // included, as its metrics have it).
+  // load + build, and the plan (ms/knot and s/plan; the plan is handed the
+  // structures built here, GraspProblem::prepared, and builds none).
   std::printf(
       "%10s %8s %8s %9s %9s %10s %7s %9s %8s %7s %7s %7s %7s %8s %9s %9s\n",
       "triangles", "load_s", "knots", "ms/knot", "total_s", "checks/kn", "fc",
@@ -106,22 +107,27 @@ int main(int argc, char** argv) {
     const Clock::time_point t0 = Clock::now();
     double cpu[5];
     cpu[0] = ThreadCpuS();
-    planner::Scene scene = planner::LoadScene(scene_path.string());
-    scene.target.mesh_W.SetAllVisible();
-    cpu[1] = ThreadCpuS();
-    {
-      const planner::FeasibilityChecker checker(scene);
-      cpu[2] = ThreadCpuS();
-      const planner::CrossSectionMesh cut(scene.target.mesh_W);
-      cpu[3] = ThreadCpuS();
-      const planner::SurfaceNormals normals(scene.target.mesh_W);
-      cpu[4] = ThreadCpuS();
-    }
-    const double load_s = Since(t0);
+    planner::GraspProblem problem{planner::LoadScene(scene_path.string())};
+    const planner::Scene& scene = problem.scene;
+    problem.scene.target.mesh_W.SetAllVisible();
     planner::PlannerOptions options = planner::PlannerOptions::FromScene(scene);
     options.strategy = planner::VertexStrategy::kNearest;
+    cpu[1] = ThreadCpuS();
+    // Built once, timed one by one, and handed to the plan (which would
+    // otherwise build them again).
+    problem.prepared.checker =
+        std::make_shared<const planner::FeasibilityChecker>(
+            scene, options.feasibility);
+    cpu[2] = ThreadCpuS();
+    problem.prepared.cross_sections =
+        std::make_shared<const planner::CrossSectionMesh>(scene.target.mesh_W);
+    cpu[3] = ThreadCpuS();
+    problem.prepared.normals =
+        std::make_shared<const planner::SurfaceNormals>(scene.target.mesh_W);
+    cpu[4] = ThreadCpuS();
+    const double load_s = Since(t0);
     const double plan_cpu0 = ThreadCpuS();
-    const planner::PlanResult r = planner::PlanGrasp({scene}, options);
+    const planner::PlanResult r = planner::PlanGrasp(problem, options);
     const double plan_cpu = ThreadCpuS() - plan_cpu0;
     std::printf(
         "%10d %8.3f %8d %9.3f %9.3f %10.1f %7s %9.4f %8.1f %7.3f %7.3f %7.3f "

@@ -192,6 +192,8 @@ class FeasibilityChecker {
   void ResetCheckCount() { num_checks_.value = 0; }
 
   int num_obstacles() const { return static_cast<int>(obstacles_.size()); }
+  /// Triangles of the target hierarchy (the scene target's, as given).
+  int num_target_triangles() const;
   const std::string& obstacle_name(int index) const {
     return obstacles_.at(index).name;
   }

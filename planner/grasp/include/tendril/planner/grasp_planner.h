@@ -5,12 +5,14 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tendril/geometry/feasibility_checker.h"
 #include "tendril/model/scene.h"
 #include "tendril/planner/force_closure.h"
 #include "tendril/planner/knot_generator.h"
+#include "tendril/planner/prepared_scene.h"
 #include "tendril/planner/vertex_strategy.h"
 
 namespace tendril::planner {
@@ -18,7 +20,16 @@ namespace tendril::planner {
 /// A grasp problem: the arm, C0, obstacles, contact parameters and the target
 /// mesh with its per-vertex visibility flags (scene.target.mesh_W.visible).
 struct GraspProblem {
+  GraspProblem() = default;
+  /// The scene, with or without structures already built from it.
+  GraspProblem(Scene scene_in, PreparedScene prepared_in = {})  // NOLINT
+      : scene(std::move(scene_in)), prepared(std::move(prepared_in)) {}
+
   Scene scene;
+  /// Structures already built from `scene` (PrepareScene): the plan uses
+  /// them instead of building its own; null members it builds. Empty by
+  /// default.
+  PreparedScene prepared;
 };
 
 /// Planner options; FromScene() takes the scene's planner block.
