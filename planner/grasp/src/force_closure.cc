@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -34,7 +35,9 @@ FILE* QhullSink() {
 // Runs Qhull on the columns of W; returns the smallest facet distance from
 // the origin (negative when the origin is outside), or nullopt on failure.
 bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
-                const char* options, double* margin, std::string* error) {
+                const char* options, double* margin,
+                std::vector<Eigen::Matrix<double, 6, 1>>* near_normals,
+                std::string* error) {
   std::vector<coordT> points(W.data(), W.data() + W.size());
   FILE* const sink = QhullSink();
   qhT qh_storage;
@@ -46,13 +49,33 @@ bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
   bool ok = exit_code == 0;
   if (ok) {
     double worst = INFINITY;
+    // The kNearFacets facets of smallest −offset, as (−offset, facet).
+    constexpr int kNear = ForceClosureResult::kNearFacets;
+    std::vector<std::pair<double, facetT*>> near;
+    near.reserve(kNear + 1);
     facetT* facet;
     FORALLfacets {
       // Interior points satisfy normal·x + offset ≤ 0; the origin's distance
       // to this facet's hyperplane is −offset (unit normals).
-      worst = std::min(worst, -facet->offset);
+      const double d = -facet->offset;
+      worst = std::min(worst, d);
+      if (static_cast<int>(near.size()) < kNear || d < near.back().first) {
+        auto at =
+            std::upper_bound(near.begin(), near.end(), d,
+                             [](double x, const std::pair<double, facetT*>& e) {
+                               return x < e.first;
+                             });
+        near.insert(at, {d, facet});
+        if (static_cast<int>(near.size()) > kNear) near.pop_back();
+      }
     }
     *margin = worst;
+    near_normals->clear();
+    for (const auto& [d, f] : near) {
+      Eigen::Matrix<double, 6, 1> n;
+      for (int k = 0; k < 6; ++k) n[k] = f->normal[k];
+      near_normals->push_back(n);
+    }
   } else {
     *error = "Qhull failed (code " + std::to_string(exit_code) + ")";
   }
@@ -157,6 +180,34 @@ ForceClosureResult EvaluateForceClosure(
   return result;
 }
 
+MarginBound MarginUpperBound(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request,
+    const std::vector<Eigen::Matrix<double, 6, 1>>& normals) {
+  MarginBound bound;
+  if (normals.empty() || contacts.empty() || !(request.radius > 0.0) ||
+      !std::isfinite(request.radius)) {
+    return bound;
+  }
+  for (const GraspContact& c : contacts) {
+    if (!c.p_W.allFinite() || !c.n_W.allFinite() || c.n_W.norm() < 1e-12) {
+      return bound;
+    }
+  }
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> W =
+      PrimitiveWrenches(contacts, request);
+  double upper = INFINITY;
+  for (const Eigen::Matrix<double, 6, 1>& n : normals) {
+    upper = std::min(upper, (n.transpose() * W).maxCoeff());
+  }
+  // Rounding of Qhull's offsets (and its joggle, QJ) against this product.
+  constexpr double kSlack = 1e-7;
+  upper += kSlack;
+  bound.may_close = upper > request.epsilon_tolerance;
+  bound.margin_upper = std::max(upper, request.epsilon_tolerance);
+  return bound;
+}
+
 ForceClosureResult EvaluateForceClosureUncached(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request) {
@@ -193,12 +244,14 @@ ForceClosureResult EvaluateForceClosureUncached(
 
   double margin = 0.0;
   std::string error;
-  if (!HullMargin(W, "qhull Qt Q0", &margin, &error) &&
-      !HullMargin(W, "qhull QJ", &margin, &error)) {
+  std::vector<Eigen::Matrix<double, 6, 1>> normals;
+  if (!HullMargin(W, "qhull Qt Q0", &margin, &normals, &error) &&
+      !HullMargin(W, "qhull QJ", &margin, &normals, &error)) {
     result.message = error;
     return result;
   }
   result.margin = margin;
+  result.near_facet_normals = std::move(normals);
   if (margin > request.epsilon_tolerance) {
     result.force_closure = true;
     result.epsilon = margin;

@@ -1120,6 +1120,30 @@ class GraspRun {
     return sum - 2.0 * m - (*closure ? 1.0 : 0.0);
   }
 
+  // A lower bound of GraspCost(f) that needs no force-closure hull, from the
+  // facets of `current`'s hull (MarginUpperBound); kImpossible when the
+  // current grasp is closed and f's contacts are proved not to be (such a
+  // move is no Tighten move). Exact (no hull needed) for no contacts.
+  static constexpr double kImpossible = INFINITY;
+  double GraspCostLowerBound(const FeasibilityResult& f,
+                             const ForceClosureRequest& fc,
+                             const ForceClosureResult& current) const {
+    double sum = 0.0;
+    for (double g : f.target_gaps) {
+      sum += std::clamp(g, 0.0, options_.tighten_range);
+    }
+    if (f.contacts.empty()) {
+      return current.force_closure ? kImpossible : sum + 2.0 * 0.12;
+    }
+    const MarginBound b = MarginUpperBound(ToGraspContacts(f.contacts), fc,
+                                           current.near_facet_normals);
+    if (current.force_closure && !b.may_close) return kImpossible;
+    // The margin term is clamped to ±5 cm, and a rank short of 6 gives
+    // less than −5 cm: either way at most the clamped bound.
+    const double m = std::clamp(b.margin_upper, -0.05, 0.05);
+    return sum - 2.0 * m - (b.may_close ? 1.0 : 0.0);
+  }
+
   // Tighten (not in the paper; docs/planner.md): a wrapped arm often hangs
   // a few millimetres off the target along most of its length, with its
   // contacts bunched on one or two sections. A pattern search on the sum of
@@ -1172,14 +1196,24 @@ class GraspRun {
       const ForceClosureResult now =
           EvaluateForceClosure(ToGraspContacts(contacts_), fc);
       if (now.force_closure && now.epsilon >= options_.tighten_epsilon) break;
-      struct Better {
-        double J;
+      // Each feasible move's cost J_new, taken best first (lowest J_new,
+      // then the lowest move index), among those that lower J (and keep a
+      // closed grasp closed); the first whose motion is feasible is the
+      // knot. A move's force-closure hull (most of Tighten's time) is
+      // computed only when a bound without it (MarginUpperBound, from the
+      // current grasp's hull facets) leaves the move able to come before
+      // the best one known: the same knot as weighing every move.
+      struct Candidate {
+        double key;  // J_new when `exact`, else a lower bound of it.
+        bool exact;
+        int index;
         int section;
         Configuration C;
-        std::vector<Contact> contacts;
+        FeasibilityResult f;
       };
-      std::vector<Better> better;
-      for (const Move& m : moves) {
+      std::vector<Candidate> open;
+      for (size_t k = 0; k < moves.size(); ++k) {
+        const Move& m = moves[k];
         Configuration C_new = C_;
         C_new[m.a].curvature += scale * m.kappa;
         C_new[m.a].length += scale * m.s;
@@ -1188,27 +1222,44 @@ class GraspRun {
         if (!SnapWithinLimits(arm_, &C_new)) continue;
         FeasibilityResult f = checker_->Check(C_new, move_gaps);
         if (!f.feasible) continue;
-        bool closes = false;
-        const double J_new = cost(f, &closes);
-        if (now.force_closure && !closes) continue;
-        if (J_new < J - 1e-5) {
-          better.push_back(
-              {J_new, m.a, std::move(C_new), std::move(f.contacts)});
-        }
+        const double lower = options_.tighten_bound_hulls
+                                 ? GraspCostLowerBound(f, fc, now)
+                                 : -INFINITY;
+        if (lower == kImpossible) continue;  // Cannot stay closed.
+        if (!(lower < J - 1e-5)) continue;   // Cannot lower J.
+        open.push_back({lower, false, static_cast<int>(k), m.a,
+                        std::move(C_new), std::move(f)});
       }
-      std::vector<int> order(better.size());
-      for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-      std::sort(order.begin(), order.end(),
-                [&](int x, int y) { return better[x].J < better[y].J; });
       bool moved = false;
-      for (int k : order) {
-        Better& b = better[k];
-        if (!checker_->CheckMotion(C_, b.C, motion_).feasible) continue;
-        J = b.J;
-        ++knots;
-        moved = true;
-        Advance(std::move(b.C), b.section, std::move(b.contacts), &last);
-        break;
+      while (!open.empty() && !moved) {
+        auto first =
+            std::min_element(open.begin(), open.end(),
+                             [](const Candidate& x, const Candidate& y) {
+                               if (x.key != y.key) return x.key < y.key;
+                               if (x.exact != y.exact)
+                                 return !x.exact;  // Bounds first.
+                               return x.index < y.index;
+                             });
+        Candidate& c = *first;
+        if (!c.exact) {
+          bool closes = false;
+          const double J_new = cost(c.f, &closes);
+          if ((now.force_closure && !closes) || !(J_new < J - 1e-5)) {
+            open.erase(first);
+          } else {
+            c.key = J_new;
+            c.exact = true;
+          }
+          continue;
+        }
+        if (checker_->CheckMotion(C_, c.C, motion_).feasible) {
+          J = c.key;
+          ++knots;
+          moved = true;
+          Advance(std::move(c.C), c.section, std::move(c.f.contacts), &last);
+        } else {
+          open.erase(first);
+        }
       }
       if (!moved) {
         if (scale <= 0.5 + 1e-9) break;

@@ -144,6 +144,7 @@ void ExpectSameResult(const ForceClosureResult& a,
   EXPECT_EQ(a.wrench_rank, b.wrench_rank);
   EXPECT_EQ(a.margin, b.margin);
   EXPECT_EQ(a.message, b.message);
+  EXPECT_EQ(a.near_facet_normals, b.near_facet_normals);
 }
 
 TEST(ForceClosureTest, StoredResultsEqualTheTestItself) {
@@ -181,6 +182,106 @@ TEST(ForceClosureTest, StoredResultsEqualTheTestItself) {
   // The sets include both answers.
   EXPECT_GT(closed, 10);
   EXPECT_LT(closed, 190);
+}
+
+TEST(ForceClosureTest, NearFacetNormalsAreUnitAndNearestFirst) {
+  // A ring of 6 contacts round a cylinder: closed, with a hull.
+  std::vector<GraspContact> ring;
+  for (int k = 0; k < 6; ++k) {
+    const double a = 2.0 * M_PI * k / 6;
+    ring.push_back(OnSphere({std::cos(a), std::sin(a), 0.3 * (k % 2) - 0.15}));
+  }
+  const ForceClosureRequest request = Request(0.5);
+  const ForceClosureResult r = EvaluateForceClosureUncached(ring, request);
+  ASSERT_TRUE(r.force_closure) << r.message;
+  ASSERT_EQ(static_cast<int>(r.near_facet_normals.size()),
+            ForceClosureResult::kNearFacets);
+  // Each normal's support over the wrenches is its facet's distance from the
+  // origin: the first is ε, the others no nearer.
+  const auto W = PrimitiveWrenches(ring, request);
+  double previous = -INFINITY;
+  for (const auto& n : r.near_facet_normals) {
+    EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+    const double h = (n.transpose() * W).maxCoeff();
+    EXPECT_GE(h, previous - 1e-9);  // Qhull's offsets vs this product.
+    previous = h;
+  }
+  EXPECT_NEAR((r.near_facet_normals.front().transpose() * W).maxCoeff(),
+              r.epsilon, 1e-9);
+  // No hull, no normals.
+  EXPECT_TRUE(EvaluateForceClosureUncached({ring[0]}, request)
+                  .near_facet_normals.empty());
+}
+
+TEST(ForceClosureTest, MarginUpperBoundHoldsForNearbyGrasps) {
+  // Random grasps of 3-6 contacts on a sphere that are closed with a small
+  // ε, each moved by 1 mm to 10 cm (one Tighten move is a few mm): the
+  // bound from the
+  // original's facets is never below the moved grasp's margin as Qhull
+  // computes it, and a grasp it proves open is open.
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> count(3, 6);
+  const ForceClosureRequest request = Request(0.5);
+  int tried = 0, proved_open = 0, opened = 0, closed_after = 0, tight = 0;
+  for (int s = 0; tried < 60 && s < 20000; ++s) {
+    std::vector<GraspContact> contacts;
+    const int n = count(rng);
+    for (int k = 0; k < n; ++k) {
+      contacts.push_back(OnSphere({g(rng), g(rng), g(rng)}));
+    }
+    const ForceClosureResult base =
+        EvaluateForceClosureUncached(contacts, request);
+    // Grasps near the edge of closure, as those Tighten goes on with.
+    if (!base.force_closure || base.epsilon > 0.03) continue;
+    ++tried;
+    for (double step : {0.001, 0.003, 0.01, 0.03, 0.1}) {
+      std::vector<GraspContact> moved = contacts;
+      for (GraspContact& c : moved) {
+        c = OnSphere(c.p_W + step * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+      }
+      const ForceClosureResult r = EvaluateForceClosureUncached(moved, request);
+      const MarginBound b =
+          MarginUpperBound(moved, request, base.near_facet_normals);
+      SCOPED_TRACE("grasp " + std::to_string(s));
+      EXPECT_LE(r.margin, b.margin_upper);
+      if (r.force_closure) {
+        EXPECT_TRUE(b.may_close);
+        EXPECT_LE(r.epsilon, b.margin_upper);
+        ++closed_after;
+        if (b.margin_upper < r.epsilon + 0.01) ++tight;
+      }
+      if (!b.may_close) {
+        EXPECT_FALSE(r.force_closure);
+        ++proved_open;
+      }
+      if (!r.force_closure) ++opened;
+      // The independent bound: sampled directions only ever bound ε above.
+      if (r.force_closure) {
+        EXPECT_LE(r.epsilon,
+                  MinSupportOverRandomDirections(moved, request, 500) + 1e-9);
+      }
+    }
+  }
+  EXPECT_EQ(tried, 60);
+  // Both kinds occur, and the bound is often close (or it would prune
+  // nothing).
+  // (Measured: of 95 grasps the moves opened, 4 proved open; the proofs
+  // matter where a Tighten move loses closure through a facet near the
+  // origin, which random moves seldom do.)
+  EXPECT_GT(opened, 10);
+  EXPECT_GE(proved_open, 1);
+  EXPECT_GT(closed_after, 100);
+  EXPECT_GT(tight, closed_after / 5);
+  // Nothing to bound with, or nothing to bound: no proof either way.
+  const MarginBound none = MarginUpperBound({OnSphere({1, 0, 0})}, request, {});
+  EXPECT_TRUE(none.may_close);
+  EXPECT_EQ(none.margin_upper, INFINITY);
+  Eigen::Matrix<double, 6, 1> u = Eigen::Matrix<double, 6, 1>::Unit(0);
+  EXPECT_TRUE(MarginUpperBound({}, request, {u}).may_close);
+  GraspContact bad = OnSphere({1, 0, 0});
+  bad.n_W = Eigen::Vector3d::Zero();
+  EXPECT_TRUE(MarginUpperBound({bad}, request, {u}).may_close);
 }
 
 }  // namespace

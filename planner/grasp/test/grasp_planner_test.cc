@@ -425,5 +425,43 @@ TEST(GraspPlannerTest, ObserverVisibilityUnpausesAndStopEnds) {
   EXPECT_EQ(s.knots.size(), 5u);
 }
 
+TEST(GraspPlannerTest, TightenBoundsGiveTheKnotsOfWeighingEveryMove) {
+  // Tighten with hulls skipped by the bound, and with every move's hull:
+  // the same plan, knot for knot, on teapot_u with each strategy, every
+  // vertex visible, and on the scene of
+  // the approach test (regrasps and approaches, so Tighten runs often).
+  struct Case {
+    Scene scene;
+    VertexStrategy strategy;
+  };
+  std::vector<Case> cases;
+  for (VertexStrategy s : {VertexStrategy::kFarthest, VertexStrategy::kNearest,
+                           VertexStrategy::kRandom}) {
+    Scene scene = TeapotU();
+    scene.target.mesh_W.SetAllVisible();
+    cases.push_back({scene, s});
+  }
+  cases.push_back({LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                             "/planner/grasp/test/data/posts_cylinder.yaml"),
+                   VertexStrategy::kNearest});
+  int knots = 0;
+  for (const Case& c : cases) {
+    PlannerOptions options = PlannerOptions::FromScene(c.scene);
+    options.strategy = c.strategy;
+    const PlanResult bounded = PlanGrasp({c.scene}, options);
+    options.tighten_bound_hulls = false;
+    const PlanResult every = PlanGrasp({c.scene}, options);
+    ASSERT_EQ(bounded.knots.size(), every.knots.size());
+    for (size_t k = 0; k < every.knots.size(); ++k) {
+      EXPECT_EQ(bounded.knots[k].C, every.knots[k].C) << "knot " << k;
+    }
+    EXPECT_EQ(bounded.status, every.status);
+    EXPECT_EQ(bounded.force_closure.epsilon, every.force_closure.epsilon);
+    EXPECT_EQ(bounded.total_collision_checks, every.total_collision_checks);
+    knots += static_cast<int>(every.knots.size());
+  }
+  EXPECT_GT(knots, 400);
+}
+
 }  // namespace
 }  // namespace tendril::planner

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,11 @@ struct ForceClosureResult {
   /// how far the grasp is from closing); 0 otherwise.
   double margin = 0.0;
   std::string message;  ///< Why not, when not force closure.
+  /// With a hull: the unit outward normals of its (up to kNearFacets)
+  /// facets nearest the origin, nearest first; what MarginUpperBound needs
+  /// to bound a nearby grasp's margin without a hull. Empty otherwise.
+  std::vector<Eigen::Matrix<double, 6, 1>> near_facet_normals;
+  static constexpr int kNearFacets = 16;
 };
 
 /// Tests whether point contacts with Coulomb friction form a force closure.
@@ -64,6 +70,31 @@ ForceClosureResult EvaluateForceClosure(
 ForceClosureResult EvaluateForceClosureUncached(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request = {});
+
+/// What MarginUpperBound proves about a grasp without its hull.
+struct MarginBound {
+  /// The grasp's ForceClosureResult::margin is at most this (and so is its
+  /// ε when it is in force closure).
+  double margin_upper = INFINITY;
+  /// False when the grasp is proved not in force closure.
+  bool may_close = true;
+};
+
+/// Bounds the margin of `contacts` with the facet normals of another
+/// grasp's hull (ForceClosureResult::near_facet_normals, usually a nearby
+/// one): for any unit direction u, a ball of radius ε about the origin
+/// inside the wrench hull reaches u·w = ε, so ε ≤ max over the primitive
+/// wrenches w of u·w; without closure the margin is at most
+/// epsilon_tolerance. So margin ≤ max(min over u of max_w u·w, tolerance),
+/// up to a slack of 1e-7 for Qhull's rounding and joggling, and a bound at
+/// or below the tolerance proves there is no closure. Costs
+/// O(normals × wrenches), no hull; exact as a bound, never an estimate.
+/// With no normals, or contacts the test would reject, it proves nothing
+/// (margin_upper = +∞, may_close = true).
+MarginBound MarginUpperBound(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request,
+    const std::vector<Eigen::Matrix<double, 6, 1>>& normals);
 
 /// The primitive wrenches (columns: force; torque / radius) of the contacts.
 Eigen::Matrix<double, 6, Eigen::Dynamic> PrimitiveWrenches(

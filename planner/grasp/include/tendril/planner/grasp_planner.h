@@ -114,6 +114,11 @@ struct PlannerOptions {
   /// sum of the sections' gaps to the target (each up to tighten_range).
   int conform_patience = 40;
   int tighten_steps = 60;
+  /// Tighten skips a move's force-closure hull when a bound without it
+  /// (MarginUpperBound from the current grasp's hull) proves the move
+  /// cannot be the one taken: the same knots as weighing every move
+  /// (false), which the tests compare it with.
+  bool tighten_bound_hulls = true;
   double tighten_range = 0.03;
   double tighten_scale_max = 4.0;
   /// A grasp already closed is tightened on (by moves that keep it closed)
