@@ -294,6 +294,14 @@ int main(int argc, char** argv) {
                  run.camera_observations, 1e3 * run.render_time_s / frames,
                  1e3 * run.fusion_time_s / frames, run.mesh_updates,
                  run.map_updates, run.occupied_cells_W.size());
+    // The planner's rebuilds on those meshes, and the knots between them.
+    const double rest_s = m.total_planning_time_s - r.target_rebuild_time_s;
+    std::fprintf(stderr,
+                 "  target rebuilds: %d, %.3f s (%.3f s CPU) of the planning "
+                 "total; without them %.3f ms/knot\n",
+                 r.target_rebuilds, r.target_rebuild_time_s,
+                 r.target_rebuild_cpu_s,
+                 m.knots > 0 ? 1e3 * rest_s / m.knots : 0.0);
   }
   // Why sections moved or paused: the attempts of Algorithm 2 by outcome.
   std::string outcomes;

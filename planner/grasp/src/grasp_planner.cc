@@ -1,5 +1,7 @@
 #include "tendril/planner/grasp_planner.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +23,14 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+// This thread's CPU time, seconds (what the machine's load does not
+// inflate, unlike the wall clock).
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
 std::vector<GraspContact> ToGraspContacts(const std::vector<Contact>& in) {
@@ -352,6 +362,7 @@ class GraspRun {
         // New geometry: the checker's and the cutter's models are rebuilt
         // (planning time, since the planner cannot go on without them).
         const Clock::time_point t0 = Clock::now();
+        const double cpu0 = ThreadCpuSeconds();
         scene_.target.mesh_W = std::move(update->mesh_W);
         if (scene_.target.mesh_W.visible.size() !=
             scene_.target.mesh_W.vertices.size()) {
@@ -368,7 +379,11 @@ class GraspRun {
         TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
         normals_ = std::make_shared<const SurfaceNormals>(scene_.target.mesh_W);
         perceived_index_ = -1;  // The new checker has only the scene's.
-        planning_s_ += Seconds(t0, Clock::now());
+        const double rebuild_s = Seconds(t0, Clock::now());
+        planning_s_ += rebuild_s;
+        ++result_.target_rebuilds;
+        result_.target_rebuild_time_s += rebuild_s;
+        result_.target_rebuild_cpu_s += ThreadCpuSeconds() - cpu0;
       }
       // Perceived obstacles: the newest geometry, in the current checker.
       const bool new_obstacles = update->obstacles != nullptr;

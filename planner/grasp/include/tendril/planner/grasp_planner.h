@@ -226,6 +226,12 @@ struct PlanResult {
   PlanMetrics metrics;
   std::int64_t total_collision_checks = 0;
   double force_closure_time_s = 0.0;  ///< Included in total planning time.
+  /// New target meshes from the observer (TargetUpdate::has_mesh) and the
+  /// time spent rebuilding the checker, cutter and normals on them: wall
+  /// clock (included in total planning time) and this thread's CPU time.
+  int target_rebuilds = 0;
+  double target_rebuild_time_s = 0.0;
+  double target_rebuild_cpu_s = 0.0;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
 };
