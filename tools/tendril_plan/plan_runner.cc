@@ -98,6 +98,7 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
   }
   // A contact counts only on an observed surface.
   options.feasibility.contacts_on_visible_only = true;
+  if (request.full_rebuilds) options.target_update_cell_size = 0.0;
   ProgressObserver progress(&observer, request.progress);
   run.result = planner::PlanGrasp(problem, options, &progress);
   if (request.progress) std::fprintf(stderr, "\n");

@@ -38,6 +38,9 @@ struct PlanRunRequest {
   /// Fusion only: the world the camera is simulated from (the scene given
   /// to RunPlan is then the task scene), and the observer's options.
   const planner::Scene* world = nullptr;
+  /// Fusion only: rebuild the whole checker on each new mesh
+  /// (PlannerOptions::target_update_cell_size = 0), for comparison.
+  bool full_rebuilds = false;
 #if TENDRIL_HAVE_FUSION
   FusionObserverOptions fusion;
 #endif

@@ -44,6 +44,9 @@ options:
   --depth-noise A,B                    with --simulate: depth sigma A metres
                                        + B times the depth (0.001,0.003)
   --noise-seed N                       with --simulate: seed of the noise
+  --full-rebuilds                      with --simulate: rebuild the whole
+                                       checker on each new mesh (default:
+                                       only the hierarchy cells that changed)
   --mesh-out PARTIAL.ply               with --simulate: write the fused mesh
                                        (vertex property `observations`)
   --out RESULT.json                    write the plan (plan-result.md)
@@ -156,6 +159,8 @@ int main(int argc, char** argv) {
       have_noise_seed = true;
     } else if (arg == "--quiet") {
       quiet = true;
+    } else if (arg == "--full-rebuilds") {
+      request.full_rebuilds = true;
     } else if (!arg.empty() && arg[0] == '-') {
       return BadInput("unknown option " + arg + " (see --help)");
     } else if (scene_path.empty()) {
@@ -171,9 +176,11 @@ int main(int argc, char** argv) {
   request.progress = !quiet;
 
   const bool simulate = !simulate_path.empty();
-  if (!simulate && (!mesh_out_path.empty() || have_noise || have_noise_seed)) {
+  if (!simulate && (!mesh_out_path.empty() || have_noise || have_noise_seed ||
+                    request.full_rebuilds)) {
     return BadInput(
-        "--mesh-out, --depth-noise and --noise-seed need --simulate WORLD");
+        "--mesh-out, --depth-noise, --noise-seed and --full-rebuilds need "
+        "--simulate WORLD");
   }
   if (simulate && request.visibility) {
     return BadInput(
@@ -298,10 +305,13 @@ int main(int argc, char** argv) {
     const double rest_s = m.total_planning_time_s - r.target_rebuild_time_s;
     std::fprintf(stderr,
                  "  target rebuilds: %d, %.3f s (%.3f s CPU) of the planning "
-                 "total; without them %.3f ms/knot\n",
+                 "total; without them %.3f ms/knot; hierarchy cells kept "
+                 "%lld of %lld\n",
                  r.target_rebuilds, r.target_rebuild_time_s,
                  r.target_rebuild_cpu_s,
-                 m.knots > 0 ? 1e3 * rest_s / m.knots : 0.0);
+                 m.knots > 0 ? 1e3 * rest_s / m.knots : 0.0,
+                 static_cast<long long>(r.target_cells_kept),
+                 static_cast<long long>(r.target_cells));
   }
   // Why sections moved or paused: the attempts of Algorithm 2 by outcome.
   std::string outcomes;

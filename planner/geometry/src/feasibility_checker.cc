@@ -125,6 +125,36 @@ FeasibilityWorkspace::FeasibilityWorkspace(FeasibilityWorkspace&&) noexcept =
 FeasibilityWorkspace& FeasibilityWorkspace::operator=(
     FeasibilityWorkspace&&) noexcept = default;
 
+void FeasibilityChecker::SetContactTriangles(const TriangleMesh& target) {
+  contact_triangles_ = nullptr;
+  if (options_.contacts_on_visible_only &&
+      target.visible.size() == target.vertices.size()) {
+    auto observed = std::make_shared<std::vector<std::uint8_t>>();
+    observed->reserve(target.triangles.size());
+    for (const Eigen::Vector3i& t : target.triangles) {
+      observed->push_back(target.visible[t[0]] && target.visible[t[1]] &&
+                          target.visible[t[2]]);
+    }
+    contact_triangles_ = std::move(observed);
+  }
+}
+
+void FeasibilityChecker::ReplaceTarget(const TriangleMesh& mesh_W,
+                                       double cell_size) {
+  MeshBvh::UpdateRequest request;
+  request.cell_size = cell_size;
+  target_ = std::make_shared<const MeshBvh>(mesh_W, target_.get(), request);
+  SetContactTriangles(mesh_W);
+}
+
+int FeasibilityChecker::num_target_cells_kept() const {
+  return target_->num_reused_cells();
+}
+
+int FeasibilityChecker::num_target_cells() const {
+  return target_->num_cells();
+}
+
 int FeasibilityChecker::num_target_triangles() const {
   return target_->num_triangles();
 }
@@ -158,17 +188,7 @@ FeasibilityChecker::FeasibilityChecker(const Scene& scene,
     }
   }
   target_ = std::make_shared<const MeshBvh>(scene.target.mesh_W);
-  const TriangleMesh& target = scene.target.mesh_W;
-  if (options_.contacts_on_visible_only &&
-      target.visible.size() == target.vertices.size()) {
-    auto observed = std::make_shared<std::vector<std::uint8_t>>();
-    observed->reserve(target.triangles.size());
-    for (const Eigen::Vector3i& t : target.triangles) {
-      observed->push_back(target.visible[t[0]] && target.visible[t[1]] &&
-                          target.visible[t[2]]);
-    }
-    contact_triangles_ = std::move(observed);
-  }
+  SetContactTriangles(scene.target.mesh_W);
   for (const Obstacle& o : scene.obstacles) {
     ObstacleEntry e;
     e.name = o.name;

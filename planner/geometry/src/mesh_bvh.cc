@@ -9,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "tendril/geometry/segment_distance.h"
 
@@ -54,6 +55,17 @@ Eigen::Matrix3d FitAxes(const Moments& m) {
 }  // namespace
 
 MeshBvh::MeshBvh(const TriangleMesh& mesh_W, Hierarchy hierarchy) {
+  FillTriangles(mesh_W);
+  order_.clear();
+  if (hierarchy == Hierarchy::kFclObb) {
+    BuildFclTree(mesh_W);
+  } else {
+    BuildMedianTree();
+  }
+  FinishTree(mesh_W);
+}
+
+void MeshBvh::FillTriangles(const TriangleMesh& mesh_W) {
   if (mesh_W.triangles.empty()) {
     throw std::invalid_argument("MeshBvh: the mesh has no triangles");
   }
@@ -84,12 +96,9 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W, Hierarchy hierarchy) {
     tri.ball_radius =
         rho * (1.0 + 1e-9) + 1e-12 * (1.0 + tri.center.cwiseAbs().maxCoeff());
   }
-  order_.clear();
-  if (hierarchy == Hierarchy::kFclObb) {
-    BuildFclTree(mesh_W);
-  } else {
-    BuildMedianTree();
-  }
+}
+
+void MeshBvh::FinishTree(const TriangleMesh& mesh_W) {
   // Leaves renumbered in left-first depth-first order, their triangles
   // listed in that order in order_: a triangle's rank is its place there.
   std::vector<int> leaf_triangles;  // As the build left them.
@@ -156,7 +165,16 @@ void MeshBvh::BuildFclTree(const TriangleMesh& mesh_W) {
 }
 
 void MeshBvh::BuildMedianTree() {
-  const int nt = num_triangles();
+  std::vector<int> ids(triangles_.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<int>(i);
+  nodes_.clear();
+  nodes_.reserve(2 * (ids.size() / kLeafTriangles + 1));
+  nodes_.emplace_back();
+  BuildMedianSubtree(ids, 0);
+}
+
+void MeshBvh::BuildMedianSubtree(const std::vector<int>& ids, int root) {
+  const int nt = static_cast<int>(ids.size());
   // Per triangle, in one contiguous record that the split moves (so that
   // every pass over a node's triangles reads memory in order): its corners,
   // its centroid's key on the current split axis.
@@ -168,20 +186,17 @@ void MeshBvh::BuildMedianTree() {
   // Default-initialised (not zeroed): every field is written before use.
   const std::unique_ptr<Item[]> items(new Item[nt]);
   for (int i = 0; i < nt; ++i) {
-    const Triangle& t = triangles_[i];
+    const Triangle& t = triangles_[ids[i]];
     items[i].v[0] = t.a;
     items[i].v[1] = t.b;
     items[i].v[2] = t.c;
-    items[i].triangle = i;
+    items[i].triangle = ids[i];
   }
-  nodes_.clear();
-  nodes_.reserve(2 * static_cast<std::size_t>(nt / kLeafTriangles + 1));
-  nodes_.emplace_back();
   // (node, begin, end): the node holds items[begin, end).
   struct Range {
     int node, begin, end;
   };
-  std::vector<Range> pending = {{0, 0, nt}};
+  std::vector<Range> pending = {{root, 0, nt}};
   while (!pending.empty()) {
     const Range r = pending.back();
     pending.pop_back();
@@ -253,6 +268,209 @@ void MeshBvh::BuildMedianTree() {
     pending.push_back({child + 1, mid, r.end});
     pending.push_back({child, r.begin, mid});
   }
+}
+
+namespace {
+
+// An OBB (axes from the points' covariance, extents from every point)
+// holding `points`, widened far above rounding.
+void FitBox(const std::vector<Eigen::Vector3d>& points, Eigen::Matrix3d* R,
+            Eigen::Vector3d* center, Eigen::Vector3d* half) {
+  Moments m;
+  for (const Eigen::Vector3d& v : points) {
+    m.sum += v;
+    m.outer += v * v.transpose();
+  }
+  m.count = static_cast<double>(points.size());
+  *R = FitAxes(m);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY);
+  Eigen::Vector3d hi = Eigen::Vector3d::Constant(-INFINITY);
+  double scale = 0.0;
+  for (const Eigen::Vector3d& v : points) {
+    const Eigen::Vector3d p = R->transpose() * v;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    scale = std::max(scale, v.cwiseAbs().maxCoeff());
+  }
+  *center = *R * (0.5 * (lo + hi));
+  *half = (0.5 * (hi - lo)).array() + 1e-12 * (1.0 + scale);
+}
+
+bool KeyLess(const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+  return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
+}
+
+}  // namespace
+
+MeshBvh::MeshBvh(const TriangleMesh& mesh_W, const MeshBvh* previous,
+                 const UpdateRequest& request) {
+  if (!(request.cell_size > 0.0) || !std::isfinite(request.cell_size)) {
+    throw std::invalid_argument("MeshBvh: cell_size must be positive");
+  }
+  FillTriangles(mesh_W);
+  cell_size_ = request.cell_size;
+  const int nt = num_triangles();
+  // Triangles by cell (then id): cells in key order, ids increasing.
+  std::vector<std::pair<Eigen::Vector3i, int>> keyed(nt);
+  for (int t = 0; t < nt; ++t) {
+    const Eigen::Vector3d c = triangles_[t].center / cell_size_;
+    keyed[t] = {Eigen::Vector3i(static_cast<int>(std::floor(c.x())),
+                                static_cast<int>(std::floor(c.y())),
+                                static_cast<int>(std::floor(c.z()))),
+                t};
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return KeyLess(a.first, b.first);
+    return a.second < b.second;
+  });
+  cell_triangles_.resize(nt);
+  for (int k = 0; k < nt; ++k) {
+    if (k == 0 || keyed[k].first != keyed[k - 1].first) {
+      Cell cell;
+      cell.key = keyed[k].first;
+      cell.tri_begin = k;
+      cells_.push_back(cell);
+    }
+    cell_triangles_[k] = keyed[k].second;
+    cells_.back().tri_end = k + 1;
+  }
+  const int nc = num_cells();
+  // The cell of `previous` each cell keeps (-1: built here): the same key
+  // and the same triangles, corner for corner.
+  std::vector<int> kept(nc, -1);
+  const bool comparable = previous != nullptr &&
+                          previous->cell_size_ == cell_size_ &&
+                          !previous->cells_.empty();
+  if (comparable) {
+    const std::vector<Cell>& old = previous->cells_;
+    std::size_t j = 0;
+    for (int c = 0; c < nc; ++c) {
+      const Cell& cell = cells_[c];
+      while (j < old.size() && KeyLess(old[j].key, cell.key)) ++j;
+      if (j == old.size() || old[j].key != cell.key) continue;
+      const Cell& o = old[j];
+      if (o.tri_end - o.tri_begin != cell.tri_end - cell.tri_begin) continue;
+      bool same = true;
+      for (int k = 0; same && k < cell.tri_end - cell.tri_begin; ++k) {
+        const Triangle& a = triangles_[cell_triangles_[cell.tri_begin + k]];
+        const Triangle& b =
+            previous->triangles_[previous->cell_triangles_[o.tri_begin + k]];
+        same = a.a == b.a && a.b == b.b && a.c == b.c;
+      }
+      if (same) kept[c] = static_cast<int>(j);
+    }
+  }
+  // Each cell's root box, for the tree over the cells: the kept root's, or
+  // one fitted to the cell's corners.
+  std::vector<Eigen::Matrix3d> cell_R(nc);
+  std::vector<Eigen::Vector3d> cell_center(nc), cell_half(nc);
+  std::vector<Eigen::Vector3d> points;
+  for (int c = 0; c < nc; ++c) {
+    if (kept[c] >= 0) {
+      const Node& root = previous->nodes_[previous->cells_[kept[c]].root];
+      cell_R[c] = root.R_WB;
+      cell_center[c] = root.center_W;
+      cell_half[c] = root.half_extents;
+      continue;
+    }
+    points.clear();
+    for (int k = cells_[c].tri_begin; k < cells_[c].tri_end; ++k) {
+      const Triangle& t = triangles_[cell_triangles_[k]];
+      points.push_back(t.a);
+      points.push_back(t.b);
+      points.push_back(t.c);
+    }
+    FitBox(points, &cell_R[c], &cell_center[c], &cell_half[c]);
+  }
+  // The tree over the cells, top down: median split of the cells' centres
+  // along the axis of largest variance; a node's box holds its cells' root
+  // boxes (all 8 corners of each), so it holds their triangles.
+  nodes_.clear();
+  nodes_.reserve(2 * (triangles_.size() / kLeafTriangles + nc + 1));
+  nodes_.emplace_back();
+  order_.clear();
+  std::vector<int> cell_order(nc);
+  for (int c = 0; c < nc; ++c) cell_order[c] = c;
+  struct Range {
+    int node, begin, end;
+  };
+  std::vector<Range> pending = {{0, 0, nc}};
+  std::vector<int> ids;
+  while (!pending.empty()) {
+    const Range r = pending.back();
+    pending.pop_back();
+    if (r.end - r.begin == 1) {
+      const int c = cell_order[r.begin];
+      Cell& cell = cells_[c];
+      cell.root = r.node;
+      cell.block_begin = static_cast<int>(nodes_.size());
+      if (kept[c] < 0) {
+        ids.assign(cell_triangles_.begin() + cell.tri_begin,
+                   cell_triangles_.begin() + cell.tri_end);
+        BuildMedianSubtree(ids, r.node);
+      } else {
+        // The kept subtree: its nodes copied as one block (children keep
+        // their offsets), its leaves' triangles renumbered (the k-th of the
+        // old cell is the k-th of this one).
+        const Cell& o = previous->cells_[kept[c]];
+        const int shift = cell.block_begin - o.block_begin;
+        auto renumber = [&](Node n) {
+          if (n.child >= 0) {
+            n.child += shift;
+          } else {
+            const int first = -n.child - 1;
+            n.child = -static_cast<int>(order_.size()) - 1;
+            for (int k = first; k < first + n.count; ++k) {
+              const int old_id = previous->order_[k];
+              const auto at = std::lower_bound(
+                  previous->cell_triangles_.begin() + o.tri_begin,
+                  previous->cell_triangles_.begin() + o.tri_end, old_id);
+              const int place = static_cast<int>(
+                  at - (previous->cell_triangles_.begin() + o.tri_begin));
+              order_.push_back(cell_triangles_[cell.tri_begin + place]);
+            }
+          }
+          return n;
+        };
+        nodes_[r.node] = renumber(previous->nodes_[o.root]);
+        for (int k = o.block_begin; k < o.block_end; ++k) {
+          nodes_.push_back(renumber(previous->nodes_[k]));
+        }
+        ++reused_cells_;
+      }
+      cell.block_end = static_cast<int>(nodes_.size());
+      continue;
+    }
+    points.clear();
+    for (int k = r.begin; k < r.end; ++k) {
+      const int c = cell_order[k];
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d s((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1,
+                                (corner & 4) ? 1 : -1);
+        points.push_back(cell_center[c] +
+                         cell_R[c] * s.cwiseProduct(cell_half[c]));
+      }
+    }
+    Node& node = nodes_[r.node];
+    FitBox(points, &node.R_WB, &node.center_W, &node.half_extents);
+    node.radius = node.half_extents.norm();
+    const Eigen::Vector3d axis = node.R_WB.col(0);
+    const int mid = r.begin + (r.end - r.begin) / 2;
+    std::nth_element(cell_order.begin() + r.begin, cell_order.begin() + mid,
+                     cell_order.begin() + r.end, [&](int x, int y) {
+                       const double kx = axis.dot(cell_center[x]);
+                       const double ky = axis.dot(cell_center[y]);
+                       return kx != ky ? kx < ky : x < y;
+                     });
+    const int child = static_cast<int>(nodes_.size());
+    node.child = child;  // `node` is not used after the next line.
+    node.count = 0;
+    nodes_.emplace_back();
+    nodes_.emplace_back();
+    pending.push_back({child + 1, mid, r.end});
+    pending.push_back({child, r.begin, mid});
+  }
+  FinishTree(mesh_W);
 }
 
 const std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>& MeshBvh::model() const {

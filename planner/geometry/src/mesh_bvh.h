@@ -55,6 +55,31 @@ class MeshBvh {
   /// triangle indexes a missing vertex.
   explicit MeshBvh(const TriangleMesh& mesh_W,
                    Hierarchy hierarchy = Hierarchy::kMedianObb);
+  /// Options of the incremental build; every field has a default.
+  struct UpdateRequest {
+    /// Edge of the world grid cells that group the triangles, metres.
+    double cell_size = 0.02;
+  };
+  /// Builds the hierarchy of `mesh_W` (a changed version of the mesh
+  /// `previous` was built from), rebuilding only what changed: triangles are
+  /// grouped by the world grid cell of their centroid; a cell whose
+  /// triangles are those of the same cell of `previous` (as many, with the
+  /// same corners bit for bit in the same order) keeps its subtree, copied
+  /// with its triangle ids renumbered; the other cells' subtrees are built
+  /// as the median tree builds its nodes; a tree of OBBs over the cells'
+  /// roots joins them. A `previous` built otherwise, or null, has no cells
+  /// to give, so every cell is built. Answers as a fresh build does (every
+  /// box holds its triangles); a contact's triangle may differ where two
+  /// are exactly as near, since ties follow this tree's order.
+  ///
+  /// Throws as the other constructor, and std::invalid_argument when
+  /// cell_size is not positive and finite.
+  MeshBvh(const TriangleMesh& mesh_W, const MeshBvh* previous,
+          const UpdateRequest& request);
+  /// Cells of an incremental build, and how many of them were kept from
+  /// the previous one (0 and 0 for the other constructor).
+  int num_cells() const { return static_cast<int>(cells_.size()); }
+  int num_reused_cells() const { return reused_cells_; }
 
   /// FCL's OBBRSS model of the mesh's triangles (for fcl::collide /
   /// fcl::distance callers such as the benchmarks' baselines), built on the
@@ -146,6 +171,27 @@ class MeshBvh {
 
   void BuildFclTree(const TriangleMesh& mesh_W);
   void BuildMedianTree();
+  // The median tree over triangles `ids` (a subset), its root at nodes_[root]
+  // (already there), its other nodes appended to nodes_.
+  void BuildMedianSubtree(const std::vector<int>& ids, int root);
+  // triangles_ from the mesh (throws on a bad index).
+  void FillTriangles(const TriangleMesh& mesh_W);
+  // Leaves renumbered in left-first depth-first order, order_ and
+  // rank_of_triangle_ to match, and bounds_W_.
+  void FinishTree(const TriangleMesh& mesh_W);
+  // A grid cell of an incremental build: its key, its triangles
+  // (cell_triangles_[tri_begin, tri_end), increasing ids), its root node and
+  // the contiguous range of its other nodes.
+  struct Cell {
+    Eigen::Vector3i key;
+    int tri_begin = 0, tri_end = 0;
+    int root = -1;
+    int block_begin = 0, block_end = 0;
+  };
+  std::vector<Cell> cells_;
+  std::vector<int> cell_triangles_;
+  double cell_size_ = 0.0;
+  int reused_cells_ = 0;
   // Whether the capsule [p0, p1] ⊕ radius may overlap the node's OBB.
   static bool CapsuleMayOverlap(const Node& node, const Eigen::Vector3d& p0_W,
                                 const Eigen::Vector3d& p1_W, double radius);

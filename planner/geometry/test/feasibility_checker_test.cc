@@ -680,6 +680,89 @@ TEST(FeasibilityCheckerTest, DetailsOnlyWhenFeasibleChangeNoFeasibleAnswer) {
   EXPECT_GT(with_contacts, 5);
 }
 
+TEST(FeasibilityCheckerTest, ReplaceTargetAnswersAsABuiltChecker) {
+  // teapot_u's teapot grown by 8 % above z = 0.05 (a fused mesh that
+  // changed in part): a checker whose target was replaced by it gives, on
+  // random configurations near C0, the verdicts, gaps and contacts of a
+  // checker built on the scene with that teapot (contact points the same
+  // unless two triangles are exactly as near; gaps within one step of
+  // their bisection, range / 64, since a borderline "within" of the
+  // bisection depends on the tree's order), keeps an added obstacle, and
+  // keeps most of its hierarchy's cells; a copy made before keeps the old
+  // target.
+  Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                          "/deploy/scenes/teapot_u.yaml");
+  Scene grown = scene;
+  const Eigen::Vector3d c = scene.target.mesh_W.vertices.front();
+  for (Eigen::Vector3d& v : grown.target.mesh_W.vertices) {
+    if (v.z() > 0.05) v = c + 1.08 * (v - c);
+  }
+  FeasibilityChecker replaced(scene);
+  const auto box = std::make_shared<fcl::Boxd>(0.02, 0.02, 0.02);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() << 0.0, -0.12, 0.12;
+  FeasibilityChecker built(grown);
+  const FeasibilityChecker before = replaced;
+  replaced.AddObstacle("box", box, X_WB);
+  built.AddObstacle("box", box, X_WB);
+  replaced.ReplaceTarget(grown.target.mesh_W);
+  EXPECT_EQ(replaced.num_obstacles(), built.num_obstacles());
+  EXPECT_EQ(replaced.num_target_cells_kept(), 0);  // Built fresh before.
+  replaced.ReplaceTarget(grown.target.mesh_W);     // The same mesh again.
+  EXPECT_EQ(replaced.num_target_cells_kept(), replaced.num_target_cells());
+  EXPECT_GT(replaced.num_target_cells(), 10);
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  full.gap_range = 0.03;
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const int n = scene.arm.num_sections();
+  int feasible = 0, infeasible = 0, contacts = 0, differs_from_old = 0;
+  for (int q = 0; q < 200; ++q) {
+    Configuration C = scene.initial;
+    for (int k = 0; k < n; ++k) {
+      const SectionLimits& lim = scene.arm.sections[k];
+      C[k].length = std::clamp(C[k].length + 0.1 * (unit(rng) - 0.5),
+                               lim.length_min, lim.length_max);
+      C[k].curvature = unit(rng) * unit(rng) * 0.5 * lim.curvature_max;
+      C[k].phi += 0.6 * (unit(rng) - 0.5);
+    }
+    const FeasibilityResult a = replaced.Check(C, full);
+    const FeasibilityResult b = built.Check(C, full);
+    SCOPED_TRACE("configuration " + std::to_string(q));
+    ASSERT_EQ(a.feasible, b.feasible);
+    EXPECT_EQ(a.first_infeasible_section, b.first_infeasible_section);
+    const FeasibilityResult old = before.Check(C, full);
+    differs_from_old += old.feasible != a.feasible ||
+                        old.target_gaps != a.target_gaps ||
+                        old.contacts.size() != a.contacts.size();
+    if (!a.feasible) {
+      ++infeasible;
+      continue;
+    }
+    ++feasible;
+    ASSERT_EQ(a.target_gaps.size(), b.target_gaps.size());
+    for (size_t k = 0; k < a.target_gaps.size(); ++k) {
+      if (std::isinf(a.target_gaps[k]) || std::isinf(b.target_gaps[k])) {
+        EXPECT_EQ(a.target_gaps[k], b.target_gaps[k]);
+      } else {
+        EXPECT_NEAR(a.target_gaps[k], b.target_gaps[k], 0.03 / 64 + 1e-9);
+      }
+    }
+    ASSERT_EQ(a.contacts.size(), b.contacts.size());
+    for (size_t i = 0; i < a.contacts.size(); ++i) {
+      EXPECT_EQ(a.contacts[i].section, b.contacts[i].section);
+      EXPECT_EQ(a.contacts[i].gap, b.contacts[i].gap);
+      EXPECT_LT((a.contacts[i].point_W - b.contacts[i].point_W).norm(), 1e-9);
+    }
+    contacts += static_cast<int>(a.contacts.size());
+  }
+  EXPECT_GT(feasible, 10);
+  EXPECT_GT(infeasible, 20);
+  EXPECT_GT(contacts, 5);
+  EXPECT_GT(differs_from_old, 10);  // The change mattered to many.
+}
+
 TEST(FeasibilityCheckerTest, MotionSpeedBoundHolds) {
   const Scene scene = BaseScene({0.02, 0.017, 0.014, 0.011});
   const FeasibilityChecker checker(scene);

@@ -214,5 +214,102 @@ TEST(MeshBvhTest, MedianTreeAnswersAsFclTree) {
   EXPECT_LT(ties, records / 10);
 }
 
+// The incremental build (MeshBvh(mesh, previous, request)) answers as a
+// fresh build of the same mesh: the same FindWithin verdicts and contact
+// records (the triangle too unless another one is exactly as near; each
+// record's triangle really holds its point), after a change to part of the
+// surface, and after the triangles were renumbered (the list rotated), so
+// that the kept cells' triangle ids must be renumbered. And it does keep
+// the unchanged cells.
+TEST(MeshBvhTest, IncrementalBuildAnswersAsAFreshOne) {
+  std::mt19937_64 rng(23);
+  const TriangleMesh a = MakeRevolved(160, 120);
+  // The top quarter bulges out by 2 %.
+  TriangleMesh b = a;
+  for (Eigen::Vector3d& v : b.vertices) {
+    if (v.z() > 0.15) {
+      v.x() *= 1.02;
+      v.y() *= 1.02;
+    }
+  }
+  // b with its triangles rotated by 1000: every id changes.
+  TriangleMesh c = b;
+  std::rotate(c.triangles.begin(), c.triangles.begin() + 1000,
+              c.triangles.end());
+  MeshBvh::UpdateRequest request;
+  const MeshBvh first(a, nullptr, request);
+  EXPECT_EQ(first.num_reused_cells(), 0);
+  EXPECT_GT(first.num_cells(), 20);
+  const MeshBvh second(b, &first, request);
+  const MeshBvh third(c, &second, request);
+  // b changed only the top: most cells kept, not all.
+  EXPECT_GT(second.num_reused_cells(), second.num_cells() / 2);
+  EXPECT_LT(second.num_reused_cells(), second.num_cells());
+  // The rotation changed no triangle, and moved few within a cell.
+  EXPECT_GT(third.num_reused_cells(), third.num_cells() * 9 / 10);
+  // A previous of another kind, or with other cells, gives nothing.
+  const MeshBvh plain(a);
+  EXPECT_EQ(MeshBvh(b, &plain, request).num_reused_cells(), 0);
+  MeshBvh::UpdateRequest coarse;
+  coarse.cell_size = 0.05;
+  EXPECT_EQ(MeshBvh(b, &first, coarse).num_reused_cells(), 0);
+  EXPECT_THROW(MeshBvh(b, &first, MeshBvh::UpdateRequest{0.0}),
+               std::invalid_argument);
+  int hits = 0, misses = 0, records = 0, ties = 0;
+  for (const auto& [mesh, incremental] :
+       {std::pair<const TriangleMesh*, const MeshBvh*>{&b, &second},
+        std::pair<const TriangleMesh*, const MeshBvh*>{&c, &third}}) {
+    const MeshBvh fresh(*mesh);
+    ASSERT_EQ(incremental->num_triangles(), fresh.num_triangles());
+    MeshBvhScratch scratch;
+    for (int trial = 0; trial < 120; ++trial) {
+      SCOPED_TRACE("trial " + std::to_string(trial));
+      const RandomArc arc = MakeRandomArc(&rng);
+      ArcCover x, y;
+      x.Reset(arc.X_WS, arc.curvature, arc.length, 0.3 * arc.length);
+      y.Reset(arc.X_WS, arc.curvature, arc.length, 0.3 * arc.length);
+      for (const double r : {0.5 * arc.radius, arc.radius}) {
+        const bool found_x =
+            incremental->FindWithin(&x, x.all_tops(), r, 5e-5, &scratch)
+                .found();
+        const bool found_y =
+            fresh.FindWithin(&y, y.all_tops(), r, 5e-5, &scratch).found();
+        EXPECT_EQ(found_x, found_y) << "radius " << r;
+        (found_x ? hits : misses) += 1;
+      }
+      std::vector<MeshBvh::NearRecord> rx, ry;
+      incremental->CollectNear(&x, x.all_tops(), arc.radius, 5e-5, 0.005,
+                               &scratch, &rx);
+      fresh.CollectNear(&y, y.all_tops(), arc.radius, 5e-5, 0.005, &scratch,
+                        &ry);
+      const auto kx = Keyed(x, rx);
+      const auto ky = Keyed(y, ry);
+      ASSERT_EQ(kx.size(), ky.size());
+      for (std::size_t i = 0; i < kx.size(); ++i) {
+        EXPECT_EQ(std::get<0>(kx[i]), std::get<0>(ky[i]));
+        EXPECT_EQ(std::get<1>(kx[i]), std::get<1>(ky[i]));
+        EXPECT_EQ(std::get<3>(kx[i]), std::get<3>(ky[i])) << "record " << i;
+        // The record's triangle holds its point (ids renumbered right).
+        const int t = std::get<2>(kx[i]);
+        const Eigen::Vector3d& q = std::get<5>(kx[i]);
+        EXPECT_LT((incremental->ClosestPointOnTriangle(t, q) - q).norm(),
+                  1e-12);
+        EXPECT_LT((fresh.ClosestPointOnTriangle(t, q) - q).norm(), 1e-12);
+        if (t != std::get<2>(ky[i])) {
+          ++ties;
+        } else {
+          EXPECT_EQ(std::get<4>(kx[i]), std::get<4>(ky[i]));
+          EXPECT_EQ(q, std::get<5>(ky[i]));
+        }
+      }
+      records += static_cast<int>(kx.size());
+    }
+  }
+  EXPECT_GT(hits, 50);
+  EXPECT_GT(misses, 50);
+  EXPECT_GT(records, 2000);
+  EXPECT_LT(ties, records / 10);
+}
+
 }  // namespace
 }  // namespace tendril::planner

@@ -359,8 +359,10 @@ class GraspRun {
   void ApplyTargetUpdate(TargetUpdate* update) {
     try {
       if (update->has_mesh) {
-        // New geometry: the checker's and the cutter's models are rebuilt
-        // (planning time, since the planner cannot go on without them).
+        // New geometry: the checker's target (only where it changed, see
+        // PlannerOptions::target_update_cell_size), the cutter and the
+        // normals are rebuilt (planning time: the planner cannot go on
+        // without them).
         const Clock::time_point t0 = Clock::now();
         const double cpu0 = ThreadCpuSeconds();
         scene_.target.mesh_W = std::move(update->mesh_W);
@@ -368,17 +370,25 @@ class GraspRun {
             scene_.target.mesh_W.vertices.size()) {
           scene_.target.mesh_W.SetAllVisible();
         }
-        const std::int64_t checks = checker_->num_checks();
-        checker_ =
-            std::make_unique<FeasibilityChecker>(scene_, options_.feasibility);
-        // Keep counting across the rebuilt checker.
-        result_.total_collision_checks += checks;
-        checks_at_last_knot_ -= checks;
+        if (options_.target_update_cell_size > 0.0) {
+          // Only the target's hierarchy, and only where the mesh changed.
+          checker_->ReplaceTarget(scene_.target.mesh_W,
+                                  options_.target_update_cell_size);
+          result_.target_cells_kept += checker_->num_target_cells_kept();
+          result_.target_cells += checker_->num_target_cells();
+        } else {
+          const std::int64_t checks = checker_->num_checks();
+          checker_ = std::make_unique<FeasibilityChecker>(scene_,
+                                                          options_.feasibility);
+          // Keep counting across the rebuilt checker.
+          result_.total_collision_checks += checks;
+          checks_at_last_knot_ -= checks;
+          perceived_index_ = -1;  // The new checker has only the scene's.
+        }
         xmesh_own_ = std::make_shared<CrossSectionMesh>(scene_.target.mesh_W);
         xmesh_ = xmesh_own_;
         TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
         normals_ = std::make_shared<const SurfaceNormals>(scene_.target.mesh_W);
-        perceived_index_ = -1;  // The new checker has only the scene's.
         const double rebuild_s = Seconds(t0, Clock::now());
         planning_s_ += rebuild_s;
         ++result_.target_rebuilds;

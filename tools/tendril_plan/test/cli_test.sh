@@ -89,6 +89,7 @@ expect 2 "simulate: missing world" -- "$plan" "$pairs/teapot_u.task.yaml" --simu
 grep -q "nowhere.yaml" "$work/err" || { echo "FAIL: missing world not named: $(cat "$work/err")"; failures=$((failures + 1)); }
 expect 2 "simulate: no path" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate
 expect 2 "mesh-out without simulate" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --mesh-out "$work/m.ply" --quiet
+expect 2 "full-rebuilds without simulate" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --full-rebuilds --quiet
 expect 2 "visibility with simulate" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --visibility all --quiet
 expect 2 "bad depth noise" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --depth-noise 0.001 --quiet
 expect 2 "negative depth noise" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --depth-noise -1,0 --quiet

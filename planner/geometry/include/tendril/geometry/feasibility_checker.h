@@ -129,6 +129,22 @@ class FeasibilityChecker {
                        std::shared_ptr<fcl::CollisionGeometryd> geometry,
                        const Eigen::Isometry3d& X_WO);
 
+  /// Replaces the target by `mesh_W`, a changed version of it (e.g. the
+  /// next fused mesh), keeping the obstacles (those added too) and the
+  /// check count: the target's hierarchy is rebuilt only where the mesh
+  /// changed (MeshBvh's incremental build: grid cells of `cell_size` metres
+  /// whose triangles are unchanged keep their subtrees). Answers as a
+  /// checker built on a scene with that target, but for which of two
+  /// exactly-as-near triangles a contact comes from. Copies made before keep
+  /// the old target. Throws std::invalid_argument when the mesh has no
+  /// triangles, a triangle indexes a missing vertex, or cell_size is not
+  /// positive.
+  void ReplaceTarget(const TriangleMesh& mesh_W, double cell_size = 0.02);
+  /// Grid cells of the target's hierarchy that the last ReplaceTarget kept,
+  /// and all of them (0 and 0 before any).
+  int num_target_cells_kept() const;
+  int num_target_cells() const;
+
   /// Checks configuration C as the request asks (one "collision check").
   ///
   /// Limits are not checked (see WithinLimits). Throws std::invalid_argument
@@ -242,6 +258,9 @@ class FeasibilityChecker {
   // Section k's contacts and gap, as `request` asks, into `result`.
   void SectionDetails(int k, const FeasibilityRequest& request,
                       FeasibilityResult* result, Buffers* ws) const;
+
+  // contact_triangles_ for `target` (the option contacts_on_visible_only).
+  void SetContactTriangles(const TriangleMesh& target);
 
   ArmModel arm_;
   ContactParams contact_;

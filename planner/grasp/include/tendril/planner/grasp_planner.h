@@ -149,6 +149,11 @@ struct PlannerOptions {
   bool approach_fit = true;
   int approach_samples = 600;
   std::vector<double> approach_gap_factors = {0.75, 1.5, 2.5, 4.0};
+  /// A new target mesh from the observer (TargetUpdate::has_mesh) updates
+  /// the checker's target hierarchy by grid cells of this size (metres):
+  /// cells whose triangles did not change keep their subtrees
+  /// (FeasibilityChecker::ReplaceTarget); 0 rebuilds the whole checker.
+  double target_update_cell_size = 0.02;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
@@ -232,6 +237,10 @@ struct PlanResult {
   int target_rebuilds = 0;
   double target_rebuild_time_s = 0.0;
   double target_rebuild_cpu_s = 0.0;
+  /// Over those rebuilds: grid cells of the target hierarchy kept from the
+  /// mesh before, and all cells (PlannerOptions::target_update_cell_size).
+  std::int64_t target_cells_kept = 0;
+  std::int64_t target_cells = 0;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
 };
