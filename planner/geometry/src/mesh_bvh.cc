@@ -314,6 +314,12 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh_W, const MeshBvh* previous,
   std::vector<std::pair<Eigen::Vector3i, int>> keyed(nt);
   for (int t = 0; t < nt; ++t) {
     const Eigen::Vector3d c = triangles_[t].center / cell_size_;
+    // A cell index must be an int (and a corner a number).
+    if (!(c.cwiseAbs().maxCoeff() < 1e9)) {
+      throw std::invalid_argument(
+          "MeshBvh: triangle " + std::to_string(t) +
+          " has a corner that is not finite or is too far for the cells");
+    }
     keyed[t] = {Eigen::Vector3i(static_cast<int>(std::floor(c.x())),
                                 static_cast<int>(std::floor(c.y())),
                                 static_cast<int>(std::floor(c.z()))),

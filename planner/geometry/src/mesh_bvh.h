@@ -73,7 +73,8 @@ class MeshBvh {
   /// are exactly as near, since ties follow this tree's order.
   ///
   /// Throws as the other constructor, and std::invalid_argument when
-  /// cell_size is not positive and finite.
+  /// cell_size is not positive and finite, or a triangle has a corner that
+  /// is not finite or lies 10^9 cells or more from the origin.
   MeshBvh(const TriangleMesh& mesh_W, const MeshBvh* previous,
           const UpdateRequest& request);
   /// Cells of an incremental build, and how many of them were kept from

@@ -255,6 +255,9 @@ TEST(MeshBvhTest, IncrementalBuildAnswersAsAFreshOne) {
   EXPECT_EQ(MeshBvh(b, &first, coarse).num_reused_cells(), 0);
   EXPECT_THROW(MeshBvh(b, &first, MeshBvh::UpdateRequest{0.0}),
                std::invalid_argument);
+  TriangleMesh broken = b;
+  broken.vertices[0].x() = NAN;
+  EXPECT_THROW(MeshBvh(broken, &first, request), std::invalid_argument);
   int hits = 0, misses = 0, records = 0, ties = 0;
   for (const auto& [mesh, incremental] :
        {std::pair<const TriangleMesh*, const MeshBvh*>{&b, &second},
