@@ -1,5 +1,7 @@
 #include "tendril/planner/grasp_planner.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +23,14 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+// This thread's CPU time, seconds (what the machine's load does not
+// inflate, unlike the wall clock).
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
 std::vector<GraspContact> ToGraspContacts(const std::vector<Contact>& in) {
@@ -159,6 +169,7 @@ class GraspRun {
         n_(arm_.num_sections()),
         options_(options),
         observer_(observer),
+        prepared_(problem.prepared),
         paused_(n_, false) {
     result_.outcome_counts.assign(6, 0);
     full_.compute_contacts = true;
@@ -216,7 +227,47 @@ class GraspRun {
     return false;
   }
 
-  // Checks C0 and builds the checker, the cutter and the normals.
+  // False, with the plan failed, when a handed-in structure cannot be the
+  // one built from this scene with these options.
+  bool CheckPrepared() {
+    const TriangleMesh& mesh = scene_.target.mesh_W;
+    const std::string bad = "GraspProblem::prepared does not match the scene: ";
+    if (const auto& c = prepared_.checker) {
+      if (c->arm().num_sections() != n_) {
+        return Fail(bad + "its checker's arm has " +
+                    std::to_string(c->arm().num_sections()) +
+                    " sections, the scene's " + std::to_string(n_));
+      }
+      if (c->num_target_triangles() != mesh.num_triangles()) {
+        return Fail(bad + "its checker's target has " +
+                    std::to_string(c->num_target_triangles()) +
+                    " triangles, the scene's " +
+                    std::to_string(mesh.num_triangles()));
+      }
+      if (c->num_obstacles() != static_cast<int>(scene_.obstacles.size())) {
+        return Fail(
+            bad + "its checker has " + std::to_string(c->num_obstacles()) +
+            " obstacles, the scene " + std::to_string(scene_.obstacles.size()));
+      }
+      if (!SameFeasibilityOptions(c->options(), options_.feasibility)) {
+        return Fail(bad +
+                    "its checker was built with other FeasibilityOptions "
+                    "than PlannerOptions::feasibility");
+      }
+    }
+    if (const auto& x = prepared_.cross_sections) {
+      if (x->num_vertices() != static_cast<int>(mesh.vertices.size())) {
+        return Fail(bad + "its cross-section mesh has " +
+                    std::to_string(x->num_vertices()) +
+                    " vertices, the scene's target " +
+                    std::to_string(mesh.vertices.size()));
+      }
+    }
+    return true;
+  }
+
+  // Checks C0 and builds the checker, the cutter and the normals, or takes
+  // those the problem hands in (GraspProblem::prepared).
   bool Prepare() {
     if (n_ == 0) return Fail("the arm has no sections");
     std::string why;
@@ -228,12 +279,26 @@ class GraspRun {
       scene_.target.mesh_W.SetAllVisible();
     }
     const Clock::time_point start = Clock::now();
+    if (!CheckPrepared()) return false;
     try {
-      checker_ =
-          std::make_unique<FeasibilityChecker>(scene_, options_.feasibility);
-      xmesh_ = std::make_unique<CrossSectionMesh>(scene_.target.mesh_W);
+      if (prepared_.checker != nullptr) {
+        // A copy shares the hierarchies; its count starts at 0 for this plan.
+        checker_ = std::make_unique<FeasibilityChecker>(*prepared_.checker);
+        checker_->ResetCheckCount();
+      } else {
+        checker_ =
+            std::make_unique<FeasibilityChecker>(scene_, options_.feasibility);
+      }
+      xmesh_ =
+          prepared_.cross_sections != nullptr
+              ? prepared_.cross_sections
+              : std::make_shared<const CrossSectionMesh>(scene_.target.mesh_W);
+      xmesh_own_ = nullptr;
       TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
-      normals_ = std::make_unique<SurfaceNormals>(scene_.target.mesh_W);
+      normals_ =
+          prepared_.normals != nullptr
+              ? prepared_.normals
+              : std::make_shared<const SurfaceNormals>(scene_.target.mesh_W);
     } catch (const std::exception& e) {
       return Fail(std::string("cannot prepare the scene: ") + e.what());
     }
@@ -294,25 +359,41 @@ class GraspRun {
   void ApplyTargetUpdate(TargetUpdate* update) {
     try {
       if (update->has_mesh) {
-        // New geometry: the checker's and the cutter's models are rebuilt
-        // (planning time, since the planner cannot go on without them).
+        // New geometry: the checker's target (only where it changed, see
+        // PlannerOptions::target_update_cell_size), the cutter and the
+        // normals are rebuilt (planning time: the planner cannot go on
+        // without them).
         const Clock::time_point t0 = Clock::now();
+        const double cpu0 = ThreadCpuSeconds();
         scene_.target.mesh_W = std::move(update->mesh_W);
         if (scene_.target.mesh_W.visible.size() !=
             scene_.target.mesh_W.vertices.size()) {
           scene_.target.mesh_W.SetAllVisible();
         }
-        const std::int64_t checks = checker_->num_checks();
-        checker_ =
-            std::make_unique<FeasibilityChecker>(scene_, options_.feasibility);
-        // Keep counting across the rebuilt checker.
-        result_.total_collision_checks += checks;
-        checks_at_last_knot_ -= checks;
-        xmesh_ = std::make_unique<CrossSectionMesh>(scene_.target.mesh_W);
+        if (options_.target_update_cell_size > 0.0) {
+          // Only the target's hierarchy, and only where the mesh changed.
+          checker_->ReplaceTarget(scene_.target.mesh_W,
+                                  options_.target_update_cell_size);
+          result_.target_cells_kept += checker_->num_target_cells_kept();
+          result_.target_cells += checker_->num_target_cells();
+        } else {
+          const std::int64_t checks = checker_->num_checks();
+          checker_ = std::make_unique<FeasibilityChecker>(scene_,
+                                                          options_.feasibility);
+          // Keep counting across the rebuilt checker.
+          result_.total_collision_checks += checks;
+          checks_at_last_knot_ -= checks;
+          perceived_index_ = -1;  // The new checker has only the scene's.
+        }
+        xmesh_own_ = std::make_shared<CrossSectionMesh>(scene_.target.mesh_W);
+        xmesh_ = xmesh_own_;
         TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
-        normals_ = std::make_unique<SurfaceNormals>(scene_.target.mesh_W);
-        perceived_index_ = -1;  // The new checker has only the scene's.
-        planning_s_ += Seconds(t0, Clock::now());
+        normals_ = std::make_shared<const SurfaceNormals>(scene_.target.mesh_W);
+        const double rebuild_s = Seconds(t0, Clock::now());
+        planning_s_ += rebuild_s;
+        ++result_.target_rebuilds;
+        result_.target_rebuild_time_s += rebuild_s;
+        result_.target_rebuild_cpu_s += ThreadCpuSeconds() - cpu0;
       }
       // Perceived obstacles: the newest geometry, in the current checker.
       const bool new_obstacles = update->obstacles != nullptr;
@@ -328,7 +409,12 @@ class GraspRun {
       }
       if (update->has_visibility) {
         scene_.target.mesh_W.visible = update->visible;
-        xmesh_->UpdateVisibility(update->visible);
+        // A shared cross-section mesh is copied before its flags change.
+        if (xmesh_own_ == nullptr) {
+          xmesh_own_ = std::make_shared<CrossSectionMesh>(*xmesh_);
+          xmesh_ = xmesh_own_;
+        }
+        xmesh_own_->UpdateVisibility(update->visible);
       }
     } catch (const std::exception& e) {
       result_.message = std::string("target update rejected: ") + e.what();
@@ -1059,6 +1145,30 @@ class GraspRun {
     return sum - 2.0 * m - (*closure ? 1.0 : 0.0);
   }
 
+  // A lower bound of GraspCost(f) that needs no force-closure hull, from the
+  // facets of `current`'s hull (MarginUpperBound); kImpossible when the
+  // current grasp is closed and f's contacts are proved not to be (such a
+  // move is no Tighten move). Exact (no hull needed) for no contacts.
+  static constexpr double kImpossible = INFINITY;
+  double GraspCostLowerBound(const FeasibilityResult& f,
+                             const ForceClosureRequest& fc,
+                             const ForceClosureResult& current) const {
+    double sum = 0.0;
+    for (double g : f.target_gaps) {
+      sum += std::clamp(g, 0.0, options_.tighten_range);
+    }
+    if (f.contacts.empty()) {
+      return current.force_closure ? kImpossible : sum + 2.0 * 0.12;
+    }
+    const MarginBound b = MarginUpperBound(ToGraspContacts(f.contacts), fc,
+                                           current.near_facet_normals);
+    if (current.force_closure && !b.may_close) return kImpossible;
+    // The margin term is clamped to ±5 cm, and a rank short of 6 gives
+    // less than −5 cm: either way at most the clamped bound.
+    const double m = std::clamp(b.margin_upper, -0.05, 0.05);
+    return sum - 2.0 * m - (b.may_close ? 1.0 : 0.0);
+  }
+
   // Tighten (not in the paper; docs/planner.md): a wrapped arm often hangs
   // a few millimetres off the target along most of its length, with its
   // contacts bunched on one or two sections. A pattern search on the sum of
@@ -1111,14 +1221,24 @@ class GraspRun {
       const ForceClosureResult now =
           EvaluateForceClosure(ToGraspContacts(contacts_), fc);
       if (now.force_closure && now.epsilon >= options_.tighten_epsilon) break;
-      struct Better {
-        double J;
+      // Each feasible move's cost J_new, taken best first (lowest J_new,
+      // then the lowest move index), among those that lower J (and keep a
+      // closed grasp closed); the first whose motion is feasible is the
+      // knot. A move's force-closure hull (most of Tighten's time) is
+      // computed only when a bound without it (MarginUpperBound, from the
+      // current grasp's hull facets) leaves the move able to come before
+      // the best one known: the same knot as weighing every move.
+      struct Candidate {
+        double key;  // J_new when `exact`, else a lower bound of it.
+        bool exact;
+        int index;
         int section;
         Configuration C;
-        std::vector<Contact> contacts;
+        FeasibilityResult f;
       };
-      std::vector<Better> better;
-      for (const Move& m : moves) {
+      std::vector<Candidate> open;
+      for (size_t k = 0; k < moves.size(); ++k) {
+        const Move& m = moves[k];
         Configuration C_new = C_;
         C_new[m.a].curvature += scale * m.kappa;
         C_new[m.a].length += scale * m.s;
@@ -1127,27 +1247,44 @@ class GraspRun {
         if (!SnapWithinLimits(arm_, &C_new)) continue;
         FeasibilityResult f = checker_->Check(C_new, move_gaps);
         if (!f.feasible) continue;
-        bool closes = false;
-        const double J_new = cost(f, &closes);
-        if (now.force_closure && !closes) continue;
-        if (J_new < J - 1e-5) {
-          better.push_back(
-              {J_new, m.a, std::move(C_new), std::move(f.contacts)});
-        }
+        const double lower = options_.tighten_bound_hulls
+                                 ? GraspCostLowerBound(f, fc, now)
+                                 : -INFINITY;
+        if (lower == kImpossible) continue;  // Cannot stay closed.
+        if (!(lower < J - 1e-5)) continue;   // Cannot lower J.
+        open.push_back({lower, false, static_cast<int>(k), m.a,
+                        std::move(C_new), std::move(f)});
       }
-      std::vector<int> order(better.size());
-      for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-      std::sort(order.begin(), order.end(),
-                [&](int x, int y) { return better[x].J < better[y].J; });
       bool moved = false;
-      for (int k : order) {
-        Better& b = better[k];
-        if (!checker_->CheckMotion(C_, b.C, motion_).feasible) continue;
-        J = b.J;
-        ++knots;
-        moved = true;
-        Advance(std::move(b.C), b.section, std::move(b.contacts), &last);
-        break;
+      while (!open.empty() && !moved) {
+        auto first =
+            std::min_element(open.begin(), open.end(),
+                             [](const Candidate& x, const Candidate& y) {
+                               if (x.key != y.key) return x.key < y.key;
+                               if (x.exact != y.exact)
+                                 return !x.exact;  // Bounds first.
+                               return x.index < y.index;
+                             });
+        Candidate& c = *first;
+        if (!c.exact) {
+          bool closes = false;
+          const double J_new = cost(c.f, &closes);
+          if ((now.force_closure && !closes) || !(J_new < J - 1e-5)) {
+            open.erase(first);
+          } else {
+            c.key = J_new;
+            c.exact = true;
+          }
+          continue;
+        }
+        if (checker_->CheckMotion(C_, c.C, motion_).feasible) {
+          J = c.key;
+          ++knots;
+          moved = true;
+          Advance(std::move(c.C), c.section, std::move(c.f.contacts), &last);
+        } else {
+          open.erase(first);
+        }
       }
       if (!moved) {
         if (scale <= 0.5 + 1e-9) break;
@@ -1209,8 +1346,13 @@ class GraspRun {
   std::shared_ptr<fcl::CollisionGeometryd> perceived_;
   Eigen::Isometry3d X_WPerceived_ = Eigen::Isometry3d::Identity();
   int perceived_index_ = -1;
-  std::unique_ptr<CrossSectionMesh> xmesh_;
-  std::unique_ptr<SurfaceNormals> normals_;
+  // What the problem handed in (GraspProblem::prepared).
+  PreparedScene prepared_;
+  // The cutter in use; xmesh_own_ is the same one when this plan owns it
+  // (built here, or copied to change its visibility flags), else null.
+  std::shared_ptr<const CrossSectionMesh> xmesh_;
+  std::shared_ptr<CrossSectionMesh> xmesh_own_;
+  std::shared_ptr<const SurfaceNormals> normals_;
   // The target's centroid and radius, kept with the models built from it.
   Eigen::Vector3d centroid_W_ = Eigen::Vector3d::Zero();
   double radius_ = 0.0;

@@ -5,12 +5,14 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tendril/geometry/feasibility_checker.h"
 #include "tendril/model/scene.h"
 #include "tendril/planner/force_closure.h"
 #include "tendril/planner/knot_generator.h"
+#include "tendril/planner/prepared_scene.h"
 #include "tendril/planner/vertex_strategy.h"
 
 namespace tendril::planner {
@@ -18,7 +20,16 @@ namespace tendril::planner {
 /// A grasp problem: the arm, C0, obstacles, contact parameters and the target
 /// mesh with its per-vertex visibility flags (scene.target.mesh_W.visible).
 struct GraspProblem {
+  GraspProblem() = default;
+  /// The scene, with or without structures already built from it.
+  GraspProblem(Scene scene_in, PreparedScene prepared_in = {})  // NOLINT
+      : scene(std::move(scene_in)), prepared(std::move(prepared_in)) {}
+
   Scene scene;
+  /// Structures already built from `scene` (PrepareScene): the plan uses
+  /// them instead of building its own; null members it builds. Empty by
+  /// default.
+  PreparedScene prepared;
 };
 
 /// Planner options; FromScene() takes the scene's planner block.
@@ -103,6 +114,11 @@ struct PlannerOptions {
   /// sum of the sections' gaps to the target (each up to tighten_range).
   int conform_patience = 40;
   int tighten_steps = 60;
+  /// Tighten skips a move's force-closure hull when a bound without it
+  /// (MarginUpperBound from the current grasp's hull) proves the move
+  /// cannot be the one taken: the same knots as weighing every move
+  /// (false), which the tests compare it with.
+  bool tighten_bound_hulls = true;
   double tighten_range = 0.03;
   double tighten_scale_max = 4.0;
   /// A grasp already closed is tightened on (by moves that keep it closed)
@@ -133,6 +149,11 @@ struct PlannerOptions {
   bool approach_fit = true;
   int approach_samples = 600;
   std::vector<double> approach_gap_factors = {0.75, 1.5, 2.5, 4.0};
+  /// A new target mesh from the observer (TargetUpdate::has_mesh) updates
+  /// the checker's target hierarchy by grid cells of this size (metres):
+  /// cells whose triangles did not change keep their subtrees
+  /// (FeasibilityChecker::ReplaceTarget); 0 rebuilds the whole checker.
+  double target_update_cell_size = 0.02;
   /// Safety cap on generated knots (the paper's per-section step budget
   /// ends planning long before on any sane scene).
   int max_knots = 20000;
@@ -210,6 +231,16 @@ struct PlanResult {
   PlanMetrics metrics;
   std::int64_t total_collision_checks = 0;
   double force_closure_time_s = 0.0;  ///< Included in total planning time.
+  /// New target meshes from the observer (TargetUpdate::has_mesh) and the
+  /// time spent rebuilding the checker, cutter and normals on them: wall
+  /// clock (included in total planning time) and this thread's CPU time.
+  int target_rebuilds = 0;
+  double target_rebuild_time_s = 0.0;
+  double target_rebuild_cpu_s = 0.0;
+  /// Over those rebuilds: grid cells of the target hierarchy kept from the
+  /// mesh before, and all cells (PlannerOptions::target_update_cell_size).
+  std::int64_t target_cells_kept = 0;
+  std::int64_t target_cells = 0;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
 };
