@@ -98,6 +98,8 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
   }
   // A contact counts only on an observed surface.
   options.feasibility.contacts_on_visible_only = true;
+  // Unseen space is solid: a short tip section must be able to curl to look.
+  options.probe_small_steps = true;
   ProgressObserver progress(&observer, request.progress);
   run.result = planner::PlanGrasp(problem, options, &progress);
   if (request.progress) std::fprintf(stderr, "\n");

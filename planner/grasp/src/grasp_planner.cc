@@ -543,6 +543,7 @@ class GraspRun {
     request.motion_resolution = options_.motion_resolution;
     request.candidate_spacing =
         options_.candidate_spacing_steps * options_.step.length;
+    request.probe_small_steps = options_.probe_small_steps;
     std::mt19937_64 rng(options_.seed);
     double time_since_knot = 0.0;
     while (!stopped_) {

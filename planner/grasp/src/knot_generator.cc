@@ -220,7 +220,9 @@ class Stepper {
     motion_.max_displacement = request.motion_resolution;
   }
 
-  bool Take(const Configuration& C_r, KnotAttempt* attempt) {
+  // `probing`: a probe's step (KnotRequest::probe_small_steps).
+  bool Take(const Configuration& C_r, KnotAttempt* attempt,
+            bool probing = false) {
     const ArmModel& arm = checker_.arm();
     const SectionConfig& from = C_current_[section_];
     const SectionConfig& to = C_r[section_];
@@ -254,8 +256,10 @@ class Stepper {
     }
     // A repair that takes the step back leaves no move: the knot would
     // repeat C_current and the section would spend its budget standing.
-    if (ConfigurationDistance(arm, C_current_, C_new) <
-        request_.reached_tolerance) {
+    const bool exempt =
+        probing && request_.probe_small_steps && repairs.empty();
+    if (!exempt && ConfigurationDistance(arm, C_current_, C_new) <
+                       request_.reached_tolerance) {
       return Fail(KnotOutcome::kRepairFailed, "the repair undoes the step");
     }
     if (!checker_.CheckMotion(C_current_, C_new, motion_).feasible) {
@@ -317,7 +321,7 @@ KnotAttempt Probe(const ArmModel& arm, const Candidates& c,
                                c.frames.X_WF[section + 1].linear().col(2);
   const bool toward_contour = turn.dot(c.closest.p_W - c.p_tip) > 0.0 ||
                               to.curvature == C_current[section].curvature;
-  if (toward_contour && stepper->Take(C_r, &attempt)) {
+  if (toward_contour && stepper->Take(C_r, &attempt, /*probing=*/true)) {
     attempt.explored = true;
     attempt.aim_W = TipPoints(arm, attempt.C_new)[section];
     attempt.detail = "probing: " + std::to_string(c.num_unseen) +

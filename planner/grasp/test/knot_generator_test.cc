@@ -124,6 +124,46 @@ TEST(KnotGeneratorTest, ProbesWhenWhatItHasSeenIsOutOfReach) {
   EXPECT_EQ(none.outcome, KnotOutcome::kNoReachableVertex) << none.detail;
 }
 
+TEST(KnotGeneratorTest, AShortTipSectionProbesWithSmallSteps) {
+  // The short box and its unseen far side (above), the section at 6 cm:
+  // one curvature step moves its tip s^2 dk / 2 = 0.45 mm, under the
+  // 0.5 mm below which a step counts as undone.
+  Scene scene = ArmScene(1, 0.01, {0.015, -0.05, -0.05}, {0.1, 0.05, 0.04});
+  scene.arm.sections[0].length_min = 0.06;
+  scene.initial[0].length = 0.06;
+  TriangleMesh& mesh = scene.target.mesh_W;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    mesh.visible[v] = mesh.vertices[v].x() < 0.05 ? 1 : 0;
+  }
+  const FeasibilityChecker checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  request.aim_along_section = false;
+  request.explore_unseen = true;
+  request.probe_when_unreachable = true;
+  std::mt19937_64 rng(1);
+  const KnotAttempt stuck =
+      GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+  // Its probe's one step counts as undone: the section pauses.
+  EXPECT_FALSE(stuck.moved());
+  EXPECT_EQ(stuck.outcome, KnotOutcome::kNoReachableVertex) << stuck.detail;
+  request.probe_small_steps = true;
+  const KnotAttempt probes =
+      GenerateKnot(checker, target, normals, scene.initial, 0, request, &rng);
+  ASSERT_TRUE(probes.moved()) << probes.detail;
+  EXPECT_TRUE(probes.explored);
+  EXPECT_DOUBLE_EQ(probes.C_new[0].curvature, request.step.curvature);
+  EXPECT_EQ(probes.C_new[0].length, 0.06);
+  const double moved =
+      ConfigurationDistance(scene.arm, scene.initial, probes.C_new);
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LT(moved, request.reached_tolerance);  // The case this is for.
+  EXPECT_NEAR(moved, 0.5 * 0.06 * 0.06 * request.step.curvature, 2e-5);
+  EXPECT_GT(TipPoints(scene.arm, probes.C_new)[0].x(), 0.0);  // Toward it.
+  EXPECT_TRUE(checker.IsFeasible(probes.C_new));
+}
+
 TEST(KnotGeneratorTest, AVertexOnlyReachableByBendingAwayIsNotReachable) {
   // The box lies on the section's −x side: reaching it would turn φ by π.
   const Scene scene =

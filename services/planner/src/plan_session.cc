@@ -22,8 +22,11 @@ PreparedPlan PreparePlan(const std::string& scene_path,
   }
   if (seed != 0) p.options.seed = seed;
   // A contact counts only on an observed surface of the fused mesh.
+  // Its unseen space is solid: a short tip section must curl to look
+  // (PlannerOptions::probe_small_steps).
   if (p.scene.target.unknown) {
     p.options.feasibility.contacts_on_visible_only = true;
+    p.options.probe_small_steps = true;
   }
   if (mesh_visibility) {
     p.scene.target.mesh_W.visible.assign(p.scene.target.mesh_W.num_vertices(),

@@ -61,6 +61,9 @@ struct PlannerOptions {
   /// their reach (KnotRequest::probe_when_unreachable), not only when they
   /// have seen nothing ahead.
   bool probe_when_unreachable = true;
+  /// See KnotRequest::probe_small_steps (set for a fused target, whose
+  /// unseen space is solid, so a tip that cannot curl to look is stuck).
+  bool probe_small_steps = false;
   /// Before wrapping, turn the straight stick's bending planes to the
   /// target's side, and on to face its centroid (FacingPhi) when they miss
   /// it by more than min_facing_turn radians and the facing plane cuts a

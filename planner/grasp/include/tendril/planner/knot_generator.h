@@ -42,6 +42,12 @@ struct KnotRequest {
   /// With explore_unseen: probe too when V has vertices but none of those
   /// tried is reachable (what was seen lies out of the section's reach).
   bool probe_when_unreachable = false;
+  /// A probing step that needed no repair moves even when its tip travels
+  /// less than reached_tolerance (the test that catches a repair undoing
+  /// the step): one curvature step of a short tip section, e.g. 0.25/m on
+  /// 0.06 m, moves its tip 0.45 mm, and without this such a section can
+  /// never curl to look (false: the test applies to every step).
+  bool probe_small_steps = false;
   /// The cut contour's vertices are evened out to about this spacing
   /// (ResamplePolyline) before candidates are taken, so their number does
   /// not grow with the mesh's resolution (0: every cut vertex, as the
