@@ -168,7 +168,8 @@ class DdsLink : public planner_service::SessionLink {
   }
   const planner::TriangleMesh* mesh() const override {
     if (fused_ != nullptr) {
-      return fused_->complete() ? &fused_->mesh() : nullptr;
+      // Never a mesh with a hole left by a lost message (consistent()).
+      return fused_->consistent() ? &fused_->mesh() : nullptr;
     }
     return received_.valid ? &received_.mesh_W : nullptr;
   }
@@ -224,6 +225,15 @@ class DdsLink : public planner_service::SessionLink {
       return sample;
     }
     if (!sample.applied) return sample;
+    if (fused_->complete() && fused_->consistent() != consistent_) {
+      consistent_ = fused_->consistent();
+      Log(consistent_
+              ? "the fused mesh is whole again: a snapshot repaired "
+                "the lost mesh blocks"
+              : "mesh-block messages lost (" + std::to_string(fused_->lost()) +
+                    " so far): the planner keeps its last mesh "
+                    "until the next whole snapshot");
+    }
     if (!fused_->complete() && !waiting_logged_) {
       Log("waiting for a whole snapshot of the fused mesh");
       waiting_logged_ = true;
@@ -244,6 +254,7 @@ class DdsLink : public planner_service::SessionLink {
   services::ReceivedMesh received_;
   bool waiting_logged_ = false;
   bool octomap_logged_ = false;
+  bool consistent_ = true;
 };
 
 }  // namespace

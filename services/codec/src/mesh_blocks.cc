@@ -149,6 +149,8 @@ bool MeshBlockAssembler::Apply(const msg::MeshBlocks& m) {
   }
   if (any_ && m.sequence_number() > newest_sequence_ + 1) {
     lost_ += m.sequence_number() - newest_sequence_ - 1;
+    loss_sequence_ = m.sequence_number();
+    consistent_ = false;
   }
   any_ = true;
   newest_sequence_ = m.sequence_number();
@@ -158,6 +160,7 @@ bool MeshBlockAssembler::Apply(const msg::MeshBlocks& m) {
     snapshot_id_ = m.snapshot_id();
     parts_seen_.assign(m.parts(), false);
     snapshot_blocks_.clear();
+    snapshot_first_sequence_ = m.sequence_number();
   }
   for (MeshBlockData& b : incoming) {
     const std::uint32_t id = b.block_id;
@@ -195,6 +198,8 @@ bool MeshBlockAssembler::Apply(const msg::MeshBlocks& m) {
       }
       complete_ = true;
       collecting_ = false;
+      // What was lost before its first part, the snapshot has repaired.
+      if (snapshot_first_sequence_ >= loss_sequence_) consistent_ = true;
     }
   }
   return true;

@@ -190,6 +190,49 @@ TEST(MeshBlockAssemblerTest, TheNextSnapshotRepairsADroppedDelta) {
   EXPECT_EQ(a.block(2)->triangles.size(), 5u);
 }
 
+TEST(MeshBlockAssemblerTest, ALossMakesTheMeshInconsistentUntilALaterSnapshot) {
+  Publisher p;
+  MeshBlockAssembler a;
+  for (const msg::MeshBlocks& m : p.Snapshot(1000)) a.Apply(m);
+  a.Apply(p.Delta({Fan(1, 3, 1), Fan(2, 3, 1)}));
+  EXPECT_TRUE(a.consistent());
+  // The surface moves from block 1 into block 4 over two frames: the delta
+  // that brings block 4 is lost, the one that deletes block 1 comes. The
+  // assembled mesh now has neither: a hole.
+  p.Delta({Fan(4, 3, 1)});
+  a.Apply(p.Delta({Deleted(1)}));
+  EXPECT_EQ(a.lost(), 1u);
+  EXPECT_TRUE(a.complete());
+  EXPECT_FALSE(a.consistent());
+  EXPECT_EQ(a.block(4), nullptr);
+  // A snapshot whose first part came before another loss repairs nothing
+  // the later loss took: still inconsistent when it is whole.
+  std::vector<msg::MeshBlocks> s1 = p.Snapshot(5);
+  ASSERT_GT(s1.size(), 1u);
+  a.Apply(s1[0]);
+  p.sequence = s1[0].sequence_number();
+  p.Delta({Fan(5, 2, 1)});  // Lost between the parts.
+  for (size_t k = 1; k < s1.size(); ++k) {
+    s1[k].sequence_number(++p.sequence);
+    a.Apply(s1[k]);
+  }
+  EXPECT_EQ(a.lost(), 2u);
+  EXPECT_FALSE(a.consistent());
+  EXPECT_EQ(a.block(5), nullptr);
+  // The next snapshot, begun after the last loss, makes it whole and
+  // consistent: exactly the publisher's blocks.
+  for (const msg::MeshBlocks& m : p.Snapshot(5)) a.Apply(m);
+  EXPECT_TRUE(a.consistent());
+  EXPECT_EQ(TriangleSet(a.mesh()), TriangleSet(p.All()));
+  ASSERT_NE(a.block(5), nullptr);
+  // A loss just before a snapshot's first part is repaired by it.
+  p.Delta({Fan(6, 2, 1)});
+  for (const msg::MeshBlocks& m : p.Snapshot(5)) a.Apply(m);
+  EXPECT_EQ(a.lost(), 3u);
+  EXPECT_TRUE(a.consistent());
+  EXPECT_EQ(TriangleSet(a.mesh()), TriangleSet(p.All()));
+}
+
 TEST(MeshBlockAssemblerTest, DeltasBetweenSnapshotPartsSurviveItsCompletion) {
   Publisher p;
   MeshBlockAssembler a;

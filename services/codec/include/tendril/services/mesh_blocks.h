@@ -71,6 +71,14 @@ class MeshBlockAssembler {
 
   /// True once a whole snapshot has been applied.
   bool complete() const { return complete_; }
+  /// complete(), and no message was lost since the first part of the last
+  /// whole snapshot: the blocks are then all as current as the newest
+  /// message. A lost delta may have carried a block's new surface while a
+  /// later one deleted its old one (the surface moves into the next block
+  /// as unseen space is seen), leaving a hole through which an arm planned
+  /// on the mesh would pass into the target; so after a loss the mesh is not
+  /// consistent until a snapshot begun after it is whole.
+  bool consistent() const { return complete_ && consistent_; }
   /// Grows whenever a block's surface changes.
   std::uint64_t version() const { return version_; }
   /// Messages skipped between sequence numbers (lost), over the life.
@@ -91,6 +99,11 @@ class MeshBlockAssembler {
   bool complete_ = false;
   std::uint64_t version_ = 0;
   std::uint64_t lost_ = 0;
+  bool consistent_ = true;
+  // The sequence number of the message after the newest loss, and of the
+  // first part of the snapshot being collected.
+  std::uint64_t loss_sequence_ = 0;
+  std::uint64_t snapshot_first_sequence_ = 0;
   std::uint64_t num_observed_ = 0;
   // The snapshot being collected.
   bool collecting_ = false;
