@@ -120,6 +120,29 @@ TEST(SimulatePlanTest, TeapotURandomReachesForceClosureFromTheTaskScene) {
   ExpectContactsOnObservedSurface(run);
 }
 
+// The other pairs, which end short of force closure (docs/perception.md),
+// still plan only what is valid in the true world, with every contact on
+// an observed surface. duck_posts' 6 cm tip section probes by curling in
+// 0.45 mm steps (PlannerOptions::probe_small_steps) along the duck's flank.
+TEST(SimulatePlanTest, DuckPostsAndBottleBinPlansAreValidInTheTrueWorld) {
+#if !TENDRIL_HAVE_FUSION
+  GTEST_SKIP() << "built without the fusion plugin";
+#endif
+  for (const char* name : {"duck_posts", "bottle_bin"}) {
+    SCOPED_TRACE(name);
+    const Pair pair = Load(name);
+    const PlanRun run = Simulate(pair, "nearest");
+    Report(name, run);
+    ASSERT_NE(run.result.status, PlanResult::Status::kFailed)
+        << run.result.message;
+    EXPECT_GT(run.result.metrics.knots, 10);
+    int judged = 0;
+    EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+    EXPECT_GT(judged, run.result.metrics.knots);
+    ExpectContactsOnObservedSurface(run);
+  }
+}
+
 TEST(SimulatePlanTest, UnmodelledCanIsMappedAndNeverHit) {
 #if !TENDRIL_HAVE_FUSION
   GTEST_SKIP() << "built without the fusion plugin";
