@@ -184,9 +184,12 @@ class DdsLink : public planner_service::SessionLink {
     if (!any || fused_ == nullptr) return nullptr;
 #if TENDRIL_HAVE_FUSION
     try {
-      std::istringstream data(services::FromOctomapMsg(m));
+      const std::string binary = services::FromOctomapMsg(m);
       auto tree = std::make_shared<octomap::OcTree>(m.resolution());
-      if (!tree->readBinaryData(data)) {
+      // An empty tree's writeBinaryData writes nothing, which
+      // readBinaryData refuses: it is a map with nothing in it.
+      std::istringstream data(binary);
+      if (!binary.empty() && !tree->readBinaryData(data)) {
         Log("dropped an octomap: its binary data does not read");
         return nullptr;
       }

@@ -78,7 +78,20 @@ timeout 30 "$cli_bin" echo rt/tendril/perception/octomap --local --count 1 >"$wo
 check "the octomap topic carries a binary OcTree" grep -q '"binary":true.*"id":"OcTree"' "$work/octomap.json"
 check "the planner planned from the fused mesh" grep -q "fused mesh:" "$work/plan.log"
 
-sleep 0.5
+# Before stopping, the arm must have got to the end: the executor has
+# streamed up to the last knot (it goes on after the plan is done), and
+# the simulator's contact reports cover the arm there (events, with
+# generous deadlines, not a fixed sleep: under load the executor can lag
+# the planner by many knots).
+last=$(grep -o '"knots":[0-9]*' "$work/status.json" | head -1 | cut -d: -f2)
+executor_done() {
+  timeout 15 "$cli_bin" echo rt/tendril/executor/status --local --count 1 \
+    2>/dev/null | grep "\"knot_index\":${last:-0}[,}]" | grep -qi holding
+}
+check "the executor streamed up to the last knot (${last:-?})" wait_for 300 executor_done
+reports=$(wc -l <"$work/contacts.jsonl")
+more_reports() { [ "$(wc -l <"$work/contacts.jsonl")" -ge $((reports + 10)) ]; }
+check "contact reports after the end" wait_for 60 more_reports
 for p in $contacts_pid $echo_pid $plan $exe $perc $sim; do stop_gracefully "$p"; done
 pids=()
 check "the planner wrote RESULT.json" [ -s "$work/result.json" ]
@@ -89,7 +102,7 @@ no_collision_seen() {
   ! grep '"arm_in":true' "$work/contacts.jsonl" | grep -v '"collisions":\[\]' | grep -q .
 }
 check "the simulator observed no collision" no_collision_seen
-grep "fused target:\|plan 1:" "$work/plan.log"
+grep "fused target:\|plan 1:\|mesh-block messages lost\|whole again" "$work/plan.log"
 if [ "$failures" -ne 0 ]; then
   for f in sim perc exe plan request; do echo "--- $f.log"; tail -8 "$work/$f.log"; done
 fi
