@@ -99,6 +99,8 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
   // A contact counts only on an observed surface.
   options.feasibility.contacts_on_visible_only = true;
   if (request.full_rebuilds) options.target_update_cell_size = 0.0;
+  // Unseen space is solid: a short tip section must be able to curl to look.
+  options.probe_small_steps = true;
   ProgressObserver progress(&observer, request.progress);
   run.result = planner::PlanGrasp(problem, options, &progress);
   if (request.progress) std::fprintf(stderr, "\n");
