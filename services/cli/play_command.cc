@@ -24,7 +24,7 @@ namespace tendril::cli {
 namespace {
 
 constexpr const char* kPlayUsage = R"(usage:
-  tendril-cli play FILE.mcap [--topics T ...] [--rate R]
+  tendril-cli play FILE.mcap [--topics T]... [--rate R]
                    [--remap FROM:=TO ...] [--start-offset S] [--loop]
                    [--start-paused]
                    [--wait-for-subscribers N] [--wait-timeout S]
@@ -33,6 +33,7 @@ constexpr const char* kPlayUsage = R"(usage:
       order at the recorded timing scaled by R; with N, first wait until
       every played topic has N matched readers; waits for reliable samples
       to be acknowledged before exiting
+      --topics T         play only topic T (repeatable; default: all)
       --remap FROM:=TO   publish topic FROM under TO (repeatable)
       --start-offset S   start S seconds into the recording
       --loop             play again from the start (offset) until SIGINT

@@ -63,7 +63,7 @@ commands:
   record --out FILE.mcap [TOPIC...] [--duration S]
                              record rt/tendril/ topics to MCAP until
                              SIGINT/SIGTERM
-  play FILE.mcap [--topics T...] [--rate R] [--wait-for-subscribers N]
+  play FILE.mcap [--topics T]... [--rate R] [--wait-for-subscribers N]
                              republish a recording with its recorded QoS
   replay FILE.mcap --out RESULT.json [--world WORLD.obj]
          [--plugin fusion|model] [--scene SCENE]
