@@ -133,12 +133,10 @@ done
 # running when it applies a whitelist, and a participant started before
 # then binds to no address at all; the services wait for their whitelisted
 # addresses themselves (TENDRIL_NETWORK_WAIT), this spares them the wait.
+link_up() { ip -n "$(ns_of "$1")" -o link show eth0 | grep -q 'state UP'; }
 for c in "${computers[@]}"; do
-  for _ in $(seq 400); do
-    ip -n "$(ns_of "$c")" -o link show eth0 | grep -q 'state UP' && break
-    sleep 0.05
-  done
-  ip -n "$(ns_of "$c")" -o link show eth0 | grep -q 'state UP' ||
+  for _ in $(seq 400); do link_up "$c" && break; sleep 0.05; done
+  link_up "$c" ||
     die "the link of the $c computer is not up after 20 s: $(ip -n "$(ns_of "$c")" -o link show eth0)"
 done
 

@@ -118,15 +118,18 @@ class CommandLog : public fdds::DataReaderListener {
 };
 
 /// Prints p50/p99/max of `us` (e.g. |period − nominal|) in microseconds.
+/// The f-quantile (0 <= f <= 1) of sorted, non-empty `v`.
+double Quantile(const std::vector<double>& v, double f) {
+  return v[std::min(v.size() - 1, size_t(f * v.size()))];
+}
+
 void Report(const std::string& what, const char* quantity,
             std::vector<double> us) {
   if (us.empty()) return;
   std::sort(us.begin(), us.end());
-  auto q = [&](double f) {
-    return us[std::min(us.size() - 1, size_t(f * us.size()))];
-  };
   std::printf("%s: %s p50 %.1f us, p99 %.1f us, max %.1f us (%zu)\n",
-              what.c_str(), quantity, q(0.5), q(0.99), us.back(), us.size());
+              what.c_str(), quantity, Quantile(us, 0.5), Quantile(us, 0.99),
+              us.back(), us.size());
 }
 
 /// What a bare periodic loop achieves: |period − nominal| and how late
@@ -420,7 +423,7 @@ int main(int argc, char** argv) {
                "|deviation|", beside_figures.deviation_us);
         auto p99 = [](std::vector<double> v) {
           std::sort(v.begin(), v.end());
-          return v[std::min(v.size() - 1, size_t(0.99 * v.size()))];
+          return Quantile(v, 0.99);
         };
         std::printf(
             "  p99 ratio, executor's own stamps / bare loop beside it: %.2f\n",

@@ -17,6 +17,22 @@
 namespace tendril::planner {
 namespace {
 
+// A configuration near scene.initial: each section's length within 5 cm
+// (clamped to its limits), a curvature below half its maximum (biased
+// low), phi within 0.3 rad.
+Configuration RandomNearInitial(const Scene& scene, std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Configuration C = scene.initial;
+  for (int k = 0; k < scene.arm.num_sections(); ++k) {
+    const SectionLimits& lim = scene.arm.sections[k];
+    C[k].length = std::clamp(C[k].length + 0.1 * (unit(*rng) - 0.5),
+                             lim.length_min, lim.length_max);
+    C[k].curvature = unit(*rng) * unit(*rng) * 0.5 * lim.curvature_max;
+    C[k].phi += 0.6 * (unit(*rng) - 0.5);
+  }
+  return C;
+}
+
 // An arm at the origin (section 1 leaves along +z), generous limits, and a
 // far-away one-triangle target that nothing touches.
 Scene BaseScene(const std::vector<double>& radii) {
@@ -624,18 +640,9 @@ TEST(FeasibilityCheckerTest, DetailsOnlyWhenFeasibleChangeNoFeasibleAnswer) {
   FeasibilityRequest lazy = full;
   lazy.details_only_when_feasible = true;
   std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const int n = scene.arm.num_sections();
   int feasible = 0, infeasible = 0, with_contacts = 0;
   for (int q = 0; q < 300; ++q) {
-    Configuration C = scene.initial;
-    for (int k = 0; k < n; ++k) {
-      const SectionLimits& lim = scene.arm.sections[k];
-      C[k].length = std::clamp(C[k].length + 0.1 * (unit(rng) - 0.5),
-                               lim.length_min, lim.length_max);
-      C[k].curvature = unit(rng) * unit(rng) * 0.5 * lim.curvature_max;
-      C[k].phi += 0.6 * (unit(rng) - 0.5);
-    }
+    const Configuration C = RandomNearInitial(scene, &rng);
     const FeasibilityResult a = checker.Check(C, full);
     const FeasibilityResult b = checker.Check(C, lazy);
     SCOPED_TRACE("configuration " + std::to_string(q));
@@ -715,18 +722,9 @@ TEST(FeasibilityCheckerTest, ReplaceTargetAnswersAsABuiltChecker) {
   full.compute_contacts = true;
   full.gap_range = 0.03;
   std::mt19937_64 rng(29);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const int n = scene.arm.num_sections();
   int feasible = 0, infeasible = 0, contacts = 0, differs_from_old = 0;
   for (int q = 0; q < 200; ++q) {
-    Configuration C = scene.initial;
-    for (int k = 0; k < n; ++k) {
-      const SectionLimits& lim = scene.arm.sections[k];
-      C[k].length = std::clamp(C[k].length + 0.1 * (unit(rng) - 0.5),
-                               lim.length_min, lim.length_max);
-      C[k].curvature = unit(rng) * unit(rng) * 0.5 * lim.curvature_max;
-      C[k].phi += 0.6 * (unit(rng) - 0.5);
-    }
+    const Configuration C = RandomNearInitial(scene, &rng);
     const FeasibilityResult a = replaced.Check(C, full);
     const FeasibilityResult b = built.Check(C, full);
     SCOPED_TRACE("configuration " + std::to_string(q));

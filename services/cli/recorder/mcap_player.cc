@@ -18,6 +18,9 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
+// The player's participant name; its DDS Security identity follows from it.
+constexpr const char* kPlayerName = "tendril-player";
+
 // The integer after "key: " in rosbag2's offered_qos_profiles (first
 // profile), or `otherwise`.
 int QosValue(const std::map<std::string, std::string>& metadata,
@@ -66,7 +69,7 @@ McapPlayer::McapPlayer(PlayerOptions options)
     auto& s = max_by_type[DdsTypeName(schema->second.name)];
     s = std::max(s, max_size[id]);
   }
-  participant_ = CreateRawParticipant("tendril-player", options_.node, nullptr);
+  participant_ = CreateRawParticipant(kPlayerName, options_.node, nullptr);
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   if (publisher_ == nullptr)
     throw std::runtime_error("play: cannot create a publisher");
@@ -123,7 +126,8 @@ McapPlayer::McapPlayer(PlayerOptions options)
       // the topic (the player's permissions leave out what moves the arm).
       services::Log("play: not playing " + channel.topic +
                     ": DDS Security does not let identity " +
-                    SecurityIdentity() + " publish it");
+                    services::SecurityIdentity(kPlayerName, options_.node) +
+                    " publish it");
       skipped_.push_back(channel.topic);
       continue;
     }
@@ -132,9 +136,10 @@ McapPlayer::McapPlayer(PlayerOptions options)
     outputs_[id] = {ros_topic, w, reliable};
   }
   if (outputs_.empty() && !skipped_.empty())
-    throw std::runtime_error("play: identity " + SecurityIdentity() +
-                             " may publish none of the channels of " +
-                             options_.file);
+    throw std::runtime_error(
+        "play: identity " +
+        services::SecurityIdentity(kPlayerName, options_.node) +
+        " may publish none of the channels of " + options_.file);
   if (outputs_.empty())
     throw std::runtime_error("play: no cdr channel to play in " +
                              options_.file);

@@ -79,11 +79,6 @@ class McapPlayer {
     bool reliable = false;
   };
 
-  /// The DDS Security identity the player uses (its default: player).
-  std::string SecurityIdentity() const {
-    return options_.node.identity.empty() ? "player" : options_.node.identity;
-  }
-
   PlayerOptions options_;
   mcap::McapReader reader_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;

@@ -118,12 +118,12 @@ void WaitForWhitelistedInterfaces(const std::string& name,
   if (whitelist.empty()) return;
   double wait_s = 30;
   if (const char* env = std::getenv("TENDRIL_NETWORK_WAIT")) {
-    char* end = nullptr;
-    wait_s = std::strtod(env, &end);
-    if (end == env || *end != '\0' || !(wait_s >= 0) || wait_s > 86400) {
+    const std::optional<double> s = ParseNumber(env);
+    if (!s || *s < 0 || *s > 86400) {
       throw std::runtime_error(name + ": TENDRIL_NETWORK_WAIT='" + env +
                                "' is not a number of seconds from 0 to 86400");
     }
+    wait_s = *s;
   }
   const std::vector<std::string> missing = WaitForRunningInterfaces(
       whitelist, std::chrono::milliseconds(static_cast<long>(wait_s * 1000)));
@@ -174,10 +174,7 @@ dds::DomainParticipant* CreateFromProfile(
   }
   std::string identity;
   if (!options.security_dir.empty()) {
-    identity = options.identity;
-    if (identity.empty()) {
-      identity = name.rfind("tendril-", 0) == 0 ? name.substr(8) : name;
-    }
+    identity = SecurityIdentity(name, options);
     const SecurityFiles files =
         SecurityFiles::InDirectory(options.security_dir, identity);
     try {
@@ -206,6 +203,12 @@ dds::DomainParticipant* CreateFromProfile(
 }
 
 }  // namespace
+
+std::string SecurityIdentity(const std::string& name,
+                             const NodeOptions& options) {
+  if (!options.identity.empty()) return options.identity;
+  return name.rfind("tendril-", 0) == 0 ? name.substr(8) : name;
+}
 
 dds::DomainParticipant* CreateParticipant(const std::string& name,
                                           const NodeOptions& options,

@@ -47,6 +47,11 @@ struct NodeOptions {
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
 
+/// The DDS Security identity a node named `name` uses: options.identity,
+/// else the name without its "tendril-" prefix (tendril-sim: sim).
+std::string SecurityIdentity(const std::string& name,
+                             const NodeOptions& options);
+
 /// A participant as every Tendril program makes one: the QoS profiles loaded
 /// (FASTRTPS_DEFAULT_PROFILES_FILE, else TENDRIL_PROFILES or the project's
 /// file, plus TENDRIL_PARTICIPANT_PROFILES), the domain resolved, an unused
