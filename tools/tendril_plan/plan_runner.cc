@@ -137,6 +137,8 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
     options.strategy = *s;
   }
   if (request.seed) options.seed = *request.seed;
+  if (request.explore_samples)
+    options.explore_samples = *request.explore_samples;
   run.strategy = planner::VertexStrategyName(options.strategy);
   run.seed = options.seed;
   run.visibility = request.visibility.value_or(

@@ -41,6 +41,8 @@ struct PlanRunRequest {
   /// Fusion only: rebuild the whole checker on each new mesh
   /// (PlannerOptions::target_update_cell_size = 0), for comparison.
   bool full_rebuilds = false;
+  /// Overrides PlannerOptions::explore_samples (0 turns the phase off).
+  std::optional<int> explore_samples;
 #if TENDRIL_HAVE_FUSION
   FusionObserverOptions fusion;
 #endif

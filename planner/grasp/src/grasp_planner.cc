@@ -457,6 +457,12 @@ class GraspRun {
       Tighten();
       CloseGap();
     }
+    if (!stopped_ && options_.explore_samples > 0 && NearSeenTarget() &&
+        !Closed()) {
+      ExploreForClosure();
+      Tighten();
+      CloseGap();
+    }
   }
 
   // True when no variable moves more than one step from A to B (φ by at
@@ -1078,6 +1084,101 @@ class GraspRun {
       if (!Advance(path.path[k], section, std::move(f.contacts), &last)) break;
     }
     planning_s_ += Seconds(last, Clock::now());
+  }
+
+  // ExploreForClosure (not in the paper; docs/planner.md): where the
+  // approach to a fit found no path and the local phases stall, a tree of
+  // feasible configurations grows from the arm, every edge a feasible
+  // motion of at most kExploreEdgeSteps steps, so every node is reachable.
+  // Its samples lie around a fit of the seen contour (an attractor,
+  // feasible or not) or around the best node so far; each node is weighed
+  // by GraspCost. It stops at a closed grasp with ε ≥ tighten_epsilon or
+  // after explore_samples samples; the arm then goes to the best node
+  // along the tree, at most one step per knot.
+  static constexpr double kExploreEdgeSteps = 2.0;
+  void ExploreForClosure() {
+    const Clock::time_point t0 = Clock::now();
+    const ForceClosureRequest fc = ForceClosureOptions();
+    FeasibilityRequest gaps = full_;
+    gaps.gap_range = options_.tighten_range;
+    bool closure = false;
+    std::vector<Configuration> attractors;
+    for (double factor : options_.approach_gap_factors) {
+      std::optional<ContourFitResult> fit = FitSeenContour(C_, factor);
+      if (fit) attractors.push_back(std::move(fit->C));
+    }
+    std::vector<Configuration> nodes = {C_};
+    std::vector<int> parents = {-1};
+    int best = 0;
+    double best_J = GraspCost(checker_->Check(C_, gaps), fc, &closure);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::normal_distribution<double> gauss(0.0, options_.explore_spread_steps);
+    for (int k = 0; k < options_.explore_samples; ++k) {
+      const bool to_fit = !attractors.empty() && unit(approach_rng_) < 0.5;
+      Configuration q =
+          to_fit ? attractors[static_cast<size_t>(unit(approach_rng_) *
+                                                  attractors.size()) %
+                              attractors.size()]
+                 : nodes[best];
+      for (auto& sec : q) {
+        sec.length += gauss(approach_rng_) * options_.step.length;
+        sec.curvature += gauss(approach_rng_) * options_.step.curvature;
+        sec.phi += gauss(approach_rng_) * 0.5 * options_.step.phi;
+      }
+      q = Clamp(arm_, q);
+      int near = 0;
+      double near_d = INFINITY;
+      for (size_t j = 0; j < nodes.size(); ++j) {
+        const double d = StepDistance(nodes[j], q, options_.step);
+        if (d < near_d) near_d = d, near = static_cast<int>(j);
+      }
+      if (near_d < 1e-9) continue;
+      Configuration next =
+          near_d <= kExploreEdgeSteps
+              ? q
+              : Interpolate(nodes[near], q, kExploreEdgeSteps / near_d);
+      if (!SnapWithinLimits(arm_, &next)) continue;
+      const FeasibilityResult f = checker_->Check(next, gaps);
+      if (!f.feasible) continue;
+      if (!checker_->CheckMotion(nodes[near], next, motion_).feasible) {
+        continue;
+      }
+      const double J = GraspCost(f, fc, &closure);
+      nodes.push_back(next);
+      parents.push_back(near);
+      if (J < best_J) {
+        best_J = J;
+        best = static_cast<int>(nodes.size()) - 1;
+        if (closure &&
+            EvaluateForceClosure(ToGraspContacts(f.contacts), fc).epsilon >=
+                options_.tighten_epsilon) {
+          break;
+        }
+      }
+    }
+    if (best == 0) {
+      planning_s_ += Seconds(t0, Clock::now());
+      return;
+    }
+    std::vector<Configuration> path;
+    for (int j = best; j > 0; j = parents[j]) path.push_back(nodes[j]);
+    std::reverse(path.begin(), path.end());
+    // The search's time goes to the first knot, as the approach's does.
+    Clock::time_point last = t0;
+    Configuration from = C_;
+    for (const Configuration& to : path) {
+      const double d = StepDistance(from, to, options_.step);
+      const int pieces = std::max(1, static_cast<int>(std::ceil(d - 1e-9)));
+      for (int p = 1; p <= pieces && !stopped_; ++p) {
+        Configuration C = Interpolate(from, to, double(p) / pieces);
+        if (!SnapWithinLimits(arm_, &C)) return;
+        FeasibilityResult f = checker_->Check(C, full_);
+        if (!f.feasible) return;
+        const int section = MostMovedSection(C_, C, true);
+        if (!Advance(C, section, std::move(f.contacts), &last)) return;
+      }
+      from = to;
+    }
   }
 
   // How much the fit from the stick C_stick turned to `phi` promises: 2

@@ -10,6 +10,7 @@
 
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/model/kinematics.h"
+#include "tendril/planner/force_closure.h"
 #include "tendril/test_support/brute_force_path_check.h"
 #include "tendril_plan/plan_runner.h"
 
@@ -104,6 +105,48 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<Case>& param_info) {
       return param_info.param.strategy + std::to_string(param_info.param.seed);
     });
+
+// A generated scene (tendril-scenes --seed 8, s0032: a 26-triangle
+// polyhedron in a shelf niche under a roof) whose tip-camera grasp every
+// other phase leaves open: the exploring tree (PlannerOptions::
+// explore_samples) closes it, and the plan stays feasible throughout.
+TEST(TipCameraPlanTest, ExploringForClosureClosesWhatTheOtherPhasesLeaveOpen) {
+  const Scene scene = planner::LoadScene(
+      std::string(TENDRIL_SOURCE_DIR) +
+      "/tools/tendril_plan/test/data/s0032_shelf_niche.yaml");
+  PlanRunRequest request;
+  request.strategy = "nearest";
+  request.explore_samples = 0;
+  const PlanRun without = RunPlan(scene, request);
+  ASSERT_EQ(without.visibility, VisibilityMode::kTipCamera);
+  EXPECT_EQ(without.result.status, PlanResult::Status::kNoForceClosure)
+      << without.result.message;
+
+  request.explore_samples.reset();  // The default.
+  const PlanRun with = RunPlan(scene, request);
+  const PlanResult& r = with.result;
+  ASSERT_EQ(r.status, PlanResult::Status::kForceClosure) << r.message;
+  EXPECT_GT(r.metrics.epsilon, 0.0);
+  // Force closure tested again, on the contacts the plan reports, with the
+  // uncached test and torques about another point: whether the origin lies
+  // inside the wrench hull does not depend on the point (a change of it is
+  // an invertible linear map of the wrenches).
+  std::vector<planner::GraspContact> contacts;
+  for (const planner::Contact& c : r.contacts) {
+    contacts.push_back({c.point_W, c.normal_W});
+  }
+  planner::ForceClosureRequest fc;
+  fc.friction = scene.contact.friction;
+  for (const Eigen::Vector3d& v : scene.target.mesh_W.vertices) {
+    fc.centroid_W +=
+        v / static_cast<double>(scene.target.mesh_W.vertices.size());
+  }
+  fc.radius = 0.1;
+  EXPECT_TRUE(
+      planner::EvaluateForceClosureUncached(contacts, fc).force_closure);
+  planner::testing::ExpectMetricsConsistent(scene, r);
+  planner::testing::ExpectWholePathFeasible(scene, r);
+}
 
 }  // namespace
 }  // namespace tendril::tools

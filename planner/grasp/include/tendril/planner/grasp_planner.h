@@ -152,6 +152,16 @@ struct PlannerOptions {
   bool approach_fit = true;
   int approach_samples = 600;
   std::vector<double> approach_gap_factors = {0.75, 1.5, 2.5, 4.0};
+  /// When an attempt ends open with the arm near a seen target: a tree of
+  /// feasible configurations grown from the arm (each edge a feasible
+  /// motion), this many samples around the fits of the seen contour and
+  /// around its best node, each node weighed as Tighten weighs a grasp; the
+  /// arm goes to the best node along the tree, then Tighten and CloseGap
+  /// (0: off; docs/planner.md).
+  int explore_samples = 5000;
+  /// Spread (standard deviation) of those samples around their centre, in
+  /// steps of each variable (φ: half a step).
+  double explore_spread_steps = 6.0;
   /// A new target mesh from the observer (TargetUpdate::has_mesh) updates
   /// the checker's target hierarchy by grid cells of this size (metres):
   /// cells whose triangles did not change keep their subtrees
