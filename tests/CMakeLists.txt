@@ -123,6 +123,18 @@ if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
                        LABELS multiprocess)
 endif()
 
+# A live grasp of teapot_u's task scene (perception fusing the simulated
+# camera), recorded and replayed in lockstep with the fusion plugin.
+if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS AND TENDRIL_HAVE_FUSION)
+  add_test(NAME replay_fusion_grasp
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay/fusion_replay_test.sh
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
+                   $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
+                   $<TARGET_FILE:tendril-cli> $<TARGET_FILE:tendril-perception>)
+  set_tests_properties(replay_fusion_grasp PROPERTIES TIMEOUT 1500
+                       RUN_SERIAL TRUE LABELS multiprocess)
+endif()
+
 # The committed recording, replayed on every run (one process, no DDS).
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS)
   add_test(NAME replay_recorded

@@ -27,7 +27,9 @@ constexpr const char* kReplayUsage = R"(usage:
       simulator, executor or DDS): each knot is planned on exactly the view
       the live planner recorded with it. Writes RESULT.json (plan-result.md)
       and compares the knots with the recorded ones.
-      --plugin   the perception plugin the live service ran (model)
+      --plugin   the perception plugin the live service ran (default:
+                 fusion for a task scene, whose target is unknown, and
+                 model for a world scene)
       --scene    the scene file (default: the one the recorded request names)
       --trace    print, per knot, the view it was planned on
       --view     write the 3D view of the replayed plan, one
@@ -47,7 +49,7 @@ double Seconds(std::chrono::steady_clock::time_point a,
 
 int ReplayCommand(int argc, char** argv) {
   std::vector<std::string> positionals;
-  std::string out_path, world_path, scene_path, view_path, plugin = "model";
+  std::string out_path, world_path, scene_path, view_path, plugin;
   bool trace = false;
   services::ArgParser args("tendril-cli replay", kReplayUsage);
   args.Text("--out", &out_path);

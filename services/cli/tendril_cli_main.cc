@@ -147,7 +147,11 @@ json ToJson(const msg::KnotConfiguration& m) {
             {"frame_stamp",
              {{"sec", m.view().frame_stamp().sec()},
               {"nanosec", m.view().frame_stamp().nanosec()}}},
-            {"frames", m.view().frames()}}}};
+            {"frames", m.view().frames()},
+            {"map_updated", m.view().map_updated()},
+            {"map_stamp",
+             {{"sec", m.view().map_stamp().sec()},
+              {"nanosec", m.view().map_stamp().nanosec()}}}}}};
 }
 const char* PlannerStateName(msg::PlannerState s) {
   switch (s) {

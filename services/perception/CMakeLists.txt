@@ -3,6 +3,10 @@
 # into a plugin, with no DDS participant; shared by tendril-perception and
 # lockstep replay.
 add_library(tendril_perception_feed src/frame_feed.cc)
+if(TENDRIL_HAVE_FUSION)
+  # The fusion plugin's mesh per block (FusedBlock, FusedDelta).
+  target_sources(tendril_perception_feed PRIVATE src/fused_blocks.cc)
+endif()
 target_include_directories(tendril_perception_feed PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_perception_feed PUBLIC tendril_codec

@@ -23,6 +23,9 @@
 #include "tendril/perception/fusion_perception.h"
 #endif
 #include "tendril/perception_service/frame_feed.h"
+#if TENDRIL_HAVE_FUSION
+#include "tendril/perception_service/fused_blocks.h"
+#endif
 #include "tendril/services/arg_parser.h"
 #include "tendril/services/codec.h"
 #include "tendril/services/log.h"
@@ -83,10 +86,7 @@ class FusionPublisher {
   // The blocks the last frame changed (none: still a message, so that the
   // planner knows the camera has looked from where the arm now is).
   void PublishDelta(std::int64_t stamp_ns, std::uint32_t frames) {
-    std::vector<services::MeshBlockData> changed;
-    for (int id : fusion_->last_changed_blocks()) changed.push_back(Block(id));
-    msg::MeshBlocks m =
-        services::ToMeshBlocksDelta(changed, NumBlocks(), ++sequence_);
+    msg::MeshBlocks m = perception_service::FusedDelta(*fusion_, ++sequence_);
     Stamp(&m, stamp_ns, frames);
     blocks_.Write(m);
   }
@@ -126,7 +126,8 @@ class FusionPublisher {
       m.parts(static_cast<std::uint32_t>(parts_.size()));
       m.num_blocks(NumBlocks());
       for (int id : parts_[next_part_]) {
-        m.blocks().push_back(services::ToMsg(Block(id)));
+        m.blocks().push_back(
+            services::ToMsg(perception_service::FusedBlock(*fusion_, id)));
       }
       Stamp(&m, stamp_ns, frames);
       blocks_.Write(m);
@@ -149,20 +150,6 @@ class FusionPublisher {
 
   std::uint32_t NumBlocks() const {
     return static_cast<std::uint32_t>(fusion_->mesher().num_blocks());
-  }
-  services::MeshBlockData Block(int id) const {
-    const perception::fusion::IncrementalMesher& mesher = fusion_->mesher();
-    const perception::fusion::MeshBlock& b = mesher.block(id);
-    services::MeshBlockData d;
-    d.block_id = static_cast<std::uint32_t>(id);
-    d.vertices_W = b.vertices_W;
-    d.observations = b.observations;
-    for (std::uint32_t local : b.vertex_ids) {
-      d.edge_ids.push_back(mesher.EdgeId(id, local));
-    }
-    for (const auto& t : b.triangles)
-      d.triangles.emplace_back(t[0], t[1], t[2]);
-    return d;
   }
   static void Stamp(msg::MeshBlocks* m, std::int64_t stamp_ns,
                     std::uint32_t frames) {

@@ -14,11 +14,6 @@
 #include <string>
 #include <vector>
 
-#if TENDRIL_HAVE_FUSION
-#include <fcl/geometry/octree/octree.h>
-#include <octomap/OcTree.h>
-#endif
-
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "tendril/model/configuration.h"
 #include "tendril/model/io/world_export.h"
@@ -122,6 +117,8 @@ class DdsLink : public planner_service::SessionLink {
     m.view().updated(view.updated);
     m.view().frame_stamp(services::ToTimeMsg(view.frame_stamp_ns));
     m.view().frames(view.frames);
+    m.view().map_updated(view.map_updated);
+    m.view().map_stamp(services::ToTimeMsg(view.map_stamp_ns));
     w_.knots.Write(m);
   }
   void PublishStatus(planner_service::SessionState state,
@@ -177,32 +174,26 @@ class DdsLink : public planner_service::SessionLink {
     return fused_ != nullptr ? fused_->num_observed()
                              : SessionLink::NumObserved();
   }
-  std::shared_ptr<fcl::CollisionGeometryd> TakeObstacles() override {
+  std::optional<planner_service::ObstacleMap> TakeObstacles() override {
     octomap_msgs::msg::Octomap m;
     bool any = false;
     while (w_.octomap.Take(&m)) any = true;
-    if (!any || fused_ == nullptr) return nullptr;
+    if (!any || fused_ == nullptr) return std::nullopt;
 #if TENDRIL_HAVE_FUSION
     try {
-      const std::string binary = services::FromOctomapMsg(m);
-      auto tree = std::make_shared<octomap::OcTree>(m.resolution());
-      // An empty tree's writeBinaryData writes nothing, which
-      // readBinaryData refuses: it is a map with nothing in it.
-      std::istringstream data(binary);
-      if (!binary.empty() && !tree->readBinaryData(data)) {
-        Log("dropped an octomap: its binary data does not read");
-        return nullptr;
-      }
-      return std::make_shared<fcl::OcTreed>(
-          std::shared_ptr<const octomap::OcTree>(tree));
-    } catch (const services::CodecError& e) {
+      planner_service::ObstacleMap map;
+      map.stamp_ns = services::FromTimeMsg(m.header().stamp());
+      map.geometry = planner_service::ObstacleGeometryFromBinary(
+          services::FromOctomapMsg(m), m.resolution());
+      return map;
+    } catch (const std::exception& e) {  // CodecError, runtime_error.
       Log(std::string("dropped an octomap: ") + e.what());
     }
 #else
     if (!octomap_logged_) Log("this build has no OctoMap: maps are ignored");
     octomap_logged_ = true;
 #endif
-    return nullptr;
+    return std::nullopt;
   }
   double MonotonicSeconds() override { return services::MonotonicSeconds(); }
   std::int64_t NowNanoseconds() override { return services::NowNanoseconds(); }
@@ -333,31 +324,18 @@ int main(int argc, char** argv) {
       session_options.fused_target = fused;
       DdsLink link(w, req.plan_id(), fused ? &fused_mesh : nullptr);
       planner_service::PlanSession observer(scene, session_options, &link);
-      if (fused) {
-        // The planner starts from what perception has fused so far, from a
-        // frame taken after the request (the arm's place at C0 seen).
-        Log("waiting for the fused mesh of " + scene.name);
-        std::optional<planner::TriangleMesh> first =
-            observer.WaitForFirstFusedMesh(
-                std::max(30.0, perception_timeout_s));
-        if (!first) {
-          const std::string why =
-              "no fused mesh came (is tendril-perception --plugin fusion "
-              "running on the task scene?)";
-          Log("request failed: " + why);
-          PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, why, {});
-          if (once) break;
-          continue;
-        }
-        scene.target.mesh_W = std::move(*first);
-        Log("fused mesh: " +
-            std::to_string(scene.target.mesh_W.num_vertices()) + " vertices, " +
-            std::to_string(fused_mesh.num_observed()) + " observed");
+      const std::optional<planner::PlanResult> planned =
+          observer.Plan(&scene, options, std::max(30.0, perception_timeout_s));
+      if (!planned) {
+        const std::string why =
+            "no fused mesh came (is tendril-perception --plugin fusion "
+            "running on the task scene?)";
+        Log("request failed: " + why);
+        PublishPlannerStatus(w, req.plan_id(), msg::PLANNER_FAILED, why, {});
+        if (once) break;
+        continue;
       }
-      const planner::PlanResult r =
-          planner::PlanGrasp({scene}, options, &observer);
-      // Files show the target as the planner last had it.
-      if (fused) scene.target.mesh_W = observer.delivered_mesh();
+      const planner::PlanResult& r = *planned;
       const msg::PlannerState state =
           r.status == planner::PlanResult::Status::kForceClosure
               ? msg::PLANNER_FORCE_CLOSURE

@@ -1,6 +1,11 @@
 // MCAP conformance against the MCAP project's own TypeScript library.
 //
 //   node conformance.mjs check FILE...      validate files Tendril wrote
+//   node conformance.mjs scene FILE         validate only the /tendril/scene
+//                                           SceneUpdates (indexed reader)
+//                                           and print, per message with a
+//                                           partial mesh, its sequence and
+//                                           triangle count
 //   node conformance.mjs write DIR          write reference files with
 //                                           @mcap/core and the expected
 //                                           reading of each (DIR/NAME.txt)
@@ -279,12 +284,39 @@ async function writeReference(dir) {
   console.log(`conformance: wrote ${variants.length} reference files to ${dir}`);
 }
 
+// The 3D view of a large recording without decoding its images: the
+// SceneUpdates through the indexed reader (the summary's chunk indexes),
+// each validated as `check` does; a line "mesh SEQUENCE TRIANGLES" per
+// message that draws the partial mesh.
+async function checkScene(path, handlers) {
+  const handle = await open(path, "r");
+  const indexed = await McapIndexedReader.Initialize({
+    readable: new FileHandleReadable(handle), decompressHandlers: handlers });
+  let n = 0;
+  for await (const rec of indexed.readMessages({ topics: ["/tendril/scene"] })) {
+    const channel = indexed.channelsById.get(rec.channelId);
+    checkJson(path, channel, indexed.schemasById.get(channel.schemaId), rec);
+    n++;
+    const m = JSON.parse(new TextDecoder().decode(rec.data));
+    for (const e of m.entities) {
+      if (e.id !== "partial_mesh") continue;
+      const triangles = e.triangles.reduce((sum, t) => sum + t.indices.length / 3, 0);
+      console.log(`mesh ${rec.sequence} ${triangles}`);
+    }
+  }
+  await handle.close();
+  if (n === 0) fail(`${path}: no message on /tendril/scene`);
+  console.log(`conformance: ${path}: ${n} SceneUpdates on /tendril/scene validate`);
+}
+
 const [mode, ...args] = process.argv.slice(2);
 if (mode === "check") {
   const handlers = await loadDecompressHandlers();
   for (const f of args) await check(f, handlers);
+} else if (mode === "scene" && args.length === 1) {
+  await checkScene(args[0], await loadDecompressHandlers());
 } else if (mode === "write" && args.length === 1) {
   await writeReference(args[0]);
 } else {
-  fail("usage: conformance.mjs check FILE... | write DIR");
+  fail("usage: conformance.mjs check FILE... | scene FILE | write DIR");
 }

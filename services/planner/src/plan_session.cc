@@ -7,6 +7,13 @@
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/perception/mesh_offset.h"
 
+#if TENDRIL_HAVE_FUSION
+#include <fcl/geometry/octree/octree.h>
+#include <octomap/OcTree.h>
+
+#include <sstream>
+#endif
+
 namespace tendril::planner_service {
 
 PreparedPlan PreparePlan(const std::string& scene_path,
@@ -37,6 +44,25 @@ PreparedPlan PreparePlan(const std::string& scene_path,
   return p;
 }
 
+std::shared_ptr<fcl::CollisionGeometryd> ObstacleGeometryFromBinary(
+    const std::string& binary, double resolution) {
+#if TENDRIL_HAVE_FUSION
+  auto tree = std::make_shared<octomap::OcTree>(resolution);
+  // An empty tree's writeBinaryData writes nothing, which readBinaryData
+  // refuses: it is a map with nothing in it.
+  std::istringstream data(binary);
+  if (!binary.empty() && !tree->readBinaryData(data)) {
+    throw std::runtime_error("its binary data does not read");
+  }
+  return std::make_shared<fcl::OcTreed>(
+      std::shared_ptr<const octomap::OcTree>(tree));
+#else
+  (void)binary;
+  (void)resolution;
+  throw std::runtime_error("this build has no OctoMap");
+#endif
+}
+
 std::uint64_t SessionLink::NumObserved() const {
   const planner::TriangleMesh* m = mesh();
   std::uint64_t n = 0;
@@ -59,7 +85,9 @@ void PlanSession::OnKnot(const planner::PlannedKnot& knot,
   metrics_ = knot.so_far;  // The planner carries them on each knot.
   const double t0 = link_->MonotonicSeconds();
   link_->PublishKnot(knot, metrics_, view_);
-  view_.updated = false;  // Set again when TakeMesh hands over a new view.
+  // Set again when TakeMesh hands over a new view.
+  view_.updated = false;
+  view_.map_updated = false;
   link_->PublishStatus(SessionState::kProbing, "", metrics_);
   const double t1 = link_->MonotonicSeconds();
   WaitForExecutor(knot.index);
@@ -167,7 +195,7 @@ std::optional<planner::TriangleMesh> PlanSession::WaitForFirstFusedMesh(
     const planner::TriangleMesh* mesh = link_->mesh();
     if (fresh && mesh != nullptr && mesh->num_triangles() > 0) {
       mesh_changed_ = false;
-      view_ = {true, newest_.frame_stamp_ns, newest_.frames};
+      ViewNewest();
       return Deliver();
     }
   }
@@ -186,8 +214,10 @@ planner::TriangleMesh PlanSession::Deliver() {
 
 void PlanSession::TakeFusedMesh(planner::TargetUpdate* update) {
   ++knots_since_mesh_;
-  if (std::shared_ptr<fcl::CollisionGeometryd> map = link_->TakeObstacles()) {
-    update->obstacles = std::move(map);
+  if (std::optional<ObstacleMap> map = link_->TakeObstacles()) {
+    update->obstacles = std::move(map->geometry);
+    view_.map_updated = true;
+    view_.map_stamp_ns = map->stamp_ns;
     ++num_map_updates_;
   }
   // mesh() may assemble the whole mesh: only when it is to be handed over.
@@ -202,7 +232,7 @@ void PlanSession::TakeFusedMesh(planner::TargetUpdate* update) {
   if (mesh == nullptr || mesh->num_triangles() == 0) return;
   update->has_mesh = true;
   update->mesh_W = Deliver();
-  view_ = {true, newest_.frame_stamp_ns, newest_.frames};
+  ViewNewest();
 }
 
 void PlanSession::TakeMesh(planner::TargetUpdate* update) {
@@ -233,7 +263,34 @@ void PlanSession::TakeMesh(planner::TargetUpdate* update) {
   } else {
     return;
   }
-  view_ = {true, newest_.frame_stamp_ns, newest_.frames};
+  ViewNewest();
+}
+
+void PlanSession::ViewNewest() {
+  view_.updated = true;
+  view_.frame_stamp_ns = newest_.frame_stamp_ns;
+  view_.frames = newest_.frames;
+}
+
+std::optional<planner::PlanResult> PlanSession::Plan(
+    planner::Scene* scene, const planner::PlannerOptions& options,
+    double first_mesh_timeout_s) {
+  if (options_.fused_target) {
+    // The planner starts from what perception has fused so far, from a
+    // frame taken after the request (the arm's place at C0 seen).
+    link_->Log("waiting for the fused mesh of " + scene->name);
+    std::optional<planner::TriangleMesh> first =
+        WaitForFirstFusedMesh(first_mesh_timeout_s);
+    if (!first) return std::nullopt;
+    scene->target.mesh_W = std::move(*first);
+    link_->Log(
+        "fused mesh: " + std::to_string(scene->target.mesh_W.num_vertices()) +
+        " vertices, " + std::to_string(link_->NumObserved()) + " observed");
+  }
+  planner::PlanResult r = planner::PlanGrasp({*scene}, options, this);
+  // Files show the target as the planner last had it.
+  if (options_.fused_target) scene->target.mesh_W = delivered_;
+  return r;
 }
 
 std::string PlanSession::TimingSummary() const {

@@ -3,8 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#if TENDRIL_HAVE_FUSION
+#include <fcl/geometry/shape/box.h>
+#include <fcl/narrowphase/collision.h>
+#include <octomap/OcTree.h>
+
+#include <sstream>
+#endif
 
 namespace tendril::planner_service {
 namespace {
@@ -60,6 +69,12 @@ class FakeLink : public SessionLink {
   const planner::TriangleMesh* mesh() const override {
     return current.num_vertices() > 0 ? &current : nullptr;
   }
+  std::optional<ObstacleMap> TakeObstacles() override {
+    if (maps.empty() || maps.front().first > now_s) return std::nullopt;
+    ObstacleMap m = maps.front().second;
+    maps.pop_front();
+    return m;
+  }
   double MonotonicSeconds() override { return now_s; }
   std::int64_t NowNanoseconds() override {
     return static_cast<std::int64_t>(now_s * 1e9);
@@ -70,6 +85,7 @@ class FakeLink : public SessionLink {
   double now_s = 0.0;
   std::deque<Timed> executor;
   std::deque<TimedMesh> meshes;
+  std::deque<std::pair<double, ObstacleMap>> maps;
   planner::TriangleMesh current;
   std::vector<int> knots;
   std::vector<planner::PlanMetrics> metrics;
@@ -287,6 +303,73 @@ TEST(PlanSessionTest, EachKnotCarriesTheViewItWasPlannedOn) {
   EXPECT_EQ(link.views[3].frame_stamp_ns, 1'550'000'000);
   EXPECT_EQ(link.views[3].frames, 5u);
 }
+
+TEST(PlanSessionTest, AFusedKnotsViewNamesTheMeshAndTheMapHandedOver) {
+  // A fused target: the first mesh is knot 0's view; before knot 1 an
+  // obstacle map (stamped 150 ms) and a new mesh (frame 4 at 200 ms) are
+  // both handed over, and knot 1's view names both; knot 2 gets neither.
+  const planner::Scene scene = OneSectionScene();
+  FakeLink link;
+  SessionOptions o;
+  o.lookahead = 0;
+  o.fresh_view_wait_s = 0.5;
+  o.fused_target = true;
+  o.max_knots_between_meshes = 1;  // Hand over every changed mesh.
+  link.meshes = {{0.0, {true, 100'000'000, 3}, Seen({1, 0, 0})},
+                 {0.2, {true, 200'000'000, 4}, Seen({1, 1, 0})}};
+  link.executor = {{0.0, {0, 0, ""}}, {0.3, {1, 0, ""}}, {0.4, {2, 0, ""}}};
+  link.maps = {{0.1, {nullptr, 150'000'000}}};
+  PlanSession session(scene, o, &link);
+  ASSERT_TRUE(session.WaitForFirstFusedMesh(1.0).has_value());
+  std::vector<planner::TargetUpdate> updates(3);
+  for (int k = 0; k <= 2; ++k) {
+    session.OnKnot(Knot(k, 0.1 + 0.01 * k), &updates[k]);
+  }
+  ASSERT_EQ(link.views.size(), 3u);
+  EXPECT_TRUE(link.views[0].updated);
+  EXPECT_EQ(link.views[0].frames, 3u);
+  EXPECT_FALSE(link.views[0].map_updated);
+  EXPECT_TRUE(updates[0].has_mesh);
+  EXPECT_TRUE(link.views[1].updated);
+  EXPECT_EQ(link.views[1].frame_stamp_ns, 200'000'000);
+  EXPECT_EQ(link.views[1].frames, 4u);
+  EXPECT_TRUE(link.views[1].map_updated);
+  EXPECT_EQ(link.views[1].map_stamp_ns, 150'000'000);
+  EXPECT_FALSE(updates[1].has_mesh);
+  EXPECT_FALSE(link.views[2].updated);
+  EXPECT_FALSE(link.views[2].map_updated);
+  EXPECT_EQ(session.num_mesh_updates(), 2);
+  EXPECT_EQ(session.num_map_updates(), 1);
+}
+
+#if TENDRIL_HAVE_FUSION
+TEST(ObstacleGeometryTest, ReadsAnOctreesBytesIntoCollisionGeometry) {
+  // One occupied 5 cm voxel around (0.5, 0.5, 0.5), written by OctoMap: a
+  // 1 cm box there collides with the geometry, one 1 m away does not.
+  octomap::OcTree tree(0.05);
+  tree.updateNode(octomap::point3d(0.5f, 0.5f, 0.5f), true);
+  std::ostringstream bytes;
+  ASSERT_TRUE(tree.writeBinaryData(bytes));
+  const auto geometry = ObstacleGeometryFromBinary(bytes.str(), 0.05);
+  ASSERT_NE(geometry, nullptr);
+  auto collides = [&geometry](const Eigen::Vector3d& at) {
+    const fcl::CollisionObjectd map(geometry);
+    auto box = std::make_shared<fcl::Boxd>(0.01, 0.01, 0.01);
+    const fcl::CollisionObjectd probe(
+        box, fcl::Transform3d(Eigen::Translation3d(at)));
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(&map, &probe, request, result);
+    return result.isCollision();
+  };
+  EXPECT_TRUE(collides({0.5, 0.5, 0.5}));
+  EXPECT_FALSE(collides({1.5, 0.5, 0.5}));
+  // No bytes: an empty map (writeBinaryData writes none for one).
+  EXPECT_NE(ObstacleGeometryFromBinary("", 0.05), nullptr);
+  EXPECT_THROW(ObstacleGeometryFromBinary("not an octree", 0.05),
+               std::runtime_error);
+}
+#endif
 
 TEST(PlanSessionTest, PreparePlanTakesTheRequestsStrategyAndSeed) {
   const std::string scene_path =

@@ -2,15 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <exception>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "tendril/perception/perception_plugin.h"
 #include "tendril/perception_service/frame_feed.h"
 #include "tendril/planner_service/plan_session.h"
 #include "tendril/services/codec.h"
+#include "tendril/services/mesh_blocks.h"
+#if TENDRIL_HAVE_FUSION
+#include "tendril/perception/fusion_perception.h"
+#include "tendril/perception_service/fused_blocks.h"
+#endif
 
 namespace tendril::replay {
 
@@ -43,26 +51,12 @@ class FrameFolder {
   // view's frame (`stamp_ns`). By count, not by stamp: a view of no frame
   // is stamped with its publish time, and frames stamped before it were
   // still folded after it.
+  // A fused target's views are checked by FusedTarget::ApplyUpTo, and its
+  // frames may be folded ahead of a view (for an obstacle map).
   void FoldUpTo(std::int64_t stamp_ns, std::uint32_t frames) {
-    while (feed_->frames() < frames && next_ < run_.depth.size()) {
-      const std::size_t i = next_++;
-      if (!take_[i]) continue;
-      const std::int64_t t = StampOf(run_.depth[i].msg.header());
-      FeedInputsUpTo(t);
-      // Live, the frame was folded only with its arm state final
-      // (FrameFeed::Decide); the same rule here says whether the recording
-      // has that state.
-      const bool own =
-          feed_->Decide(t) == perception_service::FrameFeed::Decision::kFold;
-      try {
-        feed_->OnDepth(run_.depth[i].msg);
-        if (!own) ++without_own_state_;
-      } catch (const std::exception& e) {
-        Problem("frame stamped " + std::to_string(t) +
-                " ns, which the live service folded, does not fold here: " +
-                e.what());
-      }
+    while (feed_->frames() < frames && FoldNext()) {
     }
+    if (on_folded_ && feed_->frames() >= frames) return;
     if (feed_->frames() != frames) {
       Problem("the view stamped " + std::to_string(stamp_ns) + " ns had " +
               std::to_string(frames) + " frames live, " +
@@ -76,11 +70,50 @@ class FrameFolder {
     }
   }
 
+  // Folds the frames the live service folded until the newest is stamped
+  // `stamp_ns` or later; false when the recording runs out first.
+  bool FoldUpToStamp(std::int64_t stamp_ns) {
+    while (feed_->newest_frame_ns() < stamp_ns) {
+      if (!FoldNext()) return false;
+    }
+    return true;
+  }
+
+  // Called after each frame folded in.
+  void set_on_folded(std::function<void()> f) { on_folded_ = std::move(f); }
+
   std::uint32_t without_own_state() const { return without_own_state_; }
 
  private:
   void Problem(const std::string& what) {
     if (problems_->size() < kMaxProblems) problems_->push_back(what);
+  }
+
+  // Folds the next recorded frame the live service folded; false when none
+  // is left.
+  bool FoldNext() {
+    while (next_ < run_.depth.size()) {
+      const std::size_t i = next_++;
+      if (!take_[i]) continue;
+      const std::int64_t t = StampOf(run_.depth[i].msg.header());
+      FeedInputsUpTo(t);
+      // Live, the frame was folded only with its arm state final
+      // (FrameFeed::Decide); the same rule here says whether the recording
+      // has that state.
+      const bool own =
+          feed_->Decide(t) == perception_service::FrameFeed::Decision::kFold;
+      try {
+        feed_->OnDepth(run_.depth[i].msg);
+        if (!own) ++without_own_state_;
+        if (on_folded_) on_folded_();
+      } catch (const std::exception& e) {
+        Problem("frame stamped " + std::to_string(t) +
+                " ns, which the live service folded, does not fold here: " +
+                e.what());
+      }
+      return true;
+    }
+    return false;
   }
 
   // Hands the feed every camera info stamped up to t and the arm states
@@ -168,6 +201,14 @@ class FrameFolder {
           anchors.emplace(m.frames(), raw.stamp_ns);  // The knots' win.
         }
       }
+      // A fused target's mesh blocks name them the same way.
+      for (const RawMessage& raw : run_.mesh_blocks) {
+        msg::MeshBlocks m;
+        if (raw.stamp_ns >= 0 && DecodeMeshBlocks(raw.cdr, &m) &&
+            m.frames() > 0) {
+          anchors.emplace(m.frames(), raw.stamp_ns);
+        }
+      }
       notes.clear();
       Mark(anchors, &notes);
     }
@@ -227,16 +268,201 @@ class FrameFolder {
   std::size_t next_ = 0, next_info_ = 0;
   std::optional<std::size_t> fed_state_;
   std::uint32_t without_own_state_ = 0;
+  std::function<void()> on_folded_;
 };
+
+// How many vertices and triangles differ between two meshes (positions,
+// visibility, indices); all of them when their sizes differ.
+std::size_t MeshDifference(const planner::TriangleMesh& a,
+                           const planner::TriangleMesh& b) {
+  if (a.num_vertices() != b.num_vertices() ||
+      a.num_triangles() != b.num_triangles() ||
+      a.visible.size() != b.visible.size()) {
+    return std::max(a.num_vertices(), b.num_vertices()) +
+           std::max(a.num_triangles(), b.num_triangles());
+  }
+  std::size_t d = 0;
+  for (std::size_t v = 0; v < a.vertices.size(); ++v) {
+    d += a.vertices[v] != b.vertices[v] || a.visible[v] != b.visible[v];
+  }
+  for (std::size_t t = 0; t < a.triangles.size(); ++t) {
+    d += a.triangles[t] != b.triangles[t];
+  }
+  return d;
+}
+
+// The stamps of the obstacle maps the recorded knots were planned on.
+std::set<std::int64_t> MapStamps(const RecordedRun& run) {
+  std::set<std::int64_t> stamps;
+  for (const auto& k : run.knots) {
+    if (!k.msg.view().map_updated()) continue;
+    try {
+      stamps.insert(services::FromTimeMsg(k.msg.view().map_stamp()));
+    } catch (const services::CodecError&) {
+    }
+  }
+  return stamps;
+}
+
+// A task scene's fused target in a replay: after every folded frame the
+// fusion plugin's delta (FusedDelta, the message tendril-perception
+// publishes), applied to a MeshBlockAssembler as the live planner applied
+// the messages, up to each view's frame count; and the obstacle map as it
+// was after each frame a recorded knot's map names. Without the fusion
+// plugin in the build it is never made.
+class FusedTarget {
+ public:
+#if TENDRIL_HAVE_FUSION
+  FusedTarget(const perception::FusionPerception* fusion,
+              const perception_service::FrameFeed* feed,
+              std::set<std::int64_t> map_stamps,
+              std::vector<std::string>* problems)
+      : fusion_(fusion),
+        feed_(feed),
+        map_stamps_(std::move(map_stamps)),
+        problems_(problems) {
+    // tendril-perception starts with a snapshot of what is fused (nothing).
+    std::vector<services::MeshBlockData> blocks;
+    for (int id = 0; id < fusion_->mesher().num_blocks(); ++id) {
+      if (!fusion_->mesher().block(id).empty()) {
+        blocks.push_back(perception_service::FusedBlock(*fusion_, id));
+      }
+    }
+    for (const msg::MeshBlocks& part : services::ToMeshBlocksSnapshot(
+             blocks, NumBlocks(), 1, sequence_ + 1, 2000)) {
+      assembler_.Apply(part);
+      ++sequence_;
+    }
+    initial_map_ = fusion_->obstacle_map().BinaryData();
+  }
+
+  // After each frame folded: its delta, and the map if a knot names it.
+  void OnFolded() {
+    msg::MeshBlocks m = perception_service::FusedDelta(*fusion_, ++sequence_);
+    m.header().stamp(services::ToTimeMsg(feed_->newest_frame_ns()));
+    m.header().frame_id("world");
+    m.frames(feed_->frames());
+    deltas_.push_back(std::move(m));
+    if (!first_frame_ns_) first_frame_ns_ = feed_->newest_frame_ns();
+    if (map_stamps_.count(feed_->newest_frame_ns()) != 0) {
+      maps_[feed_->newest_frame_ns()] = fusion_->obstacle_map().BinaryData();
+    }
+  }
+
+  // Applies the deltas of the frames folded up to `frames`; notes a problem
+  // when the newest of them is not the view's frame (`stamp_ns`).
+  void ApplyUpTo(std::uint32_t frames, std::int64_t stamp_ns) {
+    while (!deltas_.empty() && deltas_.front().frames() <= frames) {
+      try {
+        assembler_.Apply(deltas_.front());
+      } catch (const services::CodecError& e) {
+        Problem(std::string("a replayed mesh-block delta does not apply: ") +
+                e.what());
+      }
+      applied_frames_ = deltas_.front().frames();
+      applied_ns_ = services::FromTimeMsg(deltas_.front().header().stamp());
+      deltas_.pop_front();
+    }
+    if (frames > 0 && (applied_frames_ != frames || applied_ns_ != stamp_ns)) {
+      Problem("the view of " + std::to_string(frames) +
+              " frames ends with the frame stamped " +
+              std::to_string(stamp_ns) + " ns live, frame " +
+              std::to_string(applied_frames_) + " stamped " +
+              std::to_string(applied_ns_) + " ns here");
+    }
+  }
+
+  // The obstacle map's bytes (OcTree::writeBinaryData) as they were when
+  // the newest frame folded was stamped `stamp_ns` (before the first frame:
+  // the empty map perception starts with); nullopt when no folded frame
+  // has that stamp.
+  std::optional<std::string> MapAt(std::int64_t stamp_ns) const {
+    auto it = maps_.find(stamp_ns);
+    if (it != maps_.end()) return it->second;
+    if (!first_frame_ns_ || stamp_ns < *first_frame_ns_) return initial_map_;
+    return std::nullopt;
+  }
+  double resolution() const {
+    return fusion_->obstacle_map().options().resolution;
+  }
+  const services::MeshBlockAssembler& assembler() const { return assembler_; }
+
+ private:
+  std::uint32_t NumBlocks() const {
+    return static_cast<std::uint32_t>(fusion_->mesher().num_blocks());
+  }
+  void Problem(const std::string& what) {
+    if (problems_->size() < kMaxProblems) problems_->push_back(what);
+  }
+
+  const perception::FusionPerception* fusion_;
+  const perception_service::FrameFeed* feed_;
+  std::set<std::int64_t> map_stamps_;
+  std::vector<std::string>* problems_;
+  std::uint64_t sequence_ = 0;
+  std::deque<msg::MeshBlocks> deltas_;  // Folded, not yet applied.
+  std::uint32_t applied_frames_ = 0;
+  std::int64_t applied_ns_ = 0;
+  std::optional<std::int64_t> first_frame_ns_;
+  std::map<std::int64_t, std::string> maps_;
+  std::string initial_map_;
+#else
+  void OnFolded() {}
+  void ApplyUpTo(std::uint32_t, std::int64_t) {}
+  std::optional<std::string> MapAt(std::int64_t) const { return std::nullopt; }
+  double resolution() const { return 0.0; }
+  const services::MeshBlockAssembler& assembler() const { return assembler_; }
+
+ private:
+#endif
+  services::MeshBlockAssembler assembler_;
+};
+
+// The recorded view of knot k as the session's KnotView.
+planner_service::KnotView ViewOf(const msg::KnotView& v) {
+  planner_service::KnotView view;
+  view.updated = v.updated();
+  view.frames = v.frames();
+  view.map_updated = v.map_updated();
+  try {
+    view.frame_stamp_ns = services::FromTimeMsg(v.frame_stamp());
+    view.map_stamp_ns = services::FromTimeMsg(v.map_stamp());
+  } catch (const services::CodecError&) {
+    view.frame_stamp_ns = view.map_stamp_ns = -1;
+  }
+  return view;
+}
+
+std::string Describe(const planner_service::KnotView& v) {
+  std::string s = v.updated ? "mesh of frame " + std::to_string(v.frames) +
+                                  " stamped " +
+                                  std::to_string(v.frame_stamp_ns) + " ns"
+                            : "no new mesh";
+  if (v.map_updated) {
+    s += ", map stamped " + std::to_string(v.map_stamp_ns) + " ns";
+  }
+  return s;
+}
+
+bool SameView(const planner_service::KnotView& a,
+              const planner_service::KnotView& b) {
+  return a.updated == b.updated && a.map_updated == b.map_updated &&
+         (!a.updated ||
+          (a.frames == b.frames && a.frame_stamp_ns == b.frame_stamp_ns)) &&
+         (!a.map_updated || a.map_stamp_ns == b.map_stamp_ns);
+}
 
 // The plan session's outside world in a replay: knots are collected, the
 // executor reaches each knot at once, and before each knot the mesh of
-// exactly the recorded view is handed over. The clock is virtual: it
-// follows the recorded knot times and advances by each empty wait.
+// exactly the recorded view is handed over (with a fused target, also the
+// recorded obstacle map, and a sample that changes nothing at the other
+// knots, as the live planner got a delta per frame). The clock is virtual:
+// it follows the recorded knot times and advances by each empty wait.
 class ReplayLink : public planner_service::SessionLink {
  public:
+  // `fused`: a task scene's fused target, or nullptr.
   ReplayLink(const RecordedRun& run, FrameFolder* folder,
-             const perception::PerceptionPlugin* plugin,
+             const perception::PerceptionPlugin* plugin, FusedTarget* fused,
              std::vector<std::string>* problems,
              std::vector<std::string>* trace, const ReplayOptions& options,
              const planner::Scene* scene)
@@ -244,26 +470,48 @@ class ReplayLink : public planner_service::SessionLink {
         scene_(scene),
         folder_(folder),
         plugin_(plugin),
+        fused_(fused),
         problems_(problems),
         trace_(trace),
-        options_(options) {}
+        options_(options) {
+    // The first fused mesh is knot 0's view (PlanSession::Plan waits for
+    // it before planning C0).
+    if (fused_ != nullptr && !run_.knots.empty()) {
+      const planner_service::KnotView v = ViewOf(run_.knots[0].msg.view());
+      if (v.updated) pending_ = v;
+    }
+  }
 
   void PublishKnot(const planner::PlannedKnot& knot,
                    const planner::PlanMetrics&,
-                   const planner_service::KnotView&) override {
+                   const planner_service::KnotView& view) override {
+    const std::size_t k = static_cast<std::size_t>(knot.index);
     if (options_.on_knot) {
-      const std::size_t k = static_cast<std::size_t>(knot.index);
       const std::uint64_t log_time =
           run_.knots.empty()
               ? 0
               : run_.knots[std::min(k, run_.knots.size() - 1)].log_time;
-      options_.on_knot(*scene_, knot,
-                       served_since_knot_ ? &received_.mesh_W : nullptr,
-                       log_time);
+      const planner::TriangleMesh* mesh = nullptr;
+      if (served_since_knot_) {
+        mesh =
+            fused_ != nullptr ? &fused_->assembler().mesh() : &received_.mesh_W;
+      }
+      options_.on_knot(*scene_, knot, mesh, log_time);
+    }
+    // The session planned this knot on `view`: the live planner's, or the
+    // replay has parted from the live run.
+    if (k < run_.knots.size()) {
+      const planner_service::KnotView live = ViewOf(run_.knots[k].msg.view());
+      if (!SameView(live, view) && ++views_differ_ <= 3) {
+        Problem("knot " + std::to_string(k) + " was planned on " +
+                Describe(view) + " here, on " + Describe(live) + " live");
+      }
     }
     served_since_knot_ = false;
+    fresh_served_ = false;
     reached_ = knot.index;
     pending_.reset();
+    pending_map_.reset();
     waited_s_ = 0.0;
     const std::size_t i = static_cast<std::size_t>(knot.index);
     if (i >= run_.knots.size()) {
@@ -278,14 +526,12 @@ class ReplayLink : public planner_service::SessionLink {
         std::max(now_s_, 1e-9 * (static_cast<double>(run_.knots[i].log_time) -
                                  static_cast<double>(run_.knots[0].log_time)));
     if (i + 1 < run_.knots.size()) {
-      const msg::KnotView& v = run_.knots[i + 1].msg.view();
-      if (v.updated()) {
-        try {
-          pending_ = planner_service::KnotView{
-              true, services::FromTimeMsg(v.frame_stamp()), v.frames()};
-        } catch (const services::CodecError& e) {
-          Problem("knot " + std::to_string(i + 1) + "'s view: " + e.what());
-        }
+      const planner_service::KnotView v = ViewOf(run_.knots[i + 1].msg.view());
+      if (v.frame_stamp_ns < 0) {
+        Problem("knot " + std::to_string(i + 1) + "'s view has a bad stamp");
+      } else {
+        if (v.updated) pending_ = v;
+        if (v.map_updated) pending_map_ = v.map_stamp_ns;
       }
     }
   }
@@ -298,6 +544,13 @@ class ReplayLink : public planner_service::SessionLink {
   }
   std::optional<planner_service::MeshSample> TakeMesh(
       double timeout_s) override {
+    if (!pending_ && fused_ != nullptr && !fresh_served_ && reached_ >= 0) {
+      // Live, a delta came after every frame, also the frames that did not
+      // change the mesh: the view is fresh, and the mesh as it was.
+      fresh_served_ = true;
+      return planner_service::MeshSample{true, served_ns_, served_frames_,
+                                         false};
+    }
     if (!pending_) {
       now_s_ += timeout_s;
       waited_s_ += timeout_s;
@@ -311,7 +564,16 @@ class ReplayLink : public planner_service::SessionLink {
     const planner_service::KnotView v = *pending_;
     pending_.reset();
     served_ns_ = v.frame_stamp_ns;
+    served_frames_ = v.frames;
     folder_->FoldUpTo(v.frame_stamp_ns, v.frames);
+    if (fused_ != nullptr) {
+      fused_->ApplyUpTo(v.frames, v.frame_stamp_ns);
+      if (trace_ != nullptr) TraceFused(v);
+      served_since_knot_ = true;
+      fresh_served_ = true;
+      return planner_service::MeshSample{true, v.frame_stamp_ns, v.frames,
+                                         true};
+    }
     if (trace_ != nullptr) Trace(v);
     // The plugin's mesh as the live planner rebuilt it from the messages
     // (positions as doubles and flags: the messages lose nothing). Not
@@ -324,7 +586,47 @@ class ReplayLink : public planner_service::SessionLink {
     return planner_service::MeshSample{true, v.frame_stamp_ns, v.frames};
   }
   const planner::TriangleMesh* mesh() const override {
+    if (fused_ != nullptr) {
+      return fused_->assembler().consistent() ? &fused_->assembler().mesh()
+                                              : nullptr;
+    }
     return received_.valid ? &received_.mesh_W : nullptr;
+  }
+  std::uint64_t NumObserved() const override {
+    return fused_ != nullptr ? fused_->assembler().num_observed()
+                             : SessionLink::NumObserved();
+  }
+  // The obstacle map the recorded view of the next knot names, as the
+  // replayed fusion had it after the frame of its stamp.
+  std::optional<planner_service::ObstacleMap> TakeObstacles() override {
+    if (fused_ == nullptr || !pending_map_) return std::nullopt;
+    const std::int64_t stamp = *pending_map_;
+    pending_map_.reset();
+    folder_->FoldUpToStamp(stamp);
+    const std::optional<std::string> data = fused_->MapAt(stamp);
+    if (!data) {
+      Problem("after knot " + std::to_string(reached_) +
+              " the live planner took the obstacle map stamped " +
+              std::to_string(stamp) +
+              " ns, which no frame the replay folded has");
+      return std::nullopt;
+    }
+    try {
+      planner_service::ObstacleMap map;
+      map.geometry = planner_service::ObstacleGeometryFromBinary(
+          *data, fused_->resolution());
+      map.stamp_ns = stamp;
+      if (trace_ != nullptr) {
+        trace_->push_back("before knot " + std::to_string(reached_ + 1) +
+                          ": obstacle map stamped " + std::to_string(stamp) +
+                          " ns, " + std::to_string(data->size()) + " bytes");
+      }
+      return map;
+    } catch (const std::exception& e) {
+      Problem("the replayed obstacle map stamped " + std::to_string(stamp) +
+              " ns does not read: " + e.what());
+      return std::nullopt;
+    }
   }
   double MonotonicSeconds() override { return now_s_; }
   std::int64_t NowNanoseconds() override {
@@ -386,10 +688,46 @@ class ReplayLink : public planner_service::SessionLink {
                       std::to_string(differ));
   }
 
+  // A fused trace line: the view, the replayed mesh, and how it compares
+  // with the live one the recorded mesh-block messages assemble up to that
+  // frame (in log-time order, as the planner took them).
+  void TraceFused(const planner_service::KnotView& v) {
+    while (next_blocks_ < run_.mesh_blocks.size()) {
+      msg::MeshBlocks m;
+      if (DecodeMeshBlocks(run_.mesh_blocks[next_blocks_].cdr, &m) &&
+          m.frames() > v.frames) {
+        break;
+      }
+      ++next_blocks_;
+      try {
+        recorded_blocks_.Apply(m);
+        recorded_frames_ = m.frames();
+      } catch (const services::CodecError&) {
+      }
+    }
+    const planner::TriangleMesh& mine = fused_->assembler().mesh();
+    std::string live = "no recorded mesh blocks";
+    if (recorded_blocks_.consistent()) {
+      live = "the recorded mesh blocks of frame " +
+             std::to_string(recorded_frames_) + " differ in " +
+             std::to_string(MeshDifference(mine, recorded_blocks_.mesh()));
+    } else if (recorded_blocks_.complete()) {
+      live = "the recorded mesh blocks are not whole (lost messages)";
+    }
+    trace_->push_back(
+        "before knot " + std::to_string(reached_ + 1) + ": view of frame " +
+        std::to_string(v.frames) + " stamped " +
+        std::to_string(v.frame_stamp_ns) + " ns, fused mesh " +
+        std::to_string(mine.num_vertices()) + " vertices (" +
+        std::to_string(fused_->assembler().num_observed()) + " observed), " +
+        std::to_string(mine.num_triangles()) + " triangles; " + live);
+  }
+
   const RecordedRun& run_;
   const planner::Scene* scene_;
   FrameFolder* folder_;
   const perception::PerceptionPlugin* plugin_;
+  FusedTarget* fused_;
   std::vector<std::string>* problems_;
   std::vector<std::string>* trace_;
   const ReplayOptions& options_;
@@ -400,6 +738,12 @@ class ReplayLink : public planner_service::SessionLink {
   std::size_t next_mesh_ = 0;
   std::uint32_t recorded_frames_ = 0;
   std::optional<planner_service::KnotView> pending_;
+  std::optional<std::int64_t> pending_map_;  // The next knot's map stamp.
+  bool fresh_served_ = false;  // A sample was taken since the last knot.
+  std::uint32_t served_frames_ = 0;
+  int views_differ_ = 0;
+  services::MeshBlockAssembler recorded_blocks_;  // For the fused trace.
+  std::size_t next_blocks_ = 0;
   std::int64_t served_ns_ = 0;
   long reached_ = -1;
   double now_s_ = 0.0, waited_s_ = 0.0;
@@ -449,32 +793,59 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   } catch (const std::exception& e) {
     throw ReplayError("scene " + scene_path + ": " + e.what());
   }
-  if (prepared.scene.target.unknown.has_value()) {
-    // The live planner plans a task scene from the fused mesh it assembles
-    // from perception's mesh blocks (PlanSession's fused target); lockstep
-    // replay does not rebuild that path yet, and would plan on no target.
+  // A task scene (target unknown) was planned live from the fused mesh
+  // perception assembled per block (PlanSession's fused target).
+  const bool fused = prepared.scene.target.unknown.has_value();
+  const std::string plugin_name =
+      options.plugin.empty() ? (fused ? "fusion" : "model") : options.plugin;
+  if (fused && plugin_name != "fusion") {
     throw ReplayError("scene " + scene_path +
-                      " is a task scene (target unknown): lockstep replay "
-                      "of a plan from a fused mesh is not supported yet; "
-                      "replay recordings of world scenes");
+                      " is a task scene (target unknown): its live planner "
+                      "planned from perception's fused mesh; replay it with "
+                      "--plugin fusion, not " +
+                      plugin_name);
   }
   std::unique_ptr<perception::PerceptionPlugin> plugin =
-      perception::PerceptionPluginRegistry::Create(options.plugin);
+      perception::PerceptionPluginRegistry::Create(plugin_name);
   if (!plugin) {
-    throw ReplayError("no perception plugin named " + options.plugin);
+    throw ReplayError("no perception plugin named " + plugin_name);
   }
   // As tendril-perception: nothing is seen before the camera has looked.
   plugin->Reset(prepared.scene);
   perception_service::FrameFeed feed(prepared.scene, plugin.get());
   FrameFolder folder(run, &feed, &result.problems);
-  ReplayLink link(run, &folder, plugin.get(), &result.problems,
+  std::unique_ptr<FusedTarget> target;
+  if (fused) {
+#if TENDRIL_HAVE_FUSION
+    const auto* fusion =
+        dynamic_cast<const perception::FusionPerception*>(plugin.get());
+    if (fusion == nullptr) {
+      throw ReplayError("plugin " + plugin_name + " does not fuse a mesh");
+    }
+    target = std::make_unique<FusedTarget>(fusion, &feed, MapStamps(run),
+                                           &result.problems);
+    folder.set_on_folded([&target] { target->OnFolded(); });
+#else
+    throw ReplayError("scene " + scene_path +
+                      " is a task scene, and this build has no fusion "
+                      "plugin to replay it with");
+#endif
+  }
+  ReplayLink link(run, &folder, plugin.get(), target.get(), &result.problems,
                   options.trace ? &result.trace : nullptr, options,
                   &prepared.scene);
   planner_service::SessionOptions session_options;
   session_options.mesh_visibility = true;
+  session_options.fused_target = fused;
   planner_service::PlanSession session(prepared.scene, session_options, &link);
-  result.plan =
-      planner::PlanGrasp({prepared.scene}, prepared.options, &session);
+  std::optional<planner::PlanResult> planned =
+      session.Plan(&prepared.scene, prepared.options, 30.0);
+  if (!planned) {
+    throw ReplayError(run.file +
+                      ": the recorded knot 0 names no fused mesh to start "
+                      "from (no knots, or a recording of another kind)");
+  }
+  result.plan = std::move(*planned);
   result.scene = prepared.scene;
   result.strategy = planner::VertexStrategyName(prepared.options.strategy);
   result.seed = prepared.options.seed;

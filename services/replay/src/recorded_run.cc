@@ -11,6 +11,7 @@
 #include "tendril/mcap/mcap_error.h"
 #include "tendril/mcap/mcap_reader.h"
 #include "tendril/msg/ArmPubSubTypes.h"
+#include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
 #include "tendril/services/codec.h"
@@ -102,14 +103,23 @@ RecordedRun LoadRecordedRun(const std::string& path) {
   } catch (const mcap::McapError& e) {
     throw ReplayError(path + ": " + e.what());
   }
-  enum class Topic { kRequest, kKnots, kState, kInfo, kDepth, kMesh };
+  enum class Topic {
+    kRequest,
+    kKnots,
+    kState,
+    kInfo,
+    kDepth,
+    kMesh,
+    kMeshBlocks
+  };
   const std::map<std::string, Topic> wanted = {
       {"/tendril/planner/request", Topic::kRequest},
       {"/tendril/planner/knots", Topic::kKnots},
       {"/tendril/arm/state", Topic::kState},
       {"/tendril/tip_camera/camera_info", Topic::kInfo},
       {"/tendril/tip_camera/depth", Topic::kDepth},
-      {"/tendril/perception/mesh", Topic::kMesh}};
+      {"/tendril/perception/mesh", Topic::kMesh},
+      {"/tendril/perception/mesh_blocks", Topic::kMeshBlocks}};
   std::map<std::uint16_t, std::pair<Topic, std::string>> by_channel;
   for (const auto& [id, channel] : reader->channels()) {
     auto it = wanted.find(channel.topic);
@@ -174,6 +184,9 @@ RecordedRun LoadRecordedRun(const std::string& path) {
         case Topic::kMesh:
           run.meshes.push_back(Raw(m));
           break;
+        case Topic::kMeshBlocks:
+          run.mesh_blocks.push_back(Raw(m));
+          break;
       }
     });
   } catch (const mcap::McapError& e) {
@@ -221,6 +234,10 @@ bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out) {
 bool DecodePartialMesh(std::span<const std::uint8_t> cdr,
                        msg::PartialMesh* out) {
   return Decode<msg::PartialMeshPubSubType>(cdr, out);
+}
+
+bool DecodeMeshBlocks(std::span<const std::uint8_t> cdr, msg::MeshBlocks* out) {
+  return Decode<msg::MeshBlocksPubSubType>(cdr, out);
 }
 
 bool DecodeGraspRequest(std::span<const std::uint8_t> cdr,

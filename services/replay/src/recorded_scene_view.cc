@@ -9,6 +9,14 @@
 
 namespace tendril::replay {
 
+namespace {
+
+// Blocks of later frames kept at most (then applied, oldest first), so a
+// long recording after the plan's end does not grow without bound.
+constexpr std::size_t kMaxWaitingBlocks = 4096;
+
+}  // namespace
+
 RecordedSceneView::RecordedSceneView(std::string scene_path)
     : scene_path_(std::move(scene_path)) {}
 
@@ -51,6 +59,22 @@ std::optional<std::string> RecordedSceneView::Take(
     } catch (const services::CodecError& e) {
       Note(std::string("a partial mesh message did not apply: ") + e.what());
     }
+  } else if (topic == "/tendril/perception/mesh_blocks") {
+    msg::MeshBlocks m;
+    if (!DecodeMeshBlocks(cdr, &m)) {
+      Note("a mesh-block message did not decode");
+      return std::nullopt;
+    }
+    fused_ = true;
+    waiting_blocks_.push_back(std::move(m));
+    while (waiting_blocks_.size() > kMaxWaitingBlocks) {
+      try {
+        blocks_.Apply(waiting_blocks_.front());
+      } catch (const services::CodecError& e) {
+        Note(std::string("a mesh-block message did not apply: ") + e.what());
+      }
+      waiting_blocks_.pop_front();
+    }
   } else if (topic == "/tendril/planner/knots") {
     msg::KnotConfiguration k;
     if (!DecodeKnot(cdr, &k)) {
@@ -67,11 +91,34 @@ std::optional<std::string> RecordedSceneView::Take(
            " does not fit the scene's arm: " + e.what());
       return std::nullopt;
     }
-    const bool with_mesh = mesh_changed_ && mesh_.valid;
-    std::string json = scene_view::SceneUpdateJson(
-        *scene_, knot, with_mesh ? &mesh_.mesh_W : nullptr, first_knot_,
-        log_time_ns);
-    if (with_mesh) mesh_changed_ = false;
+    const planner::TriangleMesh* mesh = nullptr;
+    if (fused_) {
+      // The fused mesh the planner was handed before this knot: the
+      // recorded blocks up to the view's frame count.
+      if (k.view().updated()) {
+        fused_due_ = true;
+        due_frames_ = k.view().frames();
+      }
+      while (fused_due_ && !waiting_blocks_.empty() &&
+             waiting_blocks_.front().frames() <= due_frames_) {
+        try {
+          blocks_.Apply(waiting_blocks_.front());
+        } catch (const services::CodecError& e) {
+          Note(std::string("a mesh-block message did not apply: ") + e.what());
+        }
+        waiting_blocks_.pop_front();
+      }
+      if (fused_due_ && blocks_.consistent() &&
+          blocks_.mesh().num_triangles() > 0) {
+        mesh = &blocks_.mesh();
+        fused_due_ = false;
+      }
+    } else if (mesh_changed_ && mesh_.valid) {
+      mesh = &mesh_.mesh_W;
+      mesh_changed_ = false;
+    }
+    std::string json = scene_view::SceneUpdateJson(*scene_, knot, mesh,
+                                                   first_knot_, log_time_ns);
     first_knot_ = false;
     return json;
   }

@@ -177,17 +177,36 @@ TEST(ReplayLockstepTest, AnUnknownPluginOrSceneIsAReplayError) {
   EXPECT_THROW(ReplayLockstep(Committed(), options), ReplayError);
 }
 
-TEST(ReplayLockstepTest, ATaskSceneIsRefusedNamingWhy) {
-  // A plan from a fused mesh is not replayed (yet): refused with the
-  // reason, not planned on an empty target.
+TEST(ReplayLockstepTest, ATaskSceneWithTheModelPluginIsRefusedNamingWhy) {
+  // A task scene was planned live from the fused mesh: replaying it with
+  // the model plugin (whose mesh is the scene's target, which a task scene
+  // does not have) is refused with the reason, not planned on no target.
   ReplayOptions options;
   options.scene_path = kSource + "/deploy/scenes/pairs/teapot_u.task.yaml";
-  options.plugin = "fusion";
+  options.plugin = "model";
   try {
     ReplayLockstep(Committed(), options);
-    ADD_FAILURE() << "a task scene was replayed";
+    ADD_FAILURE() << "a task scene was replayed with the model plugin";
   } catch (const ReplayError& e) {
     EXPECT_NE(std::string(e.what()).find("is a task scene (target unknown)"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("--plugin fusion"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ReplayLockstepTest, ATaskSceneRecordingWithoutAFusedViewIsRefused) {
+  // The committed recording is of a world scene: its knot 0 names no fused
+  // mesh (C0 was planned on the scene's target), so as a task scene there
+  // is nothing to start from: refused, naming the file.
+  ReplayOptions options;
+  options.scene_path = kSource + "/deploy/scenes/pairs/teapot_u.task.yaml";
+  try {
+    ReplayLockstep(Committed(), options);
+    ADD_FAILURE() << "planned a task scene with no fused view";
+  } catch (const ReplayError& e) {
+    EXPECT_NE(std::string(e.what()).find("names no fused mesh"),
               std::string::npos)
         << e.what();
   }

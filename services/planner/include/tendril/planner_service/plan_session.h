@@ -33,13 +33,31 @@ struct MeshSample {
 
 /// The view a knot was planned on: whether a new partial mesh was handed to
 /// the planner just before it, and which (its newest frame and frame
-/// count). Published with the knot, so a lockstep replay can hand over the
-/// same view.
+/// count); with a fused target also whether a new obstacle map was, and
+/// which (its stamp, the newest frame folded into it). Published with the
+/// knot, so a lockstep replay can hand over the same view.
 struct KnotView {
   bool updated = false;
   std::int64_t frame_stamp_ns = 0;
   std::uint32_t frames = 0;
+  bool map_updated = false;
+  std::int64_t map_stamp_ns = 0;
 };
+
+/// A perceived obstacle map as a link took it: FCL geometry in W and the
+/// map's stamp (the newest camera frame folded into it).
+struct ObstacleMap {
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  std::int64_t stamp_ns = 0;
+};
+
+/// An obstacle map as FCL geometry from OcTree::writeBinaryData's bytes
+/// (octomap_msgs/Octomap's `data`, binary) at `resolution`; empty bytes are
+/// an empty map (writeBinaryData writes nothing for one). Throws
+/// std::runtime_error when the bytes do not read, or when this build has
+/// no OctoMap. The planner service and lockstep replay share it.
+std::shared_ptr<fcl::CollisionGeometryd> ObstacleGeometryFromBinary(
+    const std::string& binary, double resolution);
 
 /// The outside world of a PlanSession: where knots and status go, where
 /// executor progress and partial meshes come from, and the clocks. The
@@ -67,11 +85,9 @@ class SessionLink {
   /// Observed vertices of the newest mesh; links whose mesh() is costly to
   /// assemble may count them more cheaply (approximately).
   virtual std::uint64_t NumObserved() const;
-  /// A perceived obstacle map that came since the last call (as FCL
-  /// geometry in W), or nullptr when none came. Default: none ever.
-  virtual std::shared_ptr<fcl::CollisionGeometryd> TakeObstacles() {
-    return nullptr;
-  }
+  /// The newest perceived obstacle map that came since the last call, or
+  /// nullopt when none came (or it did not read). Default: none ever.
+  virtual std::optional<ObstacleMap> TakeObstacles() { return std::nullopt; }
   /// Seconds on a monotonic clock.
   virtual double MonotonicSeconds() = 0;
   /// Nanoseconds on the clock of message stamps.
@@ -153,6 +169,16 @@ class PlanSession : public planner::KnotObserver {
               planner::TargetUpdate* update) override;
   bool StopRequested() override;
 
+  /// Plans `scene` (the session's, which it may change) with `options`
+  /// through this session: with a fused target it first waits up to
+  /// first_mesh_timeout_s for the first fused mesh (WaitForFirstFusedMesh)
+  /// and makes it the target, and at the end leaves the target as the
+  /// planner last had it (delivered_mesh()). nullopt when no fused mesh
+  /// came. tendril-planner and lockstep replay plan through it.
+  std::optional<planner::PlanResult> Plan(
+      planner::Scene* scene, const planner::PlannerOptions& options,
+      double first_mesh_timeout_s);
+
   /// With a fused target: waits up to timeout_s for a whole partial mesh
   /// with triangles built from a camera frame taken after this call, and
   /// returns it as the planner's first target (grown by surface_margin);
@@ -181,6 +207,8 @@ class PlanSession : public planner::KnotObserver {
   void TakeMesh(planner::TargetUpdate* update);
   void TakeFusedMesh(planner::TargetUpdate* update);
   planner::TriangleMesh Deliver();
+  // Sets the mesh part of the next knot's view from the newest sample.
+  void ViewNewest();
 
   const planner::Scene& scene_;
   SessionOptions options_;

@@ -15,8 +15,9 @@ namespace tendril::replay {
 struct ReplayOptions {
   /// The scene file; empty: the one the recorded request names.
   std::string scene_path;
-  /// The perception plugin the live perception service ran.
-  std::string plugin = "model";
+  /// The perception plugin the live perception service ran; empty: fusion
+  /// for a task scene (target unknown), model for a world scene.
+  std::string plugin;
   /// Keep a line per knot (the view handed over, the frames folded).
   bool trace = false;
   /// Called with each replayed knot as it is planned: the scene as planned,
@@ -76,8 +77,16 @@ struct ReplayResult {
 /// behind it). The executor is taken to reach every knot at once. Frames
 /// the live service folded are told apart from those it never took by the
 /// recorded partial mesh messages (each names its newest frame and frame
-/// count). Deterministic: the same recording gives the same plan. Throws
-/// ReplayError when the scene does not load or the plugin is unknown.
+/// count). A task scene (target unknown) is planned as the live planner
+/// planned it, from the fused mesh: the fusion plugin's delta of each folded
+/// frame goes through the same MeshBlockAssembler, the first mesh is knot
+/// 0's view, and before each knot the obstacle map its recorded view names
+/// (the map as it was after the frame of its stamp) is handed over too.
+/// Each knot's view is checked against the recorded one (a problem when
+/// they differ). Deterministic: the same recording gives the same plan.
+/// Throws ReplayError when the scene does not load, the plugin is unknown
+/// or does not fit the scene, or a task scene's recording names no first
+/// fused mesh.
 ReplayResult ReplayLockstep(const RecordedRun& run,
                             const ReplayOptions& options = {});
 

@@ -10,6 +10,7 @@
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/Image.h"
 #include "tendril/msg/Arm.h"
+#include "tendril/msg/MeshBlocks.h"
 #include "tendril/msg/PartialMesh.h"
 #include "tendril/msg/Plan.h"
 
@@ -55,6 +56,8 @@ struct RecordedRun {
   std::vector<Logged<sensor_msgs::msg::CameraInfo>> camera_info;
   std::vector<Logged<sensor_msgs::msg::Image>> depth;
   std::vector<RawMessage> meshes;  ///< Sorted by stamp.
+  /// The fused mesh per block (a task scene's run), in log-time order.
+  std::vector<RawMessage> mesh_blocks;
   /// Messages whose payload did not decode, by topic (skipped, as the
   /// services drop them).
   std::vector<std::string> undecodable;
@@ -62,9 +65,9 @@ struct RecordedRun {
 
 /// Reads and decodes the topics lockstep replay uses (/tendril/planner/
 /// request, /tendril/planner/knots, /tendril/arm/state, /tendril/tip_camera/
-/// camera_info and depth, /tendril/perception/mesh). Throws ReplayError for
-/// an invalid MCAP file (the reader's message, with its offset) or one
-/// without a grasp request or without depth images.
+/// camera_info and depth, /tendril/perception/mesh and mesh_blocks). Throws
+/// ReplayError for an invalid MCAP file (the reader's message, with its offset)
+/// or one without a grasp request or without depth images.
 RecordedRun LoadRecordedRun(const std::string& path);
 
 /// Decodes a recorded arm state; false when it does not decode.
@@ -75,6 +78,8 @@ bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out);
 /// it does not decode.
 bool DecodePartialMesh(std::span<const std::uint8_t> cdr,
                        msg::PartialMesh* out);
+/// Decodes a recorded mesh-block message; false when it does not decode.
+bool DecodeMeshBlocks(std::span<const std::uint8_t> cdr, msg::MeshBlocks* out);
 /// Decodes a grasp request payload; false when it does not decode.
 bool DecodeGraspRequest(std::span<const std::uint8_t> cdr,
                         msg::GraspRequest* out);

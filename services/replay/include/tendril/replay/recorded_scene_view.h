@@ -1,13 +1,16 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "tendril/model/scene.h"
+#include "tendril/msg/MeshBlocks.h"
 #include "tendril/services/codec.h"
+#include "tendril/services/mesh_blocks.h"
 
 namespace tendril::replay {
 
@@ -20,6 +23,15 @@ namespace tendril::replay {
 /// mesh as it was when the knot arrived (when it changed since the knot
 /// before) and, with the plan's first knot, the obstacles. The recorder
 /// writes these on /tendril/scene beside the raw topics.
+///
+/// A task scene's run (the fusion plugin) carries the fused mesh per block
+/// (/tendril/perception/mesh_blocks) instead: the view assembles the
+/// recorded blocks (services::MeshBlockAssembler, as the live planner
+/// does) and draws the fused mesh at each knot whose recorded view says a
+/// new mesh was handed to the planner, as it was at that view's frame
+/// count (the blocks of later frames wait), observed and unseen parts in
+/// their colours; when the recorded blocks are not whole there (a lost
+/// message), the mesh is drawn at the next knot where they are.
 class RecordedSceneView {
  public:
   /// `scene_path`: the scene file to draw; empty: the one each request
@@ -48,6 +60,13 @@ class RecordedSceneView {
   bool first_knot_ = true;  // The plan's first knot draws the obstacles.
   services::ReceivedMesh mesh_;
   bool mesh_changed_ = false;
+  // The fused mesh: the recorded blocks applied up to the last drawn
+  // view, and those of later frames.
+  services::MeshBlockAssembler blocks_;
+  std::deque<msg::MeshBlocks> waiting_blocks_;
+  bool fused_ = false;      // Mesh blocks were recorded.
+  bool fused_due_ = false;  // A handed-over fused mesh is not drawn yet.
+  std::uint32_t due_frames_ = 0;
   std::vector<std::string> notes_;
 };
 

@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# Lockstep replay of a live grasp of an UNKNOWN target (issue 10 with issue
+# 9's fusion): the simulator renders the true world (teapot_u.world.yaml,
+# default depth noise), tendril-cli record starts before the first camera
+# frame (so it holds every frame perception folds), perception fuses the
+# frames of the task scene (--plugin fusion: mesh blocks and an OctoMap),
+# the planner plans the task scene from them. Then `tendril-cli replay
+# --plugin fusion` fuses the recorded frames again in one process (no DDS,
+# no simulator) and plans through the same PlanSession.
+# Checks: the live grasp ends in a plan; the recording holds the depth
+# frames, the arm state, the mesh blocks, the octomap and the knots; the
+# replayed knots equal the live ones (exit 0, "knots equal"), with no
+# problem (every knot planned on the live view: the same mesh frame and
+# obstacle map); before every handed-over mesh the replayed fused mesh
+# equals the live one the recorded mesh blocks assemble (--trace: 0
+# differing vertices and triangles); two replays write the same
+# RESULT.json, timing aside; the replayed plan has the live plan's knot
+# count; the recording's 3D view (/tendril/scene) validates with
+# @mcap/core and Foxglove's schema and draws the fused mesh at exactly the
+# knots where it was handed over, with the triangle counts of the
+# replayed (= assembled) mesh.
+#
+# usage: fusion_replay_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI PERCEPTION
+set -u
+src=$1
+sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 perc_bin=$6
+source "$src/tests/multiprocess/common.sh"
+js_dir=$(dirname "$cli_bin")/../../tests/mcap/js
+task=$src/deploy/scenes/pairs/teapot_u.task.yaml
+world=$src/deploy/scenes/pairs/teapot_u.world.yaml
+out=$work/grasp.mcap
+
+# The recorder and perception first, the simulator (the frames) last.
+"$cli_bin" record --out "$out" --local >"$work/rec.log" 2>&1 &
+rec=$!; pids+=($rec)
+"$perc_bin" --plugin fusion --scene "$task" --local >"$work/perc.log" 2>&1 &
+perc=$!; pids+=($perc)
+check "perception starts" wait_for 60 grep -q "per block" "$work/perc.log"
+"$exe_bin" --scene "$task" --local >"$work/exe.log" 2>&1 &
+exe=$!; pids+=($exe)
+"$plan_bin" --local --out "$work/live.json" >"$work/plan.log" 2>&1 &
+plan=$!; pids+=($plan)
+"$sim_bin" --scene "$world" --insertion 0.55 --local >"$work/sim.log" 2>&1 &
+sim=$!; pids+=($sim)
+recording() {
+  grep -q "first message on /tendril/tip_camera/depth" "$work/rec.log" &&
+    grep -q "first message on /tendril/arm/state" "$work/rec.log" &&
+    grep -q "first message on /tendril/tip_camera/camera_info" "$work/rec.log"
+}
+check "the recorder records the camera and arm state" wait_for 120 recording
+check "the simulated arm gets in" wait_for 120 grep -q "in: the arm is at C0" "$work/sim.log"
+# Two request readers: the planner and the recorder.
+"$cli_bin" request "$task" --local --strategy nearest --wait --readers 2 \
+  --timeout ${GRASP_TIMEOUT:-900} >"$work/status.json" 2>"$work/request.log"
+code=$?
+check "the live grasp ends with a plan (exit $code)" [ "$code" -le 1 ]
+knots_live=$(grep -o '"knots": *[0-9][0-9]*' "$work/live.json" 2>/dev/null | head -1 | grep -o '[0-9]*$')
+stop_gracefully "$rec"
+for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
+pids=()
+grep -E "msgs|lost" "$work/rec.log"
+grep "fused target" "$work/plan.log"
+for t in /tendril/tip_camera/depth /tendril/arm/state /tendril/planner/knots \
+         /tendril/perception/mesh_blocks /tendril/perception/octomap; do
+  n=$(awk -v t="$t" '$1 == t {print $2}' "$work/rec.log")
+  check "the recording holds $t (${n:-0} messages)" [ "${n:-0}" -gt 0 ]
+done
+
+# The brief's form (--plugin fusion) and the default (fusion for a task
+# scene) give the same replay.
+"$cli_bin" replay "$out" --out "$work/r1.json" --plugin fusion --scene "$task" \
+  --trace --view "$work/view.mcap" >"$work/replay1.txt" 2>&1
+code1=$?
+"$cli_bin" replay "$out" --out "$work/r2.json" >"$work/replay2.txt" 2>&1
+code2=$?
+strip() {
+  sed -E 's/"(planning_time_ms|planning_time_per_knot_ms|total_planning_time_s)": *[-+0-9.eE]+/"\1": T/g' "$1"
+}
+grep -v "^before knot" "$work/replay1.txt"
+check "fusion replay exits 0: knots equal to the live ones (exit $code1)" [ "$code1" -eq 0 ]
+check "replay says the knots are equal" grep -q "knots equal to the recorded ones" "$work/replay1.txt"
+check "replay reports no problem" bash -c "! grep -q 'problem:' '$work/replay1.txt'"
+check "second replay exits 0 (exit $code2)" [ "$code2" -eq 0 ]
+views=$(grep "^before knot" "$work/replay1.txt" | grep -c "fused mesh")
+differing=$(grep "^before knot" "$work/replay1.txt" | grep "fused mesh" | grep -vc "differ in 0$")
+grep "^before knot" "$work/replay1.txt" | grep "fused mesh" | grep -v "differ in 0$" | head -5
+check "the replayed fused mesh equals the live one at every handover ($differing of $views differ)" \
+  [ "$views" -gt 0 -a "$differing" -eq 0 ]
+maps=$(grep -c "^before knot.*obstacle map" "$work/replay1.txt")
+echo "obstacle maps handed over in the replay: $maps"
+knots_replayed=$(grep -o '"knots": *[0-9][0-9]*' "$work/r1.json" | head -1 | grep -o '[0-9]*$')
+check "replayed plan has the live plan's knot count (${knots_replayed:-none} vs ${knots_live:-none})" \
+  [ -n "$knots_live" -a "$knots_replayed" = "$knots_live" ]
+check "two replays give the same RESULT.json, timing aside" \
+  cmp -s <(strip "$work/r1.json") <(strip "$work/r2.json")
+check "the replay wrote its 3D view" [ -s "$work/view.mcap" ]
+speed=$(grep -o '[0-9.]*x real time' "$work/replay2.txt" | grep -o '^[0-9.]*')
+echo "fusion replay speed: ${speed}x real time"
+ls -l "$out" "$work/view.mcap" | awk '{print "size", $5, $NF}'
+
+# The recording's 3D view: every SceneUpdate validates (@mcap/core's
+# indexed reader, ajv against the file's and Foxglove's schemas), and the
+# fused mesh is drawn at the knots where it was handed over (sequence k+1
+# is knot k), with the triangle count the replay's mesh had there.
+if [ -d "$js_dir/node_modules/@mcap/core" ] && command -v node >/dev/null; then
+  cp "$src/tests/mcap/conformance.mjs" "$js_dir/"
+  node "$js_dir/conformance.mjs" scene "$out" >"$work/scene.txt" 2>&1
+  check "the recording's SceneUpdates validate (@mcap/core, Foxglove's schema)" [ $? -eq 0 ]
+  tail -1 "$work/scene.txt"
+  awk '$1 == "mesh" {print $2 - 1, $3}' "$work/scene.txt" >"$work/drawn.txt"
+  sed -nE 's/^before knot ([0-9]+): view of .* fused mesh [0-9]+ vertices \([0-9]+ observed\), ([0-9]+) triangles;.*/\1 \2/p' \
+    "$work/replay1.txt" >"$work/handed.txt"
+  echo "fused meshes drawn: $(wc -l <"$work/drawn.txt"), handed over: $(wc -l <"$work/handed.txt")"
+  diff "$work/drawn.txt" "$work/handed.txt" | head -5
+  check "the 3D view draws each handed-over fused mesh at its knot, triangle counts equal" \
+    bash -c "[ -s '$work/drawn.txt' ] && cmp -s '$work/drawn.txt' '$work/handed.txt'"
+else
+  echo "note: no node or no npm packages in $js_dir (the conformance test installs them); the 3D view check is skipped"
+fi
+
+if [ "$failures" -ne 0 ]; then
+  for f in sim perc exe plan request rec; do echo "--- $f.log"; tail -5 "$work/$f.log"; done
+fi
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
