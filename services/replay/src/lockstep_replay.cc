@@ -186,39 +186,74 @@ class FrameFolder {
   // Which recorded frames the live service folded. From the knots' views
   // first; where the recorded frames between two of them do not fit their
   // count, the partial mesh messages (each names its newest frame and the
-  // frame count) add anchors. Between two anchors the recorded frames fill
-  // the gap when their number fits, and none do between consecutive counts
-  // (frames the live service lost); before the first, the latest ones do
-  // (frames before perception was ready were never taken); after the last,
-  // every one.
+  // frame count; so do a fused target's mesh-block messages) add anchors,
+  // as they do where more frames were recorded before the first anchor than
+  // it counts (frames before perception was ready, or frames it lost: the
+  // knots' views alone cannot tell which). Between two anchors the recorded
+  // frames fill the gap when their number fits, and none do between
+  // consecutive counts (frames the live service lost); before the first,
+  // the latest ones do (frames before perception was ready were never
+  // taken); after the last, every one.
   void MarkFolded() {
     std::map<std::uint32_t, std::int64_t> anchors = KnotAnchors();
     std::vector<std::string> notes;
-    if (!Mark(anchors, &notes)) {
+    bool ambiguous = false;
+    if (!Mark(anchors, &notes, &ambiguous) || ambiguous) {
       for (const RawMessage& raw : run_.meshes) {
         msg::PartialMesh m;
         if (raw.stamp_ns >= 0 && DecodePartialMesh(raw, &m) && m.frames() > 0) {
           anchors.emplace(m.frames(), raw.stamp_ns);  // The knots' win.
         }
       }
-      // A fused target's mesh blocks name them the same way.
-      for (const RawMessage& raw : run_.mesh_blocks) {
-        msg::MeshBlocks m;
-        if (raw.stamp_ns >= 0 && DecodeMeshBlocks(raw.cdr, &m) &&
-            m.frames() > 0) {
-          anchors.emplace(m.frames(), raw.stamp_ns);
-        }
-      }
+      AddMeshBlockAnchors(&anchors);
       notes.clear();
-      Mark(anchors, &notes);
+      Mark(anchors, &notes, &ambiguous);
     }
     for (const std::string& n : notes) Problem(n);
   }
 
+  // A fused target's mesh-block messages: each is stamped with the newest
+  // frame folded and ends with the frame count (its last member, a uint32
+  // at the end of the payload), which is read there rather than by
+  // decoding 10^5-vertex snapshots; checked against a decoded message
+  // first (else every message is decoded).
+  void AddMeshBlockAnchors(std::map<std::uint32_t, std::int64_t>* anchors) {
+    auto trailing = [](const std::vector<std::uint8_t>& cdr) -> std::int64_t {
+      if (cdr.size() < 8 || cdr[0] != 0 || cdr[1] > 1) return -1;
+      std::uint32_t v = 0;
+      for (int i = 0; i < 4; ++i) {
+        const std::uint32_t b = cdr[cdr.size() - 4 + (cdr[1] == 1 ? i : 3 - i)];
+        v |= b << (8 * i);
+      }
+      return v;
+    };
+    bool peek = false;
+    if (!run_.mesh_blocks.empty()) {
+      msg::MeshBlocks m;
+      peek = DecodeMeshBlocks(run_.mesh_blocks.front().cdr, &m) &&
+             trailing(run_.mesh_blocks.front().cdr) == m.frames();
+    }
+    for (const RawMessage& raw : run_.mesh_blocks) {
+      if (raw.stamp_ns < 0) continue;
+      std::int64_t frames = -1;
+      if (peek) {
+        frames = trailing(raw.cdr);
+      } else {
+        msg::MeshBlocks m;
+        if (DecodeMeshBlocks(raw.cdr, &m)) frames = m.frames();
+      }
+      if (frames > 0) {
+        anchors->emplace(static_cast<std::uint32_t>(frames), raw.stamp_ns);
+      }
+    }
+  }
+
   // Marks take_ from the anchors; false (with notes) where they and the
-  // recorded frames disagree.
+  // recorded frames disagree; `ambiguous` when more frames were recorded
+  // before the first anchor than it counts.
   bool Mark(const std::map<std::uint32_t, std::int64_t>& anchors,
-            std::vector<std::string>* notes) {
+            std::vector<std::string>* notes, bool* ambiguous) {
+    *ambiguous = false;
     const std::size_t n = run_.depth.size();
     std::vector<std::int64_t> stamps(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -244,6 +279,7 @@ class FrameFolder {
         // Consecutive folds: the frames recorded between them never reached
         // the live service (best-effort frames it lost, the recorder not).
       } else if (prev_count == 0 && between > needed) {
+        *ambiguous = true;
         for (std::size_t i = j - needed; i < j; ++i) take_[i] = true;
       } else {
         notes->push_back("between frames " + std::to_string(prev_count) +
@@ -343,6 +379,7 @@ class FusedTarget {
     m.header().frame_id("world");
     m.frames(feed_->frames());
     deltas_.push_back(std::move(m));
+    folded_ns_.push_back(feed_->newest_frame_ns());
     if (!first_frame_ns_) first_frame_ns_ = feed_->newest_frame_ns();
     if (map_stamps_.count(feed_->newest_frame_ns()) != 0) {
       maps_[feed_->newest_frame_ns()] = fusion_->obstacle_map().BinaryData();
@@ -386,6 +423,8 @@ class FusedTarget {
     return fusion_->obstacle_map().options().resolution;
   }
   const services::MeshBlockAssembler& assembler() const { return assembler_; }
+  // The newest stamp after each folded frame (frame n at n - 1).
+  const std::vector<std::int64_t>& folded_ns() const { return folded_ns_; }
 
  private:
   std::uint32_t NumBlocks() const {
@@ -404,6 +443,7 @@ class FusedTarget {
   std::uint32_t applied_frames_ = 0;
   std::int64_t applied_ns_ = 0;
   std::optional<std::int64_t> first_frame_ns_;
+  std::vector<std::int64_t> folded_ns_;
   std::map<std::int64_t, std::string> maps_;
   std::string initial_map_;
 #else
@@ -412,6 +452,8 @@ class FusedTarget {
   std::optional<std::string> MapAt(std::int64_t) const { return std::nullopt; }
   double resolution() const { return 0.0; }
   const services::MeshBlockAssembler& assembler() const { return assembler_; }
+  const std::vector<std::int64_t>& folded_ns() const { return folded_ns_; }
+  std::vector<std::int64_t> folded_ns_;
 
  private:
 #endif
@@ -702,15 +744,35 @@ class ReplayLink : public planner_service::SessionLink {
       try {
         recorded_blocks_.Apply(m);
         recorded_frames_ = m.frames();
+        if (!m.is_snapshot() && m.frames() > 0) {
+          live_frame_ns_[m.frames()] =
+              services::FromTimeMsg(m.header().stamp());
+        }
       } catch (const services::CodecError&) {
+      }
+    }
+    // The first folded frame whose stamp is not the live one's.
+    const std::vector<std::int64_t>& folded = fused_->folded_ns();
+    for (const auto& [n, stamp] : live_frame_ns_) {
+      if (n == 0 || n > folded.size() || n <= frames_checked_) continue;
+      frames_checked_ = n;
+      if (folded[n - 1] != stamp && !frame_mismatch_told_) {
+        frame_mismatch_told_ = true;
+        trace_->push_back("frame " + std::to_string(n) + " folded here is " +
+                          std::to_string(folded[n - 1]) + " ns, live " +
+                          std::to_string(stamp) + " ns");
       }
     }
     const planner::TriangleMesh& mine = fused_->assembler().mesh();
     std::string live = "no recorded mesh blocks";
     if (recorded_blocks_.consistent()) {
+      const planner::TriangleMesh& theirs = recorded_blocks_.mesh();
       live = "the recorded mesh blocks of frame " +
-             std::to_string(recorded_frames_) + " differ in " +
-             std::to_string(MeshDifference(mine, recorded_blocks_.mesh()));
+             std::to_string(recorded_frames_) + " (" +
+             std::to_string(theirs.num_vertices()) + " vertices, " +
+             std::to_string(recorded_blocks_.num_observed()) +
+             " observed) differ in " +
+             std::to_string(MeshDifference(mine, theirs));
     } else if (recorded_blocks_.complete()) {
       live = "the recorded mesh blocks are not whole (lost messages)";
     }
@@ -744,6 +806,9 @@ class ReplayLink : public planner_service::SessionLink {
   int views_differ_ = 0;
   services::MeshBlockAssembler recorded_blocks_;  // For the fused trace.
   std::size_t next_blocks_ = 0;
+  std::map<std::uint32_t, std::int64_t> live_frame_ns_;  // From the deltas.
+  std::uint32_t frames_checked_ = 0;
+  bool frame_mismatch_told_ = false;
   std::int64_t served_ns_ = 0;
   long reached_ = -1;
   double now_s_ = 0.0, waited_s_ = 0.0;

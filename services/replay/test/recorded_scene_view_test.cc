@@ -7,8 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "fastdds/rtps/common/SerializedPayload.h"
 #include "tendril/mcap/mcap_reader.h"
+#include "tendril/model/io/scene_loader.h"
+#include "tendril/msg/MeshBlocksPubSubTypes.h"
+#include "tendril/msg/PlanPubSubTypes.h"
 #include "tendril/replay/recorded_run.h"
+#include "tendril/services/mesh_blocks.h"
 
 namespace tendril::replay {
 namespace {
@@ -116,6 +121,84 @@ TEST(RecordedSceneViewTest, WithoutItsSceneNothingIsDrawnAndANoteSaysWhy) {
   ASSERT_EQ(view.notes().size(), 1u);
   EXPECT_NE(view.notes()[0].find("no/such/scene.yaml"), std::string::npos)
       << view.notes()[0];
+}
+
+// A message as its CDR payload (encapsulation included).
+template <class PubSub, class T>
+std::vector<std::uint8_t> Encode(T m) {
+  PubSub type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      type.getSerializedSizeProvider(&m)());
+  EXPECT_TRUE(type.serialize(&m, &payload));
+  return {payload.data, payload.data + payload.length};
+}
+
+// One block of one triangle near x, with `observed` observations per vertex.
+services::MeshBlockData Block(std::uint32_t id, double x,
+                              std::uint32_t observed) {
+  services::MeshBlockData b;
+  b.block_id = id;
+  b.edge_ids = {10 * id + 1, 10 * id + 2, 10 * id + 3};
+  b.vertices_W = {{x, 0, 0}, {x + 0.01, 0, 0}, {x, 0.01, 0}};
+  b.observations = {observed, observed, observed};
+  b.triangles = {{0, 1, 2}};
+  return b;
+}
+
+TEST(RecordedSceneViewTest, DrawsTheFusedMeshAtTheKnotsItWasHandedOver) {
+  // A task scene's run: mesh blocks instead of partial meshes. Frame 1
+  // adds an observed block, frame 2 an unseen one, both recorded before
+  // knot 0, whose view names frame 1: knot 0 draws one triangle (green),
+  // not the later frame's; knot 1 (no new view) draws none; knot 2 (view
+  // of frame 2) both, the new one grey.
+  const std::string task = kSource + "/deploy/scenes/pairs/teapot_u.task.yaml";
+  const planner::Scene scene = planner::LoadScene(task);
+  RecordedSceneView view;
+  msg::GraspRequest request;
+  request.plan_id(5);
+  request.scene(task);
+  EXPECT_FALSE(view.Take("/tendril/planner/request",
+                         Encode<msg::GraspRequestPubSubType>(request), 1));
+  std::vector<msg::MeshBlocks> blocks =
+      services::ToMeshBlocksSnapshot({}, 4, 1, 1, 2000);
+  blocks.push_back(services::ToMeshBlocksDelta({Block(0, 0.0, 2)}, 4, 2));
+  blocks.back().frames(1);
+  blocks.push_back(services::ToMeshBlocksDelta({Block(1, 0.1, 0)}, 4, 3));
+  blocks.back().frames(2);
+  for (const msg::MeshBlocks& b : blocks) {
+    EXPECT_FALSE(view.Take("/tendril/perception/mesh_blocks",
+                           Encode<msg::MeshBlocksPubSubType>(b), 2));
+  }
+  std::vector<json> drawn;
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    planner::PlannedKnot knot;
+    knot.index = static_cast<int>(k);
+    knot.C = scene.initial;
+    knot.moved_section = k == 0 ? -1 : 0;
+    msg::KnotConfiguration m = services::ToMsg(knot, 5, {});
+    m.view().updated(k != 1);
+    m.view().frames(k == 0 ? 1 : 2);
+    const auto u =
+        view.Take("/tendril/planner/knots",
+                  Encode<msg::KnotConfigurationPubSubType>(m), 10 + k);
+    ASSERT_TRUE(u.has_value()) << "knot " << k;
+    drawn.push_back(json::parse(*u));
+  }
+  EXPECT_TRUE(view.notes().empty()) << view.notes().front();
+  const json* first = Entity(drawn[0], "partial_mesh");
+  ASSERT_NE(first, nullptr);
+  EXPECT_EQ(first->at("triangles").at(0)["indices"].size(), 3u);
+  EXPECT_EQ(first->at("triangles").at(0)["points"].size(), 3u);
+  EXPECT_EQ(Entity(drawn[1], "partial_mesh"), nullptr);
+  const json* third = Entity(drawn[2], "partial_mesh");
+  ASSERT_NE(third, nullptr);
+  const json& t = third->at("triangles").at(0);
+  ASSERT_EQ(t["indices"].size(), 6u);
+  ASSERT_EQ(t["colors"].size(), 6u);
+  // Vertices by edge id: block 0's (observed) first, then block 1's.
+  EXPECT_NE(t["colors"][0], t["colors"][5]);
+  EXPECT_EQ(t["colors"][0], first->at("triangles").at(0)["colors"][0]);
+  EXPECT_DOUBLE_EQ(t["points"][5]["y"].get<double>(), 0.01f);
 }
 
 TEST(RecordedSceneViewTest, KnotsBeforeAnyRequestAndGarbageAreNotDrawn) {
