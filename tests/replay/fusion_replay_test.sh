@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Lockstep replay of a live grasp of an UNKNOWN target (issue 10 with issue
 # 9's fusion): the simulator renders the true world (teapot_u.world.yaml,
-# default depth noise), tendril-cli record starts before the first camera
-# frame (so it holds every frame perception folds), perception fuses the
+# default depth noise), tendril-cli record subscribes before perception
+# starts (so it holds every frame perception folds), perception fuses the
 # frames of the task scene (--plugin fusion: mesh blocks and an OctoMap),
 # the planner plans the task scene from them. Then `tendril-cli replay
 # --plugin fusion` fuses the recorded frames again in one process (no DDS,
@@ -30,24 +30,33 @@ task=$src/deploy/scenes/pairs/teapot_u.task.yaml
 world=$src/deploy/scenes/pairs/teapot_u.world.yaml
 out=$work/grasp.mcap
 
-# The recorder and perception first, the simulator (the frames) last.
+# Every frame perception folds must be in the recording, and the recorder
+# subscribes to a topic only once it discovers its writer: so the
+# simulator first, the recorder, and perception once the recorder has the
+# first camera frames (perception started before the simulator folded
+# frames the recorder had not subscribed to yet, in one run of two). The
+# slide-in is slow and long (0.85 m at 5 cm/s) so that perception, up
+# within a few seconds, still sees the arm come in to C0.
+"$sim_bin" --scene "$world" --insertion 0.85 --insertion-speed 0.05 --local \
+  >"$work/sim.log" 2>&1 &
+sim=$!; pids+=($sim)
 "$cli_bin" record --out "$out" --local >"$work/rec.log" 2>&1 &
 rec=$!; pids+=($rec)
-"$perc_bin" --plugin fusion --scene "$task" --local >"$work/perc.log" 2>&1 &
-perc=$!; pids+=($perc)
-check "perception starts" wait_for 60 grep -q "per block" "$work/perc.log"
-"$exe_bin" --scene "$task" --local >"$work/exe.log" 2>&1 &
-exe=$!; pids+=($exe)
-"$plan_bin" --local --out "$work/live.json" >"$work/plan.log" 2>&1 &
-plan=$!; pids+=($plan)
-"$sim_bin" --scene "$world" --insertion 0.55 --local >"$work/sim.log" 2>&1 &
-sim=$!; pids+=($sim)
 recording() {
   grep -q "first message on /tendril/tip_camera/depth" "$work/rec.log" &&
     grep -q "first message on /tendril/arm/state" "$work/rec.log" &&
     grep -q "first message on /tendril/tip_camera/camera_info" "$work/rec.log"
 }
 check "the recorder records the camera and arm state" wait_for 120 recording
+"$perc_bin" --plugin fusion --scene "$task" --local >"$work/perc.log" 2>&1 &
+perc=$!; pids+=($perc)
+check "perception starts" wait_for 60 grep -q "per block" "$work/perc.log"
+check "perception is up before the arm is in" \
+  bash -c "! grep -q 'in: the arm is at C0' '$work/sim.log'"
+"$exe_bin" --scene "$task" --local >"$work/exe.log" 2>&1 &
+exe=$!; pids+=($exe)
+"$plan_bin" --local --out "$work/live.json" >"$work/plan.log" 2>&1 &
+plan=$!; pids+=($plan)
 check "the simulated arm gets in" wait_for 120 grep -q "in: the arm is at C0" "$work/sim.log"
 # Two request readers: the planner and the recorder.
 "$cli_bin" request "$task" --local --strategy nearest --wait --readers 2 \

@@ -198,7 +198,12 @@ class FrameFolder {
     std::map<std::uint32_t, std::int64_t> anchors = KnotAnchors();
     std::vector<std::string> notes;
     bool ambiguous = false;
-    if (!Mark(anchors, &notes, &ambiguous) || ambiguous) {
+    // A fused target's views are sparse (a hand-over every 5-20 knots):
+    // between two of them a frame perception lost and one the recording
+    // lacks can leave the count fitting with the wrong frames, so its
+    // mesh-block messages (cheap: see AddMeshBlockAnchors) always count.
+    if (!Mark(anchors, &notes, &ambiguous) || ambiguous ||
+        !run_.mesh_blocks.empty()) {
       for (const RawMessage& raw : run_.meshes) {
         msg::PartialMesh m;
         if (raw.stamp_ns >= 0 && DecodePartialMesh(raw, &m) && m.frames() > 0) {
@@ -208,6 +213,14 @@ class FrameFolder {
       AddMeshBlockAnchors(&anchors);
       notes.clear();
       Mark(anchors, &notes, &ambiguous);
+      if (ambiguous && !anchors.empty()) {
+        notes.push_back(
+            "the recording holds more frames before the live service's "
+            "frame " +
+            std::to_string(anchors.begin()->first) +
+            " than it had folded, and nothing says which it folded (the "
+            "recorder started after perception): the latest are taken");
+      }
     }
     for (const std::string& n : notes) Problem(n);
   }
@@ -227,11 +240,14 @@ class FrameFolder {
       }
       return v;
     };
+    // Checked on the last message, which has folded frames (a count of 0
+    // could be read from any zero bytes).
     bool peek = false;
     if (!run_.mesh_blocks.empty()) {
       msg::MeshBlocks m;
-      peek = DecodeMeshBlocks(run_.mesh_blocks.front().cdr, &m) &&
-             trailing(run_.mesh_blocks.front().cdr) == m.frames();
+      peek = DecodeMeshBlocks(run_.mesh_blocks.back().cdr, &m) &&
+             m.frames() > 0 &&
+             trailing(run_.mesh_blocks.back().cdr) == m.frames();
     }
     for (const RawMessage& raw : run_.mesh_blocks) {
       if (raw.stamp_ns < 0) continue;
@@ -732,7 +748,7 @@ class ReplayLink : public planner_service::SessionLink {
 
   // A fused trace line: the view, the replayed mesh, and how it compares
   // with the live one the recorded mesh-block messages assemble up to that
-  // frame (in log-time order, as the planner took them).
+  // frame (in the writer's order, as the planner took them).
   void TraceFused(const planner_service::KnotView& v) {
     while (next_blocks_ < run_.mesh_blocks.size()) {
       msg::MeshBlocks m;

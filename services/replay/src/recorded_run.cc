@@ -72,7 +72,7 @@ std::int64_t PeekStamp(std::span<const std::uint8_t> cdr) {
 
 RawMessage Raw(const mcap::MessageView& m) {
   return {m.log_time, PeekStamp(m.data),
-          std::vector<std::uint8_t>(m.data.begin(), m.data.end())};
+          std::vector<std::uint8_t>(m.data.begin(), m.data.end()), m.sequence};
 }
 
 void SortRaw(std::vector<RawMessage>* v) {
@@ -220,6 +220,10 @@ RecordedRun LoadRecordedRun(const std::string& path) {
   SortByStamp(&run.camera_info);
   SortByStamp(&run.depth);
   SortRaw(&run.meshes);
+  std::stable_sort(run.mesh_blocks.begin(), run.mesh_blocks.end(),
+                   [](const RawMessage& a, const RawMessage& b) {
+                     return a.sequence < b.sequence;
+                   });
   return run;
 }
 

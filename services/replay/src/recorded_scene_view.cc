@@ -66,7 +66,14 @@ std::optional<std::string> RecordedSceneView::Take(
       return std::nullopt;
     }
     fused_ = true;
-    waiting_blocks_.push_back(std::move(m));
+    // In the writer's order: a recorder joining late gets the transient-
+    // local history after newer messages.
+    auto at = std::upper_bound(waiting_blocks_.begin(), waiting_blocks_.end(),
+                               m.sequence_number(),
+                               [](std::uint64_t s, const msg::MeshBlocks& b) {
+                                 return s < b.sequence_number();
+                               });
+    waiting_blocks_.insert(at, std::move(m));
     while (waiting_blocks_.size() > kMaxWaitingBlocks) {
       try {
         blocks_.Apply(waiting_blocks_.front());

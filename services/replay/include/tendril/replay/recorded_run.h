@@ -40,6 +40,7 @@ struct RawMessage {
   std::uint64_t log_time = 0;
   std::int64_t stamp_ns = -1;
   std::vector<std::uint8_t> cdr;
+  std::uint32_t sequence = 0;  ///< The writer's (MCAP sequence, low 32 bits).
 };
 
 /// What lockstep replay needs from a recording of one grasp, decoded from
@@ -56,7 +57,9 @@ struct RecordedRun {
   std::vector<Logged<sensor_msgs::msg::CameraInfo>> camera_info;
   std::vector<Logged<sensor_msgs::msg::Image>> depth;
   std::vector<RawMessage> meshes;  ///< Sorted by stamp.
-  /// The fused mesh per block (a task scene's run), in log-time order.
+  /// The fused mesh per block (a task scene's run), in the writer's order
+  /// (sequence): a recorder that joins late gets the transient-local
+  /// history after newer messages, so log time is not publish order.
   std::vector<RawMessage> mesh_blocks;
   /// Messages whose payload did not decode, by topic (skipped, as the
   /// services drop them).
