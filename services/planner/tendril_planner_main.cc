@@ -79,8 +79,14 @@ struct Wiring {
 
 void PublishPlannerStatus(const Wiring& w, std::uint64_t plan_id,
                           msg::PlannerState state, const std::string& message,
-                          const planner::PlanMetrics& metrics) {
+                          const planner::PlanMetrics& metrics,
+                          const planner_service::KnotView& view = {}) {
   msg::PlannerStatus s;
+  s.view().updated(view.updated);
+  s.view().frame_stamp(services::ToTimeMsg(view.frame_stamp_ns));
+  s.view().frames(view.frames);
+  s.view().map_updated(view.map_updated);
+  s.view().map_stamp(services::ToTimeMsg(view.map_stamp_ns));
   s.header().stamp(services::ToTimeMsg(services::NowNanoseconds()));
   s.plan_id(plan_id);
   s.state(state);
@@ -358,7 +364,8 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         Log(e.what());
       }
-      PublishPlannerStatus(w, req.plan_id(), state, message, r.metrics);
+      PublishPlannerStatus(w, req.plan_id(), state, message, r.metrics,
+                           observer.next_view());
       Log(std::string("plan ") + std::to_string(req.plan_id()) + ": " +
           planner::PlanStatusName(r.status) + ", " +
           std::to_string(r.metrics.knots) + " knots, planning " +

@@ -4,8 +4,8 @@
 //   node conformance.mjs scene FILE         validate only the /tendril/scene
 //                                           SceneUpdates (indexed reader)
 //                                           and print, per message with a
-//                                           partial mesh, its sequence and
-//                                           triangle count
+//                                           partial mesh, its sequence,
+//                                           triangle count and bytes
 //   node conformance.mjs write DIR          write reference files with
 //                                           @mcap/core and the expected
 //                                           reading of each (DIR/NAME.txt)
@@ -287,7 +287,7 @@ async function writeReference(dir) {
 // The 3D view of a large recording without decoding its images: the
 // SceneUpdates through the indexed reader (the summary's chunk indexes),
 // each validated as `check` does; a line "mesh SEQUENCE TRIANGLES" per
-// message that draws the partial mesh.
+// message that draws the partial mesh (and the message's JSON bytes).
 async function checkScene(path, handlers) {
   const handle = await open(path, "r");
   const indexed = await McapIndexedReader.Initialize({
@@ -301,7 +301,7 @@ async function checkScene(path, handlers) {
     for (const e of m.entities) {
       if (e.id !== "partial_mesh") continue;
       const triangles = e.triangles.reduce((sum, t) => sum + t.indices.length / 3, 0);
-      console.log(`mesh ${rec.sequence} ${triangles}`);
+      console.log(`mesh ${rec.sequence} ${triangles} ${rec.data.length}`);
     }
   }
   await handle.close();

@@ -583,8 +583,13 @@ class ReplayLink : public planner_service::SessionLink {
     now_s_ =
         std::max(now_s_, 1e-9 * (static_cast<double>(run_.knots[i].log_time) -
                                  static_cast<double>(run_.knots[0].log_time)));
-    if (i + 1 < run_.knots.size()) {
-      const planner_service::KnotView v = ViewOf(run_.knots[i + 1].msg.view());
+    // After the last knot, the view the final status names.
+    const msg::KnotView* next =
+        i + 1 < run_.knots.size() ? &run_.knots[i + 1].msg.view()
+        : run_.final_status       ? &run_.final_status->msg.view()
+                                  : nullptr;
+    if (next != nullptr) {
+      const planner_service::KnotView v = ViewOf(*next);
       if (v.frame_stamp_ns < 0) {
         Problem("knot " + std::to_string(i + 1) + "'s view has a bad stamp");
       } else {
@@ -927,6 +932,16 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
                       "from (no knots, or a recording of another kind)");
   }
   result.plan = std::move(*planned);
+  if (run.final_status && result.plan.knots.size() == run.knots.size()) {
+    // What the plan ended on: the live planner's last view, or the replay
+    // has parted from it.
+    const planner_service::KnotView live = ViewOf(run.final_status->msg.view());
+    if (!SameView(live, session.next_view())) {
+      result.problems.push_back("the plan ended on " +
+                                Describe(session.next_view()) + " here, on " +
+                                Describe(live) + " live");
+    }
+  }
   result.scene = prepared.scene;
   result.strategy = planner::VertexStrategyName(prepared.options.strategy);
   result.seed = prepared.options.seed;

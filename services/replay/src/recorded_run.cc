@@ -110,7 +110,8 @@ RecordedRun LoadRecordedRun(const std::string& path) {
     kInfo,
     kDepth,
     kMesh,
-    kMeshBlocks
+    kMeshBlocks,
+    kStatus
   };
   const std::map<std::string, Topic> wanted = {
       {"/tendril/planner/request", Topic::kRequest},
@@ -119,7 +120,8 @@ RecordedRun LoadRecordedRun(const std::string& path) {
       {"/tendril/tip_camera/camera_info", Topic::kInfo},
       {"/tendril/tip_camera/depth", Topic::kDepth},
       {"/tendril/perception/mesh", Topic::kMesh},
-      {"/tendril/perception/mesh_blocks", Topic::kMeshBlocks}};
+      {"/tendril/perception/mesh_blocks", Topic::kMeshBlocks},
+      {"/tendril/planner/status", Topic::kStatus}};
   std::map<std::uint16_t, std::pair<Topic, std::string>> by_channel;
   for (const auto& [id, channel] : reader->channels()) {
     auto it = wanted.find(channel.topic);
@@ -132,6 +134,7 @@ RecordedRun LoadRecordedRun(const std::string& path) {
     by_channel[id] = {it->second, channel.topic};
   }
   std::vector<Logged<msg::KnotConfiguration>> all_knots;
+  std::vector<Logged<msg::PlannerStatus>> finals;
   std::optional<Logged<msg::GraspRequest>> request;
   std::map<std::string, long> bad;
   auto keep = [&bad](bool ok, const std::string& topic) {
@@ -187,6 +190,17 @@ RecordedRun LoadRecordedRun(const std::string& path) {
         case Topic::kMeshBlocks:
           run.mesh_blocks.push_back(Raw(m));
           break;
+        case Topic::kStatus: {
+          Logged<msg::PlannerStatus> st{m.log_time, {}};
+          if (keep(Decode<msg::PlannerStatusPubSubType>(m.data, &st.msg),
+                   topic) &&
+              (st.msg.state() == msg::PLANNER_FORCE_CLOSURE ||
+               st.msg.state() == msg::PLANNER_NO_FORCE_CLOSURE ||
+               st.msg.state() == msg::PLANNER_FAILED)) {
+            finals.push_back(std::move(st));
+          }
+          break;
+        }
       }
     });
   } catch (const mcap::McapError& e) {
@@ -210,6 +224,11 @@ RecordedRun LoadRecordedRun(const std::string& path) {
   for (auto& k : all_knots) {
     if (k.msg.plan_id() == run.request.msg.plan_id()) {
       run.knots.push_back(std::move(k));
+    }
+  }
+  for (auto& st : finals) {
+    if (st.msg.plan_id() == run.request.msg.plan_id()) {
+      run.final_status = std::move(st);
     }
   }
   std::stable_sort(run.knots.begin(), run.knots.end(),

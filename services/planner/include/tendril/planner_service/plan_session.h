@@ -190,6 +190,10 @@ class PlanSession : public planner::KnotObserver {
   int num_mesh_updates() const { return num_mesh_updates_; }
   int num_map_updates() const { return num_map_updates_; }
 
+  /// The view the next knot is to be planned on (what was handed over
+  /// since the last knot); at the end, what the planner had when it
+  /// stopped.
+  const KnotView& next_view() const { return view_; }
   /// Why the plan was ended early; empty when it was not.
   const std::string& failure() const { return failure_; }
   /// The plan's metrics so far.

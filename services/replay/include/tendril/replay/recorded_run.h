@@ -53,7 +53,10 @@ struct RecordedRun {
   std::string file;
   Logged<msg::GraspRequest> request;  ///< The first grasp request.
   std::vector<Logged<msg::KnotConfiguration>> knots;  ///< Of that plan.
-  std::vector<RawMessage> states;                     ///< Sorted by stamp.
+  /// That plan's last status with a final state (force closure, none,
+  /// failed): its view is the one the planner had after the last knot.
+  std::optional<Logged<msg::PlannerStatus>> final_status;
+  std::vector<RawMessage> states;  ///< Sorted by stamp.
   std::vector<Logged<sensor_msgs::msg::CameraInfo>> camera_info;
   std::vector<Logged<sensor_msgs::msg::Image>> depth;
   std::vector<RawMessage> meshes;  ///< Sorted by stamp.
@@ -67,7 +70,8 @@ struct RecordedRun {
 };
 
 /// Reads and decodes the topics lockstep replay uses (/tendril/planner/
-/// request, /tendril/planner/knots, /tendril/arm/state, /tendril/tip_camera/
+/// request, /tendril/planner/knots and status, /tendril/arm/state,
+/// /tendril/tip_camera/
 /// camera_info and depth, /tendril/perception/mesh and mesh_blocks). Throws
 /// ReplayError for an invalid MCAP file (the reader's message, with its offset)
 /// or one without a grasp request or without depth images.
