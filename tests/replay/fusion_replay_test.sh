@@ -36,52 +36,82 @@ out=$work/grasp.mcap
 # first camera frames (perception started before the simulator folded
 # frames the recorder had not subscribed to yet, in one run of two). The
 # slide-in is slow and long (0.85 m at 5 cm/s) so that perception, up
-# within a few seconds, still sees the arm come in to C0.
-"$sim_bin" --scene "$world" --insertion 0.85 --insertion-speed 0.05 --local \
-  >"$work/sim.log" 2>&1 &
-sim=$!; pids+=($sim)
-"$cli_bin" record --out "$out" --local >"$work/rec.log" 2>&1 &
-rec=$!; pids+=($rec)
-recording() {
-  grep -q "first message on /tendril/tip_camera/depth" "$work/rec.log" &&
-    grep -q "first message on /tendril/arm/state" "$work/rec.log" &&
-    grep -q "first message on /tendril/tip_camera/camera_info" "$work/rec.log"
+# within a few seconds, still sees the arm come in to C0. The recorder
+# takes only the topics replay and the 3D view read (not the colour
+# frames), which halves its work.
+topics="/tendril/arm/state /tendril/tip_camera/depth /tendril/tip_camera/camera_info
+  /tendril/planner/request /tendril/planner/knots /tendril/planner/status
+  /tendril/perception/mesh_blocks /tendril/perception/octomap"
+# record_grasp N: one live grasp into $out, its logs in $work/N.
+record_grasp() {
+  local w=$work/$1
+  mkdir -p "$w"
+  "$sim_bin" --scene "$world" --insertion 0.85 --insertion-speed 0.05 --local \
+    >"$w/sim.log" 2>&1 &
+  sim=$!; pids+=($sim)
+  # shellcheck disable=SC2086
+  "$cli_bin" record --out "$out" --local $topics >"$w/rec.log" 2>&1 &
+  rec=$!; pids+=($rec)
+  recording() {
+    grep -q "first message on /tendril/tip_camera/depth" "$w/rec.log" &&
+      grep -q "first message on /tendril/arm/state" "$w/rec.log" &&
+      grep -q "first message on /tendril/tip_camera/camera_info" "$w/rec.log"
+  }
+  check "the recorder records the camera and arm state" wait_for 120 recording
+  "$perc_bin" --plugin fusion --scene "$task" --local >"$w/perc.log" 2>&1 &
+  perc=$!; pids+=($perc)
+  check "perception starts" wait_for 60 grep -q "per block" "$w/perc.log"
+  check "perception is up before the arm is in" \
+    bash -c "! grep -q 'in: the arm is at C0' '$w/sim.log'"
+  "$exe_bin" --scene "$task" --local >"$w/exe.log" 2>&1 &
+  exe=$!; pids+=($exe)
+  "$plan_bin" --local --out "$work/live.json" >"$w/plan.log" 2>&1 &
+  plan=$!; pids+=($plan)
+  check "the simulated arm gets in" wait_for 120 grep -q "in: the arm is at C0" "$w/sim.log"
+  # Two request readers: the planner and the recorder.
+  "$cli_bin" request "$task" --local --strategy nearest --wait --readers 2 \
+    --timeout ${GRASP_TIMEOUT:-900} >"$w/status.json" 2>"$w/request.log"
+  code=$?
+  check "the live grasp ends with a plan (exit $code)" [ "$code" -le 1 ]
+  knots_live=$(grep -o '"knots": *[0-9][0-9]*' "$work/live.json" 2>/dev/null | head -1 | grep -o '[0-9]*$')
+  stop_gracefully "$rec"
+  for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
+  pids=()
+  grep -E "msgs|lost" "$w/rec.log"
+  grep "fused target" "$w/plan.log"
+  for t in /tendril/tip_camera/depth /tendril/arm/state /tendril/planner/knots \
+           /tendril/perception/mesh_blocks /tendril/perception/octomap; do
+    n=$(awk -v t="$t" '$1 == t {print $2}' "$w/rec.log")
+    check "the recording holds $t (${n:-0} messages)" [ "${n:-0}" -gt 0 ]
+  done
+  for f in sim perc exe plan request rec status; do
+    cp "$w/$f."* "$work/" 2>/dev/null
+  done
 }
-check "the recorder records the camera and arm state" wait_for 120 recording
-"$perc_bin" --plugin fusion --scene "$task" --local >"$work/perc.log" 2>&1 &
-perc=$!; pids+=($perc)
-check "perception starts" wait_for 60 grep -q "per block" "$work/perc.log"
-check "perception is up before the arm is in" \
-  bash -c "! grep -q 'in: the arm is at C0' '$work/sim.log'"
-"$exe_bin" --scene "$task" --local >"$work/exe.log" 2>&1 &
-exe=$!; pids+=($exe)
-"$plan_bin" --local --out "$work/live.json" >"$work/plan.log" 2>&1 &
-plan=$!; pids+=($plan)
-check "the simulated arm gets in" wait_for 120 grep -q "in: the arm is at C0" "$work/sim.log"
-# Two request readers: the planner and the recorder.
-"$cli_bin" request "$task" --local --strategy nearest --wait --readers 2 \
-  --timeout ${GRASP_TIMEOUT:-900} >"$work/status.json" 2>"$work/request.log"
-code=$?
-check "the live grasp ends with a plan (exit $code)" [ "$code" -le 1 ]
-knots_live=$(grep -o '"knots": *[0-9][0-9]*' "$work/live.json" 2>/dev/null | head -1 | grep -o '[0-9]*$')
-stop_gracefully "$rec"
-for p in $plan $exe $perc $sim; do stop_gracefully "$p"; done
-pids=()
-grep -E "msgs|lost" "$work/rec.log"
-grep "fused target" "$work/plan.log"
-for t in /tendril/tip_camera/depth /tendril/arm/state /tendril/planner/knots \
-         /tendril/perception/mesh_blocks /tendril/perception/octomap; do
-  n=$(awk -v t="$t" '$1 == t {print $2}' "$work/rec.log")
-  check "the recording holds $t (${n:-0} messages)" [ "${n:-0}" -gt 0 ]
-done
+
+# Depth frames are best effort: under load the recorder loses one now and
+# then that perception folded (1 frame in 1 of 5 runs, load 7-8 with a
+# ctest -j2 beside it), and no replay can fold a frame the file lacks
+# (replay names it: "the recording lacks the frame ..."). Such a
+# recording is made again, once; the checks below hold for a whole one.
+replay_default() {
+  "$cli_bin" replay "$out" --out "$work/r2.json" >"$work/replay2.txt" 2>&1
+  code2=$?
+}
+record_grasp 1
+replay_default
+if grep -q "the recording lacks the frame" "$work/replay2.txt"; then
+  grep "the recording lacks the frame" "$work/replay2.txt" | head -3
+  echo "note: the recorder lost frames perception folded; recording the grasp again"
+  record_grasp 2
+  replay_default
+fi
 
 # The brief's form (--plugin fusion) and the default (fusion for a task
 # scene) give the same replay.
 "$cli_bin" replay "$out" --out "$work/r1.json" --plugin fusion --scene "$task" \
   --trace --view "$work/view.mcap" >"$work/replay1.txt" 2>&1
 code1=$?
-"$cli_bin" replay "$out" --out "$work/r2.json" >"$work/replay2.txt" 2>&1
-code2=$?
 strip() {
   sed -E 's/"(planning_time_ms|planning_time_per_knot_ms|total_planning_time_s)": *[-+0-9.eE]+/"\1": T/g' "$1"
 }
