@@ -11,6 +11,7 @@
 #include "tendril/mcap/mcap_error.h"
 #include "tendril/mcap/mcap_reader.h"
 #include "tendril/msg/ArmPubSubTypes.h"
+#include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
 #include "tendril/services/codec.h"
@@ -71,7 +72,7 @@ std::int64_t PeekStamp(std::span<const std::uint8_t> cdr) {
 
 RawMessage Raw(const mcap::MessageView& m) {
   return {m.log_time, PeekStamp(m.data),
-          std::vector<std::uint8_t>(m.data.begin(), m.data.end())};
+          std::vector<std::uint8_t>(m.data.begin(), m.data.end()), m.sequence};
 }
 
 void SortRaw(std::vector<RawMessage>* v) {
@@ -102,14 +103,25 @@ RecordedRun LoadRecordedRun(const std::string& path) {
   } catch (const mcap::McapError& e) {
     throw ReplayError(path + ": " + e.what());
   }
-  enum class Topic { kRequest, kKnots, kState, kInfo, kDepth, kMesh };
+  enum class Topic {
+    kRequest,
+    kKnots,
+    kState,
+    kInfo,
+    kDepth,
+    kMesh,
+    kMeshBlocks,
+    kStatus
+  };
   const std::map<std::string, Topic> wanted = {
       {"/tendril/planner/request", Topic::kRequest},
       {"/tendril/planner/knots", Topic::kKnots},
       {"/tendril/arm/state", Topic::kState},
       {"/tendril/tip_camera/camera_info", Topic::kInfo},
       {"/tendril/tip_camera/depth", Topic::kDepth},
-      {"/tendril/perception/mesh", Topic::kMesh}};
+      {"/tendril/perception/mesh", Topic::kMesh},
+      {"/tendril/perception/mesh_blocks", Topic::kMeshBlocks},
+      {"/tendril/planner/status", Topic::kStatus}};
   std::map<std::uint16_t, std::pair<Topic, std::string>> by_channel;
   for (const auto& [id, channel] : reader->channels()) {
     auto it = wanted.find(channel.topic);
@@ -122,6 +134,7 @@ RecordedRun LoadRecordedRun(const std::string& path) {
     by_channel[id] = {it->second, channel.topic};
   }
   std::vector<Logged<msg::KnotConfiguration>> all_knots;
+  std::vector<Logged<msg::PlannerStatus>> finals;
   std::optional<Logged<msg::GraspRequest>> request;
   std::map<std::string, long> bad;
   auto keep = [&bad](bool ok, const std::string& topic) {
@@ -174,6 +187,20 @@ RecordedRun LoadRecordedRun(const std::string& path) {
         case Topic::kMesh:
           run.meshes.push_back(Raw(m));
           break;
+        case Topic::kMeshBlocks:
+          run.mesh_blocks.push_back(Raw(m));
+          break;
+        case Topic::kStatus: {
+          Logged<msg::PlannerStatus> st{m.log_time, {}};
+          if (keep(Decode<msg::PlannerStatusPubSubType>(m.data, &st.msg),
+                   topic) &&
+              (st.msg.state() == msg::PLANNER_FORCE_CLOSURE ||
+               st.msg.state() == msg::PLANNER_NO_FORCE_CLOSURE ||
+               st.msg.state() == msg::PLANNER_FAILED)) {
+            finals.push_back(std::move(st));
+          }
+          break;
+        }
       }
     });
   } catch (const mcap::McapError& e) {
@@ -199,6 +226,11 @@ RecordedRun LoadRecordedRun(const std::string& path) {
       run.knots.push_back(std::move(k));
     }
   }
+  for (auto& st : finals) {
+    if (st.msg.plan_id() == run.request.msg.plan_id()) {
+      run.final_status = std::move(st);
+    }
+  }
   std::stable_sort(run.knots.begin(), run.knots.end(),
                    [](const auto& a, const auto& b) {
                      return a.msg.index() < b.msg.index();
@@ -207,6 +239,10 @@ RecordedRun LoadRecordedRun(const std::string& path) {
   SortByStamp(&run.camera_info);
   SortByStamp(&run.depth);
   SortRaw(&run.meshes);
+  std::stable_sort(run.mesh_blocks.begin(), run.mesh_blocks.end(),
+                   [](const RawMessage& a, const RawMessage& b) {
+                     return a.sequence < b.sequence;
+                   });
   return run;
 }
 
@@ -221,6 +257,10 @@ bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out) {
 bool DecodePartialMesh(std::span<const std::uint8_t> cdr,
                        msg::PartialMesh* out) {
   return Decode<msg::PartialMeshPubSubType>(cdr, out);
+}
+
+bool DecodeMeshBlocks(std::span<const std::uint8_t> cdr, msg::MeshBlocks* out) {
+  return Decode<msg::MeshBlocksPubSubType>(cdr, out);
 }
 
 bool DecodeGraspRequest(std::span<const std::uint8_t> cdr,

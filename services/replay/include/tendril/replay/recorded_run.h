@@ -10,6 +10,7 @@
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/Image.h"
 #include "tendril/msg/Arm.h"
+#include "tendril/msg/MeshBlocks.h"
 #include "tendril/msg/PartialMesh.h"
 #include "tendril/msg/Plan.h"
 
@@ -39,6 +40,7 @@ struct RawMessage {
   std::uint64_t log_time = 0;
   std::int64_t stamp_ns = -1;
   std::vector<std::uint8_t> cdr;
+  std::uint32_t sequence = 0;  ///< The writer's (MCAP sequence, low 32 bits).
 };
 
 /// What lockstep replay needs from a recording of one grasp, decoded from
@@ -51,20 +53,28 @@ struct RecordedRun {
   std::string file;
   Logged<msg::GraspRequest> request;  ///< The first grasp request.
   std::vector<Logged<msg::KnotConfiguration>> knots;  ///< Of that plan.
-  std::vector<RawMessage> states;                     ///< Sorted by stamp.
+  /// That plan's last status with a final state (force closure, none,
+  /// failed): its view is the one the planner had after the last knot.
+  std::optional<Logged<msg::PlannerStatus>> final_status;
+  std::vector<RawMessage> states;  ///< Sorted by stamp.
   std::vector<Logged<sensor_msgs::msg::CameraInfo>> camera_info;
   std::vector<Logged<sensor_msgs::msg::Image>> depth;
   std::vector<RawMessage> meshes;  ///< Sorted by stamp.
+  /// The fused mesh per block (a task scene's run), in the writer's order
+  /// (sequence): a recorder that joins late gets the transient-local
+  /// history after newer messages, so log time is not publish order.
+  std::vector<RawMessage> mesh_blocks;
   /// Messages whose payload did not decode, by topic (skipped, as the
   /// services drop them).
   std::vector<std::string> undecodable;
 };
 
 /// Reads and decodes the topics lockstep replay uses (/tendril/planner/
-/// request, /tendril/planner/knots, /tendril/arm/state, /tendril/tip_camera/
-/// camera_info and depth, /tendril/perception/mesh). Throws ReplayError for
-/// an invalid MCAP file (the reader's message, with its offset) or one
-/// without a grasp request or without depth images.
+/// request, /tendril/planner/knots and status, /tendril/arm/state,
+/// /tendril/tip_camera/
+/// camera_info and depth, /tendril/perception/mesh and mesh_blocks). Throws
+/// ReplayError for an invalid MCAP file (the reader's message, with its offset)
+/// or one without a grasp request or without depth images.
 RecordedRun LoadRecordedRun(const std::string& path);
 
 /// Decodes a recorded arm state; false when it does not decode.
@@ -75,6 +85,8 @@ bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out);
 /// it does not decode.
 bool DecodePartialMesh(std::span<const std::uint8_t> cdr,
                        msg::PartialMesh* out);
+/// Decodes a recorded mesh-block message; false when it does not decode.
+bool DecodeMeshBlocks(std::span<const std::uint8_t> cdr, msg::MeshBlocks* out);
 /// Decodes a grasp request payload; false when it does not decode.
 bool DecodeGraspRequest(std::span<const std::uint8_t> cdr,
                         msg::GraspRequest* out);
