@@ -592,9 +592,21 @@ bool Draw(std::mt19937_64* rng, ClutterFamily family, int sections,
   return true;
 }
 
+// What SceneYaml writes: a plain scene, a world scene (colours added) or a
+// task scene (the target unknown: region and colour range).
+struct YamlKind {
+  enum { kPlain, kWorld, kTask } kind = kPlain;
+  Eigen::AlignedBox3d region;  // kTask: the target's region in W.
+  planner::HsvRange hsv;       // kTask: its colour range.
+};
+
+constexpr const char* kTargetRgb = "[0.8, 0.25, 0.1]";
+constexpr const char* kObstacleRgb = "[0.6, 0.6, 0.6]";
+
 std::string SceneYaml(const Candidate& c, const std::string& name,
                       const std::string& mesh_file, const std::string& res,
-                      int triangles, double target_gap) {
+                      int triangles, double target_gap,
+                      const YamlKind& kind = {}) {
   const Eigen::Matrix3d Rz =
       Eigen::AngleAxisd(c.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const std::string yaw = ShortestDouble(c.yaw);
@@ -623,9 +635,22 @@ std::string SceneYaml(const Candidate& c, const std::string& name,
     y << "    - {length: " << ShortestDouble(c.arm.s_min[i])
       << ", curvature: 0.0, phi: 0.0}\n";
   }
-  y << "\ntarget:\n  name: " << c.object << "\n  mesh: " << mesh_file
-    << "\n  pose: {position: [0, 0, 0], rpy: [0, 0, " << yaw << "]}\n"
-    << "\nobstacles:\n";
+  y << "\ntarget:\n  name: " << c.object << "\n";
+  if (kind.kind == YamlKind::kTask) {
+    const planner::HsvRange& h = kind.hsv;
+    y << "  # Unknown: the world target's bounds grown on every side.\n"
+      << "  unknown:\n    region:\n      center: " << Vec(kind.region.center())
+      << "\n      size: " << Vec(kind.region.sizes())
+      << "\n    color:  # rgb " << kTargetRgb << " in OpenCV HSV\n"
+      << "      hue: [" << h.hue_min << ", " << h.hue_max << "]\n"
+      << "      saturation: [" << h.saturation_min << ", " << h.saturation_max
+      << "]\n      value: [" << h.value_min << ", " << h.value_max << "]\n";
+  } else {
+    y << "  mesh: " << mesh_file << "\n  pose: {position: [0, 0, 0], rpy: [0, 0, "
+      << yaw << "]}\n";
+    if (kind.kind == YamlKind::kWorld) y << "  color: " << kTargetRgb << "\n";
+  }
+  y << "\nobstacles:\n";
   for (const Block& b : c.blocks) {
     y << "  - name: " << b.name << "\n";
     if (b.cylinder) {
@@ -636,6 +661,7 @@ std::string SceneYaml(const Candidate& c, const std::string& name,
     }
     y << "    pose: {position: " << Vec(Rz * b.center) << ", rpy: [0, 0, "
       << yaw << "]}\n";
+    if (kind.kind == YamlKind::kWorld) y << "    color: " << kObstacleRgb << "\n";
   }
   y << "\ncontact:\n  distance: 0.004\n  friction: 0.5\n"
     << "  penetration_tolerance: 0.001\n\nplanner:\n  strategy: nearest\n"
@@ -649,6 +675,7 @@ std::string SceneYaml(const Candidate& c, const std::string& name,
 // the loader's or checker's complaint, empty when it passed.
 std::string WriteAndCheck(const Candidate& c, const std::string& dir,
                           const std::string& name, bool fine,
+                          const SceneGenRequest& request,
                           GeneratedScene* out) {
   const TriangleMesh& mesh = fine ? c.fine : c.coarse;
   const std::string res = fine ? "fine" : "coarse";
@@ -658,18 +685,41 @@ std::string WriteAndCheck(const Candidate& c, const std::string& dir,
   const NearTriangles near(mesh, c.line.h, 0.08);
   const double target_gap = TargetGap({&near}, c.line, 1.0);
   WriteFile((fs::path(dir) / mesh_file).string(), MeshObjText(mesh, "target"));
-  const std::string yaml_path = (fs::path(dir) / (name + ".yaml")).string();
-  WriteFile(yaml_path, SceneYaml(c, name, mesh_file, res, mesh.num_triangles(),
-                                 target_gap));
+  const bool pair = request.world_task;
+  const std::string yaml_path =
+      (fs::path(dir) / (name + (pair ? ".world.yaml" : ".yaml"))).string();
+  YamlKind kind;
+  if (pair) kind.kind = YamlKind::kWorld;
+  WriteFile(yaml_path, SceneYaml(c, name + (pair ? "_world" : ""), mesh_file,
+                                 res, mesh.num_triangles(), target_gap, kind));
+  std::string task_path;
   try {
     const planner::Scene scene = planner::LoadScene(yaml_path);
     const planner::FeasibilityChecker checker(scene);
     if (!checker.IsFeasible(scene.initial)) return "C0 is infeasible";
+    if (pair) {
+      // The task scene: the target's region from the world target as the
+      // loader placed it in W, and the colour range; read back to check.
+      kind.kind = YamlKind::kTask;
+      const Eigen::AlignedBox3d b = Bounds(scene.target.mesh_W);
+      const Eigen::Vector3d m = Eigen::Vector3d::Constant(request.region_margin);
+      kind.region = Eigen::AlignedBox3d(b.min() - m, b.max() + m);
+      kind.hsv = request.target_hsv;
+      task_path = (fs::path(dir) / (name + ".task.yaml")).string();
+      WriteFile(task_path, SceneYaml(c, name + "_task", mesh_file, res,
+                                     mesh.num_triangles(), target_gap, kind));
+      const planner::Scene task = planner::LoadScene(task_path);
+      if (!task.target.unknown ||
+          !task.target.unknown->region_W.contains(b)) {
+        return "the task scene's region does not hold the target";
+      }
+    }
   } catch (const std::exception& e) {
     return e.what();
   }
   out->name = name;
   out->yaml_path = yaml_path;
+  out->task_yaml_path = task_path;
   out->mesh_path = (fs::path(dir) / mesh_file).string();
   out->family = c.family;
   out->object = c.object;
@@ -788,6 +838,23 @@ std::vector<GeneratedScene> GenerateScenes(const SceneGenRequest& request) {
   if (request.out_dir.empty()) {
     throw std::invalid_argument("tendril-scenes: --out needs a folder");
   }
+  if (request.world_task) {
+    const planner::HsvRange& h = request.target_hsv;
+    auto in = [](int v, int hi) { return v >= 0 && v <= hi; };
+    if (!(request.region_margin > 0.0) ||
+        !std::isfinite(request.region_margin)) {
+      throw std::invalid_argument(
+          "tendril-scenes: the task region's margin must be > 0");
+    }
+    if (!in(h.hue_min, 179) || !in(h.hue_max, 179) ||
+        !in(h.saturation_min, 255) || !in(h.saturation_max, 255) ||
+        !in(h.value_min, 255) || !in(h.value_max, 255) ||
+        h.saturation_min > h.saturation_max || h.value_min > h.value_max) {
+      throw std::invalid_argument(
+          "tendril-scenes: the task colour range is outside OpenCV HSV "
+          "(H 0-179, S and V 0-255, min <= max but for hue)");
+    }
+  }
   std::error_code ec;
   fs::create_directories(request.out_dir, ec);
   if (ec) {
@@ -818,10 +885,10 @@ std::vector<GeneratedScene> GenerateScenes(const SceneGenRequest& request) {
       if (request.pairs) {
         GeneratedScene a, b;
         why = WriteAndCheck(c, request.out_dir, std::string(base) + "_coarse",
-                            false, &a);
+                            false, request, &a);
         if (why.empty()) {
           why = WriteAndCheck(c, request.out_dir, std::string(base) + "_fine",
-                              true, &b);
+                              true, request, &b);
         }
         if (!why.empty()) continue;
         a.attempts = b.attempts = attempt;
@@ -830,7 +897,7 @@ std::vector<GeneratedScene> GenerateScenes(const SceneGenRequest& request) {
         out.push_back(b);
       } else {
         GeneratedScene g;
-        why = WriteAndCheck(c, request.out_dir, base, fine, &g);
+        why = WriteAndCheck(c, request.out_dir, base, fine, request, &g);
         if (!why.empty()) continue;
         g.attempts = attempt;
         out.push_back(g);

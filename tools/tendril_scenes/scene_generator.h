@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "tendril/model/scene.h"
 #include "tendril/model/triangle_mesh.h"
 
 namespace tendril::tools::scenes {
@@ -40,6 +41,16 @@ struct SceneGenRequest {
   /// Each scene twice, target at coarse and at fine mesh resolution, the
   /// same object, pose, clutter and arm (names end in _coarse / _fine).
   bool pairs = false;
+  /// Each scene as a world/task pair (scene-format.md, "Unknown targets"):
+  /// NAME.world.yaml (the scene, target and obstacles coloured) and
+  /// NAME.task.yaml (the same arm, obstacles and blocks, the target
+  /// `unknown`: its region = the world target's bounds + region_margin,
+  /// and target_hue), instead of NAME.yaml.
+  bool world_task = false;
+  double region_margin = 0.01;  ///< Metres, on every side; > 0.
+  /// The task's colour range, OpenCV HSV: the default one holds the
+  /// target's rgb [0.8, 0.25, 0.1] as the tip camera renders it (teapot_u's).
+  planner::HsvRange target_hsv{170, 15, 100, 255, 30, 255};
   /// Redraws allowed per scene before GenerateScenes gives up.
   int max_attempts = 200;
 };
@@ -54,7 +65,8 @@ struct ObstacleGap {
 /// One written scene and what the generator designed into it.
 struct GeneratedScene {
   std::string name;
-  std::string yaml_path;
+  std::string yaml_path;  ///< The scene (the world scene with world_task).
+  std::string task_yaml_path;  ///< The task scene (world_task only).
   std::string mesh_path;  ///< The target's OBJ.
   ClutterFamily family = ClutterFamily::kTable;
   std::string object;      ///< "box", "cylinder", "wuson", …
@@ -86,7 +98,8 @@ struct GeneratedScene {
 /// its C0 checked with FeasibilityChecker; a candidate that fails (or whose
 /// geometry cannot hold the design rules) is redrawn. Throws
 /// std::invalid_argument on a bad request (count < 1, arm_sections not 3–5,
-/// empty out_dir) and std::runtime_error when files cannot be written, an
+/// empty out_dir, a world_task margin <= 0 or an HSV range outside OpenCV's)
+/// and std::runtime_error when files cannot be written, an
 /// asset mesh is missing, or a scene needs more than max_attempts draws.
 std::vector<GeneratedScene> GenerateScenes(const SceneGenRequest& request);
 

@@ -4,6 +4,7 @@
 // Exit status: 0 written, 2 bad usage, 1 generation failed.
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -26,6 +27,12 @@ options:
                         (default: cycle through all)
   --arm-sections 3|4|5  (default: drawn per scene)
   --pairs               each scene at coarse and fine target resolution
+  --world-task          each scene as a world/task pair: NAME.world.yaml (the
+                        scene, coloured) and NAME.task.yaml (the target
+                        unknown: region = its bounds + margin, its colour's
+                        HSV range) for tendril-plan TASK --simulate WORLD
+  --region-margin M     with --world-task: metres added to every side of the
+                        target's bounds (default 0.01)
   --quiet               no list on stdout
   -h, --help            this text
 )";
@@ -49,6 +56,7 @@ int main(int argc, char** argv) {
   namespace sc = tendril::tools::scenes;
   sc::SceneGenRequest request;
   bool have_count = false, have_seed = false, quiet = false;
+  bool have_margin = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const char* next = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -92,6 +100,18 @@ int main(int argc, char** argv) {
       ++i;
     } else if (arg == "--pairs") {
       request.pairs = true;
+    } else if (arg == "--world-task") {
+      request.world_task = true;
+    } else if (arg == "--region-margin") {
+      char* end = nullptr;
+      const double m = next ? std::strtod(next, &end) : 0.0;
+      if (next == nullptr || end == next || *end != '\0' ||
+          !std::isfinite(m) || m <= 0.0 || m > 1.0) {
+        return Usage("--region-margin needs metres in (0, 1]");
+      }
+      request.region_margin = m;
+      have_margin = true;
+      ++i;
     } else if (arg == "--quiet") {
       quiet = true;
     } else {
@@ -101,6 +121,9 @@ int main(int argc, char** argv) {
   if (!have_count || !have_seed || request.out_dir.empty()) {
     std::fputs(kUsage, stderr);
     return 2;
+  }
+  if (have_margin && !request.world_task) {
+    return Usage("--region-margin needs --world-task");
   }
   try {
     const auto scenes = sc::GenerateScenes(request);
@@ -113,6 +136,10 @@ int main(int argc, char** argv) {
             s.object.c_str(), s.resolution.c_str(), s.target_triangles,
             s.arm_sections, s.girth, s.reach, 1e3 * s.target_gap,
             s.slot_obstacle.c_str(), 1e3 * s.slot_gap, s.attempts);
+        if (!s.task_yaml_path.empty()) {
+          std::printf("%s  task scene of %s\n", s.task_yaml_path.c_str(),
+                      s.name.c_str());
+        }
       }
     }
   } catch (const std::invalid_argument& e) {
