@@ -72,3 +72,13 @@ endif()
 add_executable(resolution_bench tendril_suite/bench/resolution_bench.cc)
 target_link_libraries(resolution_bench PRIVATE tendril_scenegen tendril_planner
                       tendril_options)
+
+# How deep arm commands press into a scene's target (a measuring aid for
+# the fused-target plans, docs/perception.md). Uses the brute-force test
+# headers, so it is built with the tests.
+if(TENDRIL_BUILD_TESTS)
+  add_executable(penetration_report tendril_plan/bench/penetration_report.cc)
+  target_link_libraries(penetration_report PRIVATE tendril_test_support
+                        tendril_planner nlohmann_json::nlohmann_json
+                        tendril_options GTest::gtest)
+endif()

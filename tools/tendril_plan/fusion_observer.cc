@@ -137,8 +137,8 @@ void FusionObserver::OnKnot(const planner::PlannedKnot& knot,
 }
 
 planner::TriangleMesh FusionObserver::PlannerMesh() const {
-  return perception::OffsetAlongVertexNormals(FusedMesh(),
-                                              options_.surface_margin);
+  return perception::OffsetAlongVertexNormals(
+      FusedMesh(), options_.surface_margin, options_.frontier_margin);
 }
 
 planner::TriangleMesh FusionObserver::FusedMesh() const {

@@ -28,6 +28,11 @@ struct FusionObserverOptions {
   /// (noise, grazing views), and the brute-force check against the true
   /// world found a 2.1 mm penetration on teapot_u without it.
   double surface_margin = 0.002;
+  /// Vertices of the unseen frontier (observation count 0) are grown by
+  /// this much instead: free-space carving beside a silhouette (a ray that
+  /// just misses the target) can put the frontier up to a voxel inside the
+  /// true surface (held-out s0002_u_channel: 4 mm, docs/perception.md).
+  double frontier_margin = 0.006;
   int max_knots_between_meshes = 20;
 };
 

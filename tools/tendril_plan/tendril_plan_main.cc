@@ -44,6 +44,10 @@ options:
   --depth-noise A,B                    with --simulate: depth sigma A metres
                                        + B times the depth (0.001,0.003)
   --noise-seed N                       with --simulate: seed of the noise
+  --margins S,F                        with --simulate: the planner's mesh
+                                       is the fused one grown by S metres
+                                       on observed vertices and F on the
+                                       unseen frontier (0.002,0.006)
   --full-rebuilds                      with --simulate: rebuild the whole
                                        checker on each new mesh (default:
                                        only the hierarchy cells that changed)
@@ -101,7 +105,8 @@ int main(int argc, char** argv) {
   using tendril::tools::VisibilityMode;
   std::string scene_path, out_path, world_path, png_path, simulate_path,
       mesh_out_path, mcap_path;
-  bool have_noise = false, have_noise_seed = false;
+  bool have_noise = false, have_noise_seed = false, have_margins = false;
+  double surface_margin = 0.002, frontier_margin = 0.006;
   double noise_a = 0.001, noise_b = 0.003;
   std::uint64_t noise_seed = 1;
   tendril::tools::PlanRunRequest request;
@@ -152,6 +157,14 @@ int main(int argc, char** argv) {
             "fraction of the depth)");
       }
       have_noise = true;
+    } else if (arg == "--margins") {
+      if (!ParseNoise(value("--margins"), &surface_margin, &frontier_margin) ||
+          surface_margin > 0.05 || frontier_margin > 0.05) {
+        return BadInput(
+            "--margins needs S,F: two numbers in [0, 0.05] (metres: observed "
+            "surface, unseen frontier)");
+      }
+      have_margins = true;
     } else if (arg == "--noise-seed") {
       if (!ParseSeed(value("--noise-seed"), &noise_seed)) {
         return BadInput("--noise-seed needs a non-negative integer");
@@ -177,10 +190,10 @@ int main(int argc, char** argv) {
 
   const bool simulate = !simulate_path.empty();
   if (!simulate && (!mesh_out_path.empty() || have_noise || have_noise_seed ||
-                    request.full_rebuilds)) {
+                    have_margins || request.full_rebuilds)) {
     return BadInput(
-        "--mesh-out, --depth-noise, --noise-seed and --full-rebuilds need "
-        "--simulate WORLD");
+        "--mesh-out, --depth-noise, --noise-seed, --margins and "
+        "--full-rebuilds need --simulate WORLD");
   }
   if (simulate && request.visibility) {
     return BadInput(
@@ -216,6 +229,8 @@ int main(int argc, char** argv) {
     request.fusion.noise.depth_sigma = noise_a;
     request.fusion.noise.depth_sigma_per_metre = noise_b;
     request.fusion.noise.seed = noise_seed;
+    request.fusion.surface_margin = surface_margin;
+    request.fusion.frontier_margin = frontier_margin;
   } else if (scene.target.unknown) {
     return BadInput(scene_path +
                     ": the target is unknown (a task scene); it cannot be "

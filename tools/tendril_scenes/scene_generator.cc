@@ -830,6 +830,9 @@ std::vector<GeneratedScene> GenerateScenes(const SceneGenRequest& request) {
   if (request.count < 1) {
     throw std::invalid_argument("tendril-scenes: --count must be >= 1");
   }
+  if (request.first < 0 || request.first > 1000000) {
+    throw std::invalid_argument("tendril-scenes: --first must be 0..1000000");
+  }
   if (request.arm_sections &&
       (*request.arm_sections < 3 || *request.arm_sections > 5)) {
     throw std::invalid_argument(
@@ -864,7 +867,7 @@ std::vector<GeneratedScene> GenerateScenes(const SceneGenRequest& request) {
   ObjectLibrary lib;
   const auto& families = AllClutterFamilies();
   std::vector<GeneratedScene> out;
-  for (int k = 0; k < request.count; ++k) {
+  for (int k = request.first; k < request.first + request.count; ++k) {
     std::mt19937_64 rng(SplitMix(request.seed * 0x100000001b3ULL + k));
     const ClutterFamily family =
         request.family.value_or(families[k % families.size()]);

@@ -34,6 +34,10 @@ std::optional<ClutterFamily> ParseClutterFamily(const std::string& name);
 /// What GenerateScenes writes.
 struct SceneGenRequest {
   int count = 10;                       ///< Scenes (pairs when `pairs`).
+  /// Index of the first scene: scenes first .. first + count - 1 (scene k
+  /// is the same whatever the first and count, so one scene of a larger
+  /// set can be written alone).
+  int first = 0;
   std::uint64_t seed = 1;               ///< Everything follows from it.
   std::string out_dir;                  ///< Created when missing.
   std::optional<ClutterFamily> family;  ///< Default: cycle through all.

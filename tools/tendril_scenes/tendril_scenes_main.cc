@@ -23,6 +23,8 @@ byte-identical for the same arguments. Each scene's C0 is checked with the
 planner library before it is kept.
 
 options:
+  --first K             write scenes K .. K+N-1 (default 0; scene k is the
+                        same whatever K and N)
   --family F            table|corner|u_channel|posts|shelf_niche|bin|random_boxes
                         (default: cycle through all)
   --arm-sections 3|4|5  (default: drawn per scene)
@@ -77,6 +79,12 @@ int main(int argc, char** argv) {
       }
       request.seed = v;
       have_seed = true;
+      ++i;
+    } else if (arg == "--first") {
+      if (!ParseUnsigned(next, &v) || v > 1000000) {
+        return Usage("--first needs an integer in 0..1000000");
+      }
+      request.first = static_cast<int>(v);
       ++i;
     } else if (arg == "--out") {
       if (next == nullptr || *next == '\0')

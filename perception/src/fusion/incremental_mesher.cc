@@ -1,7 +1,9 @@
 #include "tendril/perception/fusion/incremental_mesher.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
+#include <stdexcept>
 
 namespace tendril::perception::fusion {
 namespace {
@@ -26,8 +28,16 @@ int Cell(const Eigen::Vector3i& l) {
 
 }  // namespace
 
-IncrementalMesher::IncrementalMesher(const TsdfVolume& volume)
-    : volume_(volume), blocks_(size_t(volume.num_blocks())) {
+IncrementalMesher::IncrementalMesher(const TsdfVolume& volume,
+                                     const MesherOptions& options)
+    : volume_(volume),
+      options_(options),
+      blocks_(size_t(volume.num_blocks())) {
+  if (!std::isfinite(options.frontier_unseen_value) ||
+      options.frontier_unseen_value > -1.0f) {
+    throw std::invalid_argument(
+        "mesher: frontier_unseen_value must be finite and <= -1");
+  }
   for (int id = 0; id < volume.num_blocks(); ++id) {
     blocks_[id].block_id = id;
     MeshBlockAt(id, &blocks_[id]);
@@ -58,11 +68,23 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
     if (slot[local] >= 0) return slot[local];
     const Eigen::Vector3i ga = g + Offset(ci);
     const Eigen::Vector3i gb = g + Offset(cj);
-    const double t = double(f[ci]) / (double(f[ci]) - double(f[cj]));
     const Eigen::Vector3d pa = volume_.Center(ga.x(), ga.y(), ga.z());
     const Eigen::Vector3d pb = volume_.Center(gb.x(), gb.y(), gb.z());
     const TsdfVoxel& va = volume_.voxel(ga.x(), ga.y(), ga.z());
     const TsdfVoxel& vb = volume_.voxel(gb.x(), gb.y(), gb.z());
+    // A frontier edge (seen to unseen; not the region's border): the vertex
+    // goes next to the seen voxel (MesherOptions::frontier_unseen_value).
+    double fa = f[ci], fb = f[cj];
+    auto seen = [](const TsdfVoxel& v) {
+      return v.state == VoxelState::kEmpty ||
+             v.state == VoxelState::kNearSurface;
+    };
+    if (va.state == VoxelState::kUnseen && seen(vb)) {
+      fa = options_.frontier_unseen_value;
+    } else if (vb.state == VoxelState::kUnseen && seen(va)) {
+      fb = options_.frontier_unseen_value;
+    }
+    const double t = fa / (fa - fb);
     const bool measured = va.state == VoxelState::kNearSurface &&
                           vb.state == VoxelState::kNearSurface;
     slot[local] = int(out->vertices_W.size());

@@ -234,8 +234,107 @@ TEST(SceneGeneratorTest, RejectsBadRequests) {
   req.arm_sections = 6;
   EXPECT_THROW(GenerateScenes(req), std::invalid_argument);
   req.arm_sections.reset();
+  req.first = -1;
+  EXPECT_THROW(GenerateScenes(req), std::invalid_argument);
+  req.first = 0;
+  req.world_task = true;
+  req.region_margin = 0.0;
+  EXPECT_THROW(GenerateScenes(req), std::invalid_argument);
+  req.region_margin = 0.01;
+  req.target_hsv.hue_max = 180;
+  EXPECT_THROW(GenerateScenes(req), std::invalid_argument);
+  req.target_hsv.hue_max = 15;
+  req.target_hsv.value_min = 200;
+  req.target_hsv.value_max = 100;
+  EXPECT_THROW(GenerateScenes(req), std::invalid_argument);
+  req.target_hsv.value_min = 30;
+  req.target_hsv.value_max = 255;
   req.out_dir.clear();
   EXPECT_THROW(GenerateScenes(req), std::invalid_argument);
+}
+
+// --world-task --first 2 writes the same scene 2 as a plain run of three,
+// as a world scene (coloured) and a task scene (target unknown, region =
+// the world target's bounds + margin, the colour range), both read back by
+// the library's loader; everything else of the pair agrees.
+TEST(SceneGeneratorTest, WorldTaskPairsMatchThePlainScene) {
+  SceneGenRequest plain;
+  plain.count = 3;
+  plain.seed = 77;
+  plain.out_dir = TempDir("wt_plain").string();
+  const auto scenes = GenerateScenes(plain);
+  ASSERT_EQ(scenes.size(), 3u);
+  SceneGenRequest req = plain;
+  req.count = 1;
+  req.first = 2;
+  req.world_task = true;
+  req.region_margin = 0.012;
+  req.out_dir = TempDir("wt_pair").string();
+  const auto pairs = GenerateScenes(req);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0].name, scenes[2].name);
+  EXPECT_FALSE(fs::exists(fs::path(req.out_dir) / (scenes[2].name + ".yaml")));
+  EXPECT_EQ(pairs[0].yaml_path,
+            (fs::path(req.out_dir) / (scenes[2].name + ".world.yaml")).string());
+  EXPECT_EQ(pairs[0].task_yaml_path,
+            (fs::path(req.out_dir) / (scenes[2].name + ".task.yaml")).string());
+
+  const Scene ref = planner::LoadScene(scenes[2].yaml_path);
+  const Scene world = planner::LoadScene(pairs[0].yaml_path);
+  const Scene task = planner::LoadScene(pairs[0].task_yaml_path);
+  // The world is the plain scene, coloured.
+  ASSERT_FALSE(world.target.unknown);
+  ASSERT_EQ(world.target.mesh_W.vertices.size(),
+            ref.target.mesh_W.vertices.size());
+  for (size_t i = 0; i < ref.target.mesh_W.vertices.size(); ++i) {
+    ASSERT_EQ(world.target.mesh_W.vertices[i], ref.target.mesh_W.vertices[i]);
+  }
+  EXPECT_EQ(world.target.color, Eigen::Vector3d(0.8, 0.25, 0.1));
+  for (const auto& o : world.obstacles) {
+    EXPECT_EQ(o.color, Eigen::Vector3d(0.6, 0.6, 0.6)) << o.name;
+  }
+  // The task: the target unknown; its region holds every world vertex and
+  // each face lies the margin beyond the extreme vertex on that side.
+  ASSERT_TRUE(task.target.unknown);
+  EXPECT_TRUE(task.target.mesh_W.triangles.empty());
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& v : world.target.mesh_W.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const Eigen::AlignedBox3d& region = task.target.unknown->region_W;
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(region.min()[a], lo[a] - 0.012, 1e-12) << a;
+    EXPECT_NEAR(region.max()[a], hi[a] + 0.012, 1e-12) << a;
+  }
+  ASSERT_TRUE(task.target.unknown->color);
+  const planner::HsvRange& h = *task.target.unknown->color;
+  EXPECT_EQ(h.hue_min, 170);
+  EXPECT_EQ(h.hue_max, 15);
+  EXPECT_EQ(h.saturation_min, 100);
+  EXPECT_EQ(h.saturation_max, 255);
+  EXPECT_EQ(h.value_min, 30);
+  EXPECT_EQ(h.value_max, 255);
+  // Arm, C0, obstacles, contact, planner and camera blocks agree.
+  for (const Scene* s : {&world, &task}) {
+    EXPECT_EQ(s->arm.X_WBase.matrix(), ref.arm.X_WBase.matrix());
+    ASSERT_EQ(s->arm.sections.size(), ref.arm.sections.size());
+    for (size_t k = 0; k < ref.arm.sections.size(); ++k) {
+      EXPECT_EQ(s->arm.sections[k].radius, ref.arm.sections[k].radius);
+      EXPECT_EQ(s->arm.sections[k].length_max, ref.arm.sections[k].length_max);
+      EXPECT_EQ(s->initial[k].length, ref.initial[k].length);
+    }
+    ASSERT_EQ(s->obstacles.size(), ref.obstacles.size());
+    for (size_t i = 0; i < ref.obstacles.size(); ++i) {
+      EXPECT_EQ(s->obstacles[i].name, ref.obstacles[i].name);
+      EXPECT_EQ(s->obstacles[i].box_size, ref.obstacles[i].box_size);
+      EXPECT_EQ(s->obstacles[i].X_WO.matrix(), ref.obstacles[i].X_WO.matrix());
+    }
+    EXPECT_EQ(s->contact.penetration_tolerance,
+              ref.contact.penetration_tolerance);
+    EXPECT_TRUE(s->camera.present);
+    EXPECT_EQ(s->camera.width, ref.camera.width);
+  }
 }
 
 // Every family twice, every arm: each scene loads, its C0 is feasible by

@@ -18,6 +18,7 @@ namespace tendril::perception {
 struct FusionPerceptionOptions {
   fusion::SelfFilterOptions self_filter;
   fusion::TsdfOptions tsdf;
+  fusion::MesherOptions mesher;
   fusion::ObstacleMapOptions obstacles;
   /// Weight target pixels by the cosine of the angle between the ray and the
   /// surface normal (PCL integral-image normals), floored at this value;

@@ -12,4 +12,13 @@ namespace tendril::perception {
 planner::TriangleMesh OffsetAlongVertexNormals(
     const planner::TriangleMesh& mesh, double margin);
 
+/// As above, but a vertex that is not visible (mesh.visible[v] == 0: on a
+/// fused mesh, the unseen frontier) moves by `frontier_margin` instead:
+/// beside a silhouette, free-space carving can put the frontier up to about
+/// a voxel inside the true surface, while a measured surface lies within a
+/// millimetre or two of it. A mesh without `visible` flags counts as all
+/// visible.
+planner::TriangleMesh OffsetAlongVertexNormals(
+    const planner::TriangleMesh& mesh, double margin, double frontier_margin);
+
 }  // namespace tendril::perception

@@ -28,6 +28,19 @@ struct MeshBlock {
   bool empty() const { return triangles.empty(); }
 };
 
+/// Options of IncrementalMesher; every field has a default.
+struct MesherOptions {
+  /// On an edge between a seen voxel (empty or near a surface) and an unseen
+  /// one, the unseen end's value for placing the vertex (the TSDF's -1
+  /// elsewhere; only positions change, never which cubes hold surface).
+  /// What lies beyond the seen voxel's centre is not known, so the vertex
+  /// should sit next to it: with -9 an empty voxel's (+1) vertex lies a
+  /// tenth of the edge from its centre; with -1 it lay half-way, so the
+  /// unseen frontier claimed up to half a voxel (2 mm) of unobserved space
+  /// as free. <= -1; -1 gives the plain TSDF crossing.
+  float frontier_unseen_value = -9.0f;
+};
+
 /// Marching cubes over a TsdfVolume, run on changed blocks only. Each cube is
 /// split into six tetrahedra along its main diagonal (the Kuhn split, the
 /// same in every cube), which needs no case table, has no ambiguous cases
@@ -35,8 +48,11 @@ struct MeshBlock {
 /// 3 face diagonals and its body diagonal. Triangles face the free side.
 class IncrementalMesher {
  public:
-  /// Meshes every block of `volume` (which must outlive the mesher).
-  explicit IncrementalMesher(const TsdfVolume& volume);
+  /// Meshes every block of `volume` (which must outlive the mesher). Throws
+  /// std::invalid_argument when options.frontier_unseen_value > -1 or is
+  /// not finite.
+  explicit IncrementalMesher(const TsdfVolume& volume,
+                             const MesherOptions& options = {});
 
   /// Remeshes the blocks whose voxels changed (ids from
   /// TsdfVolume::Integrate) and the blocks whose cubes read those voxels;
@@ -70,6 +86,7 @@ class IncrementalMesher {
   void Merge(const std::vector<int>& remeshed);
 
   const TsdfVolume& volume_;
+  MesherOptions options_;
   std::vector<MeshBlock> blocks_;
   std::unordered_map<std::uint64_t, int> global_index_;  // Edge key -> index.
   std::vector<std::vector<Eigen::Vector3i>> block_triangles_;  // Global ids.
