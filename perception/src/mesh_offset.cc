@@ -1,5 +1,9 @@
 #include "tendril/perception/mesh_offset.h"
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
 #include <vector>
 
 namespace tendril::perception {
@@ -9,11 +13,62 @@ planner::TriangleMesh OffsetAlongVertexNormals(
   return OffsetAlongVertexNormals(mesh, margin, margin);
 }
 
+namespace {
+
+// For each vertex: true when it is not visible and lies within `radius` of
+// a visible vertex (all non-visible ones when radius is infinite).
+std::vector<char> FrontierNearObserved(const planner::TriangleMesh& mesh,
+                                       double radius) {
+  const size_t n = mesh.vertices.size();
+  std::vector<char> out(n, 0);
+  if (mesh.visible.size() != n) return out;
+  if (!std::isfinite(radius)) {
+    for (size_t v = 0; v < n; ++v) out[v] = !mesh.visible[v];
+    return out;
+  }
+  if (!(radius > 0.0)) return out;
+  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    const std::int64_t x = std::int64_t(std::floor(p.x() / radius)) + dx;
+    const std::int64_t y = std::int64_t(std::floor(p.y() / radius)) + dy;
+    const std::int64_t z = std::int64_t(std::floor(p.z() / radius)) + dz;
+    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  };
+  std::unordered_multimap<std::int64_t, int> grid;
+  for (size_t v = 0; v < n; ++v) {
+    if (mesh.visible[v]) grid.emplace(key(mesh.vertices[v], 0, 0, 0), int(v));
+  }
+  for (size_t v = 0; v < n; ++v) {
+    if (mesh.visible[v]) continue;
+    const Eigen::Vector3d& p = mesh.vertices[v];
+    for (int c = 0; c < 27 && !out[v]; ++c) {
+      const auto range = grid.equal_range(key(p, c % 3 - 1, c / 3 % 3 - 1,
+                                              c / 9 - 1));
+      for (auto it = range.first; it != range.second; ++it) {
+        if ((mesh.vertices[it->second] - p).norm() <= radius) {
+          out[v] = 1;
+          break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 planner::TriangleMesh OffsetAlongVertexNormals(
     const planner::TriangleMesh& mesh, double margin, double frontier_margin) {
+  return OffsetAlongVertexNormals(mesh, margin, frontier_margin,
+                                  std::numeric_limits<double>::infinity());
+}
+
+planner::TriangleMesh OffsetAlongVertexNormals(
+    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
+    double frontier_radius) {
   planner::TriangleMesh out = mesh;
   if (margin == 0.0 && frontier_margin == 0.0) return out;
-  const bool flags = mesh.visible.size() == mesh.vertices.size();
+  const std::vector<char> frontier =
+      FrontierNearObserved(mesh, frontier_radius);
   std::vector<Eigen::Vector3d> normals(out.vertices.size(),
                                        Eigen::Vector3d::Zero());
   for (const Eigen::Vector3i& t : out.triangles) {
@@ -24,7 +79,7 @@ planner::TriangleMesh OffsetAlongVertexNormals(
   }
   for (size_t v = 0; v < out.vertices.size(); ++v) {
     const double len = normals[v].norm();
-    const double m = flags && !mesh.visible[v] ? frontier_margin : margin;
+    const double m = frontier[v] ? frontier_margin : margin;
     if (len > 0.0) out.vertices[v] += m / len * normals[v];
   }
   return out;

@@ -138,7 +138,8 @@ void FusionObserver::OnKnot(const planner::PlannedKnot& knot,
 
 planner::TriangleMesh FusionObserver::PlannerMesh() const {
   return perception::OffsetAlongVertexNormals(
-      FusedMesh(), options_.surface_margin, options_.frontier_margin);
+      FusedMesh(), options_.surface_margin, options_.frontier_margin,
+      options_.frontier_radius);
 }
 
 planner::TriangleMesh FusionObserver::FusedMesh() const {

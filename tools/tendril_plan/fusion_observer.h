@@ -31,8 +31,15 @@ struct FusionObserverOptions {
   /// Vertices of the unseen frontier (observation count 0) are grown by
   /// this much instead: free-space carving beside a silhouette (a ray that
   /// just misses the target) can put the frontier up to a voxel inside the
-  /// true surface (held-out s0002_u_channel: 4 mm, docs/perception.md).
-  double frontier_margin = 0.006;
+  /// true surface (held-out s0002_u_channel: 4 mm, docs/perception.md);
+  /// one voxel.
+  double frontier_margin = 0.004;
+  /// Only frontier vertices within this distance of an observed vertex
+  /// (where the frontier meets a measured surface: beside its silhouettes)
+  /// get frontier_margin; the rest of the frontier gets surface_margin.
+  /// Infinite: every frontier vertex (teapot_u 4 of 9 closures over three
+  /// noise seeds against 5 of 9 with 6 mm; docs/perception.md).
+  double frontier_radius = 0.006;
   int max_knots_between_meshes = 20;
 };
 

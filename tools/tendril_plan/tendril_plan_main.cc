@@ -47,7 +47,11 @@ options:
   --margins S,F                        with --simulate: the planner's mesh
                                        is the fused one grown by S metres
                                        on observed vertices and F on the
-                                       unseen frontier (0.002,0.006)
+                                       unseen frontier (0.002,0.004)
+  --frontier-radius R                  with --simulate: only frontier
+                                       vertices within R metres of an
+                                       observed one get F (0.006; inf:
+                                       every frontier vertex)
   --full-rebuilds                      with --simulate: rebuild the whole
                                        checker on each new mesh (default:
                                        only the hierarchy cells that changed)
@@ -106,7 +110,8 @@ int main(int argc, char** argv) {
   std::string scene_path, out_path, world_path, png_path, simulate_path,
       mesh_out_path, mcap_path;
   bool have_noise = false, have_noise_seed = false, have_margins = false;
-  double surface_margin = 0.002, frontier_margin = 0.006;
+  double surface_margin = 0.002, frontier_margin = 0.004;
+  double frontier_radius = 0.006;
   double noise_a = 0.001, noise_b = 0.003;
   std::uint64_t noise_seed = 1;
   tendril::tools::PlanRunRequest request;
@@ -165,6 +170,15 @@ int main(int argc, char** argv) {
             "surface, unseen frontier)");
       }
       have_margins = true;
+    } else if (arg == "--frontier-radius") {
+      const char* v = value(arg.c_str());
+      char* end = nullptr;
+      frontier_radius = v ? std::strtod(v, &end) : -1.0;
+      if (v == nullptr || end == v || *end != '\0' ||
+          std::isnan(frontier_radius) || frontier_radius < 0.0) {
+        return BadInput("--frontier-radius needs metres >= 0 (or inf)");
+      }
+      have_margins = true;
     } else if (arg == "--noise-seed") {
       if (!ParseSeed(value("--noise-seed"), &noise_seed)) {
         return BadInput("--noise-seed needs a non-negative integer");
@@ -192,8 +206,8 @@ int main(int argc, char** argv) {
   if (!simulate && (!mesh_out_path.empty() || have_noise || have_noise_seed ||
                     have_margins || request.full_rebuilds)) {
     return BadInput(
-        "--mesh-out, --depth-noise, --noise-seed, --margins and "
-        "--full-rebuilds need --simulate WORLD");
+        "--mesh-out, --depth-noise, --noise-seed, --margins, "
+        "--frontier-radius and --full-rebuilds need --simulate WORLD");
   }
   if (simulate && request.visibility) {
     return BadInput(
@@ -231,6 +245,7 @@ int main(int argc, char** argv) {
     request.fusion.noise.seed = noise_seed;
     request.fusion.surface_margin = surface_margin;
     request.fusion.frontier_margin = frontier_margin;
+    request.fusion.frontier_radius = frontier_radius;
   } else if (scene.target.unknown) {
     return BadInput(scene_path +
                     ": the target is unknown (a task scene); it cannot be "

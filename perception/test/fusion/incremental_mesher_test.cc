@@ -118,6 +118,81 @@ TEST(IncrementalMesherTest, ASeenSphereIsMeasuredInFrontAndClosedBehind) {
   }
 }
 
+// A frontier vertex (on an edge from a seen voxel to an unseen one, inside
+// the region) sits within a tenth of its edge of the seen voxel's centre:
+// what lies beyond that centre was not seen. With the plain TSDF crossing
+// (frontier_unseen_value -1) the same vertices sat half-way. Measured
+// vertices do not move.
+TEST(IncrementalMesherTest, AFrontierVertexSitsNextToItsSeenVoxel) {
+  const Eigen::Vector3d centre(0, 0, 0.3);
+  const Eigen::AlignedBox3d box(centre - Eigen::Vector3d::Constant(0.04),
+                                centre + Eigen::Vector3d::Constant(0.04));
+  TsdfVolume tsdf(box);
+  const PinholeCamera cam = Camera(Eigen::Isometry3d::Identity());
+  const auto depth = SphereDepth(cam, centre, 0.03);
+  tsdf.Integrate(cam, depth, Labels(depth));
+  const IncrementalMesher near(tsdf);
+  MesherOptions plain_options;
+  plain_options.frontier_unseen_value = -1.0f;
+  const IncrementalMesher plain(tsdf, plain_options);
+  const double vs = tsdf.voxel_size();
+  const Eigen::Vector3i dims = tsdf.dims();
+  // Distance from p to the nearest seen voxel centre, by scanning the grid.
+  auto to_seen = [&](const Eigen::Vector3d& p) {
+    double best = 1e300;
+    for (int k = 0; k < dims.z(); ++k) {
+      for (int j = 0; j < dims.y(); ++j) {
+        for (int i = 0; i < dims.x(); ++i) {
+          const VoxelState s = tsdf.voxel(i, j, k).state;
+          if (s != VoxelState::kEmpty && s != VoxelState::kNearSurface) {
+            continue;
+          }
+          best = std::min(best, (tsdf.Center(i, j, k) - p).norm());
+        }
+      }
+    }
+    return best;
+  };
+  // Inside the region by more than a voxel: not a border crossing.
+  Eigen::AlignedBox3d inner = box;
+  inner.min().array() += 1.5 * vs;
+  inner.max().array() -= 1.5 * vs;
+  for (const IncrementalMesher* m : {&near, &plain}) {
+    const bool is_near = m == &near;
+    SCOPED_TRACE(is_near ? "frontier -9" : "frontier -1");
+    const planner::TriangleMesh& mesh = m->mesh();
+    EXPECT_TRUE(IsWatertight(mesh));
+    int frontier = 0;
+    double farthest = 0.0;
+    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+      if (mesh.visible[v] || !inner.contains(mesh.vertices[v])) continue;
+      const double d = to_seen(mesh.vertices[v]);
+      if (d > 0.9 * vs) continue;  // Between two unseen... not a frontier.
+      ++frontier;
+      farthest = std::max(farthest, d);
+    }
+    EXPECT_GT(frontier, 50);
+    if (is_near) {
+      EXPECT_LE(farthest, 0.1 * std::sqrt(3.0) * vs + 1e-12);
+    } else {
+      EXPECT_GE(farthest, 0.45 * vs);  // Half-way along some edge.
+    }
+  }
+  ASSERT_EQ(near.mesh().vertices.size(), plain.mesh().vertices.size());
+  int measured = 0;
+  for (size_t v = 0; v < near.mesh().vertices.size(); ++v) {
+    if (!near.mesh().visible[v]) continue;
+    ++measured;
+    EXPECT_EQ(near.mesh().vertices[v], plain.mesh().vertices[v]);
+  }
+  EXPECT_GT(measured, 100);
+  MesherOptions bad;
+  bad.frontier_unseen_value = -0.5f;
+  EXPECT_THROW(IncrementalMesher(tsdf, bad), std::invalid_argument);
+  bad.frontier_unseen_value = -INFINITY;
+  EXPECT_THROW(IncrementalMesher(tsdf, bad), std::invalid_argument);
+}
+
 TEST(IncrementalMesherTest, IncrementalUpdatesEqualMeshingFromScratch) {
   const Eigen::Vector3d centre(0, 0, 0.3);
   const Eigen::AlignedBox3d box(centre - Eigen::Vector3d::Constant(0.05),

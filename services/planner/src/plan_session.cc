@@ -178,8 +178,9 @@ planner::TriangleMesh PlanSession::Deliver() {
   fused_dirty_ = false;
   knots_since_mesh_ = 0;
   observed_at_last_mesh_ = link_->NumObserved();
-  delivered_ = perception::OffsetAlongVertexNormals(*link_->mesh(),
-                                                    options_.surface_margin);
+  delivered_ = perception::OffsetAlongVertexNormals(
+      *link_->mesh(), options_.surface_margin, options_.frontier_margin,
+      options_.frontier_radius);
   ++num_mesh_updates_;
   return delivered_;
 }

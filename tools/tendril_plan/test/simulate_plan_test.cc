@@ -7,12 +7,18 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
+#include "tendril/model/configuration.h"
 #include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
 #include "tendril/test_support/brute_force_geometry.h"
 #include "tendril_plan/plan_runner.h"
+#include "tendril_scenes/scene_generator.h"
 #include "tendril_suite/suite_runner.h"
 
 namespace tendril::tools {
@@ -67,6 +73,66 @@ void ExpectContactsOnObservedSurface(const PlanRun& run) {
     EXPECT_LT(nearest_observed, 1e-6)
         << "contact of section " << c.section + 1 << " on an unseen part";
   }
+}
+
+// The deepest press of the plan's arm into the TRUE target, metres: every
+// knot and straight-line steps of at most 0.25 mm (path metric) between
+// knots, backbone samples every 0.5 mm, exact distances to the target's
+// triangles near each section over each knot interval (brute force). The
+// press between samples exceeds the sampled one by at most half a step
+// plus half a spacing (0.375 mm). The suite's CheckPlanValidity allows the
+// tolerance plus 1.1 mm of slack, which s0002's 1.7 mm press passed.
+constexpr double kPressSlack = 0.375e-3;
+
+double DeepestPress(const Scene& world, const PlanResult& r) {
+  namespace brute = planner::brute;
+  const brute::BruteMesh full(world.target.mesh_W);
+  const int n = world.arm.num_sections();
+  double deepest = -1.0;
+  for (size_t j = 0; j < r.knots.size(); ++j) {
+    const planner::Configuration& B = r.knots[j].C;
+    const int steps =
+        j == 0 ? 1
+               : std::max(1, int(std::ceil(planner::ConfigurationDistance(
+                                               world.arm, r.knots[j - 1].C, B) /
+                                           0.25e-3)));
+    // samples[k][s]: section k's backbone at step s.
+    std::vector<std::vector<std::vector<Eigen::Vector3d>>> samples(n);
+    std::vector<Eigen::AlignedBox3d> boxes(n);
+    for (auto& b : boxes) b.setEmpty();
+    for (int s = 1; s <= steps; ++s) {
+      const planner::Configuration C =
+          j == 0 ? B
+                 : planner::Interpolate(r.knots[j - 1].C, B, double(s) / steps);
+      const planner::ArmFrames frames = planner::ComputeFrames(world.arm, C);
+      for (int k = 0; k < n; ++k) {
+        samples[k].push_back(
+            brute::SampleArc(frames, C, k, 0.0, C[k].length, 0.5e-3));
+        for (const auto& p : samples[k].back()) boxes[k].extend(p);
+      }
+    }
+    for (int k = 0; k < n; ++k) {
+      const double w = world.arm.sections[k].radius;
+      // Only triangles that can come within w of the section's samples.
+      brute::BruteMesh near{planner::TriangleMesh()};
+      for (size_t i = 0; i < full.a.size(); ++i) {
+        if (boxes[k].exteriorDistance(full.center[i]) > full.radius[i] + w) {
+          continue;
+        }
+        near.a.push_back(full.a[i]);
+        near.b.push_back(full.b[i]);
+        near.c.push_back(full.c[i]);
+        near.center.push_back(full.center[i]);
+        near.radius.push_back(full.radius[i]);
+      }
+      if (near.a.empty()) continue;
+      for (const auto& step : samples[k]) {
+        const double d = near.MinDistance(brute::PointGroups(step), w);
+        deepest = std::max(deepest, w - d);
+      }
+    }
+  }
+  return deepest;
 }
 
 void Report(const char* name, const PlanRun& run) {
@@ -166,6 +232,48 @@ TEST(SimulatePlanTest, UnmodelledCanIsMappedAndNeverHit) {
   // Never hit: the brute force judges against the world, can included.
   int judged = 0;
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+  ExpectContactsOnObservedSurface(run);
+}
+
+// The held-out pair that found the first unsafe fused plan:
+// `tendril-scenes --count 8 --seed 77 --world-task`'s s0002_u_channel, a
+// small Wuson in a U channel, written here alone (--first 2). Before
+// 2026-12-24 sections 1-2 pressed up to 1.7-2.3 mm into the TRUE Wuson
+// (tolerance 1 mm) beside a silhouette, where free-space carving had eaten
+// a 2 mm-thin protrusion and left the unseen frontier 4 mm inside it. Every
+// knot and 1 mm interpolation is judged against the world by brute force.
+TEST(SimulatePlanTest, HeldOutS0002IsSafeInTheTrueWorld) {
+#if !TENDRIL_HAVE_FUSION
+  GTEST_SKIP() << "built without the fusion plugin";
+#endif
+  scenes::SceneGenRequest gen;
+  gen.seed = 77;
+  gen.first = 2;
+  gen.count = 1;
+  gen.world_task = true;
+  gen.out_dir =
+      (std::filesystem::path(::testing::TempDir()) / "simulate_s0002").string();
+  std::filesystem::remove_all(gen.out_dir);
+  const auto written = scenes::GenerateScenes(gen);
+  ASSERT_EQ(written.size(), 1u);
+  ASSERT_EQ(written[0].name, "s0002_u_channel");
+  const Pair pair = {planner::LoadScene(written[0].task_yaml_path),
+                     planner::LoadScene(written[0].yaml_path)};
+  const PlanRun run = Simulate(pair, "nearest");
+  Report("s0002_u_channel", run);
+  ASSERT_NE(run.result.status, PlanResult::Status::kFailed)
+      << run.result.message;
+  // It probes for hundreds of knots along the Wuson (1000-1100 measured),
+  // which is where it pressed in.
+  EXPECT_GT(run.result.metrics.knots, 200);
+  int judged = 0;
+  EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+  EXPECT_GT(judged, run.result.metrics.knots);
+  const double press = DeepestPress(pair.world, run.result);
+  std::printf("s0002_u_channel: deepest press into the true target %.2f mm\n",
+              1e3 * press);
+  RecordProperty("deepest_press_mm", std::to_string(1e3 * press));
+  EXPECT_LE(press, pair.world.contact.penetration_tolerance + kPressSlack);
   ExpectContactsOnObservedSurface(run);
 }
 

@@ -21,4 +21,13 @@ planner::TriangleMesh OffsetAlongVertexNormals(
 planner::TriangleMesh OffsetAlongVertexNormals(
     const planner::TriangleMesh& mesh, double margin, double frontier_margin);
 
+/// As above, but only the non-visible vertices within `frontier_radius` of
+/// a visible one (the frontier where it meets a measured surface, i.e.
+/// beside the silhouettes of what was seen) move by frontier_margin; the
+/// rest of the frontier moves by `margin`. An infinite radius is the
+/// overload above; a radius <= 0 grows every vertex by `margin`.
+planner::TriangleMesh OffsetAlongVertexNormals(
+    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
+    double frontier_radius);
+
 }  // namespace tendril::perception

@@ -131,6 +131,12 @@ struct SessionOptions {
   /// (docs/perception.md).
   bool fused_target = false;
   double surface_margin = 0.002;
+  /// The unseen frontier's vertices (observation count 0) are grown by this
+  /// instead when within frontier_radius of an observed vertex: beside a
+  /// silhouette free-space carving can put the frontier up to a voxel
+  /// inside the true surface (docs/perception.md); as tendril-plan.
+  double frontier_margin = 0.004;
+  double frontier_radius = 0.006;
   double min_observed_growth = 0.05;
   int max_knots_between_meshes = 20;
 };

@@ -1,0 +1,75 @@
+// OffsetAlongVertexNormals against a regular octahedron, whose vertex
+// normals point along the axes by symmetry: each vertex moves along its
+// axis by its margin, observed (visible) and frontier ones apart.
+
+#include "tendril/perception/mesh_offset.h"
+
+#include <gtest/gtest.h>
+
+namespace tendril::perception {
+namespace {
+
+planner::TriangleMesh Octahedron() {
+  planner::TriangleMesh m;
+  m.vertices = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
+                {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  // Outward faces: for each octant (sx, sy, sz), counter-clockwise seen
+  // from outside.
+  for (int sx : {0, 1}) {
+    for (int sy : {2, 3}) {
+      for (int sz : {4, 5}) {
+        const bool flip = (sx == 1) ^ (sy == 3) ^ (sz == 5);
+        m.triangles.push_back(flip ? Eigen::Vector3i(sx, sz, sy)
+                                   : Eigen::Vector3i(sx, sy, sz));
+      }
+    }
+  }
+  m.visible = {1, 0, 1, 0, 1, 0};
+  return m;
+}
+
+TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
+  const planner::TriangleMesh m = Octahedron();
+  // The faces face outward: each normal has a positive dot with its centre.
+  for (const Eigen::Vector3i& t : m.triangles) {
+    const Eigen::Vector3d n = (m.vertices[t[1]] - m.vertices[t[0]])
+                                  .cross(m.vertices[t[2]] - m.vertices[t[0]]);
+    ASSERT_GT(n.dot(m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]),
+              0);
+  }
+  const planner::TriangleMesh grown = OffsetAlongVertexNormals(m, 0.002, 0.006);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    const double expected = m.visible[v] ? 1.002 : 1.006;
+    EXPECT_LT((grown.vertices[v] - expected * m.vertices[v]).norm(), 1e-12)
+        << v;
+  }
+  // One margin: every vertex by it, the same as the one-margin overload.
+  const planner::TriangleMesh same = OffsetAlongVertexNormals(m, 0.003);
+  const planner::TriangleMesh both = OffsetAlongVertexNormals(m, 0.003, 0.003);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    EXPECT_LT((same.vertices[v] - 1.003 * m.vertices[v]).norm(), 1e-12);
+    EXPECT_EQ(same.vertices[v], both.vertices[v]);
+  }
+  // Without visible flags every vertex counts as observed.
+  planner::TriangleMesh bare = m;
+  bare.visible.clear();
+  const planner::TriangleMesh b = OffsetAlongVertexNormals(bare, 0.002, 0.006);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    EXPECT_LT((b.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12);
+  }
+  // A radius: only frontier vertices that close to a visible one get the
+  // frontier margin. Neighbours are sqrt(2) apart, opposite vertices 2.
+  const auto near = OffsetAlongVertexNormals(m, 0.002, 0.006, 1.5);
+  const auto far = OffsetAlongVertexNormals(m, 0.002, 0.006, 1.0);
+  const auto none = OffsetAlongVertexNormals(m, 0.002, 0.006, 0.0);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    EXPECT_LT((near.vertices[v] - grown.vertices[v]).norm(), 1e-12) << v;
+    EXPECT_LT((far.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12) << v;
+    EXPECT_LT((none.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12) << v;
+  }
+  EXPECT_EQ(grown.triangles, m.triangles);
+  EXPECT_EQ(grown.visible, m.visible);
+}
+
+}  // namespace
+}  // namespace tendril::perception
