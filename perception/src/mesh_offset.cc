@@ -1,5 +1,7 @@
 #include "tendril/perception/mesh_offset.h"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -65,10 +67,18 @@ planner::TriangleMesh OffsetAlongVertexNormals(
 planner::TriangleMesh OffsetAlongVertexNormals(
     const planner::TriangleMesh& mesh, double margin, double frontier_margin,
     double frontier_radius) {
+  return OffsetAlongVertexNormals(mesh, margin, frontier_margin,
+                                  frontier_radius, {});
+}
+
+planner::TriangleMesh OffsetAlongVertexNormals(
+    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
+    double frontier_radius, const std::vector<FreeBall>& proven_free) {
   planner::TriangleMesh out = mesh;
   if (margin == 0.0 && frontier_margin == 0.0) return out;
   const std::vector<char> frontier =
       FrontierNearObserved(mesh, frontier_radius);
+  const bool flags = mesh.visible.size() == mesh.vertices.size();
   std::vector<Eigen::Vector3d> normals(out.vertices.size(),
                                        Eigen::Vector3d::Zero());
   for (const Eigen::Vector3i& t : out.triangles) {
@@ -81,6 +91,26 @@ planner::TriangleMesh OffsetAlongVertexNormals(
     const double len = normals[v].norm();
     const double m = frontier[v] ? frontier_margin : margin;
     if (len > 0.0) out.vertices[v] += m / len * normals[v];
+  }
+  if (proven_free.empty()) return out;
+  // Unseen vertices inside proven-free space go out to its surface.
+  Eigen::AlignedBox3d bounds;
+  bounds.setEmpty();
+  for (const FreeBall& b : proven_free) {
+    bounds.extend(b.center - Eigen::Vector3d::Constant(b.radius));
+    bounds.extend(b.center + Eigen::Vector3d::Constant(b.radius));
+  }
+  for (size_t v = 0; v < out.vertices.size(); ++v) {
+    if (!flags || mesh.visible[v]) continue;
+    Eigen::Vector3d& p = out.vertices[v];
+    if (!bounds.contains(p)) continue;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const FreeBall& b : proven_free) {
+        const Eigen::Vector3d d = p - b.center;
+        const double r = d.norm();
+        if (r < b.radius && r > 0.0) p = b.center + (b.radius / r) * d;
+      }
+    }
   }
   return out;
 }

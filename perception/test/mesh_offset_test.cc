@@ -67,6 +67,17 @@ TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
     EXPECT_LT((far.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12) << v;
     EXPECT_LT((none.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12) << v;
   }
+  // Proven-free balls: an unseen vertex inside one goes out to its surface
+  // (vertex 1, grown to (-1.006, 0, 0), inside the ball of radius 0.5 at
+  // (-1.3, 0, 0), ends at (-0.8, 0, 0)); a visible vertex inside one stays
+  // (vertex 0 in the ball at (1.1, 0, 0)); the others move as before.
+  const std::vector<FreeBall> free = {{{-1.3, 0, 0}, 0.5}, {{1.1, 0, 0}, 0.2}};
+  const auto cut = OffsetAlongVertexNormals(m, 0.002, 0.006, 1.5, free);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    const Eigen::Vector3d want =
+        v == 1 ? Eigen::Vector3d(-0.8, 0, 0) : grown.vertices[v];
+    EXPECT_LT((cut.vertices[v] - want).norm(), 1e-12) << v;
+  }
   EXPECT_EQ(grown.triangles, m.triangles);
   EXPECT_EQ(grown.visible, m.visible);
 }

@@ -103,6 +103,10 @@ class FusionObserver : public planner::KnotObserver {
   // Vertices of the fused mesh with an observation (dead ones included).
   int NumObserved() const;
 
+  // The arm where the last frame at a knot was taken (its solid is proven
+  // free: PlannerMesh keeps the frontier margin out of it).
+  planner::Configuration arm_at_;
+  const planner::ArmModel arm_;
   perception::TipCameraRenderer renderer_;
   perception::DepthNoiseModel noise_;
   perception::FusionPerception fusion_;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <vector>
+
 #include "tendril/model/triangle_mesh.h"
 
 namespace tendril::perception {
@@ -29,5 +31,20 @@ planner::TriangleMesh OffsetAlongVertexNormals(
 planner::TriangleMesh OffsetAlongVertexNormals(
     const planner::TriangleMesh& mesh, double margin, double frontier_margin,
     double frontier_radius);
+
+/// A ball of space proven free (e.g. part of the arm's own solid where it
+/// is now: nothing can be there).
+struct FreeBall {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+/// As above, then every unseen vertex (not visible) that lies inside a
+/// proven-free ball is moved radially out to its surface: no unseen surface
+/// can be where the arm is, and a frontier grown into the arm's own place
+/// would make that place infeasible. Visible (measured) vertices stay.
+planner::TriangleMesh OffsetAlongVertexNormals(
+    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
+    double frontier_radius, const std::vector<FreeBall>& proven_free);
 
 }  // namespace tendril::perception
