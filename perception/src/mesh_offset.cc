@@ -1,5 +1,7 @@
 #include "tendril/perception/mesh_offset.h"
 
+#include "tendril/model/kinematics.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -113,6 +115,22 @@ planner::TriangleMesh OffsetAlongVertexNormals(
     }
   }
   return out;
+}
+
+std::vector<FreeBall> ArmSolidBalls(const planner::ArmModel& arm,
+                                    const planner::Configuration& C) {
+  std::vector<FreeBall> balls;
+  if (C.size() != arm.sections.size()) return balls;
+  const planner::ArmFrames frames = planner::ComputeFrames(arm, C);
+  for (size_t k = 0; k < arm.sections.size(); ++k) {
+    const double w = arm.sections[k].radius;
+    const double s = C[k].length;
+    const int n = std::max(1, int(std::ceil(s / (0.5 * w))));
+    for (int i = 0; i <= n; ++i) {
+      balls.push_back({planner::BackbonePoint(frames, C, int(k), s * i / n), w});
+    }
+  }
+  return balls;
 }
 
 }  // namespace tendril::perception

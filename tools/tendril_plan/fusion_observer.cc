@@ -4,11 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "tendril/model/kinematics.h"
 #include "tendril/perception/mesh_offset.h"
 
 namespace tendril::tools {
@@ -66,7 +64,7 @@ planner::Scene RenderScene(const planner::Scene& task,
 FusionObserver::FusionObserver(const planner::Scene& task,
                                const planner::Scene& world,
                                const FusionObserverOptions& options)
-    : arm_(task.arm),
+    : free_at_c0_(perception::ArmSolidBalls(task.arm, task.initial)),
       renderer_(RenderScene(task, world)),
       noise_(options.noise),
       fusion_(options.fusion),
@@ -91,7 +89,6 @@ bool FusionObserver::Observe(const planner::Configuration& C,
   f.cy = k.cy;
   f.X_WC = noise_.PerturbPose(c.X_WC);
   f.arm = C;
-  if (insertion == 0.0) arm_at_ = C;
   f.stamp_ns = stamp_ns_;
   stamp_ns_ += 33'000'000;
   const Clock::time_point t1 = Clock::now();
@@ -141,25 +138,9 @@ void FusionObserver::OnKnot(const planner::PlannedKnot& knot,
 }
 
 planner::TriangleMesh FusionObserver::PlannerMesh() const {
-  // The arm's solid where it is: balls of radius w_i on its backbone every
-  // w_i / 2 (inside the swept solid, so proven free).
-  std::vector<perception::FreeBall> arm;
-  if (arm_at_.size() == arm_.sections.size()) {
-    const planner::ArmFrames frames = planner::ComputeFrames(arm_, arm_at_);
-    for (size_t k = 0; k < arm_.sections.size(); ++k) {
-      const double w = arm_.sections[k].radius;
-      const double s = arm_at_[k].length;
-      const int n = std::max(1, int(std::ceil(s / (0.5 * w))));
-      for (int i = 0; i <= n; ++i) {
-        arm.push_back({planner::BackbonePoint(frames, arm_at_, int(k),
-                                              s * i / n),
-                       w});
-      }
-    }
-  }
   return perception::OffsetAlongVertexNormals(
       FusedMesh(), options_.surface_margin, options_.frontier_margin,
-      options_.frontier_radius, arm);
+      options_.frontier_radius, free_at_c0_);
 }
 
 planner::TriangleMesh FusionObserver::FusedMesh() const {

@@ -7,6 +7,7 @@
 
 #include "tendril/perception/depth_noise_model.h"
 #include "tendril/perception/fusion_perception.h"
+#include "tendril/perception/mesh_offset.h"
 #include "tendril/perception/tip_camera_renderer.h"
 #include "tendril/planner/grasp_planner.h"
 
@@ -103,10 +104,11 @@ class FusionObserver : public planner::KnotObserver {
   // Vertices of the fused mesh with an observation (dead ones included).
   int NumObserved() const;
 
-  // The arm where the last frame at a knot was taken (its solid is proven
-  // free: PlannerMesh keeps the frontier margin out of it).
-  planner::Configuration arm_at_;
-  const planner::ArmModel arm_;
+  // The arm's solid at C0, where the task put it: proven free in the true
+  // world (PlannerMesh keeps the unseen frontier out of it). Not the later
+  // knots' solids: the planner may press into what it has not seen by up
+  // to the tolerance there, so they are not proven free.
+  std::vector<perception::FreeBall> free_at_c0_;
   perception::TipCameraRenderer renderer_;
   perception::DepthNoiseModel noise_;
   perception::FusionPerception fusion_;

@@ -49,6 +49,7 @@ std::uint64_t SessionLink::NumObserved() const {
 PlanSession::PlanSession(const planner::Scene& scene,
                          const SessionOptions& options, SessionLink* link)
     : scene_(scene),
+      free_at_c0_(perception::ArmSolidBalls(scene.arm, scene.initial)),
       options_(options),
       link_(link),
       last_heard_s_(link->MonotonicSeconds()),
@@ -180,7 +181,7 @@ planner::TriangleMesh PlanSession::Deliver() {
   observed_at_last_mesh_ = link_->NumObserved();
   delivered_ = perception::OffsetAlongVertexNormals(
       *link_->mesh(), options_.surface_margin, options_.frontier_margin,
-      options_.frontier_radius);
+      options_.frontier_radius, free_at_c0_);
   ++num_mesh_updates_;
   return delivered_;
 }

@@ -93,6 +93,9 @@ expect 2 "full-rebuilds without simulate" -- "$plan" "$src/deploy/scenes/teapot_
 expect 2 "visibility with simulate" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --visibility all --quiet
 expect 2 "bad depth noise" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --depth-noise 0.001 --quiet
 expect 2 "negative depth noise" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --depth-noise -1,0 --quiet
+expect 2 "margins without simulate" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --margins 0.002,0.004 --quiet
+expect 2 "bad margins" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --margins 0.002 --quiet
+expect 2 "negative frontier radius" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --frontier-radius -1 --quiet
 expect 2 "unwritable output" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility all --quiet --out /nonexistent/dir/r.json
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]

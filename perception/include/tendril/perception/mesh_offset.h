@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include "tendril/model/arm_model.h"
+#include "tendril/model/configuration.h"
 #include "tendril/model/triangle_mesh.h"
 
 namespace tendril::perception {
@@ -38,6 +40,12 @@ struct FreeBall {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double radius = 0.0;
 };
+
+/// The arm's solid at C as balls of radius w_i on each section's backbone,
+/// at most w_i / 2 apart (inside the swept solid, so proven free where the
+/// arm is). Empty when C does not fit the arm.
+std::vector<FreeBall> ArmSolidBalls(const planner::ArmModel& arm,
+                                    const planner::Configuration& C);
 
 /// As above, then every unseen vertex (not visible) that lies inside a
 /// proven-free ball is moved radially out to its surface: no unseen surface

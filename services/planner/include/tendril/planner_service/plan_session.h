@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tendril/model/scene.h"
+#include "tendril/perception/mesh_offset.h"
 #include "tendril/planner/grasp_planner.h"
 
 namespace tendril::planner_service {
@@ -189,6 +190,9 @@ class PlanSession : public planner::KnotObserver {
   planner::TriangleMesh Deliver();
 
   const planner::Scene& scene_;
+  // The arm's solid at C0 (proven free): the fused frontier is kept out of
+  // it (perception::ArmSolidBalls), as tendril-plan --simulate does.
+  std::vector<perception::FreeBall> free_at_c0_;
   SessionOptions options_;
   SessionLink* link_;
   planner::PlanMetrics metrics_;
