@@ -1,7 +1,5 @@
 #include "tendril/perception/mesh_offset.h"
 
-#include "tendril/model/kinematics.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -9,6 +7,8 @@
 #include <limits>
 #include <unordered_map>
 #include <vector>
+
+#include "tendril/model/kinematics.h"
 
 namespace tendril::perception {
 
@@ -45,8 +45,8 @@ std::vector<char> FrontierNearObserved(const planner::TriangleMesh& mesh,
     if (mesh.visible[v]) continue;
     const Eigen::Vector3d& p = mesh.vertices[v];
     for (int c = 0; c < 27 && !out[v]; ++c) {
-      const auto range = grid.equal_range(key(p, c % 3 - 1, c / 3 % 3 - 1,
-                                              c / 9 - 1));
+      const auto range =
+          grid.equal_range(key(p, c % 3 - 1, c / 3 % 3 - 1, c / 9 - 1));
       for (auto it = range.first; it != range.second; ++it) {
         if ((mesh.vertices[it->second] - p).norm() <= radius) {
           out[v] = 1;
@@ -127,7 +127,8 @@ std::vector<FreeBall> ArmSolidBalls(const planner::ArmModel& arm,
     const double s = C[k].length;
     const int n = std::max(1, int(std::ceil(s / (0.5 * w))));
     for (int i = 0; i <= n; ++i) {
-      balls.push_back({planner::BackbonePoint(frames, C, int(k), s * i / n), w});
+      balls.push_back(
+          {planner::BackbonePoint(frames, C, int(k), s * i / n), w});
     }
   }
   return balls;

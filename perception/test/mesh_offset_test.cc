@@ -11,8 +11,8 @@ namespace {
 
 planner::TriangleMesh Octahedron() {
   planner::TriangleMesh m;
-  m.vertices = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
-                {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  m.vertices = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
   // Outward faces: for each octant (sx, sy, sz), counter-clockwise seen
   // from outside.
   for (int sx : {0, 1}) {
@@ -34,8 +34,7 @@ TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
   for (const Eigen::Vector3i& t : m.triangles) {
     const Eigen::Vector3d n = (m.vertices[t[1]] - m.vertices[t[0]])
                                   .cross(m.vertices[t[2]] - m.vertices[t[0]]);
-    ASSERT_GT(n.dot(m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]),
-              0);
+    ASSERT_GT(n.dot(m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]), 0);
   }
   const planner::TriangleMesh grown = OffsetAlongVertexNormals(m, 0.002, 0.006);
   for (size_t v = 0; v < m.vertices.size(); ++v) {

@@ -640,14 +640,14 @@ std::string SceneYaml(const Candidate& c, const std::string& name,
     const planner::HsvRange& h = kind.hsv;
     y << "  # Unknown: the world target's bounds grown on every side.\n"
       << "  unknown:\n    region:\n      center: " << Vec(kind.region.center())
-      << "\n      size: " << Vec(kind.region.sizes())
-      << "\n    color:  # rgb " << kTargetRgb << " in OpenCV HSV\n"
+      << "\n      size: " << Vec(kind.region.sizes()) << "\n    color:  # rgb "
+      << kTargetRgb << " in OpenCV HSV\n"
       << "      hue: [" << h.hue_min << ", " << h.hue_max << "]\n"
       << "      saturation: [" << h.saturation_min << ", " << h.saturation_max
       << "]\n      value: [" << h.value_min << ", " << h.value_max << "]\n";
   } else {
-    y << "  mesh: " << mesh_file << "\n  pose: {position: [0, 0, 0], rpy: [0, 0, "
-      << yaw << "]}\n";
+    y << "  mesh: " << mesh_file
+      << "\n  pose: {position: [0, 0, 0], rpy: [0, 0, " << yaw << "]}\n";
     if (kind.kind == YamlKind::kWorld) y << "  color: " << kTargetRgb << "\n";
   }
   y << "\nobstacles:\n";
@@ -661,7 +661,8 @@ std::string SceneYaml(const Candidate& c, const std::string& name,
     }
     y << "    pose: {position: " << Vec(Rz * b.center) << ", rpy: [0, 0, "
       << yaw << "]}\n";
-    if (kind.kind == YamlKind::kWorld) y << "    color: " << kObstacleRgb << "\n";
+    if (kind.kind == YamlKind::kWorld)
+      y << "    color: " << kObstacleRgb << "\n";
   }
   y << "\ncontact:\n  distance: 0.004\n  friction: 0.5\n"
     << "  penetration_tolerance: 0.001\n\nplanner:\n  strategy: nearest\n"
@@ -675,8 +676,7 @@ std::string SceneYaml(const Candidate& c, const std::string& name,
 // the loader's or checker's complaint, empty when it passed.
 std::string WriteAndCheck(const Candidate& c, const std::string& dir,
                           const std::string& name, bool fine,
-                          const SceneGenRequest& request,
-                          GeneratedScene* out) {
+                          const SceneGenRequest& request, GeneratedScene* out) {
   const TriangleMesh& mesh = fine ? c.fine : c.coarse;
   const std::string res = fine ? "fine" : "coarse";
   const std::string mesh_file = name + "_target.obj";
@@ -702,15 +702,15 @@ std::string WriteAndCheck(const Candidate& c, const std::string& dir,
       // loader placed it in W, and the colour range; read back to check.
       kind.kind = YamlKind::kTask;
       const Eigen::AlignedBox3d b = Bounds(scene.target.mesh_W);
-      const Eigen::Vector3d m = Eigen::Vector3d::Constant(request.region_margin);
+      const Eigen::Vector3d m =
+          Eigen::Vector3d::Constant(request.region_margin);
       kind.region = Eigen::AlignedBox3d(b.min() - m, b.max() + m);
       kind.hsv = request.target_hsv;
       task_path = (fs::path(dir) / (name + ".task.yaml")).string();
       WriteFile(task_path, SceneYaml(c, name + "_task", mesh_file, res,
                                      mesh.num_triangles(), target_gap, kind));
       const planner::Scene task = planner::LoadScene(task_path);
-      if (!task.target.unknown ||
-          !task.target.unknown->region_W.contains(b)) {
+      if (!task.target.unknown || !task.target.unknown->region_W.contains(b)) {
         return "the task scene's region does not hold the target";
       }
     }

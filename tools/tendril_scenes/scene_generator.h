@@ -33,7 +33,7 @@ std::optional<ClutterFamily> ParseClutterFamily(const std::string& name);
 
 /// What GenerateScenes writes.
 struct SceneGenRequest {
-  int count = 10;                       ///< Scenes (pairs when `pairs`).
+  int count = 10;  ///< Scenes (pairs when `pairs`).
   /// Index of the first scene: scenes first .. first + count - 1 (scene k
   /// is the same whatever the first and count, so one scene of a larger
   /// set can be written alone).
@@ -69,9 +69,9 @@ struct ObstacleGap {
 /// One written scene and what the generator designed into it.
 struct GeneratedScene {
   std::string name;
-  std::string yaml_path;  ///< The scene (the world scene with world_task).
+  std::string yaml_path;       ///< The scene (the world scene with world_task).
   std::string task_yaml_path;  ///< The task scene (world_task only).
-  std::string mesh_path;  ///< The target's OBJ.
+  std::string mesh_path;       ///< The target's OBJ.
   ClutterFamily family = ClutterFamily::kTable;
   std::string object;      ///< "box", "cylinder", "wuson", …
   std::string resolution;  ///< "coarse" or "fine".

@@ -113,8 +113,8 @@ int main(int argc, char** argv) {
     } else if (arg == "--region-margin") {
       char* end = nullptr;
       const double m = next ? std::strtod(next, &end) : 0.0;
-      if (next == nullptr || end == next || *end != '\0' ||
-          !std::isfinite(m) || m <= 0.0 || m > 1.0) {
+      if (next == nullptr || end == next || *end != '\0' || !std::isfinite(m) ||
+          m <= 0.0 || m > 1.0) {
         return Usage("--region-margin needs metres in (0, 1]");
       }
       request.region_margin = m;

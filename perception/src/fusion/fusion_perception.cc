@@ -121,7 +121,8 @@ void FusionPerception::Reset(const planner::Scene& scene) {
       std::make_unique<fusion::RegionColorSegmenter>(region, color);
   auto tsdf = std::make_unique<fusion::TsdfVolume>(region, options_.tsdf);
   auto obstacles = std::make_unique<fusion::ObstacleMap>(options_.obstacles);
-  auto mesher = std::make_unique<fusion::IncrementalMesher>(*tsdf, options_.mesher);
+  auto mesher =
+      std::make_unique<fusion::IncrementalMesher>(*tsdf, options_.mesher);
   auto known = std::make_unique<fusion::KnownObstacleFilter>(
       scene.obstacles, options_.known_obstacle_margin);
   arm_ = scene.arm;

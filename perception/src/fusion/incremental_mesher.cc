@@ -30,9 +30,7 @@ int Cell(const Eigen::Vector3i& l) {
 
 IncrementalMesher::IncrementalMesher(const TsdfVolume& volume,
                                      const MesherOptions& options)
-    : volume_(volume),
-      options_(options),
-      blocks_(size_t(volume.num_blocks())) {
+    : volume_(volume), options_(options), blocks_(size_t(volume.num_blocks())) {
   if (!std::isfinite(options.frontier_unseen_value) ||
       options.frontier_unseen_value > -1.0f) {
     throw std::invalid_argument(

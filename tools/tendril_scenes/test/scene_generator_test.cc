@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "tendril/test_support/brute_force_geometry.h"
-#include "tendril/model/kinematics.h"
 #include "tendril/model/io/mesh_loader.h"
 #include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
+#include "tendril/test_support/brute_force_geometry.h"
 #include "tendril_scenes/mesh_shapes.h"
 
 namespace tendril::tools::scenes {
@@ -274,8 +274,9 @@ TEST(SceneGeneratorTest, WorldTaskPairsMatchThePlainScene) {
   ASSERT_EQ(pairs.size(), 1u);
   EXPECT_EQ(pairs[0].name, scenes[2].name);
   EXPECT_FALSE(fs::exists(fs::path(req.out_dir) / (scenes[2].name + ".yaml")));
-  EXPECT_EQ(pairs[0].yaml_path,
-            (fs::path(req.out_dir) / (scenes[2].name + ".world.yaml")).string());
+  EXPECT_EQ(
+      pairs[0].yaml_path,
+      (fs::path(req.out_dir) / (scenes[2].name + ".world.yaml")).string());
   EXPECT_EQ(pairs[0].task_yaml_path,
             (fs::path(req.out_dir) / (scenes[2].name + ".task.yaml")).string());
 
