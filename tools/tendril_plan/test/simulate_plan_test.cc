@@ -174,7 +174,8 @@ TEST(SimulatePlanTest, TeapotURandomReachesForceClosureFromTheTaskScene) {
   GTEST_SKIP() << "built without the fusion plugin";
 #endif
   // Deterministic: seeded noise and strategy, knot-count-based mesh
-  // updates; measured 366 knots, epsilon 0.0138, 7 contacts.
+  // updates; measured 199 knots, epsilon 0.0030, 3 contacts (2026-12-24,
+  // with the frontier margins; 354 knots, 0.014, 7 contacts before).
   const Pair pair = Load("teapot_u");
   const PlanRun run = Simulate(pair, "random");
   Report("teapot_u random", run);
