@@ -64,7 +64,8 @@ planner::Scene RenderScene(const planner::Scene& task,
 FusionObserver::FusionObserver(const planner::Scene& task,
                                const planner::Scene& world,
                                const FusionObserverOptions& options)
-    : renderer_(RenderScene(task, world)),
+    : free_at_c0_(perception::ArmSolidBalls(task.arm, task.initial)),
+      renderer_(RenderScene(task, world)),
       noise_(options.noise),
       fusion_(options.fusion),
       options_(options) {
@@ -137,8 +138,9 @@ void FusionObserver::OnKnot(const planner::PlannedKnot& knot,
 }
 
 planner::TriangleMesh FusionObserver::PlannerMesh() const {
-  return perception::OffsetAlongVertexNormals(FusedMesh(),
-                                              options_.surface_margin);
+  return perception::OffsetAlongVertexNormals(
+      FusedMesh(), options_.surface_margin, options_.frontier_margin,
+      options_.frontier_radius, free_at_c0_);
 }
 
 planner::TriangleMesh FusionObserver::FusedMesh() const {

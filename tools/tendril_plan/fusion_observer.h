@@ -7,6 +7,7 @@
 
 #include "tendril/perception/depth_noise_model.h"
 #include "tendril/perception/fusion_perception.h"
+#include "tendril/perception/mesh_offset.h"
 #include "tendril/perception/tip_camera_renderer.h"
 #include "tendril/planner/grasp_planner.h"
 
@@ -28,6 +29,18 @@ struct FusionObserverOptions {
   /// (noise, grazing views), and the brute-force check against the true
   /// world found a 2.1 mm penetration on teapot_u without it.
   double surface_margin = 0.002;
+  /// Vertices of the unseen frontier (observation count 0) are grown by
+  /// this much instead: free-space carving beside a silhouette (a ray that
+  /// just misses the target) can put the frontier up to a voxel inside the
+  /// true surface (held-out s0002_u_channel: 4 mm, docs/perception.md);
+  /// one voxel.
+  double frontier_margin = 0.004;
+  /// Only frontier vertices within this distance of an observed vertex
+  /// (where the frontier meets a measured surface: beside its silhouettes)
+  /// get frontier_margin; the rest of the frontier gets surface_margin.
+  /// Infinite: every frontier vertex (teapot_u 4 of 9 closures over three
+  /// noise seeds against 5 of 9 with 6 mm; docs/perception.md).
+  double frontier_radius = 0.006;
   int max_knots_between_meshes = 20;
 };
 
@@ -91,6 +104,11 @@ class FusionObserver : public planner::KnotObserver {
   // Vertices of the fused mesh with an observation (dead ones included).
   int NumObserved() const;
 
+  // The arm's solid at C0, where the task put it: proven free in the true
+  // world (PlannerMesh keeps the unseen frontier out of it). Not the later
+  // knots' solids: the planner may press into what it has not seen by up
+  // to the tolerance there, so they are not proven free.
+  std::vector<perception::FreeBall> free_at_c0_;
   perception::TipCameraRenderer renderer_;
   perception::DepthNoiseModel noise_;
   perception::FusionPerception fusion_;

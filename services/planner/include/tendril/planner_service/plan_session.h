@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tendril/model/scene.h"
+#include "tendril/perception/mesh_offset.h"
 #include "tendril/planner/grasp_planner.h"
 
 namespace tendril::planner_service {
@@ -147,6 +148,12 @@ struct SessionOptions {
   /// (docs/perception.md).
   bool fused_target = false;
   double surface_margin = 0.002;
+  /// The unseen frontier's vertices (observation count 0) are grown by this
+  /// instead when within frontier_radius of an observed vertex: beside a
+  /// silhouette free-space carving can put the frontier up to a voxel
+  /// inside the true surface (docs/perception.md); as tendril-plan.
+  double frontier_margin = 0.004;
+  double frontier_radius = 0.006;
   double min_observed_growth = 0.05;
   int max_knots_between_meshes = 20;
 };
@@ -215,6 +222,9 @@ class PlanSession : public planner::KnotObserver {
   void ViewNewest();
 
   const planner::Scene& scene_;
+  // The arm's solid at C0 (proven free): the fused frontier is kept out of
+  // it (perception::ArmSolidBalls), as tendril-plan --simulate does.
+  std::vector<perception::FreeBall> free_at_c0_;
   SessionOptions options_;
   SessionLink* link_;
   planner::PlanMetrics metrics_;
