@@ -368,6 +368,7 @@ TEST(GraspPlannerTest, ApproachFitClosesWhatTheSweepsLeaveOpen) {
   PlannerOptions options = PlannerOptions::FromScene(scene);
   options.approach_fit = false;
   options.regrasp_ranked_plane = false;
+  options.explore_samples = 0;  // It closes this grasp on its own too.
   const PlanResult without = PlanGrasp({scene}, options);
   options.approach_fit = true;
   options.regrasp_ranked_plane = true;
@@ -376,6 +377,36 @@ TEST(GraspPlannerTest, ApproachFitClosesWhatTheSweepsLeaveOpen) {
   EXPECT_EQ(with.status, PlanResult::Status::kForceClosure) << with.message;
   // Every knot within one step of the last: φ by the twist bound, and the
   // length by Tighten's largest move (tighten_scale_max half steps).
+  StepSizes knot_step = options.step;
+  knot_step.phi = options.max_twist_per_knot;
+  knot_step.length *= 0.5 * options.tighten_scale_max;
+  for (size_t k = 1; k < with.knots.size(); ++k) {
+    EXPECT_TRUE(WithinLimits(scene.arm, with.knots[k].C)) << "knot " << k;
+    EXPECT_LE(StepDistance(with.knots[k - 1].C, with.knots[k].C, knot_step),
+              1.0 + 1e-9)
+        << "knot " << k;
+  }
+  ExpectWholePathFeasible(scene, with);
+  ExpectMetricsConsistent(scene, with);
+}
+
+TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
+  // The scene above, with neither the approach nor the ranked regrasp: the
+  // exploring tree (explore_samples) closes the grasp the other phases
+  // leave open, on knots at most one step apart, every knot and straight
+  // line between them feasible by the brute force.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/planner/grasp/test/data/posts_cylinder.yaml");
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.approach_fit = false;
+  options.regrasp_ranked_plane = false;
+  options.explore_samples = 0;
+  const PlanResult without = PlanGrasp({scene}, options);
+  options.explore_samples = PlannerOptions{}.explore_samples;
+  const PlanResult with = PlanGrasp({scene}, options);
+  EXPECT_EQ(without.status, PlanResult::Status::kNoForceClosure);
+  ASSERT_EQ(with.status, PlanResult::Status::kForceClosure) << with.message;
+  EXPECT_GT(with.metrics.epsilon, 0.0);
   StepSizes knot_step = options.step;
   knot_step.phi = options.max_twist_per_knot;
   knot_step.length *= 0.5 * options.tighten_scale_max;
