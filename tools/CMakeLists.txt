@@ -63,7 +63,7 @@ if(TENDRIL_BUILD_TESTS)
   add_test(NAME generality_suite_24
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test/generality_suite_test.sh
                    $<TARGET_FILE:tendril-suite>
-                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 25)
+                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 50)
   set_tests_properties(generality_suite_24 PROPERTIES TIMEOUT 1200)
 endif()
 
