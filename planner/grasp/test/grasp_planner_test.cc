@@ -356,6 +356,23 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   ExpectMetricsConsistent(scene, two);
 }
 
+// Every knot within the limits and within one step of the last: φ by the
+// twist bound, and the length by Tighten's largest move (tighten_scale_max
+// half steps).
+void ExpectKnotsWithinAStepAndTheLimits(const Scene& scene,
+                                        const PlannerOptions& options,
+                                        const PlanResult& r) {
+  StepSizes knot_step = options.step;
+  knot_step.phi = options.max_twist_per_knot;
+  knot_step.length *= 0.5 * options.tighten_scale_max;
+  for (size_t k = 1; k < r.knots.size(); ++k) {
+    EXPECT_TRUE(WithinLimits(scene.arm, r.knots[k].C)) << "knot " << k;
+    EXPECT_LE(StepDistance(r.knots[k - 1].C, r.knots[k].C, knot_step),
+              1.0 + 1e-9)
+        << "knot " << k;
+  }
+}
+
 TEST(GraspPlannerTest, ApproachFitClosesWhatTheSweepsLeaveOpen) {
   // A generated scene (tendril-scenes seed 8, s0024: a lying 12-sided
   // cylinder between posts, 4-section arm) where the sweeps and the closing
@@ -375,17 +392,7 @@ TEST(GraspPlannerTest, ApproachFitClosesWhatTheSweepsLeaveOpen) {
   const PlanResult with = PlanGrasp({scene}, options);
   EXPECT_EQ(without.status, PlanResult::Status::kNoForceClosure);
   EXPECT_EQ(with.status, PlanResult::Status::kForceClosure) << with.message;
-  // Every knot within one step of the last: φ by the twist bound, and the
-  // length by Tighten's largest move (tighten_scale_max half steps).
-  StepSizes knot_step = options.step;
-  knot_step.phi = options.max_twist_per_knot;
-  knot_step.length *= 0.5 * options.tighten_scale_max;
-  for (size_t k = 1; k < with.knots.size(); ++k) {
-    EXPECT_TRUE(WithinLimits(scene.arm, with.knots[k].C)) << "knot " << k;
-    EXPECT_LE(StepDistance(with.knots[k - 1].C, with.knots[k].C, knot_step),
-              1.0 + 1e-9)
-        << "knot " << k;
-  }
+  ExpectKnotsWithinAStepAndTheLimits(scene, options, with);
   ExpectWholePathFeasible(scene, with);
   ExpectMetricsConsistent(scene, with);
 }
@@ -407,15 +414,7 @@ TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
   EXPECT_EQ(without.status, PlanResult::Status::kNoForceClosure);
   ASSERT_EQ(with.status, PlanResult::Status::kForceClosure) << with.message;
   EXPECT_GT(with.metrics.epsilon, 0.0);
-  StepSizes knot_step = options.step;
-  knot_step.phi = options.max_twist_per_knot;
-  knot_step.length *= 0.5 * options.tighten_scale_max;
-  for (size_t k = 1; k < with.knots.size(); ++k) {
-    EXPECT_TRUE(WithinLimits(scene.arm, with.knots[k].C)) << "knot " << k;
-    EXPECT_LE(StepDistance(with.knots[k - 1].C, with.knots[k].C, knot_step),
-              1.0 + 1e-9)
-        << "knot " << k;
-  }
+  ExpectKnotsWithinAStepAndTheLimits(scene, options, with);
   ExpectWholePathFeasible(scene, with);
   ExpectMetricsConsistent(scene, with);
 }
