@@ -14,7 +14,7 @@ namespace tendril::perception {
 
 planner::TriangleMesh OffsetAlongVertexNormals(
     const planner::TriangleMesh& mesh, double margin) {
-  return OffsetAlongVertexNormals(mesh, margin, margin);
+  return OffsetAlongVertexNormals(mesh, MeshMargins{margin, margin, 0.0});
 }
 
 namespace {
@@ -61,25 +61,14 @@ std::vector<char> FrontierNearObserved(const planner::TriangleMesh& mesh,
 }  // namespace
 
 planner::TriangleMesh OffsetAlongVertexNormals(
-    const planner::TriangleMesh& mesh, double margin, double frontier_margin) {
-  return OffsetAlongVertexNormals(mesh, margin, frontier_margin,
-                                  std::numeric_limits<double>::infinity());
-}
-
-planner::TriangleMesh OffsetAlongVertexNormals(
-    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
-    double frontier_radius) {
-  return OffsetAlongVertexNormals(mesh, margin, frontier_margin,
-                                  frontier_radius, {});
-}
-
-planner::TriangleMesh OffsetAlongVertexNormals(
-    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
-    double frontier_radius, const std::vector<FreeBall>& proven_free) {
+    const planner::TriangleMesh& mesh, const MeshMargins& margins,
+    const std::vector<FreeBall>& proven_free) {
   planner::TriangleMesh out = mesh;
+  const double margin = margins.surface;
+  const double frontier_margin = margins.frontier;
   if (margin == 0.0 && frontier_margin == 0.0) return out;
   const std::vector<char> frontier =
-      FrontierNearObserved(mesh, frontier_radius);
+      FrontierNearObserved(mesh, margins.frontier_radius);
   const bool flags = mesh.visible.size() == mesh.vertices.size();
   std::vector<Eigen::Vector3d> normals(out.vertices.size(),
                                        Eigen::Vector3d::Zero());

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace tendril::perception {
 namespace {
 
@@ -28,6 +30,10 @@ planner::TriangleMesh Octahedron() {
   return m;
 }
 
+// Every frontier vertex gets the frontier margin, however far from a
+// visible one.
+constexpr double kEvery = std::numeric_limits<double>::infinity();
+
 TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
   const planner::TriangleMesh m = Octahedron();
   // The faces face outward: each normal has a positive dot with its centre.
@@ -36,7 +42,8 @@ TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
                                   .cross(m.vertices[t[2]] - m.vertices[t[0]]);
     ASSERT_GT(n.dot(m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]), 0);
   }
-  const planner::TriangleMesh grown = OffsetAlongVertexNormals(m, 0.002, 0.006);
+  const planner::TriangleMesh grown =
+      OffsetAlongVertexNormals(m, {0.002, 0.006, kEvery});
   for (size_t v = 0; v < m.vertices.size(); ++v) {
     const double expected = m.visible[v] ? 1.002 : 1.006;
     EXPECT_LT((grown.vertices[v] - expected * m.vertices[v]).norm(), 1e-12)
@@ -44,7 +51,8 @@ TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
   }
   // One margin: every vertex by it, the same as the one-margin overload.
   const planner::TriangleMesh same = OffsetAlongVertexNormals(m, 0.003);
-  const planner::TriangleMesh both = OffsetAlongVertexNormals(m, 0.003, 0.003);
+  const planner::TriangleMesh both =
+      OffsetAlongVertexNormals(m, {0.003, 0.003, kEvery});
   for (size_t v = 0; v < m.vertices.size(); ++v) {
     EXPECT_LT((same.vertices[v] - 1.003 * m.vertices[v]).norm(), 1e-12);
     EXPECT_EQ(same.vertices[v], both.vertices[v]);
@@ -52,15 +60,16 @@ TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
   // Without visible flags every vertex counts as observed.
   planner::TriangleMesh bare = m;
   bare.visible.clear();
-  const planner::TriangleMesh b = OffsetAlongVertexNormals(bare, 0.002, 0.006);
+  const planner::TriangleMesh b =
+      OffsetAlongVertexNormals(bare, {0.002, 0.006, kEvery});
   for (size_t v = 0; v < m.vertices.size(); ++v) {
     EXPECT_LT((b.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12);
   }
   // A radius: only frontier vertices that close to a visible one get the
   // frontier margin. Neighbours are sqrt(2) apart, opposite vertices 2.
-  const auto near = OffsetAlongVertexNormals(m, 0.002, 0.006, 1.5);
-  const auto far = OffsetAlongVertexNormals(m, 0.002, 0.006, 1.0);
-  const auto none = OffsetAlongVertexNormals(m, 0.002, 0.006, 0.0);
+  const auto near = OffsetAlongVertexNormals(m, {0.002, 0.006, 1.5});
+  const auto far = OffsetAlongVertexNormals(m, {0.002, 0.006, 1.0});
+  const auto none = OffsetAlongVertexNormals(m, {0.002, 0.006, 0.0});
   for (size_t v = 0; v < m.vertices.size(); ++v) {
     EXPECT_LT((near.vertices[v] - grown.vertices[v]).norm(), 1e-12) << v;
     EXPECT_LT((far.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12) << v;
@@ -71,7 +80,7 @@ TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
   // (-1.3, 0, 0), ends at (-0.8, 0, 0)); a visible vertex inside one stays
   // (vertex 0 in the ball at (1.1, 0, 0)); the others move as before.
   const std::vector<FreeBall> free = {{{-1.3, 0, 0}, 0.5}, {{1.1, 0, 0}, 0.2}};
-  const auto cut = OffsetAlongVertexNormals(m, 0.002, 0.006, 1.5, free);
+  const auto cut = OffsetAlongVertexNormals(m, {0.002, 0.006, 1.5}, free);
   for (size_t v = 0; v < m.vertices.size(); ++v) {
     const Eigen::Vector3d want =
         v == 1 ? Eigen::Vector3d(-0.8, 0, 0) : grown.vertices[v];

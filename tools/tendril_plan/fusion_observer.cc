@@ -138,9 +138,8 @@ void FusionObserver::OnKnot(const planner::PlannedKnot& knot,
 }
 
 planner::TriangleMesh FusionObserver::PlannerMesh() const {
-  return perception::OffsetAlongVertexNormals(
-      FusedMesh(), options_.surface_margin, options_.frontier_margin,
-      options_.frontier_radius, free_at_c0_);
+  return perception::OffsetAlongVertexNormals(FusedMesh(), options_.margins,
+                                              free_at_c0_);
 }
 
 planner::TriangleMesh FusionObserver::FusedMesh() const {

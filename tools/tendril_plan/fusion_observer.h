@@ -23,24 +23,9 @@ struct FusionObserverOptions {
   /// many knots have passed since (the planner rebuilds its models of the
   /// whole mesh on each; see docs/perception.md).
   double min_observed_growth = 0.05;
-  /// The planner's mesh is the fused one grown outward by this much (each
-  /// vertex along its area-weighted normal; triangles face the free side):
-  /// fused surfaces lie up to a millimetre or two inside the true one
-  /// (noise, grazing views), and the brute-force check against the true
-  /// world found a 2.1 mm penetration on teapot_u without it.
-  double surface_margin = 0.002;
-  /// Vertices of the unseen frontier (observation count 0) are grown by
-  /// this much instead: free-space carving beside a silhouette (a ray that
-  /// just misses the target) can put the frontier up to a voxel inside the
-  /// true surface (held-out s0002_u_channel: 4 mm, docs/perception.md);
-  /// one voxel.
-  double frontier_margin = 0.004;
-  /// Only frontier vertices within this distance of an observed vertex
-  /// (where the frontier meets a measured surface: beside its silhouettes)
-  /// get frontier_margin; the rest of the frontier gets surface_margin.
-  /// Infinite: every frontier vertex (teapot_u 4 of 9 closures over three
-  /// noise seeds against 5 of 9 with 6 mm; docs/perception.md).
-  double frontier_radius = 0.006;
+  /// How the fused mesh is grown into the planner's target (observed
+  /// surface, unseen frontier beside it); the same rule as tendril-planner.
+  perception::MeshMargins margins;
   int max_knots_between_meshes = 20;
 };
 
@@ -77,7 +62,7 @@ class FusionObserver : public planner::KnotObserver {
   /// The fused mesh: only vertices some triangle uses, visible = observed
   /// (count >= 1). Empty before any frame.
   planner::TriangleMesh FusedMesh() const;
-  /// FusedMesh() grown by options.surface_margin: what the planner gets.
+  /// FusedMesh() grown by options.margins: what the planner gets.
   planner::TriangleMesh PlannerMesh() const;
   /// PlannerMesh(), and the mesh counts as handed over (the next OnKnot
   /// sends one only when a later frame changes it).

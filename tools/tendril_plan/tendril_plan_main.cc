@@ -16,6 +16,7 @@
 
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/model/io/world_export.h"
+#include "tendril/perception/mesh_offset.h"
 #include "tendril/planner/plan_result_json.h"
 #include "tendril/scene_view/foxglove_scene.h"
 #include "tendril/viz/plan_image.h"
@@ -110,8 +111,7 @@ int main(int argc, char** argv) {
   std::string scene_path, out_path, world_path, png_path, simulate_path,
       mesh_out_path, mcap_path;
   bool have_noise = false, have_noise_seed = false, have_margins = false;
-  double surface_margin = 0.002, frontier_margin = 0.004;
-  double frontier_radius = 0.006;
+  tendril::perception::MeshMargins margins;
   double noise_a = 0.001, noise_b = 0.003;
   std::uint64_t noise_seed = 1;
   tendril::tools::PlanRunRequest request;
@@ -163,8 +163,9 @@ int main(int argc, char** argv) {
       }
       have_noise = true;
     } else if (arg == "--margins") {
-      if (!ParseNoise(value("--margins"), &surface_margin, &frontier_margin) ||
-          surface_margin > 0.05 || frontier_margin > 0.05) {
+      if (!ParseNoise(value("--margins"), &margins.surface,
+                      &margins.frontier) ||
+          margins.surface > 0.05 || margins.frontier > 0.05) {
         return BadInput(
             "--margins needs S,F: two numbers in [0, 0.05] (metres: observed "
             "surface, unseen frontier)");
@@ -173,9 +174,10 @@ int main(int argc, char** argv) {
     } else if (arg == "--frontier-radius") {
       const char* v = value(arg.c_str());
       char* end = nullptr;
-      frontier_radius = v ? std::strtod(v, &end) : -1.0;
+      margins.frontier_radius = v ? std::strtod(v, &end) : -1.0;
       if (v == nullptr || end == v || *end != '\0' ||
-          std::isnan(frontier_radius) || frontier_radius < 0.0) {
+          std::isnan(margins.frontier_radius) ||
+          margins.frontier_radius < 0.0) {
         return BadInput("--frontier-radius needs metres >= 0 (or inf)");
       }
       have_margins = true;
@@ -243,9 +245,7 @@ int main(int argc, char** argv) {
     request.fusion.noise.depth_sigma = noise_a;
     request.fusion.noise.depth_sigma_per_metre = noise_b;
     request.fusion.noise.seed = noise_seed;
-    request.fusion.surface_margin = surface_margin;
-    request.fusion.frontier_margin = frontier_margin;
-    request.fusion.frontier_radius = frontier_radius;
+    request.fusion.margins = margins;
   } else if (scene.target.unknown) {
     return BadInput(scene_path +
                     ": the target is unknown (a task scene); it cannot be "

@@ -208,8 +208,7 @@ planner::TriangleMesh PlanSession::Deliver() {
   knots_since_mesh_ = 0;
   observed_at_last_mesh_ = link_->NumObserved();
   delivered_ = perception::OffsetAlongVertexNormals(
-      *link_->mesh(), options_.surface_margin, options_.frontier_margin,
-      options_.frontier_radius, free_at_c0_);
+      *link_->mesh(), options_.margins, free_at_c0_);
   ++num_mesh_updates_;
   return delivered_;
 }

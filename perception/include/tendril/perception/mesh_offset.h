@@ -16,24 +16,6 @@ namespace tendril::perception {
 planner::TriangleMesh OffsetAlongVertexNormals(
     const planner::TriangleMesh& mesh, double margin);
 
-/// As above, but a vertex that is not visible (mesh.visible[v] == 0: on a
-/// fused mesh, the unseen frontier) moves by `frontier_margin` instead:
-/// beside a silhouette, free-space carving can put the frontier up to about
-/// a voxel inside the true surface, while a measured surface lies within a
-/// millimetre or two of it. A mesh without `visible` flags counts as all
-/// visible.
-planner::TriangleMesh OffsetAlongVertexNormals(
-    const planner::TriangleMesh& mesh, double margin, double frontier_margin);
-
-/// As above, but only the non-visible vertices within `frontier_radius` of
-/// a visible one (the frontier where it meets a measured surface, i.e.
-/// beside the silhouettes of what was seen) move by frontier_margin; the
-/// rest of the frontier moves by `margin`. An infinite radius is the
-/// overload above; a radius <= 0 grows every vertex by `margin`.
-planner::TriangleMesh OffsetAlongVertexNormals(
-    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
-    double frontier_radius);
-
 /// A ball of space proven free (e.g. part of the arm's own solid where it
 /// is now: nothing can be there).
 struct FreeBall {
@@ -47,12 +29,30 @@ struct FreeBall {
 std::vector<FreeBall> ArmSolidBalls(const planner::ArmModel& arm,
                                     const planner::Configuration& C);
 
-/// As above, then every unseen vertex (not visible) that lies inside a
-/// proven-free ball is moved radially out to its surface: no unseen surface
-/// can be where the arm is, and a frontier grown into the arm's own place
-/// would make that place infeasible. Visible (measured) vertices stay.
+/// How a fused mesh is grown into the planner's target (the one rule of
+/// tendril-plan --simulate and tendril-planner; docs/perception.md).
+struct MeshMargins {
+  /// Every vertex moves out by this much along its normal: a fused
+  /// surface lies up to a millimetre or two inside the true one (noise,
+  /// grazing views); teapot_u pressed 2.1 mm into the true world without
+  /// it.
+  double surface = 0.002;
+  /// A vertex that is not visible (mesh.visible[v] == 0: the unseen
+  /// frontier) within frontier_radius of a visible one moves by this
+  /// instead: beside a silhouette, free-space carving can put the frontier
+  /// up to a voxel inside the true surface (held-out s0002: 4 mm).
+  double frontier = 0.004;
+  /// Infinite: every frontier vertex gets `frontier`; <= 0: none does.
+  double frontier_radius = 0.006;
+};
+
+/// OffsetAlongVertexNormals by `margins` (a mesh without `visible` flags
+/// counts as all visible); then every unseen vertex that lies inside a
+/// proven-free ball is moved radially out to its surface: no unseen
+/// surface can be where the arm is, and a frontier grown into the arm's
+/// own place would make that place infeasible. Visible vertices stay.
 planner::TriangleMesh OffsetAlongVertexNormals(
-    const planner::TriangleMesh& mesh, double margin, double frontier_margin,
-    double frontier_radius, const std::vector<FreeBall>& proven_free);
+    const planner::TriangleMesh& mesh, const MeshMargins& margins,
+    const std::vector<FreeBall>& proven_free = {});
 
 }  // namespace tendril::perception

@@ -142,18 +142,13 @@ struct SessionOptions {
   /// over. The planner rebuilds its models of the whole mesh (about 10^5
   /// triangles over the region) on each, so a changed mesh goes over only
   /// when its observed vertices grew by min_observed_growth (and by 50)
-  /// or max_knots_between_meshes knots passed, grown outward by
-  /// surface_margin (a fused surface lies a millimetre or two inside the
-  /// true one); the same rules as tendril-plan --simulate
+  /// or max_knots_between_meshes knots passed, grown outward by `margins`;
+  /// the same rules as tendril-plan --simulate
   /// (docs/perception.md).
   bool fused_target = false;
-  double surface_margin = 0.002;
-  /// The unseen frontier's vertices (observation count 0) are grown by this
-  /// instead when within frontier_radius of an observed vertex: beside a
-  /// silhouette free-space carving can put the frontier up to a voxel
-  /// inside the true surface (docs/perception.md); as tendril-plan.
-  double frontier_margin = 0.004;
-  double frontier_radius = 0.006;
+  /// How the fused mesh is grown into the planner's target; the same rule
+  /// as tendril-plan --simulate.
+  perception::MeshMargins margins;
   double min_observed_growth = 0.05;
   int max_knots_between_meshes = 20;
 };
