@@ -43,6 +43,8 @@ struct PlanRunRequest {
   bool full_rebuilds = false;
   /// Overrides PlannerOptions::explore_samples (0 turns the phase off).
   std::optional<int> explore_samples;
+  /// Overrides PlannerOptions::touch_radius (0 turns touch off).
+  std::optional<double> touch_radius;
 #if TENDRIL_HAVE_FUSION
   FusionObserverOptions fusion;
 #endif

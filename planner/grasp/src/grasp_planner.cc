@@ -15,6 +15,7 @@
 #include "tendril/planner/configuration_path.h"
 #include "tendril/planner/configuration_repair.h"
 #include "tendril/planner/contour_fit.h"
+#include "tendril/planner/felt_surface.h"
 
 namespace tendril::planner {
 namespace {
@@ -193,6 +194,7 @@ class GraspRun {
     for (int a = 0; a < attempts; ++a) {
       // Only an arm on (or, with close_when_near, near) a target it has
       // seen tries again: otherwise it found nothing to grasp in this plane.
+      RelyOnTouch();
       if (stopped_ || TooManyKnots() || !NearSeenTarget() || Closed()) {
         break;
       }
@@ -349,11 +351,59 @@ class GraspRun {
     }
     knot.so_far = running_;
     result_.knots.push_back(std::move(knot));
+    FeelContacts(result_.knots.back().contacts);
     if (observer_ == nullptr) return true;
     TargetUpdate update;
     observer_->OnKnot(result_.knots.back(), &update);
     ApplyTargetUpdate(&update);
     return !observer_->StopRequested();
+  }
+
+  // Touch as perception (PlannerOptions::touch_radius): the target's
+  // vertices near the knot's contacts count as seen from now on.
+  void FeelContacts(const std::vector<Contact>& contacts) {
+    if (options_.touch_radius <= 0.0 || contacts.empty() ||
+        options_.feasibility.contacts_on_visible_only) {
+      return;
+    }
+    if (felt_ == nullptr) {
+      felt_ = std::make_unique<FeltSurface>(scene_.target.mesh_W.vertices,
+                                            options_.touch_radius);
+      felt_flags_.assign(scene_.target.mesh_W.vertices.size(), 0);
+    }
+    // Felt vertices become seen only once the arm relies on touch (see
+    // RelyOnTouch): before, they are remembered but not used.
+    std::vector<std::uint8_t>& visible = scene_.target.mesh_W.visible;
+    if (!relying_on_touch_) {
+      felt_->Feel(contacts, &felt_flags_);
+    } else if (felt_->Feel(contacts, &visible) > 0) {
+      UpdateCutterVisibility();
+    }
+    result_.felt_vertices = felt_->num_felt();
+  }
+
+  // When the arm touches the target but has seen nothing near it, what it
+  // has felt becomes seen, now and at every later knot, so the closing
+  // phases have a target to close on. A plan that sees what it touches is
+  // planned from its camera alone.
+  void RelyOnTouch() {
+    if (relying_on_touch_ || felt_ == nullptr || felt_->num_felt() == 0 ||
+        NearSeenTarget()) {
+      return;
+    }
+    relying_on_touch_ = true;
+    felt_->Apply(&scene_.target.mesh_W.visible);
+    UpdateCutterVisibility();
+  }
+
+  // Hands the target's flags to the cutter; a shared cross-section mesh is
+  // copied before its flags change.
+  void UpdateCutterVisibility() {
+    if (xmesh_own_ == nullptr) {
+      xmesh_own_ = std::make_shared<CrossSectionMesh>(*xmesh_);
+      xmesh_ = xmesh_own_;
+    }
+    xmesh_own_->UpdateVisibility(scene_.target.mesh_W.visible);
   }
 
   void ApplyTargetUpdate(TargetUpdate* update) {
@@ -366,6 +416,8 @@ class GraspRun {
         const Clock::time_point t0 = Clock::now();
         const double cpu0 = ThreadCpuSeconds();
         scene_.target.mesh_W = std::move(update->mesh_W);
+        felt_.reset();  // Felt ids name vertices of the old mesh.
+        relying_on_touch_ = false;
         if (scene_.target.mesh_W.visible.size() !=
             scene_.target.mesh_W.vertices.size()) {
           scene_.target.mesh_W.SetAllVisible();
@@ -409,12 +461,9 @@ class GraspRun {
       }
       if (update->has_visibility) {
         scene_.target.mesh_W.visible = update->visible;
-        // A shared cross-section mesh is copied before its flags change.
-        if (xmesh_own_ == nullptr) {
-          xmesh_own_ = std::make_shared<CrossSectionMesh>(*xmesh_);
-          xmesh_ = xmesh_own_;
-        }
-        xmesh_own_->UpdateVisibility(update->visible);
+        // What the arm has felt stays known whatever the camera says.
+        if (relying_on_touch_) felt_->Apply(&scene_.target.mesh_W.visible);
+        UpdateCutterVisibility();
       }
     } catch (const std::exception& e) {
       result_.message = std::string("target update rejected: ") + e.what();
@@ -441,6 +490,7 @@ class GraspRun {
   void Grasp() {
     std::fill(paused_.begin(), paused_.end(), false);
     Sweep();
+    RelyOnTouch();
     Squeeze();
     Tighten();
     CloseGap();
@@ -1440,6 +1490,9 @@ class GraspRun {
   KnotObserver* observer_;
   PlanResult result_;
   std::unique_ptr<FeasibilityChecker> checker_;
+  std::unique_ptr<FeltSurface> felt_;     // Null until the first contact.
+  std::vector<std::uint8_t> felt_flags_;  // Felt before relying on touch.
+  bool relying_on_touch_ = false;
   // ApproachFit's path search: seeded by the plan's seed, so a plan is a
   // function of its inputs.
   std::mt19937_64 approach_rng_;

@@ -131,10 +131,12 @@ TEST(GraspPlannerTest, BlindArmProbesTipFirstThenStops) {
   // step by probe step while the sections behind it hold; once the tip
   // cannot probe on, the sections behind it probe in turn (the one whose
   // tip is nearest the teapot first). Planning ends within the step
-  // budgets without force closure.
+  // budgets without force closure. (Without touch: an arm that relies on
+  // what it felt closes on it, see TouchClosesWhatABlindArmWraps.)
   Scene scene = TeapotU();
   scene.target.mesh_W.visible.assign(scene.target.mesh_W.vertices.size(), 0);
-  const PlannerOptions options = PlannerOptions::FromScene(scene);
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.touch_radius = 0.0;
   const PlanResult r = PlanGrasp({scene}, options);
   EXPECT_EQ(r.status, PlanResult::Status::kNoForceClosure);
   ASSERT_GT(r.metrics.knots, 0);
@@ -175,11 +177,41 @@ TEST(GraspPlannerTest, WithoutProbingBehindOnlyTheTipProbes) {
   scene.target.mesh_W.visible.assign(scene.target.mesh_W.vertices.size(), 0);
   PlannerOptions options = PlannerOptions::FromScene(scene);
   options.probe_with_any_section = false;
+  options.touch_radius = 0.0;
   const PlanResult r = PlanGrasp({scene}, options);
   ASSERT_GT(r.metrics.knots, 0);
   for (size_t k = 1; k < r.knots.size(); ++k) {
     EXPECT_EQ(r.knots[k].moved_section, scene.arm.num_sections() - 1) << k;
   }
+}
+
+// The blind arm of BlindArmProbesTipFirstThenStops, with touch: after its
+// probing sweep it relies on the vertices near its contacts, which then
+// count as seen, and closes on them. Every vertex it takes as seen lies
+// within the touch radius of a contact of some knot (brute force).
+TEST(GraspPlannerTest, TouchClosesWhatABlindArmWraps) {
+  Scene scene = TeapotU();
+  scene.target.mesh_W.visible.assign(scene.target.mesh_W.vertices.size(), 0);
+  const PlannerOptions options = PlannerOptions::FromScene(scene);
+  ASSERT_GT(options.touch_radius, 0.0);
+  const PlanResult r = PlanGrasp({scene}, options);
+  EXPECT_EQ(r.status, PlanResult::Status::kForceClosure) << r.message;
+  EXPECT_GT(r.metrics.epsilon, 0.0);
+  // The felt vertices by brute force over every knot's contacts.
+  int felt = 0;
+  for (const Eigen::Vector3d& v : scene.target.mesh_W.vertices) {
+    bool near = false;
+    for (const PlannedKnot& knot : r.knots) {
+      for (const Contact& c : knot.contacts) {
+        near = near || (v - c.point_W).norm() <= options.touch_radius;
+      }
+    }
+    felt += near ? 1 : 0;
+  }
+  EXPECT_GT(felt, 0);
+  EXPECT_EQ(r.felt_vertices, felt);
+  ExpectWholePathFeasible(scene, r);
+  ExpectMetricsConsistent(scene, r);
 }
 
 // A box target centred at angle θ around the unit arm's stick (along +z,

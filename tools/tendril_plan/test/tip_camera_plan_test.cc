@@ -48,6 +48,8 @@ void PrintTo(const Case& c, std::ostream* os) {
 
 class TipCameraPlanTest : public ::testing::TestWithParam<Case> {};
 
+void ExpectAValidForceClosureGrasp(const Scene& scene, const PlanResult& r);
+
 TEST_P(TipCameraPlanTest, ReachesForceClosureSeeingOnlyPartOfTheTarget) {
   const Scene scene = TeapotU();
   PlanRunRequest request;
@@ -124,7 +126,38 @@ TEST(TipCameraPlanTest, ExploringForClosureClosesWhatTheOtherPhasesLeaveOpen) {
 
   request.explore_samples.reset();  // The default.
   const PlanRun with = RunPlan(scene, request);
-  const PlanResult& r = with.result;
+  ExpectAValidForceClosureGrasp(scene, with.result);
+}
+
+// A generated scene (tendril-scenes --seed 8, s0000: an 8-vertex box on an
+// open table, a 5-section arm) whose corners the tip camera never sees: the
+// arm wraps the box by probing, but with nothing seen no closing phase may
+// run. Touch (PlannerOptions::touch_radius) makes the felt corners known,
+// and the grasp closes.
+TEST(TipCameraPlanTest, TouchMakesKnownWhatTheCameraNeverSaw) {
+  const Scene scene =
+      planner::LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                         "/tools/tendril_plan/test/data/s0000_table.yaml");
+  PlanRunRequest request;
+  request.strategy = "nearest";
+  request.touch_radius = 0.0;
+  const PlanRun without = RunPlan(scene, request);
+  ASSERT_EQ(without.visibility, VisibilityMode::kTipCamera);
+  EXPECT_EQ(without.visible_vertices, 0);
+  EXPECT_EQ(without.result.felt_vertices, 0);
+  EXPECT_EQ(without.result.status, PlanResult::Status::kNoForceClosure)
+      << without.result.message;
+  EXPECT_GE(without.result.contacts.size(), 3u);  // Touching, not knowing.
+
+  request.touch_radius.reset();  // The default.
+  const PlanRun with = RunPlan(scene, request);
+  EXPECT_GT(with.result.felt_vertices, 0);
+  ExpectAValidForceClosureGrasp(scene, with.result);
+}
+
+// The grasp closes (ε > 0), closure holds again when tested independently,
+// and every knot and motion of the plan is feasible.
+void ExpectAValidForceClosureGrasp(const Scene& scene, const PlanResult& r) {
   ASSERT_EQ(r.status, PlanResult::Status::kForceClosure) << r.message;
   EXPECT_GT(r.metrics.epsilon, 0.0);
   // Force closure tested again, on the contacts the plan reports, with the

@@ -162,6 +162,15 @@ struct PlannerOptions {
   /// Spread (standard deviation) of those samples around their centre, in
   /// steps of each variable (φ: half a step).
   double explore_spread_steps = 6.0;
+  /// Touch as perception: the target's vertices within this distance
+  /// (metres) of a knot's contacts are felt. When a sweep ends with the arm
+  /// touching the target but nothing seen near it, the felt vertices count
+  /// as seen from then on (each later knot's too), and the camera's flags
+  /// never take them back; a plan that sees what it touches is planned from
+  /// the camera alone (0: only what the observer reports is seen, as the
+  /// paper). Off when feasibility.contacts_on_visible_only (a fused mesh's
+  /// unseen frontier is no surface to feel). docs/planner.md.
+  double touch_radius = 0.02;
   /// A new target mesh from the observer (TargetUpdate::has_mesh) updates
   /// the checker's target hierarchy by grid cells of this size (metres):
   /// cells whose triangles did not change keep their subtrees
@@ -254,6 +263,8 @@ struct PlanResult {
   /// mesh before, and all cells (PlannerOptions::target_update_cell_size).
   std::int64_t target_cells_kept = 0;
   std::int64_t target_cells = 0;
+  /// Target vertices seen by touch (PlannerOptions::touch_radius).
+  int felt_vertices = 0;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
 };
