@@ -23,4 +23,7 @@ if(TENDRIL_BUILD_BENCHMARKS)
   # The FCL baselines traverse a MeshBvh's model directly.
   target_include_directories(feasibility_bench PRIVATE
                              ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  # The hierarchy's build alone, against FCL's.
+  target_include_directories(mesh_bvh_build_bench PRIVATE
+                             ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()

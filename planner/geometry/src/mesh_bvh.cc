@@ -175,35 +175,37 @@ void MeshBvh::BuildMedianTree() {
 
 void MeshBvh::BuildMedianSubtree(const std::vector<int>& ids, int root) {
   const int nt = static_cast<int>(ids.size());
-  // Per triangle, in one contiguous record that the split moves (so that
-  // every pass over a node's triangles reads memory in order): its corners,
-  // its centroid's key on the current split axis.
+  // Per triangle, what the median split moves: its key (its centroid × 3 on
+  // the current split axis) and its id. Sixteen bytes rather than the
+  // corners: the passes over a node's triangles read the corners from
+  // triangles_ by id (a node's triangles are near each other in the mesh,
+  // so mostly in cache), and std::nth_element, whose steps depend only on
+  // the comparisons, permutes these records exactly as it would permute the
+  // corners, so sums are taken in the same order and the tree is the same
+  // bit for bit.
   struct Item {
-    Eigen::Vector3d v[3];
+    Item() {}  // Not zeroed: every field is written before use.
     double key;
     int triangle;
   };
-  // Default-initialised (not zeroed): every field is written before use.
-  const std::unique_ptr<Item[]> items(new Item[nt]);
-  for (int i = 0; i < nt; ++i) {
-    const Triangle& t = triangles_[ids[i]];
-    items[i].v[0] = t.a;
-    items[i].v[1] = t.b;
-    items[i].v[2] = t.c;
-    items[i].triangle = ids[i];
-  }
+  std::vector<Item, HugePageAllocator<Item>> items(nt);
+  for (int i = 0; i < nt; ++i) items[i].triangle = ids[i];
+  const Triangle* const tris = triangles_.data();
   // (node, begin, end): the node holds items[begin, end).
   struct Range {
     int node, begin, end;
   };
   std::vector<Range> pending = {{root, 0, nt}};
+  pending.reserve(64);
   while (!pending.empty()) {
     const Range r = pending.back();
     pending.pop_back();
     double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0,
            szz = 0;
     for (int i = r.begin; i < r.end; ++i) {
-      for (const Eigen::Vector3d& v : items[i].v) {
+      const Triangle& t = tris[items[i].triangle];
+      for (const Eigen::Vector3d* pv : {&t.a, &t.b, &t.c}) {
+        const Eigen::Vector3d& v = *pv;
         sx += v.x();
         sy += v.y();
         sz += v.z();
@@ -228,15 +230,18 @@ void MeshBvh::BuildMedianSubtree(const std::vector<int>& ids, int root) {
     double scale = 0.0;
     const Eigen::Matrix3d R_BW = R.transpose();
     const Eigen::Vector3d axis = R.col(0);
+    const bool leaf = r.end - r.begin <= kLeafTriangles;
     for (int i = r.begin; i < r.end; ++i) {
       Item& item = items[i];
-      for (const Eigen::Vector3d& v : item.v) {
+      const Triangle& t = tris[item.triangle];
+      for (const Eigen::Vector3d* pv : {&t.a, &t.b, &t.c}) {
+        const Eigen::Vector3d& v = *pv;
         const Eigen::Vector3d p = R_BW * v;
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
         scale = std::max(scale, v.cwiseAbs().maxCoeff());
       }
-      item.key = axis.dot(item.v[0] + item.v[1] + item.v[2]);
+      if (!leaf) item.key = axis.dot(t.a + t.b + t.c);
     }
     Node& node = nodes_[r.node];
     node.R_WB = R;
@@ -245,7 +250,7 @@ void MeshBvh::BuildMedianSubtree(const std::vector<int>& ids, int root) {
     // round trip, so that the box surely holds every vertex.
     node.half_extents = (0.5 * (hi - lo)).array() + 1e-12 * (1.0 + scale);
     node.radius = node.half_extents.norm();
-    if (r.end - r.begin <= kLeafTriangles) {
+    if (leaf) {
       node.child = -static_cast<int>(order_.size()) - 1;
       node.count = r.end - r.begin;
       for (int i = r.begin; i < r.end; ++i) {
@@ -256,8 +261,8 @@ void MeshBvh::BuildMedianSubtree(const std::vector<int>& ids, int root) {
     // Split at the median of the centroids along the axis of largest
     // variance (balanced: depth about log2(T / leaf size), O(T log T)).
     const int mid = r.begin + (r.end - r.begin) / 2;
-    std::nth_element(items.get() + r.begin, items.get() + mid,
-                     items.get() + r.end, [](const Item& x, const Item& y) {
+    std::nth_element(items.begin() + r.begin, items.begin() + mid,
+                     items.begin() + r.end, [](const Item& x, const Item& y) {
                        return x.key != y.key ? x.key < y.key
                                              : x.triangle < y.triangle;
                      });

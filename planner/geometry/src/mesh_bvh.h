@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "arc_cover.h"
+#include "huge_page_allocator.h"
 #include "tendril/model/triangle_mesh.h"
 
 namespace tendril::planner {
@@ -216,8 +217,10 @@ class MeshBvh {
 
   mutable std::once_flag model_once_;
   mutable std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
-  std::vector<Node> nodes_;
-  std::vector<Triangle> triangles_;
+  // Huge-page blocks when large (see HugePageAllocator): the build's page
+  // faults.
+  std::vector<Node, HugePageAllocator<Node>> nodes_;
+  std::vector<Triangle, HugePageAllocator<Triangle>> triangles_;
   // Triangle ids, leaf by leaf in left-first depth-first order: a
   // triangle's place here is its rank (ties go to the lower one).
   std::vector<int> order_;
