@@ -3,18 +3,23 @@
 #include <assimp/fast_atof.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <array>
 #include <assimp/Importer.hpp>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <string_view>
 #include <unordered_map>
 
 #include "tendril/model/vertex_welder.h"
@@ -48,9 +53,15 @@ bool IsTriangleMesh(const aiMesh* mesh) {
   return mesh != nullptr && (mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE);
 }
 
-// Triangle soup in W, before welding.
+// Triangles in W before welding: corner k of the soup is
+// points[corners[k]], three corners a triangle. Assimp's meshes give every
+// corner its own point (corners[k] = k); a plain OBJ file gives each point
+// once, in the order of the corners that first use it. Welding either gives
+// the same mesh: the welder maps a repeated position to its first
+// occurrence's representative, so only first occurrences (in order) decide.
 struct Soup {
-  std::vector<Eigen::Vector3d> corners;  // 3 per triangle.
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> corners;
 };
 
 // Appends the triangles of `mesh`, each vertex mapped by X_WM (homogeneous).
@@ -61,7 +72,8 @@ void AppendMesh(const aiMesh* mesh, const Eigen::Matrix4d& X_WM, Soup* soup) {
     for (int k = 0; k < 3; ++k) {
       const aiVector3D& v = mesh->mVertices[face.mIndices[k]];
       const Eigen::Vector4d p(v.x, v.y, v.z, 1.0);
-      soup->corners.push_back((X_WM * p).head<3>());
+      soup->corners.push_back(static_cast<int>(soup->points.size()));
+      soup->points.push_back((X_WM * p).head<3>());
     }
   }
 }
@@ -85,6 +97,55 @@ void CollectNode(const aiScene* scene, const aiNode* node,
   }
 }
 
+// A file's bytes: mapped read-only when the file ends in a newline (the OBJ
+// reader then never reads past its last byte), copied otherwise (with a
+// terminating NUL after them). data() is null when it cannot be read.
+class FileText {
+ public:
+  explicit FileText(const std::string& file) {
+    const int fd = ::open(file.c_str(), O_RDONLY);
+    if (fd < 0) return;
+    struct stat st;
+    if (::fstat(fd, &st) == 0 && st.st_size > 0) {
+      size_ = static_cast<std::size_t>(st.st_size);
+      void* map =
+          ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (map != MAP_FAILED &&
+          static_cast<const char*>(map)[size_ - 1] == '\n') {
+        mapped_ = static_cast<const char*>(map);
+      } else {
+        if (map != MAP_FAILED) ::munmap(map, size_);
+        copy_.resize(size_);
+        std::size_t got = 0;
+        while (got < size_) {
+          const ssize_t n = ::pread(fd, copy_.data() + got, size_ - got,
+                                    static_cast<off_t>(got));
+          if (n <= 0) break;
+          got += static_cast<std::size_t>(n);
+        }
+        if (got != size_) copy_.clear();
+      }
+    }
+    ::close(fd);
+  }
+  ~FileText() {
+    if (mapped_ != nullptr) ::munmap(const_cast<char*>(mapped_), size_);
+  }
+  FileText(const FileText&) = delete;
+  FileText& operator=(const FileText&) = delete;
+
+  const char* data() const {
+    if (mapped_ != nullptr) return mapped_;
+    return copy_.empty() ? nullptr : copy_.c_str();
+  }
+  std::size_t size() const { return size_; }
+
+ private:
+  const char* mapped_ = nullptr;
+  std::string copy_;
+  std::size_t size_ = 0;
+};
+
 // What Assimp's number parser throws here (DeadlyImportError's base is
 // not exported by the library): a number it cannot read.
 struct ObjNumberError {
@@ -102,14 +163,23 @@ struct ObjNumberError {
 // lines, negative indices...), which then goes through Assimp.
 bool ReadPlainObj(const std::string& file, const Eigen::Matrix4d& X_WF,
                   Soup* soup) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return false;
-  const std::string text((std::istreambuf_iterator<char>(in)),
-                         std::istreambuf_iterator<char>());
+  const FileText text(file);
+  if (text.data() == nullptr) return false;
+  // At most one vertex or face per line: capacity reserved (not touched)
+  // for that many, so neither array is copied as it grows.
+  std::size_t lines = 1;
+  for (const char* p = text.data();
+       (p = static_cast<const char*>(
+            std::memchr(p, '\n', text.data() + text.size() - p))) != nullptr;
+       ++p) {
+    ++lines;
+  }
   std::vector<Eigen::Vector3d> positions;  // In the file's frame, as floats.
   std::vector<int> corners;                // 3 vertex indices per triangle.
+  positions.reserve(lines);
+  corners.reserve(3 * lines);
   bool named = false;
-  const char* c = text.c_str();
+  const char* c = text.data();
   const char* const end = c + text.size();
   auto blank = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\r'; };
   try {
@@ -123,7 +193,7 @@ bool ReadPlainObj(const std::string& file, const Eigen::Matrix4d& X_WF,
       }
       const char* word = c;
       while (c < eol && !blank(*c)) ++c;
-      const std::string key(word, c);
+      const std::string_view key(word, c - word);
       auto next = [&]() {
         while (c < eol && blank(*c)) ++c;
         return c < eol;
@@ -173,12 +243,18 @@ bool ReadPlainObj(const std::string& file, const Eigen::Matrix4d& X_WF,
     return false;
   }
   if (corners.empty()) return false;  // Assimp has the messages for that.
+  // Each position once, in the order of the corners that first use it.
+  std::vector<int> point_of(positions.size(), -1);
   soup->corners.reserve(soup->corners.size() + corners.size());
   for (const int i : corners) {
-    // The very expression AppendMesh evaluates, for the same bits.
-    const Eigen::Vector4d p(positions[i].x(), positions[i].y(),
-                            positions[i].z(), 1.0);
-    soup->corners.push_back((X_WF * p).head<3>());
+    if (point_of[i] < 0) {
+      point_of[i] = static_cast<int>(soup->points.size());
+      // The very expression AppendMesh evaluates, for the same bits.
+      const Eigen::Vector4d p(positions[i].x(), positions[i].y(),
+                              positions[i].z(), 1.0);
+      soup->points.push_back((X_WF * p).head<3>());
+    }
+    soup->corners.push_back(point_of[i]);
   }
   return true;
 }
@@ -188,19 +264,20 @@ TriangleMesh Weld(const Soup& soup) {
   TriangleMesh out;
   if (soup.corners.empty()) return out;
   Eigen::AlignedBox3d box;
-  for (const auto& p : soup.corners) box.extend(p);
+  for (const auto& p : soup.points) box.extend(p);
   const double diag = box.diagonal().norm();
   const double tol = diag > 0.0 ? 1e-7 * diag : 1e-300;
 
   // The project's one welder; its representatives, renumbered densely in
   // the order they first appear, are the mesh's vertices.
   const std::vector<int> rep =
-      WeldVertices(soup.corners, diag > 0.0 ? tol : 0.0);
-  std::vector<int> index_of(soup.corners.size());
-  for (std::size_t i = 0; i < soup.corners.size(); ++i) {
+      WeldVertices(soup.points, diag > 0.0 ? tol : 0.0);
+  std::vector<int> index_of(soup.points.size());
+  out.vertices.reserve(soup.points.size());
+  for (std::size_t i = 0; i < soup.points.size(); ++i) {
     if (rep[i] == static_cast<int>(i)) {
       index_of[i] = out.num_vertices();
-      out.vertices.push_back(soup.corners[i]);
+      out.vertices.push_back(soup.points[i]);
     } else {
       index_of[i] = index_of[rep[i]];
     }
@@ -209,9 +286,12 @@ TriangleMesh Weld(const Soup& soup) {
   // Zero area: the cross product vanishes to rounding.
   const double min_cross = 1e-14 * diag * diag;
   std::vector<Eigen::Vector3i> tris;
+  tris.reserve(soup.corners.size() / 3);
   std::vector<bool> used(out.vertices.size(), false);
-  for (std::size_t t = 0; t + 2 < index_of.size(); t += 3) {
-    const Eigen::Vector3i tri(index_of[t], index_of[t + 1], index_of[t + 2]);
+  for (std::size_t t = 0; t + 2 < soup.corners.size(); t += 3) {
+    const Eigen::Vector3i tri(index_of[soup.corners[t]],
+                              index_of[soup.corners[t + 1]],
+                              index_of[soup.corners[t + 2]]);
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
     const Eigen::Vector3d& a = out.vertices[tri[0]];
     const Eigen::Vector3d& b = out.vertices[tri[1]];
@@ -224,6 +304,7 @@ TriangleMesh Weld(const Soup& soup) {
   // Drop vertices no triangle uses (e.g. those only degenerate ones had).
   std::vector<int> remap(out.vertices.size(), -1);
   std::vector<Eigen::Vector3d> kept;
+  kept.reserve(out.vertices.size());
   for (std::size_t v = 0; v < out.vertices.size(); ++v) {
     if (!used[v]) continue;
     remap[v] = static_cast<int>(kept.size());
