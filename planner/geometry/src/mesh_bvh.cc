@@ -263,8 +263,11 @@ void MeshBvh::BuildMedianSubtree(const std::vector<int>& ids, int root) {
     const int mid = r.begin + (r.end - r.begin) / 2;
     std::nth_element(items.begin() + r.begin, items.begin() + mid,
                      items.begin() + r.end, [](const Item& x, const Item& y) {
-                       return x.key != y.key ? x.key < y.key
-                                             : x.triangle < y.triangle;
+                       // x.key != y.key ? x.key < y.key : x.triangle <
+                       // y.triangle, without branches (the same answer for
+                       // every pair, NaN keys included).
+                       return (x.key < y.key) |
+                              ((x.key == y.key) & (x.triangle < y.triangle));
                      });
     const int child = static_cast<int>(nodes_.size());
     node.child = child;  // `node` is not used after the next line.
