@@ -289,6 +289,30 @@ TEST(MeshLoaderTest, PlainObjReaderGivesAssimpsMesh) {
   };
   // Most triangles survive (the repeated-corner ones are dropped).
   EXPECT_GT(expect_same("plain.obj", text), 550);
+  // The reader maps a file that ends in a newline and copies one that does
+  // not (a number may then run to the last byte, here at a page boundary);
+  // positions given twice, and faces before some of their vertices' first
+  // use, weld as Assimp's corners do.
+  std::string twice = text;
+  for (int i = 0; i < 40; ++i) {
+    twice += "v 0.25 -0.5 " + std::to_string(i % 4) + "\n";
+  }
+  for (int i = 0; i < 40; ++i) {
+    twice += "f " + std::to_string(nv + 1 + i) + " " +
+             std::to_string(nv + 1 + (i + 1) % 40) + " " +
+             std::to_string(1 + i) + "\n";
+  }
+  EXPECT_GT(expect_same("twice.obj", twice), 580);
+  EXPECT_GT(expect_same("no_final_newline.obj", text + "f 1 2 3"), 550);
+  std::string paged = text + "#";
+  paged += std::string(4096 - (paged.size() + 8) % 4096, 'x') + "\nf 1 2 3";
+  ASSERT_EQ(paged.size() % 4096, 0u);
+  EXPECT_GT(expect_same("page_boundary.obj", paged), 550);
+  std::string paged_newline = text + "#";
+  paged_newline +=
+      std::string(4096 - (paged_newline.size() + 1) % 4096, 'x') + "\n";
+  ASSERT_EQ(paged_newline.size() % 4096, 0u);
+  EXPECT_GT(expect_same("page_boundary_newline.obj", paged_newline), 550);
   // Through Assimp.
   expect_same("quad.obj", text + "f 1 2 3 4\n");
   expect_same("leading_dot.obj", "v .5 0 0\n" + text);
