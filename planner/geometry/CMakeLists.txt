@@ -17,10 +17,15 @@ if(TENDRIL_BUILD_TESTS)
   # So does MeshBvh (its bounded contact search against the exhaustive one).
   target_include_directories(mesh_bvh_test PRIVATE
                              ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_include_directories(huge_page_allocator_test PRIVATE
+                             ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()
 if(TENDRIL_BUILD_BENCHMARKS)
   tendril_add_benchmarks(tendril_geometry ${CMAKE_CURRENT_SOURCE_DIR}/bench)
   # The FCL baselines traverse a MeshBvh's model directly.
   target_include_directories(feasibility_bench PRIVATE
+                             ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  # The hierarchy's build alone, against FCL's.
+  target_include_directories(mesh_bvh_build_bench PRIVATE
                              ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()
