@@ -343,6 +343,41 @@ int main(int argc, char** argv) {
                  static_cast<long long>(r.target_cells_kept),
                  static_cast<long long>(r.target_cells));
   }
+  if (m.knots > 0) {
+    // The knots' own times (the planner's work, target updates included;
+    // not the observer's camera simulation and fusion): a few long searches
+    // can hold most of the total, so the median beside the mean.
+    std::vector<double> ms;
+    int slowest = 0;
+    for (size_t k = 1; k < r.knots.size(); ++k) {
+      ms.push_back(1e3 * r.knots[k].planning_time_s);
+      if (r.knots[k].planning_time_s > r.knots[slowest].planning_time_s) {
+        slowest = static_cast<int>(k);
+      }
+    }
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const double p90 =
+        sorted[std::min(sorted.size() - 1, size_t(0.9 * (sorted.size() - 1)))];
+    double over_s = 0.0;
+    int over = 0;
+    for (double v : ms) {
+      if (v > 100.0) over_s += 1e-3 * v, ++over;
+    }
+    std::fprintf(stderr,
+                 "  per knot (planner only, wall): median %.3f ms, p90 %.3f "
+                 "ms, slowest %.1f ms (knot %d, %lld checks); %d knots over "
+                 "100 ms hold %.3f s",
+                 median, p90, 1e3 * r.knots[slowest].planning_time_s, slowest,
+                 static_cast<long long>(r.knots[slowest].collision_checks),
+                 over, over_s);
+    if (simulate) {
+      std::fprintf(stderr, "; camera simulation + fusion %.3f ms/knot",
+                   1e3 * run.camera_time_s / m.knots);
+    }
+    std::fprintf(stderr, "\n");
+  }
   // Why sections moved or paused: the attempts of Algorithm 2 by outcome.
   std::string outcomes;
   for (size_t o = 0; o < r.outcome_counts.size(); ++o) {

@@ -60,12 +60,17 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
   UpdateVisibility(mesh_W.visible);
 
   // Kept triangles: mapped to representatives, degenerate and repeated ones
-  // dropped (a repeated triangle would let a chain turn back on itself).
-  std::vector<std::pair<std::array<int, 3>, int>> sorted;
-  sorted.reserve(mesh_W.triangles.size());
-  for (int t = 0; t < mesh_W.num_triangles(); ++t) {
+  // dropped (a repeated triangle would let a chain turn back on itself); of
+  // repeated ones the first is kept. Grouped by their smallest
+  // representative (a counting sort, O(V + T)), so that repeats meet in a
+  // group of the vertex's few triangles.
+  const int nt_in = mesh_W.num_triangles();
+  std::vector<std::array<int, 3>> keys(nt_in);
+  std::vector<int> group_begin(nv + 1, 0);
+  std::vector<std::uint8_t> keep(nt_in, 0);
+  for (int t = 0; t < nt_in; ++t) {
     const Eigen::Vector3i& tri = mesh_W.triangles[t];
-    std::array<int, 3> r;
+    std::array<int, 3>& r = keys[t];
     for (int k = 0; k < 3; ++k) {
       if (tri[k] < 0 || tri[k] >= nv) {
         throw std::invalid_argument("CrossSectionMesh: triangle " +
@@ -75,59 +80,91 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
       r[k] = rep_[tri[k]];
     }
     if (r[0] == r[1] || r[1] == r[2] || r[0] == r[2]) continue;
-    std::array<int, 3> key = r;
-    std::sort(key.begin(), key.end());
-    sorted.emplace_back(key, t);
+    if (r[0] > r[1]) std::swap(r[0], r[1]);
+    if (r[1] > r[2]) std::swap(r[1], r[2]);
+    if (r[0] > r[1]) std::swap(r[0], r[1]);
+    keep[t] = 1;
+    ++group_begin[r[0] + 1];
   }
-  std::sort(sorted.begin(), sorted.end());
-  std::vector<int> kept;
-  kept.reserve(sorted.size());
-  for (std::size_t i = 0; i < sorted.size(); ++i) {
-    if (i > 0 && sorted[i].first == sorted[i - 1].first) continue;
-    kept.push_back(sorted[i].second);
+  for (int v = 0; v < nv; ++v) group_begin[v + 1] += group_begin[v];
+  std::vector<int> group(group_begin[nv]);
+  {
+    std::vector<int> fill(group_begin.begin(), group_begin.end() - 1);
+    for (int t = 0; t < nt_in; ++t) {
+      if (keep[t]) group[fill[keys[t][0]]++] = t;
+    }
   }
-  std::sort(kept.begin(), kept.end());  // Keep the mesh's triangle order.
-  const int nt = static_cast<int>(kept.size());
-  tri_vertices_.resize(nt);
-  for (int k = 0; k < nt; ++k) {
-    const Eigen::Vector3i& tri = mesh_W.triangles[kept[k]];
-    tri_vertices_[k] =
-        Eigen::Vector3i(rep_[tri[0]], rep_[tri[1]], rep_[tri[2]]);
+  for (int v = 0; v < nv; ++v) {
+    // In triangle order: a triangle repeats one before it in its group.
+    const int b = group_begin[v], e = group_begin[v + 1];
+    if (e - b < 2) continue;
+    std::sort(group.begin() + b, group.begin() + e, [&](int x, int y) {
+      return keys[x] != keys[y] ? keys[x] < keys[y] : x < y;
+    });
+    for (int i = b + 1; i < e; ++i) {
+      if (keys[group[i]] == keys[group[i - 1]]) keep[group[i]] = 0;
+    }
   }
+  tri_vertices_.reserve(group.size());
+  for (int t = 0; t < nt_in; ++t) {  // The mesh's triangle order.
+    if (!keep[t]) continue;
+    const Eigen::Vector3i& tri = mesh_W.triangles[t];
+    tri_vertices_.emplace_back(rep_[tri[0]], rep_[tri[1]], rep_[tri[2]]);
+  }
+  const int nt = static_cast<int>(tri_vertices_.size());
 
-  // Unique edges and the edge → triangle adjacency (CSR).
+  // Unique edges, numbered by (smaller, larger) representative, and the
+  // edge → triangle adjacency (CSR, triangles increasing): corners grouped
+  // by their edge's smaller end (a counting sort), each group sorted by the
+  // other end.
   struct Corner {
-    std::int64_t key;
+    int b;
     int tri;
     int slot;
-    bool operator<(const Corner& o) const {
-      return key != o.key ? key < o.key : tri < o.tri;
-    }
   };
-  std::vector<Corner> corners;
-  corners.reserve(3 * nt);
+  std::vector<int> corner_begin(nv + 1, 0);
   for (int t = 0; t < nt; ++t) {
     for (int k = 0; k < 3; ++k) {
-      const int a = tri_vertices_[t][k];
-      const int b = tri_vertices_[t][(k + 1) % 3];
-      const std::int64_t key =
-          static_cast<std::int64_t>(std::min(a, b)) * nv + std::max(a, b);
-      corners.push_back({key, t, k});
+      ++corner_begin[std::min(tri_vertices_[t][k],
+                              tri_vertices_[t][(k + 1) % 3]) +
+                     1];
     }
   }
-  std::sort(corners.begin(), corners.end());
+  for (int v = 0; v < nv; ++v) corner_begin[v + 1] += corner_begin[v];
+  std::vector<Corner> corners(corner_begin[nv]);
+  {
+    std::vector<int> fill(corner_begin.begin(), corner_begin.end() - 1);
+    for (int t = 0; t < nt; ++t) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = tri_vertices_[t][k];
+        const int b = tri_vertices_[t][(k + 1) % 3];
+        corners[fill[std::min(a, b)]++] = {std::max(a, b), t, k};
+      }
+    }
+  }
   tri_edges_.assign(nt, Eigen::Vector3i::Constant(-1));
   edge_tris_.reserve(corners.size());
-  for (std::size_t i = 0; i < corners.size(); ++i) {
-    if (i == 0 || corners[i].key != corners[i - 1].key) {
-      const int a = static_cast<int>(corners[i].key / nv);
-      const int b = static_cast<int>(corners[i].key % nv);
-      edge_vertices_.emplace_back(a, b);
-      edge_tri_begin_.push_back(static_cast<int>(edge_tris_.size()));
+  edge_vertices_.reserve(corners.size() / 2 + 1);
+  edge_tri_begin_.reserve(corners.size() / 2 + 2);
+  for (int a = 0; a < nv; ++a) {
+    const int b0 = corner_begin[a], b1 = corner_begin[a + 1];
+    // Filled in triangle order: a stable sort by the far end keeps it.
+    // The groups are a vertex's few edges: insertion sort (stable).
+    for (int i = b0 + 1; i < b1; ++i) {
+      const Corner c = corners[i];
+      int j = i;
+      for (; j > b0 && corners[j - 1].b > c.b; --j) corners[j] = corners[j - 1];
+      corners[j] = c;
     }
-    tri_edges_[corners[i].tri][corners[i].slot] =
-        static_cast<int>(edge_vertices_.size()) - 1;
-    edge_tris_.push_back(corners[i].tri);
+    for (int i = b0; i < b1; ++i) {
+      if (i == b0 || corners[i].b != corners[i - 1].b) {
+        edge_vertices_.emplace_back(a, corners[i].b);
+        edge_tri_begin_.push_back(static_cast<int>(edge_tris_.size()));
+      }
+      tri_edges_[corners[i].tri][corners[i].slot] =
+          static_cast<int>(edge_vertices_.size()) - 1;
+      edge_tris_.push_back(corners[i].tri);
+    }
   }
   edge_tri_begin_.push_back(static_cast<int>(edge_tris_.size()));
   BuildTree();
@@ -175,42 +212,62 @@ void CrossSectionMesh::BuildTree() {
   const int nt = num_triangles();
   tree_.clear();
   tree_order_.resize(nt);
-  for (int t = 0; t < nt; ++t) tree_order_[t] = t;
   if (nt == 0) return;
-  // Each triangle's centroid beside its id, in one record that the splits
-  // move (so that a node's pass reads memory in order, not through ids).
-  struct Item {
-    Eigen::Vector3f centroid;
-    int t;
-  };
-  std::vector<Item> items(nt);
+  // The triangles in the Z order of their centroids (a Morton code of 10
+  // bits per axis over the centroids' box, radix sorted in O(T)); a node
+  // halves its range of that order, so nodes are compact in space. The
+  // tree's shape only decides which boxes a plane visits, never the answer
+  // (CrossedTriangles tests every triangle of the boxes it visits).
+  std::vector<Eigen::Vector3d> centroids(nt);
+  Eigen::AlignedBox3d all;
   for (int t = 0; t < nt; ++t) {
     const Eigen::Vector3i& tv = tri_vertices_[t];
-    items[t].centroid =
-        ((positions_[tv[0]] + positions_[tv[1]] + positions_[tv[2]]) / 3.0)
-            .cast<float>();
-    items[t].t = t;
+    centroids[t] =
+        (positions_[tv[0]] + positions_[tv[1]] + positions_[tv[2]]) / 3.0;
+    all.extend(centroids[t]);
   }
+  const Eigen::Vector3d extent = all.sizes().cwiseMax(1e-300);
+  auto spread = [](std::uint32_t x) {  // 10 bits to every third of 30.
+    x &= 0x3ff;
+    x = (x | (x << 16)) & 0x030000ff;
+    x = (x | (x << 8)) & 0x0300f00f;
+    x = (x | (x << 4)) & 0x030c30c3;
+    x = (x | (x << 2)) & 0x09249249;
+    return x;
+  };
+  std::vector<std::uint32_t> code(nt);
+  for (int t = 0; t < nt; ++t) {
+    std::uint32_t q[3];
+    for (int k = 0; k < 3; ++k) {
+      const double u = (centroids[t][k] - all.min()[k]) / extent[k];
+      q[k] = static_cast<std::uint32_t>(std::clamp(u, 0.0, 1.0) * 1023.0);
+    }
+    code[t] = spread(q[0]) | (spread(q[1]) << 1) | (spread(q[2]) << 2);
+  }
+  // LSD radix sort of the ids by code, 3 passes of 10 bits (stable).
+  std::vector<int> order(nt), next(nt);
+  for (int t = 0; t < nt; ++t) order[t] = t;
+  for (int shift = 0; shift < 30; shift += 10) {
+    std::array<int, 1025> count{};
+    for (int t = 0; t < nt; ++t) ++count[((code[t] >> shift) & 0x3ff) + 1];
+    for (int b = 0; b < 1024; ++b) count[b + 1] += count[b];
+    for (int i = 0; i < nt; ++i) {
+      const int t = order[i];
+      next[count[(code[t] >> shift) & 0x3ff]++] = t;
+    }
+    order.swap(next);
+  }
+  tree_order_ = std::move(order);
   tree_.reserve(2 * (nt / kTreeLeafSize + 1));
   tree_.push_back(
       {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0, nt, -1});
-  // Top down: each node splits at the median of its centroids along the
-  // axis of their largest spread.
   std::vector<int> pending = {0};
   while (!pending.empty()) {
     const int ni = pending.back();
     pending.pop_back();
     const int begin = tree_[ni].begin, end = tree_[ni].end;
     if (end - begin <= kTreeLeafSize) continue;
-    Eigen::AlignedBox3f centres;
-    for (int i = begin; i < end; ++i) centres.extend(items[i].centroid);
-    int axis = 0;
-    centres.sizes().maxCoeff(&axis);
     const int mid = begin + (end - begin) / 2;
-    std::nth_element(items.begin() + begin, items.begin() + mid,
-                     items.begin() + end, [&](const Item& a, const Item& b) {
-                       return a.centroid[axis] < b.centroid[axis];
-                     });
     const int left = static_cast<int>(tree_.size());
     tree_[ni].left = left;
     tree_.push_back(
@@ -220,7 +277,6 @@ void CrossSectionMesh::BuildTree() {
     pending.push_back(left + 1);
     pending.push_back(left);
   }
-  for (int i = 0; i < nt; ++i) tree_order_[i] = items[i].t;
   // Bottom up (children come after their parent): a leaf's box holds its
   // triangles' vertices, a node's the union of its children's, which is
   // the box of all its vertices (min and max are exact).

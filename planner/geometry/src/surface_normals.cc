@@ -1,6 +1,9 @@
 #include "tendril/geometry/surface_normals.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "tendril/model/vertex_welder.h"
 
@@ -8,9 +11,32 @@ namespace tendril::planner {
 
 SurfaceNormals::SurfaceNormals(const TriangleMesh& mesh_W,
                                double weld_tolerance) {
-  const int nv = mesh_W.num_vertices();
   // The cross-sections' welding, so both agree on which vertices are one.
   rep_ = WeldVertices(mesh_W.vertices, weld_tolerance);
+  Build(mesh_W);
+}
+
+SurfaceNormals::SurfaceNormals(const TriangleMesh& mesh_W,
+                               std::vector<int> representatives)
+    : rep_(std::move(representatives)) {
+  const int nv = mesh_W.num_vertices();
+  if (static_cast<int>(rep_.size()) != nv) {
+    throw std::invalid_argument(
+        "SurfaceNormals: " + std::to_string(rep_.size()) +
+        " representatives for " + std::to_string(nv) + " vertices");
+  }
+  for (int v = 0; v < nv; ++v) {
+    if (rep_[v] < 0 || rep_[v] >= nv) {
+      throw std::invalid_argument("SurfaceNormals: representative " +
+                                  std::to_string(rep_[v]) + " of vertex " +
+                                  std::to_string(v) + " is not a vertex id");
+    }
+  }
+  Build(mesh_W);
+}
+
+void SurfaceNormals::Build(const TriangleMesh& mesh_W) {
+  const int nv = mesh_W.num_vertices();
   normals_.reserve(mesh_W.triangles.size());
   // A triangle is listed once per welded corner (twice-welded corners of a
   // degenerate one count once), in triangle order.

@@ -5,13 +5,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <tuple>
+
+#include "tendril/model/vertex_welder.h"
 
 namespace tendril::planner {
 namespace {
@@ -1101,6 +1105,61 @@ TEST(CrossSectionTest, TreeGuidedCutEqualsTheScanOfEveryTriangle) {
     }
   }
   EXPECT_GT(nonempty, trials / 2);  // Most planes do cut something.
+}
+
+// The cutter's kept triangles, edges and boundary edges against ordered
+// sets built from the welded triangles: random soups with welded duplicate
+// vertices, repeated (in any corner order), degenerate and non-manifold
+// triangles, and a fine closed surface; and its representatives() are
+// WeldVertices'.
+TEST(CrossSectionTest, AdjacencyCountsMatchSetsOfWeldedTriangles) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<TriangleMesh> meshes = {MakeRevolved(48, 30),
+                                      Unweld(MakeRevolved(12, 6))};
+  for (int k = 0; k < 4; ++k) {
+    TriangleMesh soup;
+    for (int i = 0; i < 40; ++i) {
+      soup.vertices.emplace_back(u(rng), u(rng), u(rng));
+    }
+    // Duplicates of the first 10 positions.
+    for (int i = 0; i < 10; ++i) soup.vertices.push_back(soup.vertices[i]);
+    std::uniform_int_distribution<int> pick(0, soup.num_vertices() - 1);
+    for (int t = 0; t < 150; ++t) {
+      soup.triangles.emplace_back(pick(rng), pick(rng), pick(rng));
+      if (t % 7 == 0) {  // Repeated, its corners rotated and flipped.
+        const Eigen::Vector3i& last = soup.triangles.back();
+        soup.triangles.emplace_back(last[2], last[1], last[0]);
+      }
+    }
+    soup.SetAllVisible();
+    meshes.push_back(soup);
+  }
+  int with_repeats = 0;
+  for (const TriangleMesh& mesh : meshes) {
+    const CrossSectionMesh m(mesh);
+    const std::vector<int> rep = WeldVertices(mesh.vertices, 1e-9);
+    EXPECT_EQ(m.representatives(), rep);
+    std::set<std::array<int, 3>> kept;
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      std::array<int, 3> r = {rep[t[0]], rep[t[1]], rep[t[2]]};
+      std::sort(r.begin(), r.end());
+      if (r[0] != r[1] && r[1] != r[2]) kept.insert(r);
+    }
+    std::map<std::pair<int, int>, int> uses;
+    for (const std::array<int, 3>& r : kept) {
+      ++uses[{r[0], r[1]}];
+      ++uses[{r[1], r[2]}];
+      ++uses[{r[0], r[2]}];
+    }
+    int boundary = 0;
+    for (const auto& [edge, n] : uses) boundary += n == 1;
+    EXPECT_EQ(m.num_triangles(), static_cast<int>(kept.size()));
+    EXPECT_EQ(m.num_edges(), static_cast<int>(uses.size()));
+    EXPECT_EQ(m.num_boundary_edges(), boundary);
+    with_repeats += static_cast<int>(kept.size()) < mesh.num_triangles();
+  }
+  EXPECT_GE(with_repeats, 4);  // The soups do repeat and degenerate.
 }
 
 }  // namespace

@@ -325,6 +325,9 @@ class GraspRun {
   // False when the observer asks to stop.
   bool Emit(Configuration C, int moved, std::vector<Contact> contacts,
             double time_s, bool probing) {
+    // The planner's own work on the last target update counts in this knot.
+    time_s += update_s_;
+    update_s_ = 0.0;
     PlannedKnot knot;
     knot.probing = probing;
     knot.sections_paused =
@@ -356,7 +359,11 @@ class GraspRun {
     return !observer_->StopRequested();
   }
 
+  // Applies the observer's update. Its time is planning time (in
+  // planning_s_ and, through update_s_, in the next knot's time); the
+  // observer's own time (e.g. a camera simulation and fusion) is not.
   void ApplyTargetUpdate(TargetUpdate* update) {
+    const Clock::time_point start = Clock::now();
     try {
       if (update->has_mesh) {
         // New geometry: the checker's target (only where it changed, see
@@ -388,9 +395,10 @@ class GraspRun {
         xmesh_own_ = std::make_shared<CrossSectionMesh>(scene_.target.mesh_W);
         xmesh_ = xmesh_own_;
         TargetCentroidAndRadius(scene_.target.mesh_W, &centroid_W_, &radius_);
-        normals_ = std::make_shared<const SurfaceNormals>(scene_.target.mesh_W);
+        // The cutter's welding, not a second one.
+        normals_ = std::make_shared<const SurfaceNormals>(
+            scene_.target.mesh_W, xmesh_own_->representatives());
         const double rebuild_s = Seconds(t0, Clock::now());
-        planning_s_ += rebuild_s;
         ++result_.target_rebuilds;
         result_.target_rebuild_time_s += rebuild_s;
         result_.target_rebuild_cpu_s += ThreadCpuSeconds() - cpu0;
@@ -419,6 +427,9 @@ class GraspRun {
     } catch (const std::exception& e) {
       result_.message = std::string("target update rejected: ") + e.what();
     }
+    const double update_s = Seconds(start, Clock::now());
+    planning_s_ += update_s;
+    update_s_ += update_s;
   }
 
   // Emits C_new as the next knot, timed since `*last`, and makes it the
@@ -427,12 +438,12 @@ class GraspRun {
                std::vector<Contact> new_contacts, Clock::time_point* last) {
     C_ = C_new;
     contacts_ = new_contacts;
-    const Clock::time_point now = Clock::now();
-    const double dt = Seconds(*last, now);
-    *last = now;
+    const double dt = Seconds(*last, Clock::now());
     planning_s_ += dt;
     stopped_ =
         !Emit(std::move(C_new), moved, std::move(new_contacts), dt, false);
+    // The observer's time is not planning (the update's is counted apart).
+    *last = Clock::now();
     return !stopped_;
   }
 
@@ -1465,6 +1476,8 @@ class GraspRun {
   std::vector<bool> paused_;
   bool stopped_ = false;
   double planning_s_ = 0.0;
+  // The last target update's time, not yet in a knot's planning time.
+  double update_s_ = 0.0;
   std::int64_t checks_at_last_knot_ = 0;
   PlanMetrics running_;  // Metrics so far, carried on each knot.
   std::int64_t running_checks_ = 0;

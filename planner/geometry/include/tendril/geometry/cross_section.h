@@ -115,6 +115,9 @@ class CrossSectionMesh {
 
   /// Vertices of the mesh as given (before welding).
   int num_vertices() const { return static_cast<int>(positions_.size()); }
+  /// Per vertex as given, the smallest id at its welded position (what
+  /// WeldVertices gives; SurfaceNormals can take it).
+  const std::vector<int>& representatives() const { return rep_; }
   /// Distinct positions after welding.
   int num_welded_vertices() const { return static_cast<int>(welded_.size()); }
   /// Triangles kept (non-degenerate, not repeated).

@@ -22,17 +22,26 @@ class SurfaceNormals {
   explicit SurfaceNormals(const TriangleMesh& mesh_W,
                           double weld_tolerance = 1e-9);
 
+  /// The same, with the welding already done: `representatives` as
+  /// WeldVertices gives it for mesh_W (e.g. CrossSectionMesh's
+  /// representatives() of the same mesh), which saves welding twice.
+  /// Throws std::invalid_argument when its size is not the vertex count or
+  /// an entry is not a vertex id.
+  SurfaceNormals(const TriangleMesh& mesh_W, std::vector<int> representatives);
+
   /// The unit surface normal at the mesh edge (a, b) (a == b: at vertex a),
   /// averaged over the triangles there after flipping each toward `toward`;
   /// `toward` itself when no non-degenerate triangle is found.
   Eigen::Vector3d Normal(int a, int b, const Eigen::Vector3d& toward) const;
 
  private:
-  std::vector<int> rep_;                     // Vertex id → welded id.
+  void Build(const TriangleMesh& mesh_W);
+
+  std::vector<int> rep_;  // Vertex id → welded id.
   // Welded id → its triangles (CSR: triangles_[begin_[v], begin_[v + 1])).
   std::vector<int> begin_;
   std::vector<int> triangles_;
-  std::vector<Eigen::Vector3d> normals_;     // Per triangle, unit or zero.
+  std::vector<Eigen::Vector3d> normals_;  // Per triangle, unit or zero.
 };
 
 }  // namespace tendril::planner
