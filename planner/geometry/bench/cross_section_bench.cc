@@ -148,6 +148,18 @@ void BM_PrepareFusedSizedNormals(benchmark::State& state) {
 }
 BENCHMARK(BM_PrepareFusedSizedNormals)->Unit(benchmark::kMillisecond);
 
+// The same on the cutter's welding, as the planner's mesh update builds
+// them.
+void BM_PrepareFusedSizedNormalsOnTheCuttersWelding(benchmark::State& state) {
+  const TriangleMesh& mesh = FusedSized();
+  const CrossSectionMesh cutter(mesh);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(SurfaceNormals(mesh, cutter.representatives()));
+  }
+}
+BENCHMARK(BM_PrepareFusedSizedNormalsOnTheCuttersWelding)
+    ->Unit(benchmark::kMillisecond);
+
 const TriangleMesh& Teapot() {
   static const TriangleMesh mesh = LoadTeapot();
   return mesh;
