@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <string>
+#include <thread>
+#include <utility>
 
 #include "tendril/model/configuration.h"
 #include "tendril/model/io/scene_loader.h"
@@ -453,6 +456,60 @@ TEST(GraspPlannerTest, ObserverVisibilityUnpausesAndStopEnds) {
       PlanGrasp({scene}, PlannerOptions::FromScene(scene), &stopper);
   EXPECT_EQ(s.status, PlanResult::Status::kFailed);
   EXPECT_EQ(s.knots.size(), 5u);
+}
+
+// An observer that takes `work` of wall time on every knot (as a camera
+// simulation would), hands the same mesh over as new at knot 3, and sums
+// the time spent in it.
+class SlowObserver : public KnotObserver {
+ public:
+  SlowObserver(TriangleMesh mesh, std::chrono::milliseconds work)
+      : mesh_(std::move(mesh)), work_(work) {}
+  void OnKnot(const PlannedKnot& knot, TargetUpdate* update) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(work_);
+    if (knot.index == 3) {
+      update->has_mesh = true;
+      update->mesh_W = mesh_;
+    }
+    observer_s_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count();
+  }
+  double observer_s_ = 0.0;
+
+ private:
+  TriangleMesh mesh_;
+  std::chrono::milliseconds work_;
+};
+
+// The observer's time is not planning time: the planning total and the
+// observer's time are disjoint parts of the call's wall time (an accounting
+// identity, whatever the machine's load), the knots' times sum to the
+// total less the preparation before C0, and the rebuild on the new mesh is
+// counted once, in the knots.
+TEST(GraspPlannerTest, KnotTimesLeaveTheObserversTimeOut) {
+  // The scene of the approach test above: its closing phases emit knots
+  // of their own (GraspRun::Advance), not only the sweeps.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/planner/grasp/test/data/posts_cylinder.yaml");
+  SlowObserver slow(scene.target.mesh_W, std::chrono::milliseconds(3));
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult r =
+      PlanGrasp({scene}, PlannerOptions::FromScene(scene), &slow);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  ASSERT_GT(r.metrics.knots, 20);
+  EXPECT_EQ(r.target_rebuilds, 1);
+  EXPECT_GE(slow.observer_s_, 0.003 * r.knots.size());
+  EXPECT_LE(r.metrics.total_planning_time_s + slow.observer_s_, wall_s)
+      << "planning " << r.metrics.total_planning_time_s << " s, observer "
+      << slow.observer_s_ << " s, wall " << wall_s << " s";
+  double knots_s = 0.0;
+  for (const PlannedKnot& k : r.knots) knots_s += k.planning_time_s;
+  EXPECT_LE(knots_s, r.metrics.total_planning_time_s + 1e-9);
+  EXPECT_GE(knots_s, r.target_rebuild_time_s);
 }
 
 TEST(GraspPlannerTest, TightenBoundsGiveTheKnotsOfWeighingEveryMove) {
