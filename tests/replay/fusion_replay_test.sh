@@ -89,20 +89,29 @@ record_grasp() {
   done
 }
 
-# Depth frames are best effort: under load the recorder loses one now and
-# then that perception folded (1 frame in 1 of 5 runs, load 7-8 with a
-# ctest -j2 beside it), and no replay can fold a frame the file lacks
-# (replay names it: "the recording lacks the frame ..."). Such a
-# recording is made again, once; the checks below hold for a whole one.
+# Depth frames and the obstacle map are best effort: under load the
+# recorder loses one now and then (1 frame in 1 of 5 runs, load 7-8 with a
+# ctest -j2 beside it; once an octomap sample), and no replay can fold a
+# frame the file lacks (replay names it: "the recording lacks the frame
+# ...") or match a live run whose inputs it did not get. A recording whose
+# replay fails while the recorder reports lost samples is made again,
+# once; the checks below hold for a whole one.
 replay_default() {
   "$cli_bin" replay "$out" --out "$work/r2.json" >"$work/replay2.txt" 2>&1
   code2=$?
 }
+samples_lost() {
+  local n
+  n=$(grep -o '[0-9]* samples lost' "$work/rec.log" 2>/dev/null | grep -o '^[0-9]*')
+  [ "${n:-0}" -gt 0 ]
+}
 record_grasp 1
 replay_default
-if grep -q "the recording lacks the frame" "$work/replay2.txt"; then
-  grep "the recording lacks the frame" "$work/replay2.txt" | head -3
-  echo "note: the recorder lost frames perception folded; recording the grasp again"
+if grep -q "the recording lacks the frame" "$work/replay2.txt" ||
+   { [ "$code2" -ne 0 ] && samples_lost; }; then
+  grep -E "the recording lacks the frame|problem:" "$work/replay2.txt" | head -3
+  grep "samples lost" "$work/rec.log"
+  echo "note: the recorder lost samples the live run used; recording the grasp again"
   record_grasp 2
   replay_default
 fi

@@ -21,6 +21,23 @@
 namespace tendril::planner {
 namespace {
 
+// An Assimp mesh's triangles, every vertex scaled by `scale`, all visible.
+TriangleMesh MeshOf(const aiMesh* m, double scale) {
+  TriangleMesh mesh;
+  for (unsigned i = 0; i < m->mNumVertices; ++i) {
+    mesh.vertices.emplace_back(scale * m->mVertices[i].x,
+                               scale * m->mVertices[i].y,
+                               scale * m->mVertices[i].z);
+  }
+  for (unsigned f = 0; f < m->mNumFaces; ++f) {
+    if (m->mFaces[f].mNumIndices != 3) continue;
+    const unsigned* ix = m->mFaces[f].mIndices;
+    mesh.triangles.emplace_back(ix[0], ix[1], ix[2]);
+  }
+  mesh.SetAllVisible();
+  return mesh;
+}
+
 // Mesh 0 in its own (already z-up) coordinates, scaled by 0.1.
 TriangleMesh LoadTeapot() {
   Assimp::Importer importer;
@@ -30,19 +47,7 @@ TriangleMesh LoadTeapot() {
   if (scene == nullptr || scene->mNumMeshes == 0) {
     throw std::runtime_error("cannot read the teapot");
   }
-  const aiMesh* m = scene->mMeshes[0];
-  TriangleMesh mesh;
-  for (unsigned i = 0; i < m->mNumVertices; ++i) {
-    mesh.vertices.emplace_back(0.1 * m->mVertices[i].x, 0.1 * m->mVertices[i].y,
-                               0.1 * m->mVertices[i].z);
-  }
-  for (unsigned f = 0; f < m->mNumFaces; ++f) {
-    if (m->mFaces[f].mNumIndices != 3) continue;
-    const unsigned* ix = m->mFaces[f].mIndices;
-    mesh.triangles.emplace_back(ix[0], ix[1], ix[2]);
-  }
-  mesh.SetAllVisible();
-  return mesh;
+  return MeshOf(scene->mMeshes[0], 0.1);
 }
 
 // A UV sphere of radius 0.1 m: 2 + (rings − 1)·segments vertices.
@@ -84,19 +89,7 @@ TriangleMesh LoadFusedSized() {
   if (scene == nullptr || scene->mNumMeshes == 0) {
     throw std::runtime_error(std::string("cannot read ") + path);
   }
-  const aiMesh* m = scene->mMeshes[0];
-  TriangleMesh mesh;
-  for (unsigned i = 0; i < m->mNumVertices; ++i) {
-    mesh.vertices.emplace_back(m->mVertices[i].x, m->mVertices[i].y,
-                               m->mVertices[i].z);
-  }
-  for (unsigned f = 0; f < m->mNumFaces; ++f) {
-    if (m->mFaces[f].mNumIndices != 3) continue;
-    const unsigned* ix = m->mFaces[f].mIndices;
-    mesh.triangles.emplace_back(ix[0], ix[1], ix[2]);
-  }
-  mesh.SetAllVisible();
-  return mesh;
+  return MeshOf(scene->mMeshes[0], 1.0);
 }
 
 const TriangleMesh& FusedSized() {

@@ -25,6 +25,12 @@ Scene TeapotU() {
                             "/deploy/scenes/teapot_u.yaml");
 }
 
+// A scene of tools/tendril_plan/test/data.
+Scene TestScene(const std::string& file) {
+  return planner::LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                            "/tools/tendril_plan/test/data/" + file);
+}
+
 // True when p_W lies inside the camera's frustum (range and both half
 // angles) at pose X_WC: the camera looks along +z, x across the width.
 bool InFrustum(const planner::CameraParams& camera,
@@ -113,9 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
 // other phase leaves open: the exploring tree (PlannerOptions::
 // explore_samples) closes it, and the plan stays feasible throughout.
 TEST(TipCameraPlanTest, ExploringForClosureClosesWhatTheOtherPhasesLeaveOpen) {
-  const Scene scene = planner::LoadScene(
-      std::string(TENDRIL_SOURCE_DIR) +
-      "/tools/tendril_plan/test/data/s0032_shelf_niche.yaml");
+  const Scene scene = TestScene("s0032_shelf_niche.yaml");
   PlanRunRequest request;
   request.strategy = "nearest";
   request.explore_samples = 0;
@@ -135,9 +139,7 @@ TEST(TipCameraPlanTest, ExploringForClosureClosesWhatTheOtherPhasesLeaveOpen) {
 // run. Touch (PlannerOptions::touch_radius) makes the felt corners known,
 // and the grasp closes.
 TEST(TipCameraPlanTest, TouchMakesKnownWhatTheCameraNeverSaw) {
-  const Scene scene =
-      planner::LoadScene(std::string(TENDRIL_SOURCE_DIR) +
-                         "/tools/tendril_plan/test/data/s0000_table.yaml");
+  const Scene scene = TestScene("s0000_table.yaml");
   PlanRunRequest request;
   request.strategy = "nearest";
   request.touch_radius = 0.0;
