@@ -1178,7 +1178,13 @@ class GraspRun {
     std::vector<Configuration> nodes = {C_};
     std::vector<int> parents = {-1};
     int best = 0;
-    double best_J = GraspCost(checker_->Check(C_, gaps), fc, &closure);
+    // The best node's hull: its facets bound a new node's cost without a
+    // hull (GraspCostLowerBound), and only a node the bound leaves able to
+    // beat the best gets one, so the tree and its best node are those of
+    // weighing every node exactly.
+    ForceClosureResult best_hull;
+    double best_J =
+        GraspCost(checker_->Check(C_, gaps), fc, &closure, &best_hull);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::normal_distribution<double> gauss(0.0, options_.explore_spread_steps);
     for (int k = 0; k < options_.explore_samples; ++k) {
@@ -1211,17 +1217,27 @@ class GraspRun {
       if (!checker_->CheckMotion(nodes[near], next, motion_).feasible) {
         continue;
       }
-      const double J = GraspCost(f, fc, &closure);
       nodes.push_back(next);
       parents.push_back(near);
+      if (options_.tighten_bound_hulls) {
+        double lower = GraspCostLowerBound(f, fc, best_hull);
+        // Proved unable to close: no bonus, and a margin term of at least
+        // −2 × 5 cm (GraspCost clamps the margin).
+        if (lower == kImpossible) {
+          lower = -0.1;
+          for (double g : f.target_gaps) {
+            lower += std::clamp(g, 0.0, options_.tighten_range);
+          }
+        }
+        if (lower >= best_J) continue;
+      }
+      ForceClosureResult hull;
+      const double J = GraspCost(f, fc, &closure, &hull);
       if (J < best_J) {
         best_J = J;
+        best_hull = std::move(hull);
         best = static_cast<int>(nodes.size()) - 1;
-        if (closure &&
-            EvaluateForceClosure(ToGraspContacts(f.contacts), fc).epsilon >=
-                options_.tighten_epsilon) {
-          break;
-        }
+        if (closure && best_hull.epsilon >= options_.tighten_epsilon) break;
       }
     }
     if (best == 0) {
@@ -1298,16 +1314,18 @@ class GraspRun {
   // short of 6); a closed grasp gets a bonus that no gap outweighs.
   // `*closure` says whether the contacts are in force closure.
   double GraspCost(const FeasibilityResult& f, const ForceClosureRequest& fc,
-                   bool* closure) const {
+                   bool* closure, ForceClosureResult* hull = nullptr) const {
     double sum = 0.0;
     for (double g : f.target_gaps) {
       sum += std::clamp(g, 0.0, options_.tighten_range);
     }
     double m = -0.12;
     *closure = false;
+    if (hull != nullptr) *hull = ForceClosureResult();
     if (!f.contacts.empty()) {
       const ForceClosureResult r =
           EvaluateForceClosure(ToGraspContacts(f.contacts), fc);
+      if (hull != nullptr) *hull = r;
       *closure = r.force_closure;
       m = r.wrench_rank < 6 ? -0.05 - 0.01 * (6 - r.wrench_rank)
                             : std::clamp(r.margin, -0.05, 0.05);

@@ -548,10 +548,13 @@ TEST(GraspPlannerTest, TightenBoundsGiveTheKnotsOfWeighingEveryMove) {
   // Tighten with hulls skipped by the bound, and with every move's hull:
   // the same plan, knot for knot, on teapot_u with each strategy, every
   // vertex visible, and on the scene of
-  // the approach test (regrasps and approaches, so Tighten runs often).
+  // the approach test (regrasps and approaches, so Tighten runs often);
+  // and the exploring phase's nodes, bounded and each weighed, on the
+  // scene of ExploringClosesWhatTheSweepsLeaveOpen.
   struct Case {
     Scene scene;
     VertexStrategy strategy;
+    bool explore = false;  // Without the approach and the ranked regrasp.
   };
   std::vector<Case> cases;
   for (VertexStrategy s : {VertexStrategy::kFarthest, VertexStrategy::kNearest,
@@ -563,10 +566,15 @@ TEST(GraspPlannerTest, TightenBoundsGiveTheKnotsOfWeighingEveryMove) {
   cases.push_back({LoadScene(std::string(TENDRIL_SOURCE_DIR) +
                              "/planner/grasp/test/data/posts_cylinder.yaml"),
                    VertexStrategy::kNearest});
+  cases.push_back({cases.back().scene, VertexStrategy::kNearest, true});
   int knots = 0;
   for (const Case& c : cases) {
     PlannerOptions options = PlannerOptions::FromScene(c.scene);
     options.strategy = c.strategy;
+    if (c.explore) {
+      options.approach_fit = false;
+      options.regrasp_ranked_plane = false;
+    }
     const PlanResult bounded = PlanGrasp({c.scene}, options);
     options.tighten_bound_hulls = false;
     const PlanResult every = PlanGrasp({c.scene}, options);
@@ -577,6 +585,10 @@ TEST(GraspPlannerTest, TightenBoundsGiveTheKnotsOfWeighingEveryMove) {
     EXPECT_EQ(bounded.status, every.status);
     EXPECT_EQ(bounded.force_closure.epsilon, every.force_closure.epsilon);
     EXPECT_EQ(bounded.total_collision_checks, every.total_collision_checks);
+    // The exploring case closes only through the exploring tree.
+    if (c.explore) {
+      EXPECT_EQ(bounded.status, PlanResult::Status::kForceClosure);
+    }
     knots += static_cast<int>(every.knots.size());
   }
   EXPECT_GT(knots, 400);

@@ -119,8 +119,10 @@ struct PlannerOptions {
   int tighten_steps = 60;
   /// Tighten skips a move's force-closure hull when a bound without it
   /// (MarginUpperBound from the current grasp's hull) proves the move
-  /// cannot be the one taken: the same knots as weighing every move
-  /// (false), which the tests compare it with.
+  /// cannot be the one taken, and the exploring phase a node's when the
+  /// bound from its best node's hull proves the node cannot beat it: the
+  /// same knots as weighing every move and node (false), which the tests
+  /// compare it with.
   bool tighten_bound_hulls = true;
   double tighten_range = 0.03;
   double tighten_scale_max = 4.0;
