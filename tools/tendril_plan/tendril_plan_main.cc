@@ -310,7 +310,7 @@ int main(int argc, char** argv) {
   std::fprintf(
       stderr,
       "%s: %s  strategy %s seed %llu  visibility %s (%d/%d vertices "
-      "seen, %d felt)\n"
+      "seen, %d felt%s)\n"
       "  knots %d  planning %.3f ms/knot  total %.4f s  checks/knot "
       "%.1f  path %.3f m  epsilon %.4g  contacts %zu  probing knots %d\n"
       "  force-closure test %.2f ms (in total)  camera simulation "
@@ -318,7 +318,8 @@ int main(int argc, char** argv) {
       scene.name.c_str(), tendril::planner::PlanStatusName(r.status),
       run.strategy.c_str(), static_cast<unsigned long long>(run.seed),
       tendril::tools::VisibilityModeName(run.visibility), run.visible_vertices,
-      run.target_vertices, r.felt_vertices, m.knots,
+      run.target_vertices, r.felt_vertices,
+      r.relied_on_touch ? ", relied on" : "", m.knots,
       m.planning_time_per_knot_ms, m.total_planning_time_s,
       m.avg_collision_checks_per_knot, m.path_length_m, m.epsilon,
       r.contacts.size(), probing, 1e3 * r.force_closure_time_s,

@@ -402,6 +402,7 @@ class GraspRun {
       return;
     }
     relying_on_touch_ = true;
+    result_.relied_on_touch = true;
     felt_->Apply(&scene_.target.mesh_W.visible);
     UpdateCutterVisibility();
   }

@@ -213,6 +213,7 @@ TEST(GraspPlannerTest, TouchClosesWhatABlindArmWraps) {
   }
   EXPECT_GT(felt, 0);
   EXPECT_EQ(r.felt_vertices, felt);
+  EXPECT_TRUE(r.relied_on_touch);
   ExpectWholePathFeasible(scene, r);
   ExpectMetricsConsistent(scene, r);
 }

@@ -147,6 +147,7 @@ TEST(TipCameraPlanTest, TouchMakesKnownWhatTheCameraNeverSaw) {
   ASSERT_EQ(without.visibility, VisibilityMode::kTipCamera);
   EXPECT_EQ(without.visible_vertices, 0);
   EXPECT_EQ(without.result.felt_vertices, 0);
+  EXPECT_FALSE(without.result.relied_on_touch);
   EXPECT_EQ(without.result.status, PlanResult::Status::kNoForceClosure)
       << without.result.message;
   EXPECT_GE(without.result.contacts.size(), 3u);  // Touching, not knowing.
@@ -154,6 +155,7 @@ TEST(TipCameraPlanTest, TouchMakesKnownWhatTheCameraNeverSaw) {
   request.touch_radius.reset();  // The default.
   const PlanRun with = RunPlan(scene, request);
   EXPECT_GT(with.result.felt_vertices, 0);
+  EXPECT_TRUE(with.result.relied_on_touch);
   ExpectAValidForceClosureGrasp(scene, with.result);
 }
 

@@ -265,8 +265,11 @@ struct PlanResult {
   /// mesh before, and all cells (PlannerOptions::target_update_cell_size).
   std::int64_t target_cells_kept = 0;
   std::int64_t target_cells = 0;
-  /// Target vertices seen by touch (PlannerOptions::touch_radius).
+  /// Target vertices felt (PlannerOptions::touch_radius), and whether the
+  /// plan relied on them as seen (a sweep ended touching a target it had
+  /// seen nothing of).
   int felt_vertices = 0;
+  bool relied_on_touch = false;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
 };
