@@ -18,6 +18,19 @@ bool IsKnownCompression(const std::string& compression) {
   return compression.empty() || compression == "zstd" || compression == "lz4";
 }
 
+void CheckChunkHeader(const std::string& compression,
+                      std::uint64_t uncompressed_size, std::uint64_t offset) {
+  if (!IsKnownCompression(compression)) {
+    throw McapError(offset, "chunk uses unknown compression '" + compression +
+                                "' (known: zstd, lz4, none)");
+  }
+  if (uncompressed_size > kMaxUncompressed) {
+    throw McapError(offset, "chunk claims an uncompressed size of " +
+                                std::to_string(uncompressed_size) +
+                                " bytes, more than the 4 GiB limit");
+  }
+}
+
 Compressor::Compressor(int zstd_level)
     : zstd_level_(zstd_level), zstd_(ZSTD_createCCtx()) {
   if (zstd_ == nullptr) throw McapError("zstd: cannot create a context");
@@ -69,15 +82,7 @@ void Decompressor::Decompress(const std::string& compression,
                               std::uint64_t uncompressed_size,
                               std::uint64_t offset,
                               std::vector<std::uint8_t>* out) {
-  if (!IsKnownCompression(compression)) {
-    throw McapError(offset, "chunk uses unknown compression '" + compression +
-                                "' (known: zstd, lz4, none)");
-  }
-  if (uncompressed_size > kMaxUncompressed) {
-    throw McapError(offset, "chunk claims an uncompressed size of " +
-                                std::to_string(uncompressed_size) +
-                                " bytes, more than the 4 GiB limit");
-  }
+  CheckChunkHeader(compression, uncompressed_size, offset);
   if (compression.empty()) {
     if (input.size() != uncompressed_size) {
       throw McapError(

@@ -16,6 +16,13 @@ namespace tendril::mcap::internal {
 /// Whether `compression` is one this library reads and writes.
 bool IsKnownCompression(const std::string& compression);
 
+/// Throws McapError naming `offset` (the chunk's file offset) if a chunk
+/// with this compression and uncompressed size cannot be decompressed: an
+/// unknown compression or a size over the 4 GiB limit. Decompress checks
+/// this first.
+void CheckChunkHeader(const std::string& compression,
+                      std::uint64_t uncompressed_size, std::uint64_t offset);
+
 /// Compresses chunk records, reusing its zstd context between calls.
 class Compressor {
  public:

@@ -115,6 +115,168 @@ void McapReader::ScanChunk(std::uint64_t chunk_offset,
   }
 }
 
+void McapReader::FinishPendingChunk() {
+  if (!pending_chunk_) return;
+  ChunkRef& c = chunks_[*pending_chunk_];
+  pending_chunk_.reset();
+  c.deferred = !c.index_unusable;
+  std::sort(c.indexed.begin(), c.indexed.end(),
+            [](const MessageRef& a, const MessageRef& b) {
+              return a.offset < b.offset;
+            });
+  // In file order, as the eager scan would have listed them.
+  messages_.insert(messages_.end(), c.indexed.begin(), c.indexed.end());
+}
+
+bool McapReader::DeferredChunksUsable() const {
+  std::map<std::uint64_t, const ChunkIndex*> by_offset;
+  for (const ChunkIndex& ci : chunk_indexes_) {
+    by_offset[ci.chunk_start_offset] = &ci;
+  }
+  for (const ChunkRef& c : chunks_) {
+    if (!c.deferred) return false;
+    if (c.indexed.empty()) {
+      // No Message Index record: usable only if the summary says the chunk
+      // holds no message.
+      auto it = by_offset.find(c.offset);
+      if (it == by_offset.end() || !it->second->message_index_offsets.empty()) {
+        return false;
+      }
+    }
+    for (std::size_t i = 0; i < c.indexed.size(); ++i) {
+      const MessageRef& m = c.indexed[i];
+      // Each entry must name a known channel and a distinct offset inside
+      // the chunk (room for at least a record's opcode and length).
+      if (channels_.count(m.channel_id) == 0 ||
+          m.offset >= c.uncompressed_size ||
+          c.uncompressed_size - m.offset < 9 ||
+          (i > 0 && c.indexed[i - 1].offset == m.offset)) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+std::size_t McapReader::deferred_chunk_count() const {
+  return static_cast<std::size_t>(
+      std::count_if(chunks_.begin(), chunks_.end(),
+                    [](const ChunkRef& c) { return c.deferred; }));
+}
+
+void McapReader::CheckDeferredChunk(
+    const ChunkRef& c, std::span<const std::uint8_t> records) const {
+  std::size_t seen = 0;
+  std::uint64_t pos = 0;
+  try {
+    while (pos < records.size()) {
+      const RecordSpan rec = FrameRecord(records, pos, 0, "chunk records");
+      const std::string name = internal::OpcodeName(rec.opcode);
+      ByteReader r(rec.content, rec.offset + 9, name.c_str());
+      switch (static_cast<Opcode>(rec.opcode)) {
+        case Opcode::kSchema: {
+          const Schema s = internal::ParseSchema(r);
+          if (s.id == 0) break;
+          auto it = schemas_.find(s.id);
+          if (it == schemas_.end()) {
+            throw McapError(rec.offset,
+                            "schema " + std::to_string(s.id) + " ('" + s.name +
+                                "') is in a chunk Open did not read and not "
+                                "in the summary");
+          }
+          if (!(it->second == s)) {
+            throw McapError(rec.offset, "schema " + std::to_string(s.id) +
+                                            " redefined differently ('" +
+                                            s.name + "' after '" +
+                                            it->second.name + "')");
+          }
+          break;
+        }
+        case Opcode::kChannel: {
+          const Channel ch = internal::ParseChannel(r);
+          auto it = channels_.find(ch.id);
+          if (it == channels_.end()) {
+            throw McapError(rec.offset,
+                            "channel " + std::to_string(ch.id) + " (" +
+                                ch.topic +
+                                ") is in a chunk Open did not read and not "
+                                "in the summary");
+          }
+          if (!(it->second == ch)) {
+            throw McapError(rec.offset, "channel " + std::to_string(ch.id) +
+                                            " redefined differently ('" +
+                                            ch.topic + "' after '" +
+                                            it->second.topic + "')");
+          }
+          break;
+        }
+        case Opcode::kMessage: {
+          const MessageView m = internal::ParseMessage(r);
+          auto it =
+              std::lower_bound(c.indexed.begin(), c.indexed.end(), rec.offset,
+                               [](const MessageRef& e, std::uint64_t off) {
+                                 return e.offset < off;
+                               });
+          if (it == c.indexed.end() || it->offset != rec.offset ||
+              it->log_time != m.log_time || it->channel_id != m.channel_id) {
+            throw McapError(rec.offset,
+                            "message on channel " +
+                                std::to_string(m.channel_id) + " at log time " +
+                                std::to_string(m.log_time) +
+                                " is not listed so by the chunk's Message "
+                                "Index records");
+          }
+          ++seen;
+          break;
+        }
+        default:
+          break;  // Other and unknown records inside chunks are skipped.
+      }
+      pos += rec.total_length();
+    }
+  } catch (const McapError& e) {
+    throw McapError(
+        c.offset,
+        std::string("in the chunk's decompressed records, ") + e.what());
+  }
+  if (seen != c.indexed.size()) {
+    throw McapError(c.offset, "the chunk's Message Index records list " +
+                                  std::to_string(c.indexed.size()) +
+                                  " messages, but it holds " +
+                                  std::to_string(seen));
+  }
+}
+
+void McapReader::LoadChunk(internal::Decompressor* decompressor,
+                           std::uint32_t number,
+                           std::vector<std::uint8_t>* out) const {
+  const ChunkRef& c = chunks_[number];
+  decompressor->Decompress(c.compression, c.compressed, c.uncompressed_size,
+                           c.offset, out);
+  if (!c.deferred) return;
+  if (options_.validate_crcs && c.uncompressed_crc != 0) {
+    const std::uint32_t computed = ComputeCrc32(out->data(), out->size());
+    if (computed != c.uncompressed_crc) {
+      throw McapError(c.offset, "chunk CRC mismatch (chunk says " +
+                                    Hex(c.uncompressed_crc) +
+                                    ", decompressed records give " +
+                                    Hex(computed) + ")");
+    }
+  }
+  CheckDeferredChunk(c, *out);
+}
+
+void McapReader::RescanEagerly() {
+  McapReader eager;
+  eager.options_ = options_;
+  eager.options_.check_chunks_on_open = true;
+  eager.bytes_ = bytes_;
+  eager.owner_ = owner_;
+  eager.Scan();
+  eager.options_ = options_;
+  *this = std::move(eager);
+}
+
 void McapReader::Scan() {
   const std::uint64_t size = bytes_.size();
   if (size < 8 ||
@@ -137,6 +299,7 @@ void McapReader::Scan() {
   std::set<std::uint64_t> chunk_offsets;
   while (true) {
     if (pos == size) {
+      FinishPendingChunk();
       if (!options_.require_footer) break;
       throw McapError(pos,
                       "truncated: file ends without a Data End or "
@@ -146,11 +309,14 @@ void McapReader::Scan() {
     const std::string name = internal::OpcodeName(rec.opcode);
     ByteReader r(rec.content, pos + 9, name.c_str());
     const auto op = static_cast<Opcode>(rec.opcode);
+    if (op != Opcode::kMessageIndex) FinishPendingChunk();
     if (op == Opcode::kDataEnd) {
       const std::uint32_t stored = r.U32();
       if (options_.validate_crcs && stored != 0) {
         const std::uint32_t computed = ComputeCrc32(bytes_.data(), pos);
         if (computed != stored) {
+          // Name the bad chunk when it is one, as the eager scan does.
+          if (!options_.check_chunks_on_open) return RescanEagerly();
           throw McapError(pos, "data section CRC mismatch (Data End says " +
                                    Hex(stored) + ", bytes give " +
                                    Hex(computed) + ")");
@@ -184,6 +350,20 @@ void McapReader::Scan() {
       }
       case Opcode::kChunk: {
         const internal::ChunkRecord c = internal::ParseChunk(r);
+        const auto number = static_cast<std::uint32_t>(chunks_.size());
+        ChunkRef& ref = chunks_.emplace_back();
+        ref.offset = pos;
+        ref.compression = c.compression;
+        ref.compressed = c.records;
+        ref.uncompressed_size = c.uncompressed_size;
+        ref.uncompressed_crc = c.uncompressed_crc;
+        chunk_offsets.insert(pos);
+        if (!options_.check_chunks_on_open) {
+          // The same checks Decompress makes before decompressing.
+          internal::CheckChunkHeader(c.compression, c.uncompressed_size, pos);
+          pending_chunk_ = number;
+          break;
+        }
         decompressor.Decompress(c.compression, c.records, c.uncompressed_size,
                                 pos, &buffer);
         if (options_.validate_crcs && c.uncompressed_crc != 0) {
@@ -196,10 +376,25 @@ void McapReader::Scan() {
                                      Hex(computed) + ")");
           }
         }
-        const auto number = static_cast<std::uint32_t>(chunks_.size());
-        chunks_.push_back({pos, c.compression, c.records, c.uncompressed_size});
-        chunk_offsets.insert(pos);
         ScanChunk(pos, number, buffer);
+        break;
+      }
+      case Opcode::kMessageIndex: {
+        if (!pending_chunk_) break;  // Not after a chunk: ignored.
+        ChunkRef& chunk = chunks_[*pending_chunk_];
+        try {
+          const std::uint16_t channel = r.U16();
+          const std::uint32_t n = r.U32();
+          ByteReader entries = r.Sub(n, "records");
+          while (!entries.AtEnd()) {
+            const std::uint64_t log_time = entries.U64();
+            const std::uint64_t offset = entries.U64();
+            chunk.indexed.push_back(
+                {log_time, *pending_chunk_, offset, channel});
+          }
+        } catch (const McapError&) {
+          chunk.index_unusable = true;  // Open checks the chunk instead.
+        }
         break;
       }
       case Opcode::kMetadata:
@@ -230,6 +425,12 @@ void McapReader::Scan() {
         break;  // Indexes are rebuilt from the records; unknown: skipped.
     }
     pos += rec.total_length();
+  }
+
+  if (!options_.check_chunks_on_open && !DeferredChunksUsable()) {
+    // An index Open cannot trust or use: check every chunk here instead,
+    // exactly as with check_chunks_on_open.
+    return RescanEagerly();
   }
 
   // Statistics of what was read.
@@ -339,7 +540,8 @@ void McapReader::ForEachMessage(
     const std::function<void(const MessageView&)>& visit) const {
   internal::Decompressor decompressor;
   // A few decompressed chunks, most recently used first: chunks whose log
-  // times overlap are visited alternately.
+  // times overlap are visited alternately. An evicted chunk's buffer is
+  // reused for the next one (no new allocation, page faults or zeroing).
   constexpr std::size_t kCacheSize = 4;
   std::vector<std::pair<std::uint32_t, std::vector<std::uint8_t>>> cache;
   for (const MessageRef& ref : messages_) {
@@ -349,12 +551,13 @@ void McapReader::ForEachMessage(
         return e.first == ref.chunk;
       });
       if (it == cache.end()) {
-        if (cache.size() == kCacheSize) cache.pop_back();
-        cache.emplace(cache.begin(), ref.chunk, std::vector<std::uint8_t>());
-        const ChunkRef& c = chunks_[ref.chunk];
-        decompressor.Decompress(c.compression, c.compressed,
-                                c.uncompressed_size, c.offset,
-                                &cache.front().second);
+        std::vector<std::uint8_t> buffer;
+        if (cache.size() == kCacheSize) {
+          buffer = std::move(cache.back().second);
+          cache.pop_back();
+        }
+        LoadChunk(&decompressor, ref.chunk, &buffer);
+        cache.emplace(cache.begin(), ref.chunk, std::move(buffer));
       } else if (it != cache.begin()) {
         std::rotate(cache.begin(), it, it + 1);
       }
@@ -362,6 +565,14 @@ void McapReader::ForEachMessage(
     }
     const RecordSpan rec = FrameRecord(source, ref.offset, 0, "the records");
     visit(internal::ParseMessage(ByteReader(rec.content, 0, "Message")));
+  }
+  // Deferred chunks without messages are checked too, so every chunk of
+  // the file has been checked once ForEachMessage returns.
+  std::vector<std::uint8_t> buffer;
+  for (std::uint32_t i = 0; i < chunks_.size(); ++i) {
+    if (chunks_[i].deferred && chunks_[i].indexed.empty()) {
+      LoadChunk(&decompressor, i, &buffer);
+    }
   }
 }
 

@@ -1,11 +1,13 @@
-// Random mutations of valid files (seeded): the reader and recovery either
-// succeed or throw McapError, never crash, hang or throw anything else.
+// Random mutations of valid files (seeded): the reader (checking chunks in
+// Open or in ForEachMessage) and recovery either succeed or throw
+// McapError, never crash, hang or throw anything else.
 // Bounded for ctest; build with -DTENDRIL_SANITIZE=address,undefined to
 // run it under ASan+UBSan. TENDRIL_MCAP_FUZZ_CASES overrides the count.
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <optional>
 #include <random>
 
 #include "mcap_test_util.h"
@@ -71,6 +73,25 @@ Bytes Mutate(const Bytes& in, std::mt19937_64& rng) {
   return b;
 }
 
+// FNV-1a over every message's fields and payload, in visiting order.
+std::uint64_t Digest(const McapReader& r) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) {
+      h = (h ^ ((v >> (8 * k)) & 0xFF)) * 1099511628211ull;
+    }
+  };
+  r.ForEachMessage([&](const MessageView& m) {
+    mix(m.channel_id);
+    mix(m.sequence);
+    mix(m.log_time);
+    mix(m.publish_time);
+    mix(m.data.size());
+    for (std::uint8_t b : m.data) h = (h ^ b) * 1099511628211ull;
+  });
+  return h;
+}
+
 TEST(McapFuzzTest, MutatedFilesNeverCrash) {
   test::TempDir dir;
   std::vector<Bytes> seeds;
@@ -91,21 +112,36 @@ TEST(McapFuzzTest, MutatedFilesNeverCrash) {
   int rejected = 0;
   int accepted = 0;
   int recovered = 0;
-  std::uint64_t messages = 0;
+  int both_accepted = 0;
+  std::size_t deferred_chunks = 0;
   for (int i = 0; i < cases; ++i) {
     const Bytes& seed = seeds[i % seeds.size()];
     const Bytes b = Mutate(seed, rng);
     McapReaderOptions options;
     options.validate_crcs = (i % 3) != 0;  // also reach past the CRCs
     options.require_footer = (i % 5) != 0;
+    std::optional<std::uint64_t> eager_digest;
     try {
       const McapReader r = McapReader::FromBytes(b, options);
-      r.ForEachMessage(
-          [&](const MessageView& m) { messages += m.data.size() > 0; });
+      eager_digest = Digest(r);
       ++accepted;
     } catch (const McapError& e) {
       EXPECT_TRUE(e.has_offset() || std::string(e.what()).size() > 0);
       ++rejected;
+    }
+    // The same file with chunks checked by ForEachMessage instead of Open:
+    // no crash either, and the same messages when both accept it.
+    options.check_chunks_on_open = false;
+    try {
+      const McapReader r = McapReader::FromBytes(b, options);
+      const std::uint64_t digest = Digest(r);
+      if (eager_digest) {
+        EXPECT_EQ(digest, *eager_digest) << "case " << i;
+        ++both_accepted;
+        deferred_chunks += r.deferred_chunk_count();
+      }
+    } catch (const McapError& e) {
+      EXPECT_TRUE(e.has_offset() || std::string(e.what()).size() > 0);
     }
     if (i % 20 == 0) {
       test::WriteAll(dir.File("in.mcap"), b);
@@ -129,10 +165,14 @@ TEST(McapFuzzTest, MutatedFilesNeverCrash) {
   EXPECT_GT(rejected, cases / 4);
   EXPECT_GT(accepted, cases / 50);
   EXPECT_GT(recovered, cases / 40);
+  EXPECT_GT(both_accepted, cases / 100);
+  EXPECT_GT(deferred_chunks, 0u);  // the deferred path was reached
   RecordProperty("rejected", rejected);
   RecordProperty("accepted", accepted);
-  std::printf("fuzz: %d cases, %d rejected, %d accepted, %d recovered\n", cases,
-              rejected, accepted, recovered);
+  std::printf(
+      "fuzz: %d cases, %d rejected, %d accepted, %d recovered; %d accepted "
+      "by both readers (%zu chunks deferred)\n",
+      cases, rejected, accepted, recovered, both_accepted, deferred_chunks);
 }
 
 }  // namespace
