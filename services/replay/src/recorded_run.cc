@@ -99,7 +99,10 @@ RecordedRun LoadRecordedRun(const std::string& path) {
   run.file = path;
   std::optional<mcap::McapReader> reader;
   try {
-    reader.emplace(mcap::McapReader::Open(path));
+    // One pass reads the file: chunks are decompressed and checked once, by
+    // ForEachMessage, whose errors are reported as Open's are.
+    reader.emplace(
+        mcap::McapReader::Open(path, {.check_chunks_on_open = false}));
   } catch (const mcap::McapError& e) {
     throw ReplayError(path + ": " + e.what());
   }
