@@ -7,8 +7,8 @@
 namespace tendril::mcap {
 
 /// CRC-32 as MCAP uses it (ISO-HDLC / zlib: reflected polynomial 0xEDB88320,
-/// initial value and final XOR 0xFFFFFFFF), computed incrementally with
-/// slicing-by-8 tables. Feeding bytes in any split gives the same value as
+/// initial value and final XOR 0xFFFFFFFF), computed incrementally by
+/// zlib. Feeding bytes in any split gives the same value as
 /// feeding them at once.
 class Crc32 {
  public:
