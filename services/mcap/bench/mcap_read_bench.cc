@@ -7,7 +7,7 @@
 //
 // Without FILE, it writes $TMPDIR/tendril_mcap_read_bench_PID.mcap: the
 // committed tests/data/teapot_u_grasp.mcap's messages repeated
-// TENDRIL_BENCH_REPEAT times (default 150, about 300 MB) with shifted log
+// TENDRIL_BENCH_REPEAT times (default 150, about 500 MB) with shifted log
 // times, with the recorder's writer options (zstd level 1, 4 MiB chunks).
 // TENDRIL_BENCH_REPS sets the repetitions per mode (default 5).
 
@@ -65,9 +65,9 @@ void WriteRepeated(const std::string& source, const std::string& path,
     schema_ids[id] = out.AddSchema(s.name, s.encoding, s.data);
   }
   for (const auto& [id, c] : in.channels()) {
-    channel_ids[id] = out.AddChannel(
-        c.schema_id == 0 ? 0 : schema_ids.at(c.schema_id), c.topic,
-        c.message_encoding, c.metadata);
+    channel_ids[id] =
+        out.AddChannel(c.schema_id == 0 ? 0 : schema_ids.at(c.schema_id),
+                       c.topic, c.message_encoding, c.metadata);
   }
   const std::uint64_t span = in.statistics().message_end_time -
                              in.statistics().message_start_time + 1000000;
@@ -127,19 +127,18 @@ int main(int argc, char** argv) {
     } else {
       const char* dir = std::getenv("TMPDIR");
       path = std::string(dir != nullptr ? dir : "/tmp") +
-             "/tendril_mcap_read_bench_" + std::to_string(::getpid()) +
-             ".mcap";
+             "/tendril_mcap_read_bench_" + std::to_string(::getpid()) + ".mcap";
       const int repeat = EnvInt("TENDRIL_BENCH_REPEAT", 150);
       const auto t0 = std::chrono::steady_clock::now();
-      WriteRepeated(std::string(TENDRIL_SOURCE_DIR) +
-                        "/tests/data/teapot_u_grasp.mcap",
-                    path, repeat);
+      WriteRepeated(
+          std::string(TENDRIL_SOURCE_DIR) + "/tests/data/teapot_u_grasp.mcap",
+          path, repeat);
       made = true;
-      std::printf("wrote %s: teapot_u_grasp.mcap x %d in %.1f s\n",
-                  path.c_str(), repeat,
-                  std::chrono::duration<double>(
-                      std::chrono::steady_clock::now() - t0)
-                      .count());
+      std::printf(
+          "wrote %s: teapot_u_grasp.mcap x %d in %.1f s\n", path.c_str(),
+          repeat,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+              .count());
     }
     const double mb = std::filesystem::file_size(path) / 1e6;
     const int reps = EnvInt("TENDRIL_BENCH_REPS", 5);
