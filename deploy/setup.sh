@@ -21,7 +21,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   fastdds-tools libssl-dev openssl libsystemd-dev nftables iproute2
-  libzstd-dev liblz4-dev
+  libzstd-dev liblz4-dev zlib1g-dev
 )
 
 missing=()
