@@ -51,13 +51,24 @@ McapReader McapReader::FromBytes(std::vector<std::uint8_t> bytes,
   return reader;
 }
 
+namespace {
+
+// The error for a schema or channel id defined again with other content.
+McapError RedefinedError(std::uint64_t offset, const char* kind,
+                         std::uint64_t id, const std::string& name,
+                         const std::string& first_name) {
+  return McapError(offset, std::string(kind) + " " + std::to_string(id) +
+                               " redefined differently ('" + name +
+                               "' after '" + first_name + "')");
+}
+
+}  // namespace
+
 void McapReader::AddSchema(const Schema& s, std::uint64_t offset) {
   if (s.id == 0) return;  // invalid per the specification; ignored
   auto [it, inserted] = schemas_.emplace(s.id, s);
   if (!inserted && !(it->second == s)) {
-    throw McapError(offset, "schema " + std::to_string(s.id) +
-                                " redefined differently ('" + s.name +
-                                "' after '" + it->second.name + "')");
+    throw RedefinedError(offset, "schema", s.id, s.name, it->second.name);
   }
 }
 
@@ -70,9 +81,7 @@ void McapReader::AddChannel(const Channel& c, std::uint64_t offset) {
   }
   auto [it, inserted] = channels_.emplace(c.id, c);
   if (!inserted && !(it->second == c)) {
-    throw McapError(offset, "channel " + std::to_string(c.id) +
-                                " redefined differently ('" + c.topic +
-                                "' after '" + it->second.topic + "')");
+    throw RedefinedError(offset, "channel", c.id, c.topic, it->second.topic);
   }
 }
 
@@ -185,10 +194,8 @@ void McapReader::CheckDeferredChunk(
                                 "in the summary");
           }
           if (!(it->second == s)) {
-            throw McapError(rec.offset, "schema " + std::to_string(s.id) +
-                                            " redefined differently ('" +
-                                            s.name + "' after '" +
-                                            it->second.name + "')");
+            throw RedefinedError(rec.offset, "schema", s.id, s.name,
+                                 it->second.name);
           }
           break;
         }
@@ -203,10 +210,8 @@ void McapReader::CheckDeferredChunk(
                                 "in the summary");
           }
           if (!(it->second == ch)) {
-            throw McapError(rec.offset, "channel " + std::to_string(ch.id) +
-                                            " redefined differently ('" +
-                                            ch.topic + "' after '" +
-                                            it->second.topic + "')");
+            throw RedefinedError(rec.offset, "channel", ch.id, ch.topic,
+                                 it->second.topic);
           }
           break;
         }
