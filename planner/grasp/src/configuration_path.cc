@@ -16,7 +16,7 @@ struct Tree {
     int best = 0;
     double best_d = INFINITY;
     for (size_t k = 0; k < nodes.size(); ++k) {
-      const double d = StepDistance(nodes[k], q, step);
+      const double d = StepDistanceBelow(nodes[k], q, step, best_d);
       if (d < best_d) best_d = d, best = static_cast<int>(k);
     }
     return best;

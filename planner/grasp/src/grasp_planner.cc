@@ -1204,7 +1204,7 @@ class GraspRun {
       int near = 0;
       double near_d = INFINITY;
       for (size_t j = 0; j < nodes.size(); ++j) {
-        const double d = StepDistance(nodes[j], q, options_.step);
+        const double d = StepDistanceBelow(nodes[j], q, options_.step, near_d);
         if (d < near_d) near_d = d, near = static_cast<int>(j);
       }
       if (near_d < 1e-9) continue;

@@ -15,6 +15,9 @@ constexpr double kLimitTolerance = 1e-12;
 }  // namespace
 
 double WrapAngle(double a) {
+  // Most angles are already wrapped; std::remainder costs tens of ns (it
+  // saves and restores the rounding mode) and returns such an a unchanged.
+  if (a > -M_PI && a <= M_PI) return a;
   if (!std::isfinite(a)) return a;
   double w = std::remainder(a, 2.0 * M_PI);  // In [−π, π].
   if (w <= -M_PI) w += 2.0 * M_PI;
@@ -113,6 +116,18 @@ double StepDistance(const Configuration& A, const Configuration& B,
     d = std::max(d, std::abs(B[i].length - A[i].length) / step.length);
     d = std::max(d, std::abs(B[i].curvature - A[i].curvature) / step.curvature);
     d = std::max(d, std::abs(WrapAngle(B[i].phi - A[i].phi)) / step.phi);
+  }
+  return d;
+}
+
+double StepDistanceBelow(const Configuration& A, const Configuration& B,
+                         const StepSizes& step, double bound) {
+  double d = 0.0;
+  for (size_t i = 0; i < A.size(); ++i) {
+    d = std::max(d, std::abs(B[i].length - A[i].length) / step.length);
+    d = std::max(d, std::abs(B[i].curvature - A[i].curvature) / step.curvature);
+    d = std::max(d, std::abs(WrapAngle(B[i].phi - A[i].phi)) / step.phi);
+    if (d >= bound) return d;
   }
   return d;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "tendril/model/kinematics.h"
 
@@ -21,6 +22,56 @@ TEST(WrapAngleTest, IntoHalfOpenInterval) {
   EXPECT_DOUBLE_EQ(WrapAngle(M_PI), M_PI);
   EXPECT_NEAR(WrapAngle(3 * M_PI / 2), -M_PI / 2, 1e-15);
   EXPECT_NEAR(WrapAngle(-7.0), -7.0 + 2 * M_PI, 1e-15);
+}
+
+TEST(WrapAngleTest, EqualsTheRemainderEverywhere) {
+  // The fast path for wrapped angles must give std::remainder's bits.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-20.0, 20.0);
+  for (int k = 0; k < 100000; ++k) {
+    const double a = k < 50000 ? angle(rng) / 6.0 : angle(rng);
+    double expected = std::remainder(a, 2.0 * M_PI);
+    if (expected <= -M_PI) expected += 2.0 * M_PI;
+    ASSERT_EQ(WrapAngle(a), expected) << a;
+  }
+  EXPECT_TRUE(std::isnan(WrapAngle(NAN)));
+  EXPECT_EQ(WrapAngle(INFINITY), INFINITY);
+  EXPECT_EQ(WrapAngle(std::nextafter(-M_PI, 0.0)), std::nextafter(-M_PI, 0.0));
+}
+
+TEST(StepDistanceBelowTest, ExactBelowTheBoundAndAtLeastItAbove) {
+  const ArmModel arm = TwoSectionArm();
+  const StepSizes step{0.004, 0.4, 0.05};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto random_configuration = [&] {
+    Configuration C(arm.sections.size());
+    for (size_t i = 0; i < C.size(); ++i) {
+      const SectionLimits& lim = arm.sections[i];
+      C[i].length =
+          lim.length_min + unit(rng) * (lim.length_max - lim.length_min);
+      C[i].curvature = lim.curvature_max * unit(rng);
+      C[i].phi = lim.phi_min + unit(rng) * (lim.phi_max - lim.phi_min);
+    }
+    return C;
+  };
+  int below = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Configuration A = random_configuration();
+    const Configuration B = random_configuration();
+    const double d = StepDistance(A, B, step);
+    const double bound = d * (0.5 + unit(rng));
+    const double got = StepDistanceBelow(A, B, step, bound);
+    if (d < bound) {
+      ++below;
+      EXPECT_EQ(got, d);
+    } else {
+      EXPECT_GE(got, bound);
+      EXPECT_LE(got, d);
+    }
+  }
+  EXPECT_GT(below, 500);
+  EXPECT_LT(below, 1500);
 }
 
 TEST(WithinLimitsTest, NamesTheOffendingSection) {

@@ -39,6 +39,13 @@ double ConfigurationDistance(const ArmModel& arm, const Configuration& A,
 double StepDistance(const Configuration& A, const Configuration& B,
                     const StepSizes& step);
 
+/// StepDistance(A, B, step) when that is below `bound`; otherwise some value
+/// ≥ bound, returned as soon as one variable reaches it (a nearest-neighbour
+/// search skips most of each far candidate). A and B must have equal sizes
+/// (unchecked: it is the inner loop of such searches).
+double StepDistanceBelow(const Configuration& A, const Configuration& B,
+                         const StepSizes& step, double bound);
+
 /// The sum of ConfigurationDistance over successive configurations.
 double PathLength(const ArmModel& arm, const std::vector<Configuration>& path);
 
