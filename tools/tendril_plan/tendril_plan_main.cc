@@ -70,6 +70,9 @@ options:
                                        obstacles and the target's mesh as
                                        the plan ended (seen and unseen;
                                        --simulate: the fused mesh)
+  --explore-samples N                  samples of the exploring phase, the
+                                       last resort of an open grasp (5000;
+                                       0: off)
   --quiet                              no progress on stderr
   -h, --help                           this text
 
@@ -186,6 +189,13 @@ int main(int argc, char** argv) {
         return BadInput("--noise-seed needs a non-negative integer");
       }
       have_noise_seed = true;
+    } else if (arg == "--explore-samples") {
+      std::uint64_t n = 0;
+      if (!ParseSeed(value("--explore-samples"), &n) || n > 10000000) {
+        return BadInput(
+            "--explore-samples needs an integer in 0..10000000 (0: off)");
+      }
+      request.explore_samples = static_cast<int>(n);
     } else if (arg == "--quiet") {
       quiet = true;
     } else if (arg == "--full-rebuilds") {

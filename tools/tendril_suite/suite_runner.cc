@@ -14,12 +14,12 @@
 #include <thread>
 
 // The planner's independent brute-force geometry (not the engine's code).
-#include "tendril/test_support/brute_force_path_check.h"
 #include "tendril/model/configuration.h"
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/model/kinematics.h"
 #include "tendril/planner/knot_generator.h"
 #include "tendril/planner/plan_result_json.h"
-#include "tendril/model/io/scene_loader.h"
+#include "tendril/test_support/brute_force_path_check.h"
 #include "tendril/viz/plan_image.h"
 
 namespace tendril::tools::suite {
@@ -316,6 +316,7 @@ SuiteReport RunSuite(const SuiteRequest& request) {
         PlanRunRequest pr;
         pr.strategy = run.strategy;
         pr.visibility = run.visibility;
+        pr.explore_samples = request.explore_samples;
         const PlanRun plan = RunPlan(scene, pr);
         const PlanResult& r = plan.result;
         run.status = planner::PlanStatusName(r.status);

@@ -24,6 +24,8 @@ struct SuiteRequest {
   bool pairs = false;    ///< Coarse/fine target pairs (scenes/2 pairs).
   std::optional<scenes::ClutterFamily> family;
   std::optional<int> arm_sections;
+  /// Overrides PlannerOptions::explore_samples in every plan (0: off).
+  std::optional<int> explore_samples;
 };
 
 /// One plan of one scene and what the suite measured about it.

@@ -36,6 +36,8 @@ options:
   --pairs                N/2 coarse/fine resolution pairs of the same scenes
   --family F             only this clutter family (see tendril-scenes)
   --arm-sections 3|4|5   only arms of this many sections
+  --explore-samples N    the planner's exploring-phase samples (default
+                         the planner's, 5000; 0: off)
   --no-png               skip the PNGs
   --quiet                no progress bar
   -h, --help             this text
@@ -124,6 +126,12 @@ int main(int argc, char** argv) {
         return Usage("--arm-sections takes 3, 4 or 5");
       }
       request.arm_sections = static_cast<int>(n);
+      ++i;
+    } else if (arg == "--explore-samples") {
+      if (!ParseUnsigned(next, &n) || n > 10000000) {
+        return Usage("--explore-samples needs an integer in 0..10000000");
+      }
+      request.explore_samples = static_cast<int>(n);
       ++i;
     } else if (arg == "--pairs") {
       request.pairs = true;

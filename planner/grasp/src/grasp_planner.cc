@@ -1161,7 +1161,10 @@ class GraspRun {
   // motion of at most kExploreEdgeSteps steps, so every node is reachable.
   // Its samples lie around a fit of the seen contour (an attractor,
   // feasible or not) or around the best node so far; each node is weighed
-  // by GraspCost. It stops at a closed grasp with ε ≥ tighten_epsilon or
+  // by GraspCost. An edge is checked as a motion only when its node would
+  // become the best (explore_lazy_edges): almost every edge passes, and
+  // the checks of all of them were most of a plan's time. It stops at a
+  // closed grasp with ε ≥ tighten_epsilon or
   // after explore_samples samples; the arm then goes to the best node
   // along the tree, at most one step per knot.
   static constexpr double kExploreEdgeSteps = 2.0;
@@ -1178,6 +1181,33 @@ class GraspRun {
     }
     std::vector<Configuration> nodes = {C_};
     std::vector<int> parents = {-1};
+    // Lazy edges: whether the motion from a node's parent was checked, and
+    // whether the node is known unreachable (a failed edge on its way).
+    std::vector<char> edge_checked = {1};
+    std::vector<char> dead = {0};
+    // True when every edge from the root to node j is a feasible motion,
+    // checking those not checked yet, root side first; a failed edge kills
+    // its node and every node grown from it (they come after it).
+    auto reachable = [&](int j) {
+      std::vector<int> way;
+      for (int k = j; k > 0 && !edge_checked[k]; k = parents[k]) {
+        way.push_back(k);
+      }
+      for (auto it = way.rbegin(); it != way.rend(); ++it) {
+        const int k = *it;
+        if (checker_->CheckMotion(nodes[parents[k]], nodes[k], motion_)
+                .feasible) {
+          edge_checked[k] = 1;
+          continue;
+        }
+        dead[k] = 1;
+        for (size_t m = k + 1; m < nodes.size(); ++m) {
+          if (dead[parents[m]]) dead[m] = 1;
+        }
+        return false;
+      }
+      return true;
+    };
     int best = 0;
     // The best node's hull: its facets bound a new node's cost without a
     // hull (GraspCostLowerBound), and only a node the bound leaves able to
@@ -1204,6 +1234,7 @@ class GraspRun {
       int near = 0;
       double near_d = INFINITY;
       for (size_t j = 0; j < nodes.size(); ++j) {
+        if (dead[j]) continue;
         const double d = StepDistanceBelow(nodes[j], q, options_.step, near_d);
         if (d < near_d) near_d = d, near = static_cast<int>(j);
       }
@@ -1213,13 +1244,19 @@ class GraspRun {
               ? q
               : Interpolate(nodes[near], q, kExploreEdgeSteps / near_d);
       if (!SnapWithinLimits(arm_, &next)) continue;
+      // Most samples are infeasible: the boolean check says so soonest.
+      if (!checker_->IsFeasible(next)) continue;
       const FeasibilityResult f = checker_->Check(next, gaps);
       if (!f.feasible) continue;
-      if (!checker_->CheckMotion(nodes[near], next, motion_).feasible) {
+      const bool lazy = options_.explore_lazy_edges;
+      if (!lazy &&
+          !checker_->CheckMotion(nodes[near], next, motion_).feasible) {
         continue;
       }
       nodes.push_back(next);
       parents.push_back(near);
+      edge_checked.push_back(lazy ? 0 : 1);
+      dead.push_back(0);
       if (options_.tighten_bound_hulls) {
         double lower = GraspCostLowerBound(f, fc, best_hull);
         // Proved unable to close: no bonus, and a margin term of at least
@@ -1234,7 +1271,7 @@ class GraspRun {
       }
       ForceClosureResult hull;
       const double J = GraspCost(f, fc, &closure, &hull);
-      if (J < best_J) {
+      if (J < best_J && reachable(static_cast<int>(nodes.size()) - 1)) {
         best_J = J;
         best_hull = std::move(hull);
         best = static_cast<int>(nodes.size()) - 1;

@@ -453,6 +453,15 @@ TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
   ExpectKnotsWithinAStepAndTheLimits(scene, options, with);
   ExpectWholePathFeasible(scene, with);
   ExpectMetricsConsistent(scene, with);
+
+  // The tree with every edge checked as it grows (explore_lazy_edges off)
+  // closes too, at the cost of checking edges no path takes.
+  options.explore_lazy_edges = false;
+  const PlanResult eager = PlanGrasp({scene}, options);
+  ASSERT_EQ(eager.status, PlanResult::Status::kForceClosure) << eager.message;
+  ExpectKnotsWithinAStepAndTheLimits(scene, options, eager);
+  ExpectWholePathFeasible(scene, eager);
+  EXPECT_LT(with.total_collision_checks, eager.total_collision_checks);
 }
 
 // An observer that reveals the target only after the first knot, and can

@@ -161,6 +161,11 @@ struct PlannerOptions {
   /// arm goes to the best node along the tree, then Tighten and CloseGap
   /// (0: off; docs/planner.md).
   int explore_samples = 5000;
+  /// Check the tree's edges as motions only on the way to a node that would
+  /// become the best (a lazy tree: an edge that fails removes its node and
+  /// the nodes grown from it); false checks every edge as it is added.
+  /// The path the arm takes is checked either way.
+  bool explore_lazy_edges = true;
   /// Spread (standard deviation) of those samples around their centre, in
   /// steps of each variable (φ: half a step).
   double explore_spread_steps = 6.0;
