@@ -7,11 +7,12 @@
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/perception/fusion_perception.h"
 #include "tendril/perception/tip_camera_renderer.h"
-#include "tendril/model/io/scene_loader.h"
 
 namespace tendril::perception {
 namespace {
@@ -109,6 +110,58 @@ BENCHMARK(BM_FusionFirstFrame)
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
+
+// The fused result of a fixed sequence (the probing path twice, then the
+// pose below), as FNV-1a hashes of the merged mesh's vertices, triangles
+// and visibility, the observations, the last frame's changed blocks and the
+// octree's bytes: a change meant to be a pure speed-up must print the same.
+std::uint64_t Fnv(const void* data, size_t bytes, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+void BM_FusionMeshDigest(benchmark::State& state) {
+  const Setup s = MakeSetup(int(state.range(0)), int(state.range(1)));
+  for (auto _ : state) {
+    FusionPerception fusion;
+    fusion.Reset(s.task);
+    std::uint64_t blocks = 14695981039346656037ull;
+    for (int round = 0; round < 2; ++round) {
+      for (const SensorFrame& f : s.frames) {
+        fusion.OnFrame(f);
+        const auto& c = fusion.last_changed_blocks();
+        blocks = Fnv(c.data(), c.size() * sizeof(int), blocks);
+      }
+    }
+    fusion.OnFrame(s.frame);
+    const planner::TriangleMesh& m = fusion.mesh();
+    const std::uint64_t h0 = 14695981039346656037ull;
+    const std::string map = fusion.obstacle_map().BinaryData();
+    std::printf(
+        "digest %dx%d: %zu vertices %016llx, %zu triangles %016llx, visible "
+        "%016llx, observations %016llx, changed blocks %016llx, octree "
+        "%016llx\n",
+        int(state.range(0)), int(state.range(1)), m.vertices.size(),
+        (unsigned long long)Fnv(m.vertices.data(),
+                                m.vertices.size() * sizeof(m.vertices[0]), h0),
+        m.triangles.size(),
+        (unsigned long long)Fnv(m.triangles.data(),
+                                m.triangles.size() * sizeof(m.triangles[0]),
+                                h0),
+        (unsigned long long)Fnv(m.visible.data(),
+                                m.visible.size() * sizeof(m.visible[0]), h0),
+        (unsigned long long)Fnv(
+            fusion.observations().data(),
+            fusion.observations().size() * sizeof(std::uint32_t), h0),
+        (unsigned long long)blocks,
+        (unsigned long long)Fnv(map.data(), map.size(), h0));
+  }
+}
+BENCHMARK(BM_FusionMeshDigest)
+    ->Args({160, 120})
+    ->Args({640, 480})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 // For scale: every valid point of the frame into a fresh 2 cm OcTree by
 // insertPointCloud (ray casting, max range 1 m, no filtering).
