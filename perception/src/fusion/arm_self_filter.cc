@@ -20,11 +20,20 @@ ArmSelfFilter::ArmSelfFilter(const planner::ArmModel& arm,
 
 std::vector<float> ArmSelfFilter::RenderArmDepth(
     const PinholeCamera& camera, const planner::Configuration& C) const {
+  std::vector<float> out;
+  RenderArmDepth(camera, C, &out);
+  return out;
+}
+
+void ArmSelfFilter::RenderArmDepth(const PinholeCamera& camera,
+                                   const planner::Configuration& C,
+                                   std::vector<float>* out_image) const {
   const planner::ArmFrames frames = planner::ComputeFrames(arm_, C);
   // The camera frame is F_n: place the arm relative to it.
   const Eigen::Isometry3d X_CW = frames.X_WF.back().inverse();
   const int w = camera.width, h = camera.height;
-  std::vector<float> out(size_t(w) * h, std::numeric_limits<float>::infinity());
+  std::vector<float>& out = *out_image;
+  out.assign(size_t(w) * h, std::numeric_limits<float>::infinity());
   for (size_t k = 0; k < C.size(); ++k) {
     const double r = arm_.sections[k].radius;
     const double R0 = r + options_.padding;
@@ -93,21 +102,29 @@ std::vector<float> ArmSelfFilter::RenderArmDepth(
       }
     }
   }
-  return out;
 }
 
 std::vector<std::uint8_t> ArmSelfFilter::Mask(
     const PinholeCamera& camera, const std::vector<float>& depth,
     const planner::Configuration& C) const {
-  const std::vector<float> arm = RenderArmDepth(camera, C);
+  std::vector<std::uint8_t> mask;
+  Mask(camera, depth, C, &mask);
+  return mask;
+}
+
+void ArmSelfFilter::Mask(const PinholeCamera& camera,
+                         const std::vector<float>& depth,
+                         const planner::Configuration& C,
+                         std::vector<std::uint8_t>* mask) const {
+  thread_local std::vector<float> arm;  // Reused frame to frame.
+  RenderArmDepth(camera, C, &arm);
   if (depth.size() != arm.size()) {
     throw std::invalid_argument("depth image does not match the camera");
   }
-  std::vector<std::uint8_t> mask(arm.size(), 0);
+  mask->resize(arm.size());
   for (size_t i = 0; i < arm.size(); ++i) {
-    mask[i] = std::isfinite(arm[i]) && depth[i] >= arm[i];
+    (*mask)[i] = std::isfinite(arm[i]) && depth[i] >= arm[i];
   }
-  return mask;
 }
 
 }  // namespace tendril::perception::fusion

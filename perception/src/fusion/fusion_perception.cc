@@ -89,8 +89,22 @@ void CheckFrame(const SensorFrame& f, const planner::ArmModel& arm) {
 
 }  // namespace
 
+struct FusionPerception::Scratch {
+  std::vector<std::uint8_t> arm_mask;
+  std::vector<std::uint8_t> usable;
+  std::vector<std::uint8_t> is_target;
+  std::vector<PixelLabel> labels;
+  std::vector<float> weights;
+  std::vector<Eigen::Vector3f> clutter;
+  std::shared_ptr<pcl::PointCloud<pcl::PointXYZ>> cloud =
+      std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal>
+      normal_estimation;
+  pcl::PointCloud<pcl::Normal> normals;
+};
+
 FusionPerception::FusionPerception(const FusionPerceptionOptions& options)
-    : options_(options) {}
+    : options_(options), scratch_(std::make_unique<Scratch>()) {}
 
 FusionPerception::~FusionPerception() = default;
 
@@ -160,20 +174,23 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
   const size_t n = frame.depth.size();
 
   // 1. Self-filter, 2. segmentation.
-  const std::vector<std::uint8_t> arm_mask =
-      self_filter_->Mask(cam, frame.depth, frame.arm);
-  std::vector<std::uint8_t> usable(n, 0);
+  Scratch& k = *scratch_;
+  self_filter_->Mask(cam, frame.depth, frame.arm, &k.arm_mask);
+  const std::vector<std::uint8_t>& arm_mask = k.arm_mask;
+  std::vector<std::uint8_t>& usable = k.usable;
+  usable.resize(n);
   for (size_t i = 0; i < n; ++i) {
     usable[i] = !std::isnan(frame.depth[i]) && !arm_mask[i];
   }
-  std::vector<std::uint8_t> is_target;
+  std::vector<std::uint8_t>& is_target = k.is_target;
   fusion::SegmenterInput in;
   in.camera = &cam;
   in.depth = &frame.depth;
   in.rgb = &frame.rgb;
   in.usable = &usable;
   segmenter_->Segment(in, &is_target);
-  std::vector<PixelLabel> labels(n, PixelLabel::kInvalid);
+  std::vector<PixelLabel>& labels = k.labels;
+  labels.assign(n, PixelLabel::kInvalid);
   bool any_target = false;
   for (size_t i = 0; i < n; ++i) {
     if (!usable[i]) continue;
@@ -184,18 +201,23 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
   // Weights: the cosine of the incidence angle, from PCL's integral-image
   // normals of the organised cloud in C. Images wider than 160 pixels are
   // sampled every `stride` pixels first, which keeps the cost of a frame
-  // (the integral images) that of a 160-pixel-wide one.
-  std::vector<float> weights;
+  // (the integral images) that of a 160-pixel-wide one. The cloud, the
+  // estimator's integral images and the normals are kept across frames.
+  std::vector<float>& weights = k.weights;
+  weights.clear();
   if (options_.min_incidence_weight > 0 && any_target) {
     const int stride = std::max(1, frame.width / 160);
     const int sw = frame.width / stride, sh = frame.height / stride;
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>(sw, sh);
+    pcl::PointCloud<pcl::PointXYZ>& cloud = *k.cloud;
+    if (int(cloud.width) != sw || int(cloud.height) != sh) {
+      cloud = pcl::PointCloud<pcl::PointXYZ>(sw, sh);
+    }
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (int sv = 0; sv < sh; ++sv) {
       for (int su = 0; su < sw; ++su) {
         const int u = su * stride, v = sv * stride;
         const size_t i = size_t(v) * frame.width + u;
-        pcl::PointXYZ& p = (*cloud)(su, sv);
+        pcl::PointXYZ& p = cloud(su, sv);
         if (labels[i] == PixelLabel::kTarget) {
           const Eigen::Vector3d q = cam.BackProject(u, v, frame.depth[i]);
           p = pcl::PointXYZ(float(q.x()), float(q.y()), float(q.z()));
@@ -204,12 +226,12 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
         }
       }
     }
-    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    auto& ne = k.normal_estimation;
     ne.setNormalEstimationMethod(ne.AVERAGE_3D_GRADIENT);
     ne.setMaxDepthChangeFactor(0.02f);
     ne.setNormalSmoothingSize(4.0f);
-    ne.setInputCloud(cloud);
-    pcl::PointCloud<pcl::Normal> normals;
+    ne.setInputCloud(k.cloud);
+    pcl::PointCloud<pcl::Normal>& normals = k.normals;
     ne.compute(normals);
     const float floor = float(options_.min_incidence_weight);
     weights.assign(n, floor);
@@ -236,7 +258,8 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
   // 5. Clutter into the octree, but for what the known obstacles explain.
   // Images wider than 160 pixels are sampled every width/160 pixels: a
   // 640-pixel tip camera's pixels are far finer than the octree's cells.
-  std::vector<Eigen::Vector3f> clutter;
+  std::vector<Eigen::Vector3f>& clutter = k.clutter;
+  clutter.clear();
   const int step = std::max(1, frame.width / 160);
   for (int v = 0; v < frame.height; v += step) {
     for (int u = 0; u < frame.width; u += step) {
@@ -249,7 +272,7 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
     }
   }
   obstacles_->Insert(clutter, frame.X_WC.translation());
-  last_labels_ = std::move(labels);
+  last_labels_.swap(labels);  // The old labels' buffer serves the next frame.
   return !last_changed_blocks_.empty();
 }
 

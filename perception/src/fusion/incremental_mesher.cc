@@ -1,8 +1,8 @@
 #include "tendril/perception/fusion/incremental_mesher.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <set>
 #include <stdexcept>
 
 namespace tendril::perception::fusion {
@@ -36,9 +36,11 @@ IncrementalMesher::IncrementalMesher(const TsdfVolume& volume,
     throw std::invalid_argument(
         "mesher: frontier_unseen_value must be finite and <= -1");
   }
+  input_versions_.resize(blocks_.size());
   for (int id = 0; id < volume.num_blocks(); ++id) {
     blocks_[id].block_id = id;
     MeshBlockAt(id, &blocks_[id]);
+    input_versions_[id] = InputVersions(id);
   }
   block_triangles_.resize(blocks_.size());
   std::vector<int> all(blocks_.size());
@@ -54,8 +56,51 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
   out->observations.clear();
   const Eigen::Vector3i dims = volume_.dims();
   const Eigen::Vector3i g0 = B * volume_.BlockCoords(id);
-  thread_local std::vector<int> slot(kLocalIds, -1);
-  std::vector<int> used;
+  thread_local std::vector<int> slot_storage(kLocalIds, -1);
+  std::vector<int>& slot = slot_storage;
+  thread_local std::vector<int> used_storage;
+  std::vector<int>& used = used_storage;
+  used.clear();
+  // The values, states and observation counts of the block's cubes'
+  // corners: its voxels and the first layer of the blocks above it (outside
+  // the grid: the border's +1, kOutside).
+  constexpr int kCells = kSide * kSide * kSide;
+  thread_local std::vector<float> value_storage(kCells);
+  thread_local std::vector<VoxelState> state_storage(kCells);
+  thread_local std::vector<std::uint16_t> obs_storage(kCells);
+  float* value = value_storage.data();
+  VoxelState* state = state_storage.data();
+  std::uint16_t* obs = obs_storage.data();
+  const Eigen::Vector3i b0 = volume_.BlockCoords(id);
+  bool any_inside = false, any_outside = false;
+  for (int z = 0; z < kSide; ++z) {
+    for (int y = 0; y < kSide; ++y) {
+      for (int x = 0; x < kSide; ++x) {
+        const int cell = Cell({x, y, z});
+        const Eigen::Vector3i g = g0 + Eigen::Vector3i(x, y, z);
+        if (!(g.array() < dims.array()).all()) {
+          value[cell] = 1.0f;
+          state[cell] = VoxelState::kOutside;
+          obs[cell] = 0;
+          any_outside = true;
+          continue;
+        }
+        const TsdfVolume::Block& blk = volume_.block(
+            volume_.BlockId(b0.x() + x / B, b0.y() + y / B, b0.z() + z / B));
+        const TsdfVoxel& v = blk[((z % B) * B + (y % B)) * B + (x % B)];
+        // As TsdfVolume::Value.
+        const float f = v.state == VoxelState::kUnseen    ? -1.0f
+                        : v.state == VoxelState::kOutside ? 1.0f
+                                                          : v.sdf;
+        value[cell] = f;
+        state[cell] = v.state;
+        obs[cell] = v.observations;
+        (f < 0 ? any_inside : any_outside) = true;
+      }
+    }
+  }
+  // No sign change among the corners: no cube holds surface.
+  if (!any_inside || !any_outside) return;
   // The vertex on the edge from corner ci to its superset corner cj of the
   // cube whose lowest voxel is g (local l).
   auto vertex = [&](const Eigen::Vector3i& g, const Eigen::Vector3i& l, int ci,
@@ -68,44 +113,29 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
     const Eigen::Vector3i gb = g + Offset(cj);
     const Eigen::Vector3d pa = volume_.Center(ga.x(), ga.y(), ga.z());
     const Eigen::Vector3d pb = volume_.Center(gb.x(), gb.y(), gb.z());
-    const TsdfVoxel& va = volume_.voxel(ga.x(), ga.y(), ga.z());
-    const TsdfVoxel& vb = volume_.voxel(gb.x(), gb.y(), gb.z());
+    const int ca = Cell(a), cb = Cell(l + Offset(cj));
+    const VoxelState sa = state[ca], sb = state[cb];
     // A frontier edge (seen to unseen; not the region's border): the vertex
     // goes next to the seen voxel (MesherOptions::frontier_unseen_value).
     double fa = f[ci], fb = f[cj];
-    auto seen = [](const TsdfVoxel& v) {
-      return v.state == VoxelState::kEmpty ||
-             v.state == VoxelState::kNearSurface;
+    auto seen = [](VoxelState s) {
+      return s == VoxelState::kEmpty || s == VoxelState::kNearSurface;
     };
-    if (va.state == VoxelState::kUnseen && seen(vb)) {
+    if (sa == VoxelState::kUnseen && seen(sb)) {
       fa = options_.frontier_unseen_value;
-    } else if (vb.state == VoxelState::kUnseen && seen(va)) {
+    } else if (sb == VoxelState::kUnseen && seen(sa)) {
       fb = options_.frontier_unseen_value;
     }
     const double t = fa / (fa - fb);
-    const bool measured = va.state == VoxelState::kNearSurface &&
-                          vb.state == VoxelState::kNearSurface;
+    const bool measured =
+        sa == VoxelState::kNearSurface && sb == VoxelState::kNearSurface;
     slot[local] = int(out->vertices_W.size());
     used.push_back(local);
     out->vertex_ids.push_back(std::uint32_t(local));
     out->vertices_W.push_back(pa + t * (pb - pa));
-    out->observations.push_back(
-        measured ? std::min(va.observations, vb.observations) : 0);
+    out->observations.push_back(measured ? std::min(obs[ca], obs[cb]) : 0);
     return slot[local];
   };
-  // The values of the block's cubes' corners: its voxels and the first layer
-  // of the blocks above it (outside the grid: the border's +1).
-  thread_local std::vector<float> value(kSide * kSide * kSide);
-  for (int z = 0; z < kSide; ++z) {
-    for (int y = 0; y < kSide; ++y) {
-      for (int x = 0; x < kSide; ++x) {
-        const Eigen::Vector3i g = g0 + Eigen::Vector3i(x, y, z);
-        value[Cell({x, y, z})] = (g.array() < dims.array()).all()
-                                     ? volume_.Value(g.x(), g.y(), g.z())
-                                     : 1.0f;
-      }
-    }
-  }
   float f[8];
   Eigen::Vector3d p[8];
   for (int lz = 0; lz < B; ++lz) {
@@ -162,22 +192,40 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
   for (int local : used) slot[local] = -1;
 }
 
+std::array<std::uint32_t, 8> IncrementalMesher::InputVersions(int id) const {
+  std::array<std::uint32_t, 8> v{};
+  const Eigen::Vector3i b = volume_.BlockCoords(id);
+  const Eigen::Vector3i bd = volume_.block_dims();
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3i n = b + Offset(c);
+    if ((n.array() >= bd.array()).any()) continue;  // Beyond: constant +1.
+    v[c] = volume_.version(volume_.BlockId(n.x(), n.y(), n.z()), c);
+  }
+  return v;
+}
+
 std::vector<int> IncrementalMesher::Update(
     const std::vector<int>& changed_blocks) {
   // A voxel is read by the cubes of its block and of the blocks below it.
-  std::set<int> dirty;
+  std::vector<int> dirty;
   const Eigen::Vector3i bd = volume_.block_dims();
   for (int id : changed_blocks) {
     const Eigen::Vector3i b = volume_.BlockCoords(id);
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3i n = b - Offset(c);
       if ((n.array() < 0).any() || (n.array() >= bd.array()).any()) continue;
-      dirty.insert(volume_.BlockId(n.x(), n.y(), n.z()));
+      dirty.push_back(volume_.BlockId(n.x(), n.y(), n.z()));
     }
   }
+  std::sort(dirty.begin(), dirty.end());
+  dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
   std::vector<int> remeshed;
   MeshBlock fresh;
   for (int id : dirty) {
+    // Unchanged inputs would give the mesh it has.
+    const std::array<std::uint32_t, 8> versions = InputVersions(id);
+    if (versions == input_versions_[id]) continue;
+    input_versions_[id] = versions;
     MeshBlockAt(id, &fresh);
     MeshBlock& old = blocks_[id];
     if (fresh.vertex_ids != old.vertex_ids ||
@@ -205,19 +253,53 @@ std::uint64_t IncrementalMesher::EdgeId(int block_id,
          code;
 }
 
+int IncrementalMesher::FindOrAdd(std::uint64_t key, int next, bool* added) {
+  if (2 * (index_size_ + 1) > index_keys_.size()) {
+    // Grow to keep the load at most one half.
+    std::vector<std::uint64_t> keys(
+        std::max<std::size_t>(1024, 2 * index_keys_.size()), 0);
+    std::vector<int> values(keys.size(), 0);
+    const std::size_t mask = keys.size() - 1;
+    for (std::size_t i = 0; i < index_keys_.size(); ++i) {
+      if (index_keys_[i] == 0) continue;
+      std::size_t h = (index_keys_[i] * 0x9E3779B97F4A7C15ull) >> 20 & mask;
+      while (keys[h] != 0) h = (h + 1) & mask;
+      keys[h] = index_keys_[i];
+      values[h] = index_values_[i];
+    }
+    index_keys_.swap(keys);
+    index_values_.swap(values);
+  }
+  const std::size_t mask = index_keys_.size() - 1;
+  std::size_t h = (key * 0x9E3779B97F4A7C15ull) >> 20 & mask;
+  while (true) {
+    if (index_keys_[h] == key) {
+      *added = false;
+      return index_values_[h];
+    }
+    if (index_keys_[h] == 0) break;
+    h = (h + 1) & mask;
+  }
+  index_keys_[h] = key;
+  index_values_[h] = next;
+  ++index_size_;
+  *added = true;
+  return next;
+}
+
 void IncrementalMesher::Merge(const std::vector<int>& remeshed) {
   for (int id : remeshed) {
     const MeshBlock& block = blocks_[id];
     std::vector<int> index(block.vertices_W.size());
     for (size_t v = 0; v < block.vertices_W.size(); ++v) {
       const std::uint64_t key = EdgeId(id, block.vertex_ids[v]);
-      auto [it, added] = global_index_.emplace(key, int(mesh_.vertices.size()));
+      bool added = false;
+      const int gi = FindOrAdd(key, int(mesh_.vertices.size()), &added);
       if (added) {
         mesh_.vertices.push_back(block.vertices_W[v]);
         mesh_.visible.push_back(0);
         observations_.push_back(0);
       }
-      const int gi = it->second;
       index[v] = gi;
       mesh_.vertices[gi] = block.vertices_W[v];
       observations_[gi] = block.observations[v];

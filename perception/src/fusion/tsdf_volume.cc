@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -9,6 +10,12 @@ namespace tendril::perception::fusion {
 namespace {
 
 constexpr int B = TsdfVolume::kBlock;
+
+// Bit c of kFaceSets[m] is set when c's axes are among m's: a voxel whose
+// local coordinate is 0 on the axes of m is read by the block at offset -c
+// for every such c.
+constexpr std::uint8_t kFaceSets[8] = {0x01, 0x03, 0x05, 0x0F,
+                                       0x11, 0x33, 0x55, 0xFF};
 
 int Local(int i, int j, int k) { return ((k % B) * B + (j % B)) * B + (i % B); }
 
@@ -75,6 +82,7 @@ TsdfVolume::TsdfVolume(const Eigen::AlignedBox3d& region_W,
   }
   origin_W_ = region_W.min() - Eigen::Vector3d::Constant(voxel_size_);
   blocks_.resize(size_t(block_dims_.prod()));
+  versions_.assign(blocks_.size() * 8, 0);
   for (int k = 0; k < dims_.z(); ++k) {
     for (int j = 0; j < dims_.y(); ++j) {
       for (int i = 0; i < dims_.x(); ++i) {
@@ -132,14 +140,38 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
   const float inv_trunc = 1.0f / trunc;
   const float max_w = options_.max_weight;
   const double zmin = std::max(options_.min_depth, 1e-6);
+  // The deepest labelled pixel of each kTile x kTile tile (-inf: none). A
+  // voxel changes only if its pixel is labelled and z <= d + trunc, where d
+  // (bilinear among pixels within trunc of the nearest pixel's depth d0)
+  // is below d0 + trunc: a block whose nearest point lies deeper than every
+  // labelled pixel it projects onto by 2 trunc (and a margin for rounding)
+  // holds no voxel this frame changes, and is skipped.
+  constexpr int kTile = 8;
+  const int tiles_x = (cam.width + kTile - 1) / kTile;
+  const int tiles_y = (cam.height + kTile - 1) / kTile;
+  thread_local std::vector<float> tile_max;
+  tile_max.assign(size_t(tiles_x) * tiles_y,
+                  -std::numeric_limits<float>::infinity());
+  for (int v = 0; v < cam.height; ++v) {
+    float* row = tile_max.data() + size_t(v / kTile) * tiles_x;
+    for (int u = 0; u < cam.width; ++u) {
+      const size_t i = size_t(v) * cam.width + u;
+      if (labels[i] == PixelLabel::kInvalid) continue;
+      float& m = row[u / kTile];
+      m = std::max(m, depth[i]);
+    }
+  }
+  const double reach = 2.0 * truncation_ + voxel_size_;
   std::vector<int> changed;
   for (int id = 0; id < num_blocks(); ++id) {
     const Eigen::Vector3i b = BlockCoords(id);
     const Eigen::Vector3d lo_W =
         origin_W_ + voxel_size_ * (B * b).cast<double>();
     // Cull blocks wholly behind the camera or beside the image.
-    bool all_behind = true;
+    bool all_behind = true, all_front = true;
     bool left = true, right = true, up = true, down = true;
+    double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+    double znear = 1e300;
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3d p_C =
           X_CW *
@@ -153,12 +185,39 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
         right &= u >= cam.width;
         up &= v < 0;
         down &= v >= cam.height;
+        umin = std::min(umin, u);
+        umax = std::max(umax, u);
+        vmin = std::min(vmin, v);
+        vmax = std::max(vmax, v);
+        znear = std::min(znear, p_C.z());
       } else {
         left = right = up = down = false;
+        all_front = false;
       }
     }
     if (all_behind || left || right || up || down) continue;
+    if (all_front) {
+      // Its voxels' pixels lie in the corners' projected box (clamped to
+      // the image before the conversion to int).
+      auto clamp = [](double x, int hi) {
+        return int(std::floor(std::clamp(x, 0.0, double(hi))));
+      };
+      const int tu0 = std::max(0, clamp(umin, cam.width - 1) - 1) / kTile;
+      const int tu1 =
+          std::min(cam.width - 1, clamp(umax, cam.width - 1) + 1) / kTile;
+      const int tv0 = std::max(0, clamp(vmin, cam.height - 1) - 1) / kTile;
+      const int tv1 =
+          std::min(cam.height - 1, clamp(vmax, cam.height - 1) + 1) / kTile;
+      float deepest = -std::numeric_limits<float>::infinity();
+      for (int tv = tv0; tv <= tv1; ++tv) {
+        for (int tu = tu0; tu <= tu1; ++tu) {
+          deepest = std::max(deepest, tile_max[size_t(tv) * tiles_x + tu]);
+        }
+      }
+      if (!(znear <= double(deepest) + reach)) continue;
+    }
     bool block_changed = false;
+    std::uint8_t touched = 0;  // Bit c: a voxel of face set c was updated.
     Block& block = blocks_[id];
     const Eigen::Vector3d p0_C =
         X_CW * (lo_W + Eigen::Vector3d::Constant(0.5 * voxel_size_));
@@ -189,6 +248,7 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
           } else if (sdf <= trunc) {
             continue;  // At or behind clutter: no evidence for the target.
           }
+          touched |= kFaceSets[(li == 0) | (lj == 0) << 1 | (lk == 0) << 2];
           const float value = std::min(1.0f, sdf * inv_trunc);
           const VoxelState before_state = vox.state;
           const float before = vox.sdf;
@@ -209,6 +269,9 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
       }
     }
     if (block_changed) changed.push_back(id);
+    for (int c = 0; c < 8; ++c) {
+      if (touched >> c & 1) ++versions_[size_t(id) * 8 + c];
+    }
   }
   return changed;
 }

@@ -97,6 +97,10 @@ class FusionPerception : public PerceptionPlugin {
   std::vector<fusion::PixelLabel> last_labels_;
   planner::TriangleMesh empty_mesh_;
   std::vector<std::uint32_t> empty_observations_;
+  // Per-frame buffers kept across frames (no allocation, zeroing or page
+  // faults per frame): the images, PCL's cloud and normal estimator.
+  struct Scratch;
+  std::unique_ptr<Scratch> scratch_;
 };
 
 }  // namespace tendril::perception

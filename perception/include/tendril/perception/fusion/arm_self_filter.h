@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "tendril/perception/fusion/depth_view.h"
 #include "tendril/model/arm_model.h"
+#include "tendril/perception/fusion/depth_view.h"
 
 namespace tendril::perception::fusion {
 
@@ -33,6 +33,10 @@ class ArmSelfFilter {
   /// when C does not fit the arm.
   std::vector<float> RenderArmDepth(const PinholeCamera& camera,
                                     const planner::Configuration& C) const;
+  /// The same into `out` (resized; its buffer is reused).
+  void RenderArmDepth(const PinholeCamera& camera,
+                      const planner::Configuration& C,
+                      std::vector<float>* out) const;
 
   /// 1 where the measured depth sees the arm: the ray enters the padded arm
   /// at depth d_arm and the measurement lies at or beyond d_arm (something
@@ -41,6 +45,10 @@ class ArmSelfFilter {
   std::vector<std::uint8_t> Mask(const PinholeCamera& camera,
                                  const std::vector<float>& depth,
                                  const planner::Configuration& C) const;
+  /// The same into `mask` (resized; its buffer is reused).
+  void Mask(const PinholeCamera& camera, const std::vector<float>& depth,
+            const planner::Configuration& C,
+            std::vector<std::uint8_t>* mask) const;
 
   const SelfFilterOptions& options() const { return options_; }
 

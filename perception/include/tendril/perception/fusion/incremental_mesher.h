@@ -3,7 +3,6 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "tendril/model/triangle_mesh.h"
@@ -84,11 +83,22 @@ class IncrementalMesher {
  private:
   void MeshBlockAt(int id, MeshBlock* out) const;
   void Merge(const std::vector<int>& remeshed);
+  // The global index of edge `key` (never 0), `next` when it is new.
+  int FindOrAdd(std::uint64_t key, int next, bool* added);
 
   const TsdfVolume& volume_;
   MesherOptions options_;
   std::vector<MeshBlock> blocks_;
-  std::unordered_map<std::uint64_t, int> global_index_;  // Edge key -> index.
+  // Per block, the volume's versions of the voxels its cubes read (its own
+  // and its upper neighbours' faces) when it was last meshed: a dirty
+  // block whose inputs did not change keeps its mesh without remeshing.
+  std::vector<std::array<std::uint32_t, 8>> input_versions_;
+  std::array<std::uint32_t, 8> InputVersions(int id) const;
+  // Edge key -> global vertex index: open addressing, linear probing, keys
+  // never removed (0: an empty slot; edge keys are >= 1).
+  std::vector<std::uint64_t> index_keys_;
+  std::vector<int> index_values_;
+  std::size_t index_size_ = 0;
   std::vector<std::vector<Eigen::Vector3i>> block_triangles_;  // Global ids.
   mutable planner::TriangleMesh mesh_;
   mutable bool triangles_stale_ = true;

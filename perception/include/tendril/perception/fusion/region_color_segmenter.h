@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <optional>
 
-#include "tendril/perception/fusion/target_segmenter.h"
 #include "tendril/model/scene.h"
+#include "tendril/perception/fusion/target_segmenter.h"
 
 namespace tendril::perception::fusion {
 

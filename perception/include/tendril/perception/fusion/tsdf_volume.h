@@ -66,6 +66,15 @@ class TsdfVolume {
   /// when unseen, +1 outside the region.
   float Value(int i, int j, int k) const;
   const TsdfVoxel& voxel(int i, int j, int k) const;
+  /// How many frames updated a voxel of block `id` whose local coordinate
+  /// is 0 on every axis of face set `c` (bit 0: x, 1: y, 2: z; c = 0: any
+  /// voxel): the voxels the block at coordinates (its) - Offset(c) reads
+  /// for meshing. Unchanged counts mean unchanged voxels there.
+  std::uint32_t version(int id, int c) const {
+    return versions_[size_t(id) * 8 + c];
+  }
+  /// The voxels of block `id`, x fastest: ((z * kBlock) + y) * kBlock + x.
+  const Block& block(int id) const { return blocks_[id]; }
   /// The centre of global voxel (i, j, k) in W.
   Eigen::Vector3d Center(int i, int j, int k) const {
     return origin_W_ + voxel_size_ * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
@@ -97,6 +106,7 @@ class TsdfVolume {
   Eigen::Vector3i dims_;
   Eigen::Vector3i block_dims_;
   std::vector<Block> blocks_;
+  std::vector<std::uint32_t> versions_;  // 8 per block, see version().
 };
 
 }  // namespace tendril::perception::fusion
