@@ -43,6 +43,7 @@ IncrementalMesher::IncrementalMesher(const TsdfVolume& volume,
     input_versions_[id] = InputVersions(id);
   }
   block_triangles_.resize(blocks_.size());
+  block_vertex_global_.resize(blocks_.size());
   std::vector<int> all(blocks_.size());
   for (size_t id = 0; id < all.size(); ++id) all[id] = int(id);
   Merge(all);
@@ -232,11 +233,19 @@ std::vector<int> IncrementalMesher::Update(
         fresh.triangles != old.triangles ||
         fresh.observations != old.observations ||
         fresh.vertices_W != old.vertices_W) {
+      // The global indices of the block's old vertices, by local id: the
+      // same local id is the same grid edge, so the same global vertex.
+      thread_local std::vector<int> known(kLocalIds, -1);
+      const std::vector<int>& old_global = block_vertex_global_[id];
+      for (size_t v = 0; v < old.vertex_ids.size(); ++v) {
+        known[old.vertex_ids[v]] = old_global[v];
+      }
       std::swap(old, fresh);
+      MergeBlock(id, known.data());
+      for (std::uint32_t local : fresh.vertex_ids) known[local] = -1;
       remeshed.push_back(id);
     }
   }
-  if (!remeshed.empty()) Merge(remeshed);
   return remeshed;
 }
 
@@ -288,28 +297,34 @@ int IncrementalMesher::FindOrAdd(std::uint64_t key, int next, bool* added) {
 }
 
 void IncrementalMesher::Merge(const std::vector<int>& remeshed) {
-  for (int id : remeshed) {
-    const MeshBlock& block = blocks_[id];
-    std::vector<int> index(block.vertices_W.size());
-    for (size_t v = 0; v < block.vertices_W.size(); ++v) {
+  for (int id : remeshed) MergeBlock(id, nullptr);
+}
+
+void IncrementalMesher::MergeBlock(int id, const int* known) {
+  const MeshBlock& block = blocks_[id];
+  std::vector<int>& index = block_vertex_global_[id];
+  index.resize(block.vertices_W.size());
+  for (size_t v = 0; v < block.vertices_W.size(); ++v) {
+    int gi = known != nullptr ? known[block.vertex_ids[v]] : -1;
+    if (gi < 0) {
       const std::uint64_t key = EdgeId(id, block.vertex_ids[v]);
       bool added = false;
-      const int gi = FindOrAdd(key, int(mesh_.vertices.size()), &added);
+      gi = FindOrAdd(key, int(mesh_.vertices.size()), &added);
       if (added) {
         mesh_.vertices.push_back(block.vertices_W[v]);
         mesh_.visible.push_back(0);
         observations_.push_back(0);
       }
-      index[v] = gi;
-      mesh_.vertices[gi] = block.vertices_W[v];
-      observations_[gi] = block.observations[v];
-      mesh_.visible[gi] = block.observations[v] > 0;
     }
-    std::vector<Eigen::Vector3i>& tris = block_triangles_[id];
-    tris.clear();
-    for (const auto& t : block.triangles) {
-      tris.emplace_back(index[t[0]], index[t[1]], index[t[2]]);
-    }
+    index[v] = gi;
+    mesh_.vertices[gi] = block.vertices_W[v];
+    observations_[gi] = block.observations[v];
+    mesh_.visible[gi] = block.observations[v] > 0;
+  }
+  std::vector<Eigen::Vector3i>& tris = block_triangles_[id];
+  tris.clear();
+  for (const auto& t : block.triangles) {
+    tris.emplace_back(index[t[0]], index[t[1]], index[t[2]]);
   }
   triangles_stale_ = true;
 }

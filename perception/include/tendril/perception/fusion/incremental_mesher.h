@@ -83,6 +83,9 @@ class IncrementalMesher {
  private:
   void MeshBlockAt(int id, MeshBlock* out) const;
   void Merge(const std::vector<int>& remeshed);
+  // Merges block `id`; `known` (may be null) gives the global index of a
+  // local vertex id, -1 where the edge index must be asked.
+  void MergeBlock(int id, const int* known);
   // The global index of edge `key` (never 0), `next` when it is new.
   int FindOrAdd(std::uint64_t key, int next, bool* added);
 
@@ -100,6 +103,7 @@ class IncrementalMesher {
   std::vector<int> index_values_;
   std::size_t index_size_ = 0;
   std::vector<std::vector<Eigen::Vector3i>> block_triangles_;  // Global ids.
+  std::vector<std::vector<int>> block_vertex_global_;  // Per block vertex.
   mutable planner::TriangleMesh mesh_;
   mutable bool triangles_stale_ = true;
   std::vector<std::uint32_t> observations_;
