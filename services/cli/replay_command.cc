@@ -119,9 +119,11 @@ int ReplayCommand(int argc, char** argv) {
         r.frames_folded, r.frames_recorded, r.frames_without_own_state);
     const double wall = Seconds(t0, t2);
     std::printf(
-        "replay: %.3f s wall (reading %.3f s, replay %.3f s) for "
-        "%.3f s recorded: %.1fx real time\n",
-        wall, Seconds(t0, t1), Seconds(t1, t2), r.recorded_span_s,
+        "replay: %.3f s wall (reading %.3f s, replay %.3f s: fusing the "
+        "frames %.3f s, the rest %.3f s) for %.3f s recorded: %.1fx real "
+        "time\n",
+        wall, Seconds(t0, t1), Seconds(t1, t2), r.fusion_s,
+        Seconds(t1, t2) - r.fusion_s, r.recorded_span_s,
         wall > 0.0 ? r.recorded_span_s / wall : 0.0);
     if (view) {
       std::printf("replay: wrote the 3D view of %u knots to %s\n",

@@ -50,16 +50,23 @@ bool Selected(const std::vector<std::string>& wanted,
 
 McapPlayer::McapPlayer(PlayerOptions options)
     : options_(std::move(options)),
-      reader_(mcap::McapReader::Open(options_.file)) {
+      // Chunks are indexed without decompressing them; the pass below
+      // decompresses and checks each once (throwing the McapError Open
+      // would have thrown) before anything is published.
+      reader_(mcap::McapReader::Open(options_.file,
+                                     {.check_chunks_on_open = false})) {
   if (!(options_.rate > 0))
     throw std::runtime_error("play: --rate must be > 0");
   if (!(options_.start_offset_s >= 0))
     throw std::runtime_error("play: --start-offset must be >= 0");
-  // The largest payload per channel sizes its writer's buffers.
+  // The largest payload per channel sizes its writer's buffers; the first
+  // log time per channel (messages come in log-time order) is where the
+  // played topics start.
   std::map<std::uint16_t, std::uint32_t> max_size;
   reader_.ForEachMessage([&](const mcap::MessageView& m) {
     auto& s = max_size[m.channel_id];
     s = std::max<std::uint32_t>(s, static_cast<std::uint32_t>(m.data.size()));
+    first_log_time_.emplace(m.channel_id, m.log_time);
   });
   // Channels of one type share its registration: size it for the largest.
   std::map<std::string, std::uint32_t> max_by_type;
@@ -187,11 +194,11 @@ PlayResult McapPlayer::Play(const std::function<bool()>& stop,
   PlayResult result;
   // The first played message's log time: the offset counts from it.
   std::optional<std::uint64_t> first_log_time;
-  reader_.ForEachMessage([&](const mcap::MessageView& m) {
-    if (!first_log_time && outputs_.count(m.channel_id) > 0) {
-      first_log_time = m.log_time;
+  for (const auto& [id, t] : first_log_time_) {
+    if (outputs_.count(id) > 0 && (!first_log_time || t < *first_log_time)) {
+      first_log_time = t;
     }
-  });
+  }
   bool stopped = false;
   bool any_due = false;
   do {

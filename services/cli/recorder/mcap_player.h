@@ -85,7 +85,9 @@ class McapPlayer {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   std::vector<eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::uint16_t, Output> outputs_;  // by channel id
-  std::vector<std::string> skipped_;         // channels security did not allow
+  // The first log time of each channel's messages.
+  std::map<std::uint16_t, std::uint64_t> first_log_time_;
+  std::vector<std::string> skipped_;  // channels security did not allow
 };
 
 }  // namespace tendril::cli

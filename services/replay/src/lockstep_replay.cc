@@ -1,6 +1,7 @@
 #include "tendril/replay/lockstep_replay.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <exception>
@@ -83,6 +84,8 @@ class FrameFolder {
   void set_on_folded(std::function<void()> f) { on_folded_ = std::move(f); }
 
   std::uint32_t without_own_state() const { return without_own_state_; }
+  // Wall time spent folding frames (the plugin and the fused deltas), s.
+  double fusion_s() const { return fusion_s_; }
 
  private:
   void Problem(const std::string& what) {
@@ -102,10 +105,14 @@ class FrameFolder {
       // has that state.
       const bool own =
           feed_->Decide(t) == perception_service::FrameFeed::Decision::kFold;
+      const auto t0 = std::chrono::steady_clock::now();
       try {
         feed_->OnDepth(run_.depth[i].msg);
         if (!own) ++without_own_state_;
         if (on_folded_) on_folded_();
+        fusion_s_ +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                .count();
       } catch (const std::exception& e) {
         Problem("frame stamped " + std::to_string(t) +
                 " ns, which the live service folded, does not fold here: " +
@@ -320,6 +327,7 @@ class FrameFolder {
   std::size_t next_ = 0, next_info_ = 0;
   std::optional<std::size_t> fed_state_;
   std::uint32_t without_own_state_ = 0;
+  double fusion_s_ = 0.0;
   std::function<void()> on_folded_;
 };
 
@@ -949,6 +957,7 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   result.frames_folded = feed.frames();
   result.frames_recorded = static_cast<std::uint32_t>(run.depth.size());
   result.frames_without_own_state = folder.without_own_state();
+  result.fusion_s = folder.fusion_s();
   if (!run.knots.empty() && run.knots.back().log_time > run.request.log_time) {
     result.recorded_span_s =
         1e-9 *

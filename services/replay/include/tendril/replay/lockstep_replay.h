@@ -59,6 +59,9 @@ struct ReplayResult {
   /// folds a frame only with one, had it): their pose came from the
   /// nearest recorded state, which may not be the live one.
   std::uint32_t frames_without_own_state = 0;
+  /// Wall time spent folding the depth frames (the perception plugin, and
+  /// for a fused target each frame's mesh-block delta), s.
+  double fusion_s = 0.0;
   /// Log time from the request to the last recorded knot, s.
   double recorded_span_s = 0.0;
   /// Why the replay may not match the live run (frames the recording
