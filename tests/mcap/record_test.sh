@@ -63,6 +63,22 @@ head -c 200000 "$out" >"$work/cut.mcap"
 "$cli_bin" play "$work/cut.mcap" --local 2>"$work/play_cut.log"
 check "play refuses a truncated file" [ $? -eq 2 ]
 check "play names the offset" grep -q "offset" "$work/play_cut.log"
+# Four bytes overwritten in the middle (inside a chunk): play indexes chunks
+# without decompressing them and checks each in its first pass, so it must
+# refuse the file before publishing, with the error mcap info (chunks
+# checked in Open) gives.
+cp "$out" "$work/flipped.mcap"
+size=$(stat -c %s "$work/flipped.mcap")
+printf '\x5a\xa5\x5a\xa5' | dd of="$work/flipped.mcap" bs=1 seek=$((size / 2)) conv=notrunc 2>/dev/null
+"$cli_bin" mcap info "$work/flipped.mcap" >/dev/null 2>"$work/info_flipped.log"
+check "mcap info refuses a damaged file" [ $? -eq 2 ]
+"$cli_bin" play "$work/flipped.mcap" --local >"$work/play_flipped.out" 2>"$work/play_flipped.log"
+check "play refuses a damaged file (exit 2)" [ $? -eq 2 ]
+check "play publishes nothing from it" bash -c "! grep -q published '$work/play_flipped.out'"
+info_error=$(grep -o 'offset [0-9]*: [^(]*' "$work/info_flipped.log" | head -1)
+play_error=$(grep -o 'offset [0-9]*: [^(]*' "$work/play_flipped.log" | head -1)
+check "play names the offset and error mcap info names (${play_error:-none})" \
+  [ -n "$info_error" -a "$info_error" = "$play_error" ]
 again=$work/again.mcap
 "$cli_bin" record --out "$again" --local >"$work/rec2.log" 2>&1 &
 rec2=$!; pids+=($rec2)
