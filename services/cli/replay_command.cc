@@ -70,7 +70,9 @@ int ReplayCommand(int argc, char** argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const replay::RecordedRun run = replay::LoadRecordedRun(positionals[0]);
+    // Only a trace reads the mesh-block payloads (the live fused mesh).
+    const replay::RecordedRun run =
+        replay::LoadRecordedRun(positionals[0], {.mesh_block_payloads = trace});
     const auto t1 = std::chrono::steady_clock::now();
     replay::ReplayOptions options;
     options.scene_path = scene_path;

@@ -238,29 +238,21 @@ class FrameFolder {
   // decoding 10^5-vertex snapshots; checked against a decoded message
   // first (else every message is decoded).
   void AddMeshBlockAnchors(std::map<std::uint32_t, std::int64_t>* anchors) {
-    auto trailing = [](const std::vector<std::uint8_t>& cdr) -> std::int64_t {
-      if (cdr.size() < 8 || cdr[0] != 0 || cdr[1] > 1) return -1;
-      std::uint32_t v = 0;
-      for (int i = 0; i < 4; ++i) {
-        const std::uint32_t b = cdr[cdr.size() - 4 + (cdr[1] == 1 ? i : 3 - i)];
-        v |= b << (8 * i);
-      }
-      return v;
-    };
     // Checked on the last message, which has folded frames (a count of 0
-    // could be read from any zero bytes).
-    bool peek = false;
-    if (!run_.mesh_blocks.empty()) {
+    // could be read from any zero bytes); LoadRecordedRun checked it when it
+    // kept no payloads.
+    bool peek = !run_.mesh_block_payloads;
+    if (!peek && !run_.mesh_blocks.empty()) {
       msg::MeshBlocks m;
       peek = DecodeMeshBlocks(run_.mesh_blocks.back().cdr, &m) &&
              m.frames() > 0 &&
-             trailing(run_.mesh_blocks.back().cdr) == m.frames();
+             run_.mesh_blocks.back().trailing_u32 == m.frames();
     }
     for (const RawMessage& raw : run_.mesh_blocks) {
       if (raw.stamp_ns < 0) continue;
       std::int64_t frames = -1;
       if (peek) {
-        frames = trailing(raw.cdr);
+        frames = raw.trailing_u32;
       } else {
         msg::MeshBlocks m;
         if (DecodeMeshBlocks(raw.cdr, &m)) frames = m.frames();
@@ -890,6 +882,12 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   // A task scene (target unknown) was planned live from the fused mesh
   // perception assembled per block (PlanSession's fused target).
   const bool fused = prepared.scene.target.unknown.has_value();
+  if (fused && options.trace && !run.mesh_block_payloads) {
+    throw ReplayError(run.file +
+                      ": a trace compares the fused mesh with the recorded "
+                      "mesh blocks, which were loaded without their payloads "
+                      "(LoadOptions::mesh_block_payloads)");
+  }
   const std::string plugin_name =
       options.plugin.empty() ? (fused ? "fusion" : "model") : options.plugin;
   if (fused && plugin_name != "fusion") {

@@ -75,6 +75,17 @@ RawMessage Raw(const mcap::MessageView& m) {
           std::vector<std::uint8_t>(m.data.begin(), m.data.end()), m.sequence};
 }
 
+// The last uint32 of a CDR payload, or −1.
+std::int64_t TrailingU32(std::span<const std::uint8_t> cdr) {
+  if (cdr.size() < 8 || cdr[0] != 0 || cdr[1] > 1) return -1;
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) {
+    const std::uint32_t b = cdr[cdr.size() - 4 + (cdr[1] == 1 ? i : 3 - i)];
+    v |= b << (8 * i);
+  }
+  return v;
+}
+
 void SortRaw(std::vector<RawMessage>* v) {
   std::stable_sort(v->begin(), v->end(),
                    [](const RawMessage& a, const RawMessage& b) {
@@ -94,9 +105,14 @@ void SortByStamp(std::vector<Logged<T>>* v) {
 
 }  // namespace
 
-RecordedRun LoadRecordedRun(const std::string& path) {
+RecordedRun LoadRecordedRun(const std::string& path,
+                            const LoadOptions& options) {
   RecordedRun run;
   run.file = path;
+  // Without payloads: once a decoded mesh-block message's frame count is
+  // its trailing uint32, the rest are not copied (nullopt: not checked yet).
+  std::optional<bool> trailing_is_frames;
+  if (options.mesh_block_payloads) trailing_is_frames = false;
   std::optional<mcap::McapReader> reader;
   try {
     // One pass reads the file: chunks are decompressed and checked once, by
@@ -190,9 +206,23 @@ RecordedRun LoadRecordedRun(const std::string& path) {
         case Topic::kMesh:
           run.meshes.push_back(Raw(m));
           break;
-        case Topic::kMeshBlocks:
-          run.mesh_blocks.push_back(Raw(m));
+        case Topic::kMeshBlocks: {
+          const std::int64_t trailing = TrailingU32(m.data);
+          if (!trailing_is_frames && trailing > 0) {
+            msg::MeshBlocks decoded;
+            trailing_is_frames = DecodeMeshBlocks(m.data, &decoded) &&
+                                 decoded.frames() == trailing;
+          }
+          RawMessage raw;
+          if (trailing_is_frames.value_or(false)) {
+            raw = {m.log_time, PeekStamp(m.data), {}, m.sequence};
+          } else {
+            raw = Raw(m);
+          }
+          raw.trailing_u32 = trailing;
+          run.mesh_blocks.push_back(std::move(raw));
           break;
+        }
         case Topic::kStatus: {
           Logged<msg::PlannerStatus> st{m.log_time, {}};
           if (keep(Decode<msg::PlannerStatusPubSubType>(m.data, &st.msg),
@@ -246,6 +276,10 @@ RecordedRun LoadRecordedRun(const std::string& path) {
                    [](const RawMessage& a, const RawMessage& b) {
                      return a.sequence < b.sequence;
                    });
+  if (!options.mesh_block_payloads && trailing_is_frames.value_or(false)) {
+    for (RawMessage& raw : run.mesh_blocks) raw.cdr = {};
+    run.mesh_block_payloads = false;
+  }
   return run;
 }
 

@@ -41,6 +41,21 @@ struct RawMessage {
   std::int64_t stamp_ns = -1;
   std::vector<std::uint8_t> cdr;
   std::uint32_t sequence = 0;  ///< The writer's (MCAP sequence, low 32 bits).
+  /// The payload's last uint32 (by its encapsulation's byte order), −1 when
+  /// it cannot be read: a mesh-block message's frame count (its last
+  /// member). Read for mesh-block messages only.
+  std::int64_t trailing_u32 = -1;
+};
+
+/// Options of LoadRecordedRun.
+struct LoadOptions {
+  /// Keep the payloads of the mesh-block messages (what --trace compares
+  /// the replayed fused mesh with). False keeps their stamps, sequences and
+  /// frame counts only (RawMessage::trailing_u32, checked against one
+  /// decoded message; when that check fails every payload is kept): what
+  /// lockstep replay needs to tell which frames the live service folded,
+  /// without copying the fused mesh snapshots out of the file.
+  bool mesh_block_payloads = true;
 };
 
 /// What lockstep replay needs from a recording of one grasp, decoded from
@@ -64,6 +79,8 @@ struct RecordedRun {
   /// (sequence): a recorder that joins late gets the transient-local
   /// history after newer messages, so log time is not publish order.
   std::vector<RawMessage> mesh_blocks;
+  /// False when mesh_blocks hold no payloads (LoadOptions).
+  bool mesh_block_payloads = true;
   /// Messages whose payload did not decode, by topic (skipped, as the
   /// services drop them).
   std::vector<std::string> undecodable;
@@ -75,7 +92,8 @@ struct RecordedRun {
 /// camera_info and depth, /tendril/perception/mesh and mesh_blocks). Throws
 /// ReplayError for an invalid MCAP file (the reader's message, with its offset)
 /// or one without a grasp request or without depth images.
-RecordedRun LoadRecordedRun(const std::string& path);
+RecordedRun LoadRecordedRun(const std::string& path,
+                            const LoadOptions& options = {});
 
 /// Decodes a recorded arm state; false when it does not decode.
 bool DecodeArmState(const RawMessage& raw, msg::ArmState* out);
