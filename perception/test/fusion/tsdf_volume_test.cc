@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -152,6 +153,61 @@ TEST(TsdfVolumeTest, InvalidPixelsAndBlocksOutOfViewAreUntouched) {
   EXPECT_THROW(tsdf.Integrate(cam, std::vector<float>(n - 1, 0.5f),
                               std::vector<PixelLabel>(n, PixelLabel::kTarget)),
                std::invalid_argument);
+}
+
+// A wall at 0.5 m across a region from 0.40 to 0.60 m deep: a voxel is
+// updated exactly when its centre lies at most a truncation behind the wall
+// (checked voxel by voxel), so the blocks wholly behind are skipped whole,
+// and version(block, c) counts a frame exactly when some updated voxel of
+// the block has local coordinate 0 on every axis of c (brute force over the
+// voxels' observation counts).
+TEST(TsdfVolumeTest, UpdatesExactlyTheBandAndCountsFaceVersions) {
+  TsdfVolume tsdf(Box({-0.03, -0.03, 0.40}, {0.03, 0.03, 0.60}));
+  const PinholeCamera cam = Camera();
+  const size_t n = size_t(cam.width) * cam.height;
+  const float d = 0.5f;
+  tsdf.Integrate(cam, std::vector<float>(n, d),
+                 std::vector<PixelLabel>(n, PixelLabel::kTarget));
+  const double trunc = tsdf.truncation();
+  const Eigen::Vector3i dims = tsdf.dims();
+  constexpr int B = TsdfVolume::kBlock;
+  std::vector<std::array<int, 8>> expected(size_t(tsdf.num_blocks()),
+                                           std::array<int, 8>{});
+  int updated = 0, behind = 0;
+  for (int k = 0; k < dims.z(); ++k) {
+    for (int j = 0; j < dims.y(); ++j) {
+      for (int i = 0; i < dims.x(); ++i) {
+        const TsdfVoxel& v = tsdf.voxel(i, j, k);
+        if (v.state == VoxelState::kOutside) continue;
+        const double z = tsdf.Center(i, j, k).z();
+        if (z < d + trunc - 1e-4) {
+          EXPECT_EQ(v.observations, 1) << i << " " << j << " " << k;
+        } else if (z > d + trunc + 1e-4) {
+          EXPECT_EQ(v.observations, 0) << i << " " << j << " " << k;
+          EXPECT_EQ(v.state, VoxelState::kUnseen);
+          ++behind;
+        }
+        if (v.observations == 0) continue;
+        ++updated;
+        const int m = (i % B == 0) | (j % B == 0) << 1 | (k % B == 0) << 2;
+        const int id = tsdf.BlockId(i / B, j / B, k / B);
+        for (int c = 0; c < 8; ++c) {
+          if ((c & m) == c) expected[id][c] = 1;
+        }
+      }
+    }
+  }
+  EXPECT_GT(updated, 1000);
+  EXPECT_GT(behind, 1000);
+  int skipped = 0;
+  for (int id = 0; id < tsdf.num_blocks(); ++id) {
+    for (int c = 0; c < 8; ++c) {
+      EXPECT_EQ(int(tsdf.version(id, c)), expected[id][c])
+          << "block " << id << " face set " << c;
+    }
+    skipped += expected[id][0] == 0;
+  }
+  EXPECT_GT(skipped, 0);  // Blocks wholly behind the wall.
 }
 
 }  // namespace
