@@ -1,6 +1,7 @@
 #include "tendril/replay/lockstep_replay.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <exception>
@@ -83,6 +84,8 @@ class FrameFolder {
   void set_on_folded(std::function<void()> f) { on_folded_ = std::move(f); }
 
   std::uint32_t without_own_state() const { return without_own_state_; }
+  // Wall time spent folding frames (the plugin and the fused deltas), s.
+  double fusion_s() const { return fusion_s_; }
 
  private:
   void Problem(const std::string& what) {
@@ -102,10 +105,14 @@ class FrameFolder {
       // has that state.
       const bool own =
           feed_->Decide(t) == perception_service::FrameFeed::Decision::kFold;
+      const auto t0 = std::chrono::steady_clock::now();
       try {
         feed_->OnDepth(run_.depth[i].msg);
         if (!own) ++without_own_state_;
         if (on_folded_) on_folded_();
+        fusion_s_ +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                .count();
       } catch (const std::exception& e) {
         Problem("frame stamped " + std::to_string(t) +
                 " ns, which the live service folded, does not fold here: " +
@@ -231,29 +238,21 @@ class FrameFolder {
   // decoding 10^5-vertex snapshots; checked against a decoded message
   // first (else every message is decoded).
   void AddMeshBlockAnchors(std::map<std::uint32_t, std::int64_t>* anchors) {
-    auto trailing = [](const std::vector<std::uint8_t>& cdr) -> std::int64_t {
-      if (cdr.size() < 8 || cdr[0] != 0 || cdr[1] > 1) return -1;
-      std::uint32_t v = 0;
-      for (int i = 0; i < 4; ++i) {
-        const std::uint32_t b = cdr[cdr.size() - 4 + (cdr[1] == 1 ? i : 3 - i)];
-        v |= b << (8 * i);
-      }
-      return v;
-    };
     // Checked on the last message, which has folded frames (a count of 0
-    // could be read from any zero bytes).
-    bool peek = false;
-    if (!run_.mesh_blocks.empty()) {
+    // could be read from any zero bytes); LoadRecordedRun checked it when it
+    // kept no payloads.
+    bool peek = !run_.mesh_block_payloads;
+    if (!peek && !run_.mesh_blocks.empty()) {
       msg::MeshBlocks m;
       peek = DecodeMeshBlocks(run_.mesh_blocks.back().cdr, &m) &&
              m.frames() > 0 &&
-             trailing(run_.mesh_blocks.back().cdr) == m.frames();
+             run_.mesh_blocks.back().trailing_u32 == m.frames();
     }
     for (const RawMessage& raw : run_.mesh_blocks) {
       if (raw.stamp_ns < 0) continue;
       std::int64_t frames = -1;
       if (peek) {
-        frames = trailing(raw.cdr);
+        frames = raw.trailing_u32;
       } else {
         msg::MeshBlocks m;
         if (DecodeMeshBlocks(raw.cdr, &m)) frames = m.frames();
@@ -320,6 +319,7 @@ class FrameFolder {
   std::size_t next_ = 0, next_info_ = 0;
   std::optional<std::size_t> fed_state_;
   std::uint32_t without_own_state_ = 0;
+  double fusion_s_ = 0.0;
   std::function<void()> on_folded_;
 };
 
@@ -882,6 +882,12 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   // A task scene (target unknown) was planned live from the fused mesh
   // perception assembled per block (PlanSession's fused target).
   const bool fused = prepared.scene.target.unknown.has_value();
+  if (fused && options.trace && !run.mesh_block_payloads) {
+    throw ReplayError(run.file +
+                      ": a trace compares the fused mesh with the recorded "
+                      "mesh blocks, which were loaded without their payloads "
+                      "(LoadOptions::mesh_block_payloads)");
+  }
   const std::string plugin_name =
       options.plugin.empty() ? (fused ? "fusion" : "model") : options.plugin;
   if (fused && plugin_name != "fusion") {
@@ -949,6 +955,7 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   result.frames_folded = feed.frames();
   result.frames_recorded = static_cast<std::uint32_t>(run.depth.size());
   result.frames_without_own_state = folder.without_own_state();
+  result.fusion_s = folder.fusion_s();
   if (!run.knots.empty() && run.knots.back().log_time > run.request.log_time) {
     result.recorded_span_s =
         1e-9 *
