@@ -9,14 +9,24 @@
 // epsilon, and the process's peak RSS so far (resolutions run
 // from coarse to fine, so it is each one's peak).
 //
-// usage: resolution_bench SOURCE_DIR OUT_DIR [MAX_TRIANGLES]
+// usage: resolution_bench SOURCE_DIR OUT_DIR [MAX_TRIANGLES [MIN_TRIANGLES
+//        [load-only]]]
+// Rows outside [MIN_TRIANGLES, MAX_TRIANGLES] are skipped; "load-only"
+// builds and times the structures but does not plan (for profiling the
+// load alone, e.g. under perf record), and prints for each row, and for
+// teapot_u's own target, a hash of the cutter's welding, edge counts and
+// the cross-sections by 96 planes (to check that a change to the cutter
+// leaves its answers bit for bit).
 
 #include <sys/resource.h>
 #include <time.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -53,17 +63,87 @@ double PeakRssMb() {
   return u.ru_maxrss / 1024.0;
 }
 
+// FNV-1a over raw bytes.
+struct Hasher {
+  std::uint64_t h = 1469598103934665603ull;
+  void Bytes(const void* p, std::size_t n) {
+    const unsigned char* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  }
+  template <typename T>
+  void Add(const T& v) {
+    Bytes(&v, sizeof(v));
+  }
+};
+
+// A hash of what the cutter answers on `mesh`: its welding, its counts and
+// the cross-sections (every polyline, every vertex's fields) by 96 planes
+// through the mesh's box, their normals and origins from a fixed sequence.
+std::uint64_t CutterHash(const planner::CrossSectionMesh& cutter,
+                         const planner::TriangleMesh& mesh) {
+  Hasher hash;
+  for (int r : cutter.representatives()) hash.Add(r);
+  hash.Add(cutter.num_welded_vertices());
+  hash.Add(cutter.num_triangles());
+  hash.Add(cutter.num_edges());
+  hash.Add(cutter.num_boundary_edges());
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const Eigen::Vector3d& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  for (int i = 0; i < 96; ++i) {
+    // Golden-ratio sequences: well spread, reproducible.
+    const double a = std::fmod(0.618033988749895 * (i + 1), 1.0);
+    const double b = std::fmod(0.754877666246693 * (i + 1), 1.0);
+    const double c = std::fmod(0.569840290998053 * (i + 1), 1.0);
+    planner::SectionPlane plane;
+    plane.origin_W = lo + Eigen::Vector3d(a, b, c).cwiseProduct(hi - lo);
+    const double phi = 2.0 * M_PI * b, z = 2.0 * a - 1.0;
+    plane.normal_W = Eigen::Vector3d(std::sqrt(1.0 - z * z) * std::cos(phi),
+                                     std::sqrt(1.0 - z * z) * std::sin(phi), z);
+    if (i % 8 == 0) plane.normal_W = Eigen::Vector3d::UnitZ();  // Level cuts.
+    plane.x_W = plane.normal_W.unitOrthogonal();
+    plane.z_W = plane.normal_W.cross(plane.x_W);
+    const planner::CrossSection section = cutter.Compute(plane);
+    hash.Add(section.polylines.size());
+    for (const planner::CrossSectionPolyline& poly : section.polylines) {
+      hash.Add(poly.closed);
+      hash.Add(poly.vertices.size());
+      for (const planner::CrossSectionVertex& v : poly.vertices) {
+        hash.Bytes(v.p_W.data(), 3 * sizeof(double));
+        hash.Add(v.x);
+        hash.Add(v.z);
+        hash.Add(v.vertex_a);
+        hash.Add(v.vertex_b);
+        hash.Add(v.t);
+        hash.Add(v.visible);
+      }
+    }
+  }
+  return hash.h;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr,
                  "usage: resolution_bench SOURCE_DIR OUT_DIR "
-                 "[MAX_TRIANGLES]\n");
+                 "[MAX_TRIANGLES [MIN_TRIANGLES [load-only]]]\n");
     return 2;
   }
   const std::filesystem::path src = argv[1], out = argv[2];
   const long max_triangles = argc > 3 ? std::atol(argv[3]) : 400000;
+  const long min_triangles = argc > 4 ? std::atol(argv[4]) : 0;
+  const bool load_only = argc > 5 && std::string(argv[5]) == "load-only";
+  if (argc > 5 && !load_only) {
+    std::fprintf(stderr,
+                 "resolution_bench: the sixth argument must be 'load-only', "
+                 "not '%s'\n",
+                 argv[5]);
+    return 2;
+  }
   std::filesystem::create_directories(out);
   std::ifstream in(src / "deploy/scenes/teapot_u.yaml");
   if (!in) {
@@ -88,6 +168,7 @@ int main(int argc, char** argv) {
     const planner::TriangleMesh bottle =
         tools::scenes::MakeBottle(0.11, 0.22, g[0], g[1]);
     if (bottle.num_triangles() > max_triangles) break;
+    if (bottle.num_triangles() < min_triangles) continue;
     const std::string stem =
         "bottle_u_" + std::to_string(bottle.num_triangles());
     const std::filesystem::path obj = out / (stem + ".obj");
@@ -127,7 +208,9 @@ int main(int argc, char** argv) {
     cpu[4] = ThreadCpuS();
     const double load_s = Since(t0);
     const double plan_cpu0 = ThreadCpuS();
-    const planner::PlanResult r = planner::PlanGrasp(problem, options);
+    const planner::PlanResult r = load_only
+                                      ? planner::PlanResult{}
+                                      : planner::PlanGrasp(problem, options);
     const double plan_cpu = ThreadCpuS() - plan_cpu0;
     std::printf(
         "%10d %8.3f %8d %9.3f %9.3f %10.1f %7s %9.4f %8.1f %7.3f %7.3f %7.3f "
@@ -139,7 +222,22 @@ int main(int argc, char** argv) {
         r.metrics.epsilon, PeakRssMb(), cpu[1] - cpu[0], cpu[2] - cpu[1],
         cpu[3] - cpu[2], cpu[4] - cpu[3], cpu[4] - cpu[0],
         r.metrics.knots > 0 ? 1e3 * plan_cpu / r.metrics.knots : 0.0, plan_cpu);
+    if (load_only) {
+      std::printf("cutter hash %d triangles: %016llx\n", bottle.num_triangles(),
+                  static_cast<unsigned long long>(CutterHash(
+                      *problem.prepared.cross_sections, scene.target.mesh_W)));
+    }
     std::fflush(stdout);
+  }
+  if (load_only) {
+    planner::Scene teapot =
+        planner::LoadScene((src / "deploy/scenes/teapot_u.yaml").string());
+    teapot.target.mesh_W.SetAllVisible();
+    const planner::CrossSectionMesh cutter(teapot.target.mesh_W);
+    std::printf("cutter hash teapot_u (%d triangles): %016llx\n",
+                teapot.target.mesh_W.num_triangles(),
+                static_cast<unsigned long long>(
+                    CutterHash(cutter, teapot.target.mesh_W)));
   }
   return 0;
 }
