@@ -17,8 +17,6 @@ if(TENDRIL_BUILD_TESTS)
   # So does MeshBvh (its bounded contact search against the exhaustive one).
   target_include_directories(mesh_bvh_test PRIVATE
                              ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_include_directories(huge_page_allocator_test PRIVATE
-                             ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()
 if(TENDRIL_BUILD_BENCHMARKS)
   tendril_add_benchmarks(tendril_geometry ${CMAKE_CURRENT_SOURCE_DIR}/bench)

@@ -52,8 +52,8 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
                                   std::to_string(i) + " is not finite");
     }
   }
-  positions_ = mesh_W.vertices;
-  rep_ = WeldVertices(positions_, request.weld_tolerance);
+  positions_.assign(mesh_W.vertices.begin(), mesh_W.vertices.end());
+  rep_ = WeldVertices(mesh_W.vertices, request.weld_tolerance);
   for (int i = 0; i < nv; ++i) {
     if (rep_[i] == i) welded_.push_back(i);
   }
@@ -65,9 +65,9 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
   // representative (a counting sort, O(V + T)), so that repeats meet in a
   // group of the vertex's few triangles.
   const int nt_in = mesh_W.num_triangles();
-  std::vector<std::array<int, 3>> keys(nt_in);
-  std::vector<int> group_begin(nv + 1, 0);
-  std::vector<std::uint8_t> keep(nt_in, 0);
+  HugePageVector<std::array<int, 3>> keys(nt_in);
+  HugePageVector<int> group_begin(nv + 1, 0);
+  HugePageVector<std::uint8_t> keep(nt_in, 0);
   for (int t = 0; t < nt_in; ++t) {
     const Eigen::Vector3i& tri = mesh_W.triangles[t];
     std::array<int, 3>& r = keys[t];
@@ -87,9 +87,9 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
     ++group_begin[r[0] + 1];
   }
   for (int v = 0; v < nv; ++v) group_begin[v + 1] += group_begin[v];
-  std::vector<int> group(group_begin[nv]);
+  HugePageVector<int> group(group_begin[nv]);
   {
-    std::vector<int> fill(group_begin.begin(), group_begin.end() - 1);
+    HugePageVector<int> fill(group_begin.begin(), group_begin.end() - 1);
     for (int t = 0; t < nt_in; ++t) {
       if (keep[t]) group[fill[keys[t][0]]++] = t;
     }
@@ -122,7 +122,7 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
     int tri;
     int slot;
   };
-  std::vector<int> corner_begin(nv + 1, 0);
+  HugePageVector<int> corner_begin(nv + 1, 0);
   for (int t = 0; t < nt; ++t) {
     for (int k = 0; k < 3; ++k) {
       ++corner_begin[std::min(tri_vertices_[t][k],
@@ -131,9 +131,9 @@ CrossSectionMesh::CrossSectionMesh(const TriangleMesh& mesh_W,
     }
   }
   for (int v = 0; v < nv; ++v) corner_begin[v + 1] += corner_begin[v];
-  std::vector<Corner> corners(corner_begin[nv]);
+  HugePageVector<Corner> corners(corner_begin[nv]);
   {
-    std::vector<int> fill(corner_begin.begin(), corner_begin.end() - 1);
+    HugePageVector<int> fill(corner_begin.begin(), corner_begin.end() - 1);
     for (int t = 0; t < nt; ++t) {
       for (int k = 0; k < 3; ++k) {
         const int a = tri_vertices_[t][k];
@@ -218,7 +218,7 @@ void CrossSectionMesh::BuildTree() {
   // halves its range of that order, so nodes are compact in space. The
   // tree's shape only decides which boxes a plane visits, never the answer
   // (CrossedTriangles tests every triangle of the boxes it visits).
-  std::vector<Eigen::Vector3d> centroids(nt);
+  HugePageVector<Eigen::Vector3d> centroids(nt);
   Eigen::AlignedBox3d all;
   for (int t = 0; t < nt; ++t) {
     const Eigen::Vector3i& tv = tri_vertices_[t];
@@ -235,7 +235,7 @@ void CrossSectionMesh::BuildTree() {
     x = (x | (x << 2)) & 0x09249249;
     return x;
   };
-  std::vector<std::uint32_t> code(nt);
+  HugePageVector<std::uint32_t> code(nt);
   for (int t = 0; t < nt; ++t) {
     std::uint32_t q[3];
     for (int k = 0; k < 3; ++k) {
@@ -245,7 +245,7 @@ void CrossSectionMesh::BuildTree() {
     code[t] = spread(q[0]) | (spread(q[1]) << 1) | (spread(q[2]) << 2);
   }
   // LSD radix sort of the ids by code, 3 passes of 10 bits (stable).
-  std::vector<int> order(nt), next(nt);
+  HugePageVector<int> order(nt), next(nt);
   for (int t = 0; t < nt; ++t) order[t] = t;
   for (int shift = 0; shift < 30; shift += 10) {
     std::array<int, 1025> count{};
@@ -280,7 +280,7 @@ void CrossSectionMesh::BuildTree() {
   // Bottom up (children come after their parent): a leaf's box holds its
   // triangles' vertices, a node's the union of its children's, which is
   // the box of all its vertices (min and max are exact).
-  std::vector<Eigen::AlignedBox3d> boxes(tree_.size());
+  HugePageVector<Eigen::AlignedBox3d> boxes(tree_.size());
   for (int ni = static_cast<int>(tree_.size()) - 1; ni >= 0; --ni) {
     TreeNode& node = tree_[ni];
     Eigen::AlignedBox3d& box = boxes[ni];

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "arc_cover.h"
-#include "huge_page_allocator.h"
+#include "tendril/geometry/huge_page_allocator.h"
 #include "tendril/model/triangle_mesh.h"
 
 namespace tendril::planner {

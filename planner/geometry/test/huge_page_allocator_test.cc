@@ -1,4 +1,4 @@
-#include "huge_page_allocator.h"
+#include "tendril/geometry/huge_page_allocator.h"
 
 #include <gtest/gtest.h>
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tendril/geometry/huge_page_allocator.h"
 #include "tendril/model/kinematics.h"
 #include "tendril/model/triangle_mesh.h"
 
@@ -128,15 +129,18 @@ class CrossSectionMesh {
   int num_boundary_edges() const;
 
  private:
-  std::vector<Eigen::Vector3d> positions_;  // Original vertex positions.
-  std::vector<int> rep_;     // Original id → smallest id at its position.
-  std::vector<int> welded_;  // The representative ids.
-  std::vector<std::uint8_t> rep_visible_;  // Per original id; valid at reps.
-  std::vector<Eigen::Vector2i> edge_vertices_;  // Rep ids, first < second.
-  std::vector<Eigen::Vector3i> tri_vertices_;   // Rep ids per kept triangle.
-  std::vector<Eigen::Vector3i> tri_edges_;      // Edge k joins corners k, k+1.
-  std::vector<int> edge_tri_begin_;             // CSR: edge → kept triangles.
-  std::vector<int> edge_tris_;
+  // The large arrays are on HugePageAllocator: at 297k triangles the build
+  // touches about 40 MB of fresh memory, and with 4 KiB pages its faults were
+  // a large part of it.
+  HugePageVector<Eigen::Vector3d> positions_;  // Original vertex positions.
+  std::vector<int> rep_;        // Original id → smallest id at its position.
+  HugePageVector<int> welded_;  // The representative ids.
+  HugePageVector<std::uint8_t> rep_visible_;       // Per original id; at reps.
+  HugePageVector<Eigen::Vector2i> edge_vertices_;  // Rep ids, first < second.
+  HugePageVector<Eigen::Vector3i> tri_vertices_;   // Rep ids per kept triangle.
+  HugePageVector<Eigen::Vector3i> tri_edges_;  // Edge k joins corners k, k+1.
+  HugePageVector<int> edge_tri_begin_;         // CSR: edge → kept triangles.
+  HugePageVector<int> edge_tris_;
   // Bounding-box tree over the kept triangles (at their representatives'
   // positions). A node holds tree_order_[begin, end); an inner node's
   // children are `left` and left + 1, a leaf has left < 0.
@@ -147,8 +151,8 @@ class CrossSectionMesh {
     int end = 0;
     int left = -1;
   };
-  std::vector<TreeNode> tree_;
-  std::vector<int> tree_order_;
+  HugePageVector<TreeNode> tree_;
+  HugePageVector<int> tree_order_;
 
   void BuildTree();
   // The kept triangles the plane crosses (vertices on both sides, distance 0

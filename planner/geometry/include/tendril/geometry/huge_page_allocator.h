@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -10,7 +11,8 @@
 
 namespace tendril::planner {
 
-/// A std::allocator for the large arrays of a hierarchy build: a block of
+/// A std::allocator for the large arrays of a hierarchy or cutter build
+/// (MeshBvh, CrossSectionMesh): a block of
 /// 2 MiB or more is aligned to 2 MiB and, on Linux, advised to the kernel as
 /// transparent-huge-page memory (madvise(MADV_HUGEPAGE)), so that its first
 /// touch takes one page fault per 2 MiB instead of one per 4 KiB (on this
@@ -65,5 +67,9 @@ class HugePageAllocator {
  private:
   static constexpr std::size_t kHugePage = std::size_t{2} << 20;
 };
+
+/// A std::vector whose large blocks are on HugePageAllocator.
+template <typename T>
+using HugePageVector = std::vector<T, HugePageAllocator<T>>;
 
 }  // namespace tendril::planner
