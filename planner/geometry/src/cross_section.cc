@@ -365,22 +365,17 @@ CrossSection CrossSectionMesh::CutCrossed(
     if (s1 != s2) cut[li][m++] = tri_edges_[t][1];
     if (s2 != s0) cut[li][m++] = tri_edges_[t][2];
   }
-  // Triangle id → its position in `crossed`, or −1: a per-thread table over
-  // every kept triangle, filled for the crossed ones here and cleared again
-  // before returning (so a call costs O(k), not O(T); a binary search of
-  // `crossed` at every step of the walks was a tenth of a plan's time at
-  // 297k triangles). Same positions, so the same chains.
+  // Triangle id → its position in `crossed`: a per-thread table over every
+  // kept triangle, only grown, its entries for the crossed triangles set
+  // here (O(k) a call, not O(T); a binary search of `crossed` at every
+  // step of the walks was a tenth of a plan's time at 297k triangles). Only
+  // crossed triangles are ever looked up (a triangle on a cut edge has ends
+  // on both sides, so it is crossed), so entries left by other calls are
+  // never read. Same positions, so the same chains.
   thread_local std::vector<int> local_of;
   if (local_of.size() < tri_vertices_.size()) {
-    local_of.assign(tri_vertices_.size(), -1);
+    local_of.resize(tri_vertices_.size(), -1);
   }
-  struct ClearLocal {
-    std::vector<int>& table;
-    const std::vector<int>& ids;
-    ~ClearLocal() {
-      for (int t : ids) table[t] = -1;
-    }
-  } clear_local{local_of, crossed};
   for (int li = 0; li < num_crossed; ++li) local_of[crossed[li]] = li;
   auto local = [&](int t) { return local_of[t]; };
 

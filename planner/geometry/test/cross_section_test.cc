@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <array>
 #include <assimp/Importer.hpp>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <tuple>
 
 #include "tendril/model/vertex_welder.h"
@@ -1105,6 +1107,89 @@ TEST(CrossSectionTest, TreeGuidedCutEqualsTheScanOfEveryTriangle) {
     }
   }
   EXPECT_GT(nonempty, trials / 2);  // Most planes do cut something.
+}
+
+// Compute keeps a per-thread table from triangle ids to crossed positions,
+// grown to the largest mesh cut on the thread and set at every call. Cuts
+// of two meshes of different sizes, interleaved on one thread (the small
+// one first, so the table grows) and run on two threads at once, must equal
+// each cut done alone on a fresh thread: a table too small, or shared
+// between threads, would chain the wrong triangles.
+TEST(CrossSectionTest, InterleavedCutsOfTwoMeshesOnTwoThreadsAgree) {
+  const TriangleMesh big_mesh = MakeRevolved(96, 80);
+  // Fewer triangles, over the same heights: a plane crosses triangles of
+  // both in the same range of ids.
+  const TriangleMesh small_mesh = MakeRevolved(72, 60);
+  const CrossSectionMesh big(big_mesh), small(small_mesh);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<SectionPlane> planes;
+  for (int i = 0; i < 24; ++i) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d z = x.cross(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    planes.push_back(MakePlane(
+        Eigen::Vector3d(0.02 * u(rng), 0.02 * u(rng), 0.05 + 0.04 * u(rng)), x,
+        z));
+  }
+  // Reference: each cut alone, on a thread of its own.
+  std::vector<CrossSection> ref_big(planes.size()), ref_small(planes.size());
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    std::thread([&] { ref_big[i] = big.Compute(planes[i]); }).join();
+    std::thread([&] { ref_small[i] = small.Compute(planes[i]); }).join();
+  }
+  int cut_big = 0, cut_small = 0;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    if (!ref_big[i].polylines.empty()) ++cut_big;
+    if (!ref_small[i].polylines.empty()) ++cut_small;
+  }
+  EXPECT_GT(cut_big, 12);
+  EXPECT_GT(cut_small, 12);
+  // Interleaved on this thread, small and big, in both plane orders.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t j = 0; j < planes.size(); ++j) {
+      const std::size_t i = pass == 0 ? j : planes.size() - 1 - j;
+      SCOPED_TRACE("pass " + std::to_string(pass) + ", plane " +
+                   std::to_string(i));
+      ExpectIdentical(small.Compute(planes[i]), ref_small[i]);
+      ExpectIdentical(big.Compute(planes[i]), ref_big[i]);
+      ExpectIdentical(small.ComputeByScan(planes[i]), ref_small[i]);
+    }
+  }
+  // Two threads at once, each interleaving the meshes.
+  constexpr int kReps = 60;
+  std::atomic<int> ready{0};
+  std::vector<CrossSection> out[2][2];  // [thread][big, small], every rep.
+  std::vector<std::thread> threads;
+  for (int w = 0; w < 2; ++w) {
+    threads.emplace_back([&, w] {
+      ready.fetch_add(1);
+      while (ready.load() < 2) {
+      }  // Start together, so that the cuts overlap in time.
+      for (int rep = 0; rep < kReps; ++rep) {
+        for (const SectionPlane& plane : planes) {
+          // Thread 0 cuts the big mesh first, thread 1 the small one.
+          if (w == 0) {
+            out[w][0].push_back(big.Compute(plane));
+            out[w][1].push_back(small.Compute(plane));
+          } else {
+            out[w][1].push_back(small.Compute(plane));
+            out[w][0].push_back(big.Compute(plane));
+          }
+        }
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int w = 0; w < 2; ++w) {
+    ASSERT_EQ(out[w][0].size(), kReps * planes.size());
+    for (std::size_t j = 0; j < out[w][0].size(); ++j) {
+      const std::size_t i = j % planes.size();
+      SCOPED_TRACE("thread " + std::to_string(w) + ", cut " +
+                   std::to_string(j));
+      ExpectIdentical(out[w][0][j], ref_big[i]);
+      ExpectIdentical(out[w][1][j], ref_small[i]);
+    }
+  }
 }
 
 // The cutter's kept triangles, edges and boundary edges against ordered
