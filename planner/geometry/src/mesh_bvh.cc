@@ -105,18 +105,23 @@ void MeshBvh::FinishTree(const TriangleMesh& mesh_W) {
   leaf_triangles.swap(order_);
   order_.reserve(triangles_.size());
   rank_of_triangle_.assign(triangles_.size(), -1);
+  leaf_of_triangle_.assign(triangles_.size(), -1);
+  parent_.assign(nodes_.size(), -1);
   std::vector<int> pending = {0};
   while (!pending.empty()) {
-    Node& node = nodes_[pending.back()];
+    const int ni = pending.back();
+    Node& node = nodes_[ni];
     pending.pop_back();
     if (node.child < 0) {
       const int begin = -node.child - 1;
       node.child = -static_cast<int>(order_.size()) - 1;
       for (int k = begin; k < begin + node.count; ++k) {
         rank_of_triangle_[leaf_triangles[k]] = static_cast<int>(order_.size());
+        leaf_of_triangle_[leaf_triangles[k]] = ni;
         order_.push_back(leaf_triangles[k]);
       }
     } else {
+      parent_[node.child] = parent_[node.child + 1] = ni;
       pending.push_back(node.child + 1);
       pending.push_back(node.child);
     }
@@ -788,9 +793,34 @@ bool MeshBvh::NearestTriangle(const Eigen::Vector3d& p0_W,
   };
   // A candidate known beforehand only tightens the bound: the search below
   // still meets every triangle as near, and ties still go by rank.
-  if (hint >= 0) consider(hint, rank_of_triangle_[hint]);
-  const double root = bound(0, limit);
-  if (root <= limit) heap.emplace_back(root, 0);
+  if (hint >= 0 && leaf_of_triangle_[hint] >= 0) {
+    // Bottom up from the hint: the other triangles of its leaf, then, at
+    // every ancestor, the child off the path. Every other node of the tree
+    // lies below exactly one of those, so the search is as complete as one
+    // from the root, and the answer (the nearest, ties to the lowest rank)
+    // does not depend on the order the triangles are met in; but it skips
+    // the bounds of the path's nodes, which near the root all hold the
+    // chord, and starts where the answer most likely is.
+    consider(hint, rank_of_triangle_[hint]);
+    int ni = leaf_of_triangle_[hint];
+    const Node& leaf = nodes_[ni];
+    const int begin = -leaf.child - 1;
+    for (int k = begin; k < begin + leaf.count; ++k) {
+      if (order_[k] != hint) consider(order_[k], k);
+    }
+    for (int up = parent_[ni]; up >= 0; ni = up, up = parent_[up]) {
+      const int first = nodes_[up].child;
+      const int other = ni == first ? first + 1 : first;
+      const double lower = bound(other, limit);
+      if (lower <= limit) {
+        heap.emplace_back(lower, other);
+        std::push_heap(heap.begin(), heap.end(), later);
+      }
+    }
+  } else {
+    const double root = bound(0, limit);
+    if (root <= limit) heap.emplace_back(root, 0);
+  }
   while (!heap.empty()) {
     std::pop_heap(heap.begin(), heap.end(), later);
     const auto [lower, ni] = heap.back();

@@ -201,7 +201,8 @@ class MeshBvh {
   // `reach` (ties to the lowest rank), found best-first from the root with
   // the exact chord–OBB distance as the bound; false when none is closer.
   // Triangle `hint` (≥ 0), measured first, gives the search a bound from
-  // the start (any hint gives the same answer).
+  // the start, and the search then runs bottom up from its leaf (any hint
+  // gives the same answer).
   bool NearestTriangle(const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W,
                        double reach, int hint, MeshBvhScratch* scratch,
                        NearRecord* nearest) const;
@@ -225,6 +226,10 @@ class MeshBvh {
   // triangle's place here is its rank (ties go to the lower one).
   std::vector<int> order_;
   std::vector<int> rank_of_triangle_;
+  // Per triangle its leaf node, per node its parent (−1 at the root): the
+  // bottom-up start of NearestTriangle from a hint.
+  std::vector<int> leaf_of_triangle_;
+  std::vector<int> parent_;
   Eigen::AlignedBox3d bounds_W_;
 };
 
