@@ -454,14 +454,20 @@ TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
   ExpectWholePathFeasible(scene, with);
   ExpectMetricsConsistent(scene, with);
 
-  // The tree with every edge checked as it grows (explore_lazy_edges off)
-  // closes too, at the cost of checking edges no path takes.
+  // With 5000 samples, the tree with every edge checked as it grows
+  // (explore_lazy_edges off) and the lazy one both close, the lazy one
+  // with fewer checks: it checks no edge that no path takes.
+  options.explore_samples = 5000;
+  const PlanResult lazy = PlanGrasp({scene}, options);
   options.explore_lazy_edges = false;
   const PlanResult eager = PlanGrasp({scene}, options);
+  ASSERT_EQ(lazy.status, PlanResult::Status::kForceClosure) << lazy.message;
   ASSERT_EQ(eager.status, PlanResult::Status::kForceClosure) << eager.message;
+  ExpectKnotsWithinAStepAndTheLimits(scene, options, lazy);
+  ExpectWholePathFeasible(scene, lazy);
   ExpectKnotsWithinAStepAndTheLimits(scene, options, eager);
   ExpectWholePathFeasible(scene, eager);
-  EXPECT_LT(with.total_collision_checks, eager.total_collision_checks);
+  EXPECT_LT(lazy.total_collision_checks, eager.total_collision_checks);
 }
 
 // An observer that reveals the target only after the first knot, and can
