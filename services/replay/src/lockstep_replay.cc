@@ -343,16 +343,20 @@ std::size_t MeshDifference(const planner::TriangleMesh& a,
   return d;
 }
 
-// The stamps of the obstacle maps the recorded knots were planned on.
+// The stamps of the obstacle maps the recorded knots were planned on, and
+// of the one the final status names: a map taken after the last knot (the
+// planner searched on and emitted no knot) is served after that knot too.
 std::set<std::int64_t> MapStamps(const RecordedRun& run) {
   std::set<std::int64_t> stamps;
-  for (const auto& k : run.knots) {
-    if (!k.msg.view().map_updated()) continue;
+  auto add = [&](const msg::KnotView& view) {
+    if (!view.map_updated()) return;
     try {
-      stamps.insert(services::FromTimeMsg(k.msg.view().map_stamp()));
+      stamps.insert(services::FromTimeMsg(view.map_stamp()));
     } catch (const services::CodecError&) {
     }
-  }
+  };
+  for (const auto& k : run.knots) add(k.msg.view());
+  if (run.final_status) add(run.final_status->msg.view());
   return stamps;
 }
 
