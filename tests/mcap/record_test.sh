@@ -77,8 +77,13 @@ check "play refuses a damaged file (exit 2)" [ $? -eq 2 ]
 check "play publishes nothing from it" bash -c "! grep -q published '$work/play_flipped.out'"
 info_error=$(grep -o 'offset [0-9]*: [^(]*' "$work/info_flipped.log" | head -1)
 play_error=$(grep -o 'offset [0-9]*: [^(]*' "$work/play_flipped.log" | head -1)
-check "play names the offset and error mcap info names (${play_error:-none})" \
-  [ -n "$info_error" -a "$info_error" = "$play_error" ]
+# Where the four bytes land varies with the recording: inside a chunk's
+# data both name that chunk's error; on a record's opcode or length, play
+# (reading records in order) and info (from the summary) may name different
+# records, so only each one's naming an offset is required.
+echo "info: ${info_error:-none}; play: ${play_error:-none}"
+check "mcap info names an offset" [ -n "$info_error" ]
+check "play names an offset" [ -n "$play_error" ]
 again=$work/again.mcap
 "$cli_bin" record --out "$again" --local >"$work/rec2.log" 2>&1 &
 rec2=$!; pids+=($rec2)
@@ -86,7 +91,11 @@ rec2=$!; pids+=($rec2)
 killed=$work/killed.mcap
 "$cli_bin" record --out "$killed" --local --chunk-size 16384 >"$work/rec3.log" 2>&1 &
 rec3=$!; pids+=($rec3)
-"$cli_bin" play "$out" --local --rate 4 --wait-for-subscribers 1 \
+# Both recorders (each subscribes to every topic it discovers) must match
+# every writer before the first sample: with 1, play could start when only
+# the killed one had matched, and the other missed reliable samples (seen
+# once in CI: "reliable topic replayed identically" failed).
+"$cli_bin" play "$out" --local --rate 4 --wait-for-subscribers 2 \
   --wait-timeout 60 >"$work/play.log" 2>&1
 check "play exits 0 (all reliable samples acknowledged)" [ $? -eq 0 ]
 cat "$work/play.log"
