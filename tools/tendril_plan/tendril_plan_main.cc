@@ -71,7 +71,7 @@ options:
                                        the plan ended (seen and unseen;
                                        --simulate: the fused mesh)
   --explore-samples N                  samples of the exploring phase, the
-                                       last resort of an open grasp (15000;
+                                       last resort of an open grasp (40000;
                                        0: off)
   --quiet                              no progress on stderr
   -h, --help                           this text

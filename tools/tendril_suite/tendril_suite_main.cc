@@ -37,7 +37,7 @@ options:
   --family F             only this clutter family (see tendril-scenes)
   --arm-sections 3|4|5   only arms of this many sections
   --explore-samples N    the planner's exploring-phase samples (default
-                         the planner's, 15000; 0: off)
+                         the planner's, 40000; 0: off)
   --no-png               skip the PNGs
   --quiet                no progress bar
   -h, --help             this text

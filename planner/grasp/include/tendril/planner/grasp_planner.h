@@ -160,7 +160,7 @@ struct PlannerOptions {
   /// around its best node, each node weighed as Tighten weighs a grasp; the
   /// arm goes to the best node along the tree, then Tighten and CloseGap
   /// (0: off; docs/planner.md).
-  int explore_samples = 15000;
+  int explore_samples = 40000;
   /// Check the tree's edges as motions only on the way to a node that would
   /// become the best (a lazy tree: an edge that fails removes its node and
   /// the nodes grown from it); false checks every edge as it is added.
