@@ -111,13 +111,7 @@ double StepDistance(const Configuration& A, const Configuration& B,
   if (A.size() != B.size()) {
     throw std::invalid_argument("StepDistance: configurations differ in size");
   }
-  double d = 0.0;
-  for (size_t i = 0; i < A.size(); ++i) {
-    d = std::max(d, std::abs(B[i].length - A[i].length) / step.length);
-    d = std::max(d, std::abs(B[i].curvature - A[i].curvature) / step.curvature);
-    d = std::max(d, std::abs(WrapAngle(B[i].phi - A[i].phi)) / step.phi);
-  }
-  return d;
+  return StepDistanceBelow(A, B, step, INFINITY);
 }
 
 double StepDistanceBelow(const Configuration& A, const Configuration& B,
