@@ -11,6 +11,7 @@
 
 #include "tendril/geometry/cross_section.h"
 #include "tendril/model/configuration.h"
+#include "tendril/model/configuration_nearest_tree.h"
 #include "tendril/model/kinematics.h"
 #include "tendril/planner/configuration_path.h"
 #include "tendril/planner/configuration_repair.h"
@@ -1185,6 +1186,10 @@ class GraspRun {
     // whether the node is known unreachable (a failed edge on its way).
     std::vector<char> edge_checked = {1};
     std::vector<char> dead = {0};
+    // The nearest node of every sample; a scan of every node was most of
+    // the phase's time at tens of thousands of samples.
+    ConfigurationNearestTree index(options_.step);
+    index.Add(C_);
     // True when every edge from the root to node j is a feasible motion,
     // checking those not checked yet, root side first; a failed edge kills
     // its node and every node grown from it (they come after it).
@@ -1201,8 +1206,12 @@ class GraspRun {
           continue;
         }
         dead[k] = 1;
+        index.Disable(k);
         for (size_t m = k + 1; m < nodes.size(); ++m) {
-          if (dead[parents[m]]) dead[m] = 1;
+          if (dead[parents[m]] && !dead[m]) {
+            dead[m] = 1;
+            index.Disable(static_cast<int>(m));
+          }
         }
         return false;
       }
@@ -1231,13 +1240,10 @@ class GraspRun {
         sec.phi += gauss(approach_rng_) * 0.5 * options_.step.phi;
       }
       q = Clamp(arm_, q);
-      int near = 0;
-      double near_d = INFINITY;
-      for (size_t j = 0; j < nodes.size(); ++j) {
-        if (dead[j]) continue;
-        const double d = StepDistanceBelow(nodes[j], q, options_.step, near_d);
-        if (d < near_d) near_d = d, near = static_cast<int>(j);
-      }
+      const ConfigurationNearestTree::Neighbour nearest = index.Nearest(q);
+      if (nearest.index < 0) break;  // The root is never dead.
+      const int near = nearest.index;
+      const double near_d = nearest.distance;
       if (near_d < 1e-9) continue;
       Configuration next =
           near_d <= kExploreEdgeSteps
@@ -1257,6 +1263,7 @@ class GraspRun {
       parents.push_back(near);
       edge_checked.push_back(lazy ? 0 : 1);
       dead.push_back(0);
+      index.Add(next);
       if (options_.tighten_bound_hulls) {
         double lower = GraspCostLowerBound(f, fc, best_hull);
         // Proved unable to close: no bonus, and a margin term of at least
