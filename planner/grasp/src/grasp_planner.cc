@@ -16,6 +16,7 @@
 #include "tendril/planner/configuration_path.h"
 #include "tendril/planner/configuration_repair.h"
 #include "tendril/planner/contour_fit.h"
+#include "tendril/planner/explore_sampling.h"
 #include "tendril/planner/felt_surface.h"
 
 namespace tendril::planner {
@@ -1227,19 +1228,30 @@ class GraspRun {
         GraspCost(checker_->Check(C_, gaps), fc, &closure, &best_hull);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::normal_distribution<double> gauss(0.0, options_.explore_spread_steps);
+    ExploreYields yields;
     for (int k = 0; k < options_.explore_samples; ++k) {
-      const bool to_fit = !attractors.empty() && unit(approach_rng_) < 0.5;
-      Configuration q =
+      const double fit_share =
+          options_.explore_adaptive_fit_share
+              ? ExploreFitShare(yields, options_.explore_min_fit_share)
+              : 0.5;
+      const bool to_fit =
+          !attractors.empty() && unit(approach_rng_) < fit_share;
+      const Configuration& centre =
           to_fit ? attractors[static_cast<size_t>(unit(approach_rng_) *
                                                   attractors.size()) %
                               attractors.size()]
                  : nodes[best];
-      for (auto& sec : q) {
-        sec.length += gauss(approach_rng_) * options_.step.length;
-        sec.curvature += gauss(approach_rng_) * options_.step.curvature;
-        sec.phi += gauss(approach_rng_) * 0.5 * options_.step.phi;
-      }
-      q = Clamp(arm_, q);
+      // Around the best node, some samples move two neighbouring sections
+      // only: a pressed arm has few directions that free every section.
+      const bool sparse = !to_fit && options_.explore_sparse_share > 0.0 &&
+                          unit(approach_rng_) < options_.explore_sparse_share;
+      const int first =
+          sparse ? static_cast<int>(unit(approach_rng_) * n_) % n_ : 0;
+      const int last = sparse ? std::min(first + 1, n_ - 1) : n_ - 1;
+      const Configuration q =
+          Clamp(arm_, PerturbSections(centre, first, last, options_.step,
+                                      &gauss, &approach_rng_));
+      ++(to_fit ? yields.fit_drawn : yields.best_drawn);
       const ConfigurationNearestTree::Neighbour nearest = index.Nearest(q);
       if (nearest.index < 0) break;  // The root is never dead.
       const int near = nearest.index;
@@ -1254,6 +1266,7 @@ class GraspRun {
       if (!checker_->IsFeasible(next)) continue;
       const FeasibilityResult f = checker_->Check(next, gaps);
       if (!f.feasible) continue;
+      ++(to_fit ? yields.fit_feasible : yields.best_feasible);
       const bool lazy = options_.explore_lazy_edges;
       if (!lazy &&
           !checker_->CheckMotion(nodes[near], next, motion_).feasible) {
@@ -1285,6 +1298,10 @@ class GraspRun {
         if (closure && best_hull.epsilon >= options_.tighten_epsilon) break;
       }
     }
+    result_.explore_fit_samples += yields.fit_drawn;
+    result_.explore_fit_feasible += yields.fit_feasible;
+    result_.explore_best_samples += yields.best_drawn;
+    result_.explore_best_feasible += yields.best_feasible;
     if (best == 0) {
       planning_s_ += Seconds(t0, Clock::now());
       return;

@@ -454,10 +454,13 @@ TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
   ExpectWholePathFeasible(scene, with);
   ExpectMetricsConsistent(scene, with);
 
-  // With 5000 samples, the tree with every edge checked as it grows
+  // With 5000 samples drawn as before the adaptive share and the sparse
+  // samples, the tree with every edge checked as it grows
   // (explore_lazy_edges off) and the lazy one both close, the lazy one
   // with fewer checks: it checks no edge that no path takes.
   options.explore_samples = 5000;
+  options.explore_adaptive_fit_share = false;
+  options.explore_sparse_share = 0.0;
   const PlanResult lazy = PlanGrasp({scene}, options);
   options.explore_lazy_edges = false;
   const PlanResult eager = PlanGrasp({scene}, options);
@@ -468,6 +471,35 @@ TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
   ExpectKnotsWithinAStepAndTheLimits(scene, options, eager);
   ExpectWholePathFeasible(scene, eager);
   EXPECT_LT(lazy.total_collision_checks, eager.total_collision_checks);
+}
+
+TEST(GraspPlannerTest, ExploringCountsItsSamplesAndKeepsTheFitsFloor) {
+  // The exploring case above with 5000 samples a search: the samples drawn
+  // (around the fits and around the best node) are at most 5000 for each
+  // attempt that explored, the feasible ones among them, and with the
+  // fits' share following their yield they keep at least about the floor.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/planner/grasp/test/data/posts_cylinder.yaml");
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.approach_fit = false;
+  options.regrasp_ranked_plane = false;
+  options.explore_samples = 5000;
+  const PlanResult r = PlanGrasp({scene}, options);
+  const std::int64_t drawn = r.explore_fit_samples + r.explore_best_samples;
+  const int attempts = 1 + static_cast<int>(options.regrasp_phi_offsets.size());
+  EXPECT_GT(drawn, 0);
+  EXPECT_LE(drawn, std::int64_t{5000} * attempts);
+  EXPECT_LE(r.explore_fit_feasible, r.explore_fit_samples);
+  EXPECT_LE(r.explore_best_feasible, r.explore_best_samples);
+  EXPECT_GT(r.explore_best_feasible, 0);
+  EXPECT_GT(r.explore_fit_samples, 0.5 * options.explore_min_fit_share * drawn);
+  EXPECT_LE(r.explore_fit_samples, 0.55 * drawn);
+  ExpectKnotsWithinAStepAndTheLimits(scene, options, r);
+  ExpectWholePathFeasible(scene, r);
+  // Off, the planner draws none.
+  options.explore_samples = 0;
+  const PlanResult off = PlanGrasp({scene}, options);
+  EXPECT_EQ(off.explore_fit_samples + off.explore_best_samples, 0);
 }
 
 // An observer that reveals the target only after the first knot, and can

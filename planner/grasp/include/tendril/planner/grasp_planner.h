@@ -169,6 +169,18 @@ struct PlannerOptions {
   /// Spread (standard deviation) of those samples around their centre, in
   /// steps of each variable (φ: half a step).
   double explore_spread_steps = 6.0;
+  /// The share of samples around the fits follows how often they give a
+  /// feasible configuration against the samples around the best node: the
+  /// ratio of the two yields, kept within [explore_min_fit_share, 0.5]
+  /// (false: always 0.5). A fit deep in the clutter yields almost nothing.
+  bool explore_adaptive_fit_share = true;
+  double explore_min_fit_share = 0.05;
+  /// The share of the samples around the best node that move only two
+  /// neighbouring sections (one drawn at random and the next), the others
+  /// kept: an arm pressed between target and clutter has few directions
+  /// in which all its sections can move at once (0: every sample moves
+  /// every section).
+  double explore_sparse_share = 0.5;
   /// Touch as perception: the target's vertices within this distance
   /// (metres) of a knot's contacts are felt. When a sweep ends with the arm
   /// touching the target but nothing seen near it, the felt vertices count
@@ -275,6 +287,13 @@ struct PlanResult {
   /// seen nothing of).
   int felt_vertices = 0;
   bool relied_on_touch = false;
+  /// The exploring phase's samples, around the fits and around the best
+  /// node, and how many of each gave a feasible configuration (the tree's
+  /// candidate nodes), over every attempt.
+  std::int64_t explore_fit_samples = 0;
+  std::int64_t explore_fit_feasible = 0;
+  std::int64_t explore_best_samples = 0;
+  std::int64_t explore_best_feasible = 0;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
 };
