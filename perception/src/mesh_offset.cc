@@ -19,15 +19,21 @@ planner::TriangleMesh OffsetAlongVertexNormals(
 
 namespace {
 
-// For each vertex: true when it is not visible and lies within `radius` of
-// a visible vertex (all non-visible ones when radius is infinite).
-std::vector<char> FrontierNearObserved(const planner::TriangleMesh& mesh,
-                                       double radius) {
+// For each vertex: true when its visibility is `kind` (0: not visible, 1:
+// visible) and it lies within `radius` of a vertex of the other kind that
+// `others` marks (every vertex of the other kind when `others` is empty);
+// all vertices of `kind` when radius is infinite.
+std::vector<char> NearOtherKind(const planner::TriangleMesh& mesh, int kind,
+                                double radius,
+                                const std::vector<char>& others = {}) {
   const size_t n = mesh.vertices.size();
   std::vector<char> out(n, 0);
   if (mesh.visible.size() != n) return out;
+  auto is_kind = [&](size_t v) {
+    return (mesh.visible[v] != 0) == (kind != 0);
+  };
   if (!std::isfinite(radius)) {
-    for (size_t v = 0; v < n; ++v) out[v] = !mesh.visible[v];
+    for (size_t v = 0; v < n; ++v) out[v] = is_kind(v);
     return out;
   }
   if (!(radius > 0.0)) return out;
@@ -39,10 +45,12 @@ std::vector<char> FrontierNearObserved(const planner::TriangleMesh& mesh,
   };
   std::unordered_multimap<std::int64_t, int> grid;
   for (size_t v = 0; v < n; ++v) {
-    if (mesh.visible[v]) grid.emplace(key(mesh.vertices[v], 0, 0, 0), int(v));
+    if (is_kind(v) || (!others.empty() && !others[v])) continue;
+    grid.emplace(key(mesh.vertices[v], 0, 0, 0), int(v));
   }
+  if (grid.empty()) return out;
   for (size_t v = 0; v < n; ++v) {
-    if (mesh.visible[v]) continue;
+    if (!is_kind(v)) continue;
     const Eigen::Vector3d& p = mesh.vertices[v];
     for (int c = 0; c < 27 && !out[v]; ++c) {
       const auto range =
@@ -67,8 +75,14 @@ planner::TriangleMesh OffsetAlongVertexNormals(
   const double margin = margins.surface;
   const double frontier_margin = margins.frontier;
   if (margin == 0.0 && frontier_margin == 0.0) return out;
-  const std::vector<char> frontier =
-      FrontierNearObserved(mesh, margins.frontier_radius);
+  // Unseen vertices beside a measured surface get the frontier margin, and
+  // so do the observed vertices beside those (MeshMargins::observed_border).
+  std::vector<char> frontier = NearOtherKind(mesh, 0, margins.frontier_radius);
+  if (margins.observed_border > 0.0 && frontier_margin > margin) {
+    const std::vector<char> border =
+        NearOtherKind(mesh, 1, margins.observed_border, frontier);
+    for (size_t v = 0; v < border.size(); ++v) frontier[v] |= border[v];
+  }
   const bool flags = mesh.visible.size() == mesh.vertices.size();
   std::vector<Eigen::Vector3d> normals(out.vertices.size(),
                                        Eigen::Vector3d::Zero());

@@ -1,6 +1,7 @@
 // OffsetAlongVertexNormals against a regular octahedron, whose vertex
 // normals point along the axes by symmetry: each vertex moves along its
-// axis by its margin, observed (visible) and frontier ones apart.
+// axis by its margin, observed (visible) and frontier ones apart, and
+// observed ones beside the frontier with it (MeshMargins::observed_border).
 
 #include "tendril/perception/mesh_offset.h"
 
@@ -88,6 +89,46 @@ TEST(MeshOffsetTest, ObservedAndFrontierVerticesMoveByTheirOwnMargins) {
   }
   EXPECT_EQ(grown.triangles, m.triangles);
   EXPECT_EQ(grown.visible, m.visible);
+}
+
+// observed_border: an observed vertex within that distance of a frontier
+// vertex that gets the frontier margin moves by the frontier margin too.
+// On the octahedron every vertex's four neighbours are sqrt(2) away and of
+// the other kind, the opposite vertex (2 away) of its own kind.
+TEST(MeshOffsetTest, TheObservedBorderRisesWithTheFrontierBesideIt) {
+  const planner::TriangleMesh m = Octahedron();
+  MeshMargins margins{0.002, 0.006, 1.5};
+  margins.observed_border = 1.5;
+  // Every frontier vertex gets 6 mm, and so every observed vertex does.
+  const auto raised = OffsetAlongVertexNormals(m, margins);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    EXPECT_LT((raised.vertices[v] - 1.006 * m.vertices[v]).norm(), 1e-12) << v;
+  }
+  // A border narrower than the neighbours' distance: observed ones keep 2 mm.
+  margins.observed_border = 1.0;
+  const auto narrow = OffsetAlongVertexNormals(m, margins);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    const double expected = m.visible[v] ? 1.002 : 1.006;
+    EXPECT_LT((narrow.vertices[v] - expected * m.vertices[v]).norm(), 1e-12)
+        << v;
+  }
+  // Only frontier vertices that got the frontier margin raise a border:
+  // with frontier_radius 0 none does, and every vertex moves 2 mm.
+  margins = {0.002, 0.006, 0.0};
+  margins.observed_border = 1.5;
+  const auto flat = OffsetAlongVertexNormals(m, margins);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    EXPECT_LT((flat.vertices[v] - 1.002 * m.vertices[v]).norm(), 1e-12) << v;
+  }
+  // A frontier margin below the surface one never lowers observed vertices.
+  margins = {0.004, 0.001, 1.5};
+  margins.observed_border = 1.5;
+  const auto lower = OffsetAlongVertexNormals(m, margins);
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    const double expected = m.visible[v] ? 1.004 : 1.001;
+    EXPECT_LT((lower.vertices[v] - expected * m.vertices[v]).norm(), 1e-12)
+        << v;
+  }
 }
 
 }  // namespace

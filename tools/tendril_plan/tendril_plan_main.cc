@@ -53,6 +53,10 @@ options:
                                        vertices within R metres of an
                                        observed one get F (0.006; inf:
                                        every frontier vertex)
+  --observed-border R                  with --simulate: observed vertices
+                                       within R metres of a frontier vertex
+                                       that gets F get F too (0.006; 0:
+                                       none)
   --full-rebuilds                      with --simulate: rebuild the whole
                                        checker on each new mesh (default:
                                        only the hierarchy cells that changed)
@@ -184,6 +188,16 @@ int main(int argc, char** argv) {
         return BadInput("--frontier-radius needs metres >= 0 (or inf)");
       }
       have_margins = true;
+    } else if (arg == "--observed-border") {
+      const char* v = value(arg.c_str());
+      char* end = nullptr;
+      margins.observed_border = v ? std::strtod(v, &end) : -1.0;
+      if (v == nullptr || end == v || *end != '\0' ||
+          !std::isfinite(margins.observed_border) ||
+          margins.observed_border < 0.0) {
+        return BadInput("--observed-border needs finite metres >= 0");
+      }
+      have_margins = true;
     } else if (arg == "--noise-seed") {
       if (!ParseSeed(value("--noise-seed"), &noise_seed)) {
         return BadInput("--noise-seed needs a non-negative integer");
@@ -219,7 +233,8 @@ int main(int argc, char** argv) {
                     have_margins || request.full_rebuilds)) {
     return BadInput(
         "--mesh-out, --depth-noise, --noise-seed, --margins, "
-        "--frontier-radius and --full-rebuilds need --simulate WORLD");
+        "--frontier-radius, --observed-border and --full-rebuilds need "
+        "--simulate WORLD");
   }
   if (simulate && request.visibility) {
     return BadInput(

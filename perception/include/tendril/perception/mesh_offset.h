@@ -44,6 +44,14 @@ struct MeshMargins {
   double frontier = 0.004;
   /// Infinite: every frontier vertex gets `frontier`; <= 0: none does.
   double frontier_radius = 0.006;
+  /// An observed vertex within this distance of an unseen vertex that gets
+  /// `frontier` gets `frontier` too (when it exceeds `surface`): the
+  /// measured surface's border rises with the frontier beside it instead
+  /// of lying in a 2 mm trough below it, where the frontier (on which no
+  /// contact counts) is the nearest triangle to an arm lying on the
+  /// observed patch. Only grows the mesh further (<= 0: none). teapot_u
+  /// nearest closes with it and does not without it.
+  double observed_border = 0.006;
 };
 
 /// OffsetAlongVertexNormals by `margins` (a mesh without `visible` flags
