@@ -16,7 +16,13 @@ namespace tendril::tools {
 /// Options of FusionObserver; every field has a default.
 struct FusionObserverOptions {
   perception::DepthNoiseOptions noise;  ///< Default: 1 mm + 0.3 %, seed 1.
-  perception::FusionPerceptionOptions fusion;
+  /// The plugin's defaults, but no-return pixels clear free space: the
+  /// simulated camera gives NaN only where nothing lies in its range.
+  perception::FusionPerceptionOptions fusion = [] {
+    perception::FusionPerceptionOptions o;
+    o.no_return_clears = true;
+    return o;
+  }();
   /// A changed mesh is handed to the planner when its observed vertices
   /// grew by this fraction (and by at least 50) since the last one handed
   /// over, or when this

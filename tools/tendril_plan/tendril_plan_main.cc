@@ -57,6 +57,9 @@ options:
                                        within R metres of a frontier vertex
                                        that gets F get F too (0.006; 0:
                                        none)
+  --no-return-clears on|off            with --simulate: pixels with no
+                                       return clear free space along their
+                                       rays (on; docs/perception.md)
   --full-rebuilds                      with --simulate: rebuild the whole
                                        checker on each new mesh (default:
                                        only the hierarchy cells that changed)
@@ -214,6 +217,14 @@ int main(int argc, char** argv) {
       quiet = true;
     } else if (arg == "--full-rebuilds") {
       request.full_rebuilds = true;
+    } else if (arg == "--no-return-clears") {
+      const char* v = value(arg.c_str());
+      const std::string on = v ? v : "";
+      if (on != "on" && on != "off") {
+        return BadInput("--no-return-clears needs on or off");
+      }
+      request.fusion.fusion.no_return_clears = on == "on";
+      have_margins = true;
     } else if (!arg.empty() && arg[0] == '-') {
       return BadInput("unknown option " + arg + " (see --help)");
     } else if (scene_path.empty()) {
@@ -233,7 +244,8 @@ int main(int argc, char** argv) {
                     have_margins || request.full_rebuilds)) {
     return BadInput(
         "--mesh-out, --depth-noise, --noise-seed, --margins, "
-        "--frontier-radius, --observed-border and --full-rebuilds need "
+        "--frontier-radius, --observed-border, --no-return-clears and "
+        "--full-rebuilds need "
         "--simulate WORLD");
   }
   if (simulate && request.visibility) {

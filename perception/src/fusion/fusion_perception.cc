@@ -1,5 +1,6 @@
 #include "tendril/perception/fusion_perception.h"
 
+#include <octomap/OcTree.h>
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -94,6 +95,8 @@ struct FusionPerception::Scratch {
   std::vector<std::uint8_t> usable;
   std::vector<std::uint8_t> is_target;
   std::vector<PixelLabel> labels;
+  std::vector<float> arm_depth;
+  std::vector<float> depth;  // The frame's, no-return pixels at range max.
   std::vector<float> weights;
   std::vector<Eigen::Vector3f> clutter;
   std::shared_ptr<pcl::PointCloud<pcl::PointXYZ>> cloud =
@@ -149,6 +152,51 @@ void FusionPerception::Reset(const planner::Scene& scene) {
   known_obstacles_ = std::move(known);
   last_changed_blocks_.clear();
   last_labels_.clear();
+  range_min_ = scene.camera.present ? scene.camera.range_min : 0.0;
+  range_max_ = scene.camera.present ? scene.camera.range_max : 0.0;
+  no_return_frames_ = 0;
+}
+
+bool FusionPerception::NearFrustumFree(const fusion::PinholeCamera& cam) const {
+  const double h = 0.5 * tsdf_->voxel_size();
+  const double z_end = range_min_ + 2.0 * h;
+  const Eigen::Vector3d origin_W =
+      tsdf_->Center(0, 0, 0) - Eigen::Vector3d::Constant(h);
+  const Eigen::Vector3i& dims = tsdf_->dims();
+  const octomap::OcTree& tree = obstacles_->tree();
+  auto free_at = [&](const Eigen::Vector3d& p_W) {
+    const Eigen::Vector3d g = (p_W - origin_W) / tsdf_->voxel_size();
+    const Eigen::Vector3i i(int(std::floor(g.x())), int(std::floor(g.y())),
+                            int(std::floor(g.z())));
+    if ((i.array() >= 0).all() && (i.array() < dims.array()).all()) {
+      const fusion::VoxelState s = tsdf_->voxel(i.x(), i.y(), i.z()).state;
+      if (s != fusion::VoxelState::kOutside) {
+        return s == fusion::VoxelState::kEmpty;
+      }
+    }
+    if (known_obstacles_->Explains(p_W)) return false;
+    const octomap::OcTreeNode* node = tree.search(p_W.x(), p_W.y(), p_W.z());
+    return node == nullptr || !tree.isNodeOccupied(node);
+  };
+  const int levels = int(std::ceil(z_end / h));
+  for (int l = 0; l <= levels; ++l) {
+    const double z = z_end * l / levels;
+    // The frustum's section at depth z, sampled at most h apart.
+    const double x0 = -cam.cx / cam.fx * z,
+                 x1 = (cam.width - cam.cx) / cam.fx * z;
+    const double y0 = -cam.cy / cam.fy * z,
+                 y1 = (cam.height - cam.cy) / cam.fy * z;
+    const int nx = std::max(1, int(std::ceil((x1 - x0) / h)));
+    const int ny = std::max(1, int(std::ceil((y1 - y0) / h)));
+    for (int a = 0; a <= ny; ++a) {
+      for (int b = 0; b <= nx; ++b) {
+        const Eigen::Vector3d p_C(x0 + (x1 - x0) * b / nx,
+                                  y0 + (y1 - y0) * a / ny, z);
+        if (!free_at(cam.X_WC * p_C)) return false;
+      }
+    }
+  }
+  return true;
 }
 
 void FusionPerception::SetSegmenter(
@@ -250,9 +298,39 @@ bool FusionPerception::OnFrame(const SensorFrame& frame) {
     }
   }
 
+  // No-return pixels (FusionPerceptionOptions::no_return_clears) clear
+  // along their rays as clutter at the range's end, when the near frustum
+  // is proven free and their ray misses the padded arm.
+  const std::vector<float>* depth = &frame.depth;
+  bool no_return = false;
+  if (options_.no_return_clears && range_max_ > range_min_) {
+    for (size_t i = 0; i < n && !no_return; ++i) {
+      no_return = std::isnan(frame.depth[i]);
+    }
+    no_return = no_return && NearFrustumFree(cam);
+  }
+  if (no_return) {
+    self_filter_->RenderArmDepth(cam, frame.arm, &k.arm_depth);
+    k.depth = frame.depth;
+    const float far = float(range_max_);
+    for (size_t i = 0; i < n; ++i) {
+      if (std::isnan(frame.depth[i]) && std::isinf(k.arm_depth[i])) {
+        k.depth[i] = far;
+        labels[i] = PixelLabel::kOther;
+      }
+    }
+    depth = &k.depth;
+    ++no_return_frames_;
+  }
   // 3. TSDF, 4. meshing of the changed blocks.
   const std::vector<int> changed = tsdf_->Integrate(
-      cam, frame.depth, labels, weights.empty() ? nullptr : &weights);
+      cam, *depth, labels, weights.empty() ? nullptr : &weights);
+  if (no_return) {
+    // They are not clutter for the obstacle map.
+    for (size_t i = 0; i < n; ++i) {
+      if (std::isnan(frame.depth[i])) labels[i] = PixelLabel::kInvalid;
+    }
+  }
   last_changed_blocks_ = mesher_->Update(changed);
 
   // 5. Clutter into the octree, but for what the known obstacles explain.

@@ -33,6 +33,19 @@ struct FusionPerceptionOptions {
   /// (KnownObstacleFilter); with 0 only points on or inside them stay out.
   /// 1 cm is about 4 sigma of the depth noise at 0.5 m (1 mm + 0.3 %).
   double known_obstacle_margin = 0.01;
+  /// A pixel with no return (NaN depth) of a scene whose camera block gives
+  /// the sensor's range saw nothing in [range_min, range_max]: it clears
+  /// the region's voxels along its ray as a clutter pixel at range_max
+  /// would. NaN also means "nearer than range_min", which would clear
+  /// what hides behind the near surface, so a frame's no-return pixels
+  /// clear only when its whole near frustum (depth up to range_min + a
+  /// voxel) is proven free — every sample in the region in a voxel seen
+  /// empty, every one outside it neither near a known obstacle nor in an
+  /// occupied cell of the obstacle map — and a pixel whose ray meets the
+  /// padded arm never does. Only for a sensor whose sole dropouts are out
+  /// of range (the simulated tip camera; tendril-plan --simulate turns it
+  /// on); off (the default): NaN is no measurement and clears nothing.
+  bool no_return_clears = false;
 };
 
 /// The `fusion` plugin: the target is unknown but for its region (and maybe
@@ -83,6 +96,9 @@ class FusionPerception : public PerceptionPlugin {
     return last_labels_;
   }
   const FusionPerceptionOptions& options() const { return options_; }
+  /// Frames since Reset whose no-return pixels cleared free space
+  /// (FusionPerceptionOptions::no_return_clears).
+  int no_return_frames() const { return no_return_frames_; }
 
  private:
   FusionPerceptionOptions options_;
@@ -95,6 +111,15 @@ class FusionPerception : public PerceptionPlugin {
   std::unique_ptr<fusion::KnownObstacleFilter> known_obstacles_;
   std::vector<int> last_changed_blocks_;
   std::vector<fusion::PixelLabel> last_labels_;
+  // The sensor's range from the scene's camera block (no_return_clears);
+  // range_max_ <= 0 when the scene has none.
+  double range_min_ = 0.0, range_max_ = 0.0;
+  // Frames whose no-return pixels cleared (no_return_clears).
+  int no_return_frames_ = 0;
+  // True when every sample of the camera's near frustum (depth up to
+  // range_min_ + a voxel) is proven free (FusionPerceptionOptions::
+  // no_return_clears).
+  bool NearFrustumFree(const fusion::PinholeCamera& cam) const;
   planner::TriangleMesh empty_mesh_;
   std::vector<std::uint32_t> empty_observations_;
   // Per-frame buffers kept across frames (no allocation, zeroing or page
