@@ -292,5 +292,104 @@ TEST(FusionPerceptionTest, ClutterGoesToTheMapNotTheMesh) {
   EXPECT_EQ(on_known, 0) << "cells of known obstacles are in the map";
 }
 
+// No-return pixels (FusionPerceptionOptions::no_return_clears): an all-NaN
+// frame from a camera 10 cm outside teapot_u's region, looking along +x
+// into it. Off, it clears nothing; on, the voxels on its rays are seen
+// empty, those outside its view stay unseen; and it clears nothing when
+// the near frustum is not proven free: the camera inside the unseen
+// region, or a known box 1 cm in front of the lens (what a surface nearer
+// than range_min, which also gives NaN, would hide).
+class NoReturnTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    task_ = TeapotPair().task;
+    task_.obstacles.clear();
+    region_ = task_.target.unknown->region_W;
+    frame_.width = 160;
+    frame_.height = 120;
+    frame_.fx = frame_.fy = 100.0;
+    frame_.cx = 80.0;
+    frame_.cy = 60.0;
+    frame_.depth.assign(160 * 120, NAN);
+    frame_.arm = task_.initial;
+    Eigen::Matrix3d R;  // Columns: the camera's x, y, z axes in W.
+    R.col(0) = Eigen::Vector3d::UnitY();
+    R.col(1) = Eigen::Vector3d::UnitZ();
+    R.col(2) = Eigen::Vector3d::UnitX();
+    frame_.X_WC.linear() = R;
+    frame_.X_WC.translation() = Eigen::Vector3d(
+        region_.min().x() - 0.1, region_.center().y(), region_.center().z());
+  }
+  static fusion::VoxelState StateAt(const FusionPerception& f,
+                                    const Eigen::Vector3d& p_W) {
+    const fusion::TsdfVolume& t = f.tsdf();
+    const Eigen::Vector3d g = (p_W - t.Center(0, 0, 0)) / t.voxel_size() +
+                              Eigen::Vector3d::Constant(0.5);
+    return t
+        .voxel(int(std::floor(g.x())), int(std::floor(g.y())),
+               int(std::floor(g.z())))
+        .state;
+  }
+  static FusionPerceptionOptions On() {
+    FusionPerceptionOptions o;
+    o.no_return_clears = true;
+    return o;
+  }
+  planner::Scene task_;
+  Eigen::AlignedBox3d region_;
+  SensorFrame frame_;
+};
+
+TEST_F(NoReturnTest, OffItClearsNothing) {
+  FusionPerception fusion;
+  fusion.Reset(task_);
+  EXPECT_FALSE(fusion.OnFrame(frame_));
+  EXPECT_EQ(StateAt(fusion, region_.center()), fusion::VoxelState::kUnseen);
+  EXPECT_EQ(fusion.no_return_frames(), 0);
+}
+
+TEST_F(NoReturnTest, OnItClearsItsRaysWhenTheNearFrustumIsFree) {
+  FusionPerception fusion(On());
+  fusion.Reset(task_);
+  EXPECT_TRUE(fusion.OnFrame(frame_));
+  EXPECT_EQ(fusion.no_return_frames(), 1);
+  // On the central ray, 10 cm to the region's far side: seen empty.
+  for (double x = region_.min().x() + 0.002; x < region_.max().x(); x += 0.01) {
+    const Eigen::Vector3d p(x, region_.center().y(), region_.center().z());
+    EXPECT_EQ(StateAt(fusion, p), fusion::VoxelState::kEmpty) << x;
+  }
+  // The near corner at min y is 62 degrees off the axis (the view's half
+  // width is 38.7): unseen.
+  const Eigen::Vector3d corner(region_.min().x() + 0.002,
+                               region_.min().y() + 0.002, region_.center().z());
+  EXPECT_EQ(StateAt(fusion, corner), fusion::VoxelState::kUnseen);
+  // The mesh has no observed vertex: nothing was measured.
+  for (std::uint8_t v : fusion.mesh().visible) EXPECT_EQ(v, 0);
+}
+
+TEST_F(NoReturnTest, ItClearsNothingFromInsideTheUnseenRegion) {
+  FusionPerception fusion(On());
+  fusion.Reset(task_);
+  frame_.X_WC.translation() = region_.center();
+  EXPECT_FALSE(fusion.OnFrame(frame_));
+  EXPECT_EQ(fusion.no_return_frames(), 0);
+  EXPECT_EQ(StateAt(fusion, region_.center() + Eigen::Vector3d(0.05, 0, 0)),
+            fusion::VoxelState::kUnseen);
+}
+
+TEST_F(NoReturnTest, ItClearsNothingWithAKnownObstacleBeforeTheLens) {
+  planner::Obstacle box;
+  box.name = "near_box";
+  box.box_size = Eigen::Vector3d::Constant(0.01);
+  box.X_WO.translation() =
+      frame_.X_WC.translation() + Eigen::Vector3d(0.015, 0, 0);
+  task_.obstacles.push_back(box);
+  FusionPerception fusion(On());
+  fusion.Reset(task_);
+  EXPECT_FALSE(fusion.OnFrame(frame_));
+  EXPECT_EQ(fusion.no_return_frames(), 0);
+  EXPECT_EQ(StateAt(fusion, region_.center()), fusion::VoxelState::kUnseen);
+}
+
 }  // namespace
 }  // namespace tendril::perception
