@@ -39,9 +39,11 @@ Pair Load(const std::string& name) {
           planner::LoadScene(kPairs + name + ".world.yaml")};
 }
 
-PlanRun Simulate(const Pair& pair, const char* strategy = nullptr) {
+PlanRun Simulate(const Pair& pair, const char* strategy = nullptr,
+                 bool no_return_clears = true) {
   PlanRunRequest request;
   if (strategy != nullptr) request.strategy = strategy;
+  request.fusion.fusion.no_return_clears = no_return_clears;
   request.world = &pair.world;
   return RunPlan(pair.task, request);
 }
@@ -187,6 +189,25 @@ TEST(SimulatePlanTest, TeapotURandomReachesForceClosureFromTheTaskScene) {
   ExpectContactsOnObservedSurface(run);
 }
 
+// duck_posts farthest closes from the task scene once no-return pixels
+// clear the sky-facing rays above and beside the duck (measured
+// 2026-12-24: 5 contacts, epsilon 0.013; without them it ended with 0-3
+// contacts); every setpoint valid in the true world.
+TEST(SimulatePlanTest, DuckPostsFarthestReachesForceClosureFromTheTaskScene) {
+#if !TENDRIL_HAVE_FUSION
+  GTEST_SKIP() << "built without the fusion plugin";
+#endif
+  const Pair pair = Load("duck_posts");
+  const PlanRun run = Simulate(pair, "farthest");
+  Report("duck_posts farthest", run);
+  EXPECT_EQ(run.result.status, PlanResult::Status::kForceClosure)
+      << run.result.message;
+  int judged = 0;
+  EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+  EXPECT_GT(judged, run.result.metrics.knots);
+  ExpectContactsOnObservedSurface(run);
+}
+
 // The other pairs, which end short of force closure (docs/perception.md),
 // still plan only what is valid in the true world, with every contact on
 // an observed surface. duck_posts' 6 cm tip section probes by curling in
@@ -260,22 +281,33 @@ TEST(SimulatePlanTest, HeldOutS0002IsSafeInTheTrueWorld) {
   ASSERT_EQ(written[0].name, "s0002_u_channel");
   const Pair pair = {planner::LoadScene(written[0].task_yaml_path),
                      planner::LoadScene(written[0].yaml_path)};
-  const PlanRun run = Simulate(pair, "nearest");
-  Report("s0002_u_channel", run);
-  ASSERT_NE(run.result.status, PlanResult::Status::kFailed)
-      << run.result.message;
-  // It probes for hundreds of knots along the Wuson (1000-1100 measured),
-  // which is where it pressed in.
-  EXPECT_GT(run.result.metrics.knots, 200);
-  int judged = 0;
-  EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
-  EXPECT_GT(judged, run.result.metrics.knots);
-  const double press = DeepestPress(pair.world, run.result);
-  std::printf("s0002_u_channel: deepest press into the true target %.2f mm\n",
-              1e3 * press);
-  RecordProperty("deepest_press_mm", std::to_string(1e3 * press));
-  EXPECT_LE(press, pair.world.contact.penetration_tolerance + kPressSlack);
-  ExpectContactsOnObservedSurface(run);
+  // With no-return pixels clearing nothing (as before 2026-12-24) it
+  // probes for hundreds of knots along the Wuson (1000-1100 measured, 617
+  // on main at e6114e7), which is where it pressed in; with them clearing
+  // (the default) it ends after about 180. Both must stay out of the true
+  // target.
+  for (const bool no_return_clears : {false, true}) {
+    SCOPED_TRACE(no_return_clears ? "no-return pixels clear"
+                                  : "no-return pixels clear nothing");
+    const PlanRun run = Simulate(pair, "nearest", no_return_clears);
+    Report("s0002_u_channel", run);
+    ASSERT_NE(run.result.status, PlanResult::Status::kFailed)
+        << run.result.message;
+    if (!no_return_clears) EXPECT_GT(run.result.metrics.knots, 200);
+    int judged = 0;
+    EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+    EXPECT_GT(judged, run.result.metrics.knots);
+    const double press = DeepestPress(pair.world, run.result);
+    std::printf(
+        "s0002_u_channel (no-return pixels %s): deepest press into the true "
+        "target %.2f mm\n",
+        no_return_clears ? "clear" : "clear nothing", 1e3 * press);
+    RecordProperty(no_return_clears ? "deepest_press_mm"
+                                    : "deepest_press_mm_no_return_off",
+                   std::to_string(1e3 * press));
+    EXPECT_LE(press, pair.world.contact.penetration_tolerance + kPressSlack);
+    ExpectContactsOnObservedSurface(run);
+  }
 }
 
 }  // namespace
