@@ -191,8 +191,8 @@ TEST(SimulatePlanTest, TeapotURandomReachesForceClosureFromTheTaskScene) {
 
 // duck_posts farthest closes from the task scene once no-return pixels
 // clear the sky-facing rays above and beside the duck (measured
-// 2026-12-24: 5 contacts, epsilon 0.013; without them it ended with 0-3
-// contacts); every setpoint valid in the true world.
+// 2026-12-24: 190 knots, 5 contacts, epsilon 0.016; without them it ended
+// open with 0-3 contacts); every setpoint valid in the true world.
 TEST(SimulatePlanTest, DuckPostsFarthestReachesForceClosureFromTheTaskScene) {
 #if !TENDRIL_HAVE_FUSION
   GTEST_SKIP() << "built without the fusion plugin";
