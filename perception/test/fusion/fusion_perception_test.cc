@@ -68,40 +68,52 @@ Pair TeapotPair() {
           planner::LoadScene(kPairs + "teapot_u.task.yaml")};
 }
 
+// With and without no-return pixels clearing (tendril-plan --simulate
+// sets it): the acceptance figure holds for both.
 TEST(FusionPerceptionTest, ObservedVerticesLieOnTheTrueSurface) {
-  const Pair p = TeapotPair();
-  FusionPerception fusion;
-  fusion.Reset(p.task);
-  const TipCameraRenderer renderer(p.world);
-  std::mt19937 rng(20261215);
-  for (const planner::Configuration& C : ProbingPath(p.world)) {
-    CameraFrame c = renderer.Render(C);
-    AddDepthNoise(&rng, &c.depth);
-    fusion.OnFrame(ToFrame(c, renderer.intrinsics(), C));
+  for (const bool no_return_clears : {false, true}) {
+    SCOPED_TRACE(no_return_clears ? "no-return pixels clear" : "default");
+    const Pair p = TeapotPair();
+    FusionPerceptionOptions options;
+    options.no_return_clears = no_return_clears;
+    FusionPerception fusion(options);
+    fusion.Reset(p.task);
+    const TipCameraRenderer renderer(p.world);
+    std::mt19937 rng(20261215);
+    for (const planner::Configuration& C : ProbingPath(p.world)) {
+      CameraFrame c = renderer.Render(C);
+      AddDepthNoise(&rng, &c.depth);
+      fusion.OnFrame(ToFrame(c, renderer.intrinsics(), C));
+    }
+    const planner::TriangleMesh& mesh = fusion.mesh();
+    int observed = 0, within = 0;
+    std::vector<double> errors;
+    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+      if (!mesh.visible[v]) continue;
+      ASSERT_GE(fusion.observations()[v], 1u);
+      ++observed;
+      const double e =
+          PointMeshDistance(p.world.target.mesh_W, mesh.vertices[v]);
+      within += e <= 0.003;
+      errors.push_back(e);
+    }
+    ASSERT_GT(observed, 300) << "the probing path saw too little";
+    const double fraction = double(within) / observed;
+    std::sort(errors.begin(), errors.end());
+    const std::string tag = no_return_clears ? "_no_return_clears" : "";
+    RecordProperty("observed_vertices" + tag, observed);
+    RecordProperty("fraction_within_3mm" + tag, std::to_string(fraction));
+    RecordProperty("median_error_mm" + tag,
+                   std::to_string(1e3 * errors[observed / 2]));
+    std::printf(
+        "accuracy (no-return pixels %s): %d observed vertices, %.4f within 3 "
+        "mm, median %.2f "
+        "mm, 95th percentile %.2f mm\n",
+        no_return_clears ? "clear" : "clear nothing", observed, fraction,
+        1e3 * errors[observed / 2],
+        1e3 * errors[size_t(0.95 * (observed - 1))]);
+    EXPECT_GE(fraction, 0.95);
   }
-  const planner::TriangleMesh& mesh = fusion.mesh();
-  int observed = 0, within = 0;
-  std::vector<double> errors;
-  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
-    if (!mesh.visible[v]) continue;
-    ASSERT_GE(fusion.observations()[v], 1u);
-    ++observed;
-    const double e = PointMeshDistance(p.world.target.mesh_W, mesh.vertices[v]);
-    within += e <= 0.003;
-    errors.push_back(e);
-  }
-  ASSERT_GT(observed, 300) << "the probing path saw too little";
-  const double fraction = double(within) / observed;
-  std::sort(errors.begin(), errors.end());
-  RecordProperty("observed_vertices", observed);
-  RecordProperty("fraction_within_3mm", std::to_string(fraction));
-  RecordProperty("median_error_mm", std::to_string(1e3 * errors[observed / 2]));
-  std::printf(
-      "accuracy: %d observed vertices, %.4f within 3 mm, median %.2f "
-      "mm, 95th percentile %.2f mm\n",
-      observed, fraction, 1e3 * errors[observed / 2],
-      1e3 * errors[size_t(0.95 * (observed - 1))]);
-  EXPECT_GE(fraction, 0.95);
 }
 
 TEST(FusionPerceptionTest, OneViewGivesAClosedMeshWhoseBackIsUnseen) {
@@ -290,6 +302,64 @@ TEST(FusionPerceptionTest, ClutterGoesToTheMapNotTheMesh) {
   int on_known = 0;
   for (const auto& c : occupied) on_known += known.Explains(c);
   EXPECT_EQ(on_known, 0) << "cells of known obstacles are in the map";
+}
+
+// The accuracy on duck_posts, whose camera looks into an empty sky (many
+// no-return pixels): the slide-in to C0 and the tip curling toward the
+// duck, default noise, with no-return pixels clearing (they do clear
+// there) and without. Clearing must not make it worse. (Measured
+// 2026-12-24: 90.5 % within 3 mm both ways, below the 95 % that teapot_u's
+// probing path meets: the duck's flank is seen at grazing angles;
+// docs/perception.md, "Still weak".)
+TEST(FusionPerceptionTest, DuckPostsObservedVerticesLieOnTheTrueSurface) {
+  const planner::Scene world =
+      planner::LoadScene(kPairs + "duck_posts.world.yaml");
+  const planner::Scene task =
+      planner::LoadScene(kPairs + "duck_posts.task.yaml");
+  const TipCameraRenderer renderer(world);
+  double fractions[2] = {0.0, 0.0};
+  for (const bool no_return_clears : {false, true}) {
+    SCOPED_TRACE(no_return_clears ? "no-return pixels clear" : "default");
+    FusionPerceptionOptions options;
+    options.no_return_clears = no_return_clears;
+    FusionPerception fusion(options);
+    fusion.Reset(task);
+    std::mt19937 rng(20261224);
+    std::vector<std::pair<planner::Configuration, double>> views;
+    for (int k = 30; k >= 0; k -= 2) views.push_back({world.initial, 0.01 * k});
+    for (int j = 1; j <= 8; ++j) {
+      planner::Configuration C = world.initial;
+      C[2].curvature = 4.0 * j;
+      C[1].curvature = 1.5 * j;
+      views.push_back({C, 0.0});
+    }
+    for (const auto& [C, insertion] : views) {
+      CameraFrame c = renderer.Render(C, insertion);
+      AddDepthNoise(&rng, &c.depth);
+      fusion.OnFrame(ToFrame(c, renderer.intrinsics(), C));
+    }
+    if (no_return_clears) {
+      EXPECT_GT(fusion.no_return_frames(), 0) << "nothing was cleared";
+    }
+    const planner::TriangleMesh& mesh = fusion.mesh();
+    int observed = 0, within = 0;
+    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+      if (!mesh.visible[v]) continue;
+      ++observed;
+      within +=
+          PointMeshDistance(world.target.mesh_W, mesh.vertices[v]) <= 0.003;
+    }
+    ASSERT_GT(observed, 300) << "saw too little";
+    const double fraction = double(within) / observed;
+    std::printf(
+        "duck_posts accuracy (no-return pixels %s): %d observed, %.4f within "
+        "3 mm, %d frames cleared by no-return pixels\n",
+        no_return_clears ? "clear" : "clear nothing", observed, fraction,
+        fusion.no_return_frames());
+    fractions[no_return_clears] = fraction;
+  }
+  EXPECT_GE(fractions[1], fractions[0] - 0.005);
+  EXPECT_GE(fractions[0], 0.85);
 }
 
 // No-return pixels (FusionPerceptionOptions::no_return_clears): an all-NaN
