@@ -7,7 +7,9 @@
 #include <fcl/narrowphase/collision.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -89,19 +91,57 @@ struct SectionRates {
   }
 };
 
-void RecordIssue(const ArcCover& cover, const PieceHit& hit, bool body,
+// Records an offending point at arc length `arc_length` (ArcLengthAt of
+// the deciding hit) of the cover's section.
+void RecordIssue(const ArcCover& cover, double arc_length, bool body,
                  SectionIssue* issue) {
   // The body location wins: the body case's repair subsumes the tip's.
   if (body || !issue->at_body) {
-    issue->arc_length = cover.ArcLengthAt(hit);
-    issue->point_W = cover.PointAt(issue->arc_length);
+    issue->arc_length = arc_length;
+    issue->point_W = cover.PointAt(arc_length);
   }
   (body ? issue->at_body : issue->at_tip) = true;
 }
 
+// A test's outcome in a SectionMemo: not run yet, no hit, or a hit.
+enum class MemoHit : signed char { kUnknown, kMiss, kHit };
+
+// What the tests of one section found, for one configuration prefix
+// C[0..k] (all that section k's solid depends on) and one checker state:
+// each test's outcome once it has run, so that a later check with the same
+// prefix (a move of a later section, a step of one section) reads it
+// instead of running it again. Every test is a function of the section's
+// solid and the checker's geometry alone (the cover's lazily split pieces
+// are the same pieces whichever query split them first), so a read outcome
+// is the one the test would compute.
+struct SectionMemo {
+  std::uint64_t checker_state = 0;  // 0: empty.
+  std::uint64_t last_used = 0;
+  std::vector<double> key;  // (length, curvature, phi) of sections 0..k.
+  // Per obstacle, the body and tip zones' hits and their arc lengths.
+  std::vector<MemoHit> obstacle_body, obstacle_tip;
+  std::vector<double> obstacle_body_t, obstacle_tip_t;
+  MemoHit penetration_body = MemoHit::kUnknown;
+  MemoHit penetration_tip = MemoHit::kUnknown;
+  double penetration_body_t = 0.0, penetration_tip_t = 0.0;
+  // pair[j], j ≤ k − 2: whether sections j and k collide (−1: unknown).
+  std::vector<signed char> pair;
+  bool contacts_known = false;
+  std::vector<Contact> contacts;
+  double gap_range = 0.0;  // 0: no gap measured yet.
+  double gap = 0.0;
+};
+
+// Memos kept per section (least recently used evicted).
+constexpr int kMemosPerSection = 16;
+
 }  // namespace
 
 struct FeasibilityWorkspace::Buffers {
+  // Per section its memos, and this check's one.
+  std::vector<std::vector<SectionMemo>> memos;
+  std::vector<SectionMemo*> memo_of_section;
+  std::uint64_t memo_clock = 0;
   std::vector<ArcCover> covers;
   std::vector<Eigen::AlignedBox3d> section_bounds;
   std::vector<signed char> pair_state;
@@ -139,12 +179,18 @@ void FeasibilityChecker::SetContactTriangles(const TriangleMesh& target) {
   }
 }
 
+void FeasibilityChecker::NewState() {
+  static std::atomic<std::uint64_t> next{1};
+  state_id_ = next.fetch_add(1);
+}
+
 void FeasibilityChecker::ReplaceTarget(const TriangleMesh& mesh_W,
                                        double cell_size) {
   MeshBvh::UpdateRequest request;
   request.cell_size = cell_size;
   target_ = std::make_shared<const MeshBvh>(mesh_W, target_.get(), request);
   SetContactTriangles(mesh_W);
+  NewState();
 }
 
 int FeasibilityChecker::num_target_cells_kept() const {
@@ -240,6 +286,7 @@ FeasibilityChecker::FeasibilityChecker(const Scene& scene,
     obstacles_.push_back(std::move(e));
   }
   num_scene_obstacles_ = static_cast<int>(obstacles_.size());
+  NewState();
 }
 
 int FeasibilityChecker::AddObstacle(
@@ -259,6 +306,7 @@ int FeasibilityChecker::AddObstacle(
                               geometry->aabb_local.max_);
   e.geometry = std::move(geometry);
   obstacles_.push_back(std::move(e));
+  NewState();
   return static_cast<int>(obstacles_.size()) - 1;
 }
 
@@ -280,6 +328,7 @@ void FeasibilityChecker::ReplaceObstacle(
   e.bounds_W = TransformedBox(X_WO, geometry->aabb_local.min_,
                               geometry->aabb_local.max_);
   e.geometry = std::move(geometry);
+  NewState();
 }
 
 double FeasibilityChecker::TipZoneLength(int section, double length) const {
@@ -539,6 +588,7 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
     }
   }
   ws->pair_state.assign(n * n, -1);
+  FindMemos(C, ws);
   if (result != nullptr) {
     result->feasible = true;
     result->first_infeasible_section = -1;
@@ -563,19 +613,36 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
       return false;
     };
 
+    SectionMemo& memo = *ws->memo_of_section[k];
+    // A test's outcome from the memo, or run (`test` gives its hit) and
+    // kept; true on a hit, with its arc length in *t.
+    auto memoized = [&cover](MemoHit* state, double* t, auto&& test) {
+      if (*state == MemoHit::kUnknown) {
+        const PieceHit hit = test();
+        *state = hit.found() ? MemoHit::kHit : MemoHit::kMiss;
+        if (hit.found()) *t = cover.ArcLengthAt(hit);
+      }
+      return *state == MemoHit::kHit;
+    };
+
     for (int oi = 0; oi < num_obstacles(); ++oi) {
       const ObstacleEntry& o = obstacles_[oi];
       if (!BoxesOverlap(ws->section_bounds[k], w, o.bounds_W)) continue;
-      const PieceHit body =
-          FindObstacleHit(o, &cover, cover.body_tops(), w, ws);
-      if (body.found()) RecordIssue(cover, body, true, &sf.obstacle);
-      if (body.found() && request.verdict_only) {
+      const bool body = memoized(
+          &memo.obstacle_body[oi], &memo.obstacle_body_t[oi],
+          [&] { return FindObstacleHit(o, &cover, cover.body_tops(), w, ws); });
+      if (body) {
+        RecordIssue(cover, memo.obstacle_body_t[oi], true, &sf.obstacle);
+      }
+      if (body && request.verdict_only) {
         sf.obstacles.push_back(oi);
         return stop_now();
       }
-      const PieceHit tip = FindObstacleHit(o, &cover, cover.tip_tops(), w, ws);
-      if (tip.found()) RecordIssue(cover, tip, false, &sf.obstacle);
-      if (body.found() || tip.found()) {
+      const bool tip = memoized(
+          &memo.obstacle_tip[oi], &memo.obstacle_tip_t[oi],
+          [&] { return FindObstacleHit(o, &cover, cover.tip_tops(), w, ws); });
+      if (tip) RecordIssue(cover, memo.obstacle_tip_t[oi], false, &sf.obstacle);
+      if (body || tip) {
         sf.obstacles.push_back(oi);
         if (request.verdict_only) return stop_now();
       }
@@ -583,24 +650,38 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
 
     const double r_pen = w - contact_.penetration_tolerance;
     if (!cover.body_tops().empty()) {
-      const PieceHit body = target_->FindWithin(&cover, cover.body_tops(),
-                                                r_pen, leaf, &ws->mesh_scratch);
-      if (body.found()) {
-        RecordIssue(cover, body, true, &sf.penetration);
+      const bool body =
+          memoized(&memo.penetration_body, &memo.penetration_body_t, [&] {
+            return target_->FindWithin(&cover, cover.body_tops(), r_pen, leaf,
+                                       &ws->mesh_scratch);
+          });
+      if (body) {
+        RecordIssue(cover, memo.penetration_body_t, true, &sf.penetration);
         if (request.verdict_only) return stop_now();
       }
     }
-    const PieceHit tip = target_->FindWithin(&cover, cover.tip_tops(), r_pen,
-                                             leaf, &ws->mesh_scratch);
-    if (tip.found()) {
-      RecordIssue(cover, tip, false, &sf.penetration);
+    const bool tip =
+        memoized(&memo.penetration_tip, &memo.penetration_tip_t, [&] {
+          return target_->FindWithin(&cover, cover.tip_tops(), r_pen, leaf,
+                                     &ws->mesh_scratch);
+        });
+    if (tip) {
+      RecordIssue(cover, memo.penetration_tip_t, false, &sf.penetration);
       if (request.verdict_only) return stop_now();
     }
 
     for (int j = 0; j < n; ++j) {
       if (std::abs(j - k) < 2) continue;
       signed char& state = ws->pair_state[std::min(j, k) * n + std::max(j, k)];
-      if (state < 0) state = SectionsCollide(k, j, ws) ? 1 : 0;
+      if (state < 0) {
+        // Pairs are settled at the lower section's turn (every earlier turn
+        // ran its whole loop), so here j > k: the pair's solids depend on
+        // C[0..j], section j's memo keeps it.
+        signed char& kept =
+            ws->memo_of_section[std::max(j, k)]->pair[std::min(j, k)];
+        if (kept < 0) kept = SectionsCollide(k, j, ws) ? 1 : 0;
+        state = kept;
+      }
       if (state == 1) {
         sf.self_collisions.push_back(j);
         if (request.verdict_only) return stop_now();
@@ -635,9 +716,83 @@ void FeasibilityChecker::SectionDetails(int k,
                                         FeasibilityResult* result,
                                         Buffers* ws) const {
   if (result == nullptr) return;
-  if (request.compute_contacts) CollectContacts(k, &result->contacts, ws);
+  SectionMemo& memo = *ws->memo_of_section[k];
+  if (request.compute_contacts) {
+    if (!memo.contacts_known) {
+      memo.contacts.clear();
+      CollectContacts(k, &memo.contacts, ws);
+      memo.contacts_known = true;
+    }
+    result->contacts.insert(result->contacts.end(), memo.contacts.begin(),
+                            memo.contacts.end());
+  }
   if (request.gap_range > 0.0) {
-    result->target_gaps[k] = TargetGap(k, request.gap_range, ws);
+    if (memo.gap_range != request.gap_range) {
+      memo.gap = TargetGap(k, request.gap_range, ws);
+      memo.gap_range = request.gap_range;
+    }
+    result->target_gaps[k] = memo.gap;
+  }
+}
+
+void FeasibilityChecker::FindMemos(const Configuration& C, Buffers* ws) const {
+  const int n = arm_.num_sections();
+  ws->memos.resize(n);
+  ws->memo_of_section.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const int size = 3 * (k + 1);
+    auto same_prefix = [&](const SectionMemo& m) {
+      if (m.checker_state != state_id_) return false;
+      for (int j = 0; j <= k; ++j) {
+        // Bit for bit (−0.0 and 0.0 differ, a NaN is never a prefix).
+        if (std::memcmp(&m.key[3 * j], &C[j].length, sizeof(double)) != 0 ||
+            std::memcmp(&m.key[3 * j + 1], &C[j].curvature, sizeof(double)) !=
+                0 ||
+            std::memcmp(&m.key[3 * j + 2], &C[j].phi, sizeof(double)) != 0) {
+          return false;
+        }
+      }
+      return true;
+    };
+    std::vector<SectionMemo>& memos = ws->memos[k];
+    SectionMemo* found = nullptr;
+    SectionMemo* oldest = nullptr;
+    for (SectionMemo& m : memos) {
+      if (same_prefix(m)) {
+        found = &m;
+        break;
+      }
+      if (oldest == nullptr || m.last_used < oldest->last_used) oldest = &m;
+    }
+    if (found == nullptr) {
+      if (static_cast<int>(memos.size()) < kMemosPerSection) {
+        memos.reserve(kMemosPerSection);
+        memos.emplace_back();
+        found = &memos.back();
+      } else {
+        found = oldest;
+      }
+      SectionMemo& m = *found;
+      m.checker_state = state_id_;
+      m.key.resize(size);
+      for (int j = 0; j <= k; ++j) {
+        m.key[3 * j] = C[j].length;
+        m.key[3 * j + 1] = C[j].curvature;
+        m.key[3 * j + 2] = C[j].phi;
+      }
+      const int num_o = num_obstacles();
+      m.obstacle_body.assign(num_o, MemoHit::kUnknown);
+      m.obstacle_tip.assign(num_o, MemoHit::kUnknown);
+      m.obstacle_body_t.assign(num_o, 0.0);
+      m.obstacle_tip_t.assign(num_o, 0.0);
+      m.penetration_body = m.penetration_tip = MemoHit::kUnknown;
+      m.pair.assign(std::max(0, k - 1), -1);
+      m.contacts_known = false;
+      m.contacts.clear();
+      m.gap_range = 0.0;
+    }
+    found->last_used = ++ws->memo_clock;
+    ws->memo_of_section[k] = found;
   }
 }
 

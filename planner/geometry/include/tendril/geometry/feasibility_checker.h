@@ -261,6 +261,11 @@ class FeasibilityChecker {
 
   // contact_triangles_ for `target` (the option contacts_on_visible_only).
   void SetContactTriangles(const TriangleMesh& target);
+  // Points the workspace's memo_of_section at C's prefixes' memos (found, or
+  // made empty for them).
+  void FindMemos(const Configuration& C, Buffers* ws) const;
+  // A new state_id_ (after a change of the geometry).
+  void NewState();
 
   ArmModel arm_;
   ContactParams contact_;
@@ -270,6 +275,10 @@ class FeasibilityChecker {
   std::shared_ptr<const std::vector<std::uint8_t>> contact_triangles_;
   std::vector<ObstacleEntry> obstacles_;
   int num_scene_obstacles_ = 0;  // The first ones, from the scene.
+  // Names the geometry's state for the workspaces' memos (tests' outcomes
+  // per configuration prefix): unique in the process, new at every change
+  // of the target or obstacles; a copy shares its original's (same state).
+  std::uint64_t state_id_ = 0;
 
   mutable CheckCounter num_checks_;
   // Used by the overloads without a workspace.
