@@ -761,6 +761,121 @@ TEST(FeasibilityCheckerTest, ReplaceTargetAnswersAsABuiltChecker) {
   EXPECT_GT(differs_from_old, 10);  // The change mattered to many.
 }
 
+// Every field of two results equal, bit for bit.
+void ExpectSameResult(const FeasibilityResult& a, const FeasibilityResult& b) {
+  EXPECT_EQ(a.feasible, b.feasible);
+  EXPECT_EQ(a.first_infeasible_section, b.first_infeasible_section);
+  ASSERT_EQ(a.sections.size(), b.sections.size());
+  for (size_t k = 0; k < a.sections.size(); ++k) {
+    SCOPED_TRACE("section " + std::to_string(k));
+    const SectionFeasibility& x = a.sections[k];
+    const SectionFeasibility& y = b.sections[k];
+    EXPECT_EQ(x.checked, y.checked);
+    EXPECT_EQ(x.obstacles, y.obstacles);
+    EXPECT_EQ(x.self_collisions, y.self_collisions);
+    for (const auto& [i, j] : {std::pair(&x.obstacle, &y.obstacle),
+                               std::pair(&x.penetration, &y.penetration)}) {
+      EXPECT_EQ(i->at_tip, j->at_tip);
+      EXPECT_EQ(i->at_body, j->at_body);
+      EXPECT_EQ(i->arc_length, j->arc_length);
+      EXPECT_EQ(i->point_W, j->point_W);
+    }
+  }
+  EXPECT_EQ(a.target_gaps, b.target_gaps);
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (size_t i = 0; i < a.contacts.size(); ++i) {
+    const Contact& x = a.contacts[i];
+    const Contact& y = b.contacts[i];
+    EXPECT_EQ(x.section, y.section);
+    EXPECT_EQ(x.arc_length, y.arc_length);
+    EXPECT_EQ(x.point_W, y.point_W);
+    EXPECT_EQ(x.normal_W, y.normal_W);
+    EXPECT_EQ(x.backbone_point_W, y.backbone_point_W);
+    EXPECT_EQ(x.gap, y.gap);
+  }
+}
+
+TEST(FeasibilityCheckerTest, MemoizedSectionsAnswerAsAFreshWorkspace) {
+  // A workspace keeps each section's test outcomes per configuration prefix
+  // C[0..k] and reuses them. Random walks of teapot_u's arm near C0 (with
+  // an added FCL box), each step changing one section, returning to an
+  // earlier configuration, or jumping anywhere, under every kind of
+  // request: the answers through one long-lived workspace equal, field for
+  // field, those of a fresh workspace per check (which has no memo), also
+  // after the target (the teapot grown by 10 %) and the added obstacle are
+  // replaced mid-walk (without a new memo state both would fail).
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/deploy/scenes/teapot_u.yaml");
+  Scene grown = scene;
+  const Eigen::Vector3d c = scene.target.mesh_W.vertices.front();
+  for (Eigen::Vector3d& v : grown.target.mesh_W.vertices) {
+    v = c + 1.1 * (v - c);
+  }
+  FeasibilityChecker checker(scene);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() << 0.0, -0.12, 0.12;
+  const int box = checker.AddObstacle(
+      "box", std::make_shared<fcl::Boxd>(0.02, 0.02, 0.02), X_WB);
+  std::vector<FeasibilityRequest> requests(6);
+  requests[0].compute_contacts = true;
+  requests[0].gap_range = 0.03;
+  requests[1] = requests[0];
+  requests[1].details_only_when_feasible = true;
+  requests[2].verdict_only = true;
+  requests[3].verdict_only = true;
+  requests[3].stop_at_first_infeasible_section = true;
+  requests[4].compute_contacts = true;
+  requests[4].stop_at_first_infeasible_section = true;
+  requests[5].gap_range = 0.02;
+  const int n = scene.arm.num_sections();
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  FeasibilityWorkspace kept;
+  // The walk goes on from its last feasible configuration.
+  Configuration current = scene.initial;
+  std::vector<Configuration> history = {current};
+  int feasible = 0, infeasible = 0, contacts = 0;
+  for (int q = 0; q < 1200; ++q) {
+    if (q == 600) {
+      checker.ReplaceTarget(grown.target.mesh_W);
+      X_WB.translation() << 0.01, -0.11, 0.1;
+      checker.ReplaceObstacle(
+          box, std::make_shared<fcl::Boxd>(0.03, 0.02, 0.02), X_WB);
+    }
+    const double pick = unit(rng);
+    Configuration C = current;
+    if (pick < 0.7) {
+      // One section moves (the later ones move with it).
+      const int k = static_cast<int>(unit(rng) * n) % n;
+      const SectionLimits& lim = scene.arm.sections[k];
+      C[k].curvature = std::clamp(C[k].curvature + 4.0 * (unit(rng) - 0.5), 0.0,
+                                  0.5 * lim.curvature_max);
+      C[k].length = std::clamp(C[k].length + 0.01 * (unit(rng) - 0.5),
+                               lim.length_min, lim.length_max);
+      if (unit(rng) < 0.3) C[k].phi += 0.2 * (unit(rng) - 0.5);
+    } else if (pick < 0.9) {
+      C = history[static_cast<size_t>(unit(rng) * history.size()) %
+                  history.size()];
+    } else {
+      C = RandomNearInitial(scene, &rng);
+    }
+    history.push_back(C);
+    const FeasibilityRequest& request = requests[q % requests.size()];
+    FeasibilityWorkspace fresh;
+    const FeasibilityResult a = checker.Check(C, request, &kept);
+    const FeasibilityResult b = checker.Check(C, request, &fresh);
+    SCOPED_TRACE("step " + std::to_string(q));
+    ExpectSameResult(a, b);
+    EXPECT_EQ(checker.IsFeasible(C, &kept), b.feasible);
+    (b.feasible ? feasible : infeasible) += 1;
+    if (b.feasible) current = C;
+    contacts += static_cast<int>(b.contacts.size());
+  }
+  EXPECT_GT(feasible, 200);
+  EXPECT_GT(infeasible, 200);
+  EXPECT_GT(contacts, 200);
+}
+
 TEST(FeasibilityCheckerTest, MotionSpeedBoundHolds) {
   const Scene scene = BaseScene({0.02, 0.017, 0.014, 0.011});
   const FeasibilityChecker checker(scene);
