@@ -14,6 +14,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include "arc_cover.h"
 #include "mesh_bvh.h"
@@ -116,7 +117,7 @@ enum class MemoHit : signed char { kUnknown, kMiss, kHit };
 // is the one the test would compute.
 struct SectionMemo {
   std::uint64_t checker_state = 0;  // 0: empty.
-  std::uint64_t last_used = 0;
+  std::uint64_t hash = 0;           // Of checker_state and key.
   std::vector<double> key;  // (length, curvature, phi) of sections 0..k.
   // Per obstacle, the body and tip zones' hits and their arc lengths.
   std::vector<MemoHit> obstacle_body, obstacle_tip;
@@ -132,16 +133,25 @@ struct SectionMemo {
   double gap = 0.0;
 };
 
-// Memos kept per section (least recently used evicted).
-constexpr int kMemosPerSection = 16;
+// Memos kept per section (the oldest replaced first). A knot's candidate
+// tries make a few dozen configurations per section, and the tip section's
+// failed tries repeat the base's from one knot to the next: a small memo
+// misses those.
+constexpr int kMemosPerSection = 256;
+
+// One section's memos and where each prefix's is.
+struct MemoTable {
+  std::vector<SectionMemo> slots;
+  std::unordered_map<std::uint64_t, int> index;  // Hash → slot.
+  int next = 0;  // The slot to replace next once all are used.
+};
 
 }  // namespace
 
 struct FeasibilityWorkspace::Buffers {
   // Per section its memos, and this check's one.
-  std::vector<std::vector<SectionMemo>> memos;
+  std::vector<MemoTable> memos;
   std::vector<SectionMemo*> memo_of_section;
-  std::uint64_t memo_clock = 0;
   std::vector<ArcCover> covers;
   std::vector<Eigen::AlignedBox3d> section_bounds;
   std::vector<signed char> pair_state;
@@ -599,7 +609,9 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
   const double leaf = 0.5 * options_.resolution;
   bool feasible = true;
   SectionFeasibility scratch_section;
-  for (int k = 0; k < n; ++k) {
+  const int last =
+      request.last_section >= 0 ? std::min(request.last_section, n - 1) : n - 1;
+  for (int k = 0; k <= last; ++k) {
     ArcCover& cover = ws->covers[k];
     const double w = arm_.sections[k].radius;
     SectionFeasibility& sf =
@@ -706,7 +718,7 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
     // Section k's cover is not touched after its own turn above (its pairs
     // with every other section were settled then), so its contacts and gap
     // are those the turn would have found.
-    for (int k = 0; k < n; ++k) SectionDetails(k, request, result, ws);
+    for (int k = 0; k <= last; ++k) SectionDetails(k, request, result, ws);
   }
   return feasible;
 }
@@ -739,12 +751,21 @@ void FeasibilityChecker::FindMemos(const Configuration& C, Buffers* ws) const {
   const int n = arm_.num_sections();
   ws->memos.resize(n);
   ws->memo_of_section.resize(n);
+  std::uint64_t hash = state_id_ * 0x9E3779B97F4A7C15ull;
+  auto mix = [&hash](double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof(bits));
+    hash = (hash ^ bits) * 0xBF58476D1CE4E5B9ull;
+    hash ^= hash >> 31;
+  };
   for (int k = 0; k < n; ++k) {
-    const int size = 3 * (k + 1);
+    mix(C[k].length);
+    mix(C[k].curvature);
+    mix(C[k].phi);
+    // Bit for bit (−0.0 and 0.0 differ, a NaN is never a prefix).
     auto same_prefix = [&](const SectionMemo& m) {
       if (m.checker_state != state_id_) return false;
       for (int j = 0; j <= k; ++j) {
-        // Bit for bit (−0.0 and 0.0 differ, a NaN is never a prefix).
         if (std::memcmp(&m.key[3 * j], &C[j].length, sizeof(double)) != 0 ||
             std::memcmp(&m.key[3 * j + 1], &C[j].curvature, sizeof(double)) !=
                 0 ||
@@ -754,45 +775,47 @@ void FeasibilityChecker::FindMemos(const Configuration& C, Buffers* ws) const {
       }
       return true;
     };
-    std::vector<SectionMemo>& memos = ws->memos[k];
-    SectionMemo* found = nullptr;
-    SectionMemo* oldest = nullptr;
-    for (SectionMemo& m : memos) {
-      if (same_prefix(m)) {
-        found = &m;
-        break;
-      }
-      if (oldest == nullptr || m.last_used < oldest->last_used) oldest = &m;
+    MemoTable& table = ws->memos[k];
+    const auto it = table.index.find(hash);
+    if (it != table.index.end() && same_prefix(table.slots[it->second])) {
+      ws->memo_of_section[k] = &table.slots[it->second];
+      continue;
     }
-    if (found == nullptr) {
-      if (static_cast<int>(memos.size()) < kMemosPerSection) {
-        memos.reserve(kMemosPerSection);
-        memos.emplace_back();
-        found = &memos.back();
-      } else {
-        found = oldest;
+    // A new memo in the next slot (the oldest once all are used).
+    int slot;
+    if (static_cast<int>(table.slots.size()) < kMemosPerSection) {
+      table.slots.reserve(kMemosPerSection);
+      slot = static_cast<int>(table.slots.size());
+      table.slots.emplace_back();
+    } else {
+      slot = table.next;
+      table.next = (table.next + 1) % kMemosPerSection;
+      const auto old = table.index.find(table.slots[slot].hash);
+      if (old != table.index.end() && old->second == slot) {
+        table.index.erase(old);
       }
-      SectionMemo& m = *found;
-      m.checker_state = state_id_;
-      m.key.resize(size);
-      for (int j = 0; j <= k; ++j) {
-        m.key[3 * j] = C[j].length;
-        m.key[3 * j + 1] = C[j].curvature;
-        m.key[3 * j + 2] = C[j].phi;
-      }
-      const int num_o = num_obstacles();
-      m.obstacle_body.assign(num_o, MemoHit::kUnknown);
-      m.obstacle_tip.assign(num_o, MemoHit::kUnknown);
-      m.obstacle_body_t.assign(num_o, 0.0);
-      m.obstacle_tip_t.assign(num_o, 0.0);
-      m.penetration_body = m.penetration_tip = MemoHit::kUnknown;
-      m.pair.assign(std::max(0, k - 1), -1);
-      m.contacts_known = false;
-      m.contacts.clear();
-      m.gap_range = 0.0;
     }
-    found->last_used = ++ws->memo_clock;
-    ws->memo_of_section[k] = found;
+    table.index[hash] = slot;  // A colliding prefix's memo is forgotten.
+    SectionMemo& m = table.slots[slot];
+    m.checker_state = state_id_;
+    m.hash = hash;
+    m.key.resize(3 * (k + 1));
+    for (int j = 0; j <= k; ++j) {
+      m.key[3 * j] = C[j].length;
+      m.key[3 * j + 1] = C[j].curvature;
+      m.key[3 * j + 2] = C[j].phi;
+    }
+    const int num_o = num_obstacles();
+    m.obstacle_body.assign(num_o, MemoHit::kUnknown);
+    m.obstacle_tip.assign(num_o, MemoHit::kUnknown);
+    m.obstacle_body_t.assign(num_o, 0.0);
+    m.obstacle_tip_t.assign(num_o, 0.0);
+    m.penetration_body = m.penetration_tip = MemoHit::kUnknown;
+    m.pair.assign(std::max(0, k - 1), -1);
+    m.contacts_known = false;
+    m.contacts.clear();
+    m.gap_range = 0.0;
+    ws->memo_of_section[k] = &m;
   }
 }
 

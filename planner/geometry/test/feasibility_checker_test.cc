@@ -816,7 +816,7 @@ TEST(FeasibilityCheckerTest, MemoizedSectionsAnswerAsAFreshWorkspace) {
   X_WB.translation() << 0.0, -0.12, 0.12;
   const int box = checker.AddObstacle(
       "box", std::make_shared<fcl::Boxd>(0.02, 0.02, 0.02), X_WB);
-  std::vector<FeasibilityRequest> requests(6);
+  std::vector<FeasibilityRequest> requests(7);
   requests[0].compute_contacts = true;
   requests[0].gap_range = 0.03;
   requests[1] = requests[0];
@@ -827,6 +827,8 @@ TEST(FeasibilityCheckerTest, MemoizedSectionsAnswerAsAFreshWorkspace) {
   requests[4].compute_contacts = true;
   requests[4].stop_at_first_infeasible_section = true;
   requests[5].gap_range = 0.02;
+  requests[6] = requests[3];
+  requests[6].last_section = 1;
   const int n = scene.arm.num_sections();
   std::mt19937_64 rng(41);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -874,6 +876,75 @@ TEST(FeasibilityCheckerTest, MemoizedSectionsAnswerAsAFreshWorkspace) {
   EXPECT_GT(feasible, 200);
   EXPECT_GT(infeasible, 200);
   EXPECT_GT(contacts, 200);
+}
+
+TEST(FeasibilityCheckerTest, LastSectionGivesTheWholeCheckVerdictUpToIt) {
+  // With last_section = s a check looks at sections 0..s only (and their
+  // pairs with every section): on random configurations near teapot_u's C0,
+  // verdict only and stopping at the first infeasible section (the knot
+  // generator's question "does C fail at or before s?"), it fails exactly
+  // when the whole check fails at a section <= s, at that section; with
+  // full details, sections 0..s, their contacts and gaps are the whole
+  // check's, bit for bit, and later sections are unchecked.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/deploy/scenes/teapot_u.yaml");
+  const FeasibilityChecker checker(scene);
+  const int n = scene.arm.num_sections();
+  FeasibilityRequest verdict;
+  verdict.verdict_only = true;
+  verdict.stop_at_first_infeasible_section = true;
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  full.gap_range = 0.03;
+  std::mt19937_64 rng(53);
+  int early = 0, late = 0, feasible = 0;
+  for (int q = 0; q < 200; ++q) {
+    const Configuration C = RandomNearInitial(scene, &rng);
+    const FeasibilityResult whole = checker.Check(C, verdict);
+    const FeasibilityResult whole_full = checker.Check(C, full);
+    for (int s = 0; s < n; ++s) {
+      SCOPED_TRACE("configuration " + std::to_string(q) + ", last section " +
+                   std::to_string(s));
+      FeasibilityRequest upto = verdict;
+      upto.last_section = s;
+      const FeasibilityResult r = checker.Check(C, upto);
+      const bool fails_by_s =
+          !whole.feasible && whole.first_infeasible_section <= s;
+      EXPECT_EQ(!r.feasible, fails_by_s);
+      if (fails_by_s) {
+        EXPECT_EQ(r.first_infeasible_section, whole.first_infeasible_section);
+        ++early;
+      } else {
+        (whole.feasible ? feasible : late) += 1;
+      }
+      FeasibilityRequest upto_full = full;
+      upto_full.last_section = s;
+      const FeasibilityResult f = checker.Check(C, upto_full);
+      for (int k = 0; k < n; ++k) {
+        EXPECT_EQ(f.sections[k].checked, k <= s) << k;
+        if (k > s) continue;
+        EXPECT_EQ(f.sections[k].obstacles, whole_full.sections[k].obstacles);
+        EXPECT_EQ(f.sections[k].self_collisions,
+                  whole_full.sections[k].self_collisions);
+        EXPECT_EQ(f.sections[k].penetration.arc_length,
+                  whole_full.sections[k].penetration.arc_length);
+        EXPECT_EQ(f.target_gaps[k], whole_full.target_gaps[k]);
+      }
+      std::vector<Contact> expected;
+      for (const Contact& c : whole_full.contacts) {
+        if (c.section <= s) expected.push_back(c);
+      }
+      ASSERT_EQ(f.contacts.size(), expected.size());
+      for (size_t i = 0; i < expected.size(); ++i) {
+        EXPECT_EQ(f.contacts[i].point_W, expected[i].point_W);
+        EXPECT_EQ(f.contacts[i].gap, expected[i].gap);
+      }
+    }
+  }
+  // Failures before, at and after the last section, and feasible ones.
+  EXPECT_GT(early, 50);
+  EXPECT_GT(late, 50);
+  EXPECT_GT(feasible, 20);
 }
 
 TEST(FeasibilityCheckerTest, MotionSpeedBoundHolds) {

@@ -351,6 +351,8 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
   FeasibilityRequest prefix;
   prefix.verdict_only = true;
   prefix.stop_at_first_infeasible_section = true;
+  // Only whether C_r fails at or before the section matters.
+  prefix.last_section = section;
   int num_reachable = 0, num_tried = 0;
   for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
     if (num_tried >= request.max_candidates_tried ||

@@ -25,6 +25,12 @@ struct FeasibilityRequest {
   /// that drop an infeasible configuration's contacts: on fine meshes most
   /// of a check's cost is its contacts.
   bool details_only_when_feasible = false;
+  /// When ≥ 0: check only sections 0..last_section (each with its
+  /// self-collision pairs with every section, later ones included); the
+  /// later sections stay unchecked and do not make the answer infeasible.
+  /// For a caller that asks whether C fails at or before a section: the
+  /// same verdict on those sections as a whole check, at less cost.
+  int last_section = -1;
 };
 
 /// The part of a section where an offending backbone point lies.
