@@ -868,9 +868,11 @@ TEST(FeasibilityCheckerTest, MemoizedSectionsAnswerAsAFreshWorkspace) {
     const FeasibilityResult b = checker.Check(C, request, &fresh);
     SCOPED_TRACE("step " + std::to_string(q));
     ExpectSameResult(a, b);
-    EXPECT_EQ(checker.IsFeasible(C, &kept), b.feasible);
-    (b.feasible ? feasible : infeasible) += 1;
-    if (b.feasible) current = C;
+    FeasibilityWorkspace fresh_verdict;
+    const bool whole = checker.IsFeasible(C, &fresh_verdict);
+    EXPECT_EQ(checker.IsFeasible(C, &kept), whole);
+    (whole ? feasible : infeasible) += 1;
+    if (whole) current = C;
     contacts += static_cast<int>(b.contacts.size());
   }
   EXPECT_GT(feasible, 200);
