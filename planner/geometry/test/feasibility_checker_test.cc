@@ -761,6 +761,194 @@ TEST(FeasibilityCheckerTest, ReplaceTargetAnswersAsABuiltChecker) {
   EXPECT_GT(differs_from_old, 10);  // The change mattered to many.
 }
 
+// Every field of two results equal, bit for bit.
+void ExpectSameResult(const FeasibilityResult& a, const FeasibilityResult& b) {
+  EXPECT_EQ(a.feasible, b.feasible);
+  EXPECT_EQ(a.first_infeasible_section, b.first_infeasible_section);
+  ASSERT_EQ(a.sections.size(), b.sections.size());
+  for (size_t k = 0; k < a.sections.size(); ++k) {
+    SCOPED_TRACE("section " + std::to_string(k));
+    const SectionFeasibility& x = a.sections[k];
+    const SectionFeasibility& y = b.sections[k];
+    EXPECT_EQ(x.checked, y.checked);
+    EXPECT_EQ(x.obstacles, y.obstacles);
+    EXPECT_EQ(x.self_collisions, y.self_collisions);
+    for (const auto& [i, j] : {std::pair(&x.obstacle, &y.obstacle),
+                               std::pair(&x.penetration, &y.penetration)}) {
+      EXPECT_EQ(i->at_tip, j->at_tip);
+      EXPECT_EQ(i->at_body, j->at_body);
+      EXPECT_EQ(i->arc_length, j->arc_length);
+      EXPECT_EQ(i->point_W, j->point_W);
+    }
+  }
+  EXPECT_EQ(a.target_gaps, b.target_gaps);
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (size_t i = 0; i < a.contacts.size(); ++i) {
+    const Contact& x = a.contacts[i];
+    const Contact& y = b.contacts[i];
+    EXPECT_EQ(x.section, y.section);
+    EXPECT_EQ(x.arc_length, y.arc_length);
+    EXPECT_EQ(x.point_W, y.point_W);
+    EXPECT_EQ(x.normal_W, y.normal_W);
+    EXPECT_EQ(x.backbone_point_W, y.backbone_point_W);
+    EXPECT_EQ(x.gap, y.gap);
+  }
+}
+
+TEST(FeasibilityCheckerTest, MemoizedSectionsAnswerAsAFreshWorkspace) {
+  // A workspace keeps each section's test outcomes per configuration prefix
+  // C[0..k] and reuses them. Random walks of teapot_u's arm near C0 (with
+  // an added FCL box), each step changing one section, returning to an
+  // earlier configuration, or jumping anywhere, under every kind of
+  // request: the answers through one long-lived workspace equal, field for
+  // field, those of a fresh workspace per check (which has no memo), also
+  // after the target (the teapot grown by 10 %) and the added obstacle are
+  // replaced mid-walk (without a new memo state both would fail).
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/deploy/scenes/teapot_u.yaml");
+  Scene grown = scene;
+  const Eigen::Vector3d c = scene.target.mesh_W.vertices.front();
+  for (Eigen::Vector3d& v : grown.target.mesh_W.vertices) {
+    v = c + 1.1 * (v - c);
+  }
+  FeasibilityChecker checker(scene);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() << 0.0, -0.12, 0.12;
+  const int box = checker.AddObstacle(
+      "box", std::make_shared<fcl::Boxd>(0.02, 0.02, 0.02), X_WB);
+  std::vector<FeasibilityRequest> requests(7);
+  requests[0].compute_contacts = true;
+  requests[0].gap_range = 0.03;
+  requests[1] = requests[0];
+  requests[1].details_only_when_feasible = true;
+  requests[2].verdict_only = true;
+  requests[3].verdict_only = true;
+  requests[3].stop_at_first_infeasible_section = true;
+  requests[4].compute_contacts = true;
+  requests[4].stop_at_first_infeasible_section = true;
+  requests[5].gap_range = 0.02;
+  requests[6] = requests[3];
+  requests[6].last_section = 1;
+  const int n = scene.arm.num_sections();
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  FeasibilityWorkspace kept;
+  // The walk goes on from its last feasible configuration.
+  Configuration current = scene.initial;
+  std::vector<Configuration> history = {current};
+  int feasible = 0, infeasible = 0, contacts = 0;
+  for (int q = 0; q < 1200; ++q) {
+    if (q == 600) {
+      checker.ReplaceTarget(grown.target.mesh_W);
+      X_WB.translation() << 0.01, -0.11, 0.1;
+      checker.ReplaceObstacle(
+          box, std::make_shared<fcl::Boxd>(0.03, 0.02, 0.02), X_WB);
+    }
+    const double pick = unit(rng);
+    Configuration C = current;
+    if (pick < 0.7) {
+      // One section moves (the later ones move with it).
+      const int k = static_cast<int>(unit(rng) * n) % n;
+      const SectionLimits& lim = scene.arm.sections[k];
+      C[k].curvature = std::clamp(C[k].curvature + 4.0 * (unit(rng) - 0.5), 0.0,
+                                  0.5 * lim.curvature_max);
+      C[k].length = std::clamp(C[k].length + 0.01 * (unit(rng) - 0.5),
+                               lim.length_min, lim.length_max);
+      if (unit(rng) < 0.3) C[k].phi += 0.2 * (unit(rng) - 0.5);
+    } else if (pick < 0.9) {
+      C = history[static_cast<size_t>(unit(rng) * history.size()) %
+                  history.size()];
+    } else {
+      C = RandomNearInitial(scene, &rng);
+    }
+    history.push_back(C);
+    const FeasibilityRequest& request = requests[q % requests.size()];
+    FeasibilityWorkspace fresh;
+    const FeasibilityResult a = checker.Check(C, request, &kept);
+    const FeasibilityResult b = checker.Check(C, request, &fresh);
+    SCOPED_TRACE("step " + std::to_string(q));
+    ExpectSameResult(a, b);
+    FeasibilityWorkspace fresh_verdict;
+    const bool whole = checker.IsFeasible(C, &fresh_verdict);
+    EXPECT_EQ(checker.IsFeasible(C, &kept), whole);
+    (whole ? feasible : infeasible) += 1;
+    if (whole) current = C;
+    contacts += static_cast<int>(b.contacts.size());
+  }
+  EXPECT_GT(feasible, 200);
+  EXPECT_GT(infeasible, 200);
+  EXPECT_GT(contacts, 200);
+}
+
+TEST(FeasibilityCheckerTest, LastSectionGivesTheWholeCheckVerdictUpToIt) {
+  // With last_section = s a check looks at sections 0..s only (and their
+  // pairs with every section): on random configurations near teapot_u's C0,
+  // verdict only and stopping at the first infeasible section (the knot
+  // generator's question "does C fail at or before s?"), it fails exactly
+  // when the whole check fails at a section <= s, at that section; with
+  // full details, sections 0..s, their contacts and gaps are the whole
+  // check's, bit for bit, and later sections are unchecked.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/deploy/scenes/teapot_u.yaml");
+  const FeasibilityChecker checker(scene);
+  const int n = scene.arm.num_sections();
+  FeasibilityRequest verdict;
+  verdict.verdict_only = true;
+  verdict.stop_at_first_infeasible_section = true;
+  FeasibilityRequest full;
+  full.compute_contacts = true;
+  full.gap_range = 0.03;
+  std::mt19937_64 rng(53);
+  int early = 0, late = 0, feasible = 0;
+  for (int q = 0; q < 200; ++q) {
+    const Configuration C = RandomNearInitial(scene, &rng);
+    const FeasibilityResult whole = checker.Check(C, verdict);
+    const FeasibilityResult whole_full = checker.Check(C, full);
+    for (int s = 0; s < n; ++s) {
+      SCOPED_TRACE("configuration " + std::to_string(q) + ", last section " +
+                   std::to_string(s));
+      FeasibilityRequest upto = verdict;
+      upto.last_section = s;
+      const FeasibilityResult r = checker.Check(C, upto);
+      const bool fails_by_s =
+          !whole.feasible && whole.first_infeasible_section <= s;
+      EXPECT_EQ(!r.feasible, fails_by_s);
+      if (fails_by_s) {
+        EXPECT_EQ(r.first_infeasible_section, whole.first_infeasible_section);
+        ++early;
+      } else {
+        (whole.feasible ? feasible : late) += 1;
+      }
+      FeasibilityRequest upto_full = full;
+      upto_full.last_section = s;
+      const FeasibilityResult f = checker.Check(C, upto_full);
+      for (int k = 0; k < n; ++k) {
+        EXPECT_EQ(f.sections[k].checked, k <= s) << k;
+        if (k > s) continue;
+        EXPECT_EQ(f.sections[k].obstacles, whole_full.sections[k].obstacles);
+        EXPECT_EQ(f.sections[k].self_collisions,
+                  whole_full.sections[k].self_collisions);
+        EXPECT_EQ(f.sections[k].penetration.arc_length,
+                  whole_full.sections[k].penetration.arc_length);
+        EXPECT_EQ(f.target_gaps[k], whole_full.target_gaps[k]);
+      }
+      std::vector<Contact> expected;
+      for (const Contact& c : whole_full.contacts) {
+        if (c.section <= s) expected.push_back(c);
+      }
+      ASSERT_EQ(f.contacts.size(), expected.size());
+      for (size_t i = 0; i < expected.size(); ++i) {
+        EXPECT_EQ(f.contacts[i].point_W, expected[i].point_W);
+        EXPECT_EQ(f.contacts[i].gap, expected[i].gap);
+      }
+    }
+  }
+  // Failures before, at and after the last section, and feasible ones.
+  EXPECT_GT(early, 50);
+  EXPECT_GT(late, 50);
+  EXPECT_GT(feasible, 20);
+}
+
 TEST(FeasibilityCheckerTest, MotionSpeedBoundHolds) {
   const Scene scene = BaseScene({0.02, 0.017, 0.014, 0.011});
   const FeasibilityChecker checker(scene);
