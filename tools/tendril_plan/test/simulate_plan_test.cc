@@ -293,7 +293,9 @@ TEST(SimulatePlanTest, HeldOutS0002IsSafeInTheTrueWorld) {
     Report("s0002_u_channel", run);
     ASSERT_NE(run.result.status, PlanResult::Status::kFailed)
         << run.result.message;
-    if (!no_return_clears) EXPECT_GT(run.result.metrics.knots, 200);
+    if (!no_return_clears) {
+      EXPECT_GT(run.result.metrics.knots, 200);
+    }
     int judged = 0;
     EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
     EXPECT_GT(judged, run.result.metrics.knots);
