@@ -329,6 +329,7 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   options.close_gap_rounds = 0;
   options.conform_steps = 0;
   options.approach_fit = false;
+  options.explore_samples = 0;
   options.regrasp_ranked_plane = false;
   options.regrasp_phi_offsets = {0.4};
   const PlanResult two = PlanGrasp({scene}, options);
