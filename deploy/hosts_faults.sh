@@ -96,13 +96,21 @@ fault_planner_knots() {
 fault_mid_grasp() {
   local request=$1 at=${TENDRIL_FAULT_AT_KNOTS:-40} k
   case "$fault" in partition* | ds-restart) ;; *) return 0 ;; esac
+  # A partition is measured by the executor's statuses around it: wait too
+  # until the recorder on the arm computer has one (under load its reader
+  # can match after the planner's 40th knot).
   while kill -0 "$request" 2>/dev/null; do
     k=$(fault_planner_knots)
-    [ "${k:-0}" -lt "$at" ] || break
+    if [ "${k:-0}" -ge "$at" ]; then
+      case "$fault" in
+        partition*) [ -s "$OUT/hosts-executor-status.jsonl" ] && break ;;
+        *) break ;;
+      esac
+    fi
     sleep 0.1
   done
   if ! kill -0 "$request" 2>/dev/null; then
-    fault_log not_injected "the grasp ended before $at knots"
+    fault_log not_injected "the grasp ended before $at knots (and, for a partition, an executor status recorded)"
     return 0
   fi
   case "$fault" in
