@@ -1,6 +1,7 @@
 #include "tendril/planner/force_closure.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,7 @@ FILE* QhullSink() {
 bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
                 const char* options, double* margin,
                 std::vector<Eigen::Matrix<double, 6, 1>>* near_normals,
+                std::vector<std::array<int, 6>>* near_vertices,
                 std::string* error) {
   std::vector<coordT> points(W.data(), W.data() + W.size());
   FILE* const sink = QhullSink();
@@ -71,10 +73,21 @@ bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
     }
     *margin = worst;
     near_normals->clear();
+    near_vertices->clear();
     for (const auto& [d, f] : near) {
       Eigen::Matrix<double, 6, 1> n;
       for (int k = 0; k < 6; ++k) n[k] = f->normal[k];
       near_normals->push_back(n);
+      // Triangulated (Qt) or joggled (QJ) facets are simplices: 6 vertices.
+      // Any other count is recorded as -1s (no hyperplane to carry over).
+      std::array<int, 6> ids;
+      ids.fill(-1);
+      if (qh_setsize(qh, f->vertices) == 6) {
+        int k = 0;
+        vertexT *vertex, **vertexp;
+        FOREACHvertex_(f->vertices) ids[k++] = qh_pointid(qh, vertex->point);
+      }
+      near_vertices->push_back(ids);
     }
   } else {
     *error = "Qhull failed (code " + std::to_string(exit_code) + ")";
@@ -180,10 +193,17 @@ ForceClosureResult EvaluateForceClosure(
   return result;
 }
 
-MarginBound MarginUpperBound(
+namespace {
+
+// MarginUpperBound's work: the smallest support over the wrenches of
+// `contacts` among the unit `normals` and, for each vertex set in
+// `vertices` (may be null), both unit normals of the hyperplane through
+// the wrenches of those indices.
+MarginBound SupportBound(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request,
-    const std::vector<Eigen::Matrix<double, 6, 1>>& normals) {
+    const std::vector<Eigen::Matrix<double, 6, 1>>& normals,
+    const std::vector<std::array<int, 6>>* vertices) {
   MarginBound bound;
   if (normals.empty() || contacts.empty() || !(request.radius > 0.0) ||
       !std::isfinite(request.radius)) {
@@ -200,12 +220,51 @@ MarginBound MarginUpperBound(
   for (const Eigen::Matrix<double, 6, 1>& n : normals) {
     upper = std::min(upper, (n.transpose() * W).maxCoeff());
   }
+  if (vertices != nullptr) {
+    const int cols = static_cast<int>(W.cols());
+    for (const std::array<int, 6>& ids : *vertices) {
+      if (*std::min_element(ids.begin(), ids.end()) < 0 ||
+          *std::max_element(ids.begin(), ids.end()) >= cols) {
+        continue;
+      }
+      // The hyperplane's normal spans the kernel of the 5 edge vectors.
+      Eigen::Matrix<double, 5, 6> edges;
+      for (int k = 1; k < 6; ++k) {
+        edges.row(k - 1) = (W.col(ids[k]) - W.col(ids[0])).transpose();
+      }
+      const Eigen::FullPivLU<Eigen::Matrix<double, 5, 6>> lu(edges);
+      if (lu.rank() != 5) continue;
+      Eigen::Matrix<double, 6, 1> u = lu.kernel().col(0);
+      const double norm = u.norm();
+      if (!(norm > 0.0) || !std::isfinite(norm)) continue;
+      u /= norm;
+      // Any unit direction bounds the margin; take both senses.
+      const Eigen::Matrix<double, 1, Eigen::Dynamic> s = u.transpose() * W;
+      upper = std::min(upper, std::min(s.maxCoeff(), -s.minCoeff()));
+    }
+  }
   // Rounding of Qhull's offsets (and its joggle, QJ) against this product.
   constexpr double kSlack = 1e-7;
   upper += kSlack;
   bound.may_close = upper > request.epsilon_tolerance;
   bound.margin_upper = std::max(upper, request.epsilon_tolerance);
   return bound;
+}
+
+}  // namespace
+
+MarginBound MarginUpperBound(
+    const std::vector<GraspContact>& contacts,
+    const ForceClosureRequest& request,
+    const std::vector<Eigen::Matrix<double, 6, 1>>& normals) {
+  return SupportBound(contacts, request, normals, nullptr);
+}
+
+MarginBound NearbyMarginUpperBound(const std::vector<GraspContact>& contacts,
+                                   const ForceClosureRequest& request,
+                                   const ForceClosureResult& nearby) {
+  return SupportBound(contacts, request, nearby.near_facet_normals,
+                      &nearby.near_facet_vertices);
 }
 
 ForceClosureResult EvaluateForceClosureUncached(
@@ -245,13 +304,15 @@ ForceClosureResult EvaluateForceClosureUncached(
   double margin = 0.0;
   std::string error;
   std::vector<Eigen::Matrix<double, 6, 1>> normals;
-  if (!HullMargin(W, "qhull Qt Q0", &margin, &normals, &error) &&
-      !HullMargin(W, "qhull QJ", &margin, &normals, &error)) {
+  std::vector<std::array<int, 6>> vertices;
+  if (!HullMargin(W, "qhull Qt Q0", &margin, &normals, &vertices, &error) &&
+      !HullMargin(W, "qhull QJ", &margin, &normals, &vertices, &error)) {
     result.message = error;
     return result;
   }
   result.margin = margin;
   result.near_facet_normals = std::move(normals);
+  result.near_facet_vertices = std::move(vertices);
   if (margin > request.epsilon_tolerance) {
     result.force_closure = true;
     result.epsilon = margin;

@@ -1410,8 +1410,8 @@ class GraspRun {
     if (f.contacts.empty()) {
       return current.force_closure ? kImpossible : sum + 2.0 * 0.12;
     }
-    const MarginBound b = MarginUpperBound(ToGraspContacts(f.contacts), fc,
-                                           current.near_facet_normals);
+    const MarginBound b =
+        NearbyMarginUpperBound(ToGraspContacts(f.contacts), fc, current);
     if (current.force_closure && !b.may_close) return kImpossible;
     // The margin term is clamped to ±5 cm, and a rank short of 6 gives
     // less than −5 cm: either way at most the clamped bound.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace tendril::planner {
@@ -145,6 +146,7 @@ void ExpectSameResult(const ForceClosureResult& a,
   EXPECT_EQ(a.margin, b.margin);
   EXPECT_EQ(a.message, b.message);
   EXPECT_EQ(a.near_facet_normals, b.near_facet_normals);
+  EXPECT_EQ(a.near_facet_vertices, b.near_facet_vertices);
 }
 
 TEST(ForceClosureTest, StoredResultsEqualTheTestItself) {
@@ -282,6 +284,89 @@ TEST(ForceClosureTest, MarginUpperBoundHoldsForNearbyGrasps) {
   GraspContact bad = OnSphere({1, 0, 0});
   bad.n_W = Eigen::Vector3d::Zero();
   EXPECT_TRUE(MarginUpperBound({bad}, request, {u}).may_close);
+}
+
+TEST(ForceClosureTest, NearbyBoundHoldsAndIsTightWhileTheFacetStays) {
+  // Random closed grasps of 3-6 contacts near the edge of closure, some
+  // contacts moved (all, or only the last ones, as a Tighten move of one
+  // section leaves the others' contacts) by 0.1 mm to 3 cm. Against the
+  // moved grasp's own hull: the bound is never below its margin, never
+  // looser than the bound from the facet normals alone, proves open only
+  // open grasps, and for small moves it is the margin itself (the moved
+  // hull's nearest facet is the carried one), which the normals alone
+  // seldom are.
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> count(3, 6);
+  const ForceClosureRequest request = Request(0.5);
+  int tried = 0, closed_small = 0, exact_small = 0, exact_normals_small = 0;
+  int closed_after = 0, proved_open = 0, proved_open_normals = 0;
+  for (int s = 0; tried < 40 && s < 20000; ++s) {
+    std::vector<GraspContact> contacts;
+    const int n = count(rng);
+    for (int k = 0; k < n; ++k) {
+      contacts.push_back(OnSphere({g(rng), g(rng), g(rng)}));
+    }
+    const ForceClosureResult base =
+        EvaluateForceClosureUncached(contacts, request);
+    if (!base.force_closure || base.epsilon > 0.03) continue;
+    ++tried;
+    ASSERT_EQ(base.near_facet_vertices.size(), base.near_facet_normals.size());
+    for (const auto& ids : base.near_facet_vertices) {
+      for (int id : ids) {
+        EXPECT_GE(id, 0);
+        EXPECT_LT(id, base.num_wrenches);
+      }
+    }
+    for (double step : {0.0001, 0.0003, 0.001, 0.003, 0.01, 0.03}) {
+      for (int first : {0, n - 2}) {
+        std::vector<GraspContact> moved = contacts;
+        for (int k = first; k < n; ++k) {
+          moved[k] = OnSphere(moved[k].p_W +
+                              step * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+        }
+        const ForceClosureResult r =
+            EvaluateForceClosureUncached(moved, request);
+        const MarginBound b = NearbyMarginUpperBound(moved, request, base);
+        const MarginBound b0 =
+            MarginUpperBound(moved, request, base.near_facet_normals);
+        SCOPED_TRACE("grasp " + std::to_string(s) + " step " +
+                     std::to_string(step));
+        EXPECT_LE(r.margin, b.margin_upper);
+        EXPECT_LE(b.margin_upper, b0.margin_upper);
+        if (!b.may_close) {
+          EXPECT_FALSE(r.force_closure);
+          ++proved_open;
+        }
+        if (!b0.may_close) ++proved_open_normals;
+        if (!r.force_closure) continue;
+        EXPECT_TRUE(b.may_close);
+        ++closed_after;
+        if (step <= 0.001) {
+          ++closed_small;
+          if (b.margin_upper < r.epsilon + 1e-6) ++exact_small;
+          if (b0.margin_upper < r.epsilon + 1e-6) ++exact_normals_small;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(tried, 40);
+  EXPECT_GT(closed_after, 200);
+  EXPECT_GE(proved_open, proved_open_normals);
+  // Measured (seed 23): printed below; the thresholds sit well inside.
+  std::printf(
+      "closed %d, small %d: exact %d (normals alone %d); proved open "
+      "%d (normals alone %d)\n",
+      closed_after, closed_small, exact_small, exact_normals_small, proved_open,
+      proved_open_normals);
+  EXPECT_GT(exact_small, closed_small * 3 / 4);
+  EXPECT_LT(exact_normals_small, closed_small / 4);
+  // A nearby result without a hull bounds nothing.
+  const ForceClosureResult none =
+      EvaluateForceClosureUncached({OnSphere({1, 0, 0})}, request);
+  EXPECT_EQ(
+      NearbyMarginUpperBound({OnSphere({1, 0, 0})}, request, none).margin_upper,
+      INFINITY);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -43,6 +44,11 @@ struct ForceClosureResult {
   /// facets nearest the origin, nearest first; what MarginUpperBound needs
   /// to bound a nearby grasp's margin without a hull. Empty otherwise.
   std::vector<Eigen::Matrix<double, 6, 1>> near_facet_normals;
+  /// The vertices of those facets (same order), as indices of the primitive
+  /// wrenches (PrimitiveWrenches' columns): a moved grasp's wrenches of the
+  /// same indices span a hyperplane whose support bounds its margin, tight
+  /// while its hull keeps the facet (MarginUpperBound).
+  std::vector<std::array<int, 6>> near_facet_vertices;
   static constexpr int kNearFacets = 16;
 };
 
@@ -95,6 +101,18 @@ MarginBound MarginUpperBound(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request,
     const std::vector<Eigen::Matrix<double, 6, 1>>& normals);
+
+/// MarginUpperBound with `nearby`'s facet normals and, as further
+/// directions, the unit normals of the hyperplanes through `contacts`'
+/// wrenches of the indices of `nearby`'s near facets
+/// (ForceClosureResult::near_facet_vertices). Every direction's support
+/// bounds the margin, so this is as exact a bound as the other and never
+/// looser; while the moved hull keeps one of those facets as its nearest,
+/// the bound is its margin up to rounding (and the 1e-7 slack). Costs one
+/// 5×6 LU and one pass over the wrenches per facet, no hull.
+MarginBound NearbyMarginUpperBound(const std::vector<GraspContact>& contacts,
+                                   const ForceClosureRequest& request,
+                                   const ForceClosureResult& nearby);
 
 /// The primitive wrenches (columns: force; torque / radius) of the contacts.
 Eigen::Matrix<double, 6, Eigen::Dynamic> PrimitiveWrenches(
