@@ -216,7 +216,8 @@ MarginBound SupportBound(
   }
   const Eigen::Matrix<double, 6, Eigen::Dynamic> W =
       PrimitiveWrenches(contacts, request);
-  double upper = INFINITY;
+  double upper = INFINITY;  // Least support over the directions.
+  double facet = INFINITY;  // Least offset of a facet of the moved hull.
   for (const Eigen::Matrix<double, 6, 1>& n : normals) {
     upper = std::min(upper, (n.transpose() * W).maxCoeff());
   }
@@ -240,14 +241,29 @@ MarginBound SupportBound(
       u /= norm;
       // Any unit direction bounds the margin; take both senses.
       const Eigen::Matrix<double, 1, Eigen::Dynamic> s = u.transpose() * W;
-      upper = std::min(upper, std::min(s.maxCoeff(), -s.minCoeff()));
+      const double top = s.maxCoeff(), bottom = s.minCoeff();
+      upper = std::min(upper, std::min(top, -bottom));
+      // A sense in which no wrench lies beyond the six (up to rounding)
+      // makes the hyperplane a facet of the moved hull, and the margin, the
+      // least facet offset, is at most its offset even with the origin
+      // outside (where a mere direction bounds nothing below 0).
+      double lo = INFINITY, hi = -INFINITY;
+      for (int id : ids) {
+        lo = std::min(lo, s[id]);
+        hi = std::max(hi, s[id]);
+      }
+      constexpr double kOnFacet = 1e-10;
+      if (top - lo <= kOnFacet) facet = std::min(facet, top);
+      if (hi - bottom <= kOnFacet) facet = std::min(facet, -bottom);
     }
   }
   // Rounding of Qhull's offsets (and its joggle, QJ) against this product.
   constexpr double kSlack = 1e-7;
   upper += kSlack;
+  facet += kSlack;
   bound.may_close = upper > request.epsilon_tolerance;
-  bound.margin_upper = std::max(upper, request.epsilon_tolerance);
+  bound.margin_upper =
+      std::min(std::max(upper, request.epsilon_tolerance), facet);
   return bound;
 }
 

@@ -1389,7 +1389,12 @@ class GraspRun {
           EvaluateForceClosure(ToGraspContacts(f.contacts), fc);
       if (hull != nullptr) *hull = r;
       *closure = r.force_closure;
+      // Full rank but no hull (Qhull failed both ways): as far from closure
+      // as the clamp goes, not at its edge (margin 0), so that a facet of
+      // a nearby hull bounds every full-rank margin (GraspCostLowerBound).
+      const bool no_hull = r.wrench_rank == 6 && r.near_facet_normals.empty();
       m = r.wrench_rank < 6 ? -0.05 - 0.01 * (6 - r.wrench_rank)
+          : no_hull         ? -0.05
                             : std::clamp(r.margin, -0.05, 0.05);
     }
     return sum - 2.0 * m - (*closure ? 1.0 : 0.0);
@@ -1413,8 +1418,10 @@ class GraspRun {
     const MarginBound b =
         NearbyMarginUpperBound(ToGraspContacts(f.contacts), fc, current);
     if (current.force_closure && !b.may_close) return kImpossible;
-    // The margin term is clamped to ±5 cm, and a rank short of 6 gives
-    // less than −5 cm: either way at most the clamped bound.
+    // The margin term is clamped to ±5 cm, and a rank short of 6 (or a
+    // failed hull) gives −5 cm or less: either way at most the clamped
+    // bound, which is below 0 when a carried facet of the moved hull
+    // proves it open.
     const double m = std::clamp(b.margin_upper, -0.05, 0.05);
     return sum - 2.0 * m - (b.may_close ? 1.0 : 0.0);
   }

@@ -369,5 +369,75 @@ TEST(ForceClosureTest, NearbyBoundHoldsAndIsTightWhileTheFacetStays) {
       INFINITY);
 }
 
+TEST(ForceClosureTest, NearbyBoundOfOpenGraspsIsTheirNegativeMargin) {
+  // Open grasps of 2-5 contacts (full rank) whose origin lies outside the
+  // hull, some contacts moved by 0.1 mm to 3 cm: a carried facet with no
+  // wrench beyond it bounds the moved margin below 0 (directions alone give
+  // only the tolerance). Against the moved grasp's own hull: never below
+  // its margin, and for small moves that margin itself.
+  std::mt19937_64 rng(29);
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> count(2, 5);
+  const ForceClosureRequest request = Request(0.5);
+  int tried = 0, moved_full = 0, negative = 0, small = 0, exact_small = 0;
+  int arbitrary_negative = 0;
+  for (int s = 0; tried < 40 && s < 20000; ++s) {
+    std::vector<GraspContact> contacts;
+    const int n = count(rng);
+    for (int k = 0; k < n; ++k) {
+      contacts.push_back(OnSphere({g(rng), g(rng), g(rng)}));
+    }
+    const ForceClosureResult base =
+        EvaluateForceClosureUncached(contacts, request);
+    if (base.force_closure || base.near_facet_normals.empty()) continue;
+    ++tried;
+    EXPECT_LT(base.margin, 0.0);
+    for (double step : {0.0001, 0.001, 0.003, 0.01, 0.03}) {
+      for (int first : {0, n - 1}) {
+        std::vector<GraspContact> moved = contacts;
+        for (int k = first; k < n; ++k) {
+          moved[k] = OnSphere(moved[k].p_W +
+                              step * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+        }
+        const ForceClosureResult r =
+            EvaluateForceClosureUncached(moved, request);
+        const MarginBound b = NearbyMarginUpperBound(moved, request, base);
+        SCOPED_TRACE("grasp " + std::to_string(s) + " step " +
+                     std::to_string(step));
+        if (r.wrench_rank < 6) continue;  // No margin to bound.
+        ASSERT_FALSE(r.near_facet_normals.empty()) << r.message;
+        ++moved_full;
+        EXPECT_LE(r.margin, b.margin_upper);
+        if (!b.may_close) {
+          EXPECT_FALSE(r.force_closure);
+        }
+        if (b.margin_upper < 0.0) ++negative;
+        // Hyperplanes through arbitrary wrenches are mostly no facets: they
+        // must bound nothing below the tolerance.
+        ForceClosureResult arbitrary = base;
+        std::uniform_int_distribution<int> id(0, r.num_wrenches - 1);
+        for (auto& ids : arbitrary.near_facet_vertices) {
+          for (int& v : ids) v = id(rng);
+        }
+        const MarginBound a = NearbyMarginUpperBound(moved, request, arbitrary);
+        EXPECT_LE(r.margin, a.margin_upper);
+        if (a.margin_upper < 0.0) ++arbitrary_negative;
+        if (step <= 0.001) {
+          ++small;
+          if (b.margin_upper < r.margin + 1e-6) ++exact_small;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(tried, 40);
+  std::printf(
+      "moved %d: bound below 0 %d (arbitrary hyperplanes %d); small %d: "
+      "exact %d\n",
+      moved_full, negative, arbitrary_negative, small, exact_small);
+  EXPECT_GT(moved_full, 300);
+  EXPECT_GT(negative, moved_full / 2);
+  EXPECT_GT(exact_small, small * 3 / 4);
+}
+
 }  // namespace
 }  // namespace tendril::planner

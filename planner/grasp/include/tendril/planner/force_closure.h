@@ -108,7 +108,12 @@ MarginBound MarginUpperBound(
 /// (ForceClosureResult::near_facet_vertices). Every direction's support
 /// bounds the margin, so this is as exact a bound as the other and never
 /// looser; while the moved hull keeps one of those facets as its nearest,
-/// the bound is its margin up to rounding (and the 1e-7 slack). Costs one
+/// the bound is its margin up to rounding (and the 1e-7 slack). A
+/// hyperplane with no wrench beyond it (within 1e-10) is a facet of the
+/// moved hull, so its offset bounds the margin also when it is negative
+/// (the origin outside), where directions alone bound nothing below the
+/// tolerance. A margin_upper below 0 is such a proof; a caller must then
+/// not read a failed hull (message "Qhull failed") as margin 0. Costs one
 /// 5×6 LU and one pass over the wrenches per facet, no hull.
 MarginBound NearbyMarginUpperBound(const std::vector<GraspContact>& contacts,
                                    const ForceClosureRequest& request,
