@@ -1404,10 +1404,13 @@ class GraspRun {
   // facets of `current`'s hull (MarginUpperBound); kImpossible when the
   // current grasp is closed and f's contacts are proved not to be (such a
   // move is no Tighten move). Exact (no hull needed) for no contacts.
+  // `other`, when given, is one more hull whose facets bound f's margin
+  // (any hull's do; a nearby one's tightly): the tighter bound is taken.
   static constexpr double kImpossible = INFINITY;
   double GraspCostLowerBound(const FeasibilityResult& f,
                              const ForceClosureRequest& fc,
-                             const ForceClosureResult& current) const {
+                             const ForceClosureResult& current,
+                             const ForceClosureResult* other = nullptr) const {
     double sum = 0.0;
     for (double g : f.target_gaps) {
       sum += std::clamp(g, 0.0, options_.tighten_range);
@@ -1415,8 +1418,13 @@ class GraspRun {
     if (f.contacts.empty()) {
       return current.force_closure ? kImpossible : sum + 2.0 * 0.12;
     }
-    const MarginBound b =
-        NearbyMarginUpperBound(ToGraspContacts(f.contacts), fc, current);
+    const std::vector<GraspContact> contacts = ToGraspContacts(f.contacts);
+    MarginBound b = NearbyMarginUpperBound(contacts, fc, current);
+    if (other != nullptr && !other->near_facet_normals.empty()) {
+      const MarginBound o = NearbyMarginUpperBound(contacts, fc, *other);
+      b.margin_upper = std::min(b.margin_upper, o.margin_upper);
+      b.may_close = b.may_close && o.may_close;
+    }
     if (current.force_closure && !b.may_close) return kImpossible;
     // The margin term is clamped to ±5 cm, and a rank short of 6 (or a
     // failed hull) gives −5 cm or less: either way at most the clamped
@@ -1448,8 +1456,9 @@ class GraspRun {
     // A move's contacts and gaps matter only when it is feasible.
     FeasibilityRequest move_gaps = gaps;
     move_gaps.details_only_when_feasible = true;
-    auto cost = [&](const FeasibilityResult& f, bool* closure) {
-      return GraspCost(f, fc, closure);
+    auto cost = [&](const FeasibilityResult& f, bool* closure,
+                    ForceClosureResult* hull = nullptr) {
+      return GraspCost(f, fc, closure, hull);
     };
     bool closure = false;
     Clock::time_point last = Clock::now();
@@ -1472,6 +1481,10 @@ class GraspRun {
         if (i + 1 < n_) moves.push_back({i, i + 1, sign * dk, 0.0, 0.0});
       }
     }
+    // Each move's last weighed hull: the same move one knot on has nearly
+    // its contacts, so its facets bound the move's margin tightly where the
+    // current grasp's do not (the move shifted the nearest facet).
+    std::vector<ForceClosureResult> move_hulls(moves.size());
     int knots = 0;
     while (knots < options_.tighten_steps && !stopped_) {
       // A closed grasp goes on while its ε is small, by closed knots only.
@@ -1504,9 +1517,10 @@ class GraspRun {
         if (!SnapWithinLimits(arm_, &C_new)) continue;
         FeasibilityResult f = checker_->Check(C_new, move_gaps);
         if (!f.feasible) continue;
-        const double lower = options_.tighten_bound_hulls
-                                 ? GraspCostLowerBound(f, fc, now)
-                                 : -INFINITY;
+        const double lower =
+            options_.tighten_bound_hulls
+                ? GraspCostLowerBound(f, fc, now, &move_hulls[k])
+                : -INFINITY;
         if (lower == kImpossible) continue;  // Cannot stay closed.
         if (!(lower < J - 1e-5)) continue;   // Cannot lower J.
         open.push_back({lower, false, static_cast<int>(k), m.a,
@@ -1525,7 +1539,7 @@ class GraspRun {
         Candidate& c = *first;
         if (!c.exact) {
           bool closes = false;
-          const double J_new = cost(c.f, &closes);
+          const double J_new = cost(c.f, &closes, &move_hulls[c.index]);
           if ((now.force_closure && !closes) || !(J_new < J - 1e-5)) {
             open.erase(first);
           } else {
