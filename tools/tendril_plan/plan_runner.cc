@@ -118,6 +118,13 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
   run.visible = run.fused_mesh.visible;
   run.visible_vertices = 0;
   for (std::uint8_t v : run.visible) run.visible_vertices += v != 0;
+  // Judged against the world's target, which the planner never saw; both
+  // the plugin's whole merged mesh (dead vertices included) and the live
+  // mesh the planner had.
+  run.fused_accuracy = perception::MeasureFusedMeshAccuracy(
+      observer.fusion().mesh(), request.world->target.mesh_W);
+  run.fused_accuracy_live = perception::MeasureFusedMeshAccuracy(
+      run.fused_mesh, request.world->target.mesh_W);
   return run;
 #endif
 }

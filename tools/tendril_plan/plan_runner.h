@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tendril/model/scene.h"
+#include "tendril/perception/fused_mesh_accuracy.h"
 #include "tendril/planner/grasp_planner.h"
 #if TENDRIL_HAVE_FUSION
 #include "tendril_plan/fusion_observer.h"
@@ -73,6 +74,12 @@ struct PlanRun {
   double fusion_time_s = 0.0;
   int mesh_updates = 0;
   int map_updates = 0;
+  /// Fusion only: the observed vertices of the fused mesh at the end
+  /// against the world's true target (within 3 mm; issue 9's acceptance):
+  /// the plugin's merged mesh, dead vertices included, and fused_mesh (the
+  /// live vertices the planner had).
+  perception::FusedMeshAccuracy fused_accuracy;
+  perception::FusedMeshAccuracy fused_accuracy_live;
 };
 
 /// Plans `scene` as `request` says. Throws std::invalid_argument on an

@@ -370,6 +370,15 @@ int main(int argc, char** argv) {
                  run.camera_observations, 1e3 * run.render_time_s / frames,
                  1e3 * run.fusion_time_s / frames, run.mesh_updates,
                  run.map_updates, run.occupied_cells_W.size());
+    // Issue 9's accuracy: observed vertices within 3 mm of the true target.
+    const auto& a = run.fused_accuracy;
+    const auto& l = run.fused_accuracy_live;
+    std::fprintf(stderr,
+                 "  fused accuracy: %d observed vertices, %.2f %% within 3 mm "
+                 "of the true target (median %.2f mm, p95 %.2f mm); live "
+                 "%d, %.2f %%\n",
+                 a.observed, 100.0 * a.fraction(), 1e3 * a.median_m,
+                 1e3 * a.p95_m, l.observed, 100.0 * l.fraction());
     // The planner's rebuilds on those meshes, and the knots between them.
     const double rest_s = m.total_planning_time_s - r.target_rebuild_time_s;
     std::fprintf(stderr,
