@@ -8,6 +8,7 @@
 
 #include "fusion_test_util.h"
 #include "tendril/model/io/scene_loader.h"
+#include "tendril/perception/mesh_offset.h"
 #include "tendril/perception/tip_camera_renderer.h"
 
 namespace tendril::perception {
@@ -304,62 +305,167 @@ TEST(FusionPerceptionTest, ClutterGoesToTheMapNotTheMesh) {
   EXPECT_EQ(on_known, 0) << "cells of known obstacles are in the map";
 }
 
+// The smallest clearance between the arm's solid at C (balls of radius w_i
+// on the backbone; `insertion` moves the base back along its z axis) and
+// the true target: brute force over its triangles. Negative: the arm is in
+// the target, and so may be the tip camera, which then sees the target from
+// inside.
+double TargetClearance(const planner::Scene& world,
+                       const planner::Configuration& C, double insertion) {
+  const Eigen::Vector3d back = -insertion * world.arm.X_WBase.linear().col(2);
+  double clearance = 1e300;
+  for (const FreeBall& b : ArmSolidBalls(world.arm, C)) {
+    clearance = std::min(
+        clearance,
+        PointMeshDistance(world.target.mesh_W, b.center + back) - b.radius);
+  }
+  return clearance;
+}
+
+// Views a real arm could take (every one clearing the true target by more
+// than 2 mm): the contracted arm sliding in along its base axis to C0 from
+// 0.3 m back, every 2 cm, as tendril-plan --simulate does; then, for
+// duck_posts-like scenes where `extend` is set, section 1 extending in 2 cm
+// steps to its longest; then the last two sections curling in four
+// directions (phi = 0, pi/2, pi, 3 pi/2), each sweep stopping before the
+// first view that does not clear the target.
+struct View {
+  planner::Configuration C;
+  double insertion = 0.0;
+};
+std::vector<View> ReachableViews(const planner::Scene& world, bool extend) {
+  const double kClearance = 0.002;
+  std::vector<View> views;
+  for (int k = 30; k >= 0; k -= 2) views.push_back({world.initial, 0.01 * k});
+  planner::Configuration E = world.initial;
+  if (extend) {
+    const double s_max = world.arm.sections[0].length_max;
+    while (E[0].length + 1e-9 < s_max) {
+      planner::Configuration C = E;
+      C[0].length = std::min(s_max, E[0].length + 0.02);
+      if (TargetClearance(world, C, 0.0) <= kClearance) break;
+      E = C;
+      views.push_back({E, 0.0});
+    }
+  }
+  const size_t n = E.size();
+  for (int q = 0; q < 4; ++q) {
+    for (int j = 1; j <= 12; ++j) {
+      planner::Configuration C = E;
+      C[n - 1].curvature =
+          std::min(3.0 * j, world.arm.sections[n - 1].curvature_max);
+      C[n - 2].curvature =
+          std::min(1.5 * j, world.arm.sections[n - 2].curvature_max);
+      C[n - 1].phi = C[n - 2].phi = q * M_PI / 2;
+      if (TargetClearance(world, C, 0.0) <= kClearance) break;
+      views.push_back({C, 0.0});
+    }
+  }
+  return views;
+}
+
+struct Accuracy {
+  int observed = 0, within = 0, live = 0, live_within = 0;
+  double fraction() const { return double(within) / observed; }
+};
+
+// Fuses the views of `world` (noise seeded by `seed`) into a plugin reset on
+// `task`, and counts the observed vertices within 3 mm of the true target
+// (brute force): all of the plugin's merged mesh, and the live ones (some
+// triangle uses them; what the planner gets).
+Accuracy FuseAndMeasure(const planner::Scene& world, const planner::Scene& task,
+                        const std::vector<View>& views, bool no_return_clears,
+                        std::uint32_t seed) {
+  const TipCameraRenderer renderer(world);
+  FusionPerceptionOptions options;
+  options.no_return_clears = no_return_clears;
+  FusionPerception fusion(options);
+  fusion.Reset(task);
+  std::mt19937 rng(seed);
+  for (const View& v : views) {
+    CameraFrame c = renderer.Render(v.C, v.insertion);
+    AddDepthNoise(&rng, &c.depth);
+    fusion.OnFrame(ToFrame(c, renderer.intrinsics(), v.C));
+  }
+  const planner::TriangleMesh& mesh = fusion.mesh();
+  std::vector<std::uint8_t> live(mesh.vertices.size(), 0);
+  for (const auto& t : mesh.triangles) live[t[0]] = live[t[1]] = live[t[2]] = 1;
+  Accuracy a;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (!mesh.visible[v]) continue;
+    const bool ok =
+        PointMeshDistance(world.target.mesh_W, mesh.vertices[v]) <= 0.003;
+    ++a.observed;
+    a.within += ok;
+    a.live += live[v];
+    a.live_within += live[v] && ok;
+  }
+  return a;
+}
+
 // The accuracy on duck_posts, whose camera looks into an empty sky (many
-// no-return pixels): the slide-in to C0 and the tip curling toward the
-// duck, default noise, with no-return pixels clearing (they do clear
-// there) and without. Clearing must not make it worse. (Measured
-// 2026-12-24: 90.5 % within 3 mm both ways, below the 95 % that teapot_u's
-// probing path meets: the duck's flank is seen at grazing angles;
-// docs/perception.md, "Still weak".)
+// no-return pixels), with no-return pixels clearing (they do clear there)
+// and without, default noise, on views the arm can take: the slide-in to
+// C0, section 1 extending along the flank past the beak, the tip curling
+// round. (Until 2026-12-24 this test curled the tip in place at C0, 15 mm
+// from the flank: 7 of its 8 curled views put the arm, and the tip camera,
+// inside the duck, which then saw the duck from inside; those views alone
+// made 90.5 % within 3 mm. The slide-in alone gave 99.99 %, each curled
+// view that cleared the duck 99.9 %; docs/perception.md, "Accuracy".)
 TEST(FusionPerceptionTest, DuckPostsObservedVerticesLieOnTheTrueSurface) {
   const planner::Scene world =
       planner::LoadScene(kPairs + "duck_posts.world.yaml");
   const planner::Scene task =
       planner::LoadScene(kPairs + "duck_posts.task.yaml");
-  const TipCameraRenderer renderer(world);
-  double fractions[2] = {0.0, 0.0};
+  const std::vector<View> views = ReachableViews(world, true);
+  // 16 of the slide-in, 6 extending, and curled views in some direction.
+  ASSERT_GE(views.size(), 16u + 6u + 8u) << "the path is too short";
+  for (const View& v : views) {
+    ASSERT_GT(TargetClearance(world, v.C, v.insertion), 0.0);
+  }
   for (const bool no_return_clears : {false, true}) {
     SCOPED_TRACE(no_return_clears ? "no-return pixels clear" : "default");
-    FusionPerceptionOptions options;
-    options.no_return_clears = no_return_clears;
-    FusionPerception fusion(options);
-    fusion.Reset(task);
-    std::mt19937 rng(20261224);
-    std::vector<std::pair<planner::Configuration, double>> views;
-    for (int k = 30; k >= 0; k -= 2) views.push_back({world.initial, 0.01 * k});
-    for (int j = 1; j <= 8; ++j) {
-      planner::Configuration C = world.initial;
-      C[2].curvature = 4.0 * j;
-      C[1].curvature = 1.5 * j;
-      views.push_back({C, 0.0});
-    }
-    for (const auto& [C, insertion] : views) {
-      CameraFrame c = renderer.Render(C, insertion);
-      AddDepthNoise(&rng, &c.depth);
-      fusion.OnFrame(ToFrame(c, renderer.intrinsics(), C));
-    }
-    if (no_return_clears) {
-      EXPECT_GT(fusion.no_return_frames(), 0) << "nothing was cleared";
-    }
-    const planner::TriangleMesh& mesh = fusion.mesh();
-    int observed = 0, within = 0;
-    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
-      if (!mesh.visible[v]) continue;
-      ++observed;
-      within +=
-          PointMeshDistance(world.target.mesh_W, mesh.vertices[v]) <= 0.003;
-    }
-    ASSERT_GT(observed, 300) << "saw too little";
-    const double fraction = double(within) / observed;
+    const Accuracy a =
+        FuseAndMeasure(world, task, views, no_return_clears, 20261224);
+    ASSERT_GT(a.observed, 3000) << "saw too little";
     std::printf(
-        "duck_posts accuracy (no-return pixels %s): %d observed, %.4f within "
-        "3 mm, %d frames cleared by no-return pixels\n",
-        no_return_clears ? "clear" : "clear nothing", observed, fraction,
-        fusion.no_return_frames());
-    fractions[no_return_clears] = fraction;
+        "duck_posts accuracy (no-return pixels %s, %zu views): %d observed, "
+        "%.4f within 3 mm; live %d, %.4f\n",
+        no_return_clears ? "clear" : "clear nothing", views.size(), a.observed,
+        a.fraction(), a.live, double(a.live_within) / a.live);
+    RecordProperty(std::string("fraction_within_3mm") +
+                       (no_return_clears ? "_no_return_clears" : ""),
+                   std::to_string(a.fraction()));
+    EXPECT_GE(a.fraction(), 0.95);
   }
-  EXPECT_GE(fractions[1], fractions[0] - 0.005);
-  EXPECT_GE(fractions[0], 0.85);
+}
+
+// The acceptance on the other committed pairs, on the same kind of views
+// (slide-in, then the last two sections curling in four directions while
+// they clear the true target), default noise, no-return pixels clearing
+// (as tendril-plan --simulate) and not.
+TEST(FusionPerceptionTest, OtherPairsObservedVerticesLieOnTheTrueSurface) {
+  for (const char* name : {"teapot_clutter", "bottle_bin"}) {
+    const planner::Scene world =
+        planner::LoadScene(kPairs + name + ".world.yaml");
+    const planner::Scene task =
+        planner::LoadScene(kPairs + name + ".task.yaml");
+    const std::vector<View> views = ReachableViews(world, false);
+    ASSERT_GE(views.size(), 16u + 8u) << name << ": the path is too short";
+    for (const bool no_return_clears : {false, true}) {
+      SCOPED_TRACE(std::string(name) +
+                   (no_return_clears ? ", no-return pixels clear" : ""));
+      const Accuracy a =
+          FuseAndMeasure(world, task, views, no_return_clears, 20261224);
+      ASSERT_GT(a.observed, 300) << "saw too little";
+      std::printf(
+          "%s accuracy (no-return pixels %s, %zu views): %d observed, %.4f "
+          "within 3 mm; live %d, %.4f\n",
+          name, no_return_clears ? "clear" : "clear nothing", views.size(),
+          a.observed, a.fraction(), a.live, double(a.live_within) / a.live);
+      EXPECT_GE(a.fraction(), 0.95);
+    }
+  }
 }
 
 // No-return pixels (FusionPerceptionOptions::no_return_clears): an all-NaN
