@@ -60,6 +60,11 @@ TsdfVolume::TsdfVolume(const Eigen::AlignedBox3d& region_W,
       !std::isfinite(options.truncation_voxels)) {
     throw std::invalid_argument("TSDF: truncation_voxels must be >= 1");
   }
+  if (!(options.behind_voxels > 0) ||
+      !(options.behind_voxels <= options.truncation_voxels)) {
+    throw std::invalid_argument(
+        "TSDF: behind_voxels must be in (0, truncation_voxels]");
+  }
   if (!(options.max_weight > 0) || !(options.min_depth >= 0)) {
     throw std::invalid_argument("TSDF: max_weight and min_depth out of range");
   }
@@ -137,6 +142,7 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
   const Eigen::Vector3d step_j = R.col(1) * voxel_size_;
   const Eigen::Vector3d step_k = R.col(2) * voxel_size_;
   const float trunc = float(truncation_);
+  const float behind = float(options_.behind_voxels * voxel_size_);
   const float inv_trunc = 1.0f / trunc;
   const float max_w = options_.max_weight;
   const double zmin = std::max(options_.min_depth, 1e-6);
@@ -242,7 +248,7 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
           float w = 1.0f;
           bool near = false;
           if (label == PixelLabel::kTarget) {
-            if (sdf < -trunc) continue;  // Hidden behind the surface.
+            if (sdf < -behind) continue;  // Hidden behind the surface.
             near = sdf <= trunc;
             if (weights != nullptr) w = (*weights)[pix];
           } else if (sdf <= trunc) {

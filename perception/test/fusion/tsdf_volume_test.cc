@@ -37,6 +37,17 @@ TEST(TsdfVolumeTest, RefusesRegionsOfZeroOrNegativeSize) {
   bad.voxel_size = 0;
   EXPECT_THROW(TsdfVolume(Box({0, 0, 0}, {0.1, 0.1, 0.1}), bad),
                std::invalid_argument);
+  // The band behind a surface: positive, no deeper than the truncation.
+  for (double behind : {0.0, -1.0, 3.5, nan}) {
+    TsdfOptions b;
+    b.behind_voxels = behind;
+    EXPECT_THROW(TsdfVolume(Box({0, 0, 0}, {0.1, 0.1, 0.1}), b),
+                 std::invalid_argument)
+        << behind;
+  }
+  TsdfOptions full;
+  full.behind_voxels = full.truncation_voxels;
+  EXPECT_NO_THROW(TsdfVolume(Box({0, 0, 0}, {0.1, 0.1, 0.1}), full));
 }
 
 TEST(TsdfVolumeTest, GridCoversTheRegionInBlocksWithAnOutsideBorder) {
@@ -65,6 +76,8 @@ TEST(TsdfVolumeTest, AWallGivesTheAnalyticSignedDistance) {
   const auto changed = tsdf.Integrate(cam, depth, labels);
   EXPECT_FALSE(changed.empty());
   const double trunc = tsdf.truncation();
+  // Updated up to behind_voxels behind the wall, a truncation in front.
+  const double back = tsdf.options().behind_voxels * tsdf.voxel_size();
   int near = 0, empty = 0, hidden = 0;
   for (int k = 0; k < tsdf.dims().z(); ++k) {
     for (int j = 0; j < tsdf.dims().y(); ++j) {
@@ -73,7 +86,7 @@ TEST(TsdfVolumeTest, AWallGivesTheAnalyticSignedDistance) {
         if (v.state == VoxelState::kOutside) continue;
         const double z = tsdf.Center(i, j, k).z();
         const double sdf = d - z;  // Every pixel of the wall has depth d.
-        if (sdf < -trunc - 1e-9) {
+        if (sdf < -back - 1e-9) {
           EXPECT_EQ(v.state, VoxelState::kUnseen) << i << " " << j << " " << k;
           EXPECT_EQ(v.observations, 0);
           ++hidden;
@@ -82,7 +95,8 @@ TEST(TsdfVolumeTest, AWallGivesTheAnalyticSignedDistance) {
           EXPECT_FLOAT_EQ(v.sdf, 1.0f);
           EXPECT_EQ(v.observations, 1);
           ++empty;
-        } else if (std::abs(std::abs(sdf) - trunc) > 1e-9) {
+        } else if (std::abs(sdf + back) > 1e-9 &&
+                   std::abs(sdf - trunc) > 1e-9) {
           EXPECT_EQ(v.state, VoxelState::kNearSurface);
           EXPECT_NEAR(v.sdf, sdf / trunc, 1e-5);
           ++near;
@@ -108,7 +122,12 @@ TEST(TsdfVolumeTest, CountsGrowPerFrameAndWeightsAverage) {
     const TsdfVoxel& v = tsdf.voxel(5, 5, k);
     if (v.state != VoxelState::kNearSurface) continue;
     const double z = tsdf.Center(5, 5, k).z();
-    if (std::abs(0.502 - z) > tsdf.truncation() - 0.002) continue;
+    // Inside the band for both frames: up to behind_voxels behind the
+    // deeper wall, up to a truncation in front of the nearer one.
+    const double back = tsdf.options().behind_voxels * tsdf.voxel_size();
+    if (0.502 - z > tsdf.truncation() - 0.002 || z - 0.502 > back - 0.002) {
+      continue;
+    }
     EXPECT_EQ(v.observations, 2);
     EXPECT_NEAR(v.sdf, (0.502 - z) / tsdf.truncation(), 1e-4);
     ++checked;
@@ -156,7 +175,7 @@ TEST(TsdfVolumeTest, InvalidPixelsAndBlocksOutOfViewAreUntouched) {
 }
 
 // A wall at 0.5 m across a region from 0.40 to 0.60 m deep: a voxel is
-// updated exactly when its centre lies at most a truncation behind the wall
+// updated exactly when its centre lies at most behind_voxels behind the wall
 // (checked voxel by voxel), so the blocks wholly behind are skipped whole,
 // and version(block, c) counts a frame exactly when some updated voxel of
 // the block has local coordinate 0 on every axis of c (brute force over the
@@ -168,7 +187,8 @@ TEST(TsdfVolumeTest, UpdatesExactlyTheBandAndCountsFaceVersions) {
   const float d = 0.5f;
   tsdf.Integrate(cam, std::vector<float>(n, d),
                  std::vector<PixelLabel>(n, PixelLabel::kTarget));
-  const double trunc = tsdf.truncation();
+  // A target pixel updates voxels up to behind_voxels behind its surface.
+  const double back = tsdf.options().behind_voxels * tsdf.voxel_size();
   const Eigen::Vector3i dims = tsdf.dims();
   constexpr int B = TsdfVolume::kBlock;
   std::vector<std::array<int, 8>> expected(size_t(tsdf.num_blocks()),
@@ -180,9 +200,9 @@ TEST(TsdfVolumeTest, UpdatesExactlyTheBandAndCountsFaceVersions) {
         const TsdfVoxel& v = tsdf.voxel(i, j, k);
         if (v.state == VoxelState::kOutside) continue;
         const double z = tsdf.Center(i, j, k).z();
-        if (z < d + trunc - 1e-4) {
+        if (z < d + back - 1e-4) {
           EXPECT_EQ(v.observations, 1) << i << " " << j << " " << k;
-        } else if (z > d + trunc + 1e-4) {
+        } else if (z > d + back + 1e-4) {
           EXPECT_EQ(v.observations, 0) << i << " " << j << " " << k;
           EXPECT_EQ(v.state, VoxelState::kUnseen);
           ++behind;
