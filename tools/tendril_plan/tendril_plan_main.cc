@@ -60,6 +60,10 @@ options:
   --no-return-clears on|off            with --simulate: pixels with no
                                        return clear free space along their
                                        rays (on; docs/perception.md)
+  --tsdf-behind V                      with --simulate: a target pixel
+                                       updates voxels up to V voxels behind
+                                       its surface (1.5; up to 3, the
+                                       truncation; docs/perception.md)
   --full-rebuilds                      with --simulate: rebuild the whole
                                        checker on each new mesh (default:
                                        only the hierarchy cells that changed)
@@ -225,6 +229,17 @@ int main(int argc, char** argv) {
       }
       request.fusion.fusion.no_return_clears = on == "on";
       have_margins = true;
+    } else if (arg == "--tsdf-behind") {
+      const char* v = value(arg.c_str());
+      char* end = nullptr;
+      const double behind = v ? std::strtod(v, &end) : -1.0;
+      auto& tsdf = request.fusion.fusion.tsdf;
+      if (v == nullptr || end == v || *end != '\0' || !(behind > 0.0) ||
+          !(behind <= tsdf.truncation_voxels)) {
+        return BadInput("--tsdf-behind needs voxels in (0, 3]");
+      }
+      tsdf.behind_voxels = behind;
+      have_margins = true;
     } else if (!arg.empty() && arg[0] == '-') {
       return BadInput("unknown option " + arg + " (see --help)");
     } else if (scene_path.empty()) {
@@ -244,8 +259,8 @@ int main(int argc, char** argv) {
                     have_margins || request.full_rebuilds)) {
     return BadInput(
         "--mesh-out, --depth-noise, --noise-seed, --margins, "
-        "--frontier-radius, --observed-border, --no-return-clears and "
-        "--full-rebuilds need "
+        "--frontier-radius, --observed-border, --no-return-clears, "
+        "--tsdf-behind and --full-rebuilds need "
         "--simulate WORLD");
   }
   if (simulate && request.visibility) {

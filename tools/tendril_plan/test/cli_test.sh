@@ -96,6 +96,9 @@ expect 2 "negative depth noise" -- "$plan" "$pairs/teapot_u.task.yaml" --simulat
 expect 2 "margins without simulate" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --margins 0.002,0.004 --quiet
 expect 2 "bad margins" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --margins 0.002 --quiet
 expect 2 "negative frontier radius" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --frontier-radius -1 --quiet
+expect 2 "tsdf-behind without simulate" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --tsdf-behind 1.5 --quiet
+expect 2 "tsdf-behind beyond the truncation" -- "$plan" "$pairs/teapot_u.task.yaml" --simulate "$pairs/teapot_u.world.yaml" --tsdf-behind 4 --quiet
+grep -q "tsdf-behind" "$work/err" || { echo "FAIL: tsdf-behind message: $(cat "$work/err")"; failures=$((failures + 1)); }
 expect 2 "unwritable output" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility all --quiet --out /nonexistent/dir/r.json
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
