@@ -152,6 +152,26 @@ void Report(const char* name, const PlanRun& run) {
   ::testing::Test::RecordProperty("knots", r.metrics.knots);
 }
 
+// Issue 9's accuracy on the plan's own path: the observed vertices of the
+// plugin's final merged mesh (dead ones included) within 3 mm of the TRUE
+// target, >= at_least (0.95, the acceptance). Measured 2026-12-24 on these
+// plans: teapot_u and teapot_clutter 97.2-98.2 %, duck_posts 99.3-99.9 %,
+// bottle_bin 96.7-97.1 %; the held-out s0002 83 % (below; docs/perception.md).
+void ExpectAccurate(const char* name, const PlanRun& run,
+                    double at_least = 0.95) {
+  const perception::FusedMeshAccuracy& a = run.fused_accuracy;
+  std::printf(
+      "%s: fused accuracy %d observed, %.4f within 3 mm of the true target "
+      "(median %.2f mm, p95 %.2f mm); live %d, %.4f\n",
+      name, a.observed, a.fraction(), 1e3 * a.median_m, 1e3 * a.p95_m,
+      run.fused_accuracy_live.observed, run.fused_accuracy_live.fraction());
+  ::testing::Test::RecordProperty("fraction_within_3mm",
+                                  std::to_string(a.fraction()));
+  EXPECT_GT(a.observed, 300) << name << ": fusion observed too little";
+  EXPECT_GE(a.fraction(), at_least) << name;
+  EXPECT_GE(run.fused_accuracy_live.fraction(), at_least) << name;
+}
+
 TEST(SimulatePlanTest, TeapotUFromTheTaskSceneIsValidInTheTrueWorld) {
 #if !TENDRIL_HAVE_FUSION
   GTEST_SKIP() << "built without the fusion plugin";
@@ -167,6 +187,7 @@ TEST(SimulatePlanTest, TeapotUFromTheTaskSceneIsValidInTheTrueWorld) {
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
   EXPECT_GT(judged, run.result.metrics.knots);
   ExpectContactsOnObservedSurface(run);
+  ExpectAccurate("teapot_u", run);
   // Force closure is not asserted for nearest: from the fused mesh it ends
   // short of it (docs/perception.md); random with seed 1 reaches it (next).
 }
@@ -187,6 +208,7 @@ TEST(SimulatePlanTest, TeapotURandomReachesForceClosureFromTheTaskScene) {
   int judged = 0;
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
   ExpectContactsOnObservedSurface(run);
+  ExpectAccurate("teapot_u random", run);
 }
 
 // duck_posts farthest closes from the task scene once no-return pixels
@@ -206,6 +228,7 @@ TEST(SimulatePlanTest, DuckPostsFarthestReachesForceClosureFromTheTaskScene) {
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
   EXPECT_GT(judged, run.result.metrics.knots);
   ExpectContactsOnObservedSurface(run);
+  ExpectAccurate("duck_posts farthest", run);
 }
 
 // The other pairs, which end short of force closure (docs/perception.md),
@@ -228,6 +251,7 @@ TEST(SimulatePlanTest, DuckPostsAndBottleBinPlansAreValidInTheTrueWorld) {
     EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
     EXPECT_GT(judged, run.result.metrics.knots);
     ExpectContactsOnObservedSurface(run);
+    ExpectAccurate(name, run);
   }
 }
 
@@ -255,6 +279,7 @@ TEST(SimulatePlanTest, UnmodelledCanIsMappedAndNeverHit) {
   int judged = 0;
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
   ExpectContactsOnObservedSurface(run);
+  ExpectAccurate("teapot_clutter", run);
 }
 
 // The held-out pair that found the first unsafe fused plan:
@@ -309,6 +334,11 @@ TEST(SimulatePlanTest, HeldOutS0002IsSafeInTheTrueWorld) {
                    std::to_string(1e3 * press));
     EXPECT_LE(press, pair.world.contact.penetration_tolerance + kPressSlack);
     ExpectContactsOnObservedSurface(run);
+    // The acceptance's 95 % is NOT met here: 83.1 % with no-return pixels
+    // clearing (measured 2026-12-24), the bad vertices outside the true
+    // Wuson by 3-9 mm (docs/perception.md, "Accuracy"); held at 80 %
+    // against regressions, and only reported with them clearing nothing.
+    ExpectAccurate("s0002_u_channel", run, no_return_clears ? 0.80 : 0.0);
   }
 }
 
