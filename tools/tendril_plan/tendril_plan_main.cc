@@ -60,6 +60,10 @@ options:
   --no-return-clears on|off            with --simulate: pixels with no
                                        return clear free space along their
                                        rays (on; docs/perception.md)
+  --tsdf-behind V                      with --simulate: a target pixel
+                                       updates voxels up to V voxels behind
+                                       its surface (1.5; up to 3, the
+                                       truncation; docs/perception.md)
   --full-rebuilds                      with --simulate: rebuild the whole
                                        checker on each new mesh (default:
                                        only the hierarchy cells that changed)
@@ -225,6 +229,17 @@ int main(int argc, char** argv) {
       }
       request.fusion.fusion.no_return_clears = on == "on";
       have_margins = true;
+    } else if (arg == "--tsdf-behind") {
+      const char* v = value(arg.c_str());
+      char* end = nullptr;
+      const double behind = v ? std::strtod(v, &end) : -1.0;
+      auto& tsdf = request.fusion.fusion.tsdf;
+      if (v == nullptr || end == v || *end != '\0' || !(behind > 0.0) ||
+          !(behind <= tsdf.truncation_voxels)) {
+        return BadInput("--tsdf-behind needs voxels in (0, 3]");
+      }
+      tsdf.behind_voxels = behind;
+      have_margins = true;
     } else if (!arg.empty() && arg[0] == '-') {
       return BadInput("unknown option " + arg + " (see --help)");
     } else if (scene_path.empty()) {
@@ -244,8 +259,8 @@ int main(int argc, char** argv) {
                     have_margins || request.full_rebuilds)) {
     return BadInput(
         "--mesh-out, --depth-noise, --noise-seed, --margins, "
-        "--frontier-radius, --observed-border, --no-return-clears and "
-        "--full-rebuilds need "
+        "--frontier-radius, --observed-border, --no-return-clears, "
+        "--tsdf-behind and --full-rebuilds need "
         "--simulate WORLD");
   }
   if (simulate && request.visibility) {
@@ -370,6 +385,15 @@ int main(int argc, char** argv) {
                  run.camera_observations, 1e3 * run.render_time_s / frames,
                  1e3 * run.fusion_time_s / frames, run.mesh_updates,
                  run.map_updates, run.occupied_cells_W.size());
+    // Issue 9's accuracy: observed vertices within 3 mm of the true target.
+    const auto& a = run.fused_accuracy;
+    const auto& l = run.fused_accuracy_live;
+    std::fprintf(stderr,
+                 "  fused accuracy: %d observed vertices, %.2f %% within 3 mm "
+                 "of the true target (median %.2f mm, p95 %.2f mm); live "
+                 "%d, %.2f %%\n",
+                 a.observed, 100.0 * a.fraction(), 1e3 * a.median_m,
+                 1e3 * a.p95_m, l.observed, 100.0 * l.fraction());
     // The planner's rebuilds on those meshes, and the knots between them.
     const double rest_s = m.total_planning_time_s - r.target_rebuild_time_s;
     std::fprintf(stderr,
