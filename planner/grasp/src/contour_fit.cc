@@ -193,18 +193,24 @@ ContourFitResult FitArmToContour(const ArmModel& arm,
                                 std::to_string(polyline.num_vertices()) +
                                 " vertices, at least 2 are needed");
   }
+  const int first = request.first_section;
+  if (first < 0 || first >= n) {
+    throw std::invalid_argument("FitArmToContour: first_section " +
+                                std::to_string(first) + " is not one of the " +
+                                std::to_string(n) + " sections");
+  }
   ContourFitResult result;
   result.C = C_current;
-  for (int i = 1; i < n; ++i) result.C[i].phi = 0.0;
+  for (int i = first + 1; i < n; ++i) result.C[i].phi = 0.0;
   const Contour contour(polyline, request.spacing);
-  // The whole chain follows at most the perimeter less room for the base
+  // The whole chain follows at most the perimeter less room for its first
   // section, so the tip does not run into it.
   const double max_followed =
-      contour.closed() ? contour.perimeter() - 4.0 * arm.sections[0].radius
+      contour.closed() ? contour.perimeter() - 4.0 * arm.sections[first].radius
                        : contour.perimeter();
-  Pose2 pose;             // Section 1's base: the plane's origin, tangent z.
+  Pose2 pose;  // The first section's base: the plane's origin, tangent z.
   int start_sample = -1;  // Where the previous section ended on the contour.
-  for (int i = 0; i < n; ++i) {
+  for (int i = first; i < n; ++i) {
     const SectionLimits& lim = arm.sections[i];
     const double offset = lim.radius + request.gap;
     const double keep_off = lim.radius + request.clearance;
@@ -281,7 +287,7 @@ ContourFitResult FitArmToContour(const ArmModel& arm,
     pose = pose.After(result.C[i].curvature, result.C[i].length);
   }
   result.message = std::to_string(result.sections_on_contour) + " of " +
-                   std::to_string(n) + " sections on the contour, " +
+                   std::to_string(n - first) + " sections on the contour, " +
                    std::to_string(result.contour_followed) + " m followed";
   return result;
 }

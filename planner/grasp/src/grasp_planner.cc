@@ -1120,6 +1120,81 @@ class GraspRun {
     return fit;
   }
 
+  // The fit of the seen contour by the sections from `first` on, in the
+  // plane of section `first` at C with its φ set to `phi` (the sections
+  // before it as at C), `gap_factor` × d_contact off the contour, within the
+  // limits; nullopt when nothing seen is fitted.
+  std::optional<ContourFitResult> FitSeenSuffix(const Configuration& C,
+                                                int first, double phi,
+                                                double gap_factor) const {
+    Configuration turned = C;
+    turned[first].phi = phi;
+    const CrossSection cut = xmesh_->Compute(
+        ComputeSectionPlane(ComputeFrames(arm_, turned), first));
+    const int best = WrappedPolyline(cut, turned);
+    if (best < 0) return std::nullopt;
+    ContourFitRequest request;
+    request.gap = gap_factor * scene_.contact.distance;
+    request.clearance = (gap_factor - 0.25) * scene_.contact.distance;
+    request.first_section = first;
+    ContourFitResult fit =
+        FitArmToContour(arm_, turned, cut.polylines[best], request);
+    if (fit.sections_on_contour == 0 || !SnapWithinLimits(arm_, &fit.C)) {
+      return std::nullopt;
+    }
+    return fit;
+  }
+
+  // Appends to `fits` the fits of the sections from k on (k ≥ 2) at C, in
+  // section k's plane as it is and turned to face the target's centroid,
+  // at each of approach_gap_factors (explore_suffix_fits).
+  void AddSuffixFits(const Configuration& C,
+                     std::vector<Configuration>* fits) const {
+    for (int k = 1; options_.explore_suffix_fits && k < n_; ++k) {
+      std::vector<double> phis = {C[k].phi};
+      const std::optional<double> facing = SuffixFacingPhi(C, k);
+      if (facing && std::abs(*facing - C[k].phi) > 1e-6) {
+        phis.push_back(*facing);
+      }
+      for (double phi : phis) {
+        for (double factor : options_.approach_gap_factors) {
+          std::optional<ContourFitResult> fit =
+              FitSeenSuffix(C, k, phi, factor);
+          if (fit) fits->push_back(std::move(fit->C));
+        }
+      }
+    }
+  }
+
+  // The φ of section k that turns its plane, about its base tangent, to
+  // contain the target's centroid on its bending side; nullopt when the
+  // centroid lies on that tangent or no such φ is within the limits.
+  std::optional<double> SuffixFacingPhi(const Configuration& C, int k) const {
+    const SectionPlane plane = ComputeSectionPlane(ComputeFrames(arm_, C), k);
+    const Eigen::Vector3d d = centroid_W_ - plane.origin_W;
+    const double x = d.dot(plane.x_W), y = d.dot(plane.normal_W);
+    if (std::hypot(x, y) < 1e-9) return std::nullopt;
+    const double misalignment = std::atan2(y, x);
+    const SectionLimits& lim = arm_.sections[k];
+    std::optional<double> best;
+    double best_alignment = -INFINITY;
+    // Which sign of φ turns x toward the normal is the kinematics'.
+    for (double turn : {misalignment, -misalignment}) {
+      for (double wrap : {0.0, 2.0 * M_PI, -2.0 * M_PI}) {
+        const double phi = C[k].phi + turn + wrap;
+        if (phi < lim.phi_min || phi > lim.phi_max) continue;
+        Configuration turned = C;
+        turned[k].phi = phi;
+        const double alignment =
+            d.dot(ComputeSectionPlane(ComputeFrames(arm_, turned), k).x_W);
+        if (alignment > best_alignment + 1e-12) {
+          best_alignment = alignment, best = phi;
+        }
+      }
+    }
+    return best;
+  }
+
   // ApproachFit (not in the paper; docs/planner.md): the fit of the seen
   // contour in section 1's plane, at the smallest of approach_gap_factors
   // whose fit is feasible in 3-D (the planar fit often presses into a
@@ -1181,6 +1256,8 @@ class GraspRun {
       std::optional<ContourFitResult> fit = FitSeenContour(C_, factor);
       if (fit) attractors.push_back(std::move(fit->C));
     }
+    // The distal sections' own wraps (explore_suffix_fits).
+    AddSuffixFits(C_, &attractors);
     std::vector<Configuration> nodes = {C_};
     std::vector<int> parents = {-1};
     // Lazy edges: whether the motion from a node's parent was checked, and

@@ -111,6 +111,61 @@ TEST(ContourFitTest, CurvatureLimitsHold) {
   EXPECT_TRUE(WithinLimits(scene.arm, fit.C));
 }
 
+// A fit from a later section: the sphere lies beside section 2's base in
+// section 2's plane turned by φ = π/2, out of section 1's plane (which does
+// not cut it). Section 1 and section 2's φ stay; sections 2 and 3 follow
+// the offset circle, as the 3-D backbone shows.
+TEST(ContourFitTest, ALaterSectionWrapsInItsOwnPlane) {
+  Scene scene = SphereBesideArm();
+  Configuration C = scene.initial;
+  C[0] = {0.07, 3.0, 0.3};  // A bent first section that the fit must keep.
+  C[1].phi = M_PI / 2;
+  const SectionPlane plane =
+      ComputeSectionPlane(ComputeFrames(scene.arm, C), 1);
+  const Eigen::Vector3d center = plane.origin_W + (kR + kW + kGap) * plane.x_W;
+  scene.target.mesh_W = test::IcoSphere(center, kR, 4);
+  scene.target.mesh_W.SetAllVisible();
+  const CrossSectionMesh mesh(scene.target.mesh_W);
+  EXPECT_TRUE(mesh.Compute(ComputeSectionPlane(ComputeFrames(scene.arm, C), 0))
+                  .polylines.empty())
+      << "section 1's plane cuts the sphere";
+  const CrossSection cut = mesh.Compute(plane);
+  ASSERT_EQ(cut.polylines.size(), 1u);
+  ContourFitRequest request;
+  request.first_section = 1;
+  const ContourFitResult fit =
+      FitArmToContour(scene.arm, C, cut.polylines[0], request);
+  ASSERT_EQ(fit.sections_on_contour, 2) << fit.message;
+  EXPECT_EQ(fit.C[0].length, C[0].length);
+  EXPECT_EQ(fit.C[0].curvature, C[0].curvature);
+  EXPECT_EQ(fit.C[0].phi, C[0].phi);
+  EXPECT_EQ(fit.C[1].phi, C[1].phi);
+  EXPECT_EQ(fit.C[2].phi, 0.0);
+  const double kappa = 1.0 / (kR + kW + kGap);
+  const ArmFrames frames = ComputeFrames(scene.arm, fit.C);
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_NEAR(fit.C[i].curvature, kappa, 0.05 * kappa) << i;
+    for (int q = 0; q <= 10; ++q) {
+      const double d =
+          (BackbonePoint(frames, fit.C, i, fit.C[i].length * q / 10) - center)
+              .norm();
+      EXPECT_GT(d, kR + kW) << i << " " << q;
+      EXPECT_LT(d, kR + kW + 2.5 * kGap) << i << " " << q;
+    }
+  }
+  // In 3-D: feasible, and sections 2 and 3 touch (section 1's tip, at the
+  // offset too, may).
+  const FeasibilityChecker checker(scene);
+  FeasibilityRequest contacts;
+  contacts.compute_contacts = true;
+  const FeasibilityResult r = checker.Check(fit.C, contacts);
+  EXPECT_TRUE(r.feasible);
+  std::vector<int> on_section(3, 0);
+  for (const Contact& c : r.contacts) ++on_section[c.section];
+  EXPECT_GT(on_section[1], 0);
+  EXPECT_GT(on_section[2], 0);
+}
+
 TEST(ContourFitTest, BadInputIsRejected) {
   const Scene scene = SphereBesideArm();
   const CrossSectionPolyline cut = EquatorCut(scene, scene.initial);
@@ -121,6 +176,13 @@ TEST(ContourFitTest, BadInputIsRejected) {
   one.vertices.push_back(cut.vertices[0]);
   EXPECT_THROW(FitArmToContour(scene.arm, scene.initial, one),
                std::invalid_argument);
+  for (int first : {-1, 3}) {
+    ContourFitRequest request;
+    request.first_section = first;
+    EXPECT_THROW(FitArmToContour(scene.arm, scene.initial, cut, request),
+                 std::invalid_argument)
+        << first;
+  }
 }
 
 }  // namespace

@@ -455,13 +455,14 @@ TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
   ExpectWholePathFeasible(scene, with);
   ExpectMetricsConsistent(scene, with);
 
-  // With 5000 samples drawn as before the adaptive share and the sparse
-  // samples, the tree with every edge checked as it grows
-  // (explore_lazy_edges off) and the lazy one both close, the lazy one
-  // with fewer checks: it checks no edge that no path takes.
+  // With 5000 samples drawn as before the adaptive share, the sparse
+  // samples and the suffix fits, the tree with every edge checked as it
+  // grows (explore_lazy_edges off) and the lazy one both close, the lazy
+  // one with fewer checks: it checks no edge that no path takes.
   options.explore_samples = 5000;
   options.explore_adaptive_fit_share = false;
   options.explore_sparse_share = 0.0;
+  options.explore_suffix_fits = false;
   const PlanResult lazy = PlanGrasp({scene}, options);
   options.explore_lazy_edges = false;
   const PlanResult eager = PlanGrasp({scene}, options);

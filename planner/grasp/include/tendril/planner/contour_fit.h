@@ -20,13 +20,18 @@ struct ContourFitRequest {
   double spacing = 0.004;
   /// Aim only at seen parts of the contour (both ends of a cut edge seen).
   bool seen_only = true;
+  /// The first section laid along the contour (0-based): the sections
+  /// before it keep their configuration, the polyline is a cut in this
+  /// section's plane, and the planar chain starts at its base.
+  int first_section = 0;
 };
 
 /// What FitArmToContour found.
 struct ContourFitResult {
-  /// The whole arm laid along the contour in section 1's plane: section 1's
-  /// φ as in the current configuration, every later φ = 0 (one plane, one
-  /// bending side); lengths and curvatures within the limits.
+  /// The arm laid along the contour in the first fitted section's plane:
+  /// that section's φ and every earlier section as in the current
+  /// configuration, every later φ = 0 (one plane, one bending side);
+  /// lengths and curvatures within the limits.
   Configuration C;
   /// The sections that end on the contour's offset (the others hold their
   /// current curvature and length, or the nearest the chain allows).
@@ -36,8 +41,9 @@ struct ContourFitResult {
   std::string message;
 };
 
-/// Lays the arm along `polyline` (a cut of the target in section 1's plane
-/// P_1 at C_current) from its fixed base: section by section, each arc
+/// Lays the arm along `polyline` (a cut of the target in the plane of
+/// section request.first_section, section 1's P_1 by default, at C_current)
+/// from that section's base: section by section, each arc
 /// starts where the previous ends, tangent to it, and ends at the farthest
 /// point ahead on the contour's offset by w_i + gap that it reaches within
 /// its limits without coming closer than w_i + clearance to the contour in
@@ -46,7 +52,8 @@ struct ContourFitResult {
 ///
 /// A pure function of its inputs; a planar estimate that the caller checks
 /// in 3-D. Throws std::invalid_argument when C_current does not match the
-/// arm or the polyline has fewer than 2 vertices.
+/// arm, the polyline has fewer than 2 vertices or first_section is not a
+/// section of the arm.
 ContourFitResult FitArmToContour(const ArmModel& arm,
                                  const Configuration& C_current,
                                  const CrossSectionPolyline& polyline,

@@ -181,6 +181,12 @@ struct PlannerOptions {
   /// in which all its sections can move at once (0: every sample moves
   /// every section).
   double explore_sparse_share = 0.5;
+  /// Besides the fits of the whole arm in section 1's plane, the exploring
+  /// phase's attractors include fits of the sections from k on (k ≥ 2),
+  /// the sections before k kept where the arm is, in section k's plane as
+  /// it is and turned about section k's base tangent to face the target's
+  /// centroid: a wrap the distal sections make in a plane of their own.
+  bool explore_suffix_fits = true;
   /// Touch as perception: the target's vertices within this distance
   /// (metres) of a knot's contacts are felt. When a sweep ends with the arm
   /// touching the target but nothing seen near it, the felt vertices count
