@@ -354,12 +354,25 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
   // Only whether C_r fails at or before the section matters.
   prefix.last_section = section;
   int num_reachable = 0, num_tried = 0;
+  // A candidate whose aim lies within try_spacing of one that failed is the
+  // same place of the contour (on a fine mesh the cut vertices a millimetre
+  // beside a failed one fail alike): it is skipped without a check, so the
+  // tries spread along the contour.
+  const double spacing = request.try_spacing_steps * request.step.length;
+  auto beside_a_failure = [&](const Eigen::Vector3d& aim) {
+    for (const Eigen::Vector3d& failed : attempt.tried_aims_W) {
+      if ((aim - failed).squaredNorm() < spacing * spacing) return true;
+    }
+    return false;
+  };
   for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
     if (num_tried >= request.max_candidates_tried ||
         num_reachable >= request.max_steps_tried) {
       break;  // Bounded work per knot: the strategy's first ones only.
     }
+    if (spacing > 0.0 && beside_a_failure(c.aims[k])) continue;
     ++num_tried;
+    attempt.tried_aims_W.push_back(c.aims[k]);
     SectionIkResult sol =
         SolveSectionIk(c.frames.X_WF[section], c.aims[k], limits, ik);
     if (!sol.reachable && request.aim_along_section) {

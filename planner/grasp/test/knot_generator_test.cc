@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "tendril/model/configuration.h"
 #include "tendril/model/io/scene_loader.h"
@@ -182,6 +184,119 @@ TEST(KnotGeneratorTest, AVertexOnlyReachableByBendingAwayIsNotReachable) {
     EXPECT_GT(a.num_candidates, 0) << VertexStrategyName(strategy);
     EXPECT_EQ(a.outcome, KnotOutcome::kNoReachableVertex)
         << VertexStrategyName(strategy) << ": " << a.detail;
+  }
+}
+
+// A closed cylinder of radius r with `sides` sides, its axis along y from
+// y = -0.05 to 0.05 through (cx, ·, cz): the section's plane y = 0 cuts it
+// in a loop of about 2 × sides vertices (the sides' edges and diagonals).
+TriangleMesh CylinderAlongY(double cx, double cz, double r, int sides) {
+  TriangleMesh mesh;
+  for (double y : {-0.05, 0.05}) {
+    for (int k = 0; k < sides; ++k) {
+      const double a = 2.0 * M_PI * k / sides;
+      mesh.vertices.emplace_back(cx + r * std::cos(a), y, cz + r * std::sin(a));
+    }
+  }
+  mesh.vertices.emplace_back(cx, -0.05, cz);  // The caps' centres.
+  mesh.vertices.emplace_back(cx, 0.05, cz);
+  const int c0 = 2 * sides, c1 = 2 * sides + 1;
+  for (int k = 0; k < sides; ++k) {
+    const int a = k, b = (k + 1) % sides;
+    mesh.triangles.emplace_back(a, b, sides + b);
+    mesh.triangles.emplace_back(a, sides + b, sides + a);
+    mesh.triangles.emplace_back(c0, b, a);
+    mesh.triangles.emplace_back(c1, sides + a, sides + b);
+  }
+  mesh.SetAllVisible();
+  return mesh;
+}
+
+// What GenerateKnot tries beside a cylinder on the section's -x side, where
+// every candidate fails (reaching it would turn φ by π), with the given
+// spacing and bound of tries; the random order from the same seed each time.
+KnotAttempt TriesBesideACylinder(int sides, VertexStrategy strategy,
+                                 double try_spacing_steps, int max_tried) {
+  Scene scene = ArmScene(1, 0.01, {-0.1, -0.05, 0.02}, {-0.015, 0.05, 0.3});
+  scene.target.mesh_W = CylinderAlongY(-0.06, 0.1, 0.04, sides);
+  const FeasibilityChecker checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  request.strategy = strategy;
+  request.try_spacing_steps = try_spacing_steps;
+  request.max_candidates_tried = max_tried;
+  request.max_steps_tried = max_tried;
+  std::mt19937_64 rng(7);
+  return GenerateKnot(checker, target, normals, scene.initial, 0, request,
+                      &rng);
+}
+
+TEST(KnotGeneratorTest, TriesOnADenseContourSpreadOneStepApart) {
+  const double spacing = KnotRequest().step.length;  // 1 step, the default.
+  for (VertexStrategy strategy :
+       {VertexStrategy::kNearest, VertexStrategy::kFarthest,
+        VertexStrategy::kRandom}) {
+    const std::string what = VertexStrategyName(strategy);
+    // 720 sides: aim points about 0.2 mm apart. Every candidate, in order.
+    const KnotAttempt all = TriesBesideACylinder(720, strategy, 0.0, 1 << 30);
+    ASSERT_EQ(all.outcome, KnotOutcome::kNoReachableVertex) << what;
+    ASSERT_GT(all.num_candidates, 500) << what;
+    ASSERT_EQ(static_cast<int>(all.tried_aims_W.size()), all.num_candidates);
+    // Independently: walk that order and keep each aim at least one spacing
+    // from every aim kept, until 24 are kept.
+    std::vector<Eigen::Vector3d> expected;
+    for (const Eigen::Vector3d& aim : all.tried_aims_W) {
+      if (expected.size() == 24) break;
+      bool apart = true;
+      for (const Eigen::Vector3d& kept : expected) {
+        apart = apart && (aim - kept).norm() >= spacing;
+      }
+      if (apart) expected.push_back(aim);
+    }
+    ASSERT_EQ(expected.size(), 24u) << what;
+    const KnotAttempt spread = TriesBesideACylinder(720, strategy, 1.0, 24);
+    EXPECT_EQ(spread.outcome, KnotOutcome::kNoReachableVertex) << what;
+    ASSERT_EQ(spread.tried_aims_W.size(), expected.size()) << what;
+    for (size_t k = 0; k < expected.size(); ++k) {
+      EXPECT_EQ(spread.tried_aims_W[k], expected[k]) << what << " try " << k;
+      for (size_t j = 0; j < k; ++j) {
+        EXPECT_GE((spread.tried_aims_W[k] - spread.tried_aims_W[j]).norm(),
+                  spacing)
+            << what << " tries " << j << ", " << k;
+      }
+    }
+    // Without the spacing, the 24 tries are the order's first 24: for the
+    // nearest strategy, all within 6 mm of contour (0.2 mm apart).
+    const KnotAttempt packed = TriesBesideACylinder(720, strategy, 0.0, 24);
+    ASSERT_EQ(packed.tried_aims_W.size(), 24u) << what;
+    for (size_t k = 0; k < 24; ++k) {
+      EXPECT_EQ(packed.tried_aims_W[k], all.tried_aims_W[k]) << what;
+    }
+    if (strategy == VertexStrategy::kNearest) {
+      EXPECT_LT((packed.tried_aims_W[23] - packed.tried_aims_W[0]).norm(),
+                0.006);
+      EXPECT_GT((spread.tried_aims_W[23] - spread.tried_aims_W[0]).norm(),
+                0.05);
+    }
+  }
+}
+
+TEST(KnotGeneratorTest, TriesOnACoarseContourAreTheStrategysOrder) {
+  // 12 sides: aim points centimetres apart, farther than the spacing, so
+  // nothing is skipped and the tries are the order's, as without it.
+  for (VertexStrategy strategy :
+       {VertexStrategy::kNearest, VertexStrategy::kFarthest,
+        VertexStrategy::kRandom}) {
+    const std::string what = VertexStrategyName(strategy);
+    const KnotAttempt plain = TriesBesideACylinder(12, strategy, 0.0, 24);
+    const KnotAttempt spread = TriesBesideACylinder(12, strategy, 1.0, 24);
+    ASSERT_GT(plain.num_candidates, 3) << what;
+    EXPECT_EQ(static_cast<int>(plain.tried_aims_W.size()),
+              std::min(24, plain.num_candidates))
+        << what;
+    EXPECT_EQ(spread.outcome, plain.outcome) << what;
+    EXPECT_EQ(spread.tried_aims_W, plain.tried_aims_W) << what;
   }
 }
 

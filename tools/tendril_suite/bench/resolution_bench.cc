@@ -6,8 +6,9 @@
 // needs (BVH, cross-section mesh, normals), and one whole plan (nearest,
 // every vertex visible; the plan is handed what was built, so it builds
 // nothing again): knots, ms/knot, total s, checks/knot, force closure and
-// epsilon, and the process's peak RSS so far (resolutions run
-// from coarse to fine, so it is each one's peak).
+// epsilon, the process's peak RSS so far (resolutions run from coarse to
+// fine, so it is each one's peak), and a hash of the plan (status and every
+// knot's configuration, bit for bit).
 //
 // usage: resolution_bench SOURCE_DIR OUT_DIR [MAX_TRIANGLES [MIN_TRIANGLES
 //        [load-only]]]
@@ -124,6 +125,21 @@ std::uint64_t CutterHash(const planner::CrossSectionMesh& cutter,
   return hash.h;
 }
 
+// A hash of a plan's answer: its status and every knot's configuration, bit
+// for bit (to tell whether a change to the planner left the plan as it was).
+std::uint64_t PlanHash(const planner::PlanResult& r) {
+  Hasher hash;
+  hash.Add(r.status);
+  for (const planner::PlannedKnot& knot : r.knots) {
+    for (const planner::SectionConfig& q : knot.C) {
+      hash.Add(q.length);
+      hash.Add(q.curvature);
+      hash.Add(q.phi);
+    }
+  }
+  return hash.h;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -158,10 +174,11 @@ int main(int argc, char** argv) {
   // load + build, and the plan (ms/knot and s/plan; the plan is handed the
   // structures built here, GraspProblem::prepared, and builds none).
   std::printf(
-      "%10s %8s %8s %9s %9s %10s %7s %9s %8s %7s %7s %7s %7s %8s %9s %9s\n",
+      "%10s %8s %8s %9s %9s %10s %7s %9s %8s %7s %7s %7s %7s %8s %9s %9s "
+      "%16s\n",
       "triangles", "load_s", "knots", "ms/knot", "total_s", "checks/kn", "fc",
       "epsilon", "rss_MB", "parse", "checker", "cut", "normals", "load_cpu",
-      "ms/kn_cpu", "plan_cpu");
+      "ms/kn_cpu", "plan_cpu", "plan_hash");
   // Bands round x bands along: about 2 x sides x rings triangles each.
   const int grid[][2] = {{12, 14}, {24, 28}, {64, 73}, {180, 207}, {360, 411}};
   for (const auto& g : grid) {
@@ -214,14 +231,15 @@ int main(int argc, char** argv) {
     const double plan_cpu = ThreadCpuS() - plan_cpu0;
     std::printf(
         "%10d %8.3f %8d %9.3f %9.3f %10.1f %7s %9.4f %8.1f %7.3f %7.3f %7.3f "
-        "%7.3f %8.3f %9.3f %9.3f\n",
+        "%7.3f %8.3f %9.3f %9.3f %016llx\n",
         bottle.num_triangles(), load_s, r.metrics.knots,
         r.metrics.planning_time_per_knot_ms, r.metrics.total_planning_time_s,
         r.metrics.avg_collision_checks_per_knot,
         r.status == planner::PlanResult::Status::kForceClosure ? "yes" : "no",
         r.metrics.epsilon, PeakRssMb(), cpu[1] - cpu[0], cpu[2] - cpu[1],
         cpu[3] - cpu[2], cpu[4] - cpu[3], cpu[4] - cpu[0],
-        r.metrics.knots > 0 ? 1e3 * plan_cpu / r.metrics.knots : 0.0, plan_cpu);
+        r.metrics.knots > 0 ? 1e3 * plan_cpu / r.metrics.knots : 0.0, plan_cpu,
+        static_cast<unsigned long long>(PlanHash(r)));
     if (load_only) {
       std::printf("cutter hash %d triangles: %016llx\n", bottle.num_triangles(),
                   static_cast<unsigned long long>(CutterHash(
