@@ -354,11 +354,11 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
   // Only whether C_r fails at or before the section matters.
   prefix.last_section = section;
   int num_reachable = 0, num_tried = 0;
-  // A candidate whose aim lies within try_spacing of one that failed is the
-  // same place of the contour (on a fine mesh the cut vertices a millimetre
-  // beside a failed one fail alike): it is skipped without a check, so the
-  // tries spread along the contour.
-  const double spacing = request.try_spacing_steps * request.step.length;
+  // A candidate whose aim lies within try_spacing of the aim of one that
+  // failed is the same place of the contour (on a fine mesh the cut
+  // vertices a millimetre beside a failed one fail alike): it is skipped
+  // without a check, so the tries spread along the contour.
+  const double spacing = request.try_spacing;
   auto beside_a_failure = [&](const Eigen::Vector3d& aim) {
     for (const Eigen::Vector3d& failed : attempt.tried_aims_W) {
       if ((aim - failed).squaredNorm() < spacing * spacing) return true;

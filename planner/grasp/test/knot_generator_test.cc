@@ -216,7 +216,7 @@ TriangleMesh CylinderAlongY(double cx, double cz, double r, int sides) {
 // every candidate fails (reaching it would turn φ by π), with the given
 // spacing and bound of tries; the random order from the same seed each time.
 KnotAttempt TriesBesideACylinder(int sides, VertexStrategy strategy,
-                                 double try_spacing_steps, int max_tried) {
+                                 double try_spacing, int max_tried) {
   Scene scene = ArmScene(1, 0.01, {-0.1, -0.05, 0.02}, {-0.015, 0.05, 0.3});
   scene.target.mesh_W = CylinderAlongY(-0.06, 0.1, 0.04, sides);
   const FeasibilityChecker checker(scene);
@@ -224,7 +224,7 @@ KnotAttempt TriesBesideACylinder(int sides, VertexStrategy strategy,
   const SurfaceNormals normals(scene.target.mesh_W);
   KnotRequest request;
   request.strategy = strategy;
-  request.try_spacing_steps = try_spacing_steps;
+  request.try_spacing = try_spacing;
   request.max_candidates_tried = max_tried;
   request.max_steps_tried = max_tried;
   std::mt19937_64 rng(7);
@@ -232,8 +232,8 @@ KnotAttempt TriesBesideACylinder(int sides, VertexStrategy strategy,
                       &rng);
 }
 
-TEST(KnotGeneratorTest, TriesOnADenseContourSpreadOneStepApart) {
-  const double spacing = KnotRequest().step.length;  // 1 step, the default.
+TEST(KnotGeneratorTest, TriesOnADenseContourSpreadTheSpacingApart) {
+  const double spacing = KnotRequest().try_spacing;
   for (VertexStrategy strategy :
        {VertexStrategy::kNearest, VertexStrategy::kFarthest,
         VertexStrategy::kRandom}) {
@@ -255,7 +255,7 @@ TEST(KnotGeneratorTest, TriesOnADenseContourSpreadOneStepApart) {
       if (apart) expected.push_back(aim);
     }
     ASSERT_EQ(expected.size(), 24u) << what;
-    const KnotAttempt spread = TriesBesideACylinder(720, strategy, 1.0, 24);
+    const KnotAttempt spread = TriesBesideACylinder(720, strategy, spacing, 24);
     EXPECT_EQ(spread.outcome, KnotOutcome::kNoReachableVertex) << what;
     ASSERT_EQ(spread.tried_aims_W.size(), expected.size()) << what;
     for (size_t k = 0; k < expected.size(); ++k) {
@@ -277,7 +277,7 @@ TEST(KnotGeneratorTest, TriesOnADenseContourSpreadOneStepApart) {
       EXPECT_LT((packed.tried_aims_W[23] - packed.tried_aims_W[0]).norm(),
                 0.006);
       EXPECT_GT((spread.tried_aims_W[23] - spread.tried_aims_W[0]).norm(),
-                0.05);
+                0.04);
     }
   }
 }
@@ -290,7 +290,8 @@ TEST(KnotGeneratorTest, TriesOnACoarseContourAreTheStrategysOrder) {
         VertexStrategy::kRandom}) {
     const std::string what = VertexStrategyName(strategy);
     const KnotAttempt plain = TriesBesideACylinder(12, strategy, 0.0, 24);
-    const KnotAttempt spread = TriesBesideACylinder(12, strategy, 1.0, 24);
+    const KnotAttempt spread =
+        TriesBesideACylinder(12, strategy, KnotRequest().try_spacing, 24);
     ASSERT_GT(plain.num_candidates, 3) << what;
     EXPECT_EQ(static_cast<int>(plain.tried_aims_W.size()),
               std::min(24, plain.num_candidates))

@@ -58,15 +58,15 @@ struct KnotRequest {
   /// check): the checks per knot stay bounded whatever the mesh.
   int max_candidates_tried = 24;
   int max_steps_tried = 24;
-  /// Within one call, a candidate whose aim point lies closer than
-  /// try_spacing_steps × step.length to the aim point of one already tried
-  /// without success is skipped without a check and does not count toward
-  /// max_candidates_tried: a fine mesh cuts into vertices a millimetre apart,
-  /// which fail alike, so the tries spread over that many different places
-  /// of the contour, one step length apart at least. Where the aim points lie
-  /// farther apart than that, the tries are the strategy's order unchanged
-  /// (0: no candidate is skipped, every one in order as before).
-  double try_spacing_steps = 1.0;
+  /// Within one call, a candidate whose aim point lies closer than this to
+  /// the aim point of one already tried without success is skipped without a
+  /// check and does not count toward max_candidates_tried: a fine mesh cuts
+  /// into vertices a millimetre apart, which fail alike, so the tries spread
+  /// over that many different places of the contour. Where the aim points
+  /// lie farther apart, the tries are the strategy's order unchanged (0: no
+  /// candidate is skipped). 3 mm: at 5 mm (one step length) the generality
+  /// suite lost a closure that 2–3 mm keep (docs/planner.md).
+  double try_spacing = 0.003;
   /// A vertex nearer the section's base than its shortest length is still
   /// a target: the section, at its shortest, curls so that its arc passes
   /// through the aim point and its tip goes on beyond it (false: only the
@@ -112,7 +112,7 @@ struct KnotAttempt {
   /// vertex of V.
   bool explored = false;
   /// The aim points of the candidates tried, in the order tried (the chosen
-  /// one last when kMoved); not those that KnotRequest::try_spacing_steps
+  /// one last when kMoved); not those that KnotRequest::try_spacing
   /// skipped.
   std::vector<Eigen::Vector3d> tried_aims_W;
 
