@@ -426,6 +426,11 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const SurfaceNormals& normals,
                          const Configuration& C_current, int section,
                          const KnotRequest& request, std::mt19937_64* rng) {
+  if (!(request.try_spacing >= 0.0) || !std::isfinite(request.try_spacing)) {
+    throw std::invalid_argument(
+        "GenerateKnot: KnotRequest::try_spacing must be finite and >= 0, not " +
+        std::to_string(request.try_spacing));
+  }
   Candidates c;
   if (!CollectCandidates(checker.arm(), target, normals, C_current, section,
                          request, &c)) {

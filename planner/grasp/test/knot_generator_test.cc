@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -298,6 +299,18 @@ TEST(KnotGeneratorTest, TriesOnACoarseContourAreTheStrategysOrder) {
         << what;
     EXPECT_EQ(spread.outcome, plain.outcome) << what;
     EXPECT_EQ(spread.tried_aims_W, plain.tried_aims_W) << what;
+  }
+}
+
+TEST(KnotGeneratorTest, ABadTrySpacingIsAClearError) {
+  for (double bad : {-0.001, std::nan(""), HUGE_VAL}) {
+    try {
+      TriesBesideACylinder(12, VertexStrategy::kNearest, bad, 24);
+      ADD_FAILURE() << "no error for try_spacing " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("try_spacing"), std::string::npos)
+          << e.what();
+    }
   }
 }
 

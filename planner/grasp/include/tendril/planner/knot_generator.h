@@ -165,7 +165,8 @@ struct KnotAttempt {
 ///    wrapping pauses as usual. Probing never uses the positions of unseen
 ///    vertices, only that some exist.
 ///
-/// Every whole-configuration check counts in checker.num_checks().
+/// Every whole-configuration check counts in checker.num_checks(). Throws
+/// std::invalid_argument when request.try_spacing is negative or not finite.
 KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const CrossSectionMesh& target,
                          const SurfaceNormals& normals,
