@@ -234,7 +234,7 @@ KnotAttempt TriesBesideACylinder(int sides, VertexStrategy strategy,
 }
 
 TEST(KnotGeneratorTest, TriesOnADenseContourSpreadTheSpacingApart) {
-  const double spacing = KnotRequest().try_spacing;
+  const double spacing = 0.003;  // What was measured (docs/planner.md).
   for (VertexStrategy strategy :
        {VertexStrategy::kNearest, VertexStrategy::kFarthest,
         VertexStrategy::kRandom}) {
@@ -291,8 +291,7 @@ TEST(KnotGeneratorTest, TriesOnACoarseContourAreTheStrategysOrder) {
         VertexStrategy::kRandom}) {
     const std::string what = VertexStrategyName(strategy);
     const KnotAttempt plain = TriesBesideACylinder(12, strategy, 0.0, 24);
-    const KnotAttempt spread =
-        TriesBesideACylinder(12, strategy, KnotRequest().try_spacing, 24);
+    const KnotAttempt spread = TriesBesideACylinder(12, strategy, 0.003, 24);
     ASSERT_GT(plain.num_candidates, 3) << what;
     EXPECT_EQ(static_cast<int>(plain.tried_aims_W.size()),
               std::min(24, plain.num_candidates))

@@ -64,9 +64,10 @@ struct KnotRequest {
   /// into vertices a millimetre apart, which fail alike, so the tries spread
   /// over that many different places of the contour. Where the aim points
   /// lie farther apart, the tries are the strategy's order unchanged (0: no
-  /// candidate is skipped). 3 mm: at 5 mm (one step length) the generality
-  /// suite lost a closure that 2–3 mm keep (docs/planner.md).
-  double try_spacing = 0.003;
+  /// candidate is skipped, the default). Off until it keeps every closure:
+  /// at 3 mm the 24-scene suite kept all 24 but the 60-scene one lost
+  /// s0035_table's, at 5 mm the 24 lost s0001_corner's (docs/planner.md).
+  double try_spacing = 0.0;
   /// A vertex nearer the section's base than its shortest length is still
   /// a target: the section, at its shortest, curls so that its arc passes
   /// through the aim point and its tip goes on beyond it (false: only the
