@@ -65,8 +65,8 @@ struct KnotRequest {
   /// over that many different places of the contour. Where the aim points
   /// lie farther apart, the tries are the strategy's order unchanged (0: no
   /// candidate is skipped, the default). Off until it keeps every closure:
-  /// at 3 mm the 24-scene suite kept all 24 but the 60-scene one lost
-  /// s0035_table's, at 5 mm the 24 lost s0001_corner's (docs/planner.md).
+  /// at 3 mm the 24-scene suite kept all 24 but the 60-scene one lost 2
+  /// (s0035, s0051), at 5 mm the 24 lost s0001_corner's (docs/planner.md).
   double try_spacing = 0.0;
   /// A vertex nearer the section's base than its shortest length is still
   /// a target: the section, at its shortest, curls so that its arc passes
