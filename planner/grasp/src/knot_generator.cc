@@ -354,12 +354,25 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
   // Only whether C_r fails at or before the section matters.
   prefix.last_section = section;
   int num_reachable = 0, num_tried = 0;
+  // A candidate whose aim lies within try_spacing of the aim of one that
+  // failed is the same place of the contour (on a fine mesh the cut
+  // vertices a millimetre beside a failed one fail alike): it is skipped
+  // without a check, so the tries spread along the contour.
+  const double spacing = request.try_spacing;
+  auto beside_a_failure = [&](const Eigen::Vector3d& aim) {
+    for (const Eigen::Vector3d& failed : attempt.tried_aims_W) {
+      if ((aim - failed).squaredNorm() < spacing * spacing) return true;
+    }
+    return false;
+  };
   for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
     if (num_tried >= request.max_candidates_tried ||
         num_reachable >= request.max_steps_tried) {
       break;  // Bounded work per knot: the strategy's first ones only.
     }
+    if (spacing > 0.0 && beside_a_failure(c.aims[k])) continue;
     ++num_tried;
+    attempt.tried_aims_W.push_back(c.aims[k]);
     SectionIkResult sol =
         SolveSectionIk(c.frames.X_WF[section], c.aims[k], limits, ik);
     if (!sol.reachable && request.aim_along_section) {
@@ -413,6 +426,11 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const SurfaceNormals& normals,
                          const Configuration& C_current, int section,
                          const KnotRequest& request, std::mt19937_64* rng) {
+  if (!(request.try_spacing >= 0.0) || !std::isfinite(request.try_spacing)) {
+    throw std::invalid_argument(
+        "GenerateKnot: KnotRequest::try_spacing must be finite and >= 0, not " +
+        std::to_string(request.try_spacing));
+  }
   Candidates c;
   if (!CollectCandidates(checker.arm(), target, normals, C_current, section,
                          request, &c)) {

@@ -58,6 +58,16 @@ struct KnotRequest {
   /// check): the checks per knot stay bounded whatever the mesh.
   int max_candidates_tried = 24;
   int max_steps_tried = 24;
+  /// Within one call, a candidate whose aim point lies closer than this to
+  /// the aim point of one already tried without success is skipped without a
+  /// check and does not count toward max_candidates_tried: a fine mesh cuts
+  /// into vertices a millimetre apart, which fail alike, so the tries spread
+  /// over that many different places of the contour. Where the aim points
+  /// lie farther apart, the tries are the strategy's order unchanged (0: no
+  /// candidate is skipped, the default). Off until it keeps every closure:
+  /// at 3 mm the 24-scene suite kept all 24 but the 60-scene one lost 2
+  /// (s0035, s0051), at 5 mm the 24 lost s0001_corner's (docs/planner.md).
+  double try_spacing = 0.0;
   /// A vertex nearer the section's base than its shortest length is still
   /// a target: the section, at its shortest, curls so that its arc passes
   /// through the aim point and its tip goes on beyond it (false: only the
@@ -102,6 +112,10 @@ struct KnotAttempt {
   /// kMoved by a probing step (KnotRequest::explore_unseen), not toward a
   /// vertex of V.
   bool explored = false;
+  /// The aim points of the candidates tried, in the order tried (the chosen
+  /// one last when kMoved); not those that KnotRequest::try_spacing
+  /// skipped.
+  std::vector<Eigen::Vector3d> tried_aims_W;
 
   bool moved() const { return outcome == KnotOutcome::kMoved; }
 };
@@ -152,7 +166,8 @@ struct KnotAttempt {
 ///    wrapping pauses as usual. Probing never uses the positions of unseen
 ///    vertices, only that some exist.
 ///
-/// Every whole-configuration check counts in checker.num_checks().
+/// Every whole-configuration check counts in checker.num_checks(). Throws
+/// std::invalid_argument when request.try_spacing is negative or not finite.
 KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const CrossSectionMesh& target,
                          const SurfaceNormals& normals,
