@@ -28,7 +28,7 @@ target_include_directories(tendril_perception PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tendril_perception
   PUBLIC tendril_model
-  PRIVATE tendril_options embree)
+  PRIVATE tendril_geometry tendril_options embree)
 if(TENDRIL_HAVE_FUSION)
   # PCL's headers stay in the .cc files; octomap's OcTree is forward declared
   # in the public header, so users link octomap to use tree().

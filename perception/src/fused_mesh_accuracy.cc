@@ -7,41 +7,13 @@
 #include <unordered_map>
 #include <vector>
 
+#include "tendril/geometry/segment_distance.h"
+
 namespace tendril::perception {
 namespace {
 
 // Distances are capped here: triangles farther than this are not searched.
 constexpr double kCap = 0.05;
-
-// Squared distance from p to triangle abc: the closest point found by the
-// Voronoi regions of the triangle's vertices, edges and face.
-double SquaredDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                       const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    return (p - (a + d1 / (d1 - d3) * ab)).squaredNorm();
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    return (p - (a + d2 / (d2 - d6) * ac)).squaredNorm();
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return (p - (b + w * (c - b))).squaredNorm();
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).squaredNorm();
-}
 
 // The true mesh's triangles binned by the grid cells their bounding boxes
 // overlap, for the search of those within kCap of a point.
@@ -84,9 +56,10 @@ class TriangleGrid {
             if (it == cells_.end()) continue;
             for (int t : it->second) {
               const Eigen::Vector3i& tr = mesh_.triangles[t];
-              best2 = std::min(best2, SquaredDistance(p, mesh_.vertices[tr[0]],
-                                                      mesh_.vertices[tr[1]],
-                                                      mesh_.vertices[tr[2]]));
+              const Eigen::Vector3d q = planner::PointTriangleClosest(
+                  p, mesh_.vertices[tr[0]], mesh_.vertices[tr[1]],
+                  mesh_.vertices[tr[2]]);
+              best2 = std::min(best2, (p - q).squaredNorm());
             }
           }
         }

@@ -1106,39 +1106,24 @@ class GraspRun {
   // limits; nullopt when nothing seen is fitted.
   std::optional<ContourFitResult> FitSeenContour(const Configuration& C,
                                                  double gap_factor) const {
-    const CrossSection cut = CutInFirstPlane(C);
-    const int best = WrappedPolyline(cut, C);
-    if (best < 0) return std::nullopt;
-    ContourFitRequest request;
-    request.gap = gap_factor * scene_.contact.distance;
-    request.clearance = (gap_factor - 0.25) * scene_.contact.distance;
-    ContourFitResult fit =
-        FitArmToContour(arm_, C, cut.polylines[best], request);
-    if (fit.sections_on_contour == 0 || !SnapWithinLimits(arm_, &fit.C)) {
-      return std::nullopt;
-    }
-    return fit;
+    return FitSeenCut(C, 0, CutInFirstPlane(C), gap_factor);
   }
 
-  // The fit of the seen contour by the sections from `first` on, in the
-  // plane of section `first` at C with its φ set to `phi` (the sections
-  // before it as at C), `gap_factor` × d_contact off the contour, within the
+  // The fit of the seen contour by the sections from `first` on, the
+  // earlier ones as at C, with `cut` the cross-section in section `first`'s
+  // plane at C, `gap_factor` × d_contact off the contour, within the
   // limits; nullopt when nothing seen is fitted.
-  std::optional<ContourFitResult> FitSeenSuffix(const Configuration& C,
-                                                int first, double phi,
-                                                double gap_factor) const {
-    Configuration turned = C;
-    turned[first].phi = phi;
-    const CrossSection cut = xmesh_->Compute(
-        ComputeSectionPlane(ComputeFrames(arm_, turned), first));
-    const int best = WrappedPolyline(cut, turned);
+  std::optional<ContourFitResult> FitSeenCut(const Configuration& C, int first,
+                                             const CrossSection& cut,
+                                             double gap_factor) const {
+    const int best = WrappedPolyline(cut, C);
     if (best < 0) return std::nullopt;
     ContourFitRequest request;
     request.gap = gap_factor * scene_.contact.distance;
     request.clearance = (gap_factor - 0.25) * scene_.contact.distance;
     request.first_section = first;
     ContourFitResult fit =
-        FitArmToContour(arm_, turned, cut.polylines[best], request);
+        FitArmToContour(arm_, C, cut.polylines[best], request);
     if (fit.sections_on_contour == 0 || !SnapWithinLimits(arm_, &fit.C)) {
       return std::nullopt;
     }
@@ -1157,9 +1142,14 @@ class GraspRun {
         phis.push_back(*facing);
       }
       for (double phi : phis) {
+        Configuration turned = C;
+        turned[k].phi = phi;
+        // One cut of the plane for every gap factor.
+        const CrossSection cut = xmesh_->Compute(
+            ComputeSectionPlane(ComputeFrames(arm_, turned), k));
         for (double factor : options_.approach_gap_factors) {
           std::optional<ContourFitResult> fit =
-              FitSeenSuffix(C, k, phi, factor);
+              FitSeenCut(turned, k, cut, factor);
           if (fit) fits->push_back(std::move(fit->C));
         }
       }
