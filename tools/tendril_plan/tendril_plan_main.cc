@@ -365,7 +365,7 @@ int main(int argc, char** argv) {
       "seen, %d felt%s)\n"
       "  knots %d  planning %.3f ms/knot  total %.4f s  checks/knot "
       "%.1f  path %.3f m  epsilon %.4g  contacts %zu  probing knots %d\n"
-      "  force-closure test %.2f ms (in total)  camera simulation "
+      "  final force-closure test %.2f ms (in total)  camera simulation "
       "%.2f ms over %d views (not in total)\n",
       scene.name.c_str(), tendril::planner::PlanStatusName(r.status),
       run.strategy.c_str(), static_cast<unsigned long long>(run.seed),
@@ -376,6 +376,24 @@ int main(int argc, char** argv) {
       m.avg_collision_checks_per_knot, m.path_length_m, m.epsilon,
       r.contacts.size(), probing, 1e3 * r.force_closure_time_s,
       1e3 * run.camera_time_s, run.camera_observations);
+  {
+    // Where the planner's CPU time went (PlanCost).
+    const auto& c = r.cost;
+    std::fprintf(
+        stderr,
+        "  planner CPU ms: prepare %.1f turn %.1f sweep %.1f squeeze "
+        "%.1f tighten %.1f close-gap %.1f approach-fit %.1f conform "
+        "%.1f explore %.1f regrasp %.1f final %.1f; force closure "
+        "%lld tests (%lld stored), %lld hulls %.1f ms; camera/observer "
+        "%.1f\n",
+        1e3 * c.prepare_s, 1e3 * c.turn_s, 1e3 * c.sweep_s, 1e3 * c.squeeze_s,
+        1e3 * c.tighten_s, 1e3 * c.close_gap_s, 1e3 * c.approach_fit_s,
+        1e3 * c.conform_s, 1e3 * c.explore_s, 1e3 * c.regrasp_s,
+        1e3 * c.final_s, static_cast<long long>(c.force_closure_tests),
+        static_cast<long long>(c.force_closure_cached),
+        static_cast<long long>(c.hulls), 1e3 * c.hull_cpu_s,
+        1e3 * c.observer_s);
+  }
   if (simulate) {
     const int frames = std::max(1, run.camera_observations);
     std::fprintf(stderr,

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -329,6 +330,7 @@ SuiteReport RunSuite(const SuiteRequest& request) {
         run.plan_s = r.metrics.total_planning_time_s;
         run.checks_per_knot = r.metrics.avg_collision_checks_per_knot;
         run.epsilon = r.metrics.epsilon;
+        run.cost = r.cost;
         const std::string stem = run.scene.name + "__" + run.strategy + "__" +
                                  VisibilityModeName(run.visibility);
         run.result_path = (run_dir / (stem + ".json")).string();
@@ -364,12 +366,41 @@ SuiteReport RunSuite(const SuiteRequest& request) {
   return report;
 }
 
+namespace {
+
+// The planner's CPU time in a plan: its phases' sum (no observer's).
+double PlanCpuSeconds(const planner::PlanCost& c) {
+  return c.prepare_s + c.turn_s + c.sweep_s + c.squeeze_s + c.tighten_s +
+         c.close_gap_s + c.approach_fit_s + c.conform_s + c.explore_s +
+         c.regrasp_s + c.final_s;
+}
+
+// The CSV columns of a plan's cost, from plan_cpu_s on.
+std::string PlanCostCsv(const planner::PlanCost& c) {
+  char text[512];
+  std::snprintf(text, sizeof(text),
+                "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
+                "%lld,%lld,%.6f,%.6f",
+                PlanCpuSeconds(c), c.prepare_s, c.turn_s, c.sweep_s,
+                c.squeeze_s, c.tighten_s, c.close_gap_s, c.approach_fit_s,
+                c.conform_s, c.explore_s, c.regrasp_s, c.final_s,
+                static_cast<long long>(c.force_closure_tests),
+                static_cast<long long>(c.hulls), c.hull_cpu_s, c.observer_s);
+  return text;
+}
+
+}  // namespace
+
 std::string RunsCsv(const SuiteReport& report) {
   std::ostringstream csv;
   csv << "scene,family,object,resolution,arm_sections,target_triangles,"
          "girth_over_reach,target_gap_mm,slot_gap_mm,strategy,visibility,"
          "status,force_closure,valid,knots,contacts,ms_per_knot,plan_s,"
-         "checks_per_knot,epsilon,judged,cause,message,validity\n";
+         "checks_per_knot,epsilon,judged,cause,message,validity,plan_cpu_s,"
+         "prepare_cpu_s,turn_cpu_s,sweep_cpu_s,squeeze_cpu_s,tighten_cpu_s,"
+         "close_gap_cpu_s,approach_fit_cpu_s,conform_cpu_s,explore_cpu_s,"
+         "regrasp_cpu_s,final_cpu_s,force_closure_tests,hulls,hull_cpu_s,"
+         "observer_cpu_s\n";
   for (const SuiteRun& r : report.runs) {
     const auto& s = r.scene;
     char nums[256];
@@ -385,7 +416,7 @@ std::string RunsCsv(const SuiteReport& report) {
         << VisibilityModeName(r.visibility) << "," << r.status << ","
         << (r.force_closure ? 1 : 0) << "," << (r.valid ? 1 : 0) << ","
         << metrics << "," << CsvField(r.cause) << "," << CsvField(r.message)
-        << "," << CsvField(r.validity) << "\n";
+        << "," << CsvField(r.validity) << "," << PlanCostCsv(r.cost) << "\n";
   }
   return csv.str();
 }
@@ -433,6 +464,51 @@ std::string FormatReport(const SuiteReport& report) {
     return std::to_string(r.scene.arm_sections) + " sections";
   });
   table("resolution", [](const SuiteRun& r) { return r.scene.resolution; });
+
+  // Where the planner's CPU time went, summed over every run.
+  planner::PlanCost sum;
+  std::vector<double> cpu_ms;
+  for (const SuiteRun& r : report.runs) {
+    const planner::PlanCost& c = r.cost;
+    sum.prepare_s += c.prepare_s;
+    sum.turn_s += c.turn_s;
+    sum.sweep_s += c.sweep_s;
+    sum.squeeze_s += c.squeeze_s;
+    sum.tighten_s += c.tighten_s;
+    sum.close_gap_s += c.close_gap_s;
+    sum.approach_fit_s += c.approach_fit_s;
+    sum.conform_s += c.conform_s;
+    sum.explore_s += c.explore_s;
+    sum.regrasp_s += c.regrasp_s;
+    sum.final_s += c.final_s;
+    sum.hulls += c.hulls;
+    sum.hull_cpu_s += c.hull_cpu_s;
+    cpu_ms.push_back(1e3 * PlanCpuSeconds(c));
+  }
+  const double cpu_total = std::max(PlanCpuSeconds(sum), 1e-12);
+  o << "planner CPU by phase, all runs (median " << std::fixed
+    << std::setprecision(1) << Median(cpu_ms) << " ms/plan):";
+  const std::pair<const char*, double> phases[] = {
+      {"prepare", sum.prepare_s},
+      {"turn", sum.turn_s},
+      {"sweep", sum.sweep_s},
+      {"squeeze", sum.squeeze_s},
+      {"tighten", sum.tighten_s},
+      {"close-gap", sum.close_gap_s},
+      {"approach-fit", sum.approach_fit_s},
+      {"conform", sum.conform_s},
+      {"explore", sum.explore_s},
+      {"regrasp", sum.regrasp_s},
+      {"final", sum.final_s}};
+  for (const auto& [name, seconds] : phases) {
+    o << " " << name << " " << std::setprecision(1) << seconds << " s ("
+      << std::setprecision(0) << 100.0 * seconds / cpu_total << "%)";
+  }
+  o << "; " << sum.hulls << " hulls, " << std::setprecision(1) << sum.hull_cpu_s
+    << " s (" << std::setprecision(0) << 100.0 * sum.hull_cpu_s / cpu_total
+    << "%)\n\n";
+  o.unsetf(std::ios::floatfield);
+  o << std::setprecision(6);
 
   std::map<std::string, int> causes;
   int failures = 0;

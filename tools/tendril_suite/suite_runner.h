@@ -49,8 +49,9 @@ struct SuiteRun {
   /// The brute-force check of every knot and every straight-line
   /// interpolation (planner/test/brute_force_path_check.h) passed.
   bool valid = false;
-  std::string validity;  ///< What failed, when !valid.
-  int judged = 0;        ///< Configurations the brute force judged.
+  std::string validity;    ///< What failed, when !valid.
+  int judged = 0;          ///< Configurations the brute force judged.
+  planner::PlanCost cost;  ///< The planner's CPU time by phase, its hulls.
   std::string result_path, png_path;
 };
 

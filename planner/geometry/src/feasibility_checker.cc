@@ -581,7 +581,7 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
           " needs a finite length ≥ 0, curvature ≥ 0 and phi");
     }
   }
-  ++num_checks_.value;
+  if (request.counts_as_check) ++num_checks_.value;
   ws->covers.resize(n);
   ws->section_bounds.resize(n);
   const ArmFrames frames = ComputeFrames(arm_, C);

@@ -491,6 +491,23 @@ TEST(FeasibilityCheckerTest, CountsEveryWholeConfigurationCheck) {
   EXPECT_EQ(checker.num_checks(), 2 + m.num_samples);
   checker.ResetCheckCount();
   EXPECT_EQ(checker.num_checks(), 0);
+  // A second look at the same configuration for more details is not a
+  // check of its own, and answers as a counted check does.
+  FeasibilityRequest contacts;
+  contacts.compute_contacts = true;
+  const FeasibilityResult first = checker.Check({{0.1, 0, 0}}, contacts);
+  FeasibilityRequest again = contacts;
+  again.gap_range = 0.03;
+  again.counts_as_check = false;
+  const FeasibilityResult second = checker.Check({{0.1, 0, 0}}, again);
+  EXPECT_EQ(checker.num_checks(), 1);
+  again.counts_as_check = true;
+  const FeasibilityResult counted = checker.Check({{0.1, 0, 0}}, again);
+  EXPECT_EQ(checker.num_checks(), 2);
+  EXPECT_EQ(second.feasible, first.feasible);
+  EXPECT_EQ(second.contacts.size(), first.contacts.size());
+  ASSERT_EQ(second.target_gaps.size(), counted.target_gaps.size());
+  EXPECT_EQ(second.target_gaps, counted.target_gaps);
 }
 
 TEST(FeasibilityCheckerTest, CopiesAnswerAlikeAndCountApart) {

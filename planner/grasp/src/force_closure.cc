@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <utility>
 
 extern "C" {
@@ -15,6 +16,18 @@ extern "C" {
 
 namespace tendril::planner {
 namespace {
+
+ForceClosureStats& MutableStats() {
+  thread_local ForceClosureStats stats;
+  return stats;
+}
+
+// This thread's CPU time, seconds.
+double ThreadCpu() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 // Two unit tangents completing n into an orthonormal basis.
 void Tangents(const Eigen::Vector3d& n, Eigen::Vector3d* u,
@@ -33,6 +46,36 @@ FILE* QhullSink() {
   return sink;
 }
 
+// True when the test can weigh these contacts; else why not in *why.
+bool ValidInput(const std::vector<GraspContact>& contacts,
+                const ForceClosureRequest& request,
+                std::string* why = nullptr) {
+  auto fail = [&](const char* text) {
+    if (why != nullptr) *why = text;
+    return false;
+  };
+  if (contacts.empty()) return fail("no contacts");
+  if (!(request.radius > 0.0) || !std::isfinite(request.radius) ||
+      !(request.friction >= 0.0) || !std::isfinite(request.friction)) {
+    return fail("radius must be positive and friction non-negative");
+  }
+  for (const GraspContact& c : contacts) {
+    if (!c.p_W.allFinite() || !c.n_W.allFinite() || c.n_W.norm() < 1e-12) {
+      return fail("a contact has a non-finite point or a zero normal");
+    }
+  }
+  return true;
+}
+
+// The rank of the wrench set W, singular values above 1e-9 of the largest
+// (or of 1).
+int RankOf(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(W);
+  const auto& sv = svd.singularValues();
+  const double floor = 1e-9 * std::max(1.0, sv(0));
+  return static_cast<int>((sv.array() > floor).count());
+}
+
 // Runs Qhull on the columns of W; returns the smallest facet distance from
 // the origin (negative when the origin is outside), or nullopt on failure.
 bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
@@ -40,6 +83,14 @@ bool HullMargin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
                 std::vector<Eigen::Matrix<double, 6, 1>>* near_normals,
                 std::vector<std::array<int, 6>>* near_vertices,
                 std::string* error) {
+  ForceClosureStats& stats = MutableStats();
+  ++stats.hulls;
+  // Adds the run's CPU time however it returns.
+  struct AddTime {
+    ForceClosureStats* stats;
+    double cpu0;
+    ~AddTime() { stats->hull_cpu_s += ThreadCpu() - cpu0; }
+  } add_time{&stats, ThreadCpu()};
   std::vector<coordT> points(W.data(), W.data() + W.size());
   FILE* const sink = QhullSink();
   qhT qh_storage;
@@ -184,10 +235,14 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> PrimitiveWrenches(
 ForceClosureResult EvaluateForceClosure(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request) {
+  ++MutableStats().tests;
   if (contacts.empty()) return EvaluateForceClosureUncached(contacts, request);
   thread_local ResultCache cache;
   std::vector<double> key = ResultCache::Key(contacts, request);
-  if (const ForceClosureResult* hit = cache.Find(key)) return *hit;
+  if (const ForceClosureResult* hit = cache.Find(key)) {
+    ++MutableStats().cached;
+    return *hit;
+  }
   ForceClosureResult result = EvaluateForceClosureUncached(contacts, request);
   cache.Insert(std::move(key), result);
   return result;
@@ -283,34 +338,25 @@ MarginBound NearbyMarginUpperBound(const std::vector<GraspContact>& contacts,
                       &nearby.near_facet_vertices);
 }
 
+const ForceClosureStats& ForceClosureThreadStats() { return MutableStats(); }
+
+int WrenchRank(const std::vector<GraspContact>& contacts,
+               const ForceClosureRequest& request) {
+  if (!ValidInput(contacts, request)) return 0;
+  return RankOf(PrimitiveWrenches(contacts, request));
+}
+
 ForceClosureResult EvaluateForceClosureUncached(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request) {
   ForceClosureResult result;
-  if (contacts.empty()) {
-    result.message = "no contacts";
-    return result;
-  }
-  if (!(request.radius > 0.0) || !std::isfinite(request.radius) ||
-      !(request.friction >= 0.0) || !std::isfinite(request.friction)) {
-    result.message = "radius must be positive and friction non-negative";
-    return result;
-  }
-  for (const GraspContact& c : contacts) {
-    if (!c.p_W.allFinite() || !c.n_W.allFinite() || c.n_W.norm() < 1e-12) {
-      result.message = "a contact has a non-finite point or a zero normal";
-      return result;
-    }
-  }
+  if (!ValidInput(contacts, request, &result.message)) return result;
   const Eigen::Matrix<double, 6, Eigen::Dynamic> W =
       PrimitiveWrenches(contacts, request);
   result.num_wrenches = static_cast<int>(W.cols());
 
   // The origin can be strictly inside only a full-dimensional hull.
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(W);
-  const auto& sv = svd.singularValues();
-  const double floor = 1e-9 * std::max(1.0, sv(0));
-  result.wrench_rank = static_cast<int>((sv.array() > floor).count());
+  result.wrench_rank = RankOf(W);
   if (result.wrench_rank < 6) {
     result.message = "the contact wrenches span only " +
                      std::to_string(result.wrench_rank) + " of 6 dimensions";

@@ -36,6 +36,22 @@ double ThreadCpuSeconds() {
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
+// Runs `phase`, adding this thread's CPU time in it to `*seconds`, less
+// what `*excluded_s` (a running total of time that is not the phase's own,
+// e.g. an observer's) grew by meanwhile.
+template <typename Phase>
+auto Timed(double* seconds, const double* excluded_s, Phase&& phase) {
+  struct Add {
+    double* seconds;
+    const double* excluded_s;
+    double cpu0, excluded0;
+    ~Add() {
+      *seconds += ThreadCpuSeconds() - cpu0 - (*excluded_s - excluded0);
+    }
+  } add{seconds, excluded_s, ThreadCpuSeconds(), *excluded_s};
+  return phase();
+}
+
 std::vector<GraspContact> ToGraspContacts(const std::vector<Contact>& in) {
   std::vector<GraspContact> out;
   out.reserve(in.size());
@@ -181,8 +197,15 @@ class GraspRun {
   }
 
   PlanResult Run() {
-    if (!Prepare()) return result_;
-    TurnToTargetSide();
+    const ForceClosureStats fc0 = ForceClosureThreadStats();
+    PlanCost& cost = result_.cost;
+    const bool prepared = Timed(&cost.prepare_s, &result_.cost.observer_s,
+                                [&] { return Prepare(); });
+    if (!prepared) {
+      CountForceClosure(fc0);
+      return result_;
+    }
+    Timed(&cost.turn_s, &result_.cost.observer_s, [&] { TurnToTargetSide(); });
     // The straight stick facing the target: where a regrasp starts again.
     const int start = static_cast<int>(result_.knots.size()) - 1;
     const double phi_start = C_[0].phi;
@@ -200,11 +223,16 @@ class GraspRun {
       if (stopped_ || TooManyKnots() || !NearSeenTarget() || Closed()) {
         break;
       }
+      const double cpu0 = ThreadCpuSeconds();
+      const double observer0 = cost.observer_s;
       double phi = 0.0;
       if (a < ranked) {
         const std::optional<double> best =
             RankedRegraspPhi(result_.knots[start].C, tried);
-        if (!best) continue;
+        if (!best) {
+          cost.regrasp_s += ThreadCpuSeconds() - cpu0;  // No knot: no observer.
+          continue;
+        }
         phi = *best;
       } else {
         phi = phi_start + options_.regrasp_phi_offsets[a - ranked];
@@ -212,15 +240,25 @@ class GraspRun {
         if (NearAny(phi, tried, kSamePlane)) continue;
       }
       tried.push_back(phi);
-      if (!Retrace(start)) break;
-      if (!TwistTo(phi)) continue;
-      if (options_.approach_fit) ApproachFit();
+      const bool retraced = Retrace(start);
+      const bool turned = retraced && TwistTo(phi);
+      cost.regrasp_s +=
+          ThreadCpuSeconds() - cpu0 - (cost.observer_s - observer0);
+      if (!retraced) break;
+      if (!turned) continue;
+      if (options_.approach_fit) {
+        Timed(&cost.approach_fit_s, &result_.cost.observer_s,
+              [&] { ApproachFit(); });
+      }
       Grasp();
     }
     result_.total_collision_checks += checker_->num_checks();
     result_.contacts = contacts_;
-    EvaluateFinalGrasp();
-    ComputeMetrics();
+    Timed(&cost.final_s, &result_.cost.observer_s, [&] {
+      EvaluateFinalGrasp();
+      ComputeMetrics();
+    });
+    CountForceClosure(fc0);
     return result_;
   }
 
@@ -366,7 +404,9 @@ class GraspRun {
     }
     if (observer_ == nullptr) return true;
     TargetUpdate update;
+    const double cpu0 = ThreadCpuSeconds();
     observer_->OnKnot(result_.knots.back(), &update);
+    result_.cost.observer_s += ThreadCpuSeconds() - cpu0;
     ApplyTargetUpdate(&update);
     return !observer_->StopRequested();
   }
@@ -509,31 +549,48 @@ class GraspRun {
   // One attempt from the straight stick: the sweeps (Algorithms 2 and 3)
   // and the phases that close the grasp after them.
   void Grasp() {
+    PlanCost& cost = result_.cost;
     std::fill(paused_.begin(), paused_.end(), false);
-    Sweep();
-    RelyOnTouch();
-    Squeeze();
-    Tighten();
-    CloseGap();
+    Timed(&cost.sweep_s, &result_.cost.observer_s, [&] {
+      Sweep();
+      RelyOnTouch();
+    });
+    Timed(&cost.squeeze_s, &result_.cost.observer_s, [&] { Squeeze(); });
+    TightenAndCloseGap();
     if (options_.approach_fit && !stopped_ && NearSeenTarget() && !Closed()) {
-      ApproachFit();
-      Tighten();
-      CloseGap();
+      Timed(&cost.approach_fit_s, &result_.cost.observer_s,
+            [&] { ApproachFit(); });
+      TightenAndCloseGap();
     }
     // Conform only when the phases above leave the grasp open: the arm it
     // lays along the contour is then tightened and closed again.
     if (!stopped_ && options_.conform_steps > 0 && NearSeenTarget() &&
         !Closed()) {
-      Conform();
-      Tighten();
-      CloseGap();
+      Timed(&cost.conform_s, &result_.cost.observer_s, [&] { Conform(); });
+      TightenAndCloseGap();
     }
     if (!stopped_ && options_.explore_samples > 0 && NearSeenTarget() &&
         !Closed()) {
-      ExploreForClosure();
-      Tighten();
-      CloseGap();
+      Timed(&cost.explore_s, &result_.cost.observer_s,
+            [&] { ExploreForClosure(); });
+      TightenAndCloseGap();
     }
+  }
+
+  void TightenAndCloseGap() {
+    Timed(&result_.cost.tighten_s, &result_.cost.observer_s,
+          [&] { Tighten(); });
+    Timed(&result_.cost.close_gap_s, &result_.cost.observer_s,
+          [&] { CloseGap(); });
+  }
+
+  // The force-closure tests since `before` (this thread's counters).
+  void CountForceClosure(const ForceClosureStats& before) {
+    const ForceClosureStats& now = ForceClosureThreadStats();
+    result_.cost.force_closure_tests = now.tests - before.tests;
+    result_.cost.force_closure_cached = now.cached - before.cached;
+    result_.cost.hulls = now.hulls - before.hulls;
+    result_.cost.hull_cpu_s = now.hull_cpu_s - before.hull_cpu_s;
   }
 
   // True when no variable moves more than one step from A to B (φ by at
@@ -1240,6 +1297,8 @@ class GraspRun {
     const ForceClosureRequest fc = ForceClosureOptions();
     FeasibilityRequest gaps = full_;
     gaps.gap_range = options_.tighten_range;
+    FeasibilityRequest gaps_again = gaps;
+    gaps_again.counts_as_check = false;
     bool closure = false;
     std::vector<Configuration> attractors;
     for (double factor : options_.approach_gap_factors) {
@@ -1293,6 +1352,16 @@ class GraspRun {
     ForceClosureResult best_hull;
     double best_J =
         GraspCost(checker_->Check(C_, gaps), fc, &closure, &best_hull);
+    // The hulls the nodes weighed, and for each node the one its cost is
+    // bounded with besides the best's: its own, else its parent's (a node's
+    // contacts are near its parent's, so its parent's facets bound it
+    // tightly where the best's may not). -1: none.
+    std::vector<ForceClosureResult> hulls;
+    std::vector<int> hull_of_node = {-1};
+    if (!best_hull.near_facet_normals.empty()) {
+      hulls.push_back(best_hull);
+      hull_of_node[0] = 0;
+    }
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::normal_distribution<double> gauss(0.0, options_.explore_spread_steps);
     ExploreYields yields;
@@ -1331,7 +1400,11 @@ class GraspRun {
       if (!SnapWithinLimits(arm_, &next)) continue;
       // Most samples are infeasible: the boolean check says so soonest.
       if (!checker_->IsFeasible(next)) continue;
-      const FeasibilityResult f = checker_->Check(next, gaps);
+      // With the bounds, contacts first (full_ measures no gaps): a node
+      // whose contacts alone bound its cost above the best's never has its
+      // gaps measured (bisections, most of a detailed check's time).
+      const bool bounds = options_.tighten_bound_hulls;
+      FeasibilityResult f = checker_->Check(next, bounds ? full_ : gaps);
       if (!f.feasible) continue;
       ++(to_fit ? yields.fit_feasible : yields.best_feasible);
       const bool lazy = options_.explore_lazy_edges;
@@ -1344,20 +1417,25 @@ class GraspRun {
       edge_checked.push_back(lazy ? 0 : 1);
       dead.push_back(0);
       index.Add(next);
-      if (options_.tighten_bound_hulls) {
-        double lower = GraspCostLowerBound(f, fc, best_hull);
-        // Proved unable to close: no bonus, and a margin term of at least
-        // −2 × 5 cm (GraspCost clamps the margin).
-        if (lower == kImpossible) {
-          lower = -0.1;
-          for (double g : f.target_gaps) {
-            lower += std::clamp(g, 0.0, options_.tighten_range);
-          }
-        }
-        if (lower >= best_J) continue;
+      hull_of_node.push_back(hull_of_node[near]);
+      if (bounds) {
+        const ForceClosureResult* parent_hull =
+            hull_of_node[near] >= 0 ? &hulls[hull_of_node[near]] : nullptr;
+        // Every gap only adds to the cost: the contacts bound it first.
+        const double part =
+            ContactsCostLowerBound(f, fc, best_hull, parent_hull);
+        if (part >= best_J) continue;
+        // The same configuration again (not a check of its own): the
+        // checker's memo has all but the gaps.
+        f = checker_->Check(next, gaps_again);
+        if (GapSum(f) + part >= best_J) continue;
       }
       ForceClosureResult hull;
       const double J = GraspCost(f, fc, &closure, &hull);
+      if (bounds && !hull.near_facet_normals.empty()) {
+        hull_of_node.back() = static_cast<int>(hulls.size());
+        hulls.push_back(hull);
+      }
       if (J < best_J && reachable(static_cast<int>(nodes.size()) - 1)) {
         best_J = J;
         best_hull = std::move(hull);
@@ -1448,7 +1526,7 @@ class GraspRun {
     for (double g : f.target_gaps) {
       sum += std::clamp(g, 0.0, options_.tighten_range);
     }
-    double m = -0.12;
+    double m = kNoContactsMargin;
     *closure = false;
     if (hull != nullptr) *hull = ForceClosureResult();
     if (!f.contacts.empty()) {
@@ -1460,11 +1538,33 @@ class GraspRun {
       // as the clamp goes, not at its edge (margin 0), so that a facet of
       // a nearby hull bounds every full-rank margin (GraspCostLowerBound).
       const bool no_hull = r.wrench_rank == 6 && r.near_facet_normals.empty();
-      m = r.wrench_rank < 6 ? -0.05 - 0.01 * (6 - r.wrench_rank)
+      m = r.wrench_rank < 6 ? RankShortMargin(r.wrench_rank)
           : no_hull         ? -0.05
                             : std::clamp(r.margin, -0.05, 0.05);
     }
     return sum - 2.0 * m - (*closure ? 1.0 : 0.0);
+  }
+
+  // GraspCost's margin term without contacts, and with a wrench rank short
+  // of 6 (below the clamp, so that no full-rank grasp is costlier).
+  static constexpr double kNoContactsMargin = -0.12;
+  static double RankShortMargin(int rank) { return -0.05 - 0.01 * (6 - rank); }
+
+  // A lower bound of GraspCost but for its gaps (each only adds to it) from
+  // f's contacts: exact without contacts or with a wrench rank short of 6
+  // (neither needs a hull), else MarginPartLowerBound's, and −0.1 (the
+  // margin clamp, no bonus) for a grasp proved unable to close a closed
+  // one's.
+  double ContactsCostLowerBound(const FeasibilityResult& f,
+                                const ForceClosureRequest& fc,
+                                const ForceClosureResult& current,
+                                const ForceClosureResult* other) const {
+    if (f.contacts.empty()) return -2.0 * kNoContactsMargin;
+    const std::vector<GraspContact> contacts = ToGraspContacts(f.contacts);
+    const int rank = WrenchRank(contacts, fc);
+    if (rank < 6) return -2.0 * RankShortMargin(rank);
+    const double part = MarginPartLowerBound(contacts, fc, current, other);
+    return part == kImpossible ? -0.1 : part;
   }
 
   // A lower bound of GraspCost(f) that needs no force-closure hull, from the
@@ -1478,14 +1578,32 @@ class GraspRun {
                              const ForceClosureRequest& fc,
                              const ForceClosureResult& current,
                              const ForceClosureResult* other = nullptr) const {
+    if (f.contacts.empty()) {
+      return current.force_closure ? kImpossible
+                                   : GapSum(f) - 2.0 * kNoContactsMargin;
+    }
+    const double part =
+        MarginPartLowerBound(ToGraspContacts(f.contacts), fc, current, other);
+    return part == kImpossible ? kImpossible : GapSum(f) + part;
+  }
+
+  // GraspCost's gap term: the sections' gaps, each clamped to tighten_range.
+  double GapSum(const FeasibilityResult& f) const {
     double sum = 0.0;
     for (double g : f.target_gaps) {
       sum += std::clamp(g, 0.0, options_.tighten_range);
     }
-    if (f.contacts.empty()) {
-      return current.force_closure ? kImpossible : sum + 2.0 * 0.12;
-    }
-    const std::vector<GraspContact> contacts = ToGraspContacts(f.contacts);
+    return sum;
+  }
+
+  // A lower bound of GraspCost's margin and closure terms (−2 m − bonus) of
+  // non-empty `contacts`, from the facets of `current`'s hull and `other`'s
+  // (may be null); kImpossible when `current` is closed and the contacts
+  // are proved not to be.
+  double MarginPartLowerBound(const std::vector<GraspContact>& contacts,
+                              const ForceClosureRequest& fc,
+                              const ForceClosureResult& current,
+                              const ForceClosureResult* other) const {
     MarginBound b = NearbyMarginUpperBound(contacts, fc, current);
     if (other != nullptr && !other->near_facet_normals.empty()) {
       const MarginBound o = NearbyMarginUpperBound(contacts, fc, *other);
@@ -1498,7 +1616,7 @@ class GraspRun {
     // bound, which is below 0 when a carried facet of the moved hull
     // proves it open.
     const double m = std::clamp(b.margin_upper, -0.05, 0.05);
-    return sum - 2.0 * m - (b.may_close ? 1.0 : 0.0);
+    return -2.0 * m - (b.may_close ? 1.0 : 0.0);
   }
 
   // Tighten (not in the paper; docs/planner.md): a wrapped arm often hangs

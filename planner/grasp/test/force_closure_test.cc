@@ -186,6 +186,60 @@ TEST(ForceClosureTest, StoredResultsEqualTheTestItself) {
   EXPECT_LT(closed, 190);
 }
 
+TEST(ForceClosureTest, ThreadStatsCountTestsStoredAnswersAndHulls) {
+  // A grasp no earlier test asked (its own seed): the first test runs a
+  // hull (two when the exact one fails and the joggled one retries), the
+  // same question again is a stored answer, and both are tests.
+  std::mt19937_64 rng(991);
+  std::normal_distribution<double> g;
+  std::vector<GraspContact> contacts;
+  for (int k = 0; k < 4; ++k) {
+    contacts.push_back(OnSphere({g(rng), g(rng), g(rng)}));
+  }
+  const ForceClosureRequest request = Request(0.5);
+  const ForceClosureStats before = ForceClosureThreadStats();
+  const ForceClosureResult first = EvaluateForceClosure(contacts, request);
+  const ForceClosureStats mid = ForceClosureThreadStats();
+  EvaluateForceClosure(contacts, request);
+  const ForceClosureStats after = ForceClosureThreadStats();
+  ASSERT_EQ(first.wrench_rank, 6);
+  EXPECT_EQ(mid.tests - before.tests, 1);
+  EXPECT_EQ(mid.cached - before.cached, 0);
+  EXPECT_GE(mid.hulls - before.hulls, 1);
+  EXPECT_LE(mid.hulls - before.hulls, 2);
+  EXPECT_GT(mid.hull_cpu_s, before.hull_cpu_s);
+  EXPECT_EQ(after.tests - mid.tests, 1);
+  EXPECT_EQ(after.cached - mid.cached, 1);
+  EXPECT_EQ(after.hulls, mid.hulls);
+  EXPECT_EQ(after.hull_cpu_s, mid.hull_cpu_s);
+}
+
+TEST(ForceClosureTest, WrenchRankIsTheTestsRank) {
+  // 1–5 random contacts (rank 3 up to 6), and input the test rejects.
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> count(1, 5);
+  std::vector<int> seen(7, 0);
+  for (int s = 0; s < 60; ++s) {
+    std::vector<GraspContact> contacts;
+    const int n = count(rng);
+    for (int k = 0; k < n; ++k) {
+      contacts.push_back(OnSphere({g(rng), g(rng), g(rng)}));
+    }
+    const ForceClosureRequest request = Request(s % 5 == 0 ? 0.0 : 0.5);
+    const int rank = WrenchRank(contacts, request);
+    EXPECT_EQ(rank, EvaluateForceClosureUncached(contacts, request).wrench_rank)
+        << "set " << s;
+    ++seen[rank];
+  }
+  EXPECT_GT(seen[6], 0);
+  EXPECT_GT(seen[3] + seen[4] + seen[5], 0);
+  GraspContact bad = OnSphere({1, 0, 0});
+  bad.n_W.setZero();
+  EXPECT_EQ(WrenchRank({bad}, Request(0.5)), 0);
+  EXPECT_EQ(WrenchRank({}, Request(0.5)), 0);
+}
+
 TEST(ForceClosureTest, NearFacetNormalsAreUnitAndNearestFirst) {
   // A ring of 6 contacts round a cylinder: closed, with a hull.
   std::vector<GraspContact> ring;

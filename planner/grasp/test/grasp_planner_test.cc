@@ -1,6 +1,7 @@
 #include "tendril/planner/grasp_planner.h"
 
 #include <gtest/gtest.h>
+#include <time.h>
 
 #include <chrono>
 #include <cmath>
@@ -592,6 +593,62 @@ TEST(GraspPlannerTest, KnotTimesLeaveTheObserversTimeOut) {
   for (const PlannedKnot& k : r.knots) knots_s += k.planning_time_s;
   EXPECT_LE(knots_s, r.metrics.total_planning_time_s + 1e-9);
   EXPECT_GE(knots_s, r.target_rebuild_time_s);
+}
+
+// This thread's CPU time, seconds.
+double ThreadCpu() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// An observer that spends `work_s` of this thread's CPU time on each knot.
+class BusyObserver : public KnotObserver {
+ public:
+  explicit BusyObserver(double work_s) : work_s_(work_s) {}
+  void OnKnot(const PlannedKnot&, TargetUpdate*) override {
+    const double t0 = ThreadCpu();
+    volatile double sink = 0.0;
+    while (ThreadCpu() - t0 < work_s_) sink = sink + 1.0;
+    observer_s_ += ThreadCpu() - t0;
+  }
+  double observer_s_ = 0.0;
+
+ private:
+  double work_s_;
+};
+
+// PlanCost splits the call's CPU time: the phases and the observer are
+// disjoint parts of it (an accounting identity, whatever the load), the
+// observer's part is what it spent, the phases hold nearly all the rest,
+// and the hulls' time lies within the phases.
+TEST(GraspPlannerTest, PlanCostSplitsTheCallsCpuTimeByPhase) {
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/planner/grasp/test/data/posts_cylinder.yaml");
+  BusyObserver busy(0.001);
+  const double cpu0 = ThreadCpu();
+  const PlanResult r =
+      PlanGrasp({scene}, PlannerOptions::FromScene(scene), &busy);
+  const double call_s = ThreadCpu() - cpu0;
+  ASSERT_GT(r.metrics.knots, 20);
+  const PlanCost& c = r.cost;
+  const double phases = c.prepare_s + c.turn_s + c.sweep_s + c.squeeze_s +
+                        c.tighten_s + c.close_gap_s + c.approach_fit_s +
+                        c.conform_s + c.explore_s + c.regrasp_s + c.final_s;
+  EXPECT_NEAR(c.observer_s, busy.observer_s_, 1e-3 + 0.05 * busy.observer_s_);
+  EXPECT_GE(c.observer_s, 0.001 * r.knots.size());
+  EXPECT_LE(phases + c.observer_s, call_s + 1e-4)
+      << "phases " << phases << " s, observer " << c.observer_s << " s, call "
+      << call_s << " s";
+  EXPECT_GE(phases, 0.5 * (call_s - c.observer_s));
+  EXPECT_GT(c.sweep_s, 0.0);
+  // The grasp is closed and tested: hulls ran, within the phases.
+  EXPECT_EQ(r.status, PlanResult::Status::kForceClosure);
+  EXPECT_GE(c.force_closure_tests, 1);
+  EXPECT_LE(c.force_closure_cached, c.force_closure_tests);
+  EXPECT_GE(c.hulls, 1);
+  EXPECT_GT(c.hull_cpu_s, 0.0);
+  EXPECT_LE(c.hull_cpu_s, phases);
 }
 
 TEST(GraspPlannerTest, TightenBoundsGiveTheKnotsOfWeighingEveryMove) {

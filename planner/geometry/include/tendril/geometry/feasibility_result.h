@@ -31,6 +31,10 @@ struct FeasibilityRequest {
   /// For a caller that asks whether C fails at or before a section: the
   /// same verdict on those sections as a whole check, at less cost.
   int last_section = -1;
+  /// False for a second look at a configuration the caller has just had
+  /// checked (more of its details, e.g. its gaps after its contacts):
+  /// num_checks() counts each configuration's check once.
+  bool counts_as_check = true;
 };
 
 /// The part of a section where an offending backbone point lies.

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,24 @@ struct ForceClosureResult {
 ForceClosureResult EvaluateForceClosure(
     const std::vector<GraspContact>& contacts,
     const ForceClosureRequest& request = {});
+
+/// What this thread's force-closure tests have cost since it started:
+/// monotone counters a caller differences over a span of work (the planner
+/// reports a plan's hulls and their CPU time this way).
+struct ForceClosureStats {
+  std::int64_t tests = 0;   ///< EvaluateForceClosure calls.
+  std::int64_t cached = 0;  ///< Of those, answered from the stored results.
+  std::int64_t hulls = 0;   ///< Qhull runs (a joggled retry counts again).
+  double hull_cpu_s = 0.0;  ///< This thread's CPU time inside Qhull runs.
+};
+
+/// This thread's ForceClosureStats.
+const ForceClosureStats& ForceClosureThreadStats();
+
+/// The rank of the contacts' primitive wrenches (ForceClosureResult's
+/// wrench_rank, without the hull): 0 for input the test rejects.
+int WrenchRank(const std::vector<GraspContact>& contacts,
+               const ForceClosureRequest& request);
 
 /// EvaluateForceClosure without the stored results: the test itself (the
 /// reference the cached one is tested against).

@@ -267,6 +267,31 @@ class KnotObserver {
   virtual bool StopRequested() { return false; }
 };
 
+/// Where a plan's time went: this thread's CPU seconds in each phase of
+/// PlanGrasp (docs/planner.md names them), and its force-closure tests. CPU
+/// time, so a loaded machine does not inflate it; the phases add up to the
+/// planner's CPU time but for the bookkeeping between them.
+struct PlanCost {
+  double prepare_s = 0.0;  ///< Checker, cutter, normals, C0.
+  double turn_s = 0.0;     ///< Turning the stick to the target's side.
+  double sweep_s = 0.0;    ///< Algorithms 2 and 3.
+  double squeeze_s = 0.0;
+  double tighten_s = 0.0;
+  double close_gap_s = 0.0;
+  double approach_fit_s = 0.0;
+  double conform_s = 0.0;
+  double explore_s = 0.0;  ///< ExploreForClosure.
+  double regrasp_s = 0.0;  ///< Choosing a new plane, retracing, turning.
+  double final_s = 0.0;    ///< The final force-closure test, metrics.
+  /// The observer's CPU time (KnotObserver::OnKnot: a camera simulation,
+  /// fusion), left out of every phase above.
+  double observer_s = 0.0;
+  std::int64_t force_closure_tests = 0;   ///< EvaluateForceClosure calls.
+  std::int64_t force_closure_cached = 0;  ///< Of those, stored answers.
+  std::int64_t hulls = 0;                 ///< Qhull runs.
+  double hull_cpu_s = 0.0;  ///< CPU time in them (within the phases).
+};
+
 /// Outcome of PlanGrasp.
 struct PlanResult {
   enum class Status { kForceClosure, kNoForceClosure, kFailed };
@@ -302,6 +327,7 @@ struct PlanResult {
   std::int64_t explore_best_feasible = 0;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
+  PlanCost cost;  ///< Where the time went.
 };
 
 /// "force_closure", "no_force_closure" or "failed".
