@@ -82,3 +82,13 @@ if(TENDRIL_BUILD_TESTS)
                         tendril_planner nlohmann_json::nlohmann_json
                         tendril_options GTest::gtest)
 endif()
+
+# Why a fused plan's observed vertices miss the true surface (issue 9's
+# 3 mm; a measuring aid for docs/perception.md, not a test).
+if(TENDRIL_HAVE_FUSION)
+  add_executable(fused_accuracy_report
+                 tendril_plan/bench/fused_accuracy_report.cc)
+  target_link_libraries(fused_accuracy_report PRIVATE tendril_perception
+                        tendril_planner tendril_geometry
+                        nlohmann_json::nlohmann_json)
+endif()

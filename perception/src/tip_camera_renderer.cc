@@ -57,6 +57,13 @@ CameraFrame TipCameraRenderer::Render(const planner::Configuration& C,
   RTCScene arm_scene = m.embree->NewArmScene(arm, C, 5.0);
   const Eigen::Matrix3d R = frame.X_WC.linear();
   const Eigen::Vector3d o = frame.X_WC.translation();
+  // The lens sits on the round tip end, `tnear` from the backbone's end:
+  // arm rays start there (they would hit the tip itself), world rays at
+  // the backbone's end, so that a surface the tip touches or presses into
+  // (the planner allows the penetration tolerance) is met inside the tip's
+  // ball and covers the pixel, instead of the ray starting past it, inside
+  // the solid, and seeing its inner faces far behind (docs/perception.md,
+  // "The tip pressed into the target").
   const float tnear = float(1.001 * m.arm.sections.back().radius);
   std::vector<RTCRayHit> row(frame.width);
   std::vector<RTCRayHit> arm_row(frame.width);
@@ -85,6 +92,7 @@ CameraFrame TipCameraRenderer::Render(const planner::Configuration& C,
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
       arm_row[u] = rh;
+      rh.ray.tnear = 0.0f;
     }
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -99,6 +107,8 @@ CameraFrame TipCameraRenderer::Render(const planner::Configuration& C,
           arm_row[u].hit.geomID != RTC_INVALID_GEOMETRY_ID &&
           (!world_hit || arm_row[u].ray.tfar < row[u].ray.tfar);
       if (!world_hit && !arm_hit) continue;
+      // A surface within the tip's ball covers the lens: no return.
+      if (world_hit && row[u].ray.tfar < tnear) continue;
       const RTCRayHit& h = arm_hit ? arm_row[u] : row[u];
       const double depth = h.ray.tfar * dir_z[u];
       if (depth < m.camera.range_min) continue;

@@ -108,6 +108,70 @@ TEST(TipCameraRendererTest, NothingInRangeIsNaN) {
   for (std::uint8_t c : f.rgb) EXPECT_EQ(c, 0);
 }
 
+// A closed box of the target whose near face (z = near_z) lies across the
+// camera's axis and whose far face is 0.1 m behind it. Off-centre in x, so
+// that no pixel's ray meets its faces' diagonals (Embree's default
+// intersection is not watertight on edges).
+planner::TriangleMesh SlabAhead(double near_z) {
+  planner::TriangleMesh box;
+  for (int c = 0; c < 8; ++c) {
+    box.vertices.emplace_back((c & 1) ? 0.0537 : -0.05, (c & 2) ? 0.05 : -0.05,
+                              (c & 4) ? near_z + 0.1 : near_z);
+  }
+  box.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},
+                   {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},
+                   {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  box.SetAllVisible();
+  return box;
+}
+
+TEST(TipCameraRendererTest, ASurfacePressedIntoTheTipCoversTheLens) {
+  // The camera sits at the backbone's end (0, 0, 0.1), inside the round tip
+  // of radius 0.01; the lens looks out of the tip. A surface the tip
+  // presses into (here 0.5 mm, within a scene's penetration tolerance)
+  // covers the pixels whose ray meets it inside the tip's ball: they have
+  // no return. The rest see it where it is. No pixel may see the box's far
+  // inner face (depth 0.1095 + 0.1): that view, from inside the solid,
+  // once laid measured surface inside held-out s0004's cylinder.
+  planner::Scene scene = PlateScene();
+  scene.obstacles.clear();
+  scene.camera.range_min = 0.005;  // Below the tip's radius.
+  const double tnear = 1.001 * 0.01;
+  for (const double press : {0.0005, -0.0005}) {
+    SCOPED_TRACE(press > 0 ? "pressed in" : "clear of the tip");
+    const double near_z = 0.1 + 0.01 - press;
+    scene.target.mesh_W = SlabAhead(near_z);
+    TipCameraRenderer renderer(scene);
+    const CameraFrame f = renderer.Render(scene.initial);
+    const CameraIntrinsics& k = renderer.intrinsics();
+    int covered = 0, seen = 0;
+    for (int v = 0; v < 48; ++v) {
+      for (int u = 0; u < 64; ++u) {
+        const size_t i = size_t(v) * 64 + u;
+        const Eigen::Vector3d d((u + 0.5 - k.cx) / k.fx,
+                                (v + 0.5 - k.cy) / k.fy, 1.0);
+        // Where the ray from the backbone's end crosses the near face.
+        const double t = (near_z - 0.1) * d.norm();
+        if (t < tnear) {
+          EXPECT_TRUE(std::isnan(f.depth[i])) << u << "," << v;
+          EXPECT_EQ(f.rgb[3 * i], 0);
+          ++covered;
+        } else {
+          EXPECT_NEAR(f.depth[i], near_z - 0.1, 1e-5) << u << "," << v;
+          EXPECT_EQ(f.is_target[i], 1);
+          ++seen;
+        }
+      }
+    }
+    if (press > 0) {
+      EXPECT_GT(covered, 100);  // The cone of about 18 degrees round +z.
+      EXPECT_GT(seen, 100);
+    } else {
+      EXPECT_EQ(covered, 0);
+    }
+  }
+}
+
 TEST(TipCameraRendererTest, NeedsACamera) {
   planner::Scene scene = PlateScene();
   scene.camera.present = false;

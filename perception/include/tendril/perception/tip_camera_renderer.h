@@ -36,8 +36,11 @@ struct CameraIntrinsics {
 ///
 /// The camera frame is the tip frame F_n: it looks along +z; image columns
 /// grow along its +x and rows along its +y (the ROS optical-frame
-/// convention with F_n as the optical frame). Rays start just beyond the
-/// arm's round tip end, which the camera looks out of.
+/// convention with F_n as the optical frame). The camera looks out of the
+/// arm's round tip end: the arm is seen from just beyond it, and a pixel
+/// whose ray meets the world inside the tip's ball (a surface the tip
+/// touches or presses into) has no return, as a covered lens, rather than
+/// the solid's far inner faces.
 class TipCameraRenderer {
  public:
   /// Throws std::invalid_argument when the scene has no usable camera block,
