@@ -8,6 +8,7 @@
 
 #include "fusion_test_util.h"
 #include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
 #include "tendril/perception/mesh_offset.h"
 #include "tendril/perception/tip_camera_renderer.h"
 
@@ -465,6 +466,83 @@ TEST(FusionPerceptionTest, OtherPairsObservedVerticesLieOnTheTrueSurface) {
           a.observed, a.fraction(), a.live, double(a.live_within) / a.live);
       EXPECT_GE(a.fraction(), 0.95);
     }
+  }
+}
+
+// Held-out s0004_shelf_niche (`tendril-scenes --count 8 --seed 77
+// --world-task`, copied to test/fusion/data): a tilted 12-sided cylinder in
+// a shelf niche. Its plan (nearest, noise seed 1, main at 34ca649) curled
+// section 5 against the cylinder's upper flank, and at knots 288-296 the
+// tip's ball pressed 0.01-0.64 mm into the TRUE cylinder (the tolerance is
+// 1 mm; the planner sees only the fused one). The renderer's rays then
+// started past the true surface, inside the solid, saw the cylinder's far
+// inner faces ~18 cm away and labelled them target: voxels inside the
+// cylinder were integrated as free space in front of a surface, and the
+// measured surface moved 3-6 mm inside the true one. 92.7 % of that plan's
+// 630 bad observed vertices came from those 5 frames; the plan gave 95.09
+// % (live 94.60 %) within 3 mm (docs/perception.md, "The tip pressed into
+// the target"). Here: the slide-in to C0 every 1 cm from 0.3 m back, then
+// knots 286-298 of that plan, default noise, no-return pixels clearing as
+// in tendril-plan --simulate and not.
+TEST(FusionPerceptionTest, HeldOutS0004TipPressedIntoTheTargetKeepsItsSurface) {
+  const std::string data =
+      std::string(TENDRIL_SOURCE_DIR) + "/perception/test/fusion/data/";
+  const planner::Scene world =
+      planner::LoadScene(data + "s0004_shelf_niche.world.yaml");
+  const planner::Scene task =
+      planner::LoadScene(data + "s0004_shelf_niche.task.yaml");
+  std::vector<View> views;
+  for (int k = 30; k >= 0; --k) views.push_back({world.initial, 0.01 * k});
+  // Sections 1-3 as the plan left them; sections 4 and 5 (length,
+  // curvature) at knots 286-298; every phi 0.
+  const double s4[13][2] = {
+      {0.07881973799987432, 5.75}, {0.07881973799987432, 5.75},
+      {0.0789043404151883, 6.0},   {0.0789043404151883, 6.0},
+      {0.07898894283050228, 6.25}, {0.07898894283050228, 6.25},
+      {0.07907357310347389, 6.5},  {0.07907357310347389, 6.5},
+      {0.0791582033764455, 6.75},  {0.0791582033764455, 6.75},
+      {0.0792428336494171, 7.0},   {0.0792428336494171, 7.0},
+      {0.07932746392238871, 7.25}};
+  const double s5[13][2] = {
+      {0.07846107684440441, 27.0},  {0.07872070178457963, 26.75},
+      {0.07872070178457963, 26.75}, {0.07857108324196745, 26.5},
+      {0.07857108324196745, 26.25}, {0.07753264405179663, 26.0},
+      {0.07753264405179663, 25.75}, {0.07757407839680672, 25.5},
+      {0.07757407839680672, 24.75}, {0.07730382959479588, 24.5},
+      {0.07730382959479588, 24.0},  {0.07626722805332396, 23.75},
+      {0.07626722805332396, 23.5}};
+  int pressed = 0;
+  for (int k = 0; k < 13; ++k) {
+    planner::Configuration C = {{0.14240081322632397, 0.9122812958432222, 0},
+                                {0.08, 0.5283638391994817, 0},
+                                {0.1465578421196339, 9.5, 0},
+                                {s4[k][0], s4[k][1], 0},
+                                {s5[k][0], s5[k][1], 0}};
+    views.push_back({C, 0.0});
+    // The tip's ball: the camera's origin closer to the true cylinder than
+    // the tip's radius.
+    const Eigen::Vector3d tip = planner::TipPoints(world.arm, C).back();
+    pressed += PointMeshDistance(world.target.mesh_W, tip) <
+               world.arm.sections.back().radius;
+  }
+  // The case this test is about: the tip presses in at some of the views.
+  ASSERT_GE(pressed, 4);
+  for (const bool no_return_clears : {false, true}) {
+    SCOPED_TRACE(no_return_clears ? "no-return pixels clear" : "default");
+    const Accuracy a =
+        FuseAndMeasure(world, task, views, no_return_clears, 20261224);
+    ASSERT_GT(a.observed, 1000) << "saw too little";
+    std::printf(
+        "s0004_shelf_niche accuracy (no-return pixels %s, %zu views, %d "
+        "with the tip pressed in): %d observed, %.4f within 3 mm; live %d, "
+        "%.4f\n",
+        no_return_clears ? "clear" : "clear nothing", views.size(), pressed,
+        a.observed, a.fraction(), a.live, double(a.live_within) / a.live);
+    RecordProperty(std::string("s0004_fraction_within_3mm") +
+                       (no_return_clears ? "_no_return_clears" : ""),
+                   std::to_string(a.fraction()));
+    EXPECT_GE(a.fraction(), 0.95);
+    EXPECT_GE(double(a.live_within) / a.live, 0.95);
   }
 }
 
