@@ -342,5 +342,42 @@ TEST(SimulatePlanTest, HeldOutS0002IsSafeInTheTrueWorld) {
   }
 }
 
+// Held-out s0004_shelf_niche (--first 4), a tilted cylinder in a shelf
+// niche: its nearest plan curled the tip into the TRUE cylinder by up to
+// 0.64 mm (within the 1 mm tolerance) at five knots, and the tip camera,
+// whose rays then started inside the solid, saw the cylinder's far inner
+// faces: 95.09 % (live 94.60 %) of the observed vertices within 3 mm on
+// main at 34ca649, below the acceptance. The renderer now gives no return
+// where a surface lies within the tip's ball (a covered lens): 99.81 %
+// (live 99.89 %), measured 2026-12-24 (docs/perception.md, "The tip
+// pressed into the target").
+TEST(SimulatePlanTest, HeldOutS0004IsAccurateAndValidInTheTrueWorld) {
+#if !TENDRIL_HAVE_FUSION
+  GTEST_SKIP() << "built without the fusion plugin";
+#endif
+  scenes::SceneGenRequest gen;
+  gen.seed = 77;
+  gen.first = 4;
+  gen.count = 1;
+  gen.world_task = true;
+  gen.out_dir =
+      (std::filesystem::path(::testing::TempDir()) / "simulate_s0004").string();
+  std::filesystem::remove_all(gen.out_dir);
+  const auto written = scenes::GenerateScenes(gen);
+  ASSERT_EQ(written.size(), 1u);
+  ASSERT_EQ(written[0].name, "s0004_shelf_niche");
+  const Pair pair = {planner::LoadScene(written[0].task_yaml_path),
+                     planner::LoadScene(written[0].yaml_path)};
+  const PlanRun run = Simulate(pair, "nearest");
+  Report("s0004_shelf_niche", run);
+  ASSERT_NE(run.result.status, PlanResult::Status::kFailed)
+      << run.result.message;
+  int judged = 0;
+  EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+  EXPECT_GT(judged, run.result.metrics.knots);
+  ExpectContactsOnObservedSurface(run);
+  ExpectAccurate("s0004_shelf_niche", run);
+}
+
 }  // namespace
 }  // namespace tendril::tools
