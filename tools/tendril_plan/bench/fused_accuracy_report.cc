@@ -11,6 +11,12 @@
 //
 // usage: fused_accuracy_report TASK.yaml WORLD.yaml RESULT.json
 //          [--tsdf-behind V] [--dump BAD.csv]
+// environment: FAR_POINT=x,y,z (every update of the voxels of the observed
+// vertex nearest it), STOP_KNOT=N (fuse up to knot N only), PROBE=x,y,z
+// (fused vertices and voxel states round the true surface nearest it),
+// VOXEL_AT=x,y,z (every frame that updated the voxel holding it).
+// Assumes tendril-plan's defaults (0.3 m slide-in every 1 cm, default
+// noise, seed 1); its inside/outside test assumes a convex target.
 
 #include <algorithm>
 #include <cmath>
@@ -43,7 +49,8 @@ struct Frame {
   // Per pixel: its ray starts inside the true target (the tip presses
   // into it), so the renderer saw the target's inner faces.
   std::vector<std::uint8_t> from_inside;
-  double tip_clearance = 0;  // Camera origin to the true target, metres.
+  double tip_clearance = 0;        // Camera origin to the true target, metres.
+  bool no_return_cleared = false;  // Its NaN pixels cleared as clutter.
 };
 
 // Closest point of the true mesh, its triangle's outward normal.
@@ -170,7 +177,12 @@ int main(int argc, char** argv) {
     }
     const int steps = int(distance / step);
     for (int k = steps; k >= 0; --k) poses.push_back({task.initial, k * step});
-    for (size_t k = 1; k < knots.size(); ++k) poses.push_back({knots[k], 0.0});
+    // STOP_KNOT=N (environment): fuse only up to knot N.
+    size_t last = knots.size() - 1;
+    if (const char* e = std::getenv("STOP_KNOT")) {
+      last = std::min(last, size_t(std::atoi(e)));
+    }
+    for (size_t k = 1; k <= last; ++k) poses.push_back({knots[k], 0.0});
   }
   std::vector<Frame> frames;
   frames.reserve(poses.size());
@@ -212,7 +224,9 @@ int main(int argc, char** argv) {
         }
       }
     }
+    const int before_nr = fusion.no_return_frames();
     fusion.OnFrame(f);
+    fr.no_return_cleared = fusion.no_return_frames() > before_nr;
     for (auto l : fusion.last_labels()) fr.labels.push_back(std::uint8_t(l));
     frames.push_back(std::move(fr));
   }
@@ -416,6 +430,104 @@ int main(int argc, char** argv) {
             fr.from_inside[px] ? "INSIDE" : "outside", hit.x(), hit.y(),
             hit.z());
       }
+    }
+  }
+
+  // PROBE=x,y,z (environment): the fused vertices within 1 cm of a point
+  // and the states of the voxels round it.
+  if (const char* env = std::getenv("PROBE")) {
+    Eigen::Vector3d q;
+    std::sscanf(env, "%lf,%lf,%lf", &q.x(), &q.y(), &q.z());
+    const Closest on = Nearest(truth, centroid, q);
+    std::printf(
+        "probe (%.4f %.4f %.4f): %.2f mm from the true target; probing its "
+        "nearest true point (%.4f %.4f %.4f)\n",
+        q.x(), q.y(), q.z(), on.dist * 1000, on.point.x(), on.point.y(),
+        on.point.z());
+    q = on.point;
+    int near = 0, near_obs = 0;
+    double best = 1e9;
+    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+      if (!live[v]) continue;
+      const double d = (mesh.vertices[v] - q).norm();
+      if (d > 0.01) continue;
+      ++near;
+      near_obs += mesh.visible[v] != 0;
+      best = std::min(best, d);
+    }
+    std::printf(
+        "  live fused vertices within 1 cm: %d (%d observed), nearest "
+        "%.2f mm\n",
+        near, near_obs, best * 1000);
+    const Eigen::Vector3d g = (q - origin) / vs;
+    const Eigen::Vector3i c(int(g.x()), int(g.y()), int(g.z()));
+    int counts[4] = {0, 0, 0, 0};
+    for (int dz = -2; dz <= 2; ++dz)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const Eigen::Vector3i i = c + Eigen::Vector3i(dx, dy, dz);
+          if ((i.array() < 0).any() ||
+              (i.array() >= tsdf.dims().array()).any()) {
+            continue;
+          }
+          ++counts[int(tsdf.voxel(i.x(), i.y(), i.z()).state)];
+        }
+    std::printf(
+        "  voxels within 2 of it: unseen %d, empty %d, near %d, "
+        "outside %d\n",
+        counts[0], counts[1], counts[2], counts[3]);
+  }
+
+  // VOXEL_AT=x,y,z (environment): every frame that updated the voxel
+  // holding the point, with the pixel's label and depth.
+  if (const char* env = std::getenv("VOXEL_AT")) {
+    Eigen::Vector3d q;
+    std::sscanf(env, "%lf,%lf,%lf", &q.x(), &q.y(), &q.z());
+    const Eigen::Vector3d g = (q - origin) / vs;
+    const Eigen::Vector3i i(int(g.x()), int(g.y()), int(g.z()));
+    const Eigen::Vector3d c = tsdf.Center(i.x(), i.y(), i.z());
+    const auto& vx = tsdf.voxel(i.x(), i.y(), i.z());
+    std::printf(
+        "voxel (%d %d %d) at (%.4f %.4f %.4f), %s the true target by %.2f "
+        "mm: sdf %.3f w %.2f obs %u state %d\n",
+        i.x(), i.y(), i.z(), c.x(), c.y(), c.z(),
+        Inside(truth, centroid, c) ? "inside" : "outside",
+        Nearest(truth, centroid, c).dist * 1000, vx.sdf, vx.weight,
+        vx.observations, int(vx.state));
+    for (size_t fi = 0; fi < frames.size(); ++fi) {
+      const Frame& fr = frames[fi];
+      perception::fusion::PinholeCamera cam;
+      cam.width = fr.sensor.width;
+      cam.height = fr.sensor.height;
+      cam.fx = fr.sensor.fx;
+      cam.fy = fr.sensor.fy;
+      cam.cx = fr.sensor.cx;
+      cam.cy = fr.sensor.cy;
+      cam.X_WC = fr.sensor.X_WC;
+      const Eigen::Vector3d p_C = cam.X_WC.inverse() * c;
+      const int px = cam.PixelOf(p_C);
+      if (px < 0) continue;
+      auto lab = PixelLabel(fr.labels[px]);
+      double d = fr.sensor.depth[px];
+      bool nr = false;
+      if (std::isnan(d) && fr.no_return_cleared) {
+        lab = PixelLabel::kOther;
+        d = task.camera.range_max;
+        nr = true;
+      }
+      if (lab == PixelLabel::kInvalid) continue;
+      const double sdf = d - p_C.z();
+      const bool upd =
+          lab == PixelLabel::kTarget ? sdf >= -behind : sdf > trunc;
+      if (!upd) continue;
+      std::printf(
+          "  frame %zu px %d label %s depth %.4f (true %.4f) z %.4f sdf %.1f "
+          "mm\n",
+          fi, px,
+          nr                           ? "no-return"
+          : lab == PixelLabel::kTarget ? "target"
+                                       : "other",
+          d, fr.true_depth[px], p_C.z(), sdf * 1000);
     }
   }
 
