@@ -88,7 +88,7 @@ endif()
 if(TENDRIL_HAVE_FUSION)
   add_executable(fused_accuracy_report
                  tendril_plan/bench/fused_accuracy_report.cc)
-  target_link_libraries(fused_accuracy_report PRIVATE tendril_perception
-                        tendril_planner tendril_geometry
+  target_link_libraries(fused_accuracy_report PRIVATE tendril_plan_tool
+                        tendril_perception tendril_planner tendril_geometry
                         nlohmann_json::nlohmann_json)
 endif()

@@ -55,6 +55,30 @@ const char* VisibilityModeName(VisibilityMode mode) {
   return "unknown";
 }
 
+double SlideInDistance(const planner::Scene& task, double distance,
+                       double step) {
+  if (!task.target.unknown) {
+    throw std::invalid_argument("SlideInDistance needs a task scene");
+  }
+  if (!(step > 0.0)) {
+    throw std::invalid_argument("SlideInDistance needs a positive step");
+  }
+  // Unseen space is inside the fused mesh, and the camera, which looks
+  // ahead of the tip, must have seen the space the arm occupies at C0 for
+  // C0 to be free of it.
+  constexpr double kClear = 0.06;
+  const Eigen::Vector3d p_tip =
+      planner::TipPoints(task.arm, task.initial).back();
+  const Eigen::Vector3d axis_W = task.arm.X_WBase.linear().col(2);
+  Eigen::AlignedBox3d grown = task.target.unknown->region_W;
+  grown.min().array() -= kClear;
+  grown.max().array() += kClear;
+  while (grown.contains(p_tip - distance * axis_W) && distance < 2.0) {
+    distance += step;
+  }
+  return distance;
+}
+
 namespace {
 
 // The fusion run: the planner gets the task scene with the fused mesh as its
@@ -72,23 +96,11 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
     throw std::invalid_argument("fusion needs a world scene to simulate");
   }
   FusionObserver observer(task, *request.world, request.fusion);
-  // The slide-in starts with the tip at least kClear outside the region (if
-  // the request's distance does not already): unseen space is inside the
-  // fused mesh, and the camera, which looks ahead of the tip, must have seen
-  // the space the arm then occupies at C0 for C0 to be free of it.
-  constexpr double kClear = 0.06;
-  double distance = request.insertion_distance;
-  if (distance > 0.0 && request.insertion_step > 0.0) {
-    const Eigen::Vector3d p_tip =
-        planner::TipPoints(task.arm, task.initial).back();
-    const Eigen::Vector3d axis_W = task.arm.X_WBase.linear().col(2);
-    Eigen::AlignedBox3d grown = task.target.unknown->region_W;
-    grown.min().array() -= kClear;
-    grown.max().array() += kClear;
-    while (grown.contains(p_tip - distance * axis_W) && distance < 2.0) {
-      distance += request.insertion_step;
-    }
-    observer.ObserveInsertion(task.initial, distance, request.insertion_step);
+  if (request.insertion_distance > 0.0 && request.insertion_step > 0.0) {
+    observer.ObserveInsertion(task.initial,
+                              SlideInDistance(task, request.insertion_distance,
+                                              request.insertion_step),
+                              request.insertion_step);
   }
   planner::GraspProblem problem{task};
   problem.scene.target.mesh_W = observer.TakeMesh();

@@ -88,6 +88,13 @@ struct PlanRun {
 /// or a world that is not a world scene.
 PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request);
 
+/// How far back along the base axis a fused run's slide-in starts: at least
+/// `distance`, in `step`s further until the tip starts 6 cm outside the
+/// task's region box. Throws std::invalid_argument without a task scene or
+/// a positive step.
+double SlideInDistance(const planner::Scene& task, double distance,
+                       double step);
+
 /// "all", "tip-camera" or "fusion".
 const char* VisibilityModeName(VisibilityMode mode);
 

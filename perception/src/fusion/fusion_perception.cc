@@ -20,18 +20,6 @@ namespace {
 
 using fusion::PixelLabel;
 
-fusion::PinholeCamera CameraOf(const SensorFrame& f) {
-  fusion::PinholeCamera c;
-  c.width = f.width;
-  c.height = f.height;
-  c.fx = f.fx;
-  c.fy = f.fy;
-  c.cx = f.cx;
-  c.cy = f.cy;
-  c.X_WC = f.X_WC;
-  return c;
-}
-
 // An HSV range around an rgb colour in [0, 1]: hue +-10, saturation from
 // half of the colour's, any value but the darkest.
 planner::HsvRange RangeAround(const Eigen::Vector3d& rgb) {
@@ -89,6 +77,18 @@ void CheckFrame(const SensorFrame& f, const planner::ArmModel& arm) {
 }
 
 }  // namespace
+
+fusion::PinholeCamera CameraOf(const SensorFrame& f) {
+  fusion::PinholeCamera c;
+  c.width = f.width;
+  c.height = f.height;
+  c.fx = f.fx;
+  c.fy = f.fy;
+  c.cx = f.cx;
+  c.cy = f.cy;
+  c.X_WC = f.X_WC;
+  return c;
+}
 
 struct FusionPerception::Scratch {
   std::vector<std::uint8_t> arm_mask;

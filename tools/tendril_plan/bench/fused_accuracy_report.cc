@@ -36,6 +36,7 @@
 #include "tendril/perception/fused_mesh_accuracy.h"
 #include "tendril/perception/fusion_perception.h"
 #include "tendril/perception/tip_camera_renderer.h"
+#include "tendril_plan/plan_runner.h"
 
 namespace {
 
@@ -163,18 +164,10 @@ int main(int argc, char** argv) {
   // The frames as tendril-plan fuses them (plan_runner.cc's RunFused).
   std::vector<std::pair<planner::Configuration, double>> poses;
   {
-    constexpr double kClear = 0.06;
-    double distance = 0.3;
-    const double step = 0.01;
-    const Eigen::Vector3d p_tip =
-        planner::TipPoints(task.arm, task.initial).back();
-    const Eigen::Vector3d axis_W = task.arm.X_WBase.linear().col(2);
-    Eigen::AlignedBox3d grown = task.target.unknown->region_W;
-    grown.min().array() -= kClear;
-    grown.max().array() += kClear;
-    while (grown.contains(p_tip - distance * axis_W) && distance < 2.0) {
-      distance += step;
-    }
+    const tools::PlanRunRequest defaults;
+    const double step = defaults.insertion_step;
+    const double distance =
+        tools::SlideInDistance(task, defaults.insertion_distance, step);
     const int steps = int(distance / step);
     for (int k = steps; k >= 0; --k) poses.push_back({task.initial, k * step});
     // STOP_KNOT=N (environment): fuse only up to knot N.
@@ -291,14 +284,8 @@ int main(int argc, char** argv) {
   const float trunc = float(tsdf.truncation());
   const float behind = float(fo.tsdf.behind_voxels * vs);
   for (const Frame& fr : frames) {
-    perception::fusion::PinholeCamera cam;
-    cam.width = fr.sensor.width;
-    cam.height = fr.sensor.height;
-    cam.fx = fr.sensor.fx;
-    cam.fy = fr.sensor.fy;
-    cam.cx = fr.sensor.cx;
-    cam.cy = fr.sensor.cy;
-    cam.X_WC = fr.sensor.X_WC;
+    const perception::fusion::PinholeCamera cam =
+        perception::CameraOf(fr.sensor);
     const Eigen::Isometry3d X_CW = cam.X_WC.inverse();
     for (VertexInfo& vi : info) {
       bool updated = false;
@@ -386,14 +373,8 @@ int main(int argc, char** argv) {
           vx.observations, int(vx.state));
       for (size_t fi = 0; fi < frames.size(); ++fi) {
         const Frame& fr = frames[fi];
-        perception::fusion::PinholeCamera cam;
-        cam.width = fr.sensor.width;
-        cam.height = fr.sensor.height;
-        cam.fx = fr.sensor.fx;
-        cam.fy = fr.sensor.fy;
-        cam.cx = fr.sensor.cx;
-        cam.cy = fr.sensor.cy;
-        cam.X_WC = fr.sensor.X_WC;
+        const perception::fusion::PinholeCamera cam =
+            perception::CameraOf(fr.sensor);
         const Eigen::Vector3d p_C = cam.X_WC.inverse() * c;
         const int px = cam.PixelOf(p_C);
         if (px < 0) continue;
@@ -496,14 +477,8 @@ int main(int argc, char** argv) {
         vx.observations, int(vx.state));
     for (size_t fi = 0; fi < frames.size(); ++fi) {
       const Frame& fr = frames[fi];
-      perception::fusion::PinholeCamera cam;
-      cam.width = fr.sensor.width;
-      cam.height = fr.sensor.height;
-      cam.fx = fr.sensor.fx;
-      cam.fy = fr.sensor.fy;
-      cam.cx = fr.sensor.cx;
-      cam.cy = fr.sensor.cy;
-      cam.X_WC = fr.sensor.X_WC;
+      const perception::fusion::PinholeCamera cam =
+          perception::CameraOf(fr.sensor);
       const Eigen::Vector3d p_C = cam.X_WC.inverse() * c;
       const int px = cam.PixelOf(p_C);
       if (px < 0) continue;

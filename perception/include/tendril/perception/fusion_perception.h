@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "tendril/perception/fusion/arm_self_filter.h"
+#include "tendril/perception/fusion/depth_view.h"
 #include "tendril/perception/fusion/incremental_mesher.h"
 #include "tendril/perception/fusion/known_obstacle_filter.h"
 #include "tendril/perception/fusion/obstacle_map.h"
@@ -13,6 +14,9 @@
 #include "tendril/perception/perception_plugin.h"
 
 namespace tendril::perception {
+
+/// The pinhole camera of a sensor frame: its size, intrinsics and pose.
+fusion::PinholeCamera CameraOf(const SensorFrame& frame);
 
 /// Options of the `fusion` plugin; every field has a default.
 struct FusionPerceptionOptions {
