@@ -347,6 +347,20 @@ int main(int argc, char** argv) {
 
   // --point X,Y,Z (environment FAR_POINT): every update of the voxels of
   // the observed vertex nearest to it, frame by frame.
+  // Prints voxel g (its centre, which side of the true target and how far,
+  // its TSDF state) after `indent`; returns its centre.
+  auto describe_voxel = [&](const Eigen::Vector3i& g, const char* indent) {
+    const Eigen::Vector3d c = tsdf.Center(g.x(), g.y(), g.z());
+    const auto& vx = tsdf.voxel(g.x(), g.y(), g.z());
+    std::printf(
+        "%svoxel (%d %d %d) at (%.4f %.4f %.4f): %s the true target by %.2f "
+        "mm; sdf %.3f w %.2f obs %u state %d\n",
+        indent, g.x(), g.y(), g.z(), c.x(), c.y(), c.z(),
+        Inside(truth, centroid, c) ? "inside" : "outside",
+        Nearest(truth, centroid, c).dist * 1000, vx.sdf, vx.weight,
+        vx.observations, int(vx.state));
+    return c;
+  };
   if (const char* env = std::getenv("FAR_POINT")) {
     Eigen::Vector3d q;
     std::sscanf(env, "%lf,%lf,%lf", &q.x(), &q.y(), &q.z());
@@ -362,15 +376,7 @@ int main(int argc, char** argv) {
                 best->index, p.x(), p.y(), p.z(), best->dist * 1000,
                 best->inside ? "inside" : "outside", obs[best->index]);
     for (const Eigen::Vector3i& g : {best->va, best->vb}) {
-      const Eigen::Vector3d c = tsdf.Center(g.x(), g.y(), g.z());
-      const auto& vx = tsdf.voxel(g.x(), g.y(), g.z());
-      std::printf(
-          "  voxel (%d %d %d) at (%.4f %.4f %.4f): true %s %.2f mm; sdf "
-          "%.3f w %.2f obs %u state %d\n",
-          g.x(), g.y(), g.z(), c.x(), c.y(), c.z(),
-          Inside(truth, centroid, c) ? "inside" : "outside",
-          Nearest(truth, centroid, c).dist * 1000, vx.sdf, vx.weight,
-          vx.observations, int(vx.state));
+      const Eigen::Vector3d c = describe_voxel(g, "  ");
       for (size_t fi = 0; fi < frames.size(); ++fi) {
         const Frame& fr = frames[fi];
         const perception::fusion::PinholeCamera cam =
@@ -466,15 +472,7 @@ int main(int argc, char** argv) {
     std::sscanf(env, "%lf,%lf,%lf", &q.x(), &q.y(), &q.z());
     const Eigen::Vector3d g = (q - origin) / vs;
     const Eigen::Vector3i i(int(g.x()), int(g.y()), int(g.z()));
-    const Eigen::Vector3d c = tsdf.Center(i.x(), i.y(), i.z());
-    const auto& vx = tsdf.voxel(i.x(), i.y(), i.z());
-    std::printf(
-        "voxel (%d %d %d) at (%.4f %.4f %.4f), %s the true target by %.2f "
-        "mm: sdf %.3f w %.2f obs %u state %d\n",
-        i.x(), i.y(), i.z(), c.x(), c.y(), c.z(),
-        Inside(truth, centroid, c) ? "inside" : "outside",
-        Nearest(truth, centroid, c).dist * 1000, vx.sdf, vx.weight,
-        vx.observations, int(vx.state));
+    const Eigen::Vector3d c = describe_voxel(i, "");
     for (size_t fi = 0; fi < frames.size(); ++fi) {
       const Frame& fr = frames[fi];
       const perception::fusion::PinholeCamera cam =
