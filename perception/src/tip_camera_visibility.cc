@@ -103,7 +103,14 @@ VisibilityObservation TipCameraVisibility::ObserveWithBase(
   RTCScene arm_scene =
       m.embree->NewArmScene(arm, C, m.options.arm_pieces_per_radian);
 
-  // The camera looks out of the arm's round tip end: rays start beyond it.
+  // The camera looks out of the arm's round tip end. Rays against the arm
+  // start beyond it (they would hit the tip itself); rays against the world
+  // start at the backbone's end, so that a surface the tip touches or
+  // presses into (the planner allows the penetration tolerance) is met
+  // inside the tip's ball and hides every vertex, as a covered lens,
+  // instead of the ray starting inside the solid and seeing its far side
+  // (the fusion renderer does the same; docs/perception.md, "The tip
+  // pressed into the target").
   const double tip_radius =
       m.arm.sections.empty() ? 0.0 : m.arm.sections.back().radius;
   const Eigen::Vector3d origin_W = X_WC.translation();
@@ -123,7 +130,7 @@ VisibilityObservation TipCameraVisibility::ObserveWithBase(
     const double tnear = 1.001 * tip_radius;
     if (tfar <= tnear) continue;  // Inside the tip's own solid: not seen.
     const Eigen::Vector3d dir = ray_W / distance;
-    if (Occluded(m.embree->world(), origin_W, dir, tnear, tfar)) continue;
+    if (Occluded(m.embree->world(), origin_W, dir, 0.0, tfar)) continue;
     if (Occluded(arm_scene, origin_W, dir, tnear, tfar)) continue;
     ++seen.seen;
     if ((*visible)[v] == 0) {

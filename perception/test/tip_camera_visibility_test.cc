@@ -63,6 +63,32 @@ TEST(TipCameraVisibilityTest, SeesTheNearFaceOfACubeAhead) {
   EXPECT_EQ(camera.Observe(scene.initial, &visible).newly_visible, 0);
 }
 
+TEST(TipCameraVisibilityTest, ATargetPressedIntoTheTipHidesItsFarSide) {
+  // The camera sits at the backbone's end (0, 0, 0.1), inside the round tip
+  // of radius 0.01. A narrow box 0.1 m deep lies straight ahead, its near
+  // face 0.5 mm into the tip's ball (pressed in, within a scene's
+  // penetration tolerance) or 0.5 mm clear of it. Its near corners lie
+  // outside the ball and are seen either way. Its far corners lie behind
+  // the box itself: a ray that started past the tip, inside the solid,
+  // would see them.
+  Scene scene = CameraScene();
+  scene.camera.range_min = 0.005;
+  for (const double press : {0.0005, -0.0005}) {
+    SCOPED_TRACE(press > 0 ? "pressed in" : "clear of the tip");
+    const double near_z = 0.1 + 0.01 - press;
+    scene.target.mesh_W = Cube(Eigen::Vector3d(0, 0, near_z + 0.05), 0.05);
+    for (Eigen::Vector3d& v : scene.target.mesh_W.vertices) {
+      v.x() *= 0.06;  // Half-widths 3 mm: the far corners sit near the axis.
+      v.y() *= 0.06;
+    }
+    TipCameraVisibility camera(scene);
+    std::vector<std::uint8_t> visible(8, 0);
+    const VisibilityObservation seen = camera.Observe(scene.initial, &visible);
+    EXPECT_EQ(seen.in_frustum, 8);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(visible[i], (i & 4) ? 0 : 1) << i;
+  }
+}
+
 TEST(TipCameraVisibilityTest, ObstacleInBetweenHidesTheTarget) {
   Scene scene = CameraScene();
   Obstacle wall;
