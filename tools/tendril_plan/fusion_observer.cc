@@ -72,24 +72,33 @@ FusionObserver::FusionObserver(const planner::Scene& task,
   fusion_.Reset(task);
 }
 
-bool FusionObserver::Observe(const planner::Configuration& C,
-                             double insertion) {
-  const Clock::time_point t0 = Clock::now();
-  perception::CameraFrame c = renderer_.Render(C, insertion);
-  noise_.Apply(&c.depth);
+perception::SensorFrame ToSensorFrame(perception::CameraFrame&& c,
+                                      const perception::CameraIntrinsics& k,
+                                      perception::DepthNoiseModel* noise,
+                                      const planner::Configuration& C,
+                                      std::int64_t stamp_ns) {
   perception::SensorFrame f;
   f.width = c.width;
   f.height = c.height;
   f.depth = std::move(c.depth);
   f.rgb = std::move(c.rgb);
-  const perception::CameraIntrinsics& k = renderer_.intrinsics();
   f.fx = k.fx;
   f.fy = k.fy;
   f.cx = k.cx;
   f.cy = k.cy;
-  f.X_WC = noise_.PerturbPose(c.X_WC);
+  f.X_WC = noise->PerturbPose(c.X_WC);
   f.arm = C;
-  f.stamp_ns = stamp_ns_;
+  f.stamp_ns = stamp_ns;
+  return f;
+}
+
+bool FusionObserver::Observe(const planner::Configuration& C,
+                             double insertion) {
+  const Clock::time_point t0 = Clock::now();
+  perception::CameraFrame c = renderer_.Render(C, insertion);
+  noise_.Apply(&c.depth);
+  const perception::SensorFrame f = ToSensorFrame(
+      std::move(c), renderer_.intrinsics(), &noise_, C, stamp_ns_);
   stamp_ns_ += 33'000'000;
   const Clock::time_point t1 = Clock::now();
   const bool changed = fusion_.OnFrame(f);

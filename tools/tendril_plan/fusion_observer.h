@@ -35,6 +35,15 @@ struct FusionObserverOptions {
   int max_knots_between_meshes = 20;
 };
 
+/// The sensor frame the fusion plugin gets from camera frame `c` (its
+/// depth already noised) rendered with intrinsics `k`: its images, `k`, its
+/// pose perturbed by `noise`, the arm state C and the stamp.
+perception::SensorFrame ToSensorFrame(perception::CameraFrame&& c,
+                                      const perception::CameraIntrinsics& k,
+                                      perception::DepthNoiseModel* noise,
+                                      const planner::Configuration& C,
+                                      std::int64_t stamp_ns);
+
 /// A KnotObserver that perceives an unknown target the way the arm would:
 /// at each knot it renders the tip camera from the WORLD scene, adds depth
 /// (and optional pose) noise, feeds the frame with the arm state to the

@@ -36,6 +36,7 @@
 #include "tendril/perception/fused_mesh_accuracy.h"
 #include "tendril/perception/fusion_perception.h"
 #include "tendril/perception/tip_camera_renderer.h"
+#include "tendril_plan/fusion_observer.h"
 #include "tendril_plan/plan_runner.h"
 
 namespace {
@@ -185,23 +186,14 @@ int main(int argc, char** argv) {
     Frame fr;
     fr.true_depth = c.depth;
     noise.Apply(&c.depth);
-    perception::SensorFrame& f = fr.sensor;
-    f.width = c.width;
-    f.height = c.height;
-    f.depth = std::move(c.depth);
-    f.rgb = std::move(c.rgb);
-    const auto& k = renderer.intrinsics();
-    f.fx = k.fx;
-    f.fy = k.fy;
-    f.cx = k.cx;
-    f.cy = k.cy;
-    f.X_WC = noise.PerturbPose(c.X_WC);
-    f.arm = C;
-    f.stamp_ns = stamp;
+    const Eigen::Isometry3d X_WC_true = c.X_WC;
+    fr.sensor = tools::ToSensorFrame(std::move(c), renderer.intrinsics(),
+                                     &noise, C, stamp);
+    const perception::SensorFrame& f = fr.sensor;
     stamp += 33'000'000;
     {
       fr.from_inside.assign(size_t(f.width) * f.height, 0);
-      const Eigen::Vector3d o = c.X_WC.translation();
+      const Eigen::Vector3d o = X_WC_true.translation();
       fr.tip_clearance = Nearest(truth, centroid, o).dist;
       const double tnear = 1.001 * task.arm.sections.back().radius;
       if (fr.tip_clearance < tnear) {
@@ -210,7 +202,7 @@ int main(int argc, char** argv) {
             const Eigen::Vector3d d_C((u + 0.5 - f.cx) / f.fx,
                                       (v + 0.5 - f.cy) / f.fy, 1.0);
             const Eigen::Vector3d start =
-                o + tnear * (c.X_WC.linear() * d_C.normalized());
+                o + tnear * (X_WC_true.linear() * d_C.normalized());
             fr.from_inside[size_t(v) * f.width + u] =
                 Inside(truth, centroid, start);
           }
