@@ -774,8 +774,8 @@ class GraspRun {
         if (TooManyKnots()) break;
         const Clock::time_point t0 = Clock::now();
         request.explore_unseen = options_.probe_with_tip && i == n_ - 1;
-        KnotAttempt attempt =
-            GenerateKnot(*checker_, *xmesh_, *normals_, C_, i, request, &rng);
+        KnotAttempt attempt = GenerateKnot(*checker_, *xmesh_, *normals_, C_, i,
+                                           request, &rng, &reach_memo_);
         const double dt = Seconds(t0, Clock::now());
         planning_s_ += dt;
         time_since_knot += dt;
@@ -826,8 +826,8 @@ class GraspRun {
     request.explore_unseen = true;
     request.probe_when_unreachable = options_.probe_when_unreachable;
     for (int i : order) {
-      KnotAttempt attempt =
-          GenerateKnot(*checker_, *xmesh_, *normals_, C_, i, request, rng);
+      KnotAttempt attempt = GenerateKnot(*checker_, *xmesh_, *normals_, C_, i,
+                                         request, rng, &reach_memo_);
       ++result_.outcome_counts[static_cast<int>(attempt.outcome)];
       if (!attempt.moved()) continue;
       const double dt = Seconds(t0, Clock::now());
@@ -1820,6 +1820,8 @@ class GraspRun {
   Configuration C_;
   std::vector<Contact> contacts_;
   std::vector<bool> paused_;
+  // Sections' unreachable aims per prefix, across the sweeps' calls.
+  ReachabilityMemo reach_memo_;
   bool stopped_ = false;
   double planning_s_ = 0.0;
   // The last target update's time, not yet in a knot's planning time.

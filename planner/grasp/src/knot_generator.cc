@@ -341,7 +341,8 @@ KnotAttempt Probe(const ArmModel& arm, const Candidates& c,
 KnotAttempt TryCandidates(const FeasibilityChecker& checker,
                           const Candidates& c, const Configuration& C_current,
                           int section, const KnotRequest& request,
-                          Stepper* stepper, std::mt19937_64* rng) {
+                          Stepper* stepper, std::mt19937_64* rng,
+                          ReachabilityMemo* memo) {
   const SectionLimits& limits = checker.arm().sections[section];
   KnotAttempt attempt;
   attempt.num_candidates = static_cast<int>(c.V.size());
@@ -365,16 +366,18 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
     }
     return false;
   };
-  for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
-    if (num_tried >= request.max_candidates_tried ||
-        num_reachable >= request.max_steps_tried) {
-      break;  // Bounded work per knot: the strategy's first ones only.
-    }
-    if (spacing > 0.0 && beside_a_failure(c.aims[k])) continue;
-    ++num_tried;
-    attempt.tried_aims_W.push_back(c.aims[k]);
+  // Whether the section's tip can be put at an aim from C_current's prefix:
+  // its IK, its bending plane and sections 0..i of C_r (not the sections
+  // beyond, so the memo may keep it while they move).
+  struct Reach {
+    bool reachable = false;
+    bool keep = true;  // The answer depends on C_current[0..section] only.
+    SectionConfig config;
+  };
+  auto reach_of = [&](const Eigen::Vector3d& aim_W) {
+    Reach reach;
     SectionIkResult sol =
-        SolveSectionIk(c.frames.X_WF[section], c.aims[k], limits, ik);
+        SolveSectionIk(c.frames.X_WF[section], aim_W, limits, ik);
     if (!sol.reachable && request.aim_along_section) {
       // Too near the base for the tip: the arc through it, at least as long
       // as the section's shortest, carries the tip past it.
@@ -388,19 +391,54 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
         sol.reachable = true;
       }
     }
-    if (!sol.reachable) continue;
+    if (!sol.reachable) return reach;
     // Algorithm 2 curls and extends the section in its plane P_i, where
     // poly_i lies; a vertex it could reach only by bending the other way
     // (φ turned by π) is not reachable by it.
     if (std::abs(WrapAngle(sol.config.phi - C_current[section].phi)) > 1e-6) {
-      continue;
+      return reach;
     }
     Configuration C_r = C_current;
     C_r[section] = sol.config;
     const FeasibilityResult verdict = checker.Check(C_r, prefix);
     if (!verdict.feasible && verdict.first_infeasible_section <= section) {
+      // Kept unless the section met a later one (whose shape may change).
+      const SectionFeasibility& why =
+          verdict.sections[verdict.first_infeasible_section];
+      for (int j : why.self_collisions) {
+        if (j > section) reach.keep = false;
+      }
+      return reach;
+    }
+    // A reachable aim is checked again each time: its check covers the
+    // section's pairs with the later sections too.
+    reach.keep = false;
+    reach.reachable = true;
+    reach.config = sol.config;
+    return reach;
+  };
+  if (memo != nullptr) {
+    memo->Select(checker, C_current, section,
+                 request.aim_along_section ? 1u : 0u);
+  }
+  for (int k : CandidateOrder(request.strategy, attempt.num_candidates, rng)) {
+    if (num_tried >= request.max_candidates_tried ||
+        num_reachable >= request.max_steps_tried) {
+      break;  // Bounded work per knot: the strategy's first ones only.
+    }
+    if (spacing > 0.0 && beside_a_failure(c.aims[k])) continue;
+    ++num_tried;
+    attempt.tried_aims_W.push_back(c.aims[k]);
+    // Only unreachable aims are remembered: whether one is reachable also
+    // depends on the later sections.
+    if (memo != nullptr && memo->KnownUnreachable(c.aims[k])) continue;
+    const Reach reach = reach_of(c.aims[k]);
+    if (!reach.reachable) {
+      if (memo != nullptr && reach.keep) memo->StoreUnreachable(c.aims[k]);
       continue;
     }
+    Configuration C_r = C_current;
+    C_r[section] = reach.config;
     ++num_reachable;
     if (!stepper->Take(C_r, &attempt)) continue;
     attempt.chosen = k;
@@ -425,7 +463,8 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const CrossSectionMesh& target,
                          const SurfaceNormals& normals,
                          const Configuration& C_current, int section,
-                         const KnotRequest& request, std::mt19937_64* rng) {
+                         const KnotRequest& request, std::mt19937_64* rng,
+                         ReachabilityMemo* memo) {
   if (!(request.try_spacing >= 0.0) || !std::isfinite(request.try_spacing)) {
     throw std::invalid_argument(
         "GenerateKnot: KnotRequest::try_spacing must be finite and >= 0, not " +
@@ -443,8 +482,8 @@ KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
   if (c.V.empty()) {
     return Probe(checker.arm(), c, C_current, section, request, &stepper);
   }
-  KnotAttempt attempt =
-      TryCandidates(checker, c, C_current, section, request, &stepper, rng);
+  KnotAttempt attempt = TryCandidates(checker, c, C_current, section, request,
+                                      &stepper, rng, memo);
   if (!attempt.moved() && request.probe_when_unreachable &&
       attempt.outcome == KnotOutcome::kNoReachableVertex) {
     // What it has seen is out of its reach; the contour may go on unseen.

@@ -340,6 +340,67 @@ void ExpectForceClosure(VertexStrategy strategy, std::uint64_t seed, double dx,
   }
 }
 
+// Sweeps of GenerateKnot over teapot_u's sections, tip first, with and
+// without a ReachabilityMemo, in lockstep: the memo must change no answer
+// (outcome, chosen vertex, knot, bit for bit; the random strategy's draws
+// too) and save one check for each prefix-infeasible candidate it passes
+// over, never more than its hits (*saved: the checks it saved).
+void ExpectTheMemoChangesNoAnswer(const Scene& scene, VertexStrategy strategy,
+                                  int min_moves, std::int64_t* saved) {
+  const FeasibilityChecker plain_checker(scene), memo_checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  request.strategy = strategy;
+  std::mt19937_64 plain_rng(7), memo_rng(7);
+  ReachabilityMemo memo;
+  Configuration C = scene.initial;
+  const int n = static_cast<int>(C.size());
+  int moves = 0, calls = 0;
+  for (int sweep = 0; sweep < 40; ++sweep) {
+    for (int i = n - 1; i >= 0; --i) {
+      const KnotAttempt plain = GenerateKnot(plain_checker, target, normals, C,
+                                             i, request, &plain_rng);
+      const KnotAttempt with_memo = GenerateKnot(
+          memo_checker, target, normals, C, i, request, &memo_rng, &memo);
+      ++calls;
+      ASSERT_EQ(plain.outcome, with_memo.outcome) << "call " << calls;
+      ASSERT_EQ(plain.chosen, with_memo.chosen) << "call " << calls;
+      ASSERT_EQ(plain.detail, with_memo.detail) << "call " << calls;
+      ASSERT_TRUE(plain.C_new == with_memo.C_new) << "call " << calls;
+      if (plain.moved()) {
+        C = plain.C_new;
+        ++moves;
+      }
+    }
+  }
+  EXPECT_GE(moves, min_moves);
+  EXPECT_EQ(plain_rng(), memo_rng());
+  *saved = plain_checker.num_checks() - memo_checker.num_checks();
+  EXPECT_LE(*saved, memo.num_hits());
+}
+
+TEST(KnotGeneratorTest, AReachabilityMemoSavesChecksAndChangesNoAnswer) {
+  // Two sections beside a box, a wall between the base section and the box
+  // (2 mm clear of the straight arm, up to the base section's tip): every
+  // arc of the base section to the box crosses the wall, while the tip
+  // section can curl over it. Also teapot_u.
+  Scene walled = ArmScene(2, 0.01, {0.04, -0.05, 0.02}, {0.1, 0.05, 0.3});
+  walled.obstacles.push_back(
+      testing::BoxAt("wall", {0.012, -0.05, -0.05}, {0.03, 0.05, 0.1}));
+  for (VertexStrategy strategy :
+       {VertexStrategy::kNearest, VertexStrategy::kFarthest,
+        VertexStrategy::kRandom}) {
+    SCOPED_TRACE(VertexStrategyName(strategy));
+    // Most of the base section's checks there are the wall's, once each.
+    std::int64_t saved = 0;
+    ExpectTheMemoChangesNoAnswer(walled, strategy, 20, &saved);
+    EXPECT_GT(saved, 150);
+    ExpectTheMemoChangesNoAnswer(LoadScene(kTeapotU), strategy, 100, &saved);
+    EXPECT_GE(saved, 0);
+  }
+}
+
 TEST(KnotGeneratorTest, TeapotUReachesForceClosureWithEveryStrategy) {
   const double z = LoadScene(kTeapotU).arm.X_WBase.translation().z();
   ExpectForceClosure(VertexStrategy::kNearest, 1, 0.0, z);

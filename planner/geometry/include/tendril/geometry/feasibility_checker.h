@@ -207,6 +207,11 @@ class FeasibilityChecker {
   std::int64_t num_checks() const { return num_checks_.value.load(); }
   void ResetCheckCount() { num_checks_.value = 0; }
 
+  /// Names the geometry's state (target and obstacles): unique in the
+  /// process, new at every change of either; a copy shares its original's.
+  /// Equal ids give equal answers for equal configurations.
+  std::uint64_t state_id() const { return state_id_; }
+
   int num_obstacles() const { return static_cast<int>(obstacles_.size()); }
   /// Triangles of the target hierarchy (the scene target's, as given).
   int num_target_triangles() const;

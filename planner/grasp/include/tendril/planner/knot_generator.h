@@ -10,6 +10,7 @@
 #include "tendril/geometry/surface_normals.h"
 #include "tendril/model/arm_model.h"
 #include "tendril/planner/configuration_repair.h"
+#include "tendril/planner/reachability_memo.h"
 #include "tendril/planner/vertex_strategy.h"
 
 namespace tendril::planner {
@@ -166,13 +167,17 @@ struct KnotAttempt {
 ///    wrapping pauses as usual. Probing never uses the positions of unseen
 ///    vertices, only that some exist.
 ///
-/// Every whole-configuration check counts in checker.num_checks(). Throws
-/// std::invalid_argument when request.try_spacing is negative or not finite.
+/// Every whole-configuration check counts in checker.num_checks(). With a
+/// `memo` (one per plan, kept across calls), candidates it knows the section
+/// cannot reach from C_current's prefix are passed over without a check;
+/// the answer is the same as without it. Throws std::invalid_argument when
+/// request.try_spacing is negative or not finite.
 KnotAttempt GenerateKnot(const FeasibilityChecker& checker,
                          const CrossSectionMesh& target,
                          const SurfaceNormals& normals,
                          const Configuration& C_current, int section,
-                         const KnotRequest& request, std::mt19937_64* rng);
+                         const KnotRequest& request, std::mt19937_64* rng,
+                         ReachabilityMemo* memo = nullptr);
 
 /// The aim point for the tip at polyline vertex `index`: the vertex pushed out
 /// along the in-plane outward direction u (the mean of its adjacent segments'
