@@ -341,6 +341,48 @@ void FeasibilityChecker::ReplaceObstacle(
   NewState();
 }
 
+std::vector<Eigen::AlignedBox3d> FeasibilityChecker::SolidBounds(
+    const Configuration& C) const {
+  const int n = arm_.num_sections();
+  if (static_cast<int>(C.size()) != n) {
+    throw std::invalid_argument(
+        "FeasibilityChecker::SolidBounds: configuration has " +
+        std::to_string(C.size()) + " sections, the arm " + std::to_string(n));
+  }
+  for (int k = 0; k < n; ++k) {
+    if (!(C[k].length >= 0.0 && C[k].curvature >= 0.0 &&
+          std::isfinite(C[k].length) && std::isfinite(C[k].curvature) &&
+          std::isfinite(C[k].phi))) {
+      throw std::invalid_argument(
+          "FeasibilityChecker::SolidBounds: section " + std::to_string(k + 1) +
+          " needs a finite length ≥ 0, curvature ≥ 0 and phi");
+    }
+  }
+  // SectionsCollide reports a pair only when two chords of its covers come
+  // within w_a + w_b + the leaf size; chords lie in the box of the top
+  // pieces' ends grown by their sagitta (their sub-arcs' end points lie on
+  // the arc, within it). So each box grows by w_k + leaf.
+  const double leaf = 0.5 * options_.resolution;
+  const ArmFrames frames = ComputeFrames(arm_, C);
+  std::vector<Eigen::AlignedBox3d> boxes(n);
+  ArcCover cover;
+  for (int k = 0; k < n; ++k) {
+    cover.Reset(frames.X_WS[k], C[k].curvature, C[k].length,
+                TipZoneLength(k, C[k].length));
+    Eigen::AlignedBox3d& box = boxes[k];
+    box.setEmpty();
+    for (int top : cover.all_tops()) {
+      const ArcCover::Piece& p = cover.piece(top);
+      box.extend((p.p0_W.cwiseMin(p.p1_W).array() - p.sagitta).matrix());
+      box.extend((p.p0_W.cwiseMax(p.p1_W).array() + p.sagitta).matrix());
+    }
+    const double grow = arm_.sections[k].radius + leaf;
+    box.min().array() -= grow;
+    box.max().array() += grow;
+  }
+  return boxes;
+}
+
 double FeasibilityChecker::TipZoneLength(int section, double length) const {
   const double w = arm_.sections.at(section).radius;
   return std::min(length, std::max(options_.tip_zone_radii * w,

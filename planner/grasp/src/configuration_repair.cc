@@ -31,10 +31,15 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
   const int budget = n * (request.max_tries + 1) * 2;
   FeasibilityRequest detail;  // Full details of every section.
 
+  result.examined.push_back(C);
   int i = FirstInfeasible(result.check, considered);
   int tries_on_i = 0;
   int last_i = -1;
   while (i >= 0) {
+    result.deepest_section = std::max(result.deepest_section, i);
+    for (int j : result.check.sections[i].self_collisions) {
+      result.deepest_section = std::max(result.deepest_section, j);
+    }
     if (i != last_i) {
       tries_on_i = 0;
       last_i = i;
@@ -117,6 +122,7 @@ RepairResult RepairConfiguration(const FeasibilityChecker& checker,
     }
     result.check = checker.Check(q, detail);
     ++result.num_checks;
+    result.examined.push_back(q);
     i = FirstInfeasible(result.check, considered);
   }
   result.repaired = true;

@@ -220,10 +220,8 @@ class Stepper {
     motion_.max_displacement = request.motion_resolution;
   }
 
-  // `probing`: a probe's step (KnotRequest::probe_small_steps).
-  bool Take(const Configuration& C_r, KnotAttempt* attempt,
-            bool probing = false) {
-    const ArmModel& arm = checker_.arm();
+  // The step's knot before any repair: C_current → C_r cut to one step.
+  Configuration StepToward(const Configuration& C_r) const {
     const SectionConfig& from = C_current_[section_];
     const SectionConfig& to = C_r[section_];
     double u = 1.0;
@@ -233,7 +231,15 @@ class Stepper {
     limit_step(to.length - from.length, request_.step.length);
     limit_step(to.curvature - from.curvature, request_.step.curvature);
     limit_step(WrapAngle(to.phi - from.phi), request_.step.phi);
-    Configuration C_new = Interpolate(C_current_, C_r, u);
+    return Interpolate(C_current_, C_r, u);
+  }
+
+  // `probing`: a probe's step (KnotRequest::probe_small_steps).
+  bool Take(const Configuration& C_r, KnotAttempt* attempt,
+            bool probing = false) {
+    const ArmModel& arm = checker_.arm();
+    Configuration C_new = StepToward(C_r);
+    failed_repair_ = false;
 
     FeasibilityResult check = checker_.Check(C_new, first_);
     std::vector<RepairAction> repairs;
@@ -242,8 +248,10 @@ class Stepper {
           RepairConfiguration(checker_, C_new, check, repair_);
       repairs = std::move(repaired.actions);
       if (!repaired.repaired) {
+        failed_repair_ = true;
+        last_repair_ = std::move(repaired);
         return Fail(KnotOutcome::kRepairFailed,
-                    "repair fails: " + repaired.message);
+                    "repair fails: " + last_repair_.message);
       }
       C_new = std::move(repaired.C);
       check = checker_.Check(C_new, full_);
@@ -276,6 +284,28 @@ class Stepper {
   KnotOutcome failure() const { return failure_; }
   const std::string& failure_detail() const { return failure_detail_; }
 
+  // Remembers in `record` the last Take()'s failure when it failed in its
+  // repair (ReachabilityMemo::RememberFailedStep says when it may).
+  void RememberFailure(ReachabilityMemo::AimRecord* record) const {
+    if (!failed_repair_) return;
+    ReachabilityMemo::RememberFailedStep(checker_, section_, last_repair_,
+                                         static_cast<int>(failure_),
+                                         failure_detail_, record);
+  }
+
+  // True, with the failure set as Take() would, when `record` holds a
+  // failed step toward C_r that fails again now.
+  bool KnownToFail(const Configuration& C_r,
+                   const ReachabilityMemo::AimRecord& record) {
+    if (!record.step_failed ||
+        !ReachabilityMemo::FailsAgain(checker_, record, StepToward(C_r))) {
+      return false;
+    }
+    failed_repair_ = false;
+    Fail(static_cast<KnotOutcome>(record.step_outcome), record.step_detail);
+    return true;
+  }
+
  private:
   bool Fail(KnotOutcome outcome, std::string detail) {
     failure_ = outcome;
@@ -293,6 +323,8 @@ class Stepper {
   MotionRequest motion_;
   KnotOutcome failure_ = KnotOutcome::kNoReachableVertex;
   std::string failure_detail_;
+  bool failed_repair_ = false;  // The last Take() failed in its repair.
+  RepairResult last_repair_;
 };
 
 // Nothing seen ahead: probe when the contour goes on unseen. Curl (and, at
@@ -429,18 +461,53 @@ KnotAttempt TryCandidates(const FeasibilityChecker& checker,
     if (spacing > 0.0 && beside_a_failure(c.aims[k])) continue;
     ++num_tried;
     attempt.tried_aims_W.push_back(c.aims[k]);
-    // Only unreachable aims are remembered: whether one is reachable also
-    // depends on the later sections.
-    if (memo != nullptr && memo->KnownUnreachable(c.aims[k])) continue;
-    const Reach reach = reach_of(c.aims[k]);
-    if (!reach.reachable) {
-      if (memo != nullptr && reach.keep) memo->StoreUnreachable(c.aims[k]);
+    using AimReach = ReachabilityMemo::AimRecord::Reach;
+    ReachabilityMemo::AimRecord* record =
+        memo != nullptr ? &memo->Record(c.aims[k]) : nullptr;
+    if (record != nullptr && record->reach == AimReach::kUnreachable) {
+      memo->CountHit(ReachabilityMemo::Hit::kUnreachable);
       continue;
     }
     Configuration C_r = C_current;
+    Reach reach;
+    bool known = false;
+    if (record != nullptr && record->reach == AimReach::kReachable) {
+      // Reachable again when the sections beyond are clear of C_r's
+      // sections 0..i, whose own checks depend on the prefix alone.
+      C_r[section] = record->config;
+      if (ReachabilityMemo::ClearBeyond(record->reach_bounds_W,
+                                        checker.SolidBounds(C_r), section)) {
+        reach.reachable = true;
+        reach.config = record->config;
+        known = true;
+        memo->CountHit(ReachabilityMemo::Hit::kReachable);
+      }
+    }
+    if (!known) {
+      reach = reach_of(c.aims[k]);
+      if (record != nullptr && !reach.reachable && reach.keep) {
+        record->reach = AimReach::kUnreachable;
+      }
+      if (record != nullptr && reach.reachable &&
+          record->reach == AimReach::kUnknown) {
+        C_r[section] = reach.config;
+        record->reach = AimReach::kReachable;
+        record->config = reach.config;
+        record->reach_bounds_W = checker.SolidBounds(C_r);
+        record->reach_bounds_W.resize(section + 1);
+      }
+    }
+    if (!reach.reachable) continue;
     C_r[section] = reach.config;
     ++num_reachable;
-    if (!stepper->Take(C_r, &attempt)) continue;
+    if (record != nullptr && stepper->KnownToFail(C_r, *record)) {
+      memo->CountHit(ReachabilityMemo::Hit::kFailedStep);
+      continue;
+    }
+    if (!stepper->Take(C_r, &attempt)) {
+      if (record != nullptr) stepper->RememberFailure(record);
+      continue;
+    }
     attempt.chosen = k;
     attempt.aim_W = c.aims[k];
     return attempt;

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tendril/model/configuration.h"
+
 namespace tendril::planner {
 
 void ReachabilityMemo::Select(const FeasibilityChecker& checker,
@@ -17,7 +19,7 @@ void ReachabilityMemo::Select(const FeasibilityChecker& checker,
   if (static_cast<int>(sections_.size()) <= section) {
     sections_.resize(section + 1);
   }
-  SectionAims& s = sections_[section];
+  SectionRecords& s = sections_[section];
   const bool same = !s.prefix.empty() &&
                     s.checker_state == checker.state_id() &&
                     s.variant == variant &&
@@ -26,24 +28,84 @@ void ReachabilityMemo::Select(const FeasibilityChecker& checker,
     s.checker_state = checker.state_id();
     s.variant = variant;
     s.prefix.assign(C.begin(), C.begin() + section + 1);
-    s.unreachable_W.clear();
+    s.aims.clear();
   }
   selected_ = section;
 }
 
-bool ReachabilityMemo::KnownUnreachable(const Eigen::Vector3d& aim_W) {
-  if (selected_ < 0) return false;
-  const std::vector<Eigen::Vector3d>& aims = sections_[selected_].unreachable_W;
-  if (std::find(aims.begin(), aims.end(), aim_W) == aims.end()) return false;
-  ++num_hits_;
+ReachabilityMemo::AimRecord& ReachabilityMemo::Record(
+    const Eigen::Vector3d& aim_W) {
+  if (selected_ < 0) {
+    throw std::logic_error("ReachabilityMemo::Record before Select");
+  }
+  std::vector<AimRecord>& aims = sections_[selected_].aims;
+  for (AimRecord& r : aims) {
+    if (r.aim_W == aim_W) return r;
+  }
+  AimRecord& r = aims.emplace_back();
+  r.aim_W = aim_W;
+  return r;
+}
+
+bool ReachabilityMemo::ClearBeyond(
+    const std::vector<Eigen::AlignedBox3d>& near_W,
+    const std::vector<Eigen::AlignedBox3d>& now_W, int last) {
+  const int n = static_cast<int>(now_W.size());
+  const int near_count = std::min(static_cast<int>(near_W.size()), last + 1);
+  if (near_count < last + 1) return false;  // Not known: not clear.
+  for (int a = 0; a <= last; ++a) {
+    for (int b = std::max(last + 1, a + 2); b < n; ++b) {
+      if (near_W[a].intersects(now_W[b])) return false;
+    }
+  }
   return true;
 }
 
-void ReachabilityMemo::StoreUnreachable(const Eigen::Vector3d& aim_W) {
-  if (selected_ < 0) {
-    throw std::logic_error("ReachabilityMemo::StoreUnreachable before Select");
+void ReachabilityMemo::RememberFailedStep(
+    const FeasibilityChecker& checker, int section, const RepairResult& repair,
+    int outcome, const std::string& detail, AimRecord* record) {
+  if (repair.repaired || repair.examined.empty()) return;
+  const int n = checker.arm().num_sections();
+  const int m = std::max(section, repair.deepest_section);
+  if (m >= n - 1) return;  // Nothing beyond to change.
+  // The repair's limit test reads every section: beyond m they must be
+  // within their limits for it to decide on 0..m alone.
+  if (!WithinLimits(checker.arm(), repair.examined.front(), nullptr)) return;
+  record->step_failed = true;
+  record->examined_prefixes.clear();
+  record->examined_bounds_W.clear();
+  for (const Configuration& C : repair.examined) {
+    record->examined_prefixes.emplace_back(C.begin(), C.begin() + m + 1);
+    std::vector<Eigen::AlignedBox3d> bounds = checker.SolidBounds(C);
+    bounds.resize(m + 1);
+    record->examined_bounds_W.push_back(std::move(bounds));
   }
-  sections_[selected_].unreachable_W.push_back(aim_W);
+  record->step_prefix = record->examined_prefixes.front();
+  record->step_outcome = outcome;
+  record->step_detail = detail;
+}
+
+bool ReachabilityMemo::FailsAgain(const FeasibilityChecker& checker,
+                                  const AimRecord& record,
+                                  const Configuration& C_new) {
+  if (!record.step_failed || record.step_prefix.size() > C_new.size()) {
+    return false;
+  }
+  const int m = static_cast<int>(record.step_prefix.size()) - 1;
+  if (!std::equal(record.step_prefix.begin(), record.step_prefix.end(),
+                  C_new.begin())) {
+    return false;
+  }
+  if (!WithinLimits(checker.arm(), C_new, nullptr)) return false;
+  for (std::size_t e = 0; e < record.examined_prefixes.size(); ++e) {
+    Configuration C = C_new;
+    std::copy(record.examined_prefixes[e].begin(),
+              record.examined_prefixes[e].end(), C.begin());
+    if (!ClearBeyond(record.examined_bounds_W[e], checker.SolidBounds(C), m)) {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace tendril::planner

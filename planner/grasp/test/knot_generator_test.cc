@@ -340,13 +340,20 @@ void ExpectForceClosure(VertexStrategy strategy, std::uint64_t seed, double dx,
   }
 }
 
-// Sweeps of GenerateKnot over teapot_u's sections, tip first, with and
+// What ExpectTheMemoChangesNoAnswer saw: the checks the memo saved and its
+// answers by kind.
+struct MemoSavings {
+  std::int64_t checks = 0;
+  std::int64_t unreachable = 0, reachable = 0, failed_steps = 0;
+};
+
+// Sweeps of GenerateKnot over the scene's sections, tip first, with and
 // without a ReachabilityMemo, in lockstep: the memo must change no answer
-// (outcome, chosen vertex, knot, bit for bit; the random strategy's draws
-// too) and save one check for each prefix-infeasible candidate it passes
-// over, never more than its hits (*saved: the checks it saved).
+// (outcome, chosen vertex, detail, knot, bit for bit; the random strategy's
+// draws too). A remembered reachable aim saves its check, a remembered
+// failed step at least its first check.
 void ExpectTheMemoChangesNoAnswer(const Scene& scene, VertexStrategy strategy,
-                                  int min_moves, std::int64_t* saved) {
+                                  int min_moves, MemoSavings* savings) {
   const FeasibilityChecker plain_checker(scene), memo_checker(scene);
   const CrossSectionMesh target(scene.target.mesh_W);
   const SurfaceNormals normals(scene.target.mesh_W);
@@ -368,6 +375,7 @@ void ExpectTheMemoChangesNoAnswer(const Scene& scene, VertexStrategy strategy,
       ASSERT_EQ(plain.chosen, with_memo.chosen) << "call " << calls;
       ASSERT_EQ(plain.detail, with_memo.detail) << "call " << calls;
       ASSERT_TRUE(plain.C_new == with_memo.C_new) << "call " << calls;
+      ASSERT_EQ(plain.contacts.size(), with_memo.contacts.size());
       if (plain.moved()) {
         C = plain.C_new;
         ++moves;
@@ -376,29 +384,135 @@ void ExpectTheMemoChangesNoAnswer(const Scene& scene, VertexStrategy strategy,
   }
   EXPECT_GE(moves, min_moves);
   EXPECT_EQ(plain_rng(), memo_rng());
-  *saved = plain_checker.num_checks() - memo_checker.num_checks();
-  EXPECT_LE(*saved, memo.num_hits());
+  using Hit = ReachabilityMemo::Hit;
+  savings->checks = plain_checker.num_checks() - memo_checker.num_checks();
+  savings->unreachable = memo.num_hits(Hit::kUnreachable);
+  savings->reachable = memo.num_hits(Hit::kReachable);
+  savings->failed_steps = memo.num_hits(Hit::kFailedStep);
+  EXPECT_GE(savings->checks, savings->reachable + savings->failed_steps);
 }
 
 TEST(KnotGeneratorTest, AReachabilityMemoSavesChecksAndChangesNoAnswer) {
   // Two sections beside a box, a wall between the base section and the box
   // (2 mm clear of the straight arm, up to the base section's tip): every
   // arc of the base section to the box crosses the wall, while the tip
-  // section can curl over it. Also teapot_u.
+  // section can curl over it. Then the repo's three scenes, where sections
+  // also keep reachable aims and failed steps.
   Scene walled = ArmScene(2, 0.01, {0.04, -0.05, 0.02}, {0.1, 0.05, 0.3});
   walled.obstacles.push_back(
       testing::BoxAt("wall", {0.012, -0.05, -0.05}, {0.03, 0.05, 0.1}));
+  const std::string scenes =
+      std::string(TENDRIL_SOURCE_DIR) + "/deploy/scenes/";
+  MemoSavings total;
   for (VertexStrategy strategy :
        {VertexStrategy::kNearest, VertexStrategy::kFarthest,
         VertexStrategy::kRandom}) {
     SCOPED_TRACE(VertexStrategyName(strategy));
+    MemoSavings s;
+    ExpectTheMemoChangesNoAnswer(walled, strategy, 20, &s);
     // Most of the base section's checks there are the wall's, once each.
-    std::int64_t saved = 0;
-    ExpectTheMemoChangesNoAnswer(walled, strategy, 20, &saved);
-    EXPECT_GT(saved, 150);
-    ExpectTheMemoChangesNoAnswer(LoadScene(kTeapotU), strategy, 100, &saved);
-    EXPECT_GE(saved, 0);
+    EXPECT_GT(s.checks, 150);
+    EXPECT_GT(s.unreachable, 150);
+    for (const char* name : {"teapot_u", "duck_posts", "bottle_bin"}) {
+      SCOPED_TRACE(name);
+      ExpectTheMemoChangesNoAnswer(LoadScene(scenes + name + ".yaml"), strategy,
+                                   1, &s);
+      total.checks += s.checks;
+      total.reachable += s.reachable;
+      total.failed_steps += s.failed_steps;
+    }
   }
+  // Every kind of remembered answer was used (and changed nothing).
+  EXPECT_GT(total.reachable, 100);
+  EXPECT_GT(total.failed_steps, 20);
+  EXPECT_GT(total.checks, total.reachable + total.failed_steps);
+}
+
+TEST(KnotGeneratorTest,
+     ARememberedReachableAimIsCheckedAgainNearALaterSection) {
+  // Three sections beside a box; the base section is asked four times with
+  // the same prefix. Straight, its aims are reachable (and remembered).
+  // With section 1 curled by 4.5 rad, section 2 comes back across the base
+  // section: its aims are not reachable, which only a new check can tell.
+  // Straight again, the remembered answers hold.
+  Scene scene = ArmScene(3, 0.01, {0.015, -0.05, 0.02}, {0.1, 0.05, 0.3});
+  const FeasibilityChecker plain_checker(scene), memo_checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  ReachabilityMemo memo;
+  std::mt19937_64 rng(1);
+  const Configuration straight = scene.initial;
+  Configuration curled = straight;
+  curled[1] = {0.15, 30.0, 0.0};
+  curled[2] = {0.1, 0.0, 0.0};
+  int visit = 0;
+  for (const Configuration& C : {straight, curled, straight, curled}) {
+    ++visit;
+    const KnotAttempt plain =
+        GenerateKnot(plain_checker, target, normals, C, 0, request, &rng);
+    const KnotAttempt with_memo =
+        GenerateKnot(memo_checker, target, normals, C, 0, request, &rng, &memo);
+    EXPECT_EQ(plain.outcome, with_memo.outcome) << "visit " << visit;
+    EXPECT_EQ(plain.detail, with_memo.detail) << "visit " << visit;
+    EXPECT_TRUE(plain.C_new == with_memo.C_new) << "visit " << visit;
+    EXPECT_EQ(plain.outcome, visit % 2 == 1 ? KnotOutcome::kMoved
+                                            : KnotOutcome::kNoReachableVertex)
+        << "visit " << visit;
+  }
+  EXPECT_GE(memo.num_hits(ReachabilityMemo::Hit::kReachable), 1);
+  EXPECT_LT(memo_checker.num_checks(), plain_checker.num_checks());
+}
+
+TEST(KnotGeneratorTest, ARememberedFailedStepIsTriedAgainNearALaterSection) {
+  // bottle_bin's sweeps (nearest), with and without a memo in lockstep.
+  // Whenever a section passed over a step it knew to fail, the same section
+  // is also asked with its prefix kept and the sections beyond curled hard
+  // (every later section at its curl limit, four bending planes), so that
+  // they may come back to the sections the failure was decided on: the memo
+  // must then try the step again and answer as a check would.
+  const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                                "/deploy/scenes/bottle_bin.yaml");
+  const FeasibilityChecker plain_checker(scene), memo_checker(scene);
+  const CrossSectionMesh target(scene.target.mesh_W);
+  const SurfaceNormals normals(scene.target.mesh_W);
+  KnotRequest request;
+  std::mt19937_64 rng(1);  // Unused by the nearest strategy.
+  ReachabilityMemo memo;
+  using Hit = ReachabilityMemo::Hit;
+  Configuration C = scene.initial;
+  const int n = static_cast<int>(C.size());
+  int perturbed = 0;
+  for (int sweep = 0; sweep < 40; ++sweep) {
+    for (int i = n - 1; i >= 0; --i) {
+      const std::int64_t hits = memo.num_hits(Hit::kFailedStep);
+      const KnotAttempt plain =
+          GenerateKnot(plain_checker, target, normals, C, i, request, &rng);
+      const KnotAttempt with_memo = GenerateKnot(memo_checker, target, normals,
+                                                 C, i, request, &rng, &memo);
+      ASSERT_EQ(plain.detail, with_memo.detail);
+      ASSERT_TRUE(plain.C_new == with_memo.C_new);
+      if (memo.num_hits(Hit::kFailedStep) > hits) {
+        for (double phi : {0.0, 0.5 * M_PI, M_PI, -0.5 * M_PI}) {
+          Configuration Q = C;
+          for (int j = i + 1; j < n; ++j) {
+            Q[j].curvature = scene.arm.sections[j].curvature_max;
+            Q[j].phi = phi;
+          }
+          const KnotAttempt p =
+              GenerateKnot(plain_checker, target, normals, Q, i, request, &rng);
+          const KnotAttempt m = GenerateKnot(memo_checker, target, normals, Q,
+                                             i, request, &rng, &memo);
+          EXPECT_EQ(p.outcome, m.outcome) << "section " << i << " phi " << phi;
+          EXPECT_EQ(p.detail, m.detail) << "section " << i << " phi " << phi;
+          EXPECT_TRUE(p.C_new == m.C_new) << "section " << i << " phi " << phi;
+          ++perturbed;
+        }
+      }
+      if (plain.moved()) C = plain.C_new;
+    }
+  }
+  EXPECT_GT(perturbed, 20);
 }
 
 TEST(KnotGeneratorTest, TeapotUReachesForceClosureWithEveryStrategy) {

@@ -207,6 +207,14 @@ class FeasibilityChecker {
   std::int64_t num_checks() const { return num_checks_.value.load(); }
   void ResetCheckCount() { num_checks_.value = 0; }
 
+  /// Boxes in W, one per section of C, each holding that section's solid
+  /// grown by the self-collision test's resolution: when section a's and
+  /// section b's boxes do not meet, Check() finds no self-collision between
+  /// them (whatever the other sections). Section k's box depends on C[0..k]
+  /// only. Throws like Check() on a configuration of the wrong size or with
+  /// a negative or non-finite variable.
+  std::vector<Eigen::AlignedBox3d> SolidBounds(const Configuration& C) const;
+
   /// Names the geometry's state (target and obstacles): unique in the
   /// process, new at every change of either; a copy shares its original's.
   /// Equal ids give equal answers for equal configurations.

@@ -42,6 +42,16 @@ struct RepairResult {
   std::vector<RepairAction> actions;
   int num_checks = 0;   ///< Whole-configuration checks made.
   std::string message;  ///< Why it failed.
+  /// Every configuration whose check the repair read, in order: C itself
+  /// (`initial`) first, then each changed one it checked.
+  std::vector<Configuration> examined;
+  /// The highest section the repair looked at or changed (each infeasible
+  /// section it repaired, the sections those met, the sections changed).
+  /// Sections beyond it change nothing in a failed repair as long as none
+  /// of them meets one of sections 0..deepest_section in any of `examined`:
+  /// the same C[0..deepest_section] then fails the same way. −1 when C was
+  /// feasible.
+  int deepest_section = -1;
 };
 
 /// Algorithm 3: repairs an infeasible configuration section by section.
