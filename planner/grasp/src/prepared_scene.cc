@@ -1,5 +1,6 @@
 #include "tendril/planner/prepared_scene.h"
 
+#include <future>
 #include <optional>
 
 namespace tendril::planner {
@@ -17,10 +18,26 @@ PreparedScene PrepareScene(const Scene& scene,
   }
   const Scene& s = visible ? *visible : scene;
   PreparedScene prepared;
-  prepared.checker =
-      std::make_shared<const FeasibilityChecker>(s, request.feasibility);
-  prepared.cross_sections = std::make_shared<const CrossSectionMesh>(*mesh);
-  prepared.normals = std::make_shared<const SurfaceNormals>(*mesh);
+  auto build_checker = [&s, &request] {
+    return std::make_shared<const FeasibilityChecker>(s, request.feasibility);
+  };
+  if (!request.parallel) {
+    prepared.checker = build_checker();
+    prepared.cross_sections = std::make_shared<const CrossSectionMesh>(*mesh);
+    prepared.normals = std::make_shared<const SurfaceNormals>(*mesh);
+    return prepared;
+  }
+  // The three read the scene only; each builds its own structures.
+  std::future<std::shared_ptr<const FeasibilityChecker>> checker =
+      std::async(std::launch::async, build_checker);
+  try {
+    prepared.cross_sections = std::make_shared<const CrossSectionMesh>(*mesh);
+    prepared.normals = std::make_shared<const SurfaceNormals>(*mesh);
+  } catch (...) {
+    checker.get();  // Its error first, as the serial order would give.
+    throw;
+  }
+  prepared.checker = checker.get();
   return prepared;
 }
 

@@ -160,10 +160,34 @@ TEST(PreparedSceneTest, TargetWithoutFlagsIsTakenAsAllVisible) {
       EXPECT_TRUE(a.polylines[k].vertices[j].visible);
     }
   }
-  // A malformed scene throws.
+  // A malformed scene throws, built on two threads or on one.
   Scene empty = scene;
   empty.target.mesh_W.triangles.clear();
   EXPECT_THROW(PrepareScene(empty), std::invalid_argument);
+  PrepareSceneRequest serial;
+  serial.parallel = false;
+  EXPECT_THROW(PrepareScene(empty, serial), std::invalid_argument);
+}
+
+TEST(PreparedSceneTest, ParallelAndSerialBuildsGiveTheSamePlan) {
+  Scene scene = TeapotU();
+  scene.target.mesh_W.SetAllVisible();
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.strategy = VertexStrategy::kNearest;
+  PrepareSceneRequest request;
+  request.feasibility = options.feasibility;
+  request.parallel = false;
+  GraspProblem serial{scene};
+  serial.prepared = PrepareScene(scene, request);
+  request.parallel = true;
+  GraspProblem parallel{scene};
+  parallel.prepared = PrepareScene(scene, request);
+  ASSERT_NE(parallel.prepared.checker, nullptr);
+  ASSERT_NE(parallel.prepared.cross_sections, nullptr);
+  ASSERT_NE(parallel.prepared.normals, nullptr);
+  const PlanResult a = PlanGrasp(serial, options);
+  ASSERT_GT(a.metrics.knots, 10);
+  ExpectSamePlan(a, PlanGrasp(parallel, options));
 }
 
 }  // namespace

@@ -11,13 +11,15 @@
 // knot's configuration, bit for bit).
 //
 // usage: resolution_bench SOURCE_DIR OUT_DIR [MAX_TRIANGLES [MIN_TRIANGLES
-//        [load-only]]]
+//        [load-only|parallel]]]
 // Rows outside [MIN_TRIANGLES, MAX_TRIANGLES] are skipped; "load-only"
 // builds and times the structures but does not plan (for profiling the
 // load alone, e.g. under perf record), and prints for each row, and for
 // teapot_u's own target, a hash of the cutter's welding, edge counts and
 // the cross-sections by 96 planes (to check that a change to the cutter
-// leaves its answers bit for bit).
+// leaves its answers bit for bit); "parallel" builds the structures with
+// PrepareScene on two threads, as a service would, and times that load
+// (wall, and the process's CPU) instead of each structure alone.
 
 #include <sys/resource.h>
 #include <time.h>
@@ -39,6 +41,7 @@
 #include "tendril/geometry/surface_normals.h"
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/planner/grasp_planner.h"
+#include "tendril/planner/prepared_scene.h"
 #include "tendril_scenes/mesh_shapes.h"
 
 namespace {
@@ -55,6 +58,13 @@ double Since(Clock::time_point t0) {
 double ThreadCpuS() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+// CPU time of the whole process (every thread), seconds.
+double ProcessCpuS() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
@@ -146,17 +156,18 @@ int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr,
                  "usage: resolution_bench SOURCE_DIR OUT_DIR "
-                 "[MAX_TRIANGLES [MIN_TRIANGLES [load-only]]]\n");
+                 "[MAX_TRIANGLES [MIN_TRIANGLES [load-only|parallel]]]\n");
     return 2;
   }
   const std::filesystem::path src = argv[1], out = argv[2];
   const long max_triangles = argc > 3 ? std::atol(argv[3]) : 400000;
   const long min_triangles = argc > 4 ? std::atol(argv[4]) : 0;
   const bool load_only = argc > 5 && std::string(argv[5]) == "load-only";
-  if (argc > 5 && !load_only) {
+  const bool parallel = argc > 5 && std::string(argv[5]) == "parallel";
+  if (argc > 5 && !load_only && !parallel) {
     std::fprintf(stderr,
-                 "resolution_bench: the sixth argument must be 'load-only', "
-                 "not '%s'\n",
+                 "resolution_bench: the sixth argument must be 'load-only' "
+                 "or 'parallel', not '%s'\n",
                  argv[5]);
     return 2;
   }
@@ -211,19 +222,34 @@ int main(int argc, char** argv) {
     planner::PlannerOptions options = planner::PlannerOptions::FromScene(scene);
     options.strategy = planner::VertexStrategy::kNearest;
     cpu[1] = ThreadCpuS();
-    // Built once, timed one by one, and handed to the plan (which would
-    // otherwise build them again).
-    problem.prepared.checker =
-        std::make_shared<const planner::FeasibilityChecker>(
-            scene, options.feasibility);
-    cpu[2] = ThreadCpuS();
-    problem.prepared.cross_sections =
-        std::make_shared<const planner::CrossSectionMesh>(scene.target.mesh_W);
-    cpu[3] = ThreadCpuS();
-    problem.prepared.normals =
-        std::make_shared<const planner::SurfaceNormals>(scene.target.mesh_W);
-    cpu[4] = ThreadCpuS();
+    const double process_cpu0 = ProcessCpuS();
+    if (parallel) {
+      // As a service would load: PrepareScene on two threads. The split
+      // columns are not measured (the threads overlap); load_cpu is the
+      // whole process's CPU time of the load, both threads.
+      planner::PrepareSceneRequest request;
+      request.feasibility = options.feasibility;
+      problem.prepared = planner::PrepareScene(scene, request);
+      cpu[2] = cpu[3] = cpu[4] = NAN;
+    } else {
+      // Built once, timed one by one, and handed to the plan (which would
+      // otherwise build them again).
+      problem.prepared.checker =
+          std::make_shared<const planner::FeasibilityChecker>(
+              scene, options.feasibility);
+      cpu[2] = ThreadCpuS();
+      problem.prepared.cross_sections =
+          std::make_shared<const planner::CrossSectionMesh>(
+              scene.target.mesh_W);
+      cpu[3] = ThreadCpuS();
+      problem.prepared.normals =
+          std::make_shared<const planner::SurfaceNormals>(scene.target.mesh_W);
+      cpu[4] = ThreadCpuS();
+    }
     const double load_s = Since(t0);
+    const double load_cpu = parallel
+                                ? cpu[1] - cpu[0] + ProcessCpuS() - process_cpu0
+                                : cpu[4] - cpu[0];
     const double plan_cpu0 = ThreadCpuS();
     const planner::PlanResult r = load_only
                                       ? planner::PlanResult{}
@@ -237,7 +263,7 @@ int main(int argc, char** argv) {
         r.metrics.avg_collision_checks_per_knot,
         r.status == planner::PlanResult::Status::kForceClosure ? "yes" : "no",
         r.metrics.epsilon, PeakRssMb(), cpu[1] - cpu[0], cpu[2] - cpu[1],
-        cpu[3] - cpu[2], cpu[4] - cpu[3], cpu[4] - cpu[0],
+        cpu[3] - cpu[2], cpu[4] - cpu[3], load_cpu,
         r.metrics.knots > 0 ? 1e3 * plan_cpu / r.metrics.knots : 0.0, plan_cpu,
         static_cast<unsigned long long>(PlanHash(r)));
     if (load_only) {

@@ -36,6 +36,11 @@ struct PreparedScene {
 struct PrepareSceneRequest {
   /// The checker's options: must be the plan's PlannerOptions::feasibility.
   FeasibilityOptions feasibility;
+  /// Builds the checker on a second thread while the calling thread builds
+  /// the cross-section mesh and the normals: the same objects, in about the
+  /// time of the longest of them on a machine with a core to spare. (A plan
+  /// builds what it is not handed on its own thread only.)
+  bool parallel = true;
 };
 
 /// Builds every member of PreparedScene for `scene`. A target without
@@ -43,7 +48,8 @@ struct PrepareSceneRequest {
 /// taken as all visible, as PlanGrasp takes it.
 ///
 /// Throws std::invalid_argument as FeasibilityChecker, CrossSectionMesh and
-/// SurfaceNormals throw on a malformed scene.
+/// SurfaceNormals throw on a malformed scene (with `parallel`, the
+/// checker's error when both fail).
 PreparedScene PrepareScene(const Scene& scene,
                            const PrepareSceneRequest& request = {});
 
