@@ -341,23 +341,29 @@ void FeasibilityChecker::ReplaceObstacle(
   NewState();
 }
 
-std::vector<Eigen::AlignedBox3d> FeasibilityChecker::SolidBounds(
-    const Configuration& C) const {
+void FeasibilityChecker::ValidateConfiguration(const Configuration& C,
+                                               const char* who) const {
   const int n = arm_.num_sections();
   if (static_cast<int>(C.size()) != n) {
-    throw std::invalid_argument(
-        "FeasibilityChecker::SolidBounds: configuration has " +
-        std::to_string(C.size()) + " sections, the arm " + std::to_string(n));
+    throw std::invalid_argument(std::string(who) + ": configuration has " +
+                                std::to_string(C.size()) +
+                                " sections, the arm has " + std::to_string(n));
   }
   for (int k = 0; k < n; ++k) {
     if (!(C[k].length >= 0.0 && C[k].curvature >= 0.0 &&
           std::isfinite(C[k].length) && std::isfinite(C[k].curvature) &&
           std::isfinite(C[k].phi))) {
       throw std::invalid_argument(
-          "FeasibilityChecker::SolidBounds: section " + std::to_string(k + 1) +
+          std::string(who) + ": section " + std::to_string(k + 1) +
           " needs a finite length ≥ 0, curvature ≥ 0 and phi");
     }
   }
+}
+
+std::vector<Eigen::AlignedBox3d> FeasibilityChecker::SolidBounds(
+    const Configuration& C) const {
+  ValidateConfiguration(C, "FeasibilityChecker::SolidBounds");
+  const int n = arm_.num_sections();
   // SectionsCollide reports a pair only when two chords of its covers come
   // within w_a + w_b + the leaf size; chords lie in the box of the top
   // pieces' ends grown by their sagitta (their sub-arcs' end points lie on
@@ -608,21 +614,8 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
                                    const FeasibilityRequest& request,
                                    FeasibilityResult* result,
                                    Buffers* ws) const {
+  ValidateConfiguration(C, "FeasibilityChecker");
   const int n = arm_.num_sections();
-  if (static_cast<int>(C.size()) != n) {
-    throw std::invalid_argument("FeasibilityChecker: configuration has " +
-                                std::to_string(C.size()) +
-                                " sections, the arm has " + std::to_string(n));
-  }
-  for (int k = 0; k < n; ++k) {
-    if (!(C[k].length >= 0.0 && C[k].curvature >= 0.0 &&
-          std::isfinite(C[k].length) && std::isfinite(C[k].curvature) &&
-          std::isfinite(C[k].phi))) {
-      throw std::invalid_argument(
-          "FeasibilityChecker: section " + std::to_string(k + 1) +
-          " needs a finite length ≥ 0, curvature ≥ 0 and phi");
-    }
-  }
   if (request.counts_as_check) ++num_checks_.value;
   ws->covers.resize(n);
   ws->section_bounds.resize(n);

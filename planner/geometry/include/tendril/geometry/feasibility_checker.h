@@ -256,6 +256,9 @@ class FeasibilityChecker {
   };
   using Buffers = FeasibilityWorkspace::Buffers;
 
+  // Throws std::invalid_argument, naming `who`, unless C has the arm's
+  // sections, each with a finite length ≥ 0, curvature ≥ 0 and phi.
+  void ValidateConfiguration(const Configuration& C, const char* who) const;
   bool CheckImpl(const Configuration& C, const FeasibilityRequest& request,
                  FeasibilityResult* result, Buffers* ws) const;
   // A hit of the cover's `tops` with obstacle o within `radius`.
