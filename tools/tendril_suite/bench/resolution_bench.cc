@@ -193,14 +193,21 @@ int main(int argc, char** argv) {
   // Bands round x bands along: about 2 x sides x rings triangles each.
   const int grid[][2] = {{12, 14}, {24, 28}, {64, 73}, {180, 207}, {360, 411}};
   for (const auto& g : grid) {
-    const planner::TriangleMesh bottle =
-        tools::scenes::MakeBottle(0.11, 0.22, g[0], g[1]);
-    if (bottle.num_triangles() > max_triangles) break;
-    if (bottle.num_triangles() < min_triangles) continue;
-    const std::string stem =
-        "bottle_u_" + std::to_string(bottle.num_triangles());
-    const std::filesystem::path obj = out / (stem + ".obj");
-    std::ofstream(obj) << tools::scenes::MeshObjText(bottle, "bottle");
+    // The generated mesh is written and dropped before the load, so the
+    // peak RSS is the planner's (a service holds no second copy).
+    int num_triangles = 0;
+    std::string stem;
+    std::filesystem::path obj;
+    {
+      const planner::TriangleMesh bottle =
+          tools::scenes::MakeBottle(0.11, 0.22, g[0], g[1]);
+      num_triangles = bottle.num_triangles();
+      if (num_triangles > max_triangles) break;
+      if (num_triangles < min_triangles) continue;
+      stem = "bottle_u_" + std::to_string(num_triangles);
+      obj = out / (stem + ".obj");
+      std::ofstream(obj) << tools::scenes::MeshObjText(bottle, "bottle");
+    }
     // teapot_u with its target replaced by the bottle, upright at the origin.
     std::string yaml = std::regex_replace(
         text.str(), std::regex("name: teapot_u"), "name: " + stem);
@@ -258,7 +265,7 @@ int main(int argc, char** argv) {
     std::printf(
         "%10d %8.3f %8d %9.3f %9.3f %10.1f %7s %9.4f %8.1f %7.3f %7.3f %7.3f "
         "%7.3f %8.3f %9.3f %9.3f %016llx\n",
-        bottle.num_triangles(), load_s, r.metrics.knots,
+        num_triangles, load_s, r.metrics.knots,
         r.metrics.planning_time_per_knot_ms, r.metrics.total_planning_time_s,
         r.metrics.avg_collision_checks_per_knot,
         r.status == planner::PlanResult::Status::kForceClosure ? "yes" : "no",
@@ -267,7 +274,7 @@ int main(int argc, char** argv) {
         r.metrics.knots > 0 ? 1e3 * plan_cpu / r.metrics.knots : 0.0, plan_cpu,
         static_cast<unsigned long long>(PlanHash(r)));
     if (load_only) {
-      std::printf("cutter hash %d triangles: %016llx\n", bottle.num_triangles(),
+      std::printf("cutter hash %d triangles: %016llx\n", num_triangles,
                   static_cast<unsigned long long>(CutterHash(
                       *problem.prepared.cross_sections, scene.target.mesh_W)));
     }
