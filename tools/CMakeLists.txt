@@ -72,6 +72,15 @@ endif()
 add_executable(resolution_bench tendril_suite/bench/resolution_bench.cc)
 target_link_libraries(resolution_bench PRIVATE tendril_scenegen tendril_planner
                       tendril_options)
+if(TENDRIL_BUILD_TESTS)
+  # What the bench measures that does not depend on the machine: closure at
+  # every resolution, bounded checks per knot, ε, parallel load = serial.
+  add_test(NAME resolution_bench_counts
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test/resolution_bench_test.sh
+                   $<TARGET_FILE:resolution_bench> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/resolution_bench_counts)
+  set_tests_properties(resolution_bench_counts PROPERTIES TIMEOUT 300)
+endif()
 
 # How deep arm commands press into a scene's target (a measuring aid for
 # the fused-target plans, docs/perception.md). Uses the brute-force test
