@@ -80,6 +80,10 @@ PlannerOptions PlannerOptions::FromScene(const Scene& scene) {
   options.seed = scene.planner.seed;
   options.step = scene.planner.step;
   options.repair_tries = scene.planner.repair_tries;
+  // A task scene's target is the fused mesh, whose cut vertices already lie
+  // about a voxel apart: it keeps every one (resampling it cost two of the
+  // fused-plan tests their closure and was not measured further).
+  if (scene.target.unknown.has_value()) options.candidate_spacing_steps = 0.0;
   return options;
 }
 

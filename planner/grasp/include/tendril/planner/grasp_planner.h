@@ -43,8 +43,9 @@ struct PlannerOptions {
   /// The cut contour's vertices are evened out (ResamplePolyline) to this
   /// many step lengths (step.length) before candidates are taken, so that a
   /// fine mesh offers about the candidates a coarse one does; 0 keeps every
-  /// cut vertex, as the paper. See KnotRequest::candidate_spacing.
-  double candidate_spacing_steps = 0.0;
+  /// cut vertex, as the paper. See KnotRequest::candidate_spacing. One step
+  /// (5 mm) since issue 8's resampling round (docs/planner.md).
+  double candidate_spacing_steps = 1.0;
   int cone_edges = 8;  ///< Friction cone edges of the force-closure test.
   /// Sweep the sections from the tip to the base, the order the paper's
   /// introduction describes ("the tip of the manipulator is made to move a
