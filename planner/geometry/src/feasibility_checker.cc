@@ -341,6 +341,23 @@ void FeasibilityChecker::ReplaceObstacle(
   NewState();
 }
 
+namespace {
+
+// The box of a cover's top pieces' ends grown by their sagitta: it holds
+// the backbone and every chord of its pieces.
+Eigen::AlignedBox3d CoverBounds(const ArcCover& cover) {
+  Eigen::AlignedBox3d box;
+  box.setEmpty();
+  for (int top : cover.all_tops()) {
+    const ArcCover::Piece& p = cover.piece(top);
+    box.extend((p.p0_W.cwiseMin(p.p1_W).array() - p.sagitta).matrix());
+    box.extend((p.p0_W.cwiseMax(p.p1_W).array() + p.sagitta).matrix());
+  }
+  return box;
+}
+
+}  // namespace
+
 void FeasibilityChecker::ValidateConfiguration(const Configuration& C,
                                                const char* who) const {
   const int n = arm_.num_sections();
@@ -376,12 +393,7 @@ std::vector<Eigen::AlignedBox3d> FeasibilityChecker::SolidBounds(
     cover.Reset(frames.X_WS[k], C[k].curvature, C[k].length,
                 TipZoneLength(k, C[k].length));
     Eigen::AlignedBox3d& box = boxes[k];
-    box.setEmpty();
-    for (int top : cover.all_tops()) {
-      const ArcCover::Piece& p = cover.piece(top);
-      box.extend((p.p0_W.cwiseMin(p.p1_W).array() - p.sagitta).matrix());
-      box.extend((p.p0_W.cwiseMax(p.p1_W).array() + p.sagitta).matrix());
-    }
+    box = CoverBounds(cover);
     const double grow = arm_.sections[k].radius + leaf;
     box.min().array() -= grow;
     box.max().array() += grow;
@@ -624,13 +636,7 @@ bool FeasibilityChecker::CheckImpl(const Configuration& C,
     ArcCover& cover = ws->covers[k];
     cover.Reset(frames.X_WS[k], C[k].curvature, C[k].length,
                 TipZoneLength(k, C[k].length));
-    Eigen::AlignedBox3d& box = ws->section_bounds[k];
-    box.setEmpty();
-    for (int top : cover.all_tops()) {
-      const ArcCover::Piece& p = cover.piece(top);
-      box.extend((p.p0_W.cwiseMin(p.p1_W).array() - p.sagitta).matrix());
-      box.extend((p.p0_W.cwiseMax(p.p1_W).array() + p.sagitta).matrix());
-    }
+    ws->section_bounds[k] = CoverBounds(cover);
   }
   ws->pair_state.assign(n * n, -1);
   FindMemos(C, ws);

@@ -51,8 +51,7 @@ bool ReachabilityMemo::ClearBeyond(
     const std::vector<Eigen::AlignedBox3d>& near_W,
     const std::vector<Eigen::AlignedBox3d>& now_W, int last) {
   const int n = static_cast<int>(now_W.size());
-  const int near_count = std::min(static_cast<int>(near_W.size()), last + 1);
-  if (near_count < last + 1) return false;  // Not known: not clear.
+  if (static_cast<int>(near_W.size()) < last + 1) return false;  // Unknown.
   for (int a = 0; a <= last; ++a) {
     for (int b = std::max(last + 1, a + 2); b < n; ++b) {
       if (near_W[a].intersects(now_W[b])) return false;
@@ -80,7 +79,6 @@ void ReachabilityMemo::RememberFailedStep(
     bounds.resize(m + 1);
     record->examined_bounds_W.push_back(std::move(bounds));
   }
-  record->step_prefix = record->examined_prefixes.front();
   record->step_outcome = outcome;
   record->step_detail = detail;
 }
@@ -88,12 +86,12 @@ void ReachabilityMemo::RememberFailedStep(
 bool ReachabilityMemo::FailsAgain(const FeasibilityChecker& checker,
                                   const AimRecord& record,
                                   const Configuration& C_new) {
-  if (!record.step_failed || record.step_prefix.size() > C_new.size()) {
-    return false;
-  }
-  const int m = static_cast<int>(record.step_prefix.size()) - 1;
-  if (!std::equal(record.step_prefix.begin(), record.step_prefix.end(),
-                  C_new.begin())) {
+  if (!record.step_failed || record.examined_prefixes.empty()) return false;
+  // The step's own knot is the first configuration the repair examined.
+  const Configuration& knot = record.examined_prefixes.front();
+  if (knot.size() > C_new.size()) return false;
+  const int m = static_cast<int>(knot.size()) - 1;
+  if (!std::equal(knot.begin(), knot.end(), C_new.begin())) {
     return false;
   }
   if (!WithinLimits(checker.arm(), C_new, nullptr)) return false;

@@ -125,7 +125,7 @@ TEST(ReachabilityMemoTest,
   ReachabilityMemo::RememberFailedStep(checker, 0, repair, 4, repair.message,
                                        &record);
   ASSERT_TRUE(record.step_failed);
-  EXPECT_EQ(record.step_prefix.size(), 1u);
+  EXPECT_EQ(record.examined_prefixes.front().size(), 1u);  // The knot.
   EXPECT_EQ(record.step_detail, repair.message);
   EXPECT_TRUE(ReachabilityMemo::FailsAgain(checker, record, C));
   // The tip section bends a little: still clear of section 0, the same

@@ -44,10 +44,9 @@ class ReachabilityMemo {
     SectionConfig config;
     std::vector<Eigen::AlignedBox3d> reach_bounds_W;
     /// A step toward the aim whose repair failed, deciding on sections
-    /// 0..m alone: the step's knot C_new[0..m], each examined
-    /// configuration's sections 0..m and their boxes, and the failure.
+    /// 0..m alone: each examined configuration's sections 0..m (the first
+    /// is the step's knot C_new[0..m]) and their boxes, and the failure.
     bool step_failed = false;
-    Configuration step_prefix;
     std::vector<Configuration> examined_prefixes;
     std::vector<std::vector<Eigen::AlignedBox3d>> examined_bounds_W;
     int step_outcome = 0;
