@@ -158,6 +158,7 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   if (request.seed) options.seed = *request.seed;
   if (request.explore_samples)
     options.explore_samples = *request.explore_samples;
+  if (!request.regrasp_second_round) options.regrasp_strategy.reset();
   if (request.touch_radius) options.touch_radius = *request.touch_radius;
   run.strategy = planner::VertexStrategyName(options.strategy);
   run.seed = options.seed;

@@ -366,7 +366,8 @@ int main(int argc, char** argv) {
       "  knots %d  planning %.3f ms/knot  total %.4f s  checks/knot "
       "%.1f  path %.3f m  epsilon %.4g  contacts %zu  probing knots %d\n"
       "  final force-closure test %.2f ms (in total)  camera simulation "
-      "%.2f ms over %d views (not in total)\n",
+      "%.2f ms over %d views (not in total)\n"
+      "  attempts %d (the last swept %s)\n",
       scene.name.c_str(), tendril::planner::PlanStatusName(r.status),
       run.strategy.c_str(), static_cast<unsigned long long>(run.seed),
       tendril::tools::VisibilityModeName(run.visibility), run.visible_vertices,
@@ -375,7 +376,8 @@ int main(int argc, char** argv) {
       m.planning_time_per_knot_ms, m.total_planning_time_s,
       m.avg_collision_checks_per_knot, m.path_length_m, m.epsilon,
       r.contacts.size(), probing, 1e3 * r.force_closure_time_s,
-      1e3 * run.camera_time_s, run.camera_observations);
+      1e3 * run.camera_time_s, run.camera_observations, r.attempts,
+      tendril::planner::VertexStrategyName(r.last_sweep_strategy));
   {
     // Where the planner's CPU time went (PlanCost).
     const auto& c = r.cost;

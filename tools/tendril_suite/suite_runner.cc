@@ -10,6 +10,7 @@
 #include <iomanip>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -263,8 +264,20 @@ SuiteReport RunSuite(const SuiteRequest& request) {
   for (const auto& g : generated)
     loaded.push_back(planner::LoadScene(g.yaml_path));
 
+  std::set<std::string> only(request.only_scenes.begin(),
+                             request.only_scenes.end());
+  for (const auto& g : generated) only.erase(g.name);
+  if (!only.empty()) {
+    throw std::runtime_error("--only: no generated scene is named " +
+                             *only.begin() + " (seed " +
+                             std::to_string(request.seed) + ", " +
+                             std::to_string(generated.size()) + " scenes)");
+  }
+  const std::set<std::string> wanted(request.only_scenes.begin(),
+                                     request.only_scenes.end());
   SuiteReport report;
   for (size_t k = 0; k < generated.size(); ++k) {
+    if (!wanted.empty() && !wanted.count(generated[k].name)) continue;
     for (const std::string& strategy : request.strategies) {
       for (VisibilityMode vis : request.visibilities) {
         SuiteRun run;

@@ -26,6 +26,9 @@ struct SuiteRequest {
   std::optional<int> arm_sections;
   /// Overrides PlannerOptions::explore_samples in every plan (0: off).
   std::optional<int> explore_samples;
+  /// Only the generated scenes of these names (empty: all), e.g. the
+  /// failures of an earlier run; RunSuite throws on a name it did not make.
+  std::vector<std::string> only_scenes;
 };
 
 /// One plan of one scene and what the suite measured about it.

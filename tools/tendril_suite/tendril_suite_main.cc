@@ -36,6 +36,8 @@ options:
   --pairs                N/2 coarse/fine resolution pairs of the same scenes
   --family F             only this clutter family (see tendril-scenes)
   --arm-sections 3|4|5   only arms of this many sections
+  --only NAME[,NAME...]  plan only the generated scenes of these names
+                         (e.g. an earlier run's failures)
   --explore-samples N    the planner's exploring-phase samples (default
                          the planner's, 40000; 0: off)
   --no-png               skip the PNGs
@@ -132,6 +134,20 @@ int main(int argc, char** argv) {
         return Usage("--explore-samples needs an integer in 0..10000000");
       }
       request.explore_samples = static_cast<int>(n);
+      ++i;
+    } else if (arg == "--only") {
+      if (next == nullptr || *next == '\0') {
+        return Usage("--only needs scene names, separated by commas");
+      }
+      std::string names = next;
+      size_t from = 0;
+      while (from <= names.size()) {
+        const size_t comma = std::min(names.find(',', from), names.size());
+        const std::string name = names.substr(from, comma - from);
+        if (name.empty()) return Usage("--only: an empty scene name");
+        request.only_scenes.push_back(name);
+        from = comma + 1;
+      }
       ++i;
     } else if (arg == "--pairs") {
       request.pairs = true;

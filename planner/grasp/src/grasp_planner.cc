@@ -193,7 +193,8 @@ class GraspRun {
         options_(options),
         observer_(observer),
         prepared_(problem.prepared),
-        paused_(n_, false) {
+        paused_(n_, false),
+        sweep_strategy_(options.strategy) {
     result_.outcome_counts.assign(6, 0);
     full_.compute_contacts = true;
     motion_.max_displacement = options.motion_resolution;
@@ -215,11 +216,16 @@ class GraspRun {
     const double phi_start = C_[0].phi;
     Grasp();
     // The planes of the regrasps: first the one whose fit of what has been
-    // seen promises most (RankedRegraspPhi), then the fixed offsets.
-    std::vector<double> tried = {phi_start};
+    // seen promises most (RankedRegraspPhi), then the fixed offsets. Then,
+    // with a regrasp_strategy other than the plan's, a second round: the
+    // first plane and the regrasp planes again, swept with that strategy.
     const int ranked = options_.regrasp_ranked_plane ? 1 : 0;
-    const int attempts =
+    const int planes =
         ranked + static_cast<int>(options_.regrasp_phi_offsets.size());
+    const bool second_round = planes > 0 && options_.regrasp_strategy &&
+                              *options_.regrasp_strategy != options_.strategy;
+    const int attempts = planes + (second_round ? planes + 1 : 0);
+    std::vector<double> tried = {phi_start};
     for (int a = 0; a < attempts; ++a) {
       // Only an arm on (or, with close_when_near, near) a target it has
       // seen tries again: otherwise it found nothing to grasp in this plane.
@@ -227,10 +233,15 @@ class GraspRun {
       if (stopped_ || TooManyKnots() || !NearSeenTarget() || Closed()) {
         break;
       }
+      const bool round_two = a >= planes;
+      // Which plane of its round: −1 the first attempt's, then the ranked
+      // plane, then the offsets.
+      const int b = round_two ? a - planes - 1 : a;
+      if (a == planes) tried.clear();
       const double cpu0 = ThreadCpuSeconds();
       const double observer0 = cost.observer_s;
-      double phi = 0.0;
-      if (a < ranked) {
+      double phi = phi_start;
+      if (b >= 0 && b < ranked) {
         const std::optional<double> best =
             RankedRegraspPhi(result_.knots[start].C, tried);
         if (!best) {
@@ -238,8 +249,8 @@ class GraspRun {
           continue;
         }
         phi = *best;
-      } else {
-        phi = phi_start + options_.regrasp_phi_offsets[a - ranked];
+      } else if (b >= ranked) {
+        phi = phi_start + options_.regrasp_phi_offsets[b - ranked];
         // The ranked plane may already have been this one.
         if (NearAny(phi, tried, kSamePlane)) continue;
       }
@@ -254,6 +265,8 @@ class GraspRun {
         Timed(&cost.approach_fit_s, &result_.cost.observer_s,
               [&] { ApproachFit(); });
       }
+      sweep_strategy_ =
+          round_two ? *options_.regrasp_strategy : options_.strategy;
       Grasp();
     }
     result_.total_collision_checks += checker_->num_checks();
@@ -554,6 +567,8 @@ class GraspRun {
   // and the phases that close the grasp after them.
   void Grasp() {
     PlanCost& cost = result_.cost;
+    ++result_.attempts;
+    result_.last_sweep_strategy = sweep_strategy_;
     std::fill(paused_.begin(), paused_.end(), false);
     Timed(&cost.sweep_s, &result_.cost.observer_s, [&] {
       Sweep();
@@ -760,7 +775,8 @@ class GraspRun {
       moves_left[i] = StepBudget(arm_.sections[i], options_.step);
     }
     KnotRequest request;
-    request.strategy = options_.strategy;
+    // A regrasp's sweeps may order the vertices otherwise than the first's.
+    request.strategy = sweep_strategy_;
     request.step = options_.step;
     request.repair_tries = options_.repair_tries;
     request.aim_gap = options_.aim_gap;
@@ -1827,6 +1843,8 @@ class GraspRun {
   // Sections' unreachable aims per prefix, across the sweeps' calls.
   ReachabilityMemo reach_memo_;
   bool stopped_ = false;
+  // The vertex strategy of this attempt's sweeps (regrasp_strategy).
+  VertexStrategy sweep_strategy_;
   double planning_s_ = 0.0;
   // The last target update's time, not yet in a knot's planning time.
   double update_s_ = 0.0;

@@ -332,6 +332,7 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   options.approach_fit = false;
   options.explore_samples = 0;
   options.regrasp_ranked_plane = false;
+  options.regrasp_strategy = std::nullopt;  // One round (the next test's).
   options.regrasp_phi_offsets = {0.4};
   const PlanResult two = PlanGrasp({scene}, options);
   options.regrasp_phi_offsets.clear();
@@ -392,6 +393,88 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   EXPECT_TRUE(turned);
   ExpectWholePathFeasible(scene, two);
   ExpectMetricsConsistent(scene, two);
+}
+
+// The knots after the last straight stick of a plan: the regrasp's own
+// sweeps, once its turn is done (a sweep never straightens the arm again).
+std::vector<Configuration> AfterLastStick(const PlanResult& r) {
+  size_t last = 0;
+  for (size_t k = 0; k < r.knots.size(); ++k) {
+    bool straight = true;
+    for (const SectionConfig& s : r.knots[k].C) {
+      straight = straight && s.curvature == 0.0;
+    }
+    if (straight) last = k;
+  }
+  std::vector<Configuration> after;
+  for (size_t k = last; k < r.knots.size(); ++k) after.push_back(r.knots[k].C);
+  return after;
+}
+
+TEST(GraspPlannerTest, RegraspSweepsWithTheRegraspStrategy) {
+  // The case above: a nearest first attempt that cannot close, then one
+  // regrasp plane. With regrasp_strategy farthest, the nearest round is
+  // the plan without it, knot for knot, and a second round follows: the
+  // first plane and the regrasp plane again, swept farthest. From the same
+  // turned stick a regrasp's sweeps depend on their strategy, not on what
+  // came before: its last attempt is a farthest plan's regrasp knot for
+  // knot, and differs from the nearest regrasp.
+  Scene scene = TeapotU();
+  scene.target.mesh_W.SetAllVisible();
+  scene.contact.friction = 1e-3;
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.squeeze_rounds = 0;
+  options.tighten_steps = 0;
+  options.close_gap_rounds = 0;
+  options.conform_steps = 0;
+  options.approach_fit = false;
+  options.explore_samples = 0;
+  options.regrasp_ranked_plane = false;
+  options.regrasp_phi_offsets = {0.4};
+  options.strategy = VertexStrategy::kNearest;
+  options.regrasp_strategy = VertexStrategy::kFarthest;
+  const PlanResult nearest_then_farthest = PlanGrasp({scene}, options);
+  options.regrasp_strategy = std::nullopt;
+  const PlanResult nearest_only = PlanGrasp({scene}, options);
+  options.strategy = VertexStrategy::kFarthest;
+  options.regrasp_strategy = VertexStrategy::kFarthest;
+  const PlanResult farthest_only = PlanGrasp({scene}, options);
+  for (const PlanResult* r :
+       {&nearest_then_farthest, &nearest_only, &farthest_only}) {
+    ASSERT_EQ(r->status, PlanResult::Status::kNoForceClosure) << r->message;
+  }
+  // First plane, one regrasp; then both planes again, swept farthest.
+  EXPECT_EQ(nearest_only.attempts, 2);
+  EXPECT_EQ(nearest_only.last_sweep_strategy, VertexStrategy::kNearest);
+  EXPECT_EQ(farthest_only.attempts, 2);
+  EXPECT_EQ(nearest_then_farthest.attempts, 4);
+  EXPECT_EQ(nearest_then_farthest.last_sweep_strategy,
+            VertexStrategy::kFarthest);
+  // Round one is the plan without a second round.
+  ASSERT_GT(nearest_then_farthest.knots.size(), nearest_only.knots.size());
+  for (size_t k = 0; k < nearest_only.knots.size(); ++k) {
+    ASSERT_EQ(ConfigurationDistance(scene.arm, nearest_then_farthest.knots[k].C,
+                                    nearest_only.knots[k].C),
+              0.0)
+        << k;
+  }
+  const std::vector<Configuration> a = AfterLastStick(nearest_then_farthest);
+  const std::vector<Configuration> b = AfterLastStick(farthest_only);
+  const std::vector<Configuration> c = AfterLastStick(nearest_only);
+  ASSERT_GT(a.size(), 10u);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(ConfigurationDistance(scene.arm, a[k], b[k]), 0.0) << k;
+  }
+  // The turned stick is the same in all three; what follows is not.
+  ASSERT_FALSE(c.empty());
+  EXPECT_EQ(ConfigurationDistance(scene.arm, a.front(), c.front()), 0.0);
+  bool differs = a.size() != c.size();
+  for (size_t k = 0; !differs && k < a.size(); ++k) {
+    differs = ConfigurationDistance(scene.arm, a[k], c[k]) != 0.0;
+  }
+  EXPECT_TRUE(differs);
+  ExpectWholePathFeasible(scene, nearest_then_farthest);
 }
 
 // Every knot within the limits and within one step of the last: φ by the

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "tendril/model/kinematics.h"
 #include "tendril/model/io/scene_loader.h"
+#include "tendril/model/kinematics.h"
 
 namespace tendril::tools::suite {
 namespace {
@@ -123,6 +123,46 @@ TEST(SuiteRunnerTest, FailureCauses) {
 
   r.status = PlanResult::Status::kForceClosure;
   EXPECT_EQ(FailureCause(scene, r), "");
+}
+
+TEST(SuiteRunnerTest, OnlyPlansTheNamedScenesAsTheWholeRunDoes) {
+  // Three scenes, then only the second: its one run is the whole run's
+  // run of that scene, knot for knot; a name not generated is refused.
+  SuiteRequest request;
+  request.scenes = 3;
+  request.seed = 8;
+  request.strategies = {"farthest"};
+  request.png = false;
+  request.progress = false;
+  request.jobs = 1;
+  request.explore_samples = 0;  // Sweeps and the local phases: seconds.
+  request.out_dir =
+      (std::filesystem::path(::testing::TempDir()) / "suite_all").string();
+  const SuiteReport all = RunSuite(request);
+  ASSERT_EQ(all.runs.size(), 3u);
+  const std::string name = all.runs[1].scene.name;
+  request.only_scenes = {name};
+  request.out_dir =
+      (std::filesystem::path(::testing::TempDir()) / "suite_one").string();
+  const SuiteReport one = RunSuite(request);
+  ASSERT_EQ(one.runs.size(), 1u);
+  EXPECT_EQ(one.runs[0].scene.name, name);
+  EXPECT_EQ(one.runs[0].knots, all.runs[1].knots);
+  EXPECT_EQ(one.runs[0].force_closure, all.runs[1].force_closure);
+  EXPECT_EQ(one.runs[0].epsilon, all.runs[1].epsilon);
+  EXPECT_TRUE(one.runs[0].valid);
+  request.only_scenes = {name, "s9999_nowhere"};
+  EXPECT_THROW(
+      {
+        try {
+          RunSuite(request);
+        } catch (const std::runtime_error& e) {
+          EXPECT_NE(std::string(e.what()).find("s9999_nowhere"),
+                    std::string::npos);
+          throw;
+        }
+      },
+      std::runtime_error);
 }
 
 }  // namespace

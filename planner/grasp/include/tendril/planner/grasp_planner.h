@@ -145,6 +145,14 @@ struct PlannerOptions {
   bool regrasp_ranked_plane = true;
   int regrasp_planes = 36;
   double regrasp_plane_separation = 0.3;
+  /// When the regrasps above, swept with the plan's strategy, all leave the
+  /// grasp open: a second round, the first attempt's plane and the regrasp
+  /// planes again, whose sweeps use this strategy (nullopt, or the plan's
+  /// own strategy: no second round). Farthest: where creeping from the
+  /// nearest vertex left every plane open, the farthest vertex's longer
+  /// reach curls the arm round the object (docs/planner.md, "A second
+  /// round of regrasps, swept farthest").
+  std::optional<VertexStrategy> regrasp_strategy = VertexStrategy::kFarthest;
   /// When Squeeze, Tighten and CloseGap leave an attempt open, and after
   /// each regrasp's turn: the arm moves along a path planned in
   /// configuration space (PlanConfigurationPath, up to approach_samples
@@ -319,6 +327,10 @@ struct PlanResult {
   /// seen nothing of).
   int felt_vertices = 0;
   bool relied_on_touch = false;
+  /// Attempts made (the first, then one per regrasp that got to sweep),
+  /// and the vertex strategy the last one swept with (regrasp_strategy).
+  int attempts = 0;
+  VertexStrategy last_sweep_strategy = VertexStrategy::kNearest;
   /// The exploring phase's samples, around the fits and around the best
   /// node, and how many of each gave a feasible configuration (the tree's
   /// candidate nodes), over every attempt.
