@@ -158,7 +158,8 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   if (request.seed) options.seed = *request.seed;
   if (request.explore_samples)
     options.explore_samples = *request.explore_samples;
-  if (!request.regrasp_second_round) options.regrasp_strategy.reset();
+  if (request.regrasp_strategy)
+    options.regrasp_strategy = *request.regrasp_strategy;
   if (request.touch_radius) options.touch_radius = *request.touch_radius;
   run.strategy = planner::VertexStrategyName(options.strategy);
   run.seed = options.seed;

@@ -44,9 +44,9 @@ struct PlanRunRequest {
   bool full_rebuilds = false;
   /// Overrides PlannerOptions::explore_samples (0 turns the phase off).
   std::optional<int> explore_samples;
-  /// False: no second round of regrasps (PlannerOptions::regrasp_strategy
-  /// unset).
-  bool regrasp_second_round = true;
+  /// Sets PlannerOptions::regrasp_strategy: a second round of regrasps
+  /// swept with this strategy.
+  std::optional<planner::VertexStrategy> regrasp_strategy;
   /// Overrides PlannerOptions::touch_radius (0 turns touch off).
   std::optional<double> touch_radius;
 #if TENDRIL_HAVE_FUSION

@@ -331,6 +331,7 @@ SuiteReport RunSuite(const SuiteRequest& request) {
         pr.strategy = run.strategy;
         pr.visibility = run.visibility;
         pr.explore_samples = request.explore_samples;
+        pr.regrasp_strategy = request.regrasp_strategy;
         const PlanRun plan = RunPlan(scene, pr);
         const PlanResult& r = plan.result;
         run.status = planner::PlanStatusName(r.status);

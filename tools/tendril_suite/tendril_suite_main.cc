@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -36,6 +37,9 @@ options:
   --pairs                N/2 coarse/fine resolution pairs of the same scenes
   --family F             only this clutter family (see tendril-scenes)
   --arm-sections 3|4|5   only arms of this many sections
+  --regrasp-strategy nearest|farthest|random
+                         after the regrasps, a second round swept with it
+                         (the planner's regrasp_strategy; default none)
   --only NAME[,NAME...]  plan only the generated scenes of these names
                          (e.g. an earlier run's failures)
   --explore-samples N    the planner's exploring-phase samples (default
@@ -134,6 +138,15 @@ int main(int argc, char** argv) {
         return Usage("--explore-samples needs an integer in 0..10000000");
       }
       request.explore_samples = static_cast<int>(n);
+      ++i;
+    } else if (arg == "--regrasp-strategy") {
+      const auto strategy =
+          next ? tendril::planner::ParseVertexStrategy(next)
+               : std::optional<tendril::planner::VertexStrategy>();
+      if (!strategy) {
+        return Usage("--regrasp-strategy takes nearest, farthest or random");
+      }
+      request.regrasp_strategy = *strategy;
       ++i;
     } else if (arg == "--only") {
       if (next == nullptr || *next == '\0') {

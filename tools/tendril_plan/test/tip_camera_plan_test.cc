@@ -118,13 +118,12 @@ INSTANTIATE_TEST_SUITE_P(
 // polyhedron in a shelf niche under a roof) whose tip-camera grasp every
 // other phase leaves open: the exploring tree (PlannerOptions::
 // explore_samples) closes it, and the plan stays feasible throughout.
-// (The second round of regrasps, swept farthest, closes it without the
-// tree: it is off here, so that the tree is what is tested.)
+// (PlannerOptions::regrasp_strategy's second round of regrasps, off by
+// default, closes it without the tree.)
 TEST(TipCameraPlanTest, ExploringForClosureClosesWhatTheOtherPhasesLeaveOpen) {
   const Scene scene = TestScene("s0032_shelf_niche.yaml");
   PlanRunRequest request;
   request.strategy = "nearest";
-  request.regrasp_second_round = false;
   request.explore_samples = 0;
   const PlanRun without = RunPlan(scene, request);
   ASSERT_EQ(without.visibility, VisibilityMode::kTipCamera);
