@@ -264,17 +264,16 @@ SuiteReport RunSuite(const SuiteRequest& request) {
   for (const auto& g : generated)
     loaded.push_back(planner::LoadScene(g.yaml_path));
 
-  std::set<std::string> only(request.only_scenes.begin(),
-                             request.only_scenes.end());
-  for (const auto& g : generated) only.erase(g.name);
-  if (!only.empty()) {
+  const std::set<std::string> wanted(request.only_scenes.begin(),
+                                     request.only_scenes.end());
+  std::set<std::string> missing = wanted;
+  for (const auto& g : generated) missing.erase(g.name);
+  if (!missing.empty()) {
     throw std::runtime_error("--only: no generated scene is named " +
-                             *only.begin() + " (seed " +
+                             *missing.begin() + " (seed " +
                              std::to_string(request.seed) + ", " +
                              std::to_string(generated.size()) + " scenes)");
   }
-  const std::set<std::string> wanted(request.only_scenes.begin(),
-                                     request.only_scenes.end());
   SuiteReport report;
   for (size_t k = 0; k < generated.size(); ++k) {
     if (!wanted.empty() && !wanted.count(generated[k].name)) continue;

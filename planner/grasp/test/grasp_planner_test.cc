@@ -314,17 +314,19 @@ TEST(GraspPlannerTest, StopsWhenEverySectionPaused) {
             3 + 2);
 }
 
-TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
-  // Nearly frictionless contacts: no attempt closes, so the planner makes
-  // every attempt. Each one after the first starts with the arm retracing
-  // earlier knots (each within one step of the last) back to the straight
-  // stick the first attempt started from, then turns section 1's plane by
-  // the next offset.
+// teapot_u seen whole with nearly frictionless contacts, so that no attempt
+// closes and the planner makes every one.
+Scene UnclosableTeapotU() {
   Scene scene = TeapotU();
   scene.target.mesh_W.SetAllVisible();
   scene.contact.friction = 1e-3;
+  return scene;
+}
+
+// Only the sweeps (the phases after them would spend their whole budgets)
+// and one fixed regrasp plane, 0.4 rad from the first.
+PlannerOptions SweepsAndOneRegraspPlane(const Scene& scene) {
   PlannerOptions options = PlannerOptions::FromScene(scene);
-  // Only the sweeps: the phases after them would spend their whole budgets.
   options.squeeze_rounds = 0;
   options.tighten_steps = 0;
   options.close_gap_rounds = 0;
@@ -332,8 +334,17 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   options.approach_fit = false;
   options.explore_samples = 0;
   options.regrasp_ranked_plane = false;
-  options.regrasp_strategy = std::nullopt;  // One round (the next test's).
   options.regrasp_phi_offsets = {0.4};
+  return options;
+}
+
+TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
+  // No attempt closes, so the planner makes every attempt. Each one after
+  // the first starts with the arm retracing earlier knots (each within one
+  // step of the last) back to the straight stick the first attempt started
+  // from, then turns section 1's plane by the next offset.
+  const Scene scene = UnclosableTeapotU();
+  PlannerOptions options = SweepsAndOneRegraspPlane(scene);
   const PlanResult two = PlanGrasp({scene}, options);
   options.regrasp_phi_offsets.clear();
   const PlanResult one = PlanGrasp({scene}, options);
@@ -419,18 +430,8 @@ TEST(GraspPlannerTest, RegraspSweepsWithTheRegraspStrategy) {
   // turned stick a regrasp's sweeps depend on their strategy, not on what
   // came before: its last attempt is a farthest plan's regrasp knot for
   // knot, and differs from the nearest regrasp.
-  Scene scene = TeapotU();
-  scene.target.mesh_W.SetAllVisible();
-  scene.contact.friction = 1e-3;
-  PlannerOptions options = PlannerOptions::FromScene(scene);
-  options.squeeze_rounds = 0;
-  options.tighten_steps = 0;
-  options.close_gap_rounds = 0;
-  options.conform_steps = 0;
-  options.approach_fit = false;
-  options.explore_samples = 0;
-  options.regrasp_ranked_plane = false;
-  options.regrasp_phi_offsets = {0.4};
+  const Scene scene = UnclosableTeapotU();
+  PlannerOptions options = SweepsAndOneRegraspPlane(scene);
   options.strategy = VertexStrategy::kNearest;
   options.regrasp_strategy = VertexStrategy::kFarthest;
   const PlanResult nearest_then_farthest = PlanGrasp({scene}, options);
