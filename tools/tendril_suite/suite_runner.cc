@@ -30,36 +30,23 @@ namespace {
 namespace fs = std::filesystem;
 using planner::PlanResult;
 
-// The triangles of `full` whose bounding balls reach into `box`.
-planner::brute::BruteMesh CullTo(const planner::brute::BruteMesh& full,
-                                 const Eigen::AlignedBox3d& box) {
-  planner::brute::BruteMesh out{planner::TriangleMesh()};
-  for (size_t i = 0; i < full.a.size(); ++i) {
-    if (box.exteriorDistance(full.center[i]) > full.radius[i]) continue;
-    out.a.push_back(full.a[i]);
-    out.b.push_back(full.b[i]);
-    out.c.push_back(full.c[i]);
-    out.center.push_back(full.center[i]);
-    out.radius.push_back(full.radius[i]);
-  }
-  return out;
-}
+}  // namespace
 
 // Every knot and every straight line between successive knots, judged by
 // the brute force of brute_force_geometry.h at the spacing, step and slack
-// of brute_force_path_check.h (ExpectWholePathFeasible and Judge). Judge's
-// loop is done here per section with the target cut down, per knot
-// interval, to the triangles within w_i + tolerance + slack + 1 mm of the
-// section's samples over the interval: a triangle beyond cannot make a
-// violation, and a fine mesh is then judged in seconds, not minutes. Returns
-// "" when all pass.
-}  // namespace
-
+// of brute_force_path_check.h (ExpectWholePathFeasible and Judge). A
+// distance matters here only below w + tolerance + slack + 1 mm (a
+// triangle, obstacle or section farther cannot make a violation), so each
+// is capped there and the target's triangles are found through a grid
+// (BruteMeshGrid, exact below its cap): a fine mesh and a plan of 30,000
+// knots are then judged in seconds, not tens of minutes. Returns "" when
+// all pass.
 std::string CheckPlanValidity(const planner::Scene& scene, const PlanResult& r,
                               int* judged) {
   namespace pt = planner::testing;
   namespace brute = planner::brute;
   const brute::BruteMesh target(scene.target.mesh_W);
+  const brute::BruteMeshGrid target_grid(target, 0.01);
   std::vector<brute::BruteObstacle> obstacles;
   for (const planner::Obstacle& o : scene.obstacles) obstacles.emplace_back(o);
   const double tol = scene.contact.penetration_tolerance;
@@ -80,8 +67,6 @@ std::string CheckPlanValidity(const planner::Scene& scene, const PlanResult& r,
     }
     // samples[s][k]: section k's backbone at step s.
     std::vector<std::vector<brute::PointGroups>> samples;
-    std::vector<Eigen::AlignedBox3d> boxes(n);
-    for (auto& b : boxes) b.setEmpty();
     for (int s = 1; s <= steps; ++s) {
       const planner::Configuration C =
           j == 0 ? B
@@ -92,35 +77,26 @@ std::string CheckPlanValidity(const planner::Scene& scene, const PlanResult& r,
       for (int k = 0; k < n; ++k) {
         per_section.emplace_back(
             brute::SampleArc(frames, C, k, 0.0, C[k].length, pt::kSpacing));
-        for (const auto& p : per_section.back().points) boxes[k].extend(p);
       }
       samples.push_back(std::move(per_section));
-    }
-    std::vector<brute::BruteMesh> near;
-    for (int k = 0; k < n; ++k) {
-      Eigen::AlignedBox3d box = boxes[k];
-      const double margin =
-          scene.arm.sections[k].radius + tol + pt::kSlack + 1e-3;
-      box.min().array() -= margin;
-      box.max().array() += margin;
-      near.push_back(CullTo(target, box));
     }
     for (int s = 0; s < steps; ++s) {
       ++*judged;
       pt::BruteVerdict v;
       for (int k = 0; k < n; ++k) {
         const double w = scene.arm.sections[k].radius;
-        v.target_gap =
-            std::min(v.target_gap, near[k].MinDistance(samples[s][k], 1.0) - w);
+        const double cap = w + tol + pt::kSlack + 1e-3;
+        v.target_gap = std::min(
+            v.target_gap, target_grid.MinDistance(samples[s][k], cap) - w);
         for (const brute::BruteObstacle& o : obstacles) {
           v.obstacle_gap =
-              std::min(v.obstacle_gap, o.MinDistance(samples[s][k], 1.0) - w);
+              std::min(v.obstacle_gap, o.MinDistance(samples[s][k], cap) - w);
         }
         for (int i = k + 2; i < n; ++i) {
-          const double d =
-              brute::MinDistance(samples[s][k], samples[s][i], 1.0);
-          v.self_margin =
-              std::min(v.self_margin, d - w - scene.arm.sections[i].radius);
+          const double wi = scene.arm.sections[i].radius;
+          const double d = brute::MinDistance(samples[s][k], samples[s][i],
+                                              w + wi + pt::kSlack + 1e-3);
+          v.self_margin = std::min(v.self_margin, d - w - wi);
         }
       }
       const std::string where =

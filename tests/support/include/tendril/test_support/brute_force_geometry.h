@@ -139,6 +139,11 @@ struct BruteMesh {
           continue;
         }
         for (size_t j = g.begin(k); j < g.end(k); ++j) {
+          // Beyond the triangle's ball by `best`: cannot come nearer.
+          const double reach = best + radius[i];
+          if ((g.points[j] - center[i]).squaredNorm() >= reach * reach) {
+            continue;
+          }
           best = std::min(best,
                           PointTriangleDistance(g.points[j], a[i], b[i], c[i]));
         }
@@ -146,6 +151,131 @@ struct BruteMesh {
     }
     return best;
   }
+};
+
+// A BruteMesh's triangles binned into a uniform grid of cubes, for
+// distances that only matter below a small cap (a verdict such as "deeper
+// than the tolerance"): a group then tests only the triangles registered
+// in the cells its ball plus the cap reaches, not every triangle. Exact
+// below the cap, as BruteMesh::MinDistance: a triangle within `cap` of a
+// point has its nearest point in a cell inside that reach, and every
+// triangle is registered in each cell its bounding box overlaps. Not
+// thread-safe (a per-query stamp marks triangles already tested).
+class BruteMeshGrid {
+ public:
+  BruteMeshGrid(const BruteMesh& mesh, double cell) : mesh_(mesh) {
+    const size_t n = mesh.a.size();
+    stamp_.assign(n, 0);
+    if (n == 0) return;
+    box_.setEmpty();
+    for (size_t i = 0; i < n; ++i) {
+      box_.extend(mesh.a[i]);
+      box_.extend(mesh.b[i]);
+      box_.extend(mesh.c[i]);
+    }
+    // At most about 2M cells: a coarser cell for a larger mesh box.
+    const Eigen::Vector3d extent = box_.sizes();
+    cell_ = std::max({cell, std::cbrt(extent.prod() / 2e6), 1e-6});
+    for (int d = 0; d < 3; ++d) {
+      dims_[d] = 1 + static_cast<int>(std::floor(extent[d] / cell_));
+    }
+    const size_t cells = static_cast<size_t>(dims_[0]) * dims_[1] * dims_[2];
+    std::vector<int> count(cells + 1, 0);
+    auto each_cell = [&](size_t i, auto&& f) {
+      Eigen::AlignedBox3d t;
+      t.setEmpty();
+      t.extend(mesh.a[i]);
+      t.extend(mesh.b[i]);
+      t.extend(mesh.c[i]);
+      const Eigen::Array3i lo = CellOf(t.min()), hi = CellOf(t.max());
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          for (int z = lo[2]; z <= hi[2]; ++z) f(Index(x, y, z));
+        }
+      }
+    };
+    for (size_t i = 0; i < n; ++i)
+      each_cell(i, [&](size_t c) { ++count[c + 1]; });
+    for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+    start_ = count;
+    ids_.resize(count.back());
+    for (size_t i = 0; i < n; ++i) {
+      each_cell(i, [&](size_t c) { ids_[count[c]++] = static_cast<int>(i); });
+    }
+  }
+
+  // min over the points of their distance to the mesh, exact when below
+  // `cap`, otherwise some value ≥ cap.
+  double MinDistance(const PointGroups& g, double cap) const {
+    double best = cap;
+    if (ids_.empty()) return best;
+    for (size_t k = 0; k < g.centers.size(); ++k) {
+      if (++query_ == 0) {  // The stamp wrapped: start it again.
+        std::fill(stamp_.begin(), stamp_.end(), 0);
+        query_ = 1;
+      }
+      const double reach = g.radii[k] + best;
+      const Eigen::Vector3d lo_W = g.centers[k].array() - reach;
+      const Eigen::Vector3d hi_W = g.centers[k].array() + reach;
+      if ((lo_W.array() > box_.max().array()).any() ||
+          (hi_W.array() < box_.min().array()).any()) {
+        continue;
+      }
+      const Eigen::Array3i lo = CellOf(lo_W), hi = CellOf(hi_W);
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          for (int z = lo[2]; z <= hi[2]; ++z) {
+            const size_t c = Index(x, y, z);
+            for (int e = start_[c]; e < start_[c + 1]; ++e) {
+              const int i = ids_[e];
+              if (stamp_[i] == query_) continue;
+              stamp_[i] = query_;
+              if ((g.centers[k] - mesh_.center[i]).norm() - g.radii[k] -
+                      mesh_.radius[i] >=
+                  best) {
+                continue;
+              }
+              // The triangle lies in its ball: a point beyond the ball
+              // by `best` cannot come nearer.
+              for (size_t j = g.begin(k); j < g.end(k); ++j) {
+                const double reach_i = best + mesh_.radius[i];
+                if ((g.points[j] - mesh_.center[i]).squaredNorm() >=
+                    reach_i * reach_i) {
+                  continue;
+                }
+                best = std::min(best,
+                                PointTriangleDistance(g.points[j], mesh_.a[i],
+                                                      mesh_.b[i], mesh_.c[i]));
+              }
+            }
+          }
+        }
+      }
+    }
+    return best;
+  }
+
+ private:
+  // The cell of p, clamped into the grid.
+  Eigen::Array3i CellOf(const Eigen::Vector3d& p) const {
+    Eigen::Array3i c;
+    for (int d = 0; d < 3; ++d) {
+      const double f = std::floor((p[d] - box_.min()[d]) / cell_);
+      c[d] = static_cast<int>(std::clamp(f, 0.0, double(dims_[d] - 1)));
+    }
+    return c;
+  }
+  size_t Index(int x, int y, int z) const {
+    return (size_t(z) * dims_[1] + y) * dims_[0] + x;
+  }
+
+  const BruteMesh& mesh_;
+  Eigen::AlignedBox3d box_;
+  double cell_ = 1.0;
+  int dims_[3] = {0, 0, 0};
+  std::vector<int> start_, ids_;
+  mutable std::vector<unsigned> stamp_;
+  mutable unsigned query_ = 0;
 };
 
 // min distance between two point sets, exact below `cap`.
