@@ -59,11 +59,14 @@ if(TENDRIL_BUILD_TESTS)
   target_link_libraries(simulate_plan_test PRIVATE tendril_suite_lib)
   # 24 scenes, nearest strategy, tip camera: 100% valid and a force-closure
   # rate of at least the last argument (percent; the rate measured when the
-  # test was set, rounded down; raise it as the planner improves).
+  # test was set, rounded down; raise it as the planner improves). Measured
+  # 22/24 (91.7 %) with the second round of regrasps (2026-12-25); the
+  # planner is deterministic (seeded, no time budgets), so load cannot move
+  # it.
   add_test(NAME generality_suite_24
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tendril_suite/test/generality_suite_test.sh
                    $<TARGET_FILE:tendril-suite>
-                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 50)
+                   ${CMAKE_CURRENT_BINARY_DIR}/generality_suite_24 90)
   set_tests_properties(generality_suite_24 PROPERTIES TIMEOUT 1200)
 endif()
 

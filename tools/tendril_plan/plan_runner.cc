@@ -158,8 +158,19 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   if (request.seed) options.seed = *request.seed;
   if (request.explore_samples)
     options.explore_samples = *request.explore_samples;
-  if (request.regrasp_strategy)
-    options.regrasp_strategy = *request.regrasp_strategy;
+  if (request.regrasp_strategy) {
+    if (*request.regrasp_strategy == "none") {
+      options.regrasp_strategy.reset();
+    } else {
+      const auto s = planner::ParseVertexStrategy(*request.regrasp_strategy);
+      if (!s) {
+        throw std::invalid_argument("unknown regrasp strategy '" +
+                                    *request.regrasp_strategy +
+                                    "' (farthest, nearest, random or none)");
+      }
+      options.regrasp_strategy = *s;
+    }
+  }
   if (request.touch_radius) options.touch_radius = *request.touch_radius;
   run.strategy = planner::VertexStrategyName(options.strategy);
   run.seed = options.seed;

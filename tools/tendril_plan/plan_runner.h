@@ -44,9 +44,10 @@ struct PlanRunRequest {
   bool full_rebuilds = false;
   /// Overrides PlannerOptions::explore_samples (0 turns the phase off).
   std::optional<int> explore_samples;
-  /// Sets PlannerOptions::regrasp_strategy: a second round of regrasps
-  /// swept with this strategy.
-  std::optional<planner::VertexStrategy> regrasp_strategy;
+  /// Overrides PlannerOptions::regrasp_strategy, the second round of
+  /// regrasps' strategy: farthest, nearest, random, or none (no second
+  /// round). RunPlan throws std::invalid_argument on any other name.
+  std::optional<std::string> regrasp_strategy;
   /// Overrides PlannerOptions::touch_radius (0 turns touch off).
   std::optional<double> touch_radius;
 #if TENDRIL_HAVE_FUSION

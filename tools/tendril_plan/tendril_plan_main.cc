@@ -84,6 +84,11 @@ options:
   --explore-samples N                  samples of the exploring phase, the
                                        last resort of an open grasp (40000;
                                        0: off)
+  --regrasp-strategy S                 the second round of regrasps'
+                                       strategy, when every plane swept
+                                       with --strategy's leaves the grasp
+                                       open: farthest (default), nearest,
+                                       random, or none (no second round)
   --quiet                              no progress on stderr
   -h, --help                           this text
 
@@ -217,6 +222,10 @@ int main(int argc, char** argv) {
             "--explore-samples needs an integer in 0..10000000 (0: off)");
       }
       request.explore_samples = static_cast<int>(n);
+    } else if (arg == "--regrasp-strategy") {
+      const char* v = value("--regrasp-strategy");
+      if (v == nullptr) return BadInput("--regrasp-strategy needs a value");
+      request.regrasp_strategy = v;  // RunPlan refuses an unknown name.
     } else if (arg == "--quiet") {
       quiet = true;
     } else if (arg == "--full-rebuilds") {

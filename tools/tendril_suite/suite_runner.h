@@ -29,9 +29,9 @@ struct SuiteRequest {
   /// Only the generated scenes of these names (empty: all), e.g. the
   /// failures of an earlier run; RunSuite throws on a name it did not make.
   std::vector<std::string> only_scenes;
-  /// Sets PlannerOptions::regrasp_strategy in every plan (a second round
-  /// of regrasps swept with it).
-  std::optional<planner::VertexStrategy> regrasp_strategy;
+  /// Overrides PlannerOptions::regrasp_strategy in every plan (the second
+  /// round of regrasps' strategy, or none; PlanRunRequest's names).
+  std::optional<std::string> regrasp_strategy;
 };
 
 /// One plan of one scene and what the suite measured about it.

@@ -37,9 +37,10 @@ options:
   --pairs                N/2 coarse/fine resolution pairs of the same scenes
   --family F             only this clutter family (see tendril-scenes)
   --arm-sections 3|4|5   only arms of this many sections
-  --regrasp-strategy nearest|farthest|random
+  --regrasp-strategy nearest|farthest|random|none
                          after the regrasps, a second round swept with it
-                         (the planner's regrasp_strategy; default none)
+                         (the planner's regrasp_strategy; default farthest;
+                         none: no second round)
   --only NAME[,NAME...]  plan only the generated scenes of these names
                          (e.g. an earlier run's failures)
   --explore-samples N    the planner's exploring-phase samples (default
@@ -140,13 +141,12 @@ int main(int argc, char** argv) {
       request.explore_samples = static_cast<int>(n);
       ++i;
     } else if (arg == "--regrasp-strategy") {
-      const auto strategy =
-          next ? tendril::planner::ParseVertexStrategy(next)
-               : std::optional<tendril::planner::VertexStrategy>();
-      if (!strategy) {
-        return Usage("--regrasp-strategy takes nearest, farthest or random");
+      if (next == nullptr || (std::string(next) != "none" &&
+                              !tendril::planner::ParseVertexStrategy(next))) {
+        return Usage(
+            "--regrasp-strategy takes nearest, farthest, random or none");
       }
-      request.regrasp_strategy = *strategy;
+      request.regrasp_strategy = next;
       ++i;
     } else if (arg == "--only") {
       if (next == nullptr || *next == '\0') {

@@ -226,6 +226,9 @@ class GraspRun {
                               *options_.regrasp_strategy != options_.strategy;
     const int attempts = planes + (second_round ? planes + 1 : 0);
     std::vector<double> tried = {phi_start};
+    // The knot where the arm was last at the facing stick: a regrasp
+    // retraces only what came after it, not every earlier attempt again.
+    int at_stick = start;
     for (int a = 0; a < attempts; ++a) {
       // Only an arm on (or, with close_when_near, near) a target it has
       // seen tries again: otherwise it found nothing to grasp in this plane.
@@ -255,7 +258,8 @@ class GraspRun {
         if (NearAny(phi, tried, kSamePlane)) continue;
       }
       tried.push_back(phi);
-      const bool retraced = Retrace(start);
+      const bool retraced = Retrace(at_stick);
+      if (retraced) at_stick = static_cast<int>(result_.knots.size()) - 1;
       const bool turned = retraced && TwistTo(phi);
       cost.regrasp_s +=
           ThreadCpuSeconds() - cpu0 - (cost.observer_s - observer0);
@@ -576,20 +580,22 @@ class GraspRun {
     });
     Timed(&cost.squeeze_s, &result_.cost.observer_s, [&] { Squeeze(); });
     TightenAndCloseGap();
-    if (options_.approach_fit && !stopped_ && NearSeenTarget() && !Closed()) {
+    // Past the knot limit only the cheap phases above still run.
+    if (options_.approach_fit && !stopped_ && !TooManyKnots() &&
+        NearSeenTarget() && !Closed()) {
       Timed(&cost.approach_fit_s, &result_.cost.observer_s,
             [&] { ApproachFit(); });
       TightenAndCloseGap();
     }
     // Conform only when the phases above leave the grasp open: the arm it
     // lays along the contour is then tightened and closed again.
-    if (!stopped_ && options_.conform_steps > 0 && NearSeenTarget() &&
-        !Closed()) {
+    if (!stopped_ && !TooManyKnots() && options_.conform_steps > 0 &&
+        NearSeenTarget() && !Closed()) {
       Timed(&cost.conform_s, &result_.cost.observer_s, [&] { Conform(); });
       TightenAndCloseGap();
     }
-    if (!stopped_ && options_.explore_samples > 0 && NearSeenTarget() &&
-        !Closed()) {
+    if (!stopped_ && !TooManyKnots() && options_.explore_samples > 0 &&
+        NearSeenTarget() && !Closed()) {
       Timed(&cost.explore_s, &result_.cost.observer_s,
             [&] { ExploreForClosure(); });
       TightenAndCloseGap();

@@ -422,6 +422,35 @@ std::vector<Configuration> AfterLastStick(const PlanResult& r) {
   return after;
 }
 
+// A regrasp retraces only the attempt before it, back to the facing stick,
+// not every earlier attempt again: a bent knot that repeats an earlier one
+// repeats one of the same attempt (after the last straight stick).
+void ExpectRetracesStayInTheirAttempt(const Scene& scene, const PlanResult& r) {
+  int last_straight = -1;
+  int repeats = 0;
+  for (size_t k = 0; k < r.knots.size(); ++k) {
+    bool straight = true;
+    for (const SectionConfig& s : r.knots[k].C) {
+      straight = straight && s.curvature == 0.0;
+    }
+    if (straight) {
+      last_straight = static_cast<int>(k);
+      continue;
+    }
+    for (int j = static_cast<int>(k) - 1; j >= 0; --j) {  // The latest.
+      if (ConfigurationDistance(scene.arm, r.knots[j].C, r.knots[k].C) != 0.0) {
+        continue;
+      }
+      ++repeats;
+      EXPECT_GT(j, last_straight)
+          << "knot " << k << " retraces knot " << j
+          << " of an earlier attempt (the stick at " << last_straight << ")";
+      break;
+    }
+  }
+  EXPECT_GT(repeats, 0) << "no knot was retraced";
+}
+
 TEST(GraspPlannerTest, RegraspSweepsWithTheRegraspStrategy) {
   // The case above: a nearest first attempt that cannot close, then one
   // regrasp plane. With regrasp_strategy farthest, the nearest round is
@@ -476,6 +505,9 @@ TEST(GraspPlannerTest, RegraspSweepsWithTheRegraspStrategy) {
   }
   EXPECT_TRUE(differs);
   ExpectWholePathFeasible(scene, nearest_then_farthest);
+
+  ExpectRetracesStayInTheirAttempt(scene, nearest_then_farthest);
+  ExpectRetracesStayInTheirAttempt(scene, nearest_only);
 }
 
 // Every knot within the limits and within one step of the last: φ by the

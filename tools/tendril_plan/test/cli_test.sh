@@ -35,6 +35,9 @@ expect 2 "task scene" -- "$plan" "$src/deploy/scenes/pairs/teapot_u.task.yaml" -
 grep -q "target is unknown" "$work/err" || { echo "FAIL: task scene message: $(cat "$work/err")"; failures=$((failures + 1)); }
 expect 2 "unknown option" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --frobnicate
 expect 2 "bad strategy" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --strategy best --quiet
+expect 2 "bad regrasp strategy" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --regrasp-strategy best --quiet
+grep -q "regrasp strategy 'best'" "$work/err" || { echo "FAIL: bad regrasp strategy message: $(cat "$work/err")"; failures=$((failures + 1)); }
+expect 2 "regrasp strategy without a value" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --regrasp-strategy
 expect 2 "bad seed" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --seed -3 --quiet
 expect 2 "bad visibility" -- "$plan" "$src/deploy/scenes/teapot_u.yaml" --visibility some --quiet
 # An infeasible C0: a post through the stick. The plan is still written.

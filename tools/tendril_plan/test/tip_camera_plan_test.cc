@@ -118,12 +118,14 @@ INSTANTIATE_TEST_SUITE_P(
 // polyhedron in a shelf niche under a roof) whose tip-camera grasp every
 // other phase leaves open: the exploring tree (PlannerOptions::
 // explore_samples) closes it, and the plan stays feasible throughout.
-// (PlannerOptions::regrasp_strategy's second round of regrasps, off by
-// default, closes it without the tree.)
+// PlannerOptions::regrasp_strategy's second round of regrasps closes it
+// without the tree, so both run without that round here; the test below
+// checks the round on the same scene.
 TEST(TipCameraPlanTest, ExploringForClosureClosesWhatTheOtherPhasesLeaveOpen) {
   const Scene scene = TestScene("s0032_shelf_niche.yaml");
   PlanRunRequest request;
   request.strategy = "nearest";
+  request.regrasp_strategy = "none";
   request.explore_samples = 0;
   const PlanRun without = RunPlan(scene, request);
   ASSERT_EQ(without.visibility, VisibilityMode::kTipCamera);
@@ -133,6 +135,33 @@ TEST(TipCameraPlanTest, ExploringForClosureClosesWhatTheOtherPhasesLeaveOpen) {
   request.explore_samples.reset();  // The default.
   const PlanRun with = RunPlan(scene, request);
   ExpectAValidForceClosureGrasp(scene, with.result);
+}
+
+// The same scene with the default second round and no exploring tree: the
+// nearest round leaves it open as above, and the farthest round (its
+// attempts after the first round's) closes it.
+TEST(TipCameraPlanTest, TheSecondRoundClosesWhatTheNearestRoundLeavesOpen) {
+  const Scene scene = TestScene("s0032_shelf_niche.yaml");
+  PlanRunRequest request;
+  request.strategy = "nearest";
+  request.explore_samples = 0;
+  request.regrasp_strategy = "none";
+  const PlanRun first = RunPlan(scene, request);
+  ASSERT_EQ(first.result.status, PlanResult::Status::kNoForceClosure);
+  request.regrasp_strategy.reset();  // The default: farthest.
+  const PlanRun both = RunPlan(scene, request);
+  ExpectAValidForceClosureGrasp(scene, both.result);
+  EXPECT_GT(both.result.attempts, first.result.attempts);
+  EXPECT_EQ(both.result.last_sweep_strategy,
+            planner::VertexStrategy::kFarthest);
+  // The first round is kept knot for knot.
+  ASSERT_GT(both.result.knots.size(), first.result.knots.size());
+  for (size_t k = 0; k < first.result.knots.size(); ++k) {
+    ASSERT_EQ(planner::ConfigurationDistance(scene.arm, both.result.knots[k].C,
+                                             first.result.knots[k].C),
+              0.0)
+        << "knot " << k;
+  }
 }
 
 // A generated scene (tendril-scenes --seed 8, s0000: an 8-vertex box on an

@@ -10,6 +10,8 @@ rm -rf "$out"
 if [ "$rc" -ne 2 ]; then echo "FAIL: bad usage exited $rc, expected 2"; exit 1; fi
 "$suite" --scenes 2 --seed 1 --strategy best 2>/dev/null; rc=$?
 if [ "$rc" -ne 2 ]; then echo "FAIL: bad strategy exited $rc, expected 2"; exit 1; fi
+"$suite" --scenes 2 --seed 1 --regrasp-strategy best 2>/dev/null; rc=$?
+if [ "$rc" -ne 2 ]; then echo "FAIL: bad regrasp strategy exited $rc, expected 2"; exit 1; fi
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
 "$suite" --scenes 24 --seed 2026 --strategy nearest --visibility tip-camera \
