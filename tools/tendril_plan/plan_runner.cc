@@ -143,6 +143,17 @@ PlanRun RunFused(const planner::Scene& task, const PlanRunRequest& request,
 
 }  // namespace
 
+bool ParseRegraspStrategy(const std::string& name,
+                          std::optional<planner::VertexStrategy>* strategy) {
+  if (name == "none") {
+    strategy->reset();
+    return true;
+  }
+  const auto s = planner::ParseVertexStrategy(name);
+  if (s) *strategy = *s;
+  return s.has_value();
+}
+
 PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   planner::GraspProblem problem{scene};
   planner::PlannerOptions options = planner::PlannerOptions::FromScene(scene);
@@ -158,18 +169,12 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   if (request.seed) options.seed = *request.seed;
   if (request.explore_samples)
     options.explore_samples = *request.explore_samples;
-  if (request.regrasp_strategy) {
-    if (*request.regrasp_strategy == "none") {
-      options.regrasp_strategy.reset();
-    } else {
-      const auto s = planner::ParseVertexStrategy(*request.regrasp_strategy);
-      if (!s) {
-        throw std::invalid_argument("unknown regrasp strategy '" +
-                                    *request.regrasp_strategy +
-                                    "' (farthest, nearest, random or none)");
-      }
-      options.regrasp_strategy = *s;
-    }
+  if (request.regrasp_strategy &&
+      !ParseRegraspStrategy(*request.regrasp_strategy,
+                            &options.regrasp_strategy)) {
+    throw std::invalid_argument("unknown regrasp strategy '" +
+                                *request.regrasp_strategy +
+                                "' (farthest, nearest, random or none)");
   }
   if (request.touch_radius) options.touch_radius = *request.touch_radius;
   run.strategy = planner::VertexStrategyName(options.strategy);

@@ -86,6 +86,12 @@ struct PlanRun {
   perception::FusedMeshAccuracy fused_accuracy_live;
 };
 
+/// Sets *strategy from a regrasp strategy name: farthest, nearest or
+/// random, or none (no second round of regrasps). False, leaving it as it
+/// was, for any other name.
+bool ParseRegraspStrategy(const std::string& name,
+                          std::optional<planner::VertexStrategy>* strategy);
+
 /// Plans `scene` as `request` says. Throws std::invalid_argument on an
 /// unknown strategy, a tip-camera request for a scene without a camera, or
 /// a fusion request without a world, with a scene that is not a task scene

@@ -141,8 +141,9 @@ int main(int argc, char** argv) {
       request.explore_samples = static_cast<int>(n);
       ++i;
     } else if (arg == "--regrasp-strategy") {
-      if (next == nullptr || (std::string(next) != "none" &&
-                              !tendril::planner::ParseVertexStrategy(next))) {
+      std::optional<tendril::planner::VertexStrategy> parsed;
+      if (next == nullptr ||
+          !tendril::tools::ParseRegraspStrategy(next, &parsed)) {
         return Usage(
             "--regrasp-strategy takes nearest, farthest, random or none");
       }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -406,16 +407,18 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   ExpectMetricsConsistent(scene, two);
 }
 
+// True when every section of C is straight (a stick).
+bool IsStraight(const Configuration& C) {
+  return std::all_of(C.begin(), C.end(),
+                     [](const SectionConfig& s) { return s.curvature == 0.0; });
+}
+
 // The knots after the last straight stick of a plan: the regrasp's own
 // sweeps, once its turn is done (a sweep never straightens the arm again).
 std::vector<Configuration> AfterLastStick(const PlanResult& r) {
   size_t last = 0;
   for (size_t k = 0; k < r.knots.size(); ++k) {
-    bool straight = true;
-    for (const SectionConfig& s : r.knots[k].C) {
-      straight = straight && s.curvature == 0.0;
-    }
-    if (straight) last = k;
+    if (IsStraight(r.knots[k].C)) last = k;
   }
   std::vector<Configuration> after;
   for (size_t k = last; k < r.knots.size(); ++k) after.push_back(r.knots[k].C);
@@ -429,11 +432,7 @@ void ExpectRetracesStayInTheirAttempt(const Scene& scene, const PlanResult& r) {
   int last_straight = -1;
   int repeats = 0;
   for (size_t k = 0; k < r.knots.size(); ++k) {
-    bool straight = true;
-    for (const SectionConfig& s : r.knots[k].C) {
-      straight = straight && s.curvature == 0.0;
-    }
-    if (straight) {
+    if (IsStraight(r.knots[k].C)) {
       last_straight = static_cast<int>(k);
       continue;
     }

@@ -147,11 +147,11 @@ struct PlannerOptions {
   double regrasp_plane_separation = 0.3;
   /// When the regrasps above, swept with the plan's strategy, all leave the
   /// grasp open: a second round, the first attempt's plane and the regrasp
-  /// planes again, whose sweeps use this strategy (nullopt, the default, or
-  /// the plan's own strategy: no second round). Farthest, the default,
-  /// closes 15 of nearest's 29 open plans on the suite's 200, at up to
-  /// twice a failing plan's time (docs/planner.md, "A second round of
-  /// regrasps, swept farthest").
+  /// planes again, whose sweeps use this strategy (nullopt or the plan's
+  /// own strategy: no second round). Farthest, the default, closes 15 of
+  /// nearest's 29 open plans on the suite's 200, at up to twice a failing
+  /// plan's time (docs/planner.md, "A second round of regrasps, swept
+  /// farthest").
   std::optional<VertexStrategy> regrasp_strategy = VertexStrategy::kFarthest;
   /// When Squeeze, Tighten and CloseGap leave an attempt open, and after
   /// each regrasp's turn: the arm moves along a path planned in

@@ -133,23 +133,25 @@ struct BruteMesh {
   double MinDistance(const PointGroups& g, double cap) const {
     double best = cap;
     for (size_t k = 0; k < g.centers.size(); ++k) {
-      for (size_t i = 0; i < a.size(); ++i) {
-        if ((g.centers[k] - center[i]).norm() - g.radii[k] - radius[i] >=
-            best) {
-          continue;
-        }
-        for (size_t j = g.begin(k); j < g.end(k); ++j) {
-          // Beyond the triangle's ball by `best`: cannot come nearer.
-          const double reach = best + radius[i];
-          if ((g.points[j] - center[i]).squaredNorm() >= reach * reach) {
-            continue;
-          }
-          best = std::min(best,
-                          PointTriangleDistance(g.points[j], a[i], b[i], c[i]));
-        }
-      }
+      for (size_t i = 0; i < a.size(); ++i) LowerToTriangle(g, k, i, &best);
     }
     return best;
+  }
+
+  // Lowers *best to the distance from group k's points to triangle i where
+  // that is below it. The triangle lies in its ball, so a group or point
+  // beyond the ball by *best cannot come nearer and is skipped.
+  void LowerToTriangle(const PointGroups& g, size_t k, size_t i,
+                       double* best) const {
+    if ((g.centers[k] - center[i]).norm() - g.radii[k] - radius[i] >= *best) {
+      return;
+    }
+    for (size_t j = g.begin(k); j < g.end(k); ++j) {
+      const double reach = *best + radius[i];
+      if ((g.points[j] - center[i]).squaredNorm() >= reach * reach) continue;
+      *best =
+          std::min(*best, PointTriangleDistance(g.points[j], a[i], b[i], c[i]));
+    }
   }
 };
 
@@ -230,23 +232,7 @@ class BruteMeshGrid {
               const int i = ids_[e];
               if (stamp_[i] == query_) continue;
               stamp_[i] = query_;
-              if ((g.centers[k] - mesh_.center[i]).norm() - g.radii[k] -
-                      mesh_.radius[i] >=
-                  best) {
-                continue;
-              }
-              // The triangle lies in its ball: a point beyond the ball
-              // by `best` cannot come nearer.
-              for (size_t j = g.begin(k); j < g.end(k); ++j) {
-                const double reach_i = best + mesh_.radius[i];
-                if ((g.points[j] - mesh_.center[i]).squaredNorm() >=
-                    reach_i * reach_i) {
-                  continue;
-                }
-                best = std::min(best,
-                                PointTriangleDistance(g.points[j], mesh_.a[i],
-                                                      mesh_.b[i], mesh_.c[i]));
-              }
+              mesh_.LowerToTriangle(g, k, i, &best);
             }
           }
         }
