@@ -69,7 +69,7 @@ declare -A publish subscribe
 publish[sim]="$t_state $t_color $t_depth $t_info $t_contacts"
 subscribe[sim]="$t_command"
 publish[perception]="$t_mesh $t_blocks $t_octomap"
-subscribe[perception]="$t_state $t_depth $t_info"
+subscribe[perception]="$t_state $t_color $t_depth $t_info"
 publish[planner]="$t_knots $t_pstatus"
 subscribe[planner]="$t_request $t_mesh $t_blocks $t_octomap $t_estatus"
 publish[executor]="$t_command $t_estatus"

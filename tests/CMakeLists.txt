@@ -43,12 +43,16 @@ add_subdirectory(interop)
 if(TENDRIL_BUILD_TESTS AND TENDRIL_BUILD_DDS AND TENDRIL_HAVE_FUSION)
   # The grasp of teapot_u's task scene over DDS, perception fusing the
   # simulated camera of its world scene (multiprocess/fusion_grasp_test.sh).
+  add_executable(check_fused_accuracy multiprocess/check_fused_accuracy.cc)
+  target_link_libraries(check_fused_accuracy PRIVATE tendril_perception
+                        tendril_model tendril_options)
   add_test(NAME distributed_fusion_grasp
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/fusion_grasp_test.sh
                    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:tendril-sim>
                    $<TARGET_FILE:tendril-executor> $<TARGET_FILE:tendril-planner>
                    $<TARGET_FILE:tendril-cli> $<TARGET_FILE:check_setpoints>
-                   $<TARGET_FILE:tendril-perception>)
+                   $<TARGET_FILE:tendril-perception>
+                   $<TARGET_FILE:check_fused_accuracy>)
   set_tests_properties(distributed_fusion_grasp PROPERTIES TIMEOUT 1200
                        RUN_SERIAL TRUE LABELS multiprocess)
 endif()

@@ -1,7 +1,7 @@
 # Command-line tools over the pure libraries (no middleware). The tip camera
 # observer lives here: it joins perception to the planner's KnotObserver.
 add_library(tendril_plan_tool STATIC tendril_plan/plan_runner.cc
-  tendril_plan/tip_camera_observer.cc tendril_plan/fused_mesh_ply.cc)
+  tendril_plan/tip_camera_observer.cc)
 if(TENDRIL_HAVE_FUSION)
   # --simulate: the tip camera rendered from a world scene and fused.
   target_sources(tendril_plan_tool PRIVATE tendril_plan/fusion_observer.cc)

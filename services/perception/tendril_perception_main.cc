@@ -180,6 +180,8 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
       node.MakeReader<sensor_msgs::msg::ImagePubSubType>(topics::kTipDepth);
   auto info = node.MakeReader<sensor_msgs::msg::CameraInfoPubSubType>(
       topics::kTipCameraInfo);
+  auto color =
+      node.MakeReader<sensor_msgs::msg::ImagePubSubType>(topics::kTipColor);
   auto states =
       node.MakeReader<msg::ArmStatePubSubType>(topics::kArmStateHistory);
   auto mesh_writer =
@@ -231,7 +233,9 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   services::NotifyReady("fusing depth frames");
   while (!services::StopRequested()) {
     services::NotifyAlive();
-    auto take_states = [&states, &feed](double timeout_s) {
+    // Colour images too: a frame waits for the one of its stamp when the
+    // plugin segments by colour (FrameFeed::Decide).
+    auto take_states = [&states, &color, &feed](double timeout_s) {
       msg::ArmState st;
       bool any = false;
       while (states.Take(&st, any ? 0.0 : timeout_s)) {
@@ -240,6 +244,14 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
           feed.OnArmState(st);
         } catch (const std::exception& e) {  // CodecError or bad values.
           Log(std::string("dropped an arm state: ") + e.what());
+        }
+      }
+      sensor_msgs::msg::Image c;
+      while (color.Take(&c)) {
+        try {
+          feed.OnColor(c);
+        } catch (const std::exception& e) {  // CodecError or bad layout.
+          Log(std::string("dropped a colour image: ") + e.what());
         }
       }
     };
@@ -298,13 +310,16 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
         take_states(0.005);
         decision = feed.Decide(stamp);
       }
-      if (decision != perception_service::FrameFeed::Decision::kFold) {
+      using Decision = perception_service::FrameFeed::Decision;
+      if (decision != Decision::kFold) {
         ++without_state;
         Log("dropped a depth frame stamped " + std::to_string(stamp) +
             " ns, not folded: " +
-            (decision == perception_service::FrameFeed::Decision::kWait
-                 ? std::string("no arm state stamped at or after it within "
-                               "0.1 s")
+            (decision == Decision::kDropNoColor
+                 ? std::string("its colour image never came (a later one did)")
+             : decision == Decision::kWait
+                 ? std::string("no arm state stamped at or after it, or no "
+                               "colour image of its stamp, within 0.1 s")
                  : "no arm state within " +
                        std::to_string(
                            perception_service::FrameFeed::kStateToleranceNs /
@@ -350,8 +365,9 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
   }
   Log("stopping after " + std::to_string(feed.frames()) + " frames (" +
       std::to_string(dropped) + " dropped, " + std::to_string(without_state) +
-      " not folded for want of their arm state); " + std::to_string(fold_s) +
-      " s folding frames, " + std::to_string(publish_s) + " s publishing");
+      " not folded for want of their arm state or colour image); " +
+      std::to_string(fold_s) + " s folding frames, " +
+      std::to_string(publish_s) + " s publishing");
   return 0;
 }
 

@@ -21,6 +21,7 @@
 #include "tendril/msg/MeshBlocksPubSubTypes.h"
 #include "tendril/msg/PartialMeshPubSubTypes.h"
 #include "tendril/msg/PlanPubSubTypes.h"
+#include "tendril/perception/fused_mesh_ply.h"
 #include "tendril/planner/grasp_planner.h"
 #include "tendril/planner/plan_result_json.h"
 #include "tendril/planner_service/plan_session.h"
@@ -49,6 +50,9 @@ options:
   --out RESULT.json     write each finished plan (plan-result.md)
   --world WORLD.obj     write the scene geometry of each plan
   --png FILE            draw each finished plan from two viewpoints
+  --mesh-out PARTIAL.ply  for a task scene: write the fused mesh as the
+                        planner last received it (before its margins), with
+                        each vertex's observation count (PLY)
   --lookahead N         plan up to N knots ahead of the executor (1)
   --visibility MODE     mesh: a vertex is visible once the partial mesh
                         topic says so (the default; needs tendril-perception);
@@ -261,7 +265,8 @@ class DdsLink : public planner_service::SessionLink {
 
 int main(int argc, char** argv) {
   services::SetLogProgram("tendril-planner");
-  std::string out_path, world_path, png_path, visibility = "mesh";
+  std::string out_path, world_path, png_path, mesh_out_path,
+      visibility = "mesh";
   long lookahead = 1;
   bool once = false;
   double perception_timeout_s = 5.0;
@@ -270,6 +275,7 @@ int main(int argc, char** argv) {
   args.Text("--out", &out_path);
   args.Text("--world", &world_path);
   args.Text("--png", &png_path);
+  args.Text("--mesh-out", &mesh_out_path);
   args.Integer("--lookahead", &lookahead, 0, 1000000);
   args.Choice("--visibility", &visibility, {"mesh", "all"});
   args.Number("--perception-timeout", &perception_timeout_s, 0.01, 3600.0);
@@ -361,6 +367,15 @@ int main(int argc, char** argv) {
         }
         if (!world_path.empty()) planner::WriteWorldObj(scene, world_path);
         if (!png_path.empty()) viz::WritePlanImage(scene, r, png_path);
+        if (!mesh_out_path.empty() && fused) {
+          if (fused_mesh.consistent()) {
+            perception::WriteFusedMeshPly(
+                fused_mesh.mesh(), fused_mesh.observations(), mesh_out_path);
+          } else {
+            Log("--mesh-out: the fused mesh has a lost block; " +
+                mesh_out_path + " not written");
+          }
+        }
       } catch (const std::exception& e) {
         Log(e.what());
       }

@@ -11,14 +11,17 @@
 # setpoint is
 # feasible against the true world by the independent brute force; the
 # simulator observed no collision; a late joiner of the mesh-block topic
-# gets a whole snapshot; the octomap topic carries a binary OcTree; every
-# service exits 0 on SIGINT.
+# gets a whole snapshot; the octomap topic carries a binary OcTree; the
+# fused mesh the planner received over DDS (tendril-planner --mesh-out) has
+# at least 95 % of its observed vertices within 3 mm of the true surface
+# (issue 9's accuracy, over DDS); every service exits 0 on SIGINT.
 #
 # usage: fusion_grasp_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI
-#                             CHECK_SETPOINTS PERCEPTION
+#                             CHECK_SETPOINTS PERCEPTION CHECK_ACCURACY
 set -u
 src=$1
 sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6 perc_bin=$7
+accuracy_bin=$8
 source "$(dirname "$0")/common.sh"
 task=$src/deploy/scenes/pairs/teapot_u.task.yaml
 world=$src/deploy/scenes/pairs/teapot_u.world.yaml
@@ -30,7 +33,8 @@ wait_for 60 grep -q "per block" "$work/perc.log" ||
   fail "perception did not start: $(cat "$work/perc.log")"
 "$exe_bin" --scene "$task" --local >"$work/exe.log" 2>&1 &
 exe=$!; pids+=($exe)
-"$plan_bin" --local --out "$work/result.json" >"$work/plan.log" 2>&1 &
+"$plan_bin" --local --out "$work/result.json" --mesh-out "$work/partial.ply" \
+  >"$work/plan.log" 2>&1 &
 plan=$!; pids+=($plan)
 "$cli_bin" echo rt/tendril/arm/command --local >"$work/commands.jsonl" 2>"$work/echo.log" &
 echo_pid=$!; pids+=($echo_pid)
@@ -102,6 +106,12 @@ no_collision_seen() {
   ! grep '"arm_in":true' "$work/contacts.jsonl" | grep -v '"collisions":\[\]' | grep -q .
 }
 check "the simulator observed no collision" no_collision_seen
+check "the planner wrote the fused mesh it received" [ -s "$work/partial.ply" ]
+"$accuracy_bin" "$world" "$work/partial.ply" >"$work/accuracy.txt" 2>&1
+accuracy_code=$?
+cat "$work/accuracy.txt"
+check "95 % of the observed fused vertices within 3 mm of the true surface" \
+  [ "$accuracy_code" -eq 0 ]
 grep "fused target:\|plan 1:\|mesh-block messages lost\|whole again" "$work/plan.log"
 if [ "$failures" -ne 0 ]; then
   for f in sim perc exe plan request; do echo "--- $f.log"; tail -8 "$work/$f.log"; done

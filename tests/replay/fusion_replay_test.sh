@@ -37,9 +37,10 @@ out=$work/grasp.mcap
 # frames the recorder had not subscribed to yet, in one run of two). The
 # slide-in is slow and long (0.85 m at 5 cm/s) so that perception, up
 # within a few seconds, still sees the arm come in to C0. The recorder
-# takes only the topics replay and the 3D view read (not the colour
-# frames), which halves its work.
-topics="/tendril/arm/state /tendril/tip_camera/depth /tendril/tip_camera/camera_info
+# takes only the topics replay and the 3D view read; the colour frames are
+# among them, since the fusion plugin segments the target by colour.
+topics="/tendril/arm/state /tendril/tip_camera/depth /tendril/tip_camera/color
+  /tendril/tip_camera/camera_info
   /tendril/planner/request /tendril/planner/knots /tendril/planner/status
   /tendril/perception/mesh_blocks /tendril/perception/octomap"
 # record_grasp N: one live grasp into $out, its logs in $work/N.
@@ -54,6 +55,7 @@ record_grasp() {
   rec=$!; pids+=($rec)
   recording() {
     grep -q "first message on /tendril/tip_camera/depth" "$w/rec.log" &&
+      grep -q "first message on /tendril/tip_camera/color" "$w/rec.log" &&
       grep -q "first message on /tendril/arm/state" "$w/rec.log" &&
       grep -q "first message on /tendril/tip_camera/camera_info" "$w/rec.log"
   }

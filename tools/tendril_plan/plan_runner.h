@@ -48,6 +48,9 @@ struct PlanRunRequest {
   /// regrasps' strategy: farthest, nearest, random, or none (no second
   /// round). RunPlan throws std::invalid_argument on any other name.
   std::optional<std::string> regrasp_strategy;
+  /// Overrides PlannerOptions::return_to_best_attempt (false: an open plan
+  /// ends where its last attempt left the arm).
+  std::optional<bool> return_to_best_attempt;
   /// Overrides PlannerOptions::touch_radius (0 turns touch off).
   std::optional<double> touch_radius;
 #if TENDRIL_HAVE_FUSION

@@ -16,11 +16,11 @@
 
 #include "tendril/model/io/scene_loader.h"
 #include "tendril/model/io/world_export.h"
+#include "tendril/perception/fused_mesh_ply.h"
 #include "tendril/perception/mesh_offset.h"
 #include "tendril/planner/plan_result_json.h"
 #include "tendril/scene_view/foxglove_scene.h"
 #include "tendril/viz/plan_image.h"
-#include "tendril_plan/fused_mesh_ply.h"
 #include "tendril_plan/plan_runner.h"
 
 namespace {
@@ -357,8 +357,8 @@ int main(int argc, char** argv) {
       view.Close();
     }
     if (!mesh_out_path.empty()) {
-      tendril::tools::WriteFusedMeshPly(run.fused_mesh, run.fused_observations,
-                                        mesh_out_path);
+      tendril::perception::WriteFusedMeshPly(
+          run.fused_mesh, run.fused_observations, mesh_out_path);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tendril-plan: %s\n", e.what());
@@ -376,7 +376,7 @@ int main(int argc, char** argv) {
       "%.1f  path %.3f m  epsilon %.4g  contacts %zu  probing knots %d\n"
       "  final force-closure test %.2f ms (in total)  camera simulation "
       "%.2f ms over %d views (not in total)\n"
-      "  attempts %d (the last swept %s)\n",
+      "  attempts %d (the last swept %s)%s\n",
       scene.name.c_str(), tendril::planner::PlanStatusName(r.status),
       run.strategy.c_str(), static_cast<unsigned long long>(run.seed),
       tendril::tools::VisibilityModeName(run.visibility), run.visible_vertices,
@@ -386,7 +386,11 @@ int main(int argc, char** argv) {
       m.avg_collision_checks_per_knot, m.path_length_m, m.epsilon,
       r.contacts.size(), probing, 1e3 * r.force_closure_time_s,
       1e3 * run.camera_time_s, run.camera_observations, r.attempts,
-      tendril::planner::VertexStrategyName(r.last_sweep_strategy));
+      tendril::planner::VertexStrategyName(r.last_sweep_strategy),
+      r.returned_to_attempt > 0
+          ? (", then back to attempt " + std::to_string(r.returned_to_attempt))
+                .c_str()
+          : "");
   {
     // Where the planner's CPU time went (PlanCost).
     const auto& c = r.cost;

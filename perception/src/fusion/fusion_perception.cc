@@ -215,9 +215,21 @@ const std::vector<std::uint32_t>& FusionPerception::observations() const {
   return mesher_ ? mesher_->observations() : empty_observations_;
 }
 
+bool FusionPerception::uses_color() const {
+  return segmenter_ != nullptr && segmenter_->needs_color();
+}
+
 bool FusionPerception::OnFrame(const SensorFrame& frame) {
   if (!tsdf_) throw std::logic_error("fusion: OnFrame before Reset");
   CheckFrame(frame, *arm_);
+  // Without it the region alone would decide, and whatever else lies in
+  // the region (the table under the target, a nearby obstacle) would be
+  // fused as the target.
+  if (frame.rgb.empty() && uses_color()) {
+    throw std::invalid_argument(
+        "fusion: the target is segmented by colour, but the frame has no "
+        "colour image");
+  }
   const fusion::PinholeCamera cam = CameraOf(frame);
   const size_t n = frame.depth.size();
 

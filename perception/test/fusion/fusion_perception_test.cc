@@ -565,6 +565,7 @@ class NoReturnTest : public ::testing::Test {
     frame_.cx = 80.0;
     frame_.cy = 60.0;
     frame_.depth.assign(160 * 120, NAN);
+    frame_.rgb.assign(3 * 160 * 120, 0);  // The task segments by colour.
     frame_.arm = task_.initial;
     Eigen::Matrix3d R;  // Columns: the camera's x, y, z axes in W.
     R.col(0) = Eigen::Vector3d::UnitY();

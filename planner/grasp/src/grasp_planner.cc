@@ -215,6 +215,10 @@ class GraspRun {
     const int start = static_cast<int>(result_.knots.size()) - 1;
     const double phi_start = C_[0].phi;
     Grasp();
+    // Where each open attempt began (the turned stick) and ended, and how
+    // near to closure it ended: an open plan returns to the best of them.
+    std::vector<AttemptRecord> ended;
+    RecordAttempt(start, phi_start, &ended);
     // The planes of the regrasps: first the one whose fit of what has been
     // seen promises most (RankedRegraspPhi), then the fixed offsets. Then,
     // with a regrasp_strategy other than the plan's, a second round: the
@@ -265,6 +269,7 @@ class GraspRun {
           ThreadCpuSeconds() - cpu0 - (cost.observer_s - observer0);
       if (!retraced) break;
       if (!turned) continue;
+      const int begin = static_cast<int>(result_.knots.size()) - 1;
       if (options_.approach_fit) {
         Timed(&cost.approach_fit_s, &result_.cost.observer_s,
               [&] { ApproachFit(); });
@@ -272,6 +277,21 @@ class GraspRun {
       sweep_strategy_ =
           round_two ? *options_.regrasp_strategy : options_.strategy;
       Grasp();
+      RecordAttempt(begin, phi, &ended);
+    }
+    if (options_.return_to_best_attempt) {
+      const double cpu0 = ThreadCpuSeconds();
+      const double observer0 = cost.observer_s;
+      const bool at_best = ReturnToBestAttempt(ended);
+      cost.regrasp_s +=
+          ThreadCpuSeconds() - cpu0 - (cost.observer_s - observer0);
+      // One more tree from the best partial grasp, with fresh samples.
+      if (at_best && options_.final_explore && options_.explore_samples > 0 &&
+          !stopped_ && !TooManyKnots() && NearSeenTarget() && !Closed()) {
+        Timed(&cost.explore_s, &result_.cost.observer_s,
+              [&] { ExploreForClosure(); });
+        TightenAndCloseGap();
+      }
     }
     result_.total_collision_checks += checker_->num_checks();
     result_.contacts = contacts_;
@@ -651,27 +671,35 @@ class GraspRun {
     return section;
   }
 
-  // The arm goes back along its own path to knot `start`: every knot of the
-  // way back is an earlier knot, the farthest back that stays within one
-  // step of the last (so runs of small moves merge), each checked again
-  // with its motion (the target or the perceived obstacles may have
-  // changed). False, with the arm where it stopped, when a step back is
-  // not feasible.
+  // The arm goes back along its own path to knot `start` (Follow on the
+  // knots since then, latest first). The target or the perceived obstacles
+  // may have changed, so every knot of the way is checked again. False,
+  // with the arm where it stopped, when a step back is not feasible.
   bool Retrace(int start) {
     std::vector<Configuration> path;
-    for (size_t k = start; k < result_.knots.size(); ++k) {
+    for (int k = static_cast<int>(result_.knots.size()) - 1; k >= start; --k) {
       path.push_back(result_.knots[k].C);
     }
+    return Follow(path);
+  }
+
+  // The arm goes along `path` (path[0] where it is, or within a checked
+  // motion of it) to its end: every knot is one of the path's, the farthest
+  // on that stays within one step of the last (so runs of small moves
+  // merge), each checked again with its motion. False, with the arm where
+  // it stopped, when a step is not feasible.
+  bool Follow(const std::vector<Configuration>& path) {
     Clock::time_point last = Clock::now();
-    int k = static_cast<int>(path.size()) - 1;
+    const int n = static_cast<int>(path.size());
+    int k = 0;
     bool ok = true;
-    while (k > 0 && !stopped_) {
-      int j = k - 1;
-      while (j > 0 && WithinOneStep(C_, path[j - 1])) --j;
+    while (k < n - 1 && !stopped_) {
+      int j = k + 1;
+      while (j < n - 1 && WithinOneStep(C_, path[j + 1])) ++j;
       bool moved = false;
-      // The jump, then (when it is one) the single knot back.
+      // The jump, then (when it is one) the single knot on.
       const std::vector<int> tries =
-          j < k - 1 ? std::vector<int>{j, k - 1} : std::vector<int>{k - 1};
+          j > k + 1 ? std::vector<int>{j, k + 1} : std::vector<int>{k + 1};
       for (int to : tries) {
         FeasibilityResult f = checker_->Check(path[to], full_);
         if (!f.feasible ||
@@ -691,6 +719,64 @@ class GraspRun {
     }
     planning_s_ += Seconds(last, Clock::now());
     return ok && !stopped_;
+  }
+
+  // An attempt of the plan: the knots from its turned stick to its end,
+  // section 1's plane, and Tighten's cost at its end (GraspCost).
+  struct AttemptRecord {
+    int attempt = 0;  // 1-based, as PlanResult::attempts counts.
+    int begin = 0;
+    int end = 0;
+    double phi = 0.0;
+    double cost = 0.0;
+  };
+
+  // Records the attempt that began at knot `begin` in plane `phi` and has
+  // just ended; a closed one needs no record (the plan ends there).
+  void RecordAttempt(int begin, double phi, std::vector<AttemptRecord>* out) {
+    if (!options_.return_to_best_attempt || stopped_ || Closed()) return;
+    FeasibilityRequest gaps = full_;
+    gaps.gap_range = options_.tighten_range;
+    bool closure = false;
+    const FeasibilityResult f = checker_->Check(C_, gaps);
+    if (!f.feasible) return;  // Cannot happen: every knot is checked.
+    AttemptRecord r;
+    r.attempt = result_.attempts;
+    r.begin = begin;
+    r.end = static_cast<int>(result_.knots.size()) - 1;
+    r.phi = phi;
+    r.cost = GraspCost(f, ForceClosureOptions(), &closure);
+    out->push_back(r);
+  }
+
+  // ReturnToBestAttempt: when the plan ends open after its regrasps and an
+  // earlier attempt ended nearer to closure than the last, the arm
+  // retraces the last attempt to its turned stick, turns to that attempt's
+  // plane and follows its knots again. True when the arm is then at the end
+  // of the attempt that came nearest (also when that was the last one);
+  // false when there is none, or a step was not feasible (the target may
+  // have changed) and the arm stopped on the way.
+  bool ReturnToBestAttempt(const std::vector<AttemptRecord>& ended) {
+    if (ended.size() < 2 || stopped_ || TooManyKnots() || Closed()) {
+      return false;
+    }
+    const AttemptRecord& last = ended.back();
+    if (last.end != static_cast<int>(result_.knots.size()) - 1) return false;
+    int best = static_cast<int>(ended.size()) - 1;
+    for (int a = 0; a + 1 < static_cast<int>(ended.size()); ++a) {
+      if (ended[a].cost < ended[best].cost - 1e-12) best = a;
+    }
+    if (best == static_cast<int>(ended.size()) - 1) return true;
+    const AttemptRecord& to = ended[best];
+    std::vector<Configuration> path;
+    for (int k = to.begin; k <= to.end; ++k) {
+      path.push_back(result_.knots[k].C);
+    }
+    if (!Retrace(last.begin) || !TwistTo(to.phi) || !Follow(path)) {
+      return false;
+    }
+    result_.returned_to_attempt = to.attempt;
+    return true;
   }
 
   // A section curls toward its frame's x (φ = 0). Before wrapping, the

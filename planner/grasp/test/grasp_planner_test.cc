@@ -336,6 +336,7 @@ PlannerOptions SweepsAndOneRegraspPlane(const Scene& scene) {
   options.explore_samples = 0;
   options.regrasp_ranked_plane = false;
   options.regrasp_phi_offsets = {0.4};
+  options.return_to_best_attempt = false;  // The attempts as they were made.
   return options;
 }
 
@@ -524,6 +525,71 @@ void ExpectKnotsWithinAStepAndTheLimits(const Scene& scene,
               1.0 + 1e-9)
         << "knot " << k;
   }
+}
+
+// The knot where each excursion from the straight stick turned back: the
+// last bent knot of the run between two sticks that repeats no earlier knot
+// (a retrace only repeats). One per attempt whose sweeps moved the arm.
+std::vector<Configuration> ExcursionEnds(const Scene& scene,
+                                         const PlanResult& r) {
+  std::vector<Configuration> ends;
+  bool in_excursion = false;
+  for (size_t k = 0; k < r.knots.size(); ++k) {
+    if (IsStraight(r.knots[k].C)) {
+      in_excursion = false;
+      continue;
+    }
+    bool repeats = false;
+    for (size_t j = 0; j < k && !repeats; ++j) {
+      repeats =
+          ConfigurationDistance(scene.arm, r.knots[j].C, r.knots[k].C) == 0.0;
+    }
+    if (repeats) continue;
+    if (!in_excursion) ends.emplace_back();
+    in_excursion = true;
+    ends.back() = r.knots[k].C;
+  }
+  return ends;
+}
+
+TEST(GraspPlannerTest, AnOpenPlanEndsInTheAttemptThatCameNearest) {
+  // No attempt closes. Without return_to_best_attempt the plan ends where
+  // its last attempt left the arm; with it, the same knots come first, then
+  // the arm retraces the last attempt, turns back to an earlier attempt's
+  // plane and ends where that attempt ended, bit for bit, every knot and
+  // straight line between them feasible by the brute force.
+  const Scene scene = UnclosableTeapotU();
+  PlannerOptions options = SweepsAndOneRegraspPlane(scene);
+  options.regrasp_phi_offsets = {0.4, -0.4};
+  const PlanResult as_made = PlanGrasp({scene}, options);
+  options.return_to_best_attempt = true;
+  const PlanResult returned = PlanGrasp({scene}, options);
+  ASSERT_EQ(as_made.status, PlanResult::Status::kNoForceClosure);
+  ASSERT_EQ(returned.status, PlanResult::Status::kNoForceClosure);
+  EXPECT_EQ(as_made.returned_to_attempt, 0);
+  ASSERT_EQ(returned.attempts, as_made.attempts);
+  ASSERT_GE(returned.returned_to_attempt, 1);
+  ASSERT_LT(returned.returned_to_attempt, as_made.attempts);
+  ASSERT_GT(returned.knots.size(), as_made.knots.size());
+  for (size_t k = 0; k < as_made.knots.size(); ++k) {
+    ASSERT_EQ(ConfigurationDistance(scene.arm, as_made.knots[k].C,
+                                    returned.knots[k].C),
+              0.0)
+        << k;
+  }
+  const std::vector<Configuration> ends = ExcursionEnds(scene, as_made);
+  ASSERT_EQ(static_cast<int>(ends.size()), as_made.attempts);
+  EXPECT_EQ(ConfigurationDistance(scene.arm, returned.knots.back().C,
+                                  ends[returned.returned_to_attempt - 1]),
+            0.0);
+  EXPECT_NE(ConfigurationDistance(scene.arm, returned.knots.back().C,
+                                  as_made.knots.back().C),
+            0.0);
+  // The way back adds no excursion: every bent knot after the plan as made
+  // repeats an earlier one.
+  EXPECT_EQ(ExcursionEnds(scene, returned).size(), ends.size());
+  ExpectWholePathFeasible(scene, returned);
+  ExpectMetricsConsistent(scene, returned);
 }
 
 TEST(GraspPlannerTest, ApproachFitClosesWhatTheSweepsLeaveOpen) {

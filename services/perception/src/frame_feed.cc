@@ -43,7 +43,24 @@ FrameFeed::Decision FrameFeed::Decide(std::int64_t stamp_ns) const {
   if (after != state_stamps_.begin()) {
     nearest = std::min(nearest, stamp_ns - *std::prev(after));
   }
-  return nearest <= state_tolerance_ns_ ? Decision::kFold : Decision::kDrop;
+  if (nearest > state_tolerance_ns_) return Decision::kDrop;
+  if (plugin_->uses_color() && colors_.count(stamp_ns) == 0) {
+    return newest_color_ns_ > stamp_ns ? Decision::kDropNoColor
+                                       : Decision::kWait;
+  }
+  return Decision::kFold;
+}
+
+void FrameFeed::OnColor(const sensor_msgs::msg::Image& image) {
+  if (!plugin_->uses_color()) return;
+  if (image.encoding() != "rgb8" || image.step() != 3 * image.width() ||
+      image.data().size() != size_t(image.step()) * image.height()) {
+    throw std::invalid_argument("colour is not a packed rgb8 image");
+  }
+  const std::int64_t stamp = services::FromTimeMsg(image.header().stamp());
+  colors_[stamp] = image.data();
+  newest_color_ns_ = std::max(newest_color_ns_, stamp);
+  while (colors_.size() > kColorHistory) colors_.erase(colors_.begin());
 }
 
 void FrameFeed::OnCameraInfo(const sensor_msgs::msg::CameraInfo& m) {
@@ -63,9 +80,20 @@ void FrameFeed::OnDepth(const sensor_msgs::msg::Image& image) {
   std::vector<float> d(size_t(image.width()) * image.height());
   if (!d.empty()) std::memcpy(d.data(), image.data().data(), 4 * d.size());
   const std::int64_t stamp = services::FromTimeMsg(image.header().stamp());
-  const perception::SensorFrame f =
+  const bool color = plugin_->uses_color();
+  const auto own_color = colors_.find(stamp);
+  if (color && own_color == colors_.end()) {
+    throw std::invalid_argument("no colour image stamped " +
+                                std::to_string(stamp) + " ns came");
+  }
+  if (color && own_color->second.size() != 3 * d.size()) {
+    throw std::invalid_argument("its colour image is not of its size");
+  }
+  perception::SensorFrame f =
       frames_.Assemble(stamp, image.width(), image.height(), std::move(d));
+  if (color) f.rgb = own_color->second;
   plugin_->OnFrame(f);
+  if (color) colors_.erase(colors_.begin(), std::next(own_color));
   ++folded_;
   newest_frame_ns_ = std::max(newest_frame_ns_, stamp);
 }

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tendril/model/io/scene_loader.h"
@@ -38,18 +39,26 @@ sensor_msgs::msg::CameraInfo Info(const perception::CameraIntrinsics& k,
   return ci;
 }
 
+// A packed image message of f's size.
+sensor_msgs::msg::Image Image(std::int64_t stamp_ns,
+                              const perception::CameraFrame& f,
+                              const std::string& encoding, int pixel_bytes,
+                              std::vector<std::uint8_t> bytes) {
+  sensor_msgs::msg::Image m;
+  m.header().stamp(services::ToTimeMsg(stamp_ns));
+  m.width(f.width);
+  m.height(f.height);
+  m.encoding(encoding);
+  m.step(pixel_bytes * f.width);
+  m.data(std::move(bytes));
+  return m;
+}
+
 sensor_msgs::msg::Image Depth(std::int64_t stamp_ns,
                               const perception::CameraFrame& f) {
-  sensor_msgs::msg::Image d;
-  d.header().stamp(services::ToTimeMsg(stamp_ns));
-  d.width(f.width);
-  d.height(f.height);
-  d.encoding("32FC1");
-  d.step(4 * f.width);
   std::vector<std::uint8_t> bytes(4 * f.depth.size());
   std::memcpy(bytes.data(), f.depth.data(), bytes.size());
-  d.data(bytes);
-  return d;
+  return Image(stamp_ns, f, "32FC1", 4, std::move(bytes));
 }
 
 // The feed folds a rendered frame as the plugin does when handed the same
@@ -186,6 +195,89 @@ TEST(FrameFeedTest, DecidesOnTheKeptStatesOnly) {
   EXPECT_ANY_THROW(feed.OnArmState(bad));
   EXPECT_EQ(feed.Decide(40'000'000), Decision::kWait);
 }
+
+#if TENDRIL_HAVE_FUSION
+sensor_msgs::msg::Image Color(std::int64_t stamp_ns,
+                              const perception::CameraFrame& f) {
+  return Image(stamp_ns, f, "rgb8", 3, f.rgb);
+}
+
+// A task scene with a colour range (teapot_u's pair): the fusion plugin
+// segments by colour, so each depth image waits for the colour image of its
+// stamp and is folded with it, as the plugin folds the whole frame handed
+// to it directly; without its colour image it is refused, and once a later
+// colour image has come it is dropped (its own will not come).
+TEST(FrameFeedTest, AFusedTaskSceneFoldsEachDepthImageWithItsOwnColour) {
+  using Decision = FrameFeed::Decision;
+  const std::string pairs =
+      std::string(TENDRIL_SOURCE_DIR) + "/deploy/scenes/pairs/";
+  const planner::Scene task = planner::LoadScene(pairs + "teapot_u.task.yaml");
+  const planner::Scene world =
+      planner::LoadScene(pairs + "teapot_u.world.yaml");
+  const perception::TipCameraRenderer renderer(world);
+  const perception::CameraFrame f = renderer.Render(task.initial, 0.0);
+  auto plugin = perception::PerceptionPluginRegistry::Create("fusion");
+  auto direct = perception::PerceptionPluginRegistry::Create("fusion");
+  ASSERT_TRUE(plugin && direct);
+  plugin->Reset(task);
+  direct->Reset(task);
+  ASSERT_TRUE(plugin->uses_color());
+  FrameFeed feed(task, plugin.get());
+  const std::int64_t t = 5'000'000'000;
+  feed.OnArmState(State(t, task.initial));
+  feed.OnCameraInfo(Info(renderer.intrinsics(), f.width, f.height));
+  ASSERT_TRUE(feed.ready());
+  // Its arm state is there, its colour not yet: it waits, and is refused.
+  EXPECT_EQ(feed.Decide(t), Decision::kWait);
+  EXPECT_THROW(feed.OnDepth(Depth(t, f)), std::invalid_argument);
+  EXPECT_EQ(feed.frames(), 0u);
+  // A colour image that is not packed rgb8 is refused, keeping nothing.
+  sensor_msgs::msg::Image bad = Color(t, f);
+  bad.encoding("bgr8");
+  EXPECT_THROW(feed.OnColor(bad), std::invalid_argument);
+  bad = Color(t, f);
+  bad.data().pop_back();
+  EXPECT_THROW(feed.OnColor(bad), std::invalid_argument);
+  EXPECT_EQ(feed.Decide(t), Decision::kWait);
+  // Its own colour image: folded with it.
+  feed.OnColor(Color(t, f));
+  EXPECT_EQ(feed.Decide(t), Decision::kFold);
+  feed.OnDepth(Depth(t, f));
+  EXPECT_EQ(feed.frames(), 1u);
+
+  perception::FrameAssembler frames(task.arm);
+  frames.OnArmState(t, task.initial, 0.0);
+  const perception::CameraIntrinsics& k = renderer.intrinsics();
+  frames.OnCameraModel({f.width, f.height, k.fx, k.fy, k.cx, k.cy});
+  perception::SensorFrame whole =
+      frames.Assemble(t, f.width, f.height, f.depth);
+  EXPECT_THROW(direct->OnFrame(whole), std::invalid_argument)
+      << "a frame without colour, where the target is segmented by colour";
+  whole.rgb = f.rgb;
+  direct->OnFrame(whole);
+  EXPECT_EQ(plugin->observations(), direct->observations());
+  EXPECT_EQ(plugin->mesh().vertices, direct->mesh().vertices);
+
+  // The next frame's colour never comes, a later one does: dropped.
+  const std::int64_t t2 = t + 66'000'000, t3 = t + 133'000'000;
+  feed.OnArmState(State(t2, task.initial));
+  feed.OnArmState(State(t3, task.initial));
+  EXPECT_EQ(feed.Decide(t2), Decision::kWait);
+  feed.OnColor(Color(t3, f));
+  EXPECT_EQ(feed.Decide(t2), Decision::kDropNoColor);
+  EXPECT_EQ(feed.Decide(t3), Decision::kFold);
+  // A colour image of another size than its depth image is refused.
+  perception::CameraFrame small = f;
+  small.rgb.resize(3 * 4);
+  small.width = 2;
+  small.height = 2;
+  const std::int64_t t4 = t + 200'000'000;
+  feed.OnArmState(State(t4, task.initial));
+  feed.OnColor(Color(t4, small));
+  EXPECT_THROW(feed.OnDepth(Depth(t4, f)), std::invalid_argument);
+  EXPECT_EQ(feed.frames(), 1u);
+}
+#endif
 
 }  // namespace
 }  // namespace tendril::perception_service

@@ -131,7 +131,25 @@ class FrameFolder {
   // one out, as the live service drops it.
   void FeedInputsUpTo(std::int64_t t) {
     FeedCameraInfoUpTo(t);
+    FeedColorUpTo(t);
     FeedStateUpTo(t);
+  }
+  // The colour images stamped up to t, for a plugin that uses colour (the
+  // frame's own among them when it was recorded).
+  void FeedColorUpTo(std::int64_t t) {
+    const bool wanted = feed_->plugin().uses_color();
+    while (next_color_ < run_.color.size() &&
+           run_.color[next_color_].stamp_ns <= t) {
+      sensor_msgs::msg::Image image;
+      if (wanted && DecodeImage(run_.color[next_color_], &image)) {
+        try {
+          feed_->OnColor(image);
+        } catch (const std::exception&) {
+          // Dropped, as the live service drops it.
+        }
+      }
+      ++next_color_;
+    }
   }
   void FeedCameraInfoUpTo(std::int64_t t) {
     while (next_info_ < run_.camera_info.size() &&
@@ -316,7 +334,7 @@ class FrameFolder {
   perception_service::FrameFeed* feed_;
   std::vector<std::string>* problems_;
   std::vector<bool> take_;
-  std::size_t next_ = 0, next_info_ = 0;
+  std::size_t next_ = 0, next_info_ = 0, next_color_ = 0;
   std::optional<std::size_t> fed_state_;
   std::uint32_t without_own_state_ = 0;
   double fusion_s_ = 0.0;
@@ -908,6 +926,14 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   }
   // As tendril-perception: nothing is seen before the camera has looked.
   plugin->Reset(prepared.scene);
+  if (plugin->uses_color() && run.color.empty()) {
+    throw ReplayError(run.file +
+                      ": no colour image on /tendril/tip_camera/color, and "
+                      "plugin " +
+                      plugin_name +
+                      " segments the target by colour (the live service "
+                      "folded every depth image with its colour image)");
+  }
   perception_service::FrameFeed feed(prepared.scene, plugin.get());
   FrameFolder folder(run, &feed, &result.problems);
   std::unique_ptr<FusedTarget> target;

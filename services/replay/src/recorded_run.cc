@@ -128,6 +128,7 @@ RecordedRun LoadRecordedRun(const std::string& path,
     kState,
     kInfo,
     kDepth,
+    kColor,
     kMesh,
     kMeshBlocks,
     kStatus
@@ -138,6 +139,7 @@ RecordedRun LoadRecordedRun(const std::string& path,
       {"/tendril/arm/state", Topic::kState},
       {"/tendril/tip_camera/camera_info", Topic::kInfo},
       {"/tendril/tip_camera/depth", Topic::kDepth},
+      {"/tendril/tip_camera/color", Topic::kColor},
       {"/tendril/perception/mesh", Topic::kMesh},
       {"/tendril/perception/mesh_blocks", Topic::kMeshBlocks},
       {"/tendril/planner/status", Topic::kStatus}};
@@ -203,6 +205,9 @@ RecordedRun LoadRecordedRun(const std::string& path,
           }
           break;
         }
+        case Topic::kColor:
+          run.color.push_back(Raw(m));
+          break;
         case Topic::kMesh:
           run.meshes.push_back(Raw(m));
           break;
@@ -272,6 +277,7 @@ RecordedRun LoadRecordedRun(const std::string& path,
   SortByStamp(&run.camera_info);
   SortByStamp(&run.depth);
   SortRaw(&run.meshes);
+  SortRaw(&run.color);
   std::stable_sort(run.mesh_blocks.begin(), run.mesh_blocks.end(),
                    [](const RawMessage& a, const RawMessage& b) {
                      return a.sequence < b.sequence;
@@ -285,6 +291,10 @@ RecordedRun LoadRecordedRun(const std::string& path,
 
 bool DecodeArmState(const RawMessage& raw, msg::ArmState* out) {
   return Decode<msg::ArmStatePubSubType>(raw.cdr, out);
+}
+
+bool DecodeImage(const RawMessage& raw, sensor_msgs::msg::Image* out) {
+  return Decode<sensor_msgs::msg::ImagePubSubType>(raw.cdr, out);
 }
 
 bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out) {

@@ -146,8 +146,11 @@ TEST(TipCameraPlanTest, TheSecondRoundClosesWhatTheNearestRoundLeavesOpen) {
   request.strategy = "nearest";
   request.explore_samples = 0;
   request.regrasp_strategy = "none";
+  // The first round as it was made, without the return to its best attempt.
+  request.return_to_best_attempt = false;
   const PlanRun first = RunPlan(scene, request);
   ASSERT_EQ(first.result.status, PlanResult::Status::kNoForceClosure);
+  request.return_to_best_attempt.reset();
   request.regrasp_strategy.reset();  // The default: farthest.
   const PlanRun both = RunPlan(scene, request);
   ExpectAValidForceClosureGrasp(scene, both.result);

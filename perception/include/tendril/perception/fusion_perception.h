@@ -77,11 +77,15 @@ class FusionPerception : public PerceptionPlugin {
   /// Throws std::invalid_argument (state unchanged) when the frame is
   /// malformed: sizes, intrinsics that do not fit the image (focal lengths,
   /// principal point outside it), a pose or arm state that is not finite or
-  /// does not fit the arm, infinite or non-positive depth; std::logic_error
+  /// does not fit the arm, infinite or non-positive depth, no colour image
+  /// while the segmenter decides by colour (uses_color); std::logic_error
   /// before Reset.
   bool OnFrame(const SensorFrame& frame) override;
   const planner::TriangleMesh& mesh() const override;
   const std::vector<std::uint32_t>& observations() const override;
+  /// True when the segmenter decides by colour (a task scene's colour
+  /// range, or a world scene's target colour).
+  bool uses_color() const override;
 
   /// Replaces the segmenter (the default is RegionColorSegmenter); kept
   /// across Reset only until the next Reset.

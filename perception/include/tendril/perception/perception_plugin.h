@@ -50,6 +50,10 @@ class PerceptionPlugin {
   virtual const planner::TriangleMesh& mesh() const = 0;
   /// Frames that saw each vertex (same size as mesh().vertices).
   virtual const std::vector<std::uint32_t>& observations() const = 0;
+  /// True when every frame must bring its colour image (rgb8): the plugin
+  /// refuses a frame without one. A host then pairs each depth image with
+  /// the colour image of its stamp before handing the frame over.
+  virtual bool uses_color() const { return false; }
 };
 
 /// Finds perception plugins by name.

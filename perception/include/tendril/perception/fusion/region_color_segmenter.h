@@ -12,7 +12,8 @@ namespace tendril::perception::fusion {
 /// point lies in the task's region box and, when a colour range is given and
 /// the frame has colour, its rgb8 value converted to HSV (OpenCV) lies in the
 /// range (a hue range with min > max wraps through 0). Without colour in the
-/// frame the region test alone decides.
+/// frame the region test alone decides (FusionPerception refuses such a
+/// frame when a colour range is given: needs_color).
 class RegionColorSegmenter : public TargetSegmenter {
  public:
   /// Throws std::invalid_argument when the region is empty or of zero size,
@@ -22,6 +23,8 @@ class RegionColorSegmenter : public TargetSegmenter {
 
   void Segment(const SegmenterInput& input,
                std::vector<std::uint8_t>* is_target) const override;
+  /// True when a colour range is given.
+  bool needs_color() const override { return color_.has_value(); }
 
  private:
   Eigen::AlignedBox3d region_W_;

@@ -26,6 +26,9 @@ class TargetSegmenter {
   /// pixels may be 1. Resizes *is_target to the image.
   virtual void Segment(const SegmenterInput& input,
                        std::vector<std::uint8_t>* is_target) const = 0;
+  /// True when it decides by colour, so that a frame without its colour
+  /// image cannot be segmented as asked (FusionPerception refuses it).
+  virtual bool needs_color() const { return false; }
 };
 
 }  // namespace tendril::perception::fusion

@@ -153,6 +153,19 @@ struct PlannerOptions {
   /// plan's time (docs/planner.md, "A second round of regrasps, swept
   /// farthest").
   std::optional<VertexStrategy> regrasp_strategy = VertexStrategy::kFarthest;
+  /// When every attempt leaves the grasp open and the last one did not come
+  /// nearest to closure: the arm retraces the last attempt to the stick,
+  /// turns to the plane of the attempt whose end came nearest (the lowest
+  /// Tighten cost: contacts and hull margin, then gaps) and goes along that
+  /// attempt's knots again, each checked again with its motion. So an open
+  /// plan ends in its best partial grasp, not wherever its last attempt
+  /// left the arm (often curled in free space). Closed plans are unchanged.
+  bool return_to_best_attempt = true;
+  /// With return_to_best_attempt, an open plan at the end of the attempt
+  /// that came nearest grows one more exploring tree from there
+  /// (explore_samples fresh samples), then Tighten and CloseGap: on the
+  /// suite's 14 open nearest plans of 200 it closed 2 (docs/planner.md).
+  bool final_explore = true;
   /// When Squeeze, Tighten and CloseGap leave an attempt open, and after
   /// each regrasp's turn: the arm moves along a path planned in
   /// configuration space (PlanConfigurationPath, up to approach_samples
@@ -331,6 +344,9 @@ struct PlanResult {
   /// and the vertex strategy the last one swept with (regrasp_strategy).
   int attempts = 0;
   VertexStrategy last_sweep_strategy = VertexStrategy::kNearest;
+  /// The attempt (1-based) the open plan returned to and ended in
+  /// (PlannerOptions::return_to_best_attempt); 0 when it did not return.
+  int returned_to_attempt = 0;
   /// The exploring phase's samples, around the fits and around the best
   /// node, and how many of each gave a feasible configuration (the tree's
   /// candidate nodes), over every attempt.

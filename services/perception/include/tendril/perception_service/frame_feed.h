@@ -1,7 +1,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <set>
+#include <vector>
 
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/Image.h"
@@ -13,8 +15,11 @@
 namespace tendril::perception_service {
 
 /// The perception service's handling of its inputs with no middleware: arm
-/// states, camera info and depth images as messages, put together by a
-/// FrameAssembler and folded into a perception plugin. tendril-perception
+/// states, camera info, colour and depth images as messages, put together
+/// by a FrameAssembler and folded into a perception plugin. A plugin that
+/// uses colour (PerceptionPlugin::uses_color) gets each depth image with
+/// the colour image of the same stamp (the simulator and a real RGB-D
+/// camera stamp both with the exposure). tendril-perception
 /// feeds it from DDS; lockstep replay (`tendril-cli replay`) feeds it from
 /// a recording, so both fold frames the same way.
 class FrameFeed {
@@ -37,13 +42,17 @@ class FrameFeed {
             ///< still come.
     kDrop,  ///< A state at or after it came, but none within the
             ///< tolerance: its own state never came, and never will.
+    kDropNoColor,  ///< The plugin uses colour, and a colour image stamped
+                   ///< after it came but not its own (lost, or never sent).
   };
   /// The rule that makes live perception and replay place every frame with
   /// the same arm state: a frame is folded only once a state stamped at or
   /// after it has arrived (states come in stamp order, so the nearest one
   /// of the whole stream is then among the kept ones) and the nearest kept
   /// state is within the tolerance of its stamp. Replay, which has every
-  /// state, then picks the same one.
+  /// state, then picks the same one. A plugin that uses colour also waits
+  /// for the colour image of the frame's stamp (colour images come in stamp
+  /// order, so one stamped after it means its own will not come).
   Decision Decide(std::int64_t stamp_ns) const;
 
   /// Keeps an arm state for pairing with frames. Throws std::exception
@@ -53,11 +62,19 @@ class FrameFeed {
   /// Takes the camera model of a CameraInfo. Throws std::invalid_argument
   /// naming what is wrong, keeping the previous model.
   void OnCameraInfo(const sensor_msgs::msg::CameraInfo& m);
+  /// Keeps a colour image (rgb8, packed) for the depth image of its stamp,
+  /// when the plugin uses colour (otherwise it is not needed and not kept).
+  /// Throws std::invalid_argument (services::CodecError for a bad stamp)
+  /// naming what is wrong, keeping nothing.
+  void OnColor(const sensor_msgs::msg::Image& m);
   /// True once a depth image can be placed (camera info and an arm state).
   bool ready() const { return frames_.ready(); }
-  /// Folds one depth image into the plugin. Throws std::exception naming
-  /// the problem (not ready, not packed 32FC1, no arm state near its
-  /// stamp, a bad stamp), the plugin unchanged.
+  /// Folds one depth image into the plugin, with the colour image of its
+  /// stamp when the plugin uses colour (kept colour images up to its stamp
+  /// are then let go). Throws std::exception naming the problem (not
+  /// ready, not packed 32FC1, no arm state near its stamp, no colour image
+  /// of its stamp or one of another size, a bad stamp), the plugin
+  /// unchanged.
   void OnDepth(const sensor_msgs::msg::Image& m);
 
   /// Depth frames folded in so far.
@@ -80,6 +97,11 @@ class FrameFeed {
   std::size_t history_;
   std::set<std::int64_t>
       state_stamps_;  // Of the kept states, at most history_.
+  // Colour images by stamp (at most kColorHistory), and the newest stamp
+  // of one that came (−1 before the first).
+  static constexpr std::size_t kColorHistory = 32;
+  std::map<std::int64_t, std::vector<std::uint8_t>> colors_;
+  std::int64_t newest_color_ns_ = -1;
 };
 
 }  // namespace tendril::perception_service

@@ -74,6 +74,9 @@ struct RecordedRun {
   std::vector<RawMessage> states;  ///< Sorted by stamp.
   std::vector<Logged<sensor_msgs::msg::CameraInfo>> camera_info;
   std::vector<Logged<sensor_msgs::msg::Image>> depth;
+  /// Colour images (/tendril/tip_camera/color), sorted by stamp; kept
+  /// undecoded, for a perception plugin that uses colour (DecodeImage).
+  std::vector<RawMessage> color;
   std::vector<RawMessage> meshes;  ///< Sorted by stamp.
   /// The fused mesh per block (a task scene's run), in the writer's order
   /// (sequence): a recorder that joins late gets the transient-local
@@ -97,6 +100,8 @@ RecordedRun LoadRecordedRun(const std::string& path,
 
 /// Decodes a recorded arm state; false when it does not decode.
 bool DecodeArmState(const RawMessage& raw, msg::ArmState* out);
+/// Decodes an image (sensor_msgs/Image); false when it does not decode.
+bool DecodeImage(const RawMessage& raw, sensor_msgs::msg::Image* out);
 /// Decodes a recorded partial mesh message; false when it does not decode.
 bool DecodePartialMesh(const RawMessage& raw, msg::PartialMesh* out);
 /// Decodes a partial mesh payload (CDR, encapsulation included); false when
