@@ -259,6 +259,7 @@ matches_needed=(
   "executor rt/tendril/arm/state" "executor rt/tendril/planner/knots"
   "perception rt/tendril/arm/state" "perception rt/tendril/tip_camera/depth"
   "perception rt/tendril/tip_camera/camera_info"
+  "perception rt/tendril/tip_camera/color"
   "planner rt/tendril/perception/mesh"
   "planner rt/tendril/executor/status"
   "progress rt/tendril/planner/status"

@@ -196,19 +196,23 @@ TEST(ReplayLockstepTest, ATaskSceneWithTheModelPluginIsRefusedNamingWhy) {
   }
 }
 
-TEST(ReplayLockstepTest, ATaskSceneRecordingWithoutAFusedViewIsRefused) {
-  // The committed recording is of a world scene: its knot 0 names no fused
-  // mesh (C0 was planned on the scene's target), so as a task scene there
-  // is nothing to start from: refused, naming the file.
+TEST(ReplayLockstepTest, ATaskSceneRecordingWithoutItsInputsIsRefused) {
+  // The committed recording is of a world scene: it has no colour images
+  // (the model plugin needs none), which the fusion plugin of a task scene
+  // segments by, and its knot 0 names no fused mesh (C0 was planned on the
+  // scene's target). Refused before planning, naming the file and the
+  // missing topic.
   ReplayOptions options;
   options.scene_path = kSource + "/deploy/scenes/pairs/teapot_u.task.yaml";
   try {
     ReplayLockstep(Committed(), options);
-    ADD_FAILURE() << "planned a task scene with no fused view";
+    ADD_FAILURE() << "planned a task scene with no colour and no fused view";
   } catch (const ReplayError& e) {
-    EXPECT_NE(std::string(e.what()).find("names no fused mesh"),
+    const std::string what = e.what();
+    EXPECT_NE(what.find("teapot_u_grasp.mcap"), std::string::npos) << what;
+    EXPECT_NE(what.find("no colour image on /tendril/tip_camera/color"),
               std::string::npos)
-        << e.what();
+        << what;
   }
 }
 
