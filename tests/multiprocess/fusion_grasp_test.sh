@@ -23,8 +23,10 @@ src=$1
 sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6 perc_bin=$7
 accuracy_bin=$8
 source "$(dirname "$0")/common.sh"
-task=$src/deploy/scenes/pairs/teapot_u.task.yaml
-world=$src/deploy/scenes/pairs/teapot_u.world.yaml
+# FUSION_PAIR names another world/task pair of deploy/scenes/pairs.
+pair=${FUSION_PAIR:-teapot_u}
+task=$src/deploy/scenes/pairs/$pair.task.yaml
+world=$src/deploy/scenes/pairs/$pair.world.yaml
 
 # Perception first: the camera must see the way in, where the arm will be.
 "$perc_bin" --plugin fusion --scene "$task" --local >"$work/perc.log" 2>&1 &
