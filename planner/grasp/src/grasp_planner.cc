@@ -286,12 +286,7 @@ class GraspRun {
       cost.regrasp_s +=
           ThreadCpuSeconds() - cpu0 - (cost.observer_s - observer0);
       // One more tree from the best partial grasp, with fresh samples.
-      if (at_best && options_.final_explore && options_.explore_samples > 0 &&
-          !stopped_ && !TooManyKnots() && NearSeenTarget() && !Closed()) {
-        Timed(&cost.explore_s, &result_.cost.observer_s,
-              [&] { ExploreForClosure(); });
-        TightenAndCloseGap();
-      }
+      if (at_best && options_.final_explore) ExploreIfOpen();
     }
     result_.total_collision_checks += checker_->num_checks();
     result_.contacts = contacts_;
@@ -614,12 +609,19 @@ class GraspRun {
       Timed(&cost.conform_s, &result_.cost.observer_s, [&] { Conform(); });
       TightenAndCloseGap();
     }
-    if (!stopped_ && !TooManyKnots() && options_.explore_samples > 0 &&
-        NearSeenTarget() && !Closed()) {
-      Timed(&cost.explore_s, &result_.cost.observer_s,
-            [&] { ExploreForClosure(); });
-      TightenAndCloseGap();
+    ExploreIfOpen();
+  }
+
+  // The exploring tree (ExploreForClosure), then Tighten and CloseGap, when
+  // the arm is on a target it has seen and the grasp is still open.
+  void ExploreIfOpen() {
+    if (stopped_ || TooManyKnots() || options_.explore_samples <= 0 ||
+        !NearSeenTarget() || Closed()) {
+      return;
     }
+    Timed(&result_.cost.explore_s, &result_.cost.observer_s,
+          [&] { ExploreForClosure(); });
+    TightenAndCloseGap();
   }
 
   void TightenAndCloseGap() {

@@ -315,6 +315,19 @@ TEST(GraspPlannerTest, StopsWhenEverySectionPaused) {
             3 + 2);
 }
 
+// `longer` has more knots than `prefix` and begins with all of them, bit for
+// bit.
+void ExpectStartsWith(const Scene& scene, const PlanResult& longer,
+                      const PlanResult& prefix) {
+  ASSERT_GT(longer.knots.size(), prefix.knots.size());
+  for (size_t k = 0; k < prefix.knots.size(); ++k) {
+    ASSERT_EQ(
+        ConfigurationDistance(scene.arm, prefix.knots[k].C, longer.knots[k].C),
+        0.0)
+        << k;
+  }
+}
+
 // teapot_u seen whole with nearly frictionless contacts, so that no attempt
 // closes and the planner makes every one.
 Scene UnclosableTeapotU() {
@@ -353,12 +366,7 @@ TEST(GraspPlannerTest, RegraspRetracesThePathAndTurnsThePlane) {
   ASSERT_EQ(one.status, PlanResult::Status::kNoForceClosure) << one.message;
   ASSERT_FALSE(one.contacts.empty());
   // The first attempt is the single-attempt plan, knot for knot.
-  ASSERT_GT(two.knots.size(), one.knots.size());
-  for (size_t k = 0; k < one.knots.size(); ++k) {
-    ASSERT_EQ(ConfigurationDistance(scene.arm, one.knots[k].C, two.knots[k].C),
-              0.0)
-        << k;
-  }
+  ASSERT_NO_FATAL_FAILURE(ExpectStartsWith(scene, two, one));
   // The stick facing the target: the last knot before any section curls.
   size_t start = 0;
   while (start + 1 < one.knots.size() &&
@@ -481,13 +489,8 @@ TEST(GraspPlannerTest, RegraspSweepsWithTheRegraspStrategy) {
   EXPECT_EQ(nearest_then_farthest.last_sweep_strategy,
             VertexStrategy::kFarthest);
   // Round one is the plan without a second round.
-  ASSERT_GT(nearest_then_farthest.knots.size(), nearest_only.knots.size());
-  for (size_t k = 0; k < nearest_only.knots.size(); ++k) {
-    ASSERT_EQ(ConfigurationDistance(scene.arm, nearest_then_farthest.knots[k].C,
-                                    nearest_only.knots[k].C),
-              0.0)
-        << k;
-  }
+  ASSERT_NO_FATAL_FAILURE(
+      ExpectStartsWith(scene, nearest_then_farthest, nearest_only));
   const std::vector<Configuration> a = AfterLastStick(nearest_then_farthest);
   const std::vector<Configuration> b = AfterLastStick(farthest_only);
   const std::vector<Configuration> c = AfterLastStick(nearest_only);
@@ -570,13 +573,7 @@ TEST(GraspPlannerTest, AnOpenPlanEndsInTheAttemptThatCameNearest) {
   ASSERT_EQ(returned.attempts, as_made.attempts);
   ASSERT_GE(returned.returned_to_attempt, 1);
   ASSERT_LT(returned.returned_to_attempt, as_made.attempts);
-  ASSERT_GT(returned.knots.size(), as_made.knots.size());
-  for (size_t k = 0; k < as_made.knots.size(); ++k) {
-    ASSERT_EQ(ConfigurationDistance(scene.arm, as_made.knots[k].C,
-                                    returned.knots[k].C),
-              0.0)
-        << k;
-  }
+  ASSERT_NO_FATAL_FAILURE(ExpectStartsWith(scene, returned, as_made));
   const std::vector<Configuration> ends = ExcursionEnds(scene, as_made);
   ASSERT_EQ(static_cast<int>(ends.size()), as_made.attempts);
   EXPECT_EQ(ConfigurationDistance(scene.arm, returned.knots.back().C,

@@ -91,9 +91,13 @@ void FrameFeed::OnDepth(const sensor_msgs::msg::Image& image) {
   }
   perception::SensorFrame f =
       frames_.Assemble(stamp, image.width(), image.height(), std::move(d));
-  if (color) f.rgb = own_color->second;
+  if (color) {
+    // Its own colour image goes into the frame, and the older ones with it
+    // (their frames have come or will not).
+    f.rgb = std::move(own_color->second);
+    colors_.erase(colors_.begin(), std::next(own_color));
+  }
   plugin_->OnFrame(f);
-  if (color) colors_.erase(colors_.begin(), std::next(own_color));
   ++folded_;
   newest_frame_ns_ = std::max(newest_frame_ns_, stamp);
 }
