@@ -69,8 +69,11 @@ else
 fi
 
 # A late joiner of the mesh blocks: the topic's history holds a whole
-# snapshot (every part of one snapshot_id).
-timeout 60 "$cli_bin" echo rt/tendril/perception/mesh_blocks --local --count 200 \
+# snapshot (every part of one snapshot_id). A snapshot of 1.3e5 vertices is
+# about 65 parts, sent a few at a time between the deltas (15 a second), so
+# the next whole one can end nearly 200 messages into what a late joiner
+# reads: it reads up to 500.
+timeout 60 "$cli_bin" echo rt/tendril/perception/mesh_blocks --local --count 500 \
   >"$work/blocks.jsonl" 2>/dev/null
 whole_snapshot() {
   awk '/"is_snapshot":true/ {
