@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli_commands.h"
+#include "tendril/model/io/scene_loader.h"
 #include "tendril/model/io/world_export.h"
 #include "tendril/planner/plan_result_json.h"
 #include "tendril/replay/lockstep_replay.h"
@@ -21,7 +22,7 @@ namespace {
 constexpr const char* kReplayUsage = R"(usage:
   tendril-cli replay FILE.mcap --out RESULT.json [--world WORLD.obj]
                      [--plugin fusion|model] [--scene SCENE] [--trace]
-                     [--view VIEW.mcap]
+                     [--view VIEW.mcap] [--truth WORLD.yaml]
       run perception and the planner in one process, in lockstep, on the
       recorded camera frames, camera info and arm state of a grasp (no
       simulator, executor or DDS): each knot is planned on exactly the view
@@ -36,6 +37,10 @@ constexpr const char* kReplayUsage = R"(usage:
                  foxglove.SceneUpdate (JSON) per knot on /tendril/scene
                  at the recorded knot's log time: open it in Foxglove
                  Studio beside the recording
+      --truth    with --trace and a task scene: measure each traced fused
+                 mesh against the true target of this world scene (the
+                 share of observed vertices within 3 mm), to find the
+                 knot where the fused surface went wrong
       exit 0: replayed, knots equal to the recorded ones (within 1e-9) or
       none recorded; 1: they differ; 2: bad input
 )";
@@ -49,7 +54,7 @@ double Seconds(std::chrono::steady_clock::time_point a,
 
 int ReplayCommand(int argc, char** argv) {
   std::vector<std::string> positionals;
-  std::string out_path, world_path, scene_path, view_path, plugin;
+  std::string out_path, world_path, scene_path, view_path, plugin, truth_path;
   bool trace = false;
   services::ArgParser args("tendril-cli replay", kReplayUsage);
   args.Text("--out", &out_path);
@@ -58,6 +63,7 @@ int ReplayCommand(int argc, char** argv) {
   args.Choice("--plugin", &plugin, {"model", "fusion"});
   args.Flag("--trace", &trace);
   args.Text("--view", &view_path);
+  args.Text("--truth", &truth_path);
   args.Positionals(&positionals);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   if (positionals.size() != 1) {
@@ -78,6 +84,22 @@ int ReplayCommand(int argc, char** argv) {
     options.scene_path = scene_path;
     options.plugin = plugin;
     options.trace = trace;
+    planner::Scene truth;
+    if (!truth_path.empty()) {
+      if (!trace) {
+        services::Log(
+            "replay: --truth measures the traced meshes; add --trace");
+        return 2;
+      }
+      truth = planner::LoadScene(truth_path);
+      if (truth.target.unknown.has_value()) {
+        services::Log("replay: --truth " + truth_path +
+                      " is a task scene; the true target is in the world "
+                      "scene");
+        return 2;
+      }
+      options.true_target_W = &truth.target.mesh_W;
+    }
     // The view starts at the first knot, on the scene the replay plans.
     std::unique_ptr<scene_view::SceneMcapWriter> view;
     if (!view_path.empty()) {

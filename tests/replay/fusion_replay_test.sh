@@ -18,7 +18,9 @@
 # count; the recording's 3D view (/tendril/scene) validates with
 # @mcap/core and Foxglove's schema and draws the fused mesh at exactly the
 # knots where it was handed over, with the triangle counts of the
-# replayed (= assembled) mesh.
+# replayed (= assembled) mesh; measured against the true target
+# (--truth), the last traced mesh has >= 95 % of its observed vertices
+# within 3 mm; --truth without --trace, or of a task scene, is refused.
 #
 # usage: fusion_replay_test.sh SOURCE_DIR SIM EXECUTOR PLANNER CLI PERCEPTION
 set -u
@@ -26,8 +28,10 @@ src=$1
 sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 perc_bin=$6
 source "$src/tests/multiprocess/common.sh"
 js_dir=$(dirname "$cli_bin")/../../tests/mcap/js
-task=$src/deploy/scenes/pairs/teapot_u.task.yaml
-world=$src/deploy/scenes/pairs/teapot_u.world.yaml
+# FUSION_PAIR names another world/task pair of deploy/scenes/pairs.
+pair=${FUSION_PAIR:-teapot_u}
+task=$src/deploy/scenes/pairs/$pair.task.yaml
+world=$src/deploy/scenes/pairs/$pair.world.yaml
 out=$work/grasp.mcap
 
 # Every frame perception folds must be in the recording, and the recorder
@@ -121,7 +125,7 @@ fi
 # The brief's form (--plugin fusion) and the default (fusion for a task
 # scene) give the same replay.
 "$cli_bin" replay "$out" --out "$work/r1.json" --plugin fusion --scene "$task" \
-  --trace --view "$work/view.mcap" >"$work/replay1.txt" 2>&1
+  --trace --view "$work/view.mcap" --truth "$world" >"$work/replay1.txt" 2>&1
 code1=$?
 strip() {
   sed -E 's/"(planning_time_ms|planning_time_per_knot_ms|total_planning_time_s)": *[-+0-9.eE]+/"\1": T/g' "$1"
@@ -136,6 +140,21 @@ differing=$(grep "^before knot" "$work/replay1.txt" | grep "fused mesh" | grep -
 grep "^before knot" "$work/replay1.txt" | grep "fused mesh" | grep -v "differ in 0$" | head -5
 check "the replayed fused mesh equals the live one at every handover ($differing of $views differ)" \
   [ "$views" -gt 0 -a "$differing" -eq 0 ]
+# --truth: each traced mesh measured against the true target; the last
+# one (the mesh the plan ended on) meets issue 9's 95 % within 3 mm.
+last_truth=$(grep -o "against the truth [0-9]* of [0-9]* observed within 3 mm ([0-9.]* %)" \
+  "$work/replay1.txt" | tail -1)
+echo "last traced mesh: $last_truth"
+check "the replayed fused mesh is measured against the truth, >= 95 % within 3 mm" \
+  awk -v t="$last_truth" 'BEGIN { n = split(t, w, "[( ]"); p = w[n - 1] + 0;
+                                   exit (t != "" && p >= 95.0) ? 0 : 1 }'
+"$cli_bin" replay "$out" --out "$work/bad.json" --truth "$world" >"$work/bad1.txt" 2>&1
+bad1=$?
+check "--truth without --trace is refused (exit $bad1)" [ "$bad1" -eq 2 ]
+"$cli_bin" replay "$out" --out "$work/bad.json" --trace --truth "$task" >"$work/bad2.txt" 2>&1
+bad2=$?
+check "--truth of a task scene is refused, naming it (exit $bad2)" \
+  bash -c "[ $bad2 -eq 2 ] && grep -q 'is a task scene' '$work/bad2.txt'"
 maps=$(grep -c "^before knot.*obstacle map" "$work/replay1.txt")
 echo "obstacle maps handed over in the replay: $maps"
 knots_replayed=$(grep -o '"knots": *[0-9][0-9]*' "$work/r1.json" | head -1 | grep -o '[0-9]*$')

@@ -45,6 +45,11 @@ options:
   --depth-noise A,B                    with --simulate: depth sigma A metres
                                        + B times the depth (0.001,0.003)
   --noise-seed N                       with --simulate: seed of the noise
+  --slide-in D,STEP                    with --simulate: the camera sees the
+                                       arm slide in over at least D metres
+                                       (longer while the tip starts within
+                                       6 cm of the region), one frame every
+                                       STEP metres (0.3,0.01; 0,0: none)
   --margins S,F                        with --simulate: the planner's mesh
                                        is the fused one grown by S metres
                                        on observed vertices and F on the
@@ -181,6 +186,17 @@ int main(int argc, char** argv) {
             "fraction of the depth)");
       }
       have_noise = true;
+    } else if (arg == "--slide-in") {
+      double d = -1.0, step = -1.0;
+      if (!ParseNoise(value("--slide-in"), &d, &step) || d > 2.0 ||
+          (d > 0.0) != (step > 0.0) || step > 0.5) {
+        return BadInput(
+            "--slide-in needs D,STEP: a distance in [0, 2] and a step in "
+            "(0, 0.5] metres, or 0,0 for none");
+      }
+      request.insertion_distance = d;
+      request.insertion_step = step;
+      have_margins = true;
     } else if (arg == "--margins") {
       if (!ParseNoise(value("--margins"), &margins.surface,
                       &margins.frontier) ||
@@ -267,7 +283,7 @@ int main(int argc, char** argv) {
   if (!simulate && (!mesh_out_path.empty() || have_noise || have_noise_seed ||
                     have_margins || request.full_rebuilds)) {
     return BadInput(
-        "--mesh-out, --depth-noise, --noise-seed, --margins, "
+        "--mesh-out, --depth-noise, --noise-seed, --slide-in, --margins, "
         "--frontier-radius, --observed-border, --no-return-clears, "
         "--tsdf-behind and --full-rebuilds need "
         "--simulate WORLD");

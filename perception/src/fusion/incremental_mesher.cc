@@ -36,6 +36,11 @@ IncrementalMesher::IncrementalMesher(const TsdfVolume& volume,
     throw std::invalid_argument(
         "mesher: frontier_unseen_value must be finite and <= -1");
   }
+  if (!(options.min_measured_weight >= 0.0f) ||
+      !std::isfinite(options.min_measured_weight)) {
+    throw std::invalid_argument(
+        "mesher: min_measured_weight must be finite and >= 0");
+  }
   input_versions_.resize(blocks_.size());
   for (int id = 0; id < volume.num_blocks(); ++id) {
     blocks_[id].block_id = id;
@@ -69,6 +74,8 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
   thread_local std::vector<float> value_storage(kCells);
   thread_local std::vector<VoxelState> state_storage(kCells);
   thread_local std::vector<std::uint16_t> obs_storage(kCells);
+  thread_local std::vector<float> weight_storage(kCells);
+  float* weight = weight_storage.data();
   float* value = value_storage.data();
   VoxelState* state = state_storage.data();
   std::uint16_t* obs = obs_storage.data();
@@ -83,6 +90,7 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
           value[cell] = 1.0f;
           state[cell] = VoxelState::kOutside;
           obs[cell] = 0;
+          weight[cell] = 0.0f;
           any_outside = true;
           continue;
         }
@@ -96,6 +104,7 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
         value[cell] = f;
         state[cell] = v.state;
         obs[cell] = v.observations;
+        weight[cell] = v.weight;
         (f < 0 ? any_inside : any_outside) = true;
       }
     }
@@ -129,7 +138,8 @@ void IncrementalMesher::MeshBlockAt(int id, MeshBlock* out) const {
     }
     const double t = fa / (fa - fb);
     const bool measured =
-        sa == VoxelState::kNearSurface && sb == VoxelState::kNearSurface;
+        sa == VoxelState::kNearSurface && sb == VoxelState::kNearSurface &&
+        std::min(weight[ca], weight[cb]) >= options_.min_measured_weight;
     slot[local] = int(out->vertices_W.size());
     used.push_back(local);
     out->vertex_ids.push_back(std::uint32_t(local));

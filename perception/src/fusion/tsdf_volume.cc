@@ -24,7 +24,8 @@ int Local(int i, int j, int k) { return ((k % B) * B + (j % B)) * B + (i % B); }
 // the truncation of its depth (one surface), else the nearest pixel's.
 float Sample(const PinholeCamera& cam, const std::vector<float>& depth,
              const std::vector<PixelLabel>& labels, double uf, double vf,
-             size_t nearest, float trunc) {
+             size_t nearest, float trunc, bool* interpolated) {
+  *interpolated = false;
   const float d0 = depth[nearest];
   const double x = uf - 0.5, y = vf - 0.5;
   const int u0 = int(std::floor(x)), v0 = int(std::floor(y));
@@ -39,6 +40,7 @@ float Sample(const PinholeCamera& cam, const std::vector<float>& depth,
     }
   }
   const float a = float(x - u0), b = float(y - v0);
+  *interpolated = true;
   return (1 - b) * ((1 - a) * depth[idx[0]] + a * depth[idx[1]]) +
          b * ((1 - a) * depth[idx[2]] + a * depth[idx[3]]);
 }
@@ -59,6 +61,10 @@ TsdfVolume::TsdfVolume(const Eigen::AlignedBox3d& region_W,
   if (!(options.truncation_voxels >= 1) ||
       !std::isfinite(options.truncation_voxels)) {
     throw std::invalid_argument("TSDF: truncation_voxels must be >= 1");
+  }
+  if (!(options.max_footprint_voxels >= 1)) {
+    throw std::invalid_argument(
+        "TSDF: max_footprint_voxels must be >= 1 (or infinite)");
   }
   if (!(options.behind_voxels > 0) ||
       !(options.behind_voxels <= options.truncation_voxels)) {
@@ -146,6 +152,10 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
   const float inv_trunc = 1.0f / trunc;
   const float max_w = options_.max_weight;
   const double zmin = std::max(options_.min_depth, 1e-6);
+  // Beyond this depth a pixel is wider than a voxel.
+  const double coarse_z = voxel_size_ * std::min(cam.fx, cam.fy);
+  // Beyond this depth a pixel is wider than max_footprint_voxels.
+  const double widest_z = options_.max_footprint_voxels * coarse_z;
   // The deepest labelled pixel of each kTile x kTile tile (-inf: none). A
   // voxel changes only if its pixel is labelled and z <= d + trunc, where d
   // (bilinear among pixels within trunc of the nearest pixel's depth d0)
@@ -165,6 +175,30 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
       if (labels[i] == PixelLabel::kInvalid) continue;
       float& m = row[u / kTile];
       m = std::max(m, depth[i]);
+    }
+  }
+  // Each target pixel's largest depth step to a 4-neighbour target pixel
+  // (+inf with none).
+  thread_local std::vector<float> step;
+  if (options_.skip_coarse_samples) {
+    step.assign(n, 0.0f);
+    for (int v = 0; v < cam.height; ++v) {
+      for (int u = 0; u < cam.width; ++u) {
+        const size_t i = size_t(v) * cam.width + u;
+        if (labels[i] != PixelLabel::kTarget) continue;
+        float m = 0.0f;
+        bool any = false;
+        auto look = [&](size_t j) {
+          if (labels[j] != PixelLabel::kTarget) return;
+          any = true;
+          m = std::max(m, std::abs(depth[j] - depth[i]));
+        };
+        if (u > 0) look(i - 1);
+        if (u + 1 < cam.width) look(i + 1);
+        if (v > 0) look(i - cam.width);
+        if (v + 1 < cam.height) look(i + cam.width);
+        step[i] = any ? m : std::numeric_limits<float>::infinity();
+      }
     }
   }
   const double reach = 2.0 * truncation_ + voxel_size_;
@@ -243,16 +277,34 @@ std::vector<int> TsdfVolume::Integrate(const PinholeCamera& cam,
           const size_t pix = size_t(int(vf)) * cam.width + size_t(int(uf));
           const PixelLabel label = labels[pix];
           if (label == PixelLabel::kInvalid) continue;
-          const float d = Sample(cam, depth, labels, uf, vf, pix, trunc);
+          bool interpolated = false;
+          const float d =
+              Sample(cam, depth, labels, uf, vf, pix, trunc, &interpolated);
           const float sdf = float(d - z);
+          // The nearest pixel's depth stands for the voxel's ray only up to
+          // half the depth step to its neighbours: where that exceeds the
+          // band behind the surface, the band would clip the errors on one
+          // side only (a surface seen at a grazing angle by wide pixels
+          // would erode), so such a pixel says nothing of the voxel.
+          if (label == PixelLabel::kTarget && !interpolated &&
+              options_.skip_coarse_samples && step[pix] > 2.0f * behind) {
+            continue;
+          }
           float w = 1.0f;
           bool near = false;
           if (label == PixelLabel::kTarget) {
             if (sdf < -behind) continue;  // Hidden behind the surface.
             near = sdf <= trunc;
+            // A pixel much wider than the voxel cannot place the surface
+            // within it; the free space well in front of it still counts.
+            if (near && z > widest_z) continue;
             if (weights != nullptr) w = (*weights)[pix];
           } else if (sdf <= trunc) {
             continue;  // At or behind clutter: no evidence for the target.
+          }
+          if (options_.footprint_weights && z > coarse_z) {
+            const float share = float(coarse_z / z);
+            w *= share * share;
           }
           touched |= kFaceSets[(li == 0) | (lj == 0) << 1 | (lk == 0) << 2];
           const float value = std::min(1.0f, sdf * inv_trunc);

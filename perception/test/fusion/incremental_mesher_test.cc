@@ -263,5 +263,50 @@ TEST(IncrementalMesherTest, BlockIdsAreUniqueAndStableAcrossRemeshing) {
   EXPECT_EQ(triangles, second.num_triangles());
 }
 
+// A vertex is measured only once both voxels of its edge carry
+// min_measured_weight (0.25): a sphere seen in frames that each weigh 0.2
+// (the incidence weight's floor) has no measured vertex after one of them
+// and a measured front after two (0.4); with the threshold at 0 one frame
+// measures it.
+TEST(IncrementalMesherTest, AVertexIsMeasuredOnceItsVoxelsCarryEnoughWeight) {
+  const Eigen::Vector3d centre(0, 0, 0.3);
+  const double r = 0.03;
+  const Eigen::AlignedBox3d box(centre - Eigen::Vector3d::Constant(0.04),
+                                centre + Eigen::Vector3d::Constant(0.04));
+  const PinholeCamera cam = Camera(Eigen::Isometry3d::Identity());
+  const auto depth = SphereDepth(cam, centre, r);
+  const auto labels = Labels(depth);
+  const std::vector<float> grazing(depth.size(), 0.2f);
+  auto measured = [](const IncrementalMesher& m) {
+    int n = 0;
+    for (auto o : m.observations()) n += o > 0;
+    return n;
+  };
+  TsdfVolume tsdf(box);
+  IncrementalMesher mesher(tsdf);
+  mesher.Update(tsdf.Integrate(cam, depth, labels, &grazing));
+  EXPECT_EQ(measured(mesher), 0);
+  mesher.Update(tsdf.Integrate(cam, depth, labels, &grazing));
+  const int after_two = measured(mesher);
+  EXPECT_GT(after_two, 100);
+  for (size_t v = 0; v < mesher.mesh().vertices.size(); ++v) {
+    if (mesher.observations()[v] > 0) {
+      EXPECT_EQ(mesher.observations()[v], 2u);
+      EXPECT_EQ(mesher.mesh().visible[v], 1);
+    }
+  }
+
+  TsdfVolume once(box);
+  MesherOptions any;
+  any.min_measured_weight = 0.0f;
+  IncrementalMesher eager(once, any);
+  eager.Update(once.Integrate(cam, depth, labels, &grazing));
+  EXPECT_EQ(measured(eager), after_two);
+
+  MesherOptions bad;
+  bad.min_measured_weight = -1.0f;
+  EXPECT_THROW(IncrementalMesher(once, bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace tendril::perception::fusion

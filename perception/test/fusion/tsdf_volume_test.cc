@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -230,5 +231,160 @@ TEST(TsdfVolumeTest, UpdatesExactlyTheBandAndCountsFaceVersions) {
   EXPECT_GT(skipped, 0);  // Blocks wholly behind the wall.
 }
 
+// A wall seen nearly edge-on by wide pixels (as the tip camera looking down
+// past a bottle's side from above sees it): the solid x <= 0, z in [0,
+// 0.12] (its face x = 0 and its top are target), the floor z = 0 beside it
+// clutter; a 32 x 24 camera with fx = 18 looking straight down from x =
+// 0.06 at heights 0.55 to 0.15 m (pixels 8 to 30 mm wide at the wall).
+// Rendered by exact ray casting here. The fused face must lie where the
+// wall is: with skip_coarse_samples the zero crossing of every observed
+// column is within 2 mm of x = 0 (median within 1 mm); without it the
+// one-sided clipping behind the surface erodes columns by more than 3 mm.
+struct GrazingWall {
+  static constexpr double kTop = 0.12, kBack = -0.05, kCameraX = 0.06;
+  static PinholeCamera CameraAt(double height) {
+    PinholeCamera c;
+    c.width = 32;
+    c.height = 24;
+    c.fx = c.fy = 18;
+    c.cx = 16;
+    c.cy = 12;
+    c.X_WC.linear() =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    c.X_WC.translation() = Eigen::Vector3d(kCameraX, 0, height);
+    return c;
+  }
+  // Depth (along the optical axis) and label of every pixel.
+  static void Render(const PinholeCamera& c, std::vector<float>* depth,
+                     std::vector<PixelLabel>* labels) {
+    depth->assign(size_t(c.width) * c.height, 0.0f);
+    labels->assign(depth->size(), PixelLabel::kOther);
+    const Eigen::Vector3d o = c.X_WC.translation();
+    for (int v = 0; v < c.height; ++v) {
+      for (int u = 0; u < c.width; ++u) {
+        const size_t i = size_t(v) * c.width + u;
+        // W-direction of the ray, scaled so that depth t moves z by -t.
+        const Eigen::Vector3d r = c.X_WC.linear() * c.BackProject(u, v, 1.0);
+        const double t_top = o.z() - kTop;
+        const double x_top = o.x() + t_top * r.x();
+        double t = o.z();  // The floor.
+        PixelLabel label = PixelLabel::kOther;
+        if (x_top >= kBack && x_top <= 0) {
+          t = t_top;
+          label = PixelLabel::kTarget;
+        } else if (r.x() < 0) {
+          const double t_face = -o.x() / r.x();
+          if (o.z() - t_face >= 0 && o.z() - t_face <= kTop) {
+            t = t_face;
+            label = PixelLabel::kTarget;
+          } else if (o.x() + o.z() * r.x() <= 0) {
+            label = PixelLabel::kInvalid;  // Would hit the solid's foot.
+          }
+        }
+        (*depth)[i] = float(t);
+        (*labels)[i] = label;
+      }
+    }
+  }
+  // The fused face's x in each observed column (j, k) of the face's middle:
+  // where Value changes sign from the +x side, linearly interpolated.
+  static std::vector<double> FaceCrossings(const TsdfVolume& tsdf) {
+    std::vector<double> xs;
+    const Eigen::Vector3i dims = tsdf.dims();
+    for (int k = 0; k < dims.z(); ++k) {
+      for (int j = 0; j < dims.y(); ++j) {
+        const Eigen::Vector3d c = tsdf.Center(0, j, k);
+        if (c.z() < 0.03 || c.z() > 0.09 || std::abs(c.y()) > 0.015) continue;
+        for (int i = dims.x() - 2; i > 0; --i) {
+          const float a = tsdf.Value(i, j, k), b = tsdf.Value(i - 1, j, k);
+          if (a >= 0 && b < 0) {
+            if (tsdf.voxel(i - 1, j, k).state != VoxelState::kNearSurface) {
+              break;  // Unseen behind free space: no measured face here.
+            }
+            const double xa = tsdf.Center(i, j, k).x();
+            const double xb = tsdf.Center(i - 1, j, k).x();
+            xs.push_back(xa + (xb - xa) * a / (a - b));
+            break;
+          }
+        }
+      }
+    }
+    return xs;
+  }
+  static std::vector<double> Fuse(const TsdfOptions& options) {
+    TsdfVolume tsdf(Box({-0.04, -0.04, 0.02}, {0.04, 0.04, 0.10}), options);
+    std::vector<float> depth;
+    std::vector<PixelLabel> labels;
+    for (double h = 0.55; h >= 0.15 - 1e-9; h -= 0.01) {
+      const PinholeCamera c = CameraAt(h);
+      Render(c, &depth, &labels);
+      tsdf.Integrate(c, depth, labels);
+    }
+    return FaceCrossings(tsdf);
+  }
+};
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(TsdfVolumeTest, AWallSeenEdgeOnByWidePixelsDoesNotErode) {
+  const std::vector<double> xs = GrazingWall::Fuse(TsdfOptions{});
+  ASSERT_GE(xs.size(), 10u);
+  for (double x : xs) EXPECT_NEAR(x, 0.0, 0.002);
+  EXPECT_LT(std::abs(Median(xs)), 0.001);
+
+  TsdfOptions old;
+  old.skip_coarse_samples = false;
+  const std::vector<double> eroded = GrazingWall::Fuse(old);
+  ASSERT_FALSE(eroded.empty());
+  EXPECT_LT(*std::min_element(eroded.begin(), eroded.end()), -0.003);
+}
+
+// A wall 0.8 m away seen by pixels 0.8 / 60 = 13 mm wide, beyond
+// max_footprint_voxels (3 x 4 mm): the surface band is left alone, the free
+// space more than a truncation in front of the wall is cleared. With no
+// limit the same frame measures the band.
+TEST(TsdfVolumeTest, PixelsFarWiderThanAVoxelOnlyClearFreeSpace) {
+  const PinholeCamera cam = Camera();
+  const size_t n = size_t(cam.width) * cam.height;
+  const std::vector<float> depth(n, 0.8f);
+  const std::vector<PixelLabel> labels(n, PixelLabel::kTarget);
+  auto count = [&](const TsdfOptions& options, int* near, int* empty,
+                   int* wrong) {
+    TsdfVolume tsdf(Box({-0.02, -0.02, 0.74}, {0.02, 0.02, 0.84}), options);
+    tsdf.Integrate(cam, depth, labels);
+    *near = *empty = *wrong = 0;
+    for (int k = 0; k < tsdf.dims().z(); ++k) {
+      for (int j = 0; j < tsdf.dims().y(); ++j) {
+        for (int i = 0; i < tsdf.dims().x(); ++i) {
+          const TsdfVoxel& v = tsdf.voxel(i, j, k);
+          const double sdf = 0.8 - tsdf.Center(i, j, k).z();
+          if (v.state == VoxelState::kNearSurface) ++*near;
+          if (v.state == VoxelState::kEmpty) {
+            ++*empty;
+            if (sdf <= tsdf.truncation()) ++*wrong;
+          }
+        }
+      }
+    }
+  };
+  int near = 0, empty = 0, wrong = 0;
+  count(TsdfOptions{}, &near, &empty, &wrong);
+  EXPECT_EQ(near, 0);
+  EXPECT_GT(empty, 100);
+  EXPECT_EQ(wrong, 0);  // Nothing within a truncation of the wall cleared.
+  TsdfOptions unlimited;
+  unlimited.max_footprint_voxels = std::numeric_limits<double>::infinity();
+  count(unlimited, &near, &empty, &wrong);
+  EXPECT_GT(near, 100);
+  TsdfOptions bad;
+  bad.max_footprint_voxels = 0.5;
+  EXPECT_THROW(TsdfVolume(Box({0, 0, 0}, {0.1, 0.1, 0.1}), bad),
+               std::invalid_argument);
+}
+
 }  // namespace
+
 }  // namespace tendril::perception::fusion

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <exception>
 #include <functional>
@@ -11,6 +12,7 @@
 #include <optional>
 #include <set>
 
+#include "tendril/perception/fused_mesh_accuracy.h"
 #include "tendril/perception/perception_plugin.h"
 #include "tendril/perception_service/frame_feed.h"
 #include "tendril/planner_service/plan_session.h"
@@ -826,6 +828,17 @@ class ReplayLink : public planner_service::SessionLink {
         std::to_string(mine.num_vertices()) + " vertices (" +
         std::to_string(fused_->assembler().num_observed()) + " observed), " +
         std::to_string(mine.num_triangles()) + " triangles; " + live);
+    if (options_.true_target_W != nullptr) {
+      const perception::FusedMeshAccuracy a =
+          perception::MeasureFusedMeshAccuracy(mine, *options_.true_target_W,
+                                               0.003, /*live_only=*/true);
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    ": against the truth %d of %d observed within 3 mm "
+                    "(%.2f %%), p95 %.2f mm",
+                    a.within, a.observed, 100.0 * a.fraction(), 1e3 * a.p95_m);
+      trace_->push_back("before knot " + std::to_string(reached_ + 1) + text);
+    }
   }
 
   const RecordedRun& run_;

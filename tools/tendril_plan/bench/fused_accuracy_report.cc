@@ -15,6 +15,7 @@
 // vertex nearest it), STOP_KNOT=N (fuse up to knot N only), PROBE=x,y,z
 // (fused vertices and voxel states round the true surface nearest it),
 // VOXEL_AT=x,y,z (every frame that updated the voxel holding it).
+// SLIDE_IN=D,STEP as tendril-plan's --slide-in.
 // Assumes tendril-plan's defaults (0.3 m slide-in every 1 cm, default
 // noise, seed 1); its inside/outside test assumes a convex target.
 
@@ -166,9 +167,13 @@ int main(int argc, char** argv) {
   std::vector<std::pair<planner::Configuration, double>> poses;
   {
     const tools::PlanRunRequest defaults;
-    const double step = defaults.insertion_step;
-    const double distance =
-        tools::SlideInDistance(task, defaults.insertion_distance, step);
+    double step = defaults.insertion_step;
+    double from = defaults.insertion_distance;
+    // SLIDE_IN=D,STEP (environment): tendril-plan --slide-in D,STEP.
+    if (const char* e = std::getenv("SLIDE_IN")) {
+      std::sscanf(e, "%lf,%lf", &from, &step);
+    }
+    const double distance = tools::SlideInDistance(task, from, step);
     const int steps = int(distance / step);
     for (int k = steps; k >= 0; --k) poses.push_back({task.initial, k * step});
     // STOP_KNOT=N (environment): fuse only up to knot N.

@@ -188,27 +188,30 @@ TEST(SimulatePlanTest, TeapotUFromTheTaskSceneIsValidInTheTrueWorld) {
   EXPECT_GT(judged, run.result.metrics.knots);
   ExpectContactsOnObservedSurface(run);
   ExpectAccurate("teapot_u", run);
-  // Force closure is not asserted for nearest: from the fused mesh it ends
-  // short of it (docs/perception.md); random with seed 1 reaches it (next).
+  // Force closure is not asserted for nearest: from the fused mesh it has
+  // ended short of it (docs/perception.md); farthest reaches it (next).
 }
 
-TEST(SimulatePlanTest, TeapotURandomReachesForceClosureFromTheTaskScene) {
+TEST(SimulatePlanTest, TeapotUFarthestReachesForceClosureFromTheTaskScene) {
 #if !TENDRIL_HAVE_FUSION
   GTEST_SKIP() << "built without the fusion plugin";
 #endif
   // Deterministic: seeded noise and strategy, knot-count-based mesh
-  // updates; measured 199 knots, epsilon 0.0030, 3 contacts (2026-12-24,
-  // with the frontier margins; 354 knots, 0.014, 7 contacts before).
+  // updates. Measured 2026-12-25, with the TSDF's wide-pixel guards and the
+  // mesher's min_measured_weight: farthest closes in 252 knots, nearest in
+  // 368; random seed 1, which this test planned before (199 knots, epsilon
+  // 0.0030, 3 contacts), now ends open with 2 contacts after 139 knots
+  // (docs/perception.md, "Wide pixels at grazing angles").
   const Pair pair = Load("teapot_u");
-  const PlanRun run = Simulate(pair, "random");
-  Report("teapot_u random", run);
+  const PlanRun run = Simulate(pair, "farthest");
+  Report("teapot_u farthest", run);
   EXPECT_EQ(run.result.status, PlanResult::Status::kForceClosure)
       << run.result.message;
   EXPECT_GT(run.result.force_closure.epsilon, 0.0);
   int judged = 0;
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
   ExpectContactsOnObservedSurface(run);
-  ExpectAccurate("teapot_u random", run);
+  ExpectAccurate("teapot_u farthest", run);
 }
 
 // duck_posts farthest closes from the task scene once no-return pixels

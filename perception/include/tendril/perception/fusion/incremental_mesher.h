@@ -38,6 +38,14 @@ struct MesherOptions {
   /// unseen frontier claimed up to half a voxel (2 mm) of unobserved space
   /// as free. <= -1; -1 gives the plain TSDF crossing.
   float frontier_unseen_value = -9.0f;
+  /// A vertex counts as measured (observation count > 0, "observed" for
+  /// the planner) only when both voxels of its edge are near a surface and
+  /// carry at least this accumulated weight: a single sample at the
+  /// incidence weight's floor (0.2, a grazing ray), or from a pixel wider
+  /// than the voxel (its weight scaled down), is not a measurement to lay a
+  /// contact on (docs/perception.md, "Wide pixels at grazing angles").
+  /// >= 0; 0: any near-surface pair.
+  float min_measured_weight = 0.25f;
 };
 
 /// Marching cubes over a TsdfVolume, run on changed blocks only. Each cube is
@@ -49,7 +57,7 @@ class IncrementalMesher {
  public:
   /// Meshes every block of `volume` (which must outlive the mesher). Throws
   /// std::invalid_argument when options.frontier_unseen_value > -1 or is
-  /// not finite.
+  /// not finite, or min_measured_weight is negative or not finite.
   explicit IncrementalMesher(const TsdfVolume& volume,
                              const MesherOptions& options = {});
 

@@ -24,7 +24,20 @@ struct TsdfOptions {
   /// 0.5 m) 98.8 % (docs/perception.md, "Accuracy").
   double behind_voxels = 1.5;
   float max_weight = 64.0f;  ///< Cap on a voxel's accumulated weight.
-  double min_depth = 0.01;   ///< Nearer measurements are ignored.
+  /// A pixel whose footprint at a voxel (its depth over the focal length)
+  /// is wider than the voxel updates it with the weight scaled by
+  /// (voxel / footprint)^2, the share of the pixel the voxel covers.
+  bool footprint_weights = true;
+  /// A target pixel whose depth cannot be interpolated at a voxel (a
+  /// neighbour is not target or lies a truncation away) and whose depth
+  /// step to its neighbours exceeds twice the band behind the surface does
+  /// not update the voxel.
+  bool skip_coarse_samples = true;
+  /// A target pixel wider at a voxel than this many voxels (depth > this ×
+  /// voxel × focal length) does not update the voxel's surface band, only
+  /// the free space more than a truncation in front of its surface.
+  double max_footprint_voxels = 3.0;
+  double min_depth = 0.01;  ///< Nearer measurements are ignored.
 };
 
 /// What has been learnt about a voxel.

@@ -20,6 +20,12 @@ struct ReplayOptions {
   std::string plugin;
   /// Keep a line per knot (the view handed over, the frames folded).
   bool trace = false;
+  /// With trace and a fused target: the true target mesh (a world
+  /// scene's), against which each traced fused mesh is measured (observed
+  /// vertices within 3 mm, perception::MeasureFusedMeshAccuracy), so that
+  /// a trace shows at which knot the fused surface went wrong. Not owned;
+  /// nullptr: not measured.
+  const planner::TriangleMesh* true_target_W = nullptr;
   /// Called with each replayed knot as it is planned: the scene as planned,
   /// the knot, the partial mesh it
   /// was planned on when that changed since the knot before (else nullptr;
