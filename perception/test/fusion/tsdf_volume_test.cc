@@ -243,12 +243,8 @@ TEST(TsdfVolumeTest, UpdatesExactlyTheBandAndCountsFaceVersions) {
 struct GrazingWall {
   static constexpr double kTop = 0.12, kBack = -0.05, kCameraX = 0.06;
   static PinholeCamera CameraAt(double height) {
-    PinholeCamera c;
-    c.width = 32;
-    c.height = 24;
+    PinholeCamera c = Camera(32, 24);  // Centred principal point.
     c.fx = c.fy = 18;
-    c.cx = 16;
-    c.cy = 12;
     c.X_WC.linear() =
         Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
     c.X_WC.translation() = Eigen::Vector3d(kCameraX, 0, height);
