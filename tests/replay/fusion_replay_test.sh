@@ -178,8 +178,13 @@ if [ -d "$js_dir/node_modules/@mcap/core" ] && command -v node >/dev/null; then
   tail -1 "$work/scene.txt"
   awk '$1 == "mesh" {print $2 - 1, $3}' "$work/scene.txt" >"$work/drawn.txt"
   sed -nE 's/^before knot ([0-9]+): view of .* fused mesh [0-9]+ vertices \([0-9]+ observed\), ([0-9]+) triangles;.*/\1 \2/p' \
-    "$work/replay1.txt" >"$work/handed.txt"
-  echo "fused meshes drawn: $(wc -l <"$work/drawn.txt"), handed over: $(wc -l <"$work/handed.txt")"
+    "$work/replay1.txt" >"$work/handed_all.txt"
+  # knots_replayed excludes C0, so knot indices run 0..knots_replayed.
+  # A mesh can reach the planner after its last knot, when it checks
+  # whether to go on: no knot follows, so no SceneUpdate draws it.
+  awk -v n="${knots_replayed:-0}" '$1 <= n' "$work/handed_all.txt" >"$work/handed.txt"
+  echo "fused meshes drawn: $(wc -l <"$work/drawn.txt"), handed over: $(wc -l <"$work/handed.txt")" \
+    "($(($(wc -l <"$work/handed_all.txt") - $(wc -l <"$work/handed.txt"))) more after the last knot, drawn by no knot)"
   diff "$work/drawn.txt" "$work/handed.txt" | head -5
   check "the 3D view draws each handed-over fused mesh at its knot, triangle counts equal" \
     bash -c "[ -s '$work/drawn.txt' ] && cmp -s '$work/drawn.txt' '$work/handed.txt'"
