@@ -23,6 +23,7 @@ constexpr const char* kReplayUsage = R"(usage:
   tendril-cli replay FILE.mcap --out RESULT.json [--world WORLD.obj]
                      [--plugin fusion|model] [--scene SCENE] [--trace]
                      [--view VIEW.mcap] [--truth WORLD.yaml]
+                     [--no-fold-ahead]
       run perception and the planner in one process, in lockstep, on the
       recorded camera frames, camera info and arm state of a grasp (no
       simulator, executor or DDS): each knot is planned on exactly the view
@@ -41,6 +42,11 @@ constexpr const char* kReplayUsage = R"(usage:
                  mesh against the true target of this world scene (the
                  share of observed vertices within 3 mm), to find the
                  knot where the fused surface went wrong
+      --no-fold-ahead
+                 with a task scene, fold the frames on the planner's
+                 thread when a view asks for them, not on a thread of
+                 their own ahead of it (the same result, slower; to
+                 compare the two)
       exit 0: replayed, knots equal to the recorded ones (within 1e-9) or
       none recorded; 1: they differ; 2: bad input
 )";
@@ -55,7 +61,7 @@ double Seconds(std::chrono::steady_clock::time_point a,
 int ReplayCommand(int argc, char** argv) {
   std::vector<std::string> positionals;
   std::string out_path, world_path, scene_path, view_path, plugin, truth_path;
-  bool trace = false;
+  bool trace = false, no_fold_ahead = false;
   services::ArgParser args("tendril-cli replay", kReplayUsage);
   args.Text("--out", &out_path);
   args.Text("--world", &world_path);
@@ -64,6 +70,7 @@ int ReplayCommand(int argc, char** argv) {
   args.Flag("--trace", &trace);
   args.Text("--view", &view_path);
   args.Text("--truth", &truth_path);
+  args.Flag("--no-fold-ahead", &no_fold_ahead);
   args.Positionals(&positionals);
   if (auto code = args.ParseOrExitCode(argc, argv, 2)) return *code;
   if (positionals.size() != 1) {
@@ -84,6 +91,7 @@ int ReplayCommand(int argc, char** argv) {
     options.scene_path = scene_path;
     options.plugin = plugin;
     options.trace = trace;
+    options.fold_ahead = !no_fold_ahead;
     planner::Scene truth;
     if (!truth_path.empty()) {
       if (!trace) {
@@ -142,13 +150,23 @@ int ReplayCommand(int argc, char** argv) {
         "without their arm state in the recording)\n",
         r.frames_folded, r.frames_recorded, r.frames_without_own_state);
     const double wall = Seconds(t0, t2);
-    std::printf(
-        "replay: %.3f s wall (reading %.3f s, replay %.3f s: fusing the "
-        "frames %.3f s, the rest %.3f s) for %.3f s recorded: %.1fx real "
-        "time\n",
-        wall, Seconds(t0, t1), Seconds(t1, t2), r.fusion_s,
-        Seconds(t1, t2) - r.fusion_s, r.recorded_span_s,
-        wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+    if (r.folded_ahead) {
+      std::printf(
+          "replay: %.3f s wall (reading %.3f s, replay %.3f s: fusing the "
+          "frames %.3f s on a thread of its own, the planner's thread "
+          "waiting %.3f s of it for frames) for %.3f s recorded: %.1fx real "
+          "time\n",
+          wall, Seconds(t0, t1), Seconds(t1, t2), r.fusion_s, r.fusion_wait_s,
+          r.recorded_span_s, wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+    } else {
+      std::printf(
+          "replay: %.3f s wall (reading %.3f s, replay %.3f s: fusing the "
+          "frames %.3f s, the rest %.3f s) for %.3f s recorded: %.1fx real "
+          "time\n",
+          wall, Seconds(t0, t1), Seconds(t1, t2), r.fusion_s,
+          Seconds(t1, t2) - r.fusion_s, r.recorded_span_s,
+          wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+    }
     if (view) {
       std::printf("replay: wrote the 3D view of %u knots to %s\n",
                   view->messages(), view_path.c_str());

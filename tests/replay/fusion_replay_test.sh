@@ -163,8 +163,20 @@ check "replayed plan has the live plan's knot count (${knots_replayed:-none} vs 
 check "two replays give the same RESULT.json, timing aside" \
   cmp -s <(strip "$work/r1.json") <(strip "$work/r2.json")
 check "the replay wrote its 3D view" [ -s "$work/view.mcap" ]
+# Folding the frames on the planner's thread (--no-fold-ahead) instead of
+# a thread of their own must give the same plan: the recording fixes the
+# frames, their order and every hand-over.
+"$cli_bin" replay "$out" --out "$work/r3.json" --no-fold-ahead >"$work/replay3.txt" 2>&1
+code3=$?
+check "a replay folding on the planner's thread exits 0 (exit $code3)" [ "$code3" -eq 0 ]
+check "folding ahead or not gives the same RESULT.json, timing aside" \
+  cmp -s <(strip "$work/r2.json") <(strip "$work/r3.json")
+check "both fold the same frames" \
+  cmp -s <(grep "depth frames folded in" "$work/replay2.txt") \
+         <(grep "depth frames folded in" "$work/replay3.txt")
 speed=$(grep -o '[0-9.]*x real time' "$work/replay2.txt" | grep -o '^[0-9.]*')
-echo "fusion replay speed: ${speed}x real time"
+speed3=$(grep -o '[0-9.]*x real time' "$work/replay3.txt" | grep -o '^[0-9.]*')
+echo "fusion replay speed: ${speed}x real time (folding on the planner's thread: ${speed3}x)"
 ls -l "$out" "$work/view.mcap" | awk '{print "size", $5, $NF}'
 
 # The recording's 3D view: every SceneUpdate validates (@mcap/core's

@@ -1,6 +1,8 @@
 // Read cost of McapReader on a recording: Open plus one ForEachMessage
 // pass, with chunks checked in Open (check_chunks_on_open, every chunk
-// decompressed twice) and in ForEachMessage (once), alternated in one run.
+// decompressed twice) and in ForEachMessage (once, with the next chunks
+// decompressed on a second thread or, prefetch_chunks off, not), alternated
+// in one run.
 // Prints every repetition and the medians of wall and CPU time.
 //
 //   mcap_read_bench [FILE.mcap]
@@ -87,9 +89,21 @@ struct Run {
   std::size_t deferred = 0;
 };
 
-Run ReadOnce(const std::string& path, bool check_on_open) {
+// The reader's modes the bench alternates.
+struct Mode {
+  const char* name;
+  bool check_on_open;
+  bool prefetch;
+};
+constexpr Mode kModes[] = {{"check_chunks_on_open", true, true},
+                           {"deferred", false, true},
+                           {"deferred, no prefetch", false, false}};
+constexpr int kNumModes = 3;
+
+Run ReadOnce(const std::string& path, const Mode& mode) {
   McapReaderOptions options;
-  options.check_chunks_on_open = check_on_open;
+  options.check_chunks_on_open = mode.check_on_open;
+  options.prefetch_chunks = mode.prefetch;
   const double cpu0 = CpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   const McapReader r = McapReader::Open(path, options);
@@ -144,13 +158,13 @@ int main(int argc, char** argv) {
     const int reps = EnvInt("TENDRIL_BENCH_REPS", 5);
     std::printf("file %.1f MB; load average before: %s\n", mb,
                 LoadAverage().c_str());
-    ReadOnce(path, false);  // page cache warm-up, not counted
-    std::vector<double> open[2], read[2], total[2], cpu[2];
-    Run last[2];
+    ReadOnce(path, kModes[1]);  // page cache warm-up, not counted
+    std::vector<double> open[kNumModes], read[kNumModes], total[kNumModes],
+        cpu[kNumModes];
+    Run last[kNumModes];
     for (int i = 0; i < reps; ++i) {
-      for (int mode = 0; mode < 2; ++mode) {
-        const bool check_on_open = mode == 0;
-        const Run r = ReadOnce(path, check_on_open);
+      for (int mode = 0; mode < kNumModes; ++mode) {
+        const Run r = ReadOnce(path, kModes[mode]);
         open[mode].push_back(r.open_s);
         read[mode].push_back(r.read_s);
         total[mode].push_back(r.open_s + r.read_s);
@@ -159,30 +173,35 @@ int main(int argc, char** argv) {
         std::printf(
             "rep %d %-22s open %6.3f s  ForEachMessage %6.3f s  total %6.3f "
             "s  cpu %6.3f s\n",
-            i, check_on_open ? "check_chunks_on_open" : "deferred", r.open_s,
-            r.read_s, r.open_s + r.read_s, r.cpu_s);
+            i, kModes[mode].name, r.open_s, r.read_s, r.open_s + r.read_s,
+            r.cpu_s);
       }
     }
-    if (last[0].messages != last[1].messages ||
-        last[0].payload != last[1].payload) {
-      std::printf("MISMATCH: %lu vs %lu messages\n",
-                  static_cast<unsigned long>(last[0].messages),
-                  static_cast<unsigned long>(last[1].messages));
-      return 1;
+    for (int mode = 1; mode < kNumModes; ++mode) {
+      if (last[0].messages != last[mode].messages ||
+          last[0].payload != last[mode].payload) {
+        std::printf("MISMATCH: %lu vs %lu messages (%s)\n",
+                    static_cast<unsigned long>(last[0].messages),
+                    static_cast<unsigned long>(last[mode].messages),
+                    kModes[mode].name);
+        return 1;
+      }
     }
     std::printf("%lu messages, %.1f MB payload, %zu chunks deferred\n",
                 static_cast<unsigned long>(last[1].messages),
                 last[1].payload / 1e6, last[1].deferred);
-    for (int mode = 0; mode < 2; ++mode) {
+    for (int mode = 0; mode < kNumModes; ++mode) {
       const double t = Median(total[mode]);
       std::printf(
           "median %-22s open %6.3f s  ForEachMessage %6.3f s  total %6.3f s "
           "(%.0f MB/s of file)  cpu %6.3f s\n",
-          mode == 0 ? "check_chunks_on_open" : "deferred", Median(open[mode]),
-          Median(read[mode]), t, mb / t, Median(cpu[mode]));
+          kModes[mode].name, Median(open[mode]), Median(read[mode]), t, mb / t,
+          Median(cpu[mode]));
     }
     std::printf("deferred / check_chunks_on_open total: %.2f\n",
                 Median(total[1]) / Median(total[0]));
+    std::printf("deferred: prefetch / no prefetch total: %.2f\n",
+                Median(total[1]) / Median(total[2]));
     std::printf("load average after: %s\n", LoadAverage().c_str());
     if (made) std::filesystem::remove(path);
   } catch (const McapError& e) {

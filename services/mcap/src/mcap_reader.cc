@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
+#include <deque>
+#include <exception>
+#include <mutex>
 #include <set>
+#include <thread>
 
 #include "byte_reader.h"
 #include "compression.h"
@@ -541,9 +546,134 @@ void McapReader::ScanSummary(std::uint64_t pos, std::uint64_t data_end_offset) {
   }
 }
 
+namespace {
+
+// Decompresses a file's chunks on a thread of its own, in the order a pass
+// over the messages first needs them and at most kAhead ahead of it, so
+// that the pass parses one chunk while the next is decompressed and
+// checked.
+class ChunkPrefetch {
+ public:
+  using Load = std::function<void(internal::Decompressor*, std::uint32_t,
+                                  std::vector<std::uint8_t>*)>;
+
+  // `capacity`: the largest chunk's records, the size every buffer is
+  // given once (no reallocation, copy or page faults after that).
+  ChunkPrefetch(std::vector<std::uint32_t> order, std::size_t capacity,
+                Load load)
+      : order_(std::move(order)), capacity_(capacity), load_(std::move(load)) {
+    thread_ = std::thread([this] { Run(); });
+  }
+  ~ChunkPrefetch() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  ChunkPrefetch(const ChunkPrefetch&) = delete;
+  ChunkPrefetch& operator=(const ChunkPrefetch&) = delete;
+
+  // Whether `chunk` is the next one the pass has not taken yet.
+  bool IsNext(std::uint32_t chunk) const {
+    return taken_ < order_.size() && order_[taken_] == chunk;
+  }
+  // The next chunk's records, decompressed and checked; rethrows what
+  // loading it threw. `spare` is a buffer the thread may reuse.
+  std::vector<std::uint8_t> Take(std::vector<std::uint8_t> spare) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (spare.capacity() > 0) spares_.push_back(std::move(spare));
+    cv_.notify_all();
+    cv_.wait(lock, [this] { return !ready_.empty(); });
+    Ready r = std::move(ready_.front());
+    ready_.pop_front();
+    ++taken_;
+    cv_.notify_all();
+    if (r.error) std::rethrow_exception(r.error);
+    return std::move(r.records);
+  }
+
+ private:
+  static constexpr std::size_t kAhead = 2;
+  struct Ready {
+    std::vector<std::uint8_t> records;
+    std::exception_ptr error;
+  };
+
+  void Run() {
+    internal::Decompressor decompressor;
+    for (const std::uint32_t chunk : order_) {
+      std::vector<std::uint8_t> buffer;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [this] { return stop_ || ready_.size() < kAhead; });
+        if (stop_) return;
+        if (!spares_.empty()) {
+          buffer = std::move(spares_.back());
+          spares_.pop_back();
+        }
+      }
+      if (buffer.capacity() < capacity_) {
+        buffer.clear();  // Nothing to copy when it grows.
+        buffer.reserve(capacity_);
+      }
+      Ready r;
+      try {
+        load_(&decompressor, chunk, &buffer);
+        r.records = std::move(buffer);
+      } catch (...) {
+        r.error = std::current_exception();
+      }
+      const bool failed = static_cast<bool>(r.error);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ready_.push_back(std::move(r));
+      }
+      cv_.notify_all();
+      if (failed) return;  // The pass throws there; nothing after it counts.
+    }
+  }
+
+  const std::vector<std::uint32_t> order_;
+  const std::size_t capacity_;
+  const Load load_;
+  std::size_t taken_ = 0;  // The pass's own.
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Ready> ready_;
+  std::vector<std::vector<std::uint8_t>> spares_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace
+
 void McapReader::ForEachMessage(
     const std::function<void(const MessageView&)>& visit) const {
   internal::Decompressor decompressor;
+  // The chunks in the order the pass first needs them: with two or more,
+  // each is decompressed ahead on a thread of its own.
+  std::vector<std::uint32_t> order;
+  std::size_t largest = 0;
+  {
+    std::vector<bool> seen(chunks_.size(), false);
+    for (const MessageRef& ref : messages_) {
+      if (ref.chunk != kNoChunk && !seen[ref.chunk]) {
+        seen[ref.chunk] = true;
+        order.push_back(ref.chunk);
+        largest = std::max<std::size_t>(largest,
+                                        chunks_[ref.chunk].uncompressed_size);
+      }
+    }
+  }
+  std::optional<ChunkPrefetch> prefetch;
+  if (options_.prefetch_chunks && order.size() >= 2) {
+    prefetch.emplace(
+        std::move(order), largest,
+        [this](internal::Decompressor* d, std::uint32_t n,
+               std::vector<std::uint8_t>* out) { LoadChunk(d, n, out); });
+  }
   // A few decompressed chunks, most recently used first: chunks whose log
   // times overlap are visited alternately. An evicted chunk's buffer is
   // reused for the next one (no new allocation, page faults or zeroing).
@@ -561,7 +691,12 @@ void McapReader::ForEachMessage(
           buffer = std::move(cache.back().second);
           cache.pop_back();
         }
-        LoadChunk(&decompressor, ref.chunk, &buffer);
+        if (prefetch && prefetch->IsNext(ref.chunk)) {
+          buffer = prefetch->Take(std::move(buffer));
+        } else {
+          // Evicted before and needed again.
+          LoadChunk(&decompressor, ref.chunk, &buffer);
+        }
         cache.emplace(cache.begin(), ref.chunk, std::move(buffer));
       } else if (it != cache.begin()) {
         std::rotate(cache.begin(), it, it + 1);

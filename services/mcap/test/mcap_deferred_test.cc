@@ -79,12 +79,37 @@ std::string DeferredError(const Bytes& b, McapReaderOptions o,
   return "";
 }
 
+// Zeroes the Data End record's CRC ("none"); false when there is none.
+bool ZeroDataEndCrc(Bytes* b) {
+  // Data End: opcode 0x0F, length 4, the CRC.
+  for (std::uint64_t at = 8; at + 13 <= b->size();) {
+    const std::uint64_t len = GetLe(*b, at + 1, 8);
+    if ((*b)[at] == 0x0F) {
+      for (int i = 0; i < 4; ++i) (*b)[at + 9 + i] = 0;
+      return true;
+    }
+    at += 9 + len;
+  }
+  return false;
+}
+
 class McapDeferredTest : public ::testing::Test {
  protected:
   Bytes Write(McapWriterOptions o, std::uint32_t count = 300) {
     const std::string path = dir_.File("f.mcap");
     written_ = test::WriteTestFile(path, o, count);
     return test::ReadAll(path);
+  }
+  // An uncompressed file of 2000-byte chunks with one payload byte of
+  // chunk `n` flipped; `ci` gets that chunk's index.
+  Bytes WriteWithAFlippedByte(std::size_t n, ChunkIndex* ci) {
+    McapWriterOptions o;
+    o.chunk_size = 2000;
+    o.compression = "";
+    Bytes b = Write(o);
+    *ci = McapReader::FromBytes(b).chunk_indexes()[n];
+    b[ci->chunk_start_offset + ci->chunk_length - 5] ^= 0x01;
+    return b;
   }
   test::TempDir dir_;
   std::vector<test::TestMessage> written_;
@@ -125,12 +150,8 @@ TEST_F(McapDeferredTest, UnchunkedFileReadsTheSame) {
 }
 
 TEST_F(McapDeferredTest, ChunkCrcMismatchIsTheEagerErrorInForEachMessage) {
-  McapWriterOptions o;
-  o.chunk_size = 2000;
-  o.compression = "";
-  Bytes b = Write(o);
-  const ChunkIndex ci = McapReader::FromBytes(b).chunk_indexes()[2];
-  b[ci.chunk_start_offset + ci.chunk_length - 5] ^= 0x01;  // payload byte
+  ChunkIndex ci;
+  const Bytes b = WriteWithAFlippedByte(2, &ci);
   // The data section CRC catches the flip in Open; the deferred Open then
   // checks the chunks as the eager one does, so both name the chunk.
   const std::string eager = EagerError(b);
@@ -138,18 +159,7 @@ TEST_F(McapDeferredTest, ChunkCrcMismatchIsTheEagerErrorInForEachMessage) {
   EXPECT_EQ(EagerError(b, kDeferred), eager);
   // Without the data section CRC (Data End's set to 0), the chunk CRC.
   Bytes b2 = b;
-  // Data End: opcode 0x0F, length 4, the CRC; zero the CRC ("none").
-  std::uint64_t data_end = 0;
-  for (std::uint64_t at = 8; at + 13 <= b2.size();) {
-    const std::uint64_t len = GetLe(b2, at + 1, 8);
-    if (b2[at] == 0x0F) {
-      data_end = at;
-      break;
-    }
-    at += 9 + len;
-  }
-  ASSERT_NE(data_end, 0u);
-  for (int i = 0; i < 4; ++i) b2[data_end + 9 + i] = 0;
+  ASSERT_TRUE(ZeroDataEndCrc(&b2));
   const std::string eager2 = EagerError(b2);
   EXPECT_EQ(eager2, eager);
   ASSERT_NE(eager2.find("offset " + std::to_string(ci.chunk_start_offset)),
@@ -160,6 +170,36 @@ TEST_F(McapDeferredTest, ChunkCrcMismatchIsTheEagerErrorInForEachMessage) {
   // The messages of the chunks before it were visited first.
   EXPECT_GT(visited, 0u);
   EXPECT_LT(visited, written_.size());
+}
+
+// Chunks decompressed ahead on a second thread (prefetch_chunks) or on the
+// caller's: the same messages in the same order, and a bad chunk the same
+// error after the same messages.
+TEST_F(McapDeferredTest, PrefetchingChunksChangesNeitherMessagesNorErrors) {
+  for (const bool deferred : {false, true}) {
+    SCOPED_TRACE(deferred ? "deferred" : "checked on open");
+    McapWriterOptions o;
+    o.chunk_size = 1500;  // many chunks; log times overlap across them
+    const Bytes b = Write(o);
+    McapReaderOptions on{.check_chunks_on_open = !deferred};
+    McapReaderOptions off = on;
+    off.prefetch_chunks = false;
+    const McapReader a = McapReader::FromBytes(b, on);
+    ASSERT_GT(a.chunk_indexes().size(), 10u);
+    EXPECT_EQ(ReadAll(a), Expected(written_));
+    EXPECT_EQ(ReadAll(McapReader::FromBytes(b, off)), Expected(written_));
+  }
+  ChunkIndex ci;
+  Bytes b = WriteWithAFlippedByte(4, &ci);
+  ASSERT_TRUE(ZeroDataEndCrc(&b));
+  std::size_t visited_on = 0, visited_off = 0;
+  const std::string on = DeferredError(b, {}, &visited_on);
+  const std::string off =
+      DeferredError(b, {.prefetch_chunks = false}, &visited_off);
+  ASSERT_NE(on.find("chunk CRC mismatch"), std::string::npos) << on;
+  EXPECT_EQ(on, off);
+  EXPECT_EQ(visited_on, visited_off);
+  EXPECT_GT(visited_on, 0u);
 }
 
 TEST_F(McapDeferredTest, CorruptZstdIsTheEagerErrorInForEachMessage) {

@@ -3,14 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <deque>
 #include <exception>
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
+#include <thread>
 
 #include "tendril/perception/fused_mesh_accuracy.h"
 #include "tendril/perception/perception_plugin.h"
@@ -47,6 +50,45 @@ class FrameFolder {
       : run_(run), feed_(feed), problems_(problems) {
     MarkFolded();
   }
+  ~FrameFolder() { StopAhead(); }
+  FrameFolder(const FrameFolder&) = delete;
+  FrameFolder& operator=(const FrameFolder&) = delete;
+
+  // Starts folding on a thread of its own, in the same order, until
+  // `limit_frames` are in and the newest is stamped `limit_ns` or later
+  // (what the recorded views and maps need; the same frames whoever waits
+  // for them, so the result does not depend on the thread's pace) or the
+  // recording runs out. From then on FoldUpTo and FoldUpToStamp wait for
+  // the thread; on_folded runs on it. At most kFramesAhead frames past
+  // what was last asked for are folded before it waits (the deltas and
+  // maps waiting to be taken stay bounded).
+  void StartAhead(std::uint32_t limit_frames, std::int64_t limit_ns) {
+    limit_frames_ = limit_frames;
+    limit_ns_ = limit_ns;
+    folded_ = feed_->frames();
+    newest_ns_ = feed_->newest_frame_ns();
+    ahead_ = true;
+    thread_ = std::thread([this] { AheadLoop(); });
+  }
+  // Waits until the thread has folded up to its limit, then joins it; its
+  // problems join the others. Safe to call twice.
+  void FinishAhead() {
+    if (!thread_.joinable()) return;
+    thread_.join();
+    for (const std::string& p : ahead_problems_) Problem(p);
+    ahead_problems_.clear();
+  }
+  // Stops the thread at the next frame and joins it (after an exception).
+  void StopAhead() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  // The planner's wall time waiting for frames not yet folded, s.
+  double wait_s() const { return wait_s_; }
 
   // Folds, in stamp order, the frames the live service folded until as
   // many are in as the live view had (`frames`); notes a problem when the
@@ -57,6 +99,16 @@ class FrameFolder {
   // A fused target's views are checked by FusedTarget::ApplyUpTo, and its
   // frames may be folded ahead of a view (for an obstacle map).
   void FoldUpTo(std::int64_t stamp_ns, std::uint32_t frames) {
+    if (ahead_) {
+      const std::uint32_t folded = WaitAhead(frames, INT64_MIN);
+      if (folded < frames) {
+        Problem("the view stamped " + std::to_string(stamp_ns) + " ns had " +
+                std::to_string(frames) + " frames live, " +
+                std::to_string(folded) +
+                " here (the recording lacks frames the live service folded)");
+      }
+      return;
+    }
     while (feed_->frames() < frames && FoldNext()) {
     }
     if (on_folded_ && feed_->frames() >= frames) return;
@@ -76,6 +128,11 @@ class FrameFolder {
   // Folds the frames the live service folded until the newest is stamped
   // `stamp_ns` or later; false when the recording runs out first.
   bool FoldUpToStamp(std::int64_t stamp_ns) {
+    if (ahead_) {
+      WaitAhead(0, stamp_ns);
+      std::lock_guard<std::mutex> lock(mutex_);
+      return newest_ns_ >= stamp_ns;
+    }
     while (feed_->newest_frame_ns() < stamp_ns) {
       if (!FoldNext()) return false;
     }
@@ -91,7 +148,69 @@ class FrameFolder {
 
  private:
   void Problem(const std::string& what) {
+    if (on_folding_thread_) {
+      // The folding thread's, kept apart until it is joined.
+      if (ahead_problems_.size() < kMaxProblems) {
+        ahead_problems_.push_back(what);
+      }
+      return;
+    }
     if (problems_->size() < kMaxProblems) problems_->push_back(what);
+  }
+
+  // Asks the folding thread for `frames` frames and a newest stamp of at
+  // least `stamp_ns`, and waits until it has them or has stopped; returns
+  // the frames folded.
+  std::uint32_t WaitAhead(std::uint32_t frames, std::int64_t stamp_ns) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    wanted_frames_ = std::max(wanted_frames_, frames);
+    wanted_ns_ = std::max(wanted_ns_, stamp_ns);
+    cv_.notify_all();
+    const auto t0 = std::chrono::steady_clock::now();
+    cv_.wait(lock, [&] {
+      return done_ || (folded_ >= frames && newest_ns_ >= stamp_ns);
+    });
+    wait_s_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count();
+    return folded_;
+  }
+
+  // The folding thread: one frame at a time, never more than kFramesAhead
+  // past what was asked for, until the limit or the recording's end.
+  void AheadLoop() {
+    on_folding_thread_ = true;
+    try {
+      for (;;) {
+        {
+          std::unique_lock<std::mutex> lock(mutex_);
+          cv_.wait(lock, [&] {
+            return stop_ || folded_ < wanted_frames_ + kFramesAhead ||
+                   newest_ns_ < wanted_ns_;
+          });
+          if (stop_) break;
+          if (folded_ >= std::max(limit_frames_, wanted_frames_) &&
+              newest_ns_ >= std::max(limit_ns_, wanted_ns_)) {
+            break;
+          }
+        }
+        const bool more = FoldNext();
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          folded_ = feed_->frames();
+          newest_ns_ = feed_->newest_frame_ns();
+        }
+        cv_.notify_all();
+        if (!more) break;
+      }
+    } catch (const std::exception& e) {
+      Problem(std::string("folding the frames stopped: ") + e.what());
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    cv_.notify_all();
   }
 
   // Folds the next recorded frame the live service folded; false when none
@@ -341,6 +460,20 @@ class FrameFolder {
   std::uint32_t without_own_state_ = 0;
   double fusion_s_ = 0.0;
   std::function<void()> on_folded_;
+
+  // Folding ahead (StartAhead): mutex_ guards what the two threads share.
+  static constexpr std::uint32_t kFramesAhead = 256;
+  static inline thread_local bool on_folding_thread_ = false;
+  bool ahead_ = false;
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint32_t folded_ = 0, wanted_frames_ = 0, limit_frames_ = 0;
+  std::int64_t newest_ns_ = INT64_MIN, wanted_ns_ = INT64_MIN,
+               limit_ns_ = INT64_MIN;
+  bool done_ = false, stop_ = false;
+  std::vector<std::string> ahead_problems_;  // The thread's, until joined.
+  double wait_s_ = 0.0;
 };
 
 // How many vertices and triangles differ between two meshes (positions,
@@ -366,6 +499,20 @@ std::size_t MeshDifference(const planner::TriangleMesh& a,
 // The stamps of the obstacle maps the recorded knots were planned on, and
 // of the one the final status names: a map taken after the last knot (the
 // planner searched on and emitted no knot) is served after that knot too.
+// The most frames any recorded view of the plan names (the knots' and
+// the final status's): what a replay folds at most for its views.
+std::uint32_t LastViewFrames(const RecordedRun& run) {
+  std::uint32_t frames = 0;
+  for (const auto& k : run.knots) {
+    if (k.msg.view().updated())
+      frames = std::max(frames, k.msg.view().frames());
+  }
+  if (run.final_status && run.final_status->msg.view().updated()) {
+    frames = std::max(frames, run.final_status->msg.view().frames());
+  }
+  return frames;
+}
+
 std::set<std::int64_t> MapStamps(const RecordedRun& run) {
   std::set<std::int64_t> stamps;
   auto add = [&](const msg::KnotView& view) {
@@ -412,33 +559,45 @@ class FusedTarget {
     initial_map_ = fusion_->obstacle_map().BinaryData();
   }
 
-  // After each frame folded: its delta, and the map if a knot names it.
+  // After each frame folded (on the thread that folds): its delta, and the
+  // map if a knot names it.
   void OnFolded() {
+    const std::int64_t newest = feed_->newest_frame_ns();
     msg::MeshBlocks m = perception_service::FusedDelta(*fusion_, ++sequence_);
-    m.header().stamp(services::ToTimeMsg(feed_->newest_frame_ns()));
+    m.header().stamp(services::ToTimeMsg(newest));
     m.header().frame_id("world");
     m.frames(feed_->frames());
-    deltas_.push_back(std::move(m));
-    folded_ns_.push_back(feed_->newest_frame_ns());
-    if (!first_frame_ns_) first_frame_ns_ = feed_->newest_frame_ns();
-    if (map_stamps_.count(feed_->newest_frame_ns()) != 0) {
-      maps_[feed_->newest_frame_ns()] = fusion_->obstacle_map().BinaryData();
+    std::optional<std::string> map;
+    if (map_stamps_.count(newest) != 0) {
+      map = fusion_->obstacle_map().BinaryData();
     }
+    std::lock_guard<std::mutex> lock(mutex_);
+    deltas_.push_back(std::move(m));
+    folded_ns_.push_back(newest);
+    if (!first_frame_ns_) first_frame_ns_ = newest;
+    if (map) maps_[newest] = std::move(*map);
   }
 
   // Applies the deltas of the frames folded up to `frames`; notes a problem
   // when the newest of them is not the view's frame (`stamp_ns`).
   void ApplyUpTo(std::uint32_t frames, std::int64_t stamp_ns) {
-    while (!deltas_.empty() && deltas_.front().frames() <= frames) {
+    std::vector<msg::MeshBlocks> due;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      while (!deltas_.empty() && deltas_.front().frames() <= frames) {
+        due.push_back(std::move(deltas_.front()));
+        deltas_.pop_front();
+      }
+    }
+    for (const msg::MeshBlocks& delta : due) {
       try {
-        assembler_.Apply(deltas_.front());
+        assembler_.Apply(delta);
       } catch (const services::CodecError& e) {
         Problem(std::string("a replayed mesh-block delta does not apply: ") +
                 e.what());
       }
-      applied_frames_ = deltas_.front().frames();
-      applied_ns_ = services::FromTimeMsg(deltas_.front().header().stamp());
-      deltas_.pop_front();
+      applied_frames_ = delta.frames();
+      applied_ns_ = services::FromTimeMsg(delta.header().stamp());
     }
     if (frames > 0 && (applied_frames_ != frames || applied_ns_ != stamp_ns)) {
       Problem("the view of " + std::to_string(frames) +
@@ -454,6 +613,7 @@ class FusedTarget {
   // the empty map perception starts with); nullopt when no folded frame
   // has that stamp.
   std::optional<std::string> MapAt(std::int64_t stamp_ns) const {
+    std::lock_guard<std::mutex> lock(mutex_);
     auto it = maps_.find(stamp_ns);
     if (it != maps_.end()) return it->second;
     if (!first_frame_ns_ || stamp_ns < *first_frame_ns_) return initial_map_;
@@ -464,7 +624,10 @@ class FusedTarget {
   }
   const services::MeshBlockAssembler& assembler() const { return assembler_; }
   // The newest stamp after each folded frame (frame n at n - 1).
-  const std::vector<std::int64_t>& folded_ns() const { return folded_ns_; }
+  std::vector<std::int64_t> folded_ns() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return folded_ns_;
+  }
 
  private:
   std::uint32_t NumBlocks() const {
@@ -479,6 +642,9 @@ class FusedTarget {
   std::set<std::int64_t> map_stamps_;
   std::vector<std::string>* problems_;
   std::uint64_t sequence_ = 0;
+  // Guards what the folding thread hands over: deltas_, folded_ns_,
+  // first_frame_ns_ and maps_.
+  mutable std::mutex mutex_;
   std::deque<msg::MeshBlocks> deltas_;  // Folded, not yet applied.
   std::uint32_t applied_frames_ = 0;
   std::int64_t applied_ns_ = 0;
@@ -492,8 +658,7 @@ class FusedTarget {
   std::optional<std::string> MapAt(std::int64_t) const { return std::nullopt; }
   double resolution() const { return 0.0; }
   const services::MeshBlockAssembler& assembler() const { return assembler_; }
-  const std::vector<std::int64_t>& folded_ns() const { return folded_ns_; }
-  std::vector<std::int64_t> folded_ns_;
+  std::vector<std::int64_t> folded_ns() const { return {}; }
 
  private:
 #endif
@@ -797,7 +962,7 @@ class ReplayLink : public planner_service::SessionLink {
       }
     }
     // The first folded frame whose stamp is not the live one's.
-    const std::vector<std::int64_t>& folded = fused_->folded_ns();
+    const std::vector<std::int64_t> folded = fused_->folded_ns();
     for (const auto& [n, stamp] : live_frame_ns_) {
       if (n == 0 || n > folded.size() || n <= frames_checked_) continue;
       frames_checked_ = n;
@@ -957,15 +1122,28 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
     if (fusion == nullptr) {
       throw ReplayError("plugin " + plugin_name + " does not fuse a mesh");
     }
-    target = std::make_unique<FusedTarget>(fusion, &feed, MapStamps(run),
+    std::set<std::int64_t> map_stamps = MapStamps(run);
+    const std::int64_t last_map_ns =
+        map_stamps.empty() ? INT64_MIN : *map_stamps.rbegin();
+    target = std::make_unique<FusedTarget>(fusion, &feed, std::move(map_stamps),
                                            &result.problems);
     folder.set_on_folded([&target] { target->OnFolded(); });
+    if (options.fold_ahead) {
+      folder.StartAhead(LastViewFrames(run), last_map_ns);
+      result.folded_ahead = true;
+    }
 #else
     throw ReplayError("scene " + scene_path +
                       " is a task scene, and this build has no fusion "
                       "plugin to replay it with");
 #endif
   }
+  // The folding thread stops before the target it folds into goes, also
+  // when planning throws.
+  struct StopFolding {
+    FrameFolder* folder;
+    ~StopFolding() { folder->StopAhead(); }
+  } stop_folding{&folder};
   ReplayLink link(run, &folder, plugin.get(), target.get(), &result.problems,
                   options.trace ? &result.trace : nullptr, options,
                   &prepared.scene);
@@ -975,6 +1153,7 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   planner_service::PlanSession session(prepared.scene, session_options, &link);
   std::optional<planner::PlanResult> planned =
       session.Plan(&prepared.scene, prepared.options, 30.0);
+  folder.FinishAhead();
   if (!planned) {
     throw ReplayError(run.file +
                       ": the recorded knot 0 names no fused mesh to start "
@@ -999,6 +1178,7 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
   result.frames_recorded = static_cast<std::uint32_t>(run.depth.size());
   result.frames_without_own_state = folder.without_own_state();
   result.fusion_s = folder.fusion_s();
+  result.fusion_wait_s = folder.wait_s();
   if (!run.knots.empty() && run.knots.back().log_time > run.request.log_time) {
     result.recorded_span_s =
         1e-9 *

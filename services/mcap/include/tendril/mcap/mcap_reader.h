@@ -35,6 +35,11 @@ struct McapReaderOptions {
   /// compression and every check outside chunks stay in Open; chunks
   /// without Message Index records are still checked in Open.
   bool check_chunks_on_open = true;
+  /// ForEachMessage decompresses (and checks) the next chunks on a thread
+  /// of its own while the pass visits the current one's messages (two
+  /// chunks ahead at most); false does it all on the caller's thread. The
+  /// messages, their order and the errors thrown are the same either way.
+  bool prefetch_chunks = true;
 };
 
 /// Reads an MCAP file (chunked with zstd, lz4 or no compression, or

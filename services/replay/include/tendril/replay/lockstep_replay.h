@@ -20,6 +20,13 @@ struct ReplayOptions {
   std::string plugin;
   /// Keep a line per knot (the view handed over, the frames folded).
   bool trace = false;
+  /// A fused target's frames are folded on a thread of their own, ahead of
+  /// the planner, as the live perception service folded them in its own
+  /// process; the planner waits only for the frames a view names. The
+  /// result is the same either way (the frames, their order and every
+  /// hand-over are fixed by the recording); false folds them on the
+  /// planner's thread when a view asks for them.
+  bool fold_ahead = true;
   /// With trace and a fused target: the true target mesh (a world
   /// scene's), against which each traced fused mesh is measured (observed
   /// vertices within 3 mm, perception::MeasureFusedMeshAccuracy), so that
@@ -68,6 +75,12 @@ struct ReplayResult {
   /// Wall time spent folding the depth frames (the perception plugin, and
   /// for a fused target each frame's mesh-block delta), s.
   double fusion_s = 0.0;
+  /// The frames were folded ahead, on a thread of their own
+  /// (ReplayOptions::fold_ahead with a fused target).
+  bool folded_ahead = false;
+  /// With folded_ahead: the planner's wall time waiting for frames a view
+  /// named that were not folded yet, s.
+  double fusion_wait_s = 0.0;
   /// Log time from the request to the last recorded knot, s.
   double recorded_span_s = 0.0;
   /// Why the replay may not match the live run (frames the recording
