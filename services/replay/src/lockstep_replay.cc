@@ -499,16 +499,15 @@ std::size_t MeshDifference(const planner::TriangleMesh& a,
 // The stamps of the obstacle maps the recorded knots were planned on, and
 // of the one the final status names: a map taken after the last knot (the
 // planner searched on and emitted no knot) is served after that knot too.
-// The most frames any recorded view of the plan names (the knots' and
-// the final status's): what a replay folds at most for its views.
-std::uint32_t LastViewFrames(const RecordedRun& run) {
-  std::uint32_t frames = 0;
+// The frame counts the recorded views of the plan name (the knots' and
+// the final status's): where the live planner was handed a mesh.
+std::set<std::uint32_t> ViewFrames(const RecordedRun& run) {
+  std::set<std::uint32_t> frames;
   for (const auto& k : run.knots) {
-    if (k.msg.view().updated())
-      frames = std::max(frames, k.msg.view().frames());
+    if (k.msg.view().updated()) frames.insert(k.msg.view().frames());
   }
   if (run.final_status && run.final_status->msg.view().updated()) {
-    frames = std::max(frames, run.final_status->msg.view().frames());
+    frames.insert(run.final_status->msg.view().frames());
   }
   return frames;
 }
@@ -527,22 +526,27 @@ std::set<std::int64_t> MapStamps(const RecordedRun& run) {
   return stamps;
 }
 
-// A task scene's fused target in a replay: after every folded frame the
-// fusion plugin's delta (FusedDelta, the message tendril-perception
-// publishes), applied to a MeshBlockAssembler as the live planner applied
-// the messages, up to each view's frame count; and the obstacle map as it
+// A task scene's fused target in a replay: at each view's frame count the
+// fusion plugin's blocks changed since the view before (as FusedDelta
+// encodes a frame's for tendril-perception to publish), applied to a
+// MeshBlockAssembler as the live planner applied the per-frame messages;
+// and the obstacle map as it
 // was after each frame a recorded knot's map names. Without the fusion
 // plugin in the build it is never made.
 class FusedTarget {
  public:
 #if TENDRIL_HAVE_FUSION
+  // `handovers`: the frame counts of the recorded views (the only ones a
+  // mesh is handed over at).
   FusedTarget(const perception::FusionPerception* fusion,
               const perception_service::FrameFeed* feed,
               std::set<std::int64_t> map_stamps,
+              std::set<std::uint32_t> handovers,
               std::vector<std::string>* problems)
       : fusion_(fusion),
         feed_(feed),
         map_stamps_(std::move(map_stamps)),
+        handovers_(std::move(handovers)),
         problems_(problems) {
     // tendril-perception starts with a snapshot of what is fused (nothing).
     std::vector<services::MeshBlockData> blocks;
@@ -559,20 +563,35 @@ class FusedTarget {
     initial_map_ = fusion_->obstacle_map().BinaryData();
   }
 
-  // After each frame folded (on the thread that folds): its delta, and the
-  // map if a knot names it.
+  // After each frame folded (on the thread that folds): at a hand-over,
+  // the delta of the blocks changed since the one before, and the map if a
+  // knot names it. Live, perception sent a delta per frame and the planner
+  // applied them all; a delta carries whole blocks, so the latest of each
+  // block since the last hand-over assembles the same mesh, for a
+  // fraction of the encoding.
   void OnFolded() {
     const std::int64_t newest = feed_->newest_frame_ns();
-    msg::MeshBlocks m = perception_service::FusedDelta(*fusion_, ++sequence_);
-    m.header().stamp(services::ToTimeMsg(newest));
-    m.header().frame_id("world");
-    m.frames(feed_->frames());
+    const std::vector<int>& changed = fusion_->last_changed_blocks();
+    changed_.insert(changed.begin(), changed.end());
+    std::optional<msg::MeshBlocks> m;
+    if (handovers_.count(feed_->frames()) != 0) {
+      std::vector<services::MeshBlockData> blocks;
+      blocks.reserve(changed_.size());
+      for (int id : changed_) {
+        blocks.push_back(perception_service::FusedBlock(*fusion_, id));
+      }
+      changed_.clear();
+      m = services::ToMeshBlocksDelta(blocks, NumBlocks(), ++sequence_);
+      m->header().stamp(services::ToTimeMsg(newest));
+      m->header().frame_id("world");
+      m->frames(feed_->frames());
+    }
     std::optional<std::string> map;
     if (map_stamps_.count(newest) != 0) {
       map = fusion_->obstacle_map().BinaryData();
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    deltas_.push_back(std::move(m));
+    if (m) deltas_.push_back(std::move(*m));
     folded_ns_.push_back(newest);
     if (!first_frame_ns_) first_frame_ns_ = newest;
     if (map) maps_[newest] = std::move(*map);
@@ -640,6 +659,8 @@ class FusedTarget {
   const perception::FusionPerception* fusion_;
   const perception_service::FrameFeed* feed_;
   std::set<std::int64_t> map_stamps_;
+  std::set<std::uint32_t> handovers_;
+  std::set<int> changed_;  // Blocks changed since the last hand-over.
   std::vector<std::string>* problems_;
   std::uint64_t sequence_ = 0;
   // Guards what the folding thread hands over: deltas_, folded_ns_,
@@ -1125,11 +1146,15 @@ ReplayResult ReplayLockstep(const RecordedRun& run,
     std::set<std::int64_t> map_stamps = MapStamps(run);
     const std::int64_t last_map_ns =
         map_stamps.empty() ? INT64_MIN : *map_stamps.rbegin();
-    target = std::make_unique<FusedTarget>(fusion, &feed, std::move(map_stamps),
-                                           &result.problems);
+    std::set<std::uint32_t> handovers = ViewFrames(run);
+    const std::uint32_t last_view_frames =
+        handovers.empty() ? 0 : *handovers.rbegin();
+    target =
+        std::make_unique<FusedTarget>(fusion, &feed, std::move(map_stamps),
+                                      std::move(handovers), &result.problems);
     folder.set_on_folded([&target] { target->OnFolded(); });
     if (options.fold_ahead) {
-      folder.StartAhead(LastViewFrames(run), last_map_ns);
+      folder.StartAhead(last_view_frames, last_map_ns);
       result.folded_ahead = true;
     }
 #else

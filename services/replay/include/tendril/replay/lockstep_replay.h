@@ -100,8 +100,9 @@ struct ReplayResult {
 /// the live service folded are told apart from those it never took by the
 /// recorded partial mesh messages (each names its newest frame and frame
 /// count). A task scene (target unknown) is planned as the live planner
-/// planned it, from the fused mesh: the fusion plugin's delta of each folded
-/// frame goes through the same MeshBlockAssembler, the first mesh is knot
+/// planned it, from the fused mesh: the fusion plugin's changed blocks go
+/// through the same MeshBlockAssembler (those of all the frames up to a
+/// view at once: each block as it was then), the first mesh is knot
 /// 0's view, and before each knot the obstacle map its recorded view names
 /// (the map as it was after the frame of its stamp) is handed over too.
 /// Each knot's view is checked against the recorded one (a problem when
