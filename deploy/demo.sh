@@ -5,10 +5,14 @@
 #     target-vertex strategies, seeing only what the tip camera has seen,
 #     and prints Table I (tip camera, and every vertex visible as the
 #     paper's timing assumes);
-#  2. runs the same grasp as four processes talking over DDS on this
-#     machine (simulator, perception, executor, planner; traffic kept
-#     local), shows the planner's progress, prints the result, and shuts
-#     every process down (also on Ctrl-C);
+#  2. runs the grasp as four processes talking over DDS on this machine
+#     (simulator, perception, executor, planner; traffic kept local) from
+#     the scene's task scene (deploy/scenes/pairs/NAME.task.yaml: the
+#     target unknown but for its region and colour): the simulator renders
+#     the world scene (NAME.world.yaml), perception fuses a partial mesh
+#     and an OctoMap from the tip camera (--plugin fusion), which is all
+#     the planner sees; shows the planner's progress, prints the result,
+#     and shuts every process down (also on Ctrl-C);
 # and says where the RESULT.json, WORLD.obj and PNG files are.
 #
 # usage: deploy/demo.sh [SCENE]                 both parts
@@ -18,12 +22,13 @@
 #            also records the distributed run (every rt/tendril/ topic,
 #            from before perception starts), which `tendril-cli replay
 #            FILE.mcap --out RESULT.json` plans again
+#        deploy/demo.sh [--distributed] --known-target [SCENE]
+#            the distributed run of SCENE itself, its target's mesh known
+#            (perception's model plugin marks what the camera saw); the
+#            default for a scene without a task/world pair
 #        deploy/demo.sh [--distributed] --fusion [SCENE]
-#            the distributed run of the scene's task/world pair
-#            (deploy/scenes/pairs/NAME.{task,world}.yaml): the simulator
-#            renders the world, perception fuses a partial mesh and an
-#            OctoMap (--plugin fusion) from the task scene, which is all the
-#            planner sees (strategy random, seed 1)
+#            the task-scene run (the default), refused without the pair
+# The distributed run plans with strategy random, seed 1.
 # Environment: TENDRIL_OUT (default <repo>/out), TENDRIL_BUILD_DIR.
 set -euo pipefail
 
@@ -33,12 +38,13 @@ OUT=${TENDRIL_OUT:-$ROOT/out}
 OFFLINE=1
 DISTRIBUTED=1
 RECORD=
-FUSION=0
+FUSION=  # 1: from the task scene; 0: the known target; empty: by the pair
 while [ $# -gt 0 ]; do
   case "$1" in
     --offline) DISTRIBUTED=0; shift ;;
     --distributed) OFFLINE=0; shift ;;
     --fusion) FUSION=1; shift ;;
+    --known-target) FUSION=0; shift ;;
     --record)
       [ $# -ge 2 ] || { echo "demo.sh: --record needs FILE.mcap" >&2; exit 2; }
       RECORD=$(realpath -m "$2"); shift 2 ;;
@@ -50,16 +56,20 @@ if [ -n "$RECORD" ] && [ "$DISTRIBUTED" -eq 0 ]; then
   echo "demo.sh: --record records the distributed run; not with --offline" >&2
   exit 2
 fi
-if [ -n "$RECORD" ] && [ "$FUSION" -eq 1 ]; then
-  echo "demo.sh: --record is for the known-target run; not with --fusion" >&2
-  exit 2
-fi
 SCENE=$(realpath "${1:-$ROOT/deploy/scenes/teapot_u.yaml}")
 TASK=$ROOT/deploy/scenes/pairs/$(basename "$SCENE" .yaml).task.yaml
 WORLD=$ROOT/deploy/scenes/pairs/$(basename "$SCENE" .yaml).world.yaml
-if [ "$FUSION" -eq 1 ] && { [ ! -f "$TASK" ] || [ ! -f "$WORLD" ]; }; then
+have_pair=0
+[ -f "$TASK" ] && [ -f "$WORLD" ] && have_pair=1
+if [ "$FUSION" = 1 ] && [ "$have_pair" -eq 0 ]; then
   echo "demo.sh: --fusion needs $TASK and $WORLD" >&2
   exit 2
+fi
+if [ -z "$FUSION" ]; then
+  FUSION=$have_pair
+  if [ "$have_pair" -eq 0 ] && [ "$DISTRIBUTED" -eq 1 ]; then
+    echo "demo.sh: no task/world pair for $(basename "$SCENE") in deploy/scenes/pairs: the distributed run knows the target (--known-target)"
+  fi
 fi
 
 "$ROOT/deploy/setup.sh"
@@ -106,15 +116,37 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
   echo
   if [ "$FUSION" -eq 1 ]; then
     echo "== $name over DDS from its task scene: perception fuses what the simulated camera sees of the world (logs in $OUT/*.log)"
-    # Perception first, so that it fuses the whole slide-in.
+    readers=1
+    if [ -n "$RECORD" ]; then
+      # The recording must hold every frame perception folds, and the
+      # recorder subscribes to a topic once it discovers its writer: the
+      # simulator first (a long, slow slide-in), the recorder, and
+      # perception once the recorder has the camera's first frames.
+      "$S/sim/tendril-sim" --scene "$WORLD" --insertion 0.85 --insertion-speed 0.05 \
+        --local 2>"$OUT/sim.log" & pids+=($!)
+      "$S/cli/tendril-cli" record --out "$RECORD" --local >"$OUT/record.log" 2>&1 &
+      pids+=($!)
+      for _ in $(seq 600); do
+        grep -q "first message on /tendril/tip_camera/color" "$OUT/record.log" &&
+          grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" && break
+        sleep 0.1
+      done
+      grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" ||
+        { echo "demo.sh: the recorder got no camera frame (see $OUT/record.log)" >&2; exit 1; }
+      echo "   recording to $RECORD"
+      readers=2  # The planner and the recorder.
+    fi
+    # Perception before the arm is in, so that it fuses the slide-in.
     "$S/perception/tendril-perception" --plugin fusion --scene "$TASK" --local \
       2>"$OUT/perception.log" & pids+=($!)
     for _ in $(seq 600); do grep -q "per block" "$OUT/perception.log" && break; sleep 0.1; done
     "$S/executor/tendril-executor" --scene "$TASK" --local 2>"$OUT/executor.log" & pids+=($!)
     "$S/planner/tendril-planner" --local --out "$OUT/$name-fusion.json" \
       --png "$OUT/$name-fusion.png" 2>"$OUT/planner.log" & pids+=($!)
-    # The slide-in starts with the tip well outside the target's region.
-    "$S/sim/tendril-sim" --scene "$WORLD" --insertion 0.55 --local 2>"$OUT/sim.log" & pids+=($!)
+    if [ -z "$RECORD" ]; then
+      # The slide-in starts with the tip well outside the target's region.
+      "$S/sim/tendril-sim" --scene "$WORLD" --insertion 0.55 --local 2>"$OUT/sim.log" & pids+=($!)
+    fi
     for _ in $(seq 60); do
       timeout 5 "$S/cli/tendril-cli" echo rt/tendril/sim/contacts --local --count 1 2>/dev/null |
         grep -q '"arm_in":true' && break
@@ -124,7 +156,8 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
           awk '$1 != "probing" || $2 % 25 == 0 { printf "   planner: %s, %d knots, path %.3f m\n", $1, $2, $3; fflush() }') &
     pids+=($!)
     "$S/cli/tendril-cli" request "$TASK" --local --wait --timeout 1200 \
-      --strategy random --seed 1 >"$OUT/$name-fusion-status.json" || status=$?
+      --readers "$readers" --strategy random --seed 1 \
+      >"$OUT/$name-fusion-status.json" || status=$?
     sleep 0.3
     stop_all
     trap - EXIT INT TERM
@@ -183,5 +216,5 @@ fi
 if [ -n "$RECORD" ]; then
   echo "  $RECORD (replay: $BUILD_DIR/services/cli/tendril-cli replay $RECORD --out RESULT.json)"
 fi
-echo "  $OUT/$name-world.obj"
+[ -f "$OUT/$name-world.obj" ] && echo "  $OUT/$name-world.obj"
 exit "$status"

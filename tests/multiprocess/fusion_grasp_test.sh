@@ -5,9 +5,9 @@
 # a partial mesh and an OctoMap (--plugin fusion on the TASK scene, which
 # knows only the target's region and colour) and publishes them per block
 # and as octomap_msgs/Octomap; the planner plans the task scene from them.
-# Checks: a plan from the fused mesh (random, seed 1: the strategy that
-# closes offline with tendril-plan --simulate on this pair; force closure
-# is reported, and required with FUSION_REQUIRE_CLOSURE=1); every recorded
+# Checks: a plan from the fused mesh (random, seed 1, as deploy/demo.sh
+# plans it; force closure is reported, and required with
+# FUSION_REQUIRE_CLOSURE=1); every recorded
 # setpoint is
 # feasible against the true world by the independent brute force; the
 # simulator observed no collision; a late joiner of the mesh-block topic
@@ -23,7 +23,8 @@ src=$1
 sim_bin=$2 exe_bin=$3 plan_bin=$4 cli_bin=$5 check_bin=$6 perc_bin=$7
 accuracy_bin=$8
 source "$(dirname "$0")/common.sh"
-# FUSION_PAIR names another world/task pair of deploy/scenes/pairs.
+# FUSION_PAIR names another world/task pair of deploy/scenes/pairs,
+# FUSION_STRATEGY another strategy.
 pair=${FUSION_PAIR:-teapot_u}
 task=$src/deploy/scenes/pairs/$pair.task.yaml
 world=$src/deploy/scenes/pairs/$pair.world.yaml
@@ -49,17 +50,18 @@ sim=$!; pids+=($sim)
 arm_in() { grep -q '"arm_in":true' "$work/contacts.jsonl"; }
 wait_for 60 arm_in || fail "the simulated arm never got in"
 
-"$cli_bin" request "$task" --local --strategy random --seed 1 --wait \
+"$cli_bin" request "$task" --local --strategy ${FUSION_STRATEGY:-random} --seed 1 --wait \
   --timeout ${GRASP_TIMEOUT:-900} >"$work/status.json" 2>"$work/request.log"
 code=$?
 # Exit 0: force closure; 1: the plan ended without it (still a plan).
 check "request ends with a plan (exit $code)" [ "$code" -le 1 ]
 check "the plan is not a failure" grep -q '"state":"\(force_closure\|no_force_closure\)"' "$work/status.json"
-# Offline (tendril-plan --simulate, one frame per knot) this pair closes
-# with random seed 1; over DDS the frames come at 15 Hz along the motion, so
-# the planner's views, and with them the random strategy's choices, differ
-# from run to run, and the grasp closed in 1 of 4 runs (docs/perception.md).
-# So closure is reported, and required only with FUSION_REQUIRE_CLOSURE=1.
+# Over DDS the frames come at 15 Hz along the motion, so the planner's
+# views, and with them the strategy's choices, differ from run to run (and
+# from the offline --simulate plan, one frame per knot). The grasp closed
+# in 1 of 4 runs once, and in 6 of 6 (2 per strategy) since the fusion of
+# 2026-12-25 (docs/perception.md). Closure is reported, and required only
+# with FUSION_REQUIRE_CLOSURE=1: a loaded machine changes the views.
 if grep -q '"state":"force_closure"' "$work/status.json"; then
   echo "force closure over DDS"
 elif [ -n "${FUSION_REQUIRE_CLOSURE:-}" ]; then

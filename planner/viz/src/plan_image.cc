@@ -251,6 +251,22 @@ void DrawPanel(cv::Mat* image, const cv::Rect& panel, const View& view,
               cv::LINE_AA);
 }
 
+// A perceived mesh split by what was observed: a triangle is observed
+// when its three vertices are (the planner's contact rule); observed ones
+// in the target's colour, unseen ones in light blue.
+std::vector<Colored> SplitByObserved(const TriangleMesh& mesh_W) {
+  Colored observed{TriangleMesh(), {0.25, 0.35, 0.85}};  // Target colour.
+  Colored unseen{TriangleMesh(), {0.85, 0.6, 0.35}};     // Light blue.
+  observed.mesh.vertices = unseen.mesh.vertices = mesh_W.vertices;
+  for (const Eigen::Vector3i& t : mesh_W.triangles) {
+    const bool seen = mesh_W.visible.size() == mesh_W.vertices.size() &&
+                      mesh_W.visible[t[0]] && mesh_W.visible[t[1]] &&
+                      mesh_W.visible[t[2]];
+    (seen ? observed : unseen).mesh.triangles.push_back(t);
+  }
+  return {observed, unseen};
+}
+
 void WriteCaptioned(cv::Mat* image, const std::string& name,
                     const planner::PlanResult& result,
                     const std::string& path) {
@@ -274,8 +290,15 @@ void WritePlanImage(const planner::Scene& scene,
                     const planner::PlanResult& result,
                     const std::string& path) {
   cv::Mat image(kPanel + 40, 2 * kPanel, CV_8UC3, cv::Scalar(250, 250, 250));
+  // A task scene's target is the mesh perception fused: what it observed
+  // and what it has not seen yet (solid for the planner) tell apart.
+  const bool perceived = scene.target.unknown.has_value();
   std::vector<Colored> items;
-  items.push_back({scene.target.mesh_W, {0.25, 0.35, 0.85}});  // Red-brown.
+  if (perceived) {
+    items = SplitByObserved(scene.target.mesh_W);
+  } else {
+    items.push_back({scene.target.mesh_W, {0.25, 0.35, 0.85}});  // Red-brown.
+  }
 
   const std::vector<planner::PlannedKnot>& knots = result.knots;
   if (!knots.empty()) {
@@ -289,7 +312,9 @@ void WritePlanImage(const planner::Scene& scene,
     AddFinalArm(scene.arm, result, &items);
   }
   const Eigen::AlignedBox3d box = BoundsOf(items);
-  const char* titles[] = {"from above", "from the open front"};
+  const char* titles[] = {
+      perceived ? "from above: observed (red), unseen (blue)" : "from above",
+      "from the open front"};
   const View views[] = {
       MakeView(-M_PI / 2, M_PI / 2 - 1e-3, box, {kPanel / 2.0, kPanel / 2.0}),
       MakeView(-M_PI / 2 - 0.6, 0.55, box, {kPanel / 2.0, kPanel / 2.0})};
@@ -305,18 +330,7 @@ void WriteFusedPlanImage(const planner::Scene& world,
                          const planner::PlanResult& result,
                          const std::string& path) {
   cv::Mat image(kPanel + 40, 2 * kPanel, CV_8UC3, cv::Scalar(250, 250, 250));
-  // The fused mesh split by what was observed: a triangle is observed when
-  // its three vertices are (the planner's contact rule).
-  Colored observed{TriangleMesh(), {0.25, 0.35, 0.85}};  // Target colour.
-  Colored unseen{TriangleMesh(), {0.85, 0.6, 0.35}};     // Light blue.
-  observed.mesh.vertices = unseen.mesh.vertices = fused_W.vertices;
-  for (const Eigen::Vector3i& t : fused_W.triangles) {
-    const bool seen = fused_W.visible.size() == fused_W.vertices.size() &&
-                      fused_W.visible[t[0]] && fused_W.visible[t[1]] &&
-                      fused_W.visible[t[2]];
-    (seen ? observed : unseen).mesh.triangles.push_back(t);
-  }
-  std::vector<Colored> left = {observed, unseen};
+  std::vector<Colored> left = SplitByObserved(fused_W);
   std::vector<Colored> right = {{world.target.mesh_W, {0.25, 0.35, 0.85}}};
   AddFinalArm(world.arm, result, &left);
   AddFinalArm(world.arm, result, &right);

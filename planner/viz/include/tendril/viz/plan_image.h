@@ -13,8 +13,10 @@ namespace tendril::viz {
 /// open front), z-buffered and shaded by surface slope and depth so they
 /// read as 3-D: the target filled, obstacles as edges, the arm at C0 (grey),
 /// a few knots along the way (faint) and the final grasp (a colour per
-/// section), with the contacts marked. Throws std::runtime_error naming the
-/// file when it cannot be written.
+/// section), with the contacts marked. A task scene's target (the mesh
+/// perception fused, as the planner had it) is drawn observed in the
+/// target's colour and unseen in light blue. Throws std::runtime_error
+/// naming the file when it cannot be written.
 void WritePlanImage(const planner::Scene& scene,
                     const planner::PlanResult& result, const std::string& path);
 
