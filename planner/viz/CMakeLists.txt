@@ -8,3 +8,9 @@ target_include_directories(tendril_viz PUBLIC
 target_link_libraries(tendril_viz
   PUBLIC tendril_planner
   PRIVATE tendril_options ${OpenCV_LIBS})
+if(TENDRIL_BUILD_TESTS)
+  tendril_add_tests(tendril_viz ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  # The test reads the PNGs back.
+  target_include_directories(plan_image_test PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(plan_image_test PRIVATE ${OpenCV_LIBS})
+endif()
