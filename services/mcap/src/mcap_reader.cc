@@ -548,9 +548,9 @@ void McapReader::ScanSummary(std::uint64_t pos, std::uint64_t data_end_offset) {
 
 namespace {
 
-// Decompresses a file's chunks on a thread of its own, in the order a pass
-// over the messages first needs them and at most kAhead ahead of it, so
-// that the pass parses one chunk while the next is decompressed and
+// Decompresses a file's chunks on threads of their own, in the order a
+// pass over the messages first needs them and at most kAhead ahead of it,
+// so that the pass parses one chunk while the next are decompressed and
 // checked.
 class ChunkPrefetch {
  public:
@@ -560,9 +560,12 @@ class ChunkPrefetch {
   // `capacity`: the largest chunk's records, the size every buffer is
   // given once (no reallocation, copy or page faults after that).
   ChunkPrefetch(std::vector<std::uint32_t> order, std::size_t capacity,
-                Load load)
-      : order_(std::move(order)), capacity_(capacity), load_(std::move(load)) {
-    thread_ = std::thread([this] { Run(); });
+                int workers, Load load)
+      : order_(std::move(order)),
+        capacity_(capacity),
+        load_(std::move(load)),
+        slots_(order_.size()) {
+    for (int w = 0; w < workers; ++w) threads_.emplace_back([this] { Run(); });
   }
   ~ChunkPrefetch() {
     {
@@ -570,7 +573,7 @@ class ChunkPrefetch {
       stop_ = true;
     }
     cv_.notify_all();
-    thread_.join();
+    for (std::thread& t : threads_) t.join();
   }
   ChunkPrefetch(const ChunkPrefetch&) = delete;
   ChunkPrefetch& operator=(const ChunkPrefetch&) = delete;
@@ -580,14 +583,13 @@ class ChunkPrefetch {
     return taken_ < order_.size() && order_[taken_] == chunk;
   }
   // The next chunk's records, decompressed and checked; rethrows what
-  // loading it threw. `spare` is a buffer the thread may reuse.
+  // loading it threw. `spare` is a buffer the threads may reuse.
   std::vector<std::uint8_t> Take(std::vector<std::uint8_t> spare) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (spare.capacity() > 0) spares_.push_back(std::move(spare));
     cv_.notify_all();
-    cv_.wait(lock, [this] { return !ready_.empty(); });
-    Ready r = std::move(ready_.front());
-    ready_.pop_front();
+    cv_.wait(lock, [this] { return slots_[taken_].done; });
+    Slot r = std::move(slots_[taken_]);
     ++taken_;
     cv_.notify_all();
     if (r.error) std::rethrow_exception(r.error);
@@ -595,20 +597,27 @@ class ChunkPrefetch {
   }
 
  private:
-  static constexpr std::size_t kAhead = 2;
-  struct Ready {
+  static constexpr std::size_t kAhead = 3;
+  struct Slot {
+    bool done = false;
     std::vector<std::uint8_t> records;
     std::exception_ptr error;
   };
 
+  // Each thread takes the next chunk no other has taken, while that is
+  // fewer than kAhead past the pass.
   void Run() {
     internal::Decompressor decompressor;
-    for (const std::uint32_t chunk : order_) {
+    for (;;) {
+      std::size_t i = 0;
       std::vector<std::uint8_t> buffer;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return stop_ || ready_.size() < kAhead; });
-        if (stop_) return;
+        cv_.wait(lock, [this] {
+          return stop_ || next_ >= order_.size() || next_ < taken_ + kAhead;
+        });
+        if (stop_ || next_ >= order_.size()) return;
+        i = next_++;
         if (!spares_.empty()) {
           buffer = std::move(spares_.back());
           spares_.pop_back();
@@ -618,33 +627,33 @@ class ChunkPrefetch {
         buffer.clear();  // Nothing to copy when it grows.
         buffer.reserve(capacity_);
       }
-      Ready r;
+      Slot r;
       try {
-        load_(&decompressor, chunk, &buffer);
+        load_(&decompressor, order_[i], &buffer);
         r.records = std::move(buffer);
       } catch (...) {
-        r.error = std::current_exception();
+        r.error = std::current_exception();  // The pass throws it there.
       }
-      const bool failed = static_cast<bool>(r.error);
+      r.done = true;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        ready_.push_back(std::move(r));
+        slots_[i] = std::move(r);
       }
       cv_.notify_all();
-      if (failed) return;  // The pass throws there; nothing after it counts.
     }
   }
 
   const std::vector<std::uint32_t> order_;
   const std::size_t capacity_;
   const Load load_;
-  std::size_t taken_ = 0;  // The pass's own.
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<Ready> ready_;
+  std::vector<Slot> slots_;  // By place in order_.
+  std::size_t taken_ = 0;    // Slots the pass took (it alone writes it).
+  std::size_t next_ = 0;     // The next slot a thread fills.
   std::vector<std::vector<std::uint8_t>> spares_;
   bool stop_ = false;
-  std::thread thread_;
+  std::vector<std::thread> threads_;
 };
 
 }  // namespace
@@ -669,8 +678,10 @@ void McapReader::ForEachMessage(
   }
   std::optional<ChunkPrefetch> prefetch;
   if (options_.prefetch_chunks && order.size() >= 2) {
+    // Two threads: decompressing and checking a chunk takes about twice
+    // as long as a typical pass parses it.
     prefetch.emplace(
-        std::move(order), largest,
+        std::move(order), largest, 2,
         [this](internal::Decompressor* d, std::uint32_t n,
                std::vector<std::uint8_t>* out) { LoadChunk(d, n, out); });
   }
