@@ -496,9 +496,6 @@ std::size_t MeshDifference(const planner::TriangleMesh& a,
   return d;
 }
 
-// The stamps of the obstacle maps the recorded knots were planned on, and
-// of the one the final status names: a map taken after the last knot (the
-// planner searched on and emitted no knot) is served after that knot too.
 // The frame counts the recorded views of the plan name (the knots' and
 // the final status's): where the live planner was handed a mesh.
 std::set<std::uint32_t> ViewFrames(const RecordedRun& run) {
@@ -512,6 +509,9 @@ std::set<std::uint32_t> ViewFrames(const RecordedRun& run) {
   return frames;
 }
 
+// The stamps of the obstacle maps the recorded knots were planned on, and
+// of the one the final status names: a map taken after the last knot (the
+// planner searched on and emitted no knot) is served after that knot too.
 std::set<std::int64_t> MapStamps(const RecordedRun& run) {
   std::set<std::int64_t> stamps;
   auto add = [&](const msg::KnotView& view) {
@@ -530,9 +530,8 @@ std::set<std::int64_t> MapStamps(const RecordedRun& run) {
 // fusion plugin's blocks changed since the view before (as FusedDelta
 // encodes a frame's for tendril-perception to publish), applied to a
 // MeshBlockAssembler as the live planner applied the per-frame messages;
-// and the obstacle map as it
-// was after each frame a recorded knot's map names. Without the fusion
-// plugin in the build it is never made.
+// and the obstacle map as it was after each frame a recorded knot's map
+// names. Without the fusion plugin in the build it is never made.
 class FusedTarget {
  public:
 #if TENDRIL_HAVE_FUSION
