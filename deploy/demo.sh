@@ -113,6 +113,25 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
     pids=()
   }
   trap stop_all EXIT INT TERM
+  # start_recorder TOPIC...: records the run into $RECORD and waits until
+  # it has the first message of each TOPIC (a minute at most); without a
+  # depth frame it gives up.
+  start_recorder() {
+    "$S/cli/tendril-cli" record --out "$RECORD" --local >"$OUT/record.log" 2>&1 &
+    pids+=($!)
+    local t all
+    for _ in $(seq 600); do
+      all=1
+      for t in "$@"; do
+        grep -q "first message on $t" "$OUT/record.log" || all=0
+      done
+      [ "$all" -eq 1 ] && break
+      sleep 0.1
+    done
+    grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" ||
+      { echo "demo.sh: the recorder got no camera frame (see $OUT/record.log)" >&2; exit 1; }
+    echo "   recording to $RECORD"
+  }
   echo
   if [ "$FUSION" -eq 1 ]; then
     echo "== $name over DDS from its task scene: perception fuses what the simulated camera sees of the world (logs in $OUT/*.log)"
@@ -124,16 +143,7 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
       # perception once the recorder has the camera's first frames.
       "$S/sim/tendril-sim" --scene "$WORLD" --insertion 0.85 --insertion-speed 0.05 \
         --local 2>"$OUT/sim.log" & pids+=($!)
-      "$S/cli/tendril-cli" record --out "$RECORD" --local >"$OUT/record.log" 2>&1 &
-      pids+=($!)
-      for _ in $(seq 600); do
-        grep -q "first message on /tendril/tip_camera/color" "$OUT/record.log" &&
-          grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" && break
-        sleep 0.1
-      done
-      grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" ||
-        { echo "demo.sh: the recorder got no camera frame (see $OUT/record.log)" >&2; exit 1; }
-      echo "   recording to $RECORD"
+      start_recorder /tendril/tip_camera/color /tendril/tip_camera/depth
       readers=2  # The planner and the recorder.
     fi
     # Perception before the arm is in, so that it fuses the slide-in.
@@ -167,15 +177,7 @@ if [ "$DISTRIBUTED" -eq 1 ]; then
     readers=1
     if [ -n "$RECORD" ]; then
       # Before perception, so the recording holds every frame it folds.
-      "$S/cli/tendril-cli" record --out "$RECORD" --local >"$OUT/record.log" 2>&1 &
-      pids+=($!)
-      for _ in $(seq 600); do
-        grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" && break
-        sleep 0.1
-      done
-      grep -q "first message on /tendril/tip_camera/depth" "$OUT/record.log" ||
-        { echo "demo.sh: the recorder got no camera frame (see $OUT/record.log)" >&2; exit 1; }
-      echo "   recording to $RECORD"
+      start_recorder /tendril/tip_camera/depth
       readers=2  # The planner and the recorder.
     fi
     "$S/perception/tendril-perception" --scene "$SCENE" --local 2>"$OUT/perception.log" & pids+=($!)

@@ -150,23 +150,22 @@ int ReplayCommand(int argc, char** argv) {
         "without their arm state in the recording)\n",
         r.frames_folded, r.frames_recorded, r.frames_without_own_state);
     const double wall = Seconds(t0, t2);
+    char split[160];
     if (r.folded_ahead) {
-      std::printf(
-          "replay: %.3f s wall (reading %.3f s, replay %.3f s: fusing the "
-          "frames %.3f s on a thread of its own, the planner's thread "
-          "waiting %.3f s of it for frames) for %.3f s recorded: %.1fx real "
-          "time\n",
-          wall, Seconds(t0, t1), Seconds(t1, t2), r.fusion_s, r.fusion_wait_s,
-          r.recorded_span_s, wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+      std::snprintf(split, sizeof split,
+                    "on a thread of its own, the planner's thread waiting "
+                    "%.3f s of it for frames",
+                    r.fusion_wait_s);
     } else {
-      std::printf(
-          "replay: %.3f s wall (reading %.3f s, replay %.3f s: fusing the "
-          "frames %.3f s, the rest %.3f s) for %.3f s recorded: %.1fx real "
-          "time\n",
-          wall, Seconds(t0, t1), Seconds(t1, t2), r.fusion_s,
-          Seconds(t1, t2) - r.fusion_s, r.recorded_span_s,
-          wall > 0.0 ? r.recorded_span_s / wall : 0.0);
+      std::snprintf(split, sizeof split, "the rest %.3f s",
+                    Seconds(t1, t2) - r.fusion_s);
     }
+    std::printf(
+        "replay: %.3f s wall (reading %.3f s, replay %.3f s: fusing the "
+        "frames %.3f s%s%s) for %.3f s recorded: %.1fx real time\n",
+        wall, Seconds(t0, t1), Seconds(t1, t2), r.fusion_s,
+        r.folded_ahead ? " " : ", ", split, r.recorded_span_s,
+        wall > 0.0 ? r.recorded_span_s / wall : 0.0);
     if (view) {
       std::printf("replay: wrote the 3D view of %u knots to %s\n",
                   view->messages(), view_path.c_str());
