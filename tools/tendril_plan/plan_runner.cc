@@ -169,6 +169,8 @@ PlanRun RunPlan(const planner::Scene& scene, const PlanRunRequest& request) {
   if (request.seed) options.seed = *request.seed;
   if (request.explore_samples)
     options.explore_samples = *request.explore_samples;
+  if (request.explore_bend_in_fits)
+    options.explore_bend_in_fits = *request.explore_bend_in_fits;
   if (request.return_to_best_attempt)
     options.return_to_best_attempt = *request.return_to_best_attempt;
   if (request.regrasp_strategy &&

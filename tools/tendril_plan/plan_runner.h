@@ -48,6 +48,9 @@ struct PlanRunRequest {
   /// regrasps' strategy: farthest, nearest, random, or none (no second
   /// round). RunPlan throws std::invalid_argument on any other name.
   std::optional<std::string> regrasp_strategy;
+  /// Overrides PlannerOptions::explore_bend_in_fits (false: an open tree
+  /// does not grow on around the bend-in fits).
+  std::optional<bool> explore_bend_in_fits;
   /// Overrides PlannerOptions::return_to_best_attempt (false: an open plan
   /// ends where its last attempt left the arm).
   std::optional<bool> return_to_best_attempt;

@@ -94,6 +94,8 @@ options:
                                        with --strategy's leaves the grasp
                                        open: farthest (default), nearest,
                                        random, or none (no second round)
+  --no-bend-in-fits                    an exploring tree left open does not
+                                       grow on around the bend-in fits
   --quiet                              no progress on stderr
   -h, --help                           this text
 
@@ -242,6 +244,8 @@ int main(int argc, char** argv) {
       const char* v = value("--regrasp-strategy");
       if (v == nullptr) return BadInput("--regrasp-strategy needs a value");
       request.regrasp_strategy = v;  // RunPlan refuses an unknown name.
+    } else if (arg == "--no-bend-in-fits") {
+      request.explore_bend_in_fits = false;
     } else if (arg == "--quiet") {
       quiet = true;
     } else if (arg == "--full-rebuilds") {

@@ -307,6 +307,7 @@ SuiteReport RunSuite(const SuiteRequest& request) {
         pr.visibility = run.visibility;
         pr.explore_samples = request.explore_samples;
         pr.regrasp_strategy = request.regrasp_strategy;
+        pr.explore_bend_in_fits = request.explore_bend_in_fits;
         const PlanRun plan = RunPlan(scene, pr);
         const PlanResult& r = plan.result;
         run.status = planner::PlanStatusName(r.status);

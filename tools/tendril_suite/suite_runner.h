@@ -32,6 +32,8 @@ struct SuiteRequest {
   /// Overrides PlannerOptions::regrasp_strategy in every plan (the second
   /// round of regrasps' strategy, or none; PlanRunRequest's names).
   std::optional<std::string> regrasp_strategy;
+  /// Overrides PlannerOptions::explore_bend_in_fits in every plan.
+  std::optional<bool> explore_bend_in_fits;
 };
 
 /// One plan of one scene and what the suite measured about it.

@@ -45,6 +45,8 @@ options:
                          (e.g. an earlier run's failures)
   --explore-samples N    the planner's exploring-phase samples (default
                          the planner's, 40000; 0: off)
+  --no-bend-in-fits      an exploring tree left open does not grow on
+                         around the bend-in fits
   --no-png               skip the PNGs
   --quiet                no progress bar
   -h, --help             this text
@@ -140,6 +142,8 @@ int main(int argc, char** argv) {
       }
       request.explore_samples = static_cast<int>(n);
       ++i;
+    } else if (arg == "--no-bend-in-fits") {
+      request.explore_bend_in_fits = false;
     } else if (arg == "--regrasp-strategy") {
       std::optional<tendril::planner::VertexStrategy> parsed;
       if (next == nullptr ||

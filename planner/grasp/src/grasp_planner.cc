@@ -1327,6 +1327,38 @@ class GraspRun {
     }
   }
 
+  // Appends to `fits` the bend-in fits (explore_bend_in_fits): section
+  // k−1 bent over a grid of curvatures, φ and lengths, so that section k
+  // starts across the stick's axis, and the sections from k on fitted in
+  // section k's plane turned to face the target's centroid. An arm whose
+  // base points along a tall target (bottle_bin) wraps only this way.
+  void AddBendInFits(const Configuration& C,
+                     std::vector<Configuration>* fits) const {
+    const int kCurvatures = 4, kPhis = 8;
+    for (int k = 1; k < n_; ++k) {
+      const SectionLimits& lim = arm_.sections[k - 1];
+      for (double length : {C[k - 1].length, lim.length_max}) {
+        for (int a = 1; a <= kCurvatures; ++a) {
+          for (int b = 0; b < kPhis; ++b) {
+            Configuration bent = C;
+            bent[k - 1].length = length;
+            bent[k - 1].curvature = lim.curvature_max * a / kCurvatures;
+            bent[k - 1].phi = C[k - 1].phi + 2.0 * M_PI * b / kPhis;
+            if (!SnapWithinLimits(arm_, &bent)) continue;
+            const std::optional<double> facing = SuffixFacingPhi(bent, k);
+            if (!facing) continue;
+            bent[k].phi = *facing;
+            const CrossSection cut = xmesh_->Compute(
+                ComputeSectionPlane(ComputeFrames(arm_, bent), k));
+            std::optional<ContourFitResult> fit =
+                FitSeenCut(bent, k, cut, options_.approach_gap_factors.front());
+            if (fit) fits->push_back(std::move(fit->C));
+          }
+        }
+      }
+    }
+  }
+
   // The φ of section k that turns its plane, about its base tangent, to
   // contain the target's centroid on its bending side; nullopt when the
   // centroid lies on that tangent or no such φ is within the limits.
@@ -1403,8 +1435,9 @@ class GraspRun {
   // become the best (explore_lazy_edges): almost every edge passes, and
   // the checks of all of them were most of a plan's time. It stops at a
   // closed grasp with ε ≥ tighten_epsilon or
-  // after explore_samples samples; the arm then goes to the best node
-  // along the tree, at most one step per knot.
+  // after explore_samples samples (a tree with no closed node then grows
+  // as many more around the bend-in fits); the arm then goes to the best
+  // node along the tree, at most one step per knot.
   static constexpr double kExploreEdgeSteps = 2.0;
   void ExploreForClosure() {
     const Clock::time_point t0 = Clock::now();
@@ -1479,82 +1512,103 @@ class GraspRun {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::normal_distribution<double> gauss(0.0, options_.explore_spread_steps);
     ExploreYields yields;
-    for (int k = 0; k < options_.explore_samples; ++k) {
-      const double fit_share =
-          options_.explore_adaptive_fit_share
-              ? ExploreFitShare(yields, options_.explore_min_fit_share)
-              : 0.5;
-      const bool to_fit =
-          !attractors.empty() && unit(approach_rng_) < fit_share;
-      const Configuration& centre =
-          to_fit ? attractors[static_cast<size_t>(unit(approach_rng_) *
-                                                  attractors.size()) %
-                              attractors.size()]
-                 : nodes[best];
-      // Around the best node, some samples move two neighbouring sections
-      // only: a pressed arm has few directions that free every section.
-      const bool sparse = !to_fit && options_.explore_sparse_share > 0.0 &&
-                          unit(approach_rng_) < options_.explore_sparse_share;
-      const int first =
-          sparse ? static_cast<int>(unit(approach_rng_) * n_) % n_ : 0;
-      const int last = sparse ? std::min(first + 1, n_ - 1) : n_ - 1;
-      const Configuration q =
-          Clamp(arm_, PerturbSections(centre, first, last, options_.step,
-                                      &gauss, &approach_rng_));
-      ++(to_fit ? yields.fit_drawn : yields.best_drawn);
-      const ConfigurationNearestTree::Neighbour nearest = index.Nearest(q);
-      if (nearest.index < 0) break;  // The root is never dead.
-      const int near = nearest.index;
-      const double near_d = nearest.distance;
-      if (near_d < 1e-9) continue;
-      Configuration next =
-          near_d <= kExploreEdgeSteps
-              ? q
-              : Interpolate(nodes[near], q, kExploreEdgeSteps / near_d);
-      if (!SnapWithinLimits(arm_, &next)) continue;
-      // Most samples are infeasible: the boolean check says so soonest.
-      if (!checker_->IsFeasible(next)) continue;
-      // With the bounds, contacts first (full_ measures no gaps): a node
-      // whose contacts alone bound its cost above the best's never has its
-      // gaps measured (bisections, most of a detailed check's time).
-      const bool bounds = options_.tighten_bound_hulls;
-      FeasibilityResult f = checker_->Check(next, bounds ? full_ : gaps);
-      if (!f.feasible) continue;
-      ++(to_fit ? yields.fit_feasible : yields.best_feasible);
-      const bool lazy = options_.explore_lazy_edges;
-      if (!lazy &&
-          !checker_->CheckMotion(nodes[near], next, motion_).feasible) {
-        continue;
+    bool best_closed = closure;
+    // Grows the tree by up to explore_samples samples, those of the fits
+    // around `fits`, until a closed node with ε ≥ tighten_epsilon.
+    auto grow = [&](const std::vector<Configuration>& fits) {
+      for (int k = 0; k < options_.explore_samples; ++k) {
+        const double fit_share =
+            options_.explore_adaptive_fit_share
+                ? ExploreFitShare(yields, options_.explore_min_fit_share)
+                : 0.5;
+        const bool to_fit = !fits.empty() && unit(approach_rng_) < fit_share;
+        const Configuration& centre =
+            to_fit
+                ? fits[static_cast<size_t>(unit(approach_rng_) * fits.size()) %
+                       fits.size()]
+                : nodes[best];
+        // Around the best node, some samples move two neighbouring sections
+        // only: a pressed arm has few directions that free every section.
+        const bool sparse = !to_fit && options_.explore_sparse_share > 0.0 &&
+                            unit(approach_rng_) < options_.explore_sparse_share;
+        const int first =
+            sparse ? static_cast<int>(unit(approach_rng_) * n_) % n_ : 0;
+        const int last = sparse ? std::min(first + 1, n_ - 1) : n_ - 1;
+        const Configuration q =
+            Clamp(arm_, PerturbSections(centre, first, last, options_.step,
+                                        &gauss, &approach_rng_));
+        ++(to_fit ? yields.fit_drawn : yields.best_drawn);
+        const ConfigurationNearestTree::Neighbour nearest = index.Nearest(q);
+        if (nearest.index < 0) break;  // The root is never dead.
+        const int near = nearest.index;
+        const double near_d = nearest.distance;
+        if (near_d < 1e-9) continue;
+        Configuration next =
+            near_d <= kExploreEdgeSteps
+                ? q
+                : Interpolate(nodes[near], q, kExploreEdgeSteps / near_d);
+        if (!SnapWithinLimits(arm_, &next)) continue;
+        // Most samples are infeasible: the boolean check says so soonest.
+        if (!checker_->IsFeasible(next)) continue;
+        // With the bounds, contacts first (full_ measures no gaps): a node
+        // whose contacts alone bound its cost above the best's never has its
+        // gaps measured (bisections, most of a detailed check's time).
+        const bool bounds = options_.tighten_bound_hulls;
+        FeasibilityResult f = checker_->Check(next, bounds ? full_ : gaps);
+        if (!f.feasible) continue;
+        ++(to_fit ? yields.fit_feasible : yields.best_feasible);
+        const bool lazy = options_.explore_lazy_edges;
+        if (!lazy &&
+            !checker_->CheckMotion(nodes[near], next, motion_).feasible) {
+          continue;
+        }
+        nodes.push_back(next);
+        parents.push_back(near);
+        edge_checked.push_back(lazy ? 0 : 1);
+        dead.push_back(0);
+        index.Add(next);
+        hull_of_node.push_back(hull_of_node[near]);
+        if (bounds) {
+          const ForceClosureResult* parent_hull =
+              hull_of_node[near] >= 0 ? &hulls[hull_of_node[near]] : nullptr;
+          // Every gap only adds to the cost: the contacts bound it first.
+          const double part =
+              ContactsCostLowerBound(f, fc, best_hull, parent_hull);
+          if (part >= best_J) continue;
+          // The same configuration again (not a check of its own): the
+          // checker's memo has all but the gaps.
+          f = checker_->Check(next, gaps_again);
+          if (GapSum(f) + part >= best_J) continue;
+        }
+        ForceClosureResult hull;
+        const double J = GraspCost(f, fc, &closure, &hull);
+        if (bounds && !hull.near_facet_normals.empty()) {
+          hull_of_node.back() = static_cast<int>(hulls.size());
+          hulls.push_back(hull);
+        }
+        if (J < best_J && reachable(static_cast<int>(nodes.size()) - 1)) {
+          best_J = J;
+          best_hull = std::move(hull);
+          best = static_cast<int>(nodes.size()) - 1;
+          best_closed = closure;
+          if (closure && best_hull.epsilon >= options_.tighten_epsilon) break;
+        }
       }
-      nodes.push_back(next);
-      parents.push_back(near);
-      edge_checked.push_back(lazy ? 0 : 1);
-      dead.push_back(0);
-      index.Add(next);
-      hull_of_node.push_back(hull_of_node[near]);
-      if (bounds) {
-        const ForceClosureResult* parent_hull =
-            hull_of_node[near] >= 0 ? &hulls[hull_of_node[near]] : nullptr;
-        // Every gap only adds to the cost: the contacts bound it first.
-        const double part =
-            ContactsCostLowerBound(f, fc, best_hull, parent_hull);
-        if (part >= best_J) continue;
-        // The same configuration again (not a check of its own): the
-        // checker's memo has all but the gaps.
-        f = checker_->Check(next, gaps_again);
-        if (GapSum(f) + part >= best_J) continue;
-      }
-      ForceClosureResult hull;
-      const double J = GraspCost(f, fc, &closure, &hull);
-      if (bounds && !hull.near_facet_normals.empty()) {
-        hull_of_node.back() = static_cast<int>(hulls.size());
-        hulls.push_back(hull);
-      }
-      if (J < best_J && reachable(static_cast<int>(nodes.size()) - 1)) {
-        best_J = J;
-        best_hull = std::move(hull);
-        best = static_cast<int>(nodes.size()) - 1;
-        if (closure && best_hull.epsilon >= options_.tighten_epsilon) break;
+    };
+    grow(attractors);
+    // A tree left open grows on around the bend-in fits: the wraps that
+    // turn the distal sections across the stick (explore_bend_in_fits).
+    // Plans the first growth closes are unchanged.
+    if (!best_closed && options_.explore_bend_in_fits) {
+      std::vector<Configuration> bend_ins;
+      AddBendInFits(C_, &bend_ins);
+      if (!bend_ins.empty()) {
+        result_.explore_fit_samples += yields.fit_drawn;
+        result_.explore_fit_feasible += yields.fit_feasible;
+        result_.explore_best_samples += yields.best_drawn;
+        result_.explore_best_feasible += yields.best_feasible;
+        yields = ExploreYields();
+        grow(bend_ins);
       }
     }
     result_.explore_fit_samples += yields.fit_drawn;

@@ -654,10 +654,44 @@ TEST(GraspPlannerTest, ExploringClosesWhatTheSweepsLeaveOpen) {
   EXPECT_LT(lazy.total_collision_checks, eager.total_collision_checks);
 }
 
+TEST(GraspPlannerTest, BendInFitsWrapAnArmThatHangsAlongATallTarget) {
+  // bottle_bin: the 3-section arm hangs straight down beside a standing
+  // bottle, so every section's plane at the stick is vertical and no fit
+  // in those planes wraps the body. Without the bend-in fits every tree
+  // ends open; with them the tree grows on toward fits that bend one
+  // section so the next starts across the stick, and the grasp closes
+  // with the tip section wrapped round the body in a plane within 45° of
+  // horizontal (its plane's normal near world z), every knot and straight
+  // line between them feasible by the brute force.
+  Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
+                          "/deploy/scenes/bottle_bin.yaml");
+  scene.target.mesh_W.SetAllVisible();
+  PlannerOptions options = PlannerOptions::FromScene(scene);
+  options.explore_bend_in_fits = false;
+  const PlanResult without = PlanGrasp({scene}, options);
+  options.explore_bend_in_fits = true;
+  const PlanResult with = PlanGrasp({scene}, options);
+  EXPECT_EQ(without.status, PlanResult::Status::kNoForceClosure);
+  ASSERT_EQ(with.status, PlanResult::Status::kForceClosure) << with.message;
+  EXPECT_GT(with.metrics.epsilon, 0.0);
+  const Configuration& end = with.knots.back().C;
+  const int tip = scene.arm.num_sections() - 1;
+  const SectionPlane plane =
+      ComputeSectionPlane(ComputeFrames(scene.arm, end), tip);
+  EXPECT_GT(std::abs(plane.normal_W.z()), std::cos(M_PI / 4.0));
+  EXPECT_GT(std::abs(end[tip].curvature), 0.0);
+  // (Not ExpectKnotsWithinAStepAndTheLimits: here Algorithm 3's repairs
+  // move a section several steps in one knot, as the paper's repair does.)
+  ExpectWholePathFeasible(scene, with);
+  ExpectMetricsConsistent(scene, with);
+}
+
 TEST(GraspPlannerTest, ExploringCountsItsSamplesAndKeepsTheFitsFloor) {
   // The exploring case above with 5000 samples a search: the samples drawn
   // (around the fits and around the best node) are at most 5000 for each
-  // attempt that explored, the feasible ones among them, and with the
+  // growth of a tree (two when the first ends open: the second around the
+  // bend-in fits), one tree for each attempt that explored and one last
+  // tree (final_explore), the feasible ones among them, and with the
   // fits' share following their yield they keep at least about the floor.
   const Scene scene = LoadScene(std::string(TENDRIL_SOURCE_DIR) +
                                 "/planner/grasp/test/data/posts_cylinder.yaml");
@@ -669,7 +703,7 @@ TEST(GraspPlannerTest, ExploringCountsItsSamplesAndKeepsTheFitsFloor) {
   const std::int64_t drawn = r.explore_fit_samples + r.explore_best_samples;
   const int attempts = 1 + static_cast<int>(options.regrasp_phi_offsets.size());
   EXPECT_GT(drawn, 0);
-  EXPECT_LE(drawn, std::int64_t{5000} * attempts);
+  EXPECT_LE(drawn, std::int64_t{5000} * 2 * (attempts + 1));
   EXPECT_LE(r.explore_fit_feasible, r.explore_fit_samples);
   EXPECT_LE(r.explore_best_feasible, r.explore_best_samples);
   EXPECT_GT(r.explore_best_feasible, 0);

@@ -209,6 +209,14 @@ struct PlannerOptions {
   /// it is and turned about section k's base tangent to face the target's
   /// centroid: a wrap the distal sections make in a plane of their own.
   bool explore_suffix_fits = true;
+  /// When an exploring tree ends without a closed node, it grows on by
+  /// explore_samples more samples around the bend-in fits: section k−1
+  /// (k ≥ 2) bent over a grid of curvatures, bending planes and lengths,
+  /// and the sections from k on fitted in section k's plane turned to
+  /// face the target's centroid, so that the distal sections wrap across
+  /// the stick (an arm hanging along a tall target). A tree that closes in
+  /// its first growth is unchanged (docs/planner.md).
+  bool explore_bend_in_fits = true;
   /// Touch as perception: the target's vertices within this distance
   /// (metres) of a knot's contacts are felt. When a sweep ends with the arm
   /// touching the target but nothing seen near it, the felt vertices count
