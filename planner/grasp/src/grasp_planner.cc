@@ -1252,9 +1252,12 @@ class GraspRun {
     });
   }
 
-  // The target's cut by section 1's plane at C.
+  // The target's cut by section k's plane at C (0-based; 0: section 1's).
+  CrossSection CutInPlane(const Configuration& C, int k) const {
+    return xmesh_->Compute(ComputeSectionPlane(ComputeFrames(arm_, C), k));
+  }
   CrossSection CutInFirstPlane(const Configuration& C) const {
-    return xmesh_->Compute(ComputeSectionPlane(ComputeFrames(arm_, C), 0));
+    return CutInPlane(C, 0);
   }
 
   // The polyline of `cut` nearest a section tip at C (the one the arm
@@ -1316,8 +1319,7 @@ class GraspRun {
         Configuration turned = C;
         turned[k].phi = phi;
         // One cut of the plane for every gap factor.
-        const CrossSection cut = xmesh_->Compute(
-            ComputeSectionPlane(ComputeFrames(arm_, turned), k));
+        const CrossSection cut = CutInPlane(turned, k);
         for (double factor : options_.approach_gap_factors) {
           std::optional<ContourFitResult> fit =
               FitSeenCut(turned, k, cut, factor);
@@ -1348,10 +1350,9 @@ class GraspRun {
             const std::optional<double> facing = SuffixFacingPhi(bent, k);
             if (!facing) continue;
             bent[k].phi = *facing;
-            const CrossSection cut = xmesh_->Compute(
-                ComputeSectionPlane(ComputeFrames(arm_, bent), k));
             std::optional<ContourFitResult> fit =
-                FitSeenCut(bent, k, cut, options_.approach_gap_factors.front());
+                FitSeenCut(bent, k, CutInPlane(bent, k),
+                           options_.approach_gap_factors.front());
             if (fit) fits->push_back(std::move(fit->C));
           }
         }
@@ -1595,6 +1596,14 @@ class GraspRun {
         }
       }
     };
+    // The samples of one growth into the plan's counts, and a fresh share.
+    auto count_yields = [&] {
+      result_.explore_fit_samples += yields.fit_drawn;
+      result_.explore_fit_feasible += yields.fit_feasible;
+      result_.explore_best_samples += yields.best_drawn;
+      result_.explore_best_feasible += yields.best_feasible;
+      yields = ExploreYields();
+    };
     grow(attractors);
     // A tree left open grows on around the bend-in fits: the wraps that
     // turn the distal sections across the stick (explore_bend_in_fits).
@@ -1603,18 +1612,11 @@ class GraspRun {
       std::vector<Configuration> bend_ins;
       AddBendInFits(C_, &bend_ins);
       if (!bend_ins.empty()) {
-        result_.explore_fit_samples += yields.fit_drawn;
-        result_.explore_fit_feasible += yields.fit_feasible;
-        result_.explore_best_samples += yields.best_drawn;
-        result_.explore_best_feasible += yields.best_feasible;
-        yields = ExploreYields();
+        count_yields();
         grow(bend_ins);
       }
     }
-    result_.explore_fit_samples += yields.fit_drawn;
-    result_.explore_fit_feasible += yields.fit_feasible;
-    result_.explore_best_samples += yields.best_drawn;
-    result_.explore_best_feasible += yields.best_feasible;
+    count_yields();
     if (best == 0) {
       planning_s_ += Seconds(t0, Clock::now());
       return;
