@@ -43,7 +43,13 @@ int ObstacleMap::Insert(const std::vector<Eigen::Vector3f>& points_W,
     grid.filter(*thinned);
     cloud = thinned;
   }
-  if (options_.outlier_min_neighbors > 0 && cloud->size() > 1) {
+  if (options_.outlier_min_neighbors > 0 &&
+      cloud->size() <= size_t(options_.outlier_min_neighbors)) {
+    // Every point has fewer neighbours than required: all are speckle (PCL's
+    // filter is not asked, it needs a search tree of two points or more).
+    return 0;
+  }
+  if (options_.outlier_min_neighbors > 0) {
     pcl::RadiusOutlierRemoval<pcl::PointXYZ> outliers;
     outliers.setInputCloud(cloud);
     outliers.setRadiusSearch(options_.outlier_radius);

@@ -55,6 +55,27 @@ TEST(ObstacleMapTest, IsolatedSpeckleIsDropped) {
   EXPECT_TRUE(map.IsOccupied({0.5, 0.0, 0.0}));
 }
 
+// A frame whose whole clutter is a speck or two (an arm pixel just beyond
+// the self-filter's padding, say) marks nothing: the filter's rule holds for
+// clouds too small for PCL's search tree as well.
+TEST(ObstacleMapTest, AFrameOfLoneSpecksMarksNothing) {
+  for (const std::vector<Eigen::Vector3f>& pts :
+       {std::vector<Eigen::Vector3f>{{0.3f, 0.0f, 0.0f}},
+        std::vector<Eigen::Vector3f>{{0.3f, 0.0f, 0.0f}, {0.3f, 0.1f, 0.0f}}}) {
+    ObstacleMap map;
+    EXPECT_EQ(map.Insert(pts, Eigen::Vector3d::Zero()), 0);
+    EXPECT_TRUE(map.OccupiedCenters().empty());
+  }
+  // Three points within the radius of each other are a surface, not speckle.
+  ObstacleMap map;
+  EXPECT_EQ(map.Insert({{0.31f, 0.001f, 0.001f},
+                        {0.31f, 0.011f, 0.001f},
+                        {0.31f, 0.001f, 0.011f}},
+                       Eigen::Vector3d::Zero()),
+            3);
+  EXPECT_TRUE(map.IsOccupied({0.31, 0.005, 0.005}));
+}
+
 TEST(ObstacleMapTest, BinaryDataRoundTrips) {
   ObstacleMap map;
   map.Insert(Wall(), Eigen::Vector3d::Zero());

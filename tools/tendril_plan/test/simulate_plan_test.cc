@@ -199,9 +199,7 @@ TEST(SimulatePlanTest, TeapotUFarthestReachesForceClosureFromTheTaskScene) {
   // Deterministic: seeded noise and strategy, knot-count-based mesh
   // updates. Measured 2026-12-25, with the TSDF's wide-pixel guards and the
   // mesher's min_measured_weight: farthest closes in 252 knots, nearest in
-  // 368; random seed 1, which this test planned before (199 knots, epsilon
-  // 0.0030, 3 contacts), now ends open with 2 contacts after 139 knots
-  // (docs/perception.md, "Wide pixels at grazing angles").
+  // 368 (random: the next test).
   const Pair pair = Load("teapot_u");
   const PlanRun run = Simulate(pair, "farthest");
   Report("teapot_u farthest", run);
@@ -212,6 +210,32 @@ TEST(SimulatePlanTest, TeapotUFarthestReachesForceClosureFromTheTaskScene) {
   EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
   ExpectContactsOnObservedSurface(run);
   ExpectAccurate("teapot_u farthest", run);
+}
+
+// teapot_u's world has no obstacle its task scene lacks, so the fused
+// obstacle map must stay empty. With random seed 1 a single arm pixel just
+// beyond the self-filter's padding once became an occupied cell round
+// section 2 (the one clutter point of the whole run, passed because the
+// speckle filter skipped one-point clouds); the arm's own configuration was
+// then infeasible and the plan ended open after 139 knots. Measured
+// 2026-12-25 with lone specks dropped: 275 knots, 6 contacts, epsilon
+// 0.0054, no occupied cell.
+TEST(SimulatePlanTest, TeapotURandomClosesAndItsObstacleMapStaysEmpty) {
+#if !TENDRIL_HAVE_FUSION
+  GTEST_SKIP() << "built without the fusion plugin";
+#endif
+  const Pair pair = Load("teapot_u");
+  const PlanRun run = Simulate(pair, "random");
+  Report("teapot_u random", run);
+  EXPECT_TRUE(run.occupied_cells_W.empty())
+      << run.occupied_cells_W.size() << " occupied cells, the first at "
+      << run.occupied_cells_W.front().transpose();
+  EXPECT_EQ(run.result.status, PlanResult::Status::kForceClosure)
+      << run.result.message;
+  int judged = 0;
+  EXPECT_EQ(suite::CheckPlanValidity(pair.world, run.result, &judged), "");
+  EXPECT_GT(judged, run.result.metrics.knots);
+  ExpectContactsOnObservedSurface(run);
 }
 
 // duck_posts farthest closes from the task scene once no-return pixels
