@@ -80,6 +80,12 @@ done
 for p in $plan $exe $perc $fusion $sim; do
   check "process $p still running" kill -0 "$p"
 done
+if [ "$failures" -ne 0 ]; then
+  # Which participants a fresh one discovers (a service that received
+  # nothing: did its writers, e.g. the fusion's mesh blocks, show up?).
+  echo "--- topics seen by a fresh participant"
+  "$cli_bin" topics --local --seconds 5 2>&1 | head -40
+fi
 for p in $plan $exe $perc $fusion $sim; do stop_gracefully "$p"; done
 pids=()
 if [ "$failures" -ne 0 ]; then
