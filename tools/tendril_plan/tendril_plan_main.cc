@@ -396,7 +396,7 @@ int main(int argc, char** argv) {
       "%.1f  path %.3f m  epsilon %.4g  contacts %zu  probing knots %d\n"
       "  final force-closure test %.2f ms (in total)  camera simulation "
       "%.2f ms over %d views (not in total)\n"
-      "  attempts %d (the last swept %s)%s\n",
+      "  attempts %d (the last swept %s)%s%s\n",
       scene.name.c_str(), tendril::planner::PlanStatusName(r.status),
       run.strategy.c_str(), static_cast<unsigned long long>(run.seed),
       tendril::tools::VisibilityModeName(run.visibility), run.visible_vertices,
@@ -410,7 +410,11 @@ int main(int argc, char** argv) {
       r.returned_to_attempt > 0
           ? (", then back to attempt " + std::to_string(r.returned_to_attempt))
                 .c_str()
-          : "");
+          : "",
+      r.back_out_knots > 0 ? ("; " + std::to_string(r.back_out_knots) +
+                              " knots retraced through a grown target")
+                                 .c_str()
+                           : "");
   {
     // Where the planner's CPU time went (PlanCost).
     const auto& c = r.cost;

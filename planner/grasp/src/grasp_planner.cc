@@ -714,6 +714,9 @@ class GraspRun {
         moved = true;
         break;
       }
+      if (!moved && options_.retrace_through_target_updates) {
+        moved = BackOutAlong(path, &k, &last);
+      }
       if (!moved) {
         ok = false;
         break;
@@ -721,6 +724,60 @@ class GraspRun {
     }
     planning_s_ += Seconds(last, Clock::now());
     return ok && !stopped_;
+  }
+
+  // True when f is infeasible by penetration of the target alone: every
+  // section checked, none meeting an obstacle or another section.
+  static bool PenetratesTargetOnly(const FeasibilityResult& f) {
+    if (f.feasible) return false;
+    for (const SectionFeasibility& s : f.sections) {
+      if (!s.checked || s.obstacle.found() || !s.self_collisions.empty()) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // BackOutAlong (PlannerOptions::retrace_through_target_updates): a
+  // newer target mesh (a fused one: observed surface and unseen frontier,
+  // grown by their margins) may reach into knots the arm has already been
+  // at, so that Follow cannot check its way along them. But `path` is the
+  // arm's own way (Retrace, ReturnToBestAttempt): the target was not where
+  // the arm then was (up to the penetration tolerance those knots were
+  // checked with), whatever the newer mesh says. So the arm goes on knot by
+  // knot, each knot and every sample of each motion (as fine as
+  // CheckMotion's) clear of obstacles and of itself, penetration of the
+  // target allowed, until a knot is feasible against the newest mesh. True
+  // with the arm there or at the path's end (*k its index); false, the arm
+  // where it stopped, when an obstacle or the arm itself is in the way.
+  bool BackOutAlong(const std::vector<Configuration>& path, int* k,
+                    Clock::time_point* last) {
+    FeasibilityRequest whole = full_;
+    whole.verdict_only = false;
+    whole.stop_at_first_infeasible_section = false;
+    whole.last_section = -1;
+    const int n = static_cast<int>(path.size());
+    // Only from a knot of the way: each motion is then one the arm made.
+    if (ConfigurationDistance(arm_, C_, path[*k]) != 0.0) return false;
+    for (int to = *k + 1; to < n && !stopped_; ++to) {
+      FeasibilityResult f = checker_->Check(path[to], whole);
+      if (!f.feasible && !PenetratesTargetOnly(f)) return false;
+      const double d = ConfigurationDistance(arm_, C_, path[to]);
+      const int samples = std::max(
+          16, static_cast<int>(std::ceil(d / motion_.max_displacement)));
+      for (int i = 1; i < samples; ++i) {
+        const FeasibilityResult g = checker_->Check(
+            Interpolate(C_, path[to], double(i) / samples), whole);
+        if (!g.feasible && !PenetratesTargetOnly(g)) return false;
+      }
+      const bool clear = f.feasible;
+      Advance(path[to], MostMovedSection(C_, path[to], true),
+              std::move(f.contacts), last);
+      ++result_.back_out_knots;
+      *k = to;
+      if (clear) return !stopped_;
+    }
+    return *k == n - 1 && !stopped_;
   }
 
   // An attempt of the plan: the knots from its turned stick to its end,

@@ -21,7 +21,9 @@ namespace tendril::planner {
 namespace {
 
 using brute::BruteMesh;
+using brute::BruteObstacle;
 using testing::ExpectMetricsConsistent;
+using testing::Judge;
 using testing::ExpectWholePathFeasible;
 
 Scene TeapotU() {
@@ -457,6 +459,79 @@ void ExpectRetracesStayInTheirAttempt(const Scene& scene, const PlanResult& r) {
     }
   }
   EXPECT_GT(repeats, 0) << "no knot was retraced";
+}
+
+// Hands the planner, at knot `at`, the target grown outward by scaling it
+// about its centroid: a fused mesh's surface or frontier, grown by its
+// margins, reaching into an arm that lies against the target.
+class GrowingTargetObserver : public KnotObserver {
+ public:
+  GrowingTargetObserver(const TriangleMesh& mesh, int at, double scale)
+      : at_(at) {
+    grown_ = mesh;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& v : mesh.vertices) c += v;
+    c /= double(mesh.vertices.size());
+    for (auto& v : grown_.vertices) v = c + scale * (v - c);
+  }
+  void OnKnot(const PlannedKnot& knot, TargetUpdate* update) override {
+    if (knot.index != at_) return;
+    update->has_mesh = true;
+    update->mesh_W = grown_;
+  }
+  TriangleMesh grown_;
+
+ private:
+  int at_;
+};
+
+// A regrasp's retrace after the target grew into the arm where it lies (a
+// fused mesh's update): the arm goes back along its own knots through the
+// grown target, since it has been there (retrace_through_target_updates);
+// without it the plan ends where the first attempt did.
+TEST(GraspPlannerTest, RetraceGoesBackThroughATargetThatGrewIntoTheArm) {
+  const Scene scene = UnclosableTeapotU();
+  PlannerOptions options = SweepsAndOneRegraspPlane(scene);
+  options.regrasp_phi_offsets.clear();
+  const PlanResult one = PlanGrasp({scene}, options);
+  ASSERT_FALSE(one.contacts.empty());
+  options.regrasp_phi_offsets = {0.4};
+  const int last = static_cast<int>(one.knots.size()) - 1;
+  // 4 % of the teapot's ~0.11 m radius: ~4 mm, beyond d_contact plus the
+  // penetration tolerance, so the arm in contact now lies inside it.
+  GrowingTargetObserver grow(scene.target.mesh_W, last, 1.04);
+  const BruteMesh grown(grow.grown_);
+  const std::vector<BruteObstacle> none;
+  const double tol = scene.contact.penetration_tolerance;
+  ASSERT_LT(Judge(scene, grown, none, one.knots[last].C).target_gap, -tol);
+
+  options.retrace_through_target_updates = false;
+  const PlanResult ends = PlanGrasp({scene}, options, &grow);
+  EXPECT_EQ(ends.attempts, 1);
+  EXPECT_EQ(ends.knots.size(), one.knots.size());
+  EXPECT_EQ(ends.back_out_knots, 0);
+
+  options.retrace_through_target_updates = true;
+  const PlanResult goes = PlanGrasp({scene}, options, &grow);
+  EXPECT_GE(goes.attempts, 2);  // The regrasps and their second round.
+  ASSERT_GT(goes.back_out_knots, 0);
+  ASSERT_GT(goes.knots.size(), one.knots.size() + goes.back_out_knots);
+  // Every knot inside the grown target is one the arm had been at before
+  // it grew; every knot and the lines between them clear of the true one.
+  int inside = 0;
+  for (size_t k = one.knots.size(); k < goes.knots.size(); ++k) {
+    const Configuration& C = goes.knots[k].C;
+    if (Judge(scene, grown, none, C).target_gap >= -tol) continue;
+    ++inside;
+    bool earlier = false;
+    for (size_t j = 0; j < one.knots.size() && !earlier; ++j) {
+      earlier = ConfigurationDistance(scene.arm, one.knots[j].C, C) == 0.0;
+    }
+    EXPECT_TRUE(earlier) << "knot " << k << " lies in the grown target";
+  }
+  EXPECT_GT(inside, 0);
+  EXPECT_LE(inside, goes.back_out_knots);
+  ExpectWholePathFeasible(scene, goes);
 }
 
 TEST(GraspPlannerTest, RegraspSweepsWithTheRegraspStrategy) {

@@ -166,6 +166,15 @@ struct PlannerOptions {
   /// (explore_samples fresh samples), then Tighten and CloseGap: on the
   /// suite's 14 open nearest plans of 200 it closed 2 (docs/planner.md).
   bool final_explore = true;
+  /// When a newer target mesh (a fused one, growing) reaches into knots the
+  /// arm has already been at, so that a retrace or a return to the best
+  /// attempt cannot check its way along them: the arm goes on along its own
+  /// way knot by knot, allowed to penetrate the target (it was not there,
+  /// up to the tolerance, when the arm was), every motion sample still
+  /// clear of obstacles and of itself, until a knot is feasible against the
+  /// newest mesh (false: the plan ends there, as before). A fixed target
+  /// mesh never triggers it. docs/planner.md.
+  bool retrace_through_target_updates = true;
   /// When Squeeze, Tighten and CloseGap leave an attempt open, and after
   /// each regrasp's turn: the arm moves along a path planned in
   /// configuration space (PlanConfigurationPath, up to approach_samples
@@ -362,6 +371,9 @@ struct PlanResult {
   std::int64_t explore_fit_feasible = 0;
   std::int64_t explore_best_samples = 0;
   std::int64_t explore_best_feasible = 0;
+  /// Knots a retrace or return took through a newer target mesh that
+  /// reached into them (PlannerOptions::retrace_through_target_updates).
+  int back_out_knots = 0;
   /// Algorithm 2 calls that ended each way, indexed by KnotOutcome.
   std::vector<int> outcome_counts;
   PlanCost cost;  ///< Where the time went.
