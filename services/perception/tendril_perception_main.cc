@@ -221,7 +221,10 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
 #if TENDRIL_HAVE_FUSION
     fused->StartSnapshot();
     fused->SendSnapshotParts(stamp_now(), feed.frames(), kPartsAtOnce);
-    fused->PublishOctomap(stamp_now());
+    // The map of no frame is stamped 0 (before every frame): a replay
+    // then knows it for the empty map. A publish time would fall among the
+    // stamps of frames that arrive after it.
+    fused->PublishOctomap(feed.newest_frame_ns());
 #endif
   } else {
     publish(
@@ -267,7 +270,7 @@ int Run(const planner::Scene& scene, perception::PerceptionPlugin* plugin,
 #if TENDRIL_HAVE_FUSION
     if (fused && services::MonotonicSeconds() >= next_octomap) {
       next_octomap = services::MonotonicSeconds() + octomap_period;
-      fused->PublishOctomap(stamp_now());
+      fused->PublishOctomap(feed.newest_frame_ns());
     }
     if (fused && services::MonotonicSeconds() >= next_snapshot &&
         fused->StartSnapshot()) {
