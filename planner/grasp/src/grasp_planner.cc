@@ -714,7 +714,10 @@ class GraspRun {
         moved = true;
         break;
       }
-      if (!moved && options_.retrace_through_target_updates) {
+      // Only once the target mesh has changed: on a fixed mesh a knot of
+      // the way is as feasible as when the arm was there.
+      if (!moved && options_.retrace_through_target_updates &&
+          result_.target_rebuilds > 0) {
         moved = BackOutAlong(path, &k, &last);
       }
       if (!moved) {

@@ -172,8 +172,9 @@ struct PlannerOptions {
   /// way knot by knot, allowed to penetrate the target (it was not there,
   /// up to the tolerance, when the arm was), every motion sample still
   /// clear of obstacles and of itself, until a knot is feasible against the
-  /// newest mesh (false: the plan ends there, as before). A fixed target
-  /// mesh never triggers it. docs/planner.md.
+  /// newest mesh (false: the plan ends there, as before). Only after a new
+  /// target mesh (TargetUpdate::has_mesh): a fixed one never triggers it.
+  /// docs/planner.md.
   bool retrace_through_target_updates = true;
   /// When Squeeze, Tighten and CloseGap leave an attempt open, and after
   /// each regrasp's turn: the arm moves along a path planned in
