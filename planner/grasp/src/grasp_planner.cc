@@ -759,6 +759,10 @@ class GraspRun {
     whole.verdict_only = false;
     whole.stop_at_first_infeasible_section = false;
     whole.last_section = -1;
+    // The motion's samples need the verdict per section, not contacts.
+    FeasibilityRequest between = whole;
+    between.compute_contacts = false;
+    between.gap_range = 0.0;
     const int n = static_cast<int>(path.size());
     // Only from a knot of the way: each motion is then one the arm made.
     if (ConfigurationDistance(arm_, C_, path[*k]) != 0.0) return false;
@@ -770,7 +774,7 @@ class GraspRun {
           16, static_cast<int>(std::ceil(d / motion_.max_displacement)));
       for (int i = 1; i < samples; ++i) {
         const FeasibilityResult g = checker_->Check(
-            Interpolate(C_, path[to], double(i) / samples), whole);
+            Interpolate(C_, path[to], double(i) / samples), between);
         if (!g.feasible && !PenetratesTargetOnly(g)) return false;
       }
       const bool clear = f.feasible;
